@@ -160,12 +160,19 @@ message naming the parameter, its value and the allowed range.</p>
 /// The example scripts of `scripts/`, shipped in the unit's `resources/` (the `maneuver`
 /// parameter names one of them, e.g. `pick_place.rhai`). A test checks none is missing.
 pub const SCRIPTS: &[(&str, &str)] = &[
+    ("comparison.rhai", include_str!("../scripts/comparison.rhai")),
     ("depths.rhai", include_str!("../scripts/depths.rhai")),
+    ("disturbance.rhai", include_str!("../scripts/disturbance.rhai")),
     ("modes.rhai", include_str!("../scripts/modes.rhai")),
     ("pick_place.rhai", include_str!("../scripts/pick_place.rhai")),
+    ("sensitivity.rhai", include_str!("../scripts/sensitivity.rhai")),
+    ("sine_fit.rhai", include_str!("../scripts/sine_fit.rhai")),
     ("step_length.rhai", include_str!("../scripts/step_length.rhai")),
     ("table2.rhai", include_str!("../scripts/table2.rhai")),
     ("table3.rhai", include_str!("../scripts/table3.rhai")),
+    ("tradeoff.rhai", include_str!("../scripts/tradeoff.rhai")),
+    ("unmodelled.rhai", include_str!("../scripts/unmodelled.rhai")),
+    ("wall_force.rhai", include_str!("../scripts/wall_force.rhai")),
 ];
 
 /// Writes `crane.fmu` to `out` with `library` (a built `libcrane.so`) as its binary.

@@ -13,9 +13,8 @@ use crane::command::{
     shaped_torb, shaper, sine_rest_to_rest, to_zv, torb, zvmm,
 };
 use crane::model::{Modal, ModelKind, Params, Plant};
-use crane::sim::{
-    Drive, Simulation, Tolerances, linear_state_at, paper_case, paper_comparison, residual_amplitude,
-};
+use crane::sim::{Drive, Simulation, Tolerances, linear_state_at, residual_amplitude};
+use crane::study::{paper_case, paper_comparison};
 use std::f64::consts::PI;
 
 /// The SPEC §8 comparison case: h/W = 0.1, n = 5, no damping, a_max = 0.3, v_f = 1, d = 5.

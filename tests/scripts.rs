@@ -15,16 +15,31 @@ fn out_dir(name: &str) -> PathBuf {
 }
 
 fn run(name: &str) -> (Vec<Map>, PathBuf) {
+    run_with(name, Scope::new())
+}
+
+/// A study script on its reduced grid (`quick`, as `crane run --quick` sets it).
+fn run_quick(name: &str) -> (Vec<Map>, PathBuf) {
+    let mut scope = Scope::new();
+    scope.push_constant("quick", true);
+    run_with(name, scope)
+}
+
+fn run_with(name: &str, mut scope: Scope) -> (Vec<Map>, PathBuf) {
     let dir = out_dir(name);
     let host =
         Host { out_dir: Some(dir.clone()), on_print: Some(std::sync::Arc::new(|_| {})), progress: false };
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts").join(name);
-    let value = run_file(&path, &host, &mut Scope::new()).unwrap_or_else(|e| panic!("{e}"));
+    let value = run_file(&path, &host, &mut scope).unwrap_or_else(|e| panic!("{e}"));
     let rows = value
         .into_array()
         .map(|a| a.into_iter().filter_map(|r| r.try_cast::<Map>()).collect())
         .unwrap_or_default();
     (rows, dir)
+}
+
+fn s(m: &Map, k: &str) -> String {
+    m.get(k).unwrap_or_else(|| panic!("no {k} in {m:?}")).to_string()
 }
 
 fn f(m: &Map, k: &str) -> f64 {
@@ -132,4 +147,110 @@ fn pick_place_script_moves_out_and_back_without_residual() {
     let m = value.try_cast::<crane::script::ScriptManeuver>().expect("the script ends with its maneuver");
     assert_eq!(m.0.len(), 5);
     check_png(&dir.join("pick_place.png"));
+}
+
+#[test]
+fn sensitivity_script_bands_widen_with_command_length_and_with_depth() {
+    let (rows, dir) = run_quick("sensitivity.rhai");
+    let msic = |hw: f64| -> Vec<(f64, f64)> {
+        rows.iter()
+            .filter(|r| f(r, "hw") == hw && s(r, "label").starts_with("MSIC"))
+            .map(|r| (f(r, "t_a"), f(r, "band_width")))
+            .collect()
+    };
+    let (shallow, deep) = (msic(0.1), msic(0.4));
+    assert_eq!(shallow.len(), 3, "three command lengths: {rows:?}");
+    // the paper's Fig. 13: at h/W = 0.1 the MSIC's 5 % band widens as t_a grows ...
+    assert!(shallow.windows(2).all(|w| w[1].0 > w[0].0 && w[1].1 > w[0].1), "{shallow:?}");
+    // ... and it is wider for deep liquid than for shallow, length for length
+    for (s, d) in shallow.iter().zip(&deep) {
+        assert!(d.1 >= s.1, "h/W = 0.4 band {} narrower than h/W = 0.1 band {}", d.1, s.1);
+    }
+    // at the modelled depth every command leaves under 1 % of TORB's residual (nonlinearity only)
+    for r in &rows {
+        let pct = f(r, "at_1");
+        let tol = if s(r, "label").starts_with("EI") { 5.0 } else { 1.0 }; // EI leaves v_tol by design
+        assert!(pct < tol, "{}: {pct} % at the modelled depth", s(r, "label"));
+    }
+    assert!(rows.iter().any(|r| s(r, "label") == "ZV"), "the standard shapers are on the same axes");
+    for name in ["sensitivity_h_hw0.1.png", "sensitivity_h_hw0.4.png"] {
+        check_png(&dir.join(name));
+    }
+    let csv = std::fs::read_to_string(dir.join("sensitivity.csv")).unwrap();
+    assert_eq!(csv.lines().count(), rows.len() + 1);
+}
+
+#[test]
+fn disturbance_script_replanning_cancels_the_initial_state() {
+    let (rows, dir) = run_quick("disturbance.rhai");
+    assert_eq!(rows.len(), 5, "three swing angles and two slosh levels");
+    for r in rows.iter().filter(|r| f(r, "initial") > 0.0) {
+        // from rest the command leaves the free oscillation; re-planned it cancels it
+        assert!(f(r, "residual") > 0.5 * f(r, "initial"), "{r:?}");
+        assert!(f(r, "replanned") < 0.05 * f(r, "residual"), "{r:?}");
+    }
+    check_png(&dir.join("disturbance.png"));
+}
+
+#[test]
+fn tradeoff_script_lengthens_t_by_13_dtau_and_calms_the_liquid() {
+    let (rows, dir) = run_quick("tradeoff.rhai");
+    assert!(rows.len() >= 6, "{rows:?}");
+    for r in &rows {
+        // n = 5: m = 13 steps per stage, cruise at v_f over the rest of d = 0.6 m at 0.3 m/s
+        assert_close("T", f(r, "T"), 13.0 * f(r, "dtau") + 0.6 / 0.3, 1e-9);
+        assert_close("TORB T", f(r, "torb_T"), 0.6 / 0.3 + 0.3 / 0.9, 1e-9);
+    }
+    for hw in [0.1, 0.6] {
+        let psi: Vec<f64> = rows.iter().filter(|r| f(r, "hw") == hw).map(|r| f(r, "psi")).collect();
+        assert!(psi.last() < psi.first(), "h/W = {hw}: the longest step is calmer: {psi:?}");
+    }
+    check_png(&dir.join("tradeoff.png"));
+}
+
+#[test]
+fn unmodelled_script_leaves_only_nonlinearity_when_every_mode_is_designed() {
+    let (rows, dir) = run_quick("unmodelled.rhai");
+    let (few, all) = (&rows[0], &rows[rows.len() - 1]);
+    assert_eq!((f(few, "n_design"), f(all, "n_design")), (1.0, 5.0));
+    assert!(f(all, "residual_percent") < 1.0, "{all:?}");
+    assert!(f(few, "residual") > f(all, "residual"), "{rows:?}");
+    check_png(&dir.join("unmodelled.png"));
+}
+
+#[test]
+fn wall_force_script_msic_leaves_no_force_oscillation() {
+    let (rows, dir) = run_quick("wall_force.rhai");
+    let get = |c: &str| rows.iter().find(|r| s(r, "command") == c).unwrap();
+    let (torb, msic) = (get("TORB"), get("MSIC"));
+    assert!(f(msic, "residual_peak") < 0.01 * f(torb, "residual_peak"), "{rows:?}");
+    // TORB ends its move with the liquid still sloshing: the peak after T is the peak overall
+    assert!(f(torb, "residual_peak") > 0.5 * f(torb, "peak"), "{torb:?}");
+    check_png(&dir.join("wall_force.png"));
+}
+
+#[test]
+fn sine_fit_script_reaches_v_f_and_leaves_under_one_percent() {
+    let (rows, dir) = run_quick("sine_fit.rhai");
+    let fit = rows.iter().find(|r| s(r, "label") == "fit").unwrap();
+    assert_eq!(f(fit, "terms"), 6.0);
+    assert_rel("v(t_a)", f(fit, "v_a"), f(fit, "v_f"), 0.01);
+    let sine = rows.iter().find(|r| s(r, "label").starts_with("sine")).unwrap();
+    assert!(f(sine, "residual_percent") < 1.0, "{sine:?}");
+    check_png(&dir.join("sine_fit.png"));
+}
+
+#[test]
+fn comparison_script_to_zv_is_shortest_and_all_cancel_the_residual() {
+    let (rows, dir) = run_quick("comparison.rhai");
+    let get = |l: &str| rows.iter().find(|r| s(r, "label") == l).unwrap_or_else(|| panic!("no {l}"));
+    // SPEC §8 / the paper: TO ZV is shorter than the MSIC on the same case
+    assert!(f(get("TO ZV"), "T") < f(get("MSIC"), "T"));
+    assert_close("TORB T", f(get("TORB"), "T"), 5.0 / 1.0 + 1.0 / 0.3, 1e-9);
+    for l in ["MSIC", "ZVMM", "TO ZV"] {
+        assert!(f(get(l), "residual_percent") < 1.0, "{l}: {:?}", get(l));
+        assert!(f(get(l), "linear_residual") < 1e-6 * f(get("TORB"), "linear_residual"), "{l}");
+        assert!(f(get(l), "peak_accel") <= 0.3 + 1e-9, "{l} respects a_max");
+    }
+    check_png(&dir.join("comparison.png"));
 }

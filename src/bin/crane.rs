@@ -52,6 +52,9 @@ struct RunArgs {
     /// Directory for the files the script writes.
     #[arg(long, default_value = "out")]
     out: PathBuf,
+    /// Run a study on its reduced grid, as the test suite does (sets `quick` in the script).
+    #[arg(long)]
+    quick: bool,
 }
 
 /// The plant and the move (defaults: Table 1).
@@ -246,7 +249,9 @@ fn run(args: RunArgs) -> Result<(), String> {
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let host = Host { out_dir: Some(args.out.clone()), on_print: None, progress: true };
     // a study prints and writes its results; its value is not needed here
-    let _value = run_file(&args.script, &host, &mut rhai::Scope::new()).map_err(|e| e.to_string())?;
+    let mut scope = rhai::Scope::new();
+    scope.push_constant("quick", args.quick);
+    let _value = run_file(&args.script, &host, &mut scope).map_err(|e| e.to_string())?;
     Ok(())
 }
 

@@ -5,5 +5,5 @@ pub mod csv;
 pub mod plot;
 pub mod table;
 
-pub use plot::{PlotError, four_panels};
+pub use plot::{Panel, PlotError, Series, four_panels, panels};
 pub use table::format_table;

@@ -3,6 +3,7 @@
 //! the standard shapers applied to TORB, `zv()`, `zvd()`, `zvdd()`, `ei()`, `ei2()`,
 //! `mzv()`. Each also takes a map of the core's `DesignSpec` fields, e.g.
 //! `sine(#{ sine_terms: 8 })`, `ei(#{ v_tol: 0.02 })`, `zv(#{ shaper_modes: 1 })`.
+//! `command.updated(#{ n_design: 3 })` is a copy with some options changed.
 //! A command value is a design recipe (the core's `DesignSpec`); it is
 //! designed for each move's distance and the level in force when used.
 
@@ -26,6 +27,37 @@ impl ScriptCommand {
         let mut spec: DesignSpec = from_map(&base, map, kind.name())?;
         spec.command = kind;
         Ok(ScriptCommand(spec))
+    }
+
+    /// The command and its design options, as `to_string` shows it (also a default label).
+    pub fn describe(&self) -> String {
+        let s = &self.0;
+        match s.command {
+            CommandKind::Msic => format!(
+                "msic(dtau = {}, decel = {:?}, n_design = {})",
+                if s.dtau == 0.0 { "smallest".to_string() } else { s.dtau.to_string() },
+                s.decel,
+                s.n_design
+            )
+            .to_lowercase(),
+            CommandKind::Torb => "torb()".to_string(),
+            CommandKind::Sine => format!(
+                "sine(sine_terms = {}, sine_n = {}, sine_dtau = {}, decel = {:?})",
+                s.sine_terms, s.sine_n, s.sine_dtau, s.decel
+            )
+            .to_lowercase(),
+            kind => {
+                let modes = match s.shaper_modes {
+                    0 => "all".to_string(),
+                    k => k.to_string(),
+                };
+                let v_tol = match kind {
+                    CommandKind::Ei | CommandKind::Ei2 => format!("v_tol = {}, ", s.v_tol),
+                    _ => String::new(),
+                };
+                format!("{}({v_tol}shaper_modes = {modes}, n_design = {})", kind.name(), s.n_design)
+            }
+        }
     }
 }
 
@@ -55,37 +87,15 @@ impl CustomType for ScriptCommand {
             .with_fn("ei2", |map: Map| ScriptCommand::of(CommandKind::Ei2, &map))
             .with_fn("mzv", || ScriptCommand::plain(CommandKind::Mzv))
             .with_fn("mzv", |map: Map| ScriptCommand::of(CommandKind::Mzv, &map))
+            .with_fn("updated", |c: &mut ScriptCommand, map: Map| -> RResult<ScriptCommand> {
+                let kind = c.0.command;
+                let mut spec: DesignSpec = from_map(&c.0, &map, kind.name())?;
+                spec.command = kind;
+                Ok(ScriptCommand(spec))
+            })
             .with_get("kind", |c: &mut ScriptCommand| c.0.command.name().to_string())
             .with_get("dtau", |c: &mut ScriptCommand| c.0.dtau)
-            .with_fn("to_string", |c: &mut ScriptCommand| {
-                let s = &c.0;
-                match s.command {
-                    CommandKind::Msic => format!(
-                        "msic(dtau = {}, decel = {:?}, n_design = {})",
-                        if s.dtau == 0.0 { "smallest".to_string() } else { s.dtau.to_string() },
-                        s.decel,
-                        s.n_design
-                    )
-                    .to_lowercase(),
-                    CommandKind::Torb => "torb()".to_string(),
-                    CommandKind::Sine => format!(
-                        "sine(sine_terms = {}, sine_n = {}, sine_dtau = {}, decel = {:?})",
-                        s.sine_terms, s.sine_n, s.sine_dtau, s.decel
-                    )
-                    .to_lowercase(),
-                    kind => {
-                        let modes = match s.shaper_modes {
-                            0 => "all".to_string(),
-                            k => k.to_string(),
-                        };
-                        let v_tol = match kind {
-                            CommandKind::Ei | CommandKind::Ei2 => format!("v_tol = {}, ", s.v_tol),
-                            _ => String::new(),
-                        };
-                        format!("{}({v_tol}shaper_modes = {modes}, n_design = {})", kind.name(), s.n_design)
-                    }
-                }
-            });
+            .with_fn("to_string", |c: &mut ScriptCommand| c.describe());
     }
 }
 

@@ -1,5 +1,6 @@
 //! rhai scripts: maneuvers (evaluated by the FMU at initialization) and
-//! studies (run by `crane run`, printing tables, writing CSV and plots).
+//! studies (run by `crane run`, printing tables, writing CSV and plots; the
+//! paper's studies are bound in [`study`]).
 //!
 //! The bindings are thin: small `Clone` values — [`Crane`], [`ScriptCommand`],
 //! [`ScriptManeuver`], [`ScriptResponse`] — each registered by its own
@@ -13,6 +14,7 @@ pub mod crane;
 pub mod maneuver;
 pub mod response;
 pub mod sandbox;
+pub mod study;
 pub mod values;
 
 pub use command::ScriptCommand;
@@ -20,11 +22,10 @@ pub use crane::Crane;
 pub use maneuver::ScriptManeuver;
 pub use response::{RunOptions, ScriptResponse};
 
-use crate::command::{Leg, plan};
+use crate::command::{DetailedPlan, Leg, PlanDetail, plan_detailed};
 use crate::model::Params;
 use crate::report::{csv, format_table, four_panels};
-use indicatif::{ProgressBar, ProgressStyle};
-use rayon::prelude::*;
+use crate::study::sweep;
 use rhai::{Array, Dynamic, Engine, Map, Scope};
 use sandbox::{Limits, OutputDir};
 use std::path::{Path, PathBuf};
@@ -74,6 +75,7 @@ pub fn engine(host: &Host) -> Engine {
     }
     let out = OutputDir(host.out_dir.clone());
     register_simulation(&mut engine, host.progress);
+    study::register(&mut engine, out.clone(), host.progress);
     register_output(&mut engine, out);
     engine
 }
@@ -87,45 +89,49 @@ fn register_simulation(engine: &mut Engine, progress: bool) {
         .register_fn("design", |c: Crane, cmd: ScriptCommand| design(&c.0, &cmd));
 }
 
-/// `design(crane, command)`: the command for one move over `d`, without simulating.
+/// `design(crane, command)`: the command for one move over `d`, without simulating; with
+/// the sine fit (`terms`, `rms_misfit`, `v_a`) or the shaper's impulses when it has them.
 fn design(p: &Params, cmd: &ScriptCommand) -> RResult<Map> {
     let x0 = vec![0.0; 2 * p.n_modes + 2];
-    let pl = plan(p, &cmd.0, &x0).or_else(|e| fail(e.to_string()))?;
+    let DetailedPlan { plan: pl, detail } = plan_detailed(p, &cmd.0, &x0).or_else(|e| fail(e.to_string()))?;
+    let floats = |xs: &mut dyn Iterator<Item = f64>| xs.map(Dynamic::from_float).collect::<Array>();
     let mut m = Map::new();
     m.insert("dtau".into(), pl.dtau.into());
     m.insert("steps".into(), (pl.amplitudes.len() as rhai::INT).into());
-    m.insert(
-        "amplitudes".into(),
-        pl.amplitudes.iter().map(|&a| Dynamic::from_float(a)).collect::<Array>().into(),
-    );
+    m.insert("amplitudes".into(), floats(&mut pl.amplitudes.iter().copied()).into());
     m.insert("T".into(), pl.command.duration().into());
     m.insert("t_a".into(), pl.command.accel_end().into());
+    match detail {
+        PlanDetail::Sine(fit) => {
+            let terms: Array = fit
+                .terms
+                .iter()
+                .map(|s| {
+                    let mut t = Map::new();
+                    t.insert("A".into(), s.amplitude.into());
+                    t.insert("omega".into(), s.omega.into());
+                    t.insert("phi".into(), s.phase.into());
+                    Dynamic::from_map(t)
+                })
+                .collect();
+            m.insert("terms".into(), terms.into());
+            m.insert("rms_misfit".into(), fit.rms_misfit.into());
+            m.insert("v_a".into(), fit.final_velocity.into());
+        }
+        PlanDetail::Shaper { impulses, .. } => {
+            m.insert("impulse_times".into(), floats(&mut impulses.times.iter().copied()).into());
+            m.insert("impulse_amplitudes".into(), floats(&mut impulses.amplitudes.iter().copied()).into());
+        }
+        PlanDetail::Steps | PlanDetail::BangBang { .. } => {}
+    }
     Ok(m)
 }
 
 /// Runs every case on all cores, with a progress bar when asked.
 fn simulate_all(cases: &Array, opts: &Map, progress: bool) -> RResult<Array> {
     let cases = response::parse_cases(cases, opts)?;
-    let bar = if progress && cases.len() > 1 {
-        ProgressBar::new(cases.len() as u64)
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} simulating {pos}/{len} cases [{bar:40}] {elapsed} (eta {eta})",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    let results: Vec<Result<ScriptResponse, String>> = cases
-        .par_iter()
-        .map(|(p, legs, o)| {
-            let r = response::run_native(p, legs, o);
-            bar.inc(1);
-            r
-        })
-        .collect();
-    bar.finish_and_clear();
+    let results =
+        sweep("simulating", &cases, progress.into(), |(p, legs, o)| response::run_native(p, legs, o));
     results
         .into_iter()
         .enumerate()

@@ -1,8 +1,7 @@
 //! Simulation: the Dormand–Prince integrator with stops at switch times, the
-//! plant driven by a command, exact ZOH stepping of the linear model, metrics,
-//! and commands compared side by side (T, Ψ, residual).
+//! plant driven by a command, exact ZOH stepping of the linear model, and the
+//! metrics of SPEC §6.
 
-pub mod comparison;
 pub mod dopri;
 pub mod legs;
 pub mod metrics;
@@ -10,7 +9,6 @@ pub mod response;
 pub mod simulation;
 pub mod zoh;
 
-pub use comparison::{CommandReport, ComparisonError, compare, paper_case, paper_comparison};
 pub use dopri::{Dopri5, SimError, Tolerances};
 pub use legs::{RunError, leg_residuals, residuals_against_torb, schedule_simulation, torb_legs};
 pub use metrics::{percent_of, residual_amplitude};

@@ -1,0 +1,416 @@
+//! The studies in rhai, thin over [`crate::study`]: each takes a crane, the
+//! commands and a map of options (unknown keys are errors naming them), runs
+//! its sweep on all cores and returns plain maps and arrays a script can
+//! print, write or plot; `plot_curves` draws x–y panels as a PNG.
+//!
+//! - `sensitivity(crane, commands, #{ vary: "h", ratios: [...], model })`
+//! - `initial_disturbance(crane, command, #{ theta_0: [deg...], q1_0: [fraction of h...] })`
+//! - `tradeoff(crane, command, #{ levels: [m...], dtau_max })`
+//! - `unmodelled_modes(crane, command, [n_design...])`
+//! - `wall_force(crane, commands, #{ t_end, dt_out })`
+//! - `compare(crane, commands)`
+//! - `plot_curves(panels_or_curves, "file.png", #{ title, layout: [rows, cols] })`
+
+use super::command::ScriptCommand;
+use super::crane::Crane;
+use super::sandbox::OutputDir;
+use super::values::{RResult, fail, from_map, to_json};
+use crate::command::DesignSpec;
+use crate::model::ModelKind;
+use crate::report::{Panel, Series, panels};
+use crate::study::{self, Varied};
+use rhai::{Array, Dynamic, Engine, Map};
+use serde::{Deserialize, Serialize, de::DeserializeOwned};
+
+fn floats(xs: impl IntoIterator<Item = f64>) -> Dynamic {
+    xs.into_iter().map(Dynamic::from_float).collect::<Array>().into()
+}
+
+fn map<const N: usize>(entries: [(&str, Dynamic); N]) -> Dynamic {
+    Dynamic::from_map(entries.into_iter().map(|(k, v)| (k.into(), v)).collect::<Map>())
+}
+
+/// Commands to study: each a command (labelled by its `to_string`) or `#{ label, command }`.
+fn labelled_commands(cases: &Array) -> RResult<Vec<(String, DesignSpec)>> {
+    cases
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            if let Some(cmd) = c.clone().try_cast::<ScriptCommand>() {
+                return Ok((cmd.describe(), cmd.0));
+            }
+            let Some(m) = c.clone().try_cast::<Map>() else {
+                return fail(format!(
+                    "command {i}: give a command or #{{ label, command }}, not a {}",
+                    c.type_name()
+                ));
+            };
+            let cmd = m.get("command").and_then(|v| v.clone().try_cast::<ScriptCommand>());
+            let Some(cmd) = cmd else {
+                return fail(format!("command {i}: the map needs a `command` (e.g. msic()), got {m:?}"));
+            };
+            let label = match m.get("label") {
+                Some(l) => l.to_string(),
+                None => cmd.describe(),
+            };
+            Ok((label, cmd.0))
+        })
+        .collect()
+}
+
+fn read<T: DeserializeOwned + Serialize>(base: T, opts: &Map, what: &str) -> RResult<T> {
+    from_map(&base, opts, what)
+}
+
+fn study_err(e: study::StudyError) -> Box<rhai::EvalAltResult> {
+    fail::<()>(e.to_string()).unwrap_err()
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct SensitivityOptions {
+    vary: String,
+    ratios: Vec<f64>,
+    model: ModelKind,
+}
+
+impl Default for SensitivityOptions {
+    fn default() -> Self {
+        SensitivityOptions {
+            vary: "h".into(),
+            ratios: (0..=24).map(|k| 0.7 + 0.025 * k as f64).collect(),
+            model: ModelKind::Nonlinear,
+        }
+    }
+}
+
+fn sensitivity(c: &Crane, cases: &Array, opts: &Map, progress: bool) -> RResult<Array> {
+    let o = read(SensitivityOptions::default(), opts, "sensitivity options")?;
+    let varied = Varied::parse(&o.vary).map_err(study_err)?;
+    let cases = labelled_commands(cases)?;
+    let curves =
+        study::sensitivity(&c.0, varied, &o.ratios, &cases, o.model, progress.into()).map_err(study_err)?;
+    Ok(curves
+        .into_iter()
+        .map(|cv| {
+            let band = cv.band;
+            map([
+                ("label", cv.label.into()),
+                ("command", cv.kind.name().into()),
+                ("n_design", (cv.n_design as rhai::INT).into()),
+                ("dtau", cv.dtau.into()),
+                ("t_a", cv.accel_end.into()),
+                ("T", cv.duration.into()),
+                ("ratio", floats(cv.points.iter().map(|p| p.ratio))),
+                ("percent", floats(cv.points.iter().map(|p| p.percent))),
+                ("residual", floats(cv.points.iter().map(|p| p.residual))),
+                ("band_lo", band.map_or(f64::NAN, |b| b.lo).into()),
+                ("band_hi", band.map_or(f64::NAN, |b| b.hi).into()),
+                ("band_width", band.map_or(0.0, |b| b.width()).into()),
+                ("band_open", band.is_some_and(|b| b.open_lo || b.open_hi).into()),
+            ])
+        })
+        .collect())
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct DisturbanceOptions {
+    /// Initial swing angles [deg] (each with no initial slosh).
+    theta_0: Vec<f64>,
+    /// Initial first-mode slosh as fractions of h (each with no initial swing).
+    q1_0: Vec<f64>,
+    model: ModelKind,
+}
+
+impl Default for DisturbanceOptions {
+    fn default() -> Self {
+        DisturbanceOptions {
+            theta_0: (-4..=4).map(|k| 0.5 * k as f64).collect(),
+            q1_0: (0..=4).map(|k| 0.025 * k as f64).collect(),
+            model: ModelKind::Nonlinear,
+        }
+    }
+}
+
+fn initial_disturbance(c: &Crane, cmd: &ScriptCommand, opts: &Map, progress: bool) -> RResult<Array> {
+    let o = read(DisturbanceOptions::default(), opts, "initial_disturbance options")?;
+    let h = c.0.level;
+    let states: Vec<(f64, f64)> = o
+        .theta_0
+        .iter()
+        .map(|deg| (deg.to_radians(), 0.0))
+        .chain(o.q1_0.iter().map(|f| (0.0, f * h)))
+        .collect();
+    let rows = study::disturbance(&c.0, &cmd.0, &states, o.model, progress.into()).map_err(study_err)?;
+    Ok(rows
+        .into_iter()
+        .map(|r| {
+            map([
+                ("theta_0", r.theta_0.to_degrees().into()),
+                ("q1_0", (r.q1_0 / h).into()),
+                ("initial", r.initial.into()),
+                ("residual", r.residual.into()),
+                ("replanned", r.replanned.into()),
+                ("torb_residual", r.torb_residual.into()),
+            ])
+        })
+        .collect())
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct TradeoffOptions {
+    /// Liquid levels [m] (empty: the crane's).
+    levels: Vec<f64>,
+    /// Longest step length [s].
+    dtau_max: f64,
+    model: ModelKind,
+}
+
+impl Default for TradeoffOptions {
+    fn default() -> Self {
+        TradeoffOptions { levels: Vec::new(), dtau_max: 0.4, model: ModelKind::Nonlinear }
+    }
+}
+
+fn tradeoff(c: &Crane, cmd: &ScriptCommand, opts: &Map, progress: bool) -> RResult<Array> {
+    let o = read(TradeoffOptions::default(), opts, "tradeoff options")?;
+    let levels = if o.levels.is_empty() { vec![c.0.level] } else { o.levels };
+    let curves =
+        study::tradeoff(&c.0, &levels, &cmd.0, o.dtau_max, o.model, progress.into()).map_err(study_err)?;
+    Ok(curves
+        .into_iter()
+        .map(|cv| {
+            let pts = &cv.points;
+            map([
+                ("h", cv.level.into()),
+                ("torb_T", cv.torb_duration.into()),
+                ("torb_psi", cv.torb_psi_mm.into()),
+                ("dtau", floats(pts.iter().map(|p| p.dtau))),
+                ("t_a", floats(pts.iter().map(|p| p.accel_end))),
+                ("T", floats(pts.iter().map(|p| p.duration))),
+                ("psi", floats(pts.iter().map(|p| p.psi_mm))),
+                ("reduction", floats(pts.iter().map(|p| p.reduction_percent))),
+                ("residual", floats(pts.iter().map(|p| p.residual))),
+            ])
+        })
+        .collect())
+}
+
+#[derive(Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+struct ModelOption {
+    model: ModelKind,
+}
+
+fn unmodelled_modes(c: &Crane, cmd: &ScriptCommand, n: &Array, opts: &Map, progress: bool) -> RResult<Array> {
+    let o = read(ModelOption::default(), opts, "unmodelled_modes options")?;
+    let n_designs = n
+        .iter()
+        .map(|v| match v.as_int() {
+            Ok(k) if k > 0 => Ok(k as usize),
+            _ => fail(format!("n_design must be a positive integer, got {v} ({})", v.type_name())),
+        })
+        .collect::<RResult<Vec<usize>>>()?;
+    let rows =
+        study::unmodelled_modes(&c.0, &cmd.0, &n_designs, o.model, progress.into()).map_err(study_err)?;
+    Ok(rows
+        .into_iter()
+        .map(|r| {
+            map([
+                ("n_design", (r.n_design as rhai::INT).into()),
+                ("dtau", r.dtau.into()),
+                ("t_a", r.accel_end.into()),
+                ("T", r.duration.into()),
+                ("psi", r.psi_mm.into()),
+                ("residual", r.residual.into()),
+                ("residual_percent", r.residual_percent.into()),
+            ])
+        })
+        .collect())
+}
+
+fn compare(c: &Crane, cases: &Array) -> RResult<Array> {
+    let cases = labelled_commands(cases)?;
+    let specs: Vec<DesignSpec> = cases.iter().map(|(_, s)| s.clone()).collect();
+    let reports = study::compare(&c.0, &specs).map_err(study_err)?;
+    Ok(reports
+        .into_iter()
+        .zip(cases)
+        .map(|(r, (label, _))| {
+            map([
+                ("label", label.into()),
+                ("command", r.kind.name().into()),
+                ("T", r.duration.into()),
+                ("t_a", r.accel_end.into()),
+                ("psi", r.psi_mm.into()),
+                ("residual", r.residual.into()),
+                ("linear_residual", r.linear_residual.into()),
+                ("residual_percent", r.residual_percent.into()),
+                ("peak_accel", r.peak_accel.into()),
+            ])
+        })
+        .collect())
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct WallForceOptions {
+    t_end: f64,
+    dt_out: f64,
+    model: ModelKind,
+}
+
+impl Default for WallForceOptions {
+    fn default() -> Self {
+        WallForceOptions { t_end: 8.0, dt_out: 2e-3, model: ModelKind::Nonlinear }
+    }
+}
+
+fn wall_force(c: &Crane, cases: &Array, opts: &Map, progress: bool) -> RResult<Array> {
+    let o = read(WallForceOptions::default(), opts, "wall_force options")?;
+    let cases = labelled_commands(cases)?;
+    let specs: Vec<DesignSpec> = cases.iter().map(|(_, s)| s.clone()).collect();
+    let runs =
+        study::wall_force(&c.0, &specs, o.t_end, o.dt_out, o.model, progress.into()).map_err(study_err)?;
+    Ok(runs
+        .into_iter()
+        .zip(cases)
+        .map(|(w, (label, _))| {
+            map([
+                ("label", label.into()),
+                ("command", w.kind.name().into()),
+                ("T", w.duration.into()),
+                ("t", floats(w.t)),
+                ("force", floats(w.force)),
+                ("peak", w.peak.into()),
+                ("residual_peak", w.residual_peak.into()),
+            ])
+        })
+        .collect())
+}
+
+#[derive(Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+struct CurveSpec {
+    label: String,
+    x: Vec<f64>,
+    y: Vec<f64>,
+    dashed: bool,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+struct PanelSpec {
+    title: String,
+    x_label: String,
+    y_label: String,
+    curves: Vec<CurveSpec>,
+    /// A dashed reference line at this y (e.g. the 5 % band), labelled `hline_label`.
+    hline: Option<f64>,
+    hline_label: String,
+    y_range: Option<[f64; 2]>,
+}
+
+#[derive(Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+struct PlotOptions {
+    title: String,
+    layout: Option<[usize; 2]>,
+}
+
+fn panel(spec: PanelSpec, k: usize) -> RResult<Panel> {
+    let series = spec
+        .curves
+        .into_iter()
+        .map(|c| {
+            if c.x.len() != c.y.len() {
+                return fail(format!(
+                    "panel {k}, curve {:?}: x has {} values but y has {}",
+                    c.label,
+                    c.x.len(),
+                    c.y.len()
+                ));
+            }
+            Ok(Series { label: c.label, points: c.x.into_iter().zip(c.y).collect(), dashed: c.dashed })
+        })
+        .collect::<RResult<Vec<Series>>>()?;
+    let hline_label = if spec.hline_label.is_empty() { "reference".to_string() } else { spec.hline_label };
+    Ok(Panel {
+        title: spec.title,
+        x_desc: spec.x_label,
+        y_desc: spec.y_label,
+        series,
+        hlines: spec.hline.map(|y| (hline_label, y)).into_iter().collect(),
+        y_range: spec.y_range.map(|[a, b]| (a, b)),
+    })
+}
+
+/// `plot_curves(what, path, opts)`: `what` is an array of panels (maps with `curves`) or
+/// of curves (maps with `x` and `y`, drawn as one panel).
+fn plot_curves(out: &OutputDir, what: &Array, path: &str, opts: &Map) -> RResult<()> {
+    let o = read(PlotOptions::default(), opts, "plot_curves options")?;
+    let one_panel =
+        what.iter().all(|v| v.clone().try_cast::<Map>().is_some_and(|m| !m.contains_key("curves")));
+    let json = serde_json::Value::Array(what.iter().map(to_json).collect::<RResult<_>>()?);
+    let specs: Vec<PanelSpec> = if one_panel {
+        let curves = serde_json::from_value(json).or_else(|e| fail(format!("plot_curves curves: {e}")))?;
+        vec![PanelSpec { curves, ..PanelSpec::default() }]
+    } else {
+        serde_json::from_value(json).or_else(|e| fail(format!("plot_curves panels: {e}")))?
+    };
+    let grid = specs.into_iter().enumerate().map(|(k, s)| panel(s, k)).collect::<RResult<Vec<Panel>>>()?;
+    let layout = o.layout.map(|[r, c]| (r, c)).unwrap_or(match grid.len() {
+        0..=3 => (1, grid.len().max(1)),
+        4 => (2, 2),
+        n => (n.div_ceil(3), 3),
+    });
+    if layout.0 * layout.1 < grid.len() {
+        return fail(format!(
+            "layout {layout:?} has room for {} panels, not {}",
+            layout.0 * layout.1,
+            grid.len()
+        ));
+    }
+    let file = out.resolve(path).or_else(fail)?;
+    panels(&file, &o.title, &grid, layout).or_else(|e| fail(e.to_string()))
+}
+
+/// Registers the study functions (sweeps show a progress bar when `progress`).
+pub fn register(engine: &mut Engine, out: OutputDir, progress: bool) {
+    engine
+        .register_fn("sensitivity", move |c: Crane, cases: Array| {
+            sensitivity(&c, &cases, &Map::new(), progress)
+        })
+        .register_fn("sensitivity", move |c: Crane, cases: Array, o: Map| {
+            sensitivity(&c, &cases, &o, progress)
+        })
+        .register_fn("initial_disturbance", move |c: Crane, cmd: ScriptCommand| {
+            initial_disturbance(&c, &cmd, &Map::new(), progress)
+        })
+        .register_fn("initial_disturbance", move |c: Crane, cmd: ScriptCommand, o: Map| {
+            initial_disturbance(&c, &cmd, &o, progress)
+        })
+        .register_fn("tradeoff", move |c: Crane, cmd: ScriptCommand| {
+            tradeoff(&c, &cmd, &Map::new(), progress)
+        })
+        .register_fn("tradeoff", move |c: Crane, cmd: ScriptCommand, o: Map| tradeoff(&c, &cmd, &o, progress))
+        .register_fn("unmodelled_modes", move |c: Crane, cmd: ScriptCommand, n: Array| {
+            unmodelled_modes(&c, &cmd, &n, &Map::new(), progress)
+        })
+        .register_fn("unmodelled_modes", move |c: Crane, cmd: ScriptCommand, n: Array, o: Map| {
+            unmodelled_modes(&c, &cmd, &n, &o, progress)
+        })
+        .register_fn("wall_force", move |c: Crane, cases: Array| {
+            wall_force(&c, &cases, &Map::new(), progress)
+        })
+        .register_fn("wall_force", move |c: Crane, cases: Array, o: Map| wall_force(&c, &cases, &o, progress))
+        .register_fn("compare", |c: Crane, cases: Array| compare(&c, &cases));
+    let o = out.clone();
+    engine
+        .register_fn("plot_curves", move |what: Array, path: &str| plot_curves(&o, &what, path, &Map::new()));
+    engine.register_fn("plot_curves", move |what: Array, path: &str, opts: Map| {
+        plot_curves(&out, &what, path, &opts)
+    });
+}
