@@ -1,10 +1,13 @@
-//! Speed of the core: the MSIC design solve, the smallest-Δτ scan, and a
-//! full nonlinear simulation with 1 ms output.
+//! Speed of the core: the MSIC design solve, the smallest-Δτ scan, a full
+//! nonlinear simulation with 1 ms output, and a sensitivity sweep on all cores
+//! (throughput in runs per second: each run designs nothing new, simulates one
+//! command on one plant to its end and reads its residual).
 
 use crane::command::{Decel, DesignSpec, Limits, MsicDesigner, plan};
 use crane::model::{Equivalent, ModelKind, Params, Plant};
 use crane::sim::{Drive, Simulation, Tolerances};
-use criterion::{Criterion, criterion_group, criterion_main};
+use crane::study::{Progress, Varied, sensitivity};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
 
 fn params(n: usize) -> Params {
@@ -59,5 +62,36 @@ fn nonlinear_simulation(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, design_solve, smallest_dtau_scan, nonlinear_simulation);
+/// The Fig. 13 sweep of one depth: 25 ratios, three MSIC lengths and ZV, plus TORB on each plant.
+fn sensitivity_sweep(c: &mut Criterion) {
+    let ratios: Vec<f64> = (0..=24).map(|k| 0.7 + 0.025 * k as f64).collect();
+    let mut g = c.benchmark_group("sensitivity_sweep");
+    g.sample_size(10);
+    for n in [1, 5] {
+        let p = Params { n_modes: n, ..Params::default() };
+        let smallest = plan(&p, &DesignSpec::default(), &[]).unwrap().dtau;
+        let mut cases: Vec<(String, DesignSpec)> = [1.0, 1.25, 1.5]
+            .iter()
+            .map(|f| {
+                let dtau = (f * smallest * 100.0_f64).round() / 100.0;
+                (format!("MSIC {dtau}"), DesignSpec { dtau, ..DesignSpec::default() })
+            })
+            .collect();
+        cases.push((
+            "ZV".into(),
+            DesignSpec { command: crane::command::CommandKind::Zv, ..DesignSpec::default() },
+        ));
+        let runs = (cases.len() + 1) * ratios.len();
+        g.throughput(Throughput::Elements(runs as u64));
+        g.bench_function(format!("n={n}_{runs}_runs"), |b| {
+            b.iter(|| {
+                sensitivity(&p, Varied::Level, &ratios, &cases, ModelKind::Nonlinear, Progress::Hidden)
+                    .unwrap()
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, design_solve, smallest_dtau_scan, nonlinear_simulation, sensitivity_sweep);
 criterion_main!(benches);

@@ -62,3 +62,18 @@ fn run_executes_a_script_into_its_output_directory() {
     assert!(out.contains("Table 2"), "{out}");
     assert!(dir.join("table2.csv").is_file());
 }
+
+#[test]
+fn run_quick_runs_a_study_on_its_reduced_grid() {
+    let dir = std::env::temp_dir().join(format!("crane-cli-quick-{}", std::process::id()));
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/tradeoff.rhai");
+    let (ok, out, err) = crane(&["run", script, "--quick", "--out", dir.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    assert!(out.contains("reduction"), "{out}");
+    // the reduced grid has two depths (h/W = 0.1 and 0.6), the full one five
+    let csv = std::fs::read_to_string(dir.join("tradeoff.csv")).unwrap();
+    let depths: std::collections::BTreeSet<&str> =
+        csv.lines().skip(1).filter_map(|l| l.split(',').next()).collect();
+    assert_eq!(depths.len(), 2, "{csv}");
+    assert!(dir.join("tradeoff.png").is_file());
+}
