@@ -4,7 +4,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="crane"
-  guid="{c5c7ccc5-6a3e-1bcf-101e-446ef5098821}"
+  guid="{f8511210-f881-7e3c-e197-0ea9b7e0a566}"
   description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
   version="0.1.0"
   license="MIT OR Apache-2.0"
@@ -76,6 +76,7 @@
         <Item name="ei" value="10" description="extra-insensitive shaper (v_tol) per coupled mode, convolved, applied to TORB"/>
         <Item name="ei2" value="11" description="two-hump EI shaper (v_tol) per coupled mode, convolved, applied to TORB"/>
         <Item name="mzv" value="12" description="modified ZV shaper per coupled mode (shaper_modes), convolved, applied to TORB"/>
+        <Item name="robust" value="13" description="robust spill-limited stage on the dtau_grid sampling grid: worst residual over depths h(1 +- robust_h) and cable lengths a(1 +- robust_a) minimised by a cone program"/>
       </Enumeration>
     </SimpleType>
     <SimpleType name="DecelKind" description="Deceleration stage of the MSIC">
@@ -163,7 +164,7 @@
       <Real unit="m" start="0"/>
     </ScalarVariable>
     <!-- index 17 -->
-    <ScalarVariable name="command" valueReference="16" description="Jib command: torb, msic, external (the input u_acc_ext), or a comparison command: sine, zvmm, tozv, zv, zvd, zvdd, ei, ei2, mzv" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="command" valueReference="16" description="Jib command: torb, msic, external (the input u_acc_ext), a comparison command: sine, zvmm, tozv, zv, zvd, zvdd, ei, ei2, mzv, or robust" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="CommandKind" start="2"/>
     </ScalarVariable>
     <!-- index 18 -->
@@ -179,726 +180,744 @@
       <Real unit="1" start="0.05"/>
     </ScalarVariable>
     <!-- index 21 -->
-    <ScalarVariable name="dtau" valueReference="20" description="MSIC step length (0: the smallest feasible multiple of dtau_grid)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" start="0"/>
+    <ScalarVariable name="robust_h" valueReference="20" description="robust: relative range of liquid depths the command is robust to, h(1 - robust_h)..h(1 + robust_h) (0 &lt;= robust_h &lt; 0.9)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" start="0.3"/>
     </ScalarVariable>
     <!-- index 22 -->
-    <ScalarVariable name="dtau_grid" valueReference="21" description="Grid of the smallest-feasible step-length scan (the actuator&apos;s sampling time)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" start="0.01"/>
+    <ScalarVariable name="robust_a" valueReference="21" description="robust: relative range of cable lengths, a(1 - robust_a)..a(1 + robust_a) (0 &lt;= robust_a &lt; 0.9)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" start="0"/>
     </ScalarVariable>
     <!-- index 23 -->
-    <ScalarVariable name="decel" valueReference="22" description="MSIC deceleration stage: negated (-A_1..-A_m) or mirrored (-A_m..-A_1)" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="DecelKind" start="1"/>
+    <ScalarVariable name="robust_samples" valueReference="22" description="robust: sampled plants per range [-], 1..25" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="25" start="7"/>
     </ScalarVariable>
     <!-- index 24 -->
-    <ScalarVariable name="model" valueReference="23" description="Plant equations: nonlinear (3a, 3b) or linear (5a, 5b)" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="ModelKind" start="1"/>
+    <ScalarVariable name="robust_tol" valueReference="23" description="robust with t_a_target = 0: worst-case residual allowed, fraction of TORB&apos;s (0 &lt; robust_tol &lt;= 1)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" start="0.05"/>
     </ScalarVariable>
     <!-- index 25 -->
-    <ScalarVariable name="replan" valueReference="24" description="Design the MSIC to cancel the initial state as well (false: design from rest, the initial disturbance stays)" causality="parameter" variability="fixed" initial="exact">
-      <Boolean start="false"/>
-    </ScalarVariable>
-    <!-- index 26 -->
-    <ScalarVariable name="maneuver" valueReference="25" description="Maneuver script (rhai) whose legs drive the jib: a file in the unit&apos;s resources/ (e.g. pick_place.rhai) or an absolute path; empty: one move over d with command" causality="parameter" variability="fixed" initial="exact">
-      <String start=""/>
-    </ScalarVariable>
-    <!-- index 27 -->
-    <ScalarVariable name="theta_0" valueReference="26" description="Initial swing angle" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" start="0"/>
-    </ScalarVariable>
-    <!-- index 28 -->
-    <ScalarVariable name="theta_dot_0" valueReference="27" description="Initial swing rate" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" start="0"/>
-    </ScalarVariable>
-    <!-- index 29 -->
-    <ScalarVariable name="q1_0" valueReference="28" description="Initial displacement of sloshing mode 1" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="spill_max" valueReference="24" description="robust: limit on the nominal wall wave height |delta| during the move (0: none)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0"/>
     </ScalarVariable>
+    <!-- index 26 -->
+    <ScalarVariable name="t_a_target" valueReference="25" description="robust: acceleration stage length (0: the shortest whose worst case is within robust_tol)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0"/>
+    </ScalarVariable>
+    <!-- index 27 -->
+    <ScalarVariable name="dtau" valueReference="26" description="MSIC step length (0: the smallest feasible multiple of dtau_grid)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0"/>
+    </ScalarVariable>
+    <!-- index 28 -->
+    <ScalarVariable name="dtau_grid" valueReference="27" description="Grid of the smallest-feasible step-length scan (the actuator&apos;s sampling time)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0.01"/>
+    </ScalarVariable>
+    <!-- index 29 -->
+    <ScalarVariable name="decel" valueReference="28" description="MSIC deceleration stage: negated (-A_1..-A_m) or mirrored (-A_m..-A_1)" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="DecelKind" start="1"/>
+    </ScalarVariable>
     <!-- index 30 -->
-    <ScalarVariable name="rtol" valueReference="29" description="Relative tolerance of the Dormand-Prince 5(4) integrator (absolute tolerance 1e-12)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="1" start="1e-9"/>
+    <ScalarVariable name="model" valueReference="29" description="Plant equations: nonlinear (3a, 3b) or linear (5a, 5b)" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="ModelKind" start="1"/>
     </ScalarVariable>
     <!-- index 31 -->
-    <ScalarVariable name="u_acc_ext" valueReference="30" description="Jib acceleration when command = external, held constant over each communication step" causality="input" variability="continuous">
-      <Real unit="m/s2" start="0"/>
+    <ScalarVariable name="replan" valueReference="30" description="Design the MSIC to cancel the initial state as well (false: design from rest, the initial disturbance stays)" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
     </ScalarVariable>
     <!-- index 32 -->
-    <ScalarVariable name="x" valueReference="31" description="Jib position" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+    <ScalarVariable name="maneuver" valueReference="31" description="Maneuver script (rhai) whose legs drive the jib: a file in the unit&apos;s resources/ (e.g. pick_place.rhai) or an absolute path; empty: one move over d with command" causality="parameter" variability="fixed" initial="exact">
+      <String start=""/>
     </ScalarVariable>
     <!-- index 33 -->
-    <ScalarVariable name="v" valueReference="32" description="Jib velocity" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m/s"/>
+    <ScalarVariable name="theta_0" valueReference="32" description="Initial swing angle" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" start="0"/>
     </ScalarVariable>
     <!-- index 34 -->
-    <ScalarVariable name="u_acc" valueReference="33" description="Jib acceleration" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m/s2"/>
+    <ScalarVariable name="theta_dot_0" valueReference="33" description="Initial swing rate" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="0"/>
     </ScalarVariable>
     <!-- index 35 -->
-    <ScalarVariable name="theta" valueReference="34" description="Swing angle of the container" causality="output" variability="continuous" initial="calculated">
-      <Real unit="rad"/>
+    <ScalarVariable name="q1_0" valueReference="34" description="Initial displacement of sloshing mode 1" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="0"/>
     </ScalarVariable>
     <!-- index 36 -->
-    <ScalarVariable name="theta_dot" valueReference="35" description="Swing rate of the container" causality="output" variability="continuous" initial="calculated">
-      <Real unit="rad/s"/>
+    <ScalarVariable name="rtol" valueReference="35" description="Relative tolerance of the Dormand-Prince 5(4) integrator (absolute tolerance 1e-12)" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="1" start="1e-9"/>
     </ScalarVariable>
     <!-- index 37 -->
-    <ScalarVariable name="delta" valueReference="36" description="Wave height at the wall, sum of q_i (eq. 2)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+    <ScalarVariable name="u_acc_ext" valueReference="36" description="Jib acceleration when command = external, held constant over each communication step" causality="input" variability="continuous">
+      <Real unit="m/s2" start="0"/>
     </ScalarVariable>
     <!-- index 38 -->
-    <ScalarVariable name="F_wall" valueReference="37" description="Sloshing force on the wall, m_f g sin(theta) + (1/2) sum(k_i q_i + c_i q_dot_i) (eq. 11)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="N"/>
+    <ScalarVariable name="x" valueReference="37" description="Jib position" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
     </ScalarVariable>
     <!-- index 39 -->
-    <ScalarVariable name="vib_amp" valueReference="38" description="Residual vibration amplitude of the current state (eq. 15): sqrt(theta^2 + (theta_dot/omega_n1)^2) + (1/h) sum sqrt(q_i^2 + (q_dot_i/omega_n,i+1)^2)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="1"/>
+    <ScalarVariable name="v" valueReference="38" description="Jib velocity" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 40 -->
-    <ScalarVariable name="psi" valueReference="39" description="RMS of delta over [0, min(t, t_a)] (over the whole run so far for command = external)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="mm"/>
+    <ScalarVariable name="u_acc" valueReference="39" description="Jib acceleration" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 41 -->
-    <ScalarVariable name="q[1]" valueReference="40" description="Displacement of sloshing mode 1 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+    <ScalarVariable name="theta" valueReference="40" description="Swing angle of the container" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
     </ScalarVariable>
     <!-- index 42 -->
-    <ScalarVariable name="q[2]" valueReference="41" description="Displacement of sloshing mode 2 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+    <ScalarVariable name="theta_dot" valueReference="41" description="Swing rate of the container" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 43 -->
-    <ScalarVariable name="q[3]" valueReference="42" description="Displacement of sloshing mode 3 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="delta" valueReference="42" description="Wave height at the wall, sum of q_i (eq. 2)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 44 -->
-    <ScalarVariable name="q[4]" valueReference="43" description="Displacement of sloshing mode 4 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+    <ScalarVariable name="F_wall" valueReference="43" description="Sloshing force on the wall, m_f g sin(theta) + (1/2) sum(k_i q_i + c_i q_dot_i) (eq. 11)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
     </ScalarVariable>
     <!-- index 45 -->
-    <ScalarVariable name="q[5]" valueReference="44" description="Displacement of sloshing mode 5 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+    <ScalarVariable name="vib_amp" valueReference="44" description="Residual vibration amplitude of the current state (eq. 15): sqrt(theta^2 + (theta_dot/omega_n1)^2) + (1/h) sum sqrt(q_i^2 + (q_dot_i/omega_n,i+1)^2)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1"/>
     </ScalarVariable>
     <!-- index 46 -->
-    <ScalarVariable name="q[6]" valueReference="45" description="Displacement of sloshing mode 6 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+    <ScalarVariable name="psi" valueReference="45" description="RMS of delta over [0, min(t, t_a)] (over the whole run so far for command = external)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="mm"/>
     </ScalarVariable>
     <!-- index 47 -->
-    <ScalarVariable name="q[7]" valueReference="46" description="Displacement of sloshing mode 7 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[1]" valueReference="46" description="Displacement of sloshing mode 1 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 48 -->
-    <ScalarVariable name="q[8]" valueReference="47" description="Displacement of sloshing mode 8 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[2]" valueReference="47" description="Displacement of sloshing mode 2 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 49 -->
-    <ScalarVariable name="q[9]" valueReference="48" description="Displacement of sloshing mode 9 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[3]" valueReference="48" description="Displacement of sloshing mode 3 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 50 -->
-    <ScalarVariable name="q[10]" valueReference="49" description="Displacement of sloshing mode 10 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[4]" valueReference="49" description="Displacement of sloshing mode 4 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 51 -->
-    <ScalarVariable name="q[11]" valueReference="50" description="Displacement of sloshing mode 11 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[5]" valueReference="50" description="Displacement of sloshing mode 5 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 52 -->
-    <ScalarVariable name="q[12]" valueReference="51" description="Displacement of sloshing mode 12 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[6]" valueReference="51" description="Displacement of sloshing mode 6 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 53 -->
-    <ScalarVariable name="q[13]" valueReference="52" description="Displacement of sloshing mode 13 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[7]" valueReference="52" description="Displacement of sloshing mode 7 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 54 -->
-    <ScalarVariable name="q[14]" valueReference="53" description="Displacement of sloshing mode 14 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[8]" valueReference="53" description="Displacement of sloshing mode 8 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 55 -->
-    <ScalarVariable name="q[15]" valueReference="54" description="Displacement of sloshing mode 15 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[9]" valueReference="54" description="Displacement of sloshing mode 9 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 56 -->
-    <ScalarVariable name="q[16]" valueReference="55" description="Displacement of sloshing mode 16 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[10]" valueReference="55" description="Displacement of sloshing mode 10 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 57 -->
-    <ScalarVariable name="q[17]" valueReference="56" description="Displacement of sloshing mode 17 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[11]" valueReference="56" description="Displacement of sloshing mode 11 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 58 -->
-    <ScalarVariable name="q[18]" valueReference="57" description="Displacement of sloshing mode 18 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[12]" valueReference="57" description="Displacement of sloshing mode 12 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 59 -->
-    <ScalarVariable name="q[19]" valueReference="58" description="Displacement of sloshing mode 19 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[13]" valueReference="58" description="Displacement of sloshing mode 13 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 60 -->
-    <ScalarVariable name="q[20]" valueReference="59" description="Displacement of sloshing mode 20 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[14]" valueReference="59" description="Displacement of sloshing mode 14 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 61 -->
-    <ScalarVariable name="q[21]" valueReference="60" description="Displacement of sloshing mode 21 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[15]" valueReference="60" description="Displacement of sloshing mode 15 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 62 -->
-    <ScalarVariable name="q[22]" valueReference="61" description="Displacement of sloshing mode 22 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[16]" valueReference="61" description="Displacement of sloshing mode 16 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 63 -->
-    <ScalarVariable name="q[23]" valueReference="62" description="Displacement of sloshing mode 23 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[17]" valueReference="62" description="Displacement of sloshing mode 17 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 64 -->
-    <ScalarVariable name="q[24]" valueReference="63" description="Displacement of sloshing mode 24 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[18]" valueReference="63" description="Displacement of sloshing mode 18 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 65 -->
-    <ScalarVariable name="q[25]" valueReference="64" description="Displacement of sloshing mode 25 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[19]" valueReference="64" description="Displacement of sloshing mode 19 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 66 -->
-    <ScalarVariable name="q[26]" valueReference="65" description="Displacement of sloshing mode 26 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[20]" valueReference="65" description="Displacement of sloshing mode 20 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 67 -->
-    <ScalarVariable name="q[27]" valueReference="66" description="Displacement of sloshing mode 27 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[21]" valueReference="66" description="Displacement of sloshing mode 21 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 68 -->
-    <ScalarVariable name="q[28]" valueReference="67" description="Displacement of sloshing mode 28 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[22]" valueReference="67" description="Displacement of sloshing mode 22 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 69 -->
-    <ScalarVariable name="q[29]" valueReference="68" description="Displacement of sloshing mode 29 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[23]" valueReference="68" description="Displacement of sloshing mode 23 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 70 -->
-    <ScalarVariable name="q[30]" valueReference="69" description="Displacement of sloshing mode 30 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[24]" valueReference="69" description="Displacement of sloshing mode 24 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 71 -->
-    <ScalarVariable name="q_dot[1]" valueReference="70" description="Rate of sloshing mode 1 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m/s"/>
+    <ScalarVariable name="q[25]" valueReference="70" description="Displacement of sloshing mode 25 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
     </ScalarVariable>
     <!-- index 72 -->
-    <ScalarVariable name="q_dot[2]" valueReference="71" description="Rate of sloshing mode 2 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m/s"/>
+    <ScalarVariable name="q[26]" valueReference="71" description="Displacement of sloshing mode 26 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
     </ScalarVariable>
     <!-- index 73 -->
-    <ScalarVariable name="q_dot[3]" valueReference="72" description="Rate of sloshing mode 3 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m/s"/>
+    <ScalarVariable name="q[27]" valueReference="72" description="Displacement of sloshing mode 27 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
     </ScalarVariable>
     <!-- index 74 -->
-    <ScalarVariable name="q_dot[4]" valueReference="73" description="Rate of sloshing mode 4 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m/s"/>
+    <ScalarVariable name="q[28]" valueReference="73" description="Displacement of sloshing mode 28 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
     </ScalarVariable>
     <!-- index 75 -->
-    <ScalarVariable name="q_dot[5]" valueReference="74" description="Rate of sloshing mode 5 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m/s"/>
+    <ScalarVariable name="q[29]" valueReference="74" description="Displacement of sloshing mode 29 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
     </ScalarVariable>
     <!-- index 76 -->
-    <ScalarVariable name="q_dot[6]" valueReference="75" description="Rate of sloshing mode 6 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m/s"/>
+    <ScalarVariable name="q[30]" valueReference="75" description="Displacement of sloshing mode 30 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
     </ScalarVariable>
     <!-- index 77 -->
-    <ScalarVariable name="q_dot[7]" valueReference="76" description="Rate of sloshing mode 7 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_dot[1]" valueReference="76" description="Rate of sloshing mode 1 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 78 -->
-    <ScalarVariable name="q_dot[8]" valueReference="77" description="Rate of sloshing mode 8 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_dot[2]" valueReference="77" description="Rate of sloshing mode 2 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 79 -->
-    <ScalarVariable name="q_dot[9]" valueReference="78" description="Rate of sloshing mode 9 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_dot[3]" valueReference="78" description="Rate of sloshing mode 3 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 80 -->
-    <ScalarVariable name="q_dot[10]" valueReference="79" description="Rate of sloshing mode 10 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_dot[4]" valueReference="79" description="Rate of sloshing mode 4 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 81 -->
-    <ScalarVariable name="q_dot[11]" valueReference="80" description="Rate of sloshing mode 11 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_dot[5]" valueReference="80" description="Rate of sloshing mode 5 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 82 -->
-    <ScalarVariable name="q_dot[12]" valueReference="81" description="Rate of sloshing mode 12 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_dot[6]" valueReference="81" description="Rate of sloshing mode 6 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 83 -->
-    <ScalarVariable name="q_dot[13]" valueReference="82" description="Rate of sloshing mode 13 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_dot[7]" valueReference="82" description="Rate of sloshing mode 7 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 84 -->
-    <ScalarVariable name="q_dot[14]" valueReference="83" description="Rate of sloshing mode 14 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_dot[8]" valueReference="83" description="Rate of sloshing mode 8 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 85 -->
-    <ScalarVariable name="q_dot[15]" valueReference="84" description="Rate of sloshing mode 15 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_dot[9]" valueReference="84" description="Rate of sloshing mode 9 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 86 -->
-    <ScalarVariable name="q_dot[16]" valueReference="85" description="Rate of sloshing mode 16 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_dot[10]" valueReference="85" description="Rate of sloshing mode 10 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 87 -->
-    <ScalarVariable name="q_dot[17]" valueReference="86" description="Rate of sloshing mode 17 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_dot[11]" valueReference="86" description="Rate of sloshing mode 11 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 88 -->
-    <ScalarVariable name="q_dot[18]" valueReference="87" description="Rate of sloshing mode 18 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_dot[12]" valueReference="87" description="Rate of sloshing mode 12 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 89 -->
-    <ScalarVariable name="q_dot[19]" valueReference="88" description="Rate of sloshing mode 19 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_dot[13]" valueReference="88" description="Rate of sloshing mode 13 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 90 -->
-    <ScalarVariable name="q_dot[20]" valueReference="89" description="Rate of sloshing mode 20 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_dot[14]" valueReference="89" description="Rate of sloshing mode 14 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 91 -->
-    <ScalarVariable name="q_dot[21]" valueReference="90" description="Rate of sloshing mode 21 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_dot[15]" valueReference="90" description="Rate of sloshing mode 15 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 92 -->
-    <ScalarVariable name="q_dot[22]" valueReference="91" description="Rate of sloshing mode 22 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_dot[16]" valueReference="91" description="Rate of sloshing mode 16 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 93 -->
-    <ScalarVariable name="q_dot[23]" valueReference="92" description="Rate of sloshing mode 23 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_dot[17]" valueReference="92" description="Rate of sloshing mode 17 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 94 -->
-    <ScalarVariable name="q_dot[24]" valueReference="93" description="Rate of sloshing mode 24 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_dot[18]" valueReference="93" description="Rate of sloshing mode 18 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 95 -->
-    <ScalarVariable name="q_dot[25]" valueReference="94" description="Rate of sloshing mode 25 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_dot[19]" valueReference="94" description="Rate of sloshing mode 19 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 96 -->
-    <ScalarVariable name="q_dot[26]" valueReference="95" description="Rate of sloshing mode 26 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_dot[20]" valueReference="95" description="Rate of sloshing mode 20 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 97 -->
-    <ScalarVariable name="q_dot[27]" valueReference="96" description="Rate of sloshing mode 27 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_dot[21]" valueReference="96" description="Rate of sloshing mode 21 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 98 -->
-    <ScalarVariable name="q_dot[28]" valueReference="97" description="Rate of sloshing mode 28 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_dot[22]" valueReference="97" description="Rate of sloshing mode 22 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 99 -->
-    <ScalarVariable name="q_dot[29]" valueReference="98" description="Rate of sloshing mode 29 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_dot[23]" valueReference="98" description="Rate of sloshing mode 23 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 100 -->
-    <ScalarVariable name="q_dot[30]" valueReference="99" description="Rate of sloshing mode 30 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_dot[24]" valueReference="99" description="Rate of sloshing mode 24 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 101 -->
-    <ScalarVariable name="T" valueReference="100" description="Duration of the command (0 for command = external)" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="s"/>
+    <ScalarVariable name="q_dot[25]" valueReference="100" description="Rate of sloshing mode 25 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 102 -->
-    <ScalarVariable name="t_a" valueReference="101" description="End of the acceleration stage (0 for command = external)" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="s"/>
+    <ScalarVariable name="q_dot[26]" valueReference="101" description="Rate of sloshing mode 26 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 103 -->
-    <ScalarVariable name="dtau_used" valueReference="102" description="Step length of the acceleration stage (TORB: v_max/a_max; sine: the fitted MSIC&apos;s; 0 for external, tozv and the shaped commands zvmm, zv, zvd, zvdd, ei, ei2, mzv, which have no equal steps)" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="s"/>
+    <ScalarVariable name="q_dot[27]" valueReference="102" description="Rate of sloshing mode 27 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 104 -->
-    <ScalarVariable name="steps" valueReference="103" description="Number m of acceleration steps (MSIC: 2 n_design + 3; TORB: 1; sine: the 63 of the fitted 30-mode MSIC; external, tozv and the shaped commands: 0) [-]" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Integer min="0" max="63"/>
+    <ScalarVariable name="q_dot[28]" valueReference="103" description="Rate of sloshing mode 28 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 105 -->
-    <ScalarVariable name="A[1]" valueReference="104" description="Amplitude of acceleration step 1 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="m/s2"/>
+    <ScalarVariable name="q_dot[29]" valueReference="104" description="Rate of sloshing mode 29 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 106 -->
-    <ScalarVariable name="A[2]" valueReference="105" description="Amplitude of acceleration step 2 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="m/s2"/>
+    <ScalarVariable name="q_dot[30]" valueReference="105" description="Rate of sloshing mode 30 (0 beyond n_modes)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 107 -->
-    <ScalarVariable name="A[3]" valueReference="106" description="Amplitude of acceleration step 3 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="m/s2"/>
+    <ScalarVariable name="T" valueReference="106" description="Duration of the command (0 for command = external)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="s"/>
     </ScalarVariable>
     <!-- index 108 -->
-    <ScalarVariable name="A[4]" valueReference="107" description="Amplitude of acceleration step 4 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="m/s2"/>
+    <ScalarVariable name="t_a" valueReference="107" description="End of the acceleration stage (0 for command = external)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="s"/>
     </ScalarVariable>
     <!-- index 109 -->
-    <ScalarVariable name="A[5]" valueReference="108" description="Amplitude of acceleration step 5 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="m/s2"/>
+    <ScalarVariable name="dtau_used" valueReference="108" description="Step length of the acceleration stage (TORB: v_max/a_max; sine: the fitted MSIC&apos;s; robust: dtau_grid; 0 for external, tozv and the shaped commands zvmm, zv, zvd, zvdd, ei, ei2, mzv, which have no equal steps)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="s"/>
     </ScalarVariable>
     <!-- index 110 -->
-    <ScalarVariable name="A[6]" valueReference="109" description="Amplitude of acceleration step 6 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="m/s2"/>
+    <ScalarVariable name="steps" valueReference="109" description="Number m of acceleration steps (MSIC: 2 n_design + 3; TORB: 1; sine: the 63 of the fitted 30-mode MSIC; robust: t_a/dtau_grid, the first 63 in A[k]; external, tozv and the shaped commands: 0) [-]" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Integer min="0" max="2147483647"/>
     </ScalarVariable>
     <!-- index 111 -->
-    <ScalarVariable name="A[7]" valueReference="110" description="Amplitude of acceleration step 7 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[1]" valueReference="110" description="Amplitude of acceleration step 1 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 112 -->
-    <ScalarVariable name="A[8]" valueReference="111" description="Amplitude of acceleration step 8 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[2]" valueReference="111" description="Amplitude of acceleration step 2 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 113 -->
-    <ScalarVariable name="A[9]" valueReference="112" description="Amplitude of acceleration step 9 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[3]" valueReference="112" description="Amplitude of acceleration step 3 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 114 -->
-    <ScalarVariable name="A[10]" valueReference="113" description="Amplitude of acceleration step 10 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[4]" valueReference="113" description="Amplitude of acceleration step 4 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 115 -->
-    <ScalarVariable name="A[11]" valueReference="114" description="Amplitude of acceleration step 11 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[5]" valueReference="114" description="Amplitude of acceleration step 5 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 116 -->
-    <ScalarVariable name="A[12]" valueReference="115" description="Amplitude of acceleration step 12 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[6]" valueReference="115" description="Amplitude of acceleration step 6 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 117 -->
-    <ScalarVariable name="A[13]" valueReference="116" description="Amplitude of acceleration step 13 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[7]" valueReference="116" description="Amplitude of acceleration step 7 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 118 -->
-    <ScalarVariable name="A[14]" valueReference="117" description="Amplitude of acceleration step 14 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[8]" valueReference="117" description="Amplitude of acceleration step 8 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 119 -->
-    <ScalarVariable name="A[15]" valueReference="118" description="Amplitude of acceleration step 15 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[9]" valueReference="118" description="Amplitude of acceleration step 9 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 120 -->
-    <ScalarVariable name="A[16]" valueReference="119" description="Amplitude of acceleration step 16 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[10]" valueReference="119" description="Amplitude of acceleration step 10 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 121 -->
-    <ScalarVariable name="A[17]" valueReference="120" description="Amplitude of acceleration step 17 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[11]" valueReference="120" description="Amplitude of acceleration step 11 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 122 -->
-    <ScalarVariable name="A[18]" valueReference="121" description="Amplitude of acceleration step 18 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[12]" valueReference="121" description="Amplitude of acceleration step 12 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 123 -->
-    <ScalarVariable name="A[19]" valueReference="122" description="Amplitude of acceleration step 19 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[13]" valueReference="122" description="Amplitude of acceleration step 13 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 124 -->
-    <ScalarVariable name="A[20]" valueReference="123" description="Amplitude of acceleration step 20 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[14]" valueReference="123" description="Amplitude of acceleration step 14 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 125 -->
-    <ScalarVariable name="A[21]" valueReference="124" description="Amplitude of acceleration step 21 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[15]" valueReference="124" description="Amplitude of acceleration step 15 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 126 -->
-    <ScalarVariable name="A[22]" valueReference="125" description="Amplitude of acceleration step 22 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[16]" valueReference="125" description="Amplitude of acceleration step 16 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 127 -->
-    <ScalarVariable name="A[23]" valueReference="126" description="Amplitude of acceleration step 23 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[17]" valueReference="126" description="Amplitude of acceleration step 17 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 128 -->
-    <ScalarVariable name="A[24]" valueReference="127" description="Amplitude of acceleration step 24 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[18]" valueReference="127" description="Amplitude of acceleration step 18 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 129 -->
-    <ScalarVariable name="A[25]" valueReference="128" description="Amplitude of acceleration step 25 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[19]" valueReference="128" description="Amplitude of acceleration step 19 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 130 -->
-    <ScalarVariable name="A[26]" valueReference="129" description="Amplitude of acceleration step 26 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[20]" valueReference="129" description="Amplitude of acceleration step 20 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 131 -->
-    <ScalarVariable name="A[27]" valueReference="130" description="Amplitude of acceleration step 27 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[21]" valueReference="130" description="Amplitude of acceleration step 21 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 132 -->
-    <ScalarVariable name="A[28]" valueReference="131" description="Amplitude of acceleration step 28 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[22]" valueReference="131" description="Amplitude of acceleration step 22 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 133 -->
-    <ScalarVariable name="A[29]" valueReference="132" description="Amplitude of acceleration step 29 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[23]" valueReference="132" description="Amplitude of acceleration step 23 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 134 -->
-    <ScalarVariable name="A[30]" valueReference="133" description="Amplitude of acceleration step 30 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[24]" valueReference="133" description="Amplitude of acceleration step 24 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 135 -->
-    <ScalarVariable name="A[31]" valueReference="134" description="Amplitude of acceleration step 31 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[25]" valueReference="134" description="Amplitude of acceleration step 25 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 136 -->
-    <ScalarVariable name="A[32]" valueReference="135" description="Amplitude of acceleration step 32 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[26]" valueReference="135" description="Amplitude of acceleration step 26 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 137 -->
-    <ScalarVariable name="A[33]" valueReference="136" description="Amplitude of acceleration step 33 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[27]" valueReference="136" description="Amplitude of acceleration step 27 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 138 -->
-    <ScalarVariable name="A[34]" valueReference="137" description="Amplitude of acceleration step 34 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[28]" valueReference="137" description="Amplitude of acceleration step 28 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 139 -->
-    <ScalarVariable name="A[35]" valueReference="138" description="Amplitude of acceleration step 35 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[29]" valueReference="138" description="Amplitude of acceleration step 29 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 140 -->
-    <ScalarVariable name="A[36]" valueReference="139" description="Amplitude of acceleration step 36 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[30]" valueReference="139" description="Amplitude of acceleration step 30 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 141 -->
-    <ScalarVariable name="A[37]" valueReference="140" description="Amplitude of acceleration step 37 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[31]" valueReference="140" description="Amplitude of acceleration step 31 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 142 -->
-    <ScalarVariable name="A[38]" valueReference="141" description="Amplitude of acceleration step 38 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[32]" valueReference="141" description="Amplitude of acceleration step 32 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 143 -->
-    <ScalarVariable name="A[39]" valueReference="142" description="Amplitude of acceleration step 39 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[33]" valueReference="142" description="Amplitude of acceleration step 33 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 144 -->
-    <ScalarVariable name="A[40]" valueReference="143" description="Amplitude of acceleration step 40 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[34]" valueReference="143" description="Amplitude of acceleration step 34 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 145 -->
-    <ScalarVariable name="A[41]" valueReference="144" description="Amplitude of acceleration step 41 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[35]" valueReference="144" description="Amplitude of acceleration step 35 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 146 -->
-    <ScalarVariable name="A[42]" valueReference="145" description="Amplitude of acceleration step 42 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[36]" valueReference="145" description="Amplitude of acceleration step 36 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 147 -->
-    <ScalarVariable name="A[43]" valueReference="146" description="Amplitude of acceleration step 43 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[37]" valueReference="146" description="Amplitude of acceleration step 37 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 148 -->
-    <ScalarVariable name="A[44]" valueReference="147" description="Amplitude of acceleration step 44 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[38]" valueReference="147" description="Amplitude of acceleration step 38 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 149 -->
-    <ScalarVariable name="A[45]" valueReference="148" description="Amplitude of acceleration step 45 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[39]" valueReference="148" description="Amplitude of acceleration step 39 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 150 -->
-    <ScalarVariable name="A[46]" valueReference="149" description="Amplitude of acceleration step 46 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[40]" valueReference="149" description="Amplitude of acceleration step 40 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 151 -->
-    <ScalarVariable name="A[47]" valueReference="150" description="Amplitude of acceleration step 47 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[41]" valueReference="150" description="Amplitude of acceleration step 41 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 152 -->
-    <ScalarVariable name="A[48]" valueReference="151" description="Amplitude of acceleration step 48 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[42]" valueReference="151" description="Amplitude of acceleration step 42 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 153 -->
-    <ScalarVariable name="A[49]" valueReference="152" description="Amplitude of acceleration step 49 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[43]" valueReference="152" description="Amplitude of acceleration step 43 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 154 -->
-    <ScalarVariable name="A[50]" valueReference="153" description="Amplitude of acceleration step 50 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[44]" valueReference="153" description="Amplitude of acceleration step 44 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 155 -->
-    <ScalarVariable name="A[51]" valueReference="154" description="Amplitude of acceleration step 51 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[45]" valueReference="154" description="Amplitude of acceleration step 45 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 156 -->
-    <ScalarVariable name="A[52]" valueReference="155" description="Amplitude of acceleration step 52 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[46]" valueReference="155" description="Amplitude of acceleration step 46 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 157 -->
-    <ScalarVariable name="A[53]" valueReference="156" description="Amplitude of acceleration step 53 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[47]" valueReference="156" description="Amplitude of acceleration step 47 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 158 -->
-    <ScalarVariable name="A[54]" valueReference="157" description="Amplitude of acceleration step 54 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[48]" valueReference="157" description="Amplitude of acceleration step 48 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 159 -->
-    <ScalarVariable name="A[55]" valueReference="158" description="Amplitude of acceleration step 55 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[49]" valueReference="158" description="Amplitude of acceleration step 49 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 160 -->
-    <ScalarVariable name="A[56]" valueReference="159" description="Amplitude of acceleration step 56 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[50]" valueReference="159" description="Amplitude of acceleration step 50 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 161 -->
-    <ScalarVariable name="A[57]" valueReference="160" description="Amplitude of acceleration step 57 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[51]" valueReference="160" description="Amplitude of acceleration step 51 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 162 -->
-    <ScalarVariable name="A[58]" valueReference="161" description="Amplitude of acceleration step 58 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[52]" valueReference="161" description="Amplitude of acceleration step 52 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 163 -->
-    <ScalarVariable name="A[59]" valueReference="162" description="Amplitude of acceleration step 59 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[53]" valueReference="162" description="Amplitude of acceleration step 53 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 164 -->
-    <ScalarVariable name="A[60]" valueReference="163" description="Amplitude of acceleration step 60 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[54]" valueReference="163" description="Amplitude of acceleration step 54 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 165 -->
-    <ScalarVariable name="A[61]" valueReference="164" description="Amplitude of acceleration step 61 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[55]" valueReference="164" description="Amplitude of acceleration step 55 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 166 -->
-    <ScalarVariable name="A[62]" valueReference="165" description="Amplitude of acceleration step 62 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[56]" valueReference="165" description="Amplitude of acceleration step 56 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 167 -->
-    <ScalarVariable name="A[63]" valueReference="166" description="Amplitude of acceleration step 63 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[57]" valueReference="166" description="Amplitude of acceleration step 57 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 168 -->
-    <ScalarVariable name="omega_n[1]" valueReference="167" description="Coupled natural frequency 1 (the swing mode) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="rad/s"/>
+    <ScalarVariable name="A[58]" valueReference="167" description="Amplitude of acceleration step 58 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 169 -->
-    <ScalarVariable name="omega_n[2]" valueReference="168" description="Coupled natural frequency 2 (sloshing mode 1) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="rad/s"/>
+    <ScalarVariable name="A[59]" valueReference="168" description="Amplitude of acceleration step 59 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 170 -->
-    <ScalarVariable name="omega_n[3]" valueReference="169" description="Coupled natural frequency 3 (sloshing mode 2) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="rad/s"/>
+    <ScalarVariable name="A[60]" valueReference="169" description="Amplitude of acceleration step 60 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 171 -->
-    <ScalarVariable name="omega_n[4]" valueReference="170" description="Coupled natural frequency 4 (sloshing mode 3) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="rad/s"/>
+    <ScalarVariable name="A[61]" valueReference="170" description="Amplitude of acceleration step 61 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 172 -->
-    <ScalarVariable name="omega_n[5]" valueReference="171" description="Coupled natural frequency 5 (sloshing mode 4) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="rad/s"/>
+    <ScalarVariable name="A[62]" valueReference="171" description="Amplitude of acceleration step 62 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 173 -->
-    <ScalarVariable name="omega_n[6]" valueReference="172" description="Coupled natural frequency 6 (sloshing mode 5) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="rad/s"/>
+    <ScalarVariable name="A[63]" valueReference="172" description="Amplitude of acceleration step 63 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 174 -->
-    <ScalarVariable name="omega_n[7]" valueReference="173" description="Coupled natural frequency 7 (sloshing mode 6) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[1]" valueReference="173" description="Coupled natural frequency 1 (the swing mode) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 175 -->
-    <ScalarVariable name="omega_n[8]" valueReference="174" description="Coupled natural frequency 8 (sloshing mode 7) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[2]" valueReference="174" description="Coupled natural frequency 2 (sloshing mode 1) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 176 -->
-    <ScalarVariable name="omega_n[9]" valueReference="175" description="Coupled natural frequency 9 (sloshing mode 8) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[3]" valueReference="175" description="Coupled natural frequency 3 (sloshing mode 2) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 177 -->
-    <ScalarVariable name="omega_n[10]" valueReference="176" description="Coupled natural frequency 10 (sloshing mode 9) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[4]" valueReference="176" description="Coupled natural frequency 4 (sloshing mode 3) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 178 -->
-    <ScalarVariable name="omega_n[11]" valueReference="177" description="Coupled natural frequency 11 (sloshing mode 10) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[5]" valueReference="177" description="Coupled natural frequency 5 (sloshing mode 4) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 179 -->
-    <ScalarVariable name="omega_n[12]" valueReference="178" description="Coupled natural frequency 12 (sloshing mode 11) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[6]" valueReference="178" description="Coupled natural frequency 6 (sloshing mode 5) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 180 -->
-    <ScalarVariable name="omega_n[13]" valueReference="179" description="Coupled natural frequency 13 (sloshing mode 12) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[7]" valueReference="179" description="Coupled natural frequency 7 (sloshing mode 6) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 181 -->
-    <ScalarVariable name="omega_n[14]" valueReference="180" description="Coupled natural frequency 14 (sloshing mode 13) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[8]" valueReference="180" description="Coupled natural frequency 8 (sloshing mode 7) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 182 -->
-    <ScalarVariable name="omega_n[15]" valueReference="181" description="Coupled natural frequency 15 (sloshing mode 14) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[9]" valueReference="181" description="Coupled natural frequency 9 (sloshing mode 8) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 183 -->
-    <ScalarVariable name="omega_n[16]" valueReference="182" description="Coupled natural frequency 16 (sloshing mode 15) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[10]" valueReference="182" description="Coupled natural frequency 10 (sloshing mode 9) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 184 -->
-    <ScalarVariable name="omega_n[17]" valueReference="183" description="Coupled natural frequency 17 (sloshing mode 16) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[11]" valueReference="183" description="Coupled natural frequency 11 (sloshing mode 10) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 185 -->
-    <ScalarVariable name="omega_n[18]" valueReference="184" description="Coupled natural frequency 18 (sloshing mode 17) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[12]" valueReference="184" description="Coupled natural frequency 12 (sloshing mode 11) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 186 -->
-    <ScalarVariable name="omega_n[19]" valueReference="185" description="Coupled natural frequency 19 (sloshing mode 18) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[13]" valueReference="185" description="Coupled natural frequency 13 (sloshing mode 12) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 187 -->
-    <ScalarVariable name="omega_n[20]" valueReference="186" description="Coupled natural frequency 20 (sloshing mode 19) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[14]" valueReference="186" description="Coupled natural frequency 14 (sloshing mode 13) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 188 -->
-    <ScalarVariable name="omega_n[21]" valueReference="187" description="Coupled natural frequency 21 (sloshing mode 20) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[15]" valueReference="187" description="Coupled natural frequency 15 (sloshing mode 14) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 189 -->
-    <ScalarVariable name="omega_n[22]" valueReference="188" description="Coupled natural frequency 22 (sloshing mode 21) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[16]" valueReference="188" description="Coupled natural frequency 16 (sloshing mode 15) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 190 -->
-    <ScalarVariable name="omega_n[23]" valueReference="189" description="Coupled natural frequency 23 (sloshing mode 22) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[17]" valueReference="189" description="Coupled natural frequency 17 (sloshing mode 16) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 191 -->
-    <ScalarVariable name="omega_n[24]" valueReference="190" description="Coupled natural frequency 24 (sloshing mode 23) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[18]" valueReference="190" description="Coupled natural frequency 18 (sloshing mode 17) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 192 -->
-    <ScalarVariable name="omega_n[25]" valueReference="191" description="Coupled natural frequency 25 (sloshing mode 24) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[19]" valueReference="191" description="Coupled natural frequency 19 (sloshing mode 18) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 193 -->
-    <ScalarVariable name="omega_n[26]" valueReference="192" description="Coupled natural frequency 26 (sloshing mode 25) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[20]" valueReference="192" description="Coupled natural frequency 20 (sloshing mode 19) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 194 -->
-    <ScalarVariable name="omega_n[27]" valueReference="193" description="Coupled natural frequency 27 (sloshing mode 26) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[21]" valueReference="193" description="Coupled natural frequency 21 (sloshing mode 20) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 195 -->
-    <ScalarVariable name="omega_n[28]" valueReference="194" description="Coupled natural frequency 28 (sloshing mode 27) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[22]" valueReference="194" description="Coupled natural frequency 22 (sloshing mode 21) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 196 -->
-    <ScalarVariable name="omega_n[29]" valueReference="195" description="Coupled natural frequency 29 (sloshing mode 28) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[23]" valueReference="195" description="Coupled natural frequency 23 (sloshing mode 22) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 197 -->
-    <ScalarVariable name="omega_n[30]" valueReference="196" description="Coupled natural frequency 30 (sloshing mode 29) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[24]" valueReference="196" description="Coupled natural frequency 24 (sloshing mode 23) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 198 -->
-    <ScalarVariable name="omega_n[31]" valueReference="197" description="Coupled natural frequency 31 (sloshing mode 30) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[25]" valueReference="197" description="Coupled natural frequency 25 (sloshing mode 24) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- index 199 -->
+    <ScalarVariable name="omega_n[26]" valueReference="198" description="Coupled natural frequency 26 (sloshing mode 25) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- index 200 -->
+    <ScalarVariable name="omega_n[27]" valueReference="199" description="Coupled natural frequency 27 (sloshing mode 26) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- index 201 -->
+    <ScalarVariable name="omega_n[28]" valueReference="200" description="Coupled natural frequency 28 (sloshing mode 27) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- index 202 -->
+    <ScalarVariable name="omega_n[29]" valueReference="201" description="Coupled natural frequency 29 (sloshing mode 28) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- index 203 -->
+    <ScalarVariable name="omega_n[30]" valueReference="202" description="Coupled natural frequency 30 (sloshing mode 29) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- index 204 -->
+    <ScalarVariable name="omega_n[31]" valueReference="203" description="Coupled natural frequency 31 (sloshing mode 30) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="32"/>
-      <Unknown index="33"/>
-      <Unknown index="34"/>
-      <Unknown index="35"/>
-      <Unknown index="36"/>
-      <Unknown index="37"/>
       <Unknown index="38"/>
       <Unknown index="39"/>
       <Unknown index="40"/>
@@ -962,14 +981,14 @@
       <Unknown index="98"/>
       <Unknown index="99"/>
       <Unknown index="100"/>
+      <Unknown index="101"/>
+      <Unknown index="102"/>
+      <Unknown index="103"/>
+      <Unknown index="104"/>
+      <Unknown index="105"/>
+      <Unknown index="106"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="32"/>
-      <Unknown index="33"/>
-      <Unknown index="34"/>
-      <Unknown index="35"/>
-      <Unknown index="36"/>
-      <Unknown index="37"/>
       <Unknown index="38"/>
       <Unknown index="39"/>
       <Unknown index="40"/>
@@ -1131,6 +1150,12 @@
       <Unknown index="196"/>
       <Unknown index="197"/>
       <Unknown index="198"/>
+      <Unknown index="199"/>
+      <Unknown index="200"/>
+      <Unknown index="201"/>
+      <Unknown index="202"/>
+      <Unknown index="203"/>
+      <Unknown index="204"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

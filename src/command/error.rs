@@ -1,6 +1,7 @@
 //! Why a command cannot be designed.
 
 use super::bang_bang::ToZvError;
+use super::robust::RobustError;
 use super::sine::SineFitError;
 use super::zvmm::ZvmmError;
 use crate::model::{ModalError, ParamError};
@@ -41,6 +42,9 @@ pub enum DesignError {
     /// No TO ZV bang–bang stage (eq. 14) was found.
     #[error(transparent)]
     ToZv(#[from] ToZvError),
+    /// No robust command (cone program) meets the request.
+    #[error(transparent)]
+    Robust(#[from] RobustError),
     /// A smooth command whose acceleration exceeds the limit.
     #[error("the {command} command peaks at |ü| = {peak:.4} m/s², above a_max = {a_max} m/s²")]
     Peak { command: &'static str, peak: f64, a_max: f64 },

@@ -1,8 +1,9 @@
 //! Jib acceleration commands: TORB, the MSIC design, the rest-to-rest
 //! maneuver (acceleration, cruise, deceleration) and the planner over them;
 //! the paper's comparison commands (smooth sine fit, ZVMM, TO ZV bang–bang,
-//! eqs. 12–14) and the standard input shapers, with the impulse sequences
-//! and convolution they share.
+//! eqs. 12–14), the standard input shapers, with the impulse sequences
+//! and convolution they share, and the robust spill-limited command designed
+//! by a cone program.
 
 pub mod bang_bang;
 pub mod error;
@@ -13,6 +14,7 @@ pub mod msic;
 pub mod newton;
 pub mod plan;
 pub mod profile;
+pub mod robust;
 pub mod shapers;
 pub mod sine;
 pub mod torb;
@@ -27,6 +29,7 @@ pub use msic::{Limits, MsicDesigner};
 pub use newton::NewtonError;
 pub use plan::{CommandKind, DesignSpec, DetailedPlan, Plan, PlanDetail, plan, plan_detailed, project_state};
 pub use profile::{Command, Segment, Shape, Sine};
+pub use robust::{RobustDesign, RobustError, RobustSpec, SampleResidual, robust};
 pub use shapers::{ShaperKind, multi_mode_shaper, shaped_torb, shaper};
 pub use sine::{SineFit, SineFitError, fit_sines, sine_rest_to_rest};
 pub use torb::{torb, torb_stage};

@@ -3,7 +3,8 @@
 //!
 //! Besides TORB and the MSIC, the planner builds the paper's comparison
 //! commands (the smooth sine fit, eq. 12; ZVMM, eq. 13; TO ZV, eq. 14) and the
-//! standard shapers applied to TORB. The shapers and TO ZV are designed on the
+//! standard shapers applied to TORB, and the robust spill-limited command
+//! (a cone program over sampled plants, `robust_*` settings). The shapers and TO ZV are designed on the
 //! coupled modes of the linear design model (`ω = |λ|`, `ζ = −Re λ/|λ|`, swing
 //! mode first): all `n_design + 1` of them, or the `shaper_modes` lowest.
 
@@ -13,6 +14,7 @@ use super::impulses::{Impulses, Mode};
 use super::maneuver::{Decel, StepStage, rest_to_rest_with};
 use super::msic::{Limits, MsicDesigner};
 use super::profile::Command;
+use super::robust::{RobustDesign, RobustSpec, robust};
 use super::shapers::{ShaperKind, multi_mode_shaper, shaped_torb, validate_v_tol};
 use super::sine::{SineFit, fit_sines, sine_rest_to_rest};
 use super::torb::{torb, torb_stage};
@@ -48,11 +50,13 @@ pub enum CommandKind {
     Ei2,
     /// Modified ZV shaper per coupled mode, convolved, applied to TORB.
     Mzv,
+    /// Robust, spill-limited stage on the sampling grid, by a cone program (`robust_*` settings).
+    Robust,
 }
 
 impl CommandKind {
     /// Every kind, TORB and MSIC first.
-    pub const ALL: [CommandKind; 11] = [
+    pub const ALL: [CommandKind; 12] = [
         CommandKind::Torb,
         CommandKind::Msic,
         CommandKind::Sine,
@@ -64,6 +68,7 @@ impl CommandKind {
         CommandKind::Ei,
         CommandKind::Ei2,
         CommandKind::Mzv,
+        CommandKind::Robust,
     ];
 
     /// The name used by serde, the scripts and the FMU (`"torb"`, `"msic"`, `"tozv"`, …).
@@ -80,6 +85,7 @@ impl CommandKind {
             CommandKind::Ei => "ei",
             CommandKind::Ei2 => "ei2",
             CommandKind::Mzv => "mzv",
+            CommandKind::Robust => "robust",
         }
     }
 
@@ -127,6 +133,20 @@ pub struct DesignSpec {
     /// ZVMM, TO ZV and the standard shapers: how many coupled modes, lowest first, the
     /// command cancels (0, the default: all `n_design + 1`).
     pub shaper_modes: usize,
+    /// Robust command: relative depth range `ε_h` of the sampled plants (default 0.3).
+    pub robust_h: f64,
+    /// Robust command: relative cable-length range `ε_a` (default 0).
+    pub robust_a: f64,
+    /// Robust command: samples per range (default 7).
+    pub robust_samples: usize,
+    /// Robust command: worst-case residual the fastest search allows, fraction of TORB's
+    /// (default 0.05).
+    pub robust_tol: f64,
+    /// Robust command: spill limit on the nominal `|δ|` [m] (0, the default: none).
+    pub spill_max: f64,
+    /// Robust command: acceleration stage length [s] (0, the default: the shortest within
+    /// `robust_tol`). Its step is `dtau_grid`.
+    pub t_a_target: f64,
 }
 
 impl Default for DesignSpec {
@@ -145,6 +165,12 @@ impl Default for DesignSpec {
             sine_dtau: 0.03,
             v_tol: 0.05,
             shaper_modes: 0,
+            robust_h: 0.3,
+            robust_a: 0.0,
+            robust_samples: 7,
+            robust_tol: 0.05,
+            spill_max: 0.0,
+            t_a_target: 0.0,
         }
     }
 }
@@ -181,6 +207,8 @@ pub enum PlanDetail {
     Shaper { impulses: Impulses, modes: Vec<Mode> },
     /// TO ZV: the bang–bang stage and the Newton search counts; `modes` as for a shaper.
     BangBang { design: ToZv, modes: Vec<Mode> },
+    /// The robust command: worst case over the sampled plants, solve counts and times.
+    Robust(RobustDesign),
 }
 
 impl DesignSpec {
@@ -249,6 +277,20 @@ impl DesignSpec {
             ));
         }
         Ok(())
+    }
+
+    /// The robust command's settings (its step is `dtau_grid`).
+    pub fn robust_spec(&self) -> RobustSpec {
+        RobustSpec {
+            eps_h: self.robust_h,
+            eps_a: self.robust_a,
+            samples: self.robust_samples,
+            spill_max: self.spill_max,
+            t_a_target: self.t_a_target,
+            tol: self.robust_tol,
+            grid: self.dtau_grid,
+            decel: self.decel,
+        }
     }
 
     /// The coupled modes of `design` the shaped commands cancel (`shaper_modes`).
@@ -347,6 +389,13 @@ pub fn plan_detailed(p: &Params, spec: &DesignSpec, x0: &[f64]) -> Result<Detail
             check_peak(&command, "sine", p.a_max)?;
             let plan = Plan { command, dtau: stage.dtau, amplitudes: stage.amplitudes };
             Ok(DetailedPlan { plan, detail: PlanDetail::Sine(fit) })
+        }
+        CommandKind::Robust => {
+            let dp = checked_design(spec.design_params(p))?;
+            let design = robust(&dp, &spec.robust_spec())?;
+            let command = rest_to_rest_with(&design.stage, design.stage.decel_steps(spec.decel), p.distance)?;
+            let plan = Plan { command, dtau: design.stage.dtau, amplitudes: design.stage.amplitudes.clone() };
+            Ok(DetailedPlan { plan, detail: PlanDetail::Robust(design) })
         }
         CommandKind::ToZv => {
             let dp = checked_design(spec.design_params(p))?;

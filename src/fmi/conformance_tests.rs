@@ -303,8 +303,15 @@ fn bad_parameters_fail_initialization_with_name_value_and_limit() {
     assert!(e.contains("n_modes = 31") && e.contains("1 to 30"), "{e}");
     let e = init_error(|f| assert_eq!(f.set_integer("n_modes", 0), fmi2OK));
     assert!(e.contains("n_modes = 0"), "{e}");
-    let e = init_error(|f| assert_eq!(f.set_integer("command", 13), fmi2OK));
-    assert!(e.contains("command = 13") && e.contains("12 (mzv)"), "{e}");
+    let e = init_error(|f| assert_eq!(f.set_integer("command", 14), fmi2OK));
+    assert!(e.contains("command = 14") && e.contains("13 (robust)"), "{e}");
+    let e = init_error(|f| assert_eq!(f.set_integer("robust_samples", 0), fmi2OK));
+    assert!(e.contains("robust_samples = 0") && e.contains("1 to 25"), "{e}");
+    let e = init_error(|f| {
+        assert_eq!(f.set_integer("command", 13), fmi2OK);
+        assert_eq!(f.set_real("t_a_target", 0.2), fmi2OK);
+    });
+    assert!(e.contains("t_a_target = 0.2") && e.contains("too short"), "{e}");
     let e = init_error(|f| assert_eq!(f.set_integer("shaper_modes", 32), fmi2OK));
     assert!(e.contains("shaper_modes = 32"), "{e}");
     let e = init_error(|f| assert_eq!(f.set_real("rtol", 0.0), fmi2OK));

@@ -43,11 +43,13 @@ pub enum FmuCommand {
     Ei2 = 11,
     /// Modified ZV shaper per coupled mode applied to TORB.
     Mzv = 12,
+    /// Robust, spill-limited stage on the sampling grid (cone program over sampled plants).
+    Robust = 13,
 }
 
 impl FmuCommand {
     /// Every item, in the order of the enumeration's values.
-    pub const ALL: [FmuCommand; 12] = [
+    pub const ALL: [FmuCommand; 13] = [
         FmuCommand::Torb,
         FmuCommand::Msic,
         FmuCommand::External,
@@ -60,6 +62,7 @@ impl FmuCommand {
         FmuCommand::Ei,
         FmuCommand::Ei2,
         FmuCommand::Mzv,
+        FmuCommand::Robust,
     ];
 
     /// The item with value `v`.
@@ -82,6 +85,7 @@ impl FmuCommand {
             FmuCommand::Ei => CommandKind::Ei,
             FmuCommand::Ei2 => CommandKind::Ei2,
             FmuCommand::Mzv => CommandKind::Mzv,
+            FmuCommand::Robust => CommandKind::Robust,
         })
     }
 }
@@ -114,6 +118,7 @@ impl From<CommandKind> for FmuCommand {
             CommandKind::Ei => FmuCommand::Ei,
             CommandKind::Ei2 => FmuCommand::Ei2,
             CommandKind::Mzv => FmuCommand::Mzv,
+            CommandKind::Robust => FmuCommand::Robust,
         }
     }
 }
@@ -155,6 +160,9 @@ pub struct Settings {
     /// `shaper_modes` as set (ZVMM, TO ZV, shapers: coupled modes cancelled, 0: all).
     #[serde(default)]
     pub shaper_modes: i32,
+    /// `robust_samples` as set (robust command: sampled plants per range).
+    #[serde(default = "default_robust_samples")]
+    pub robust_samples: i32,
     /// `decel` as set ([`FmuDecel`] values).
     pub decel: i32,
     /// `model` as set ([`FmuModel`] values).
@@ -182,6 +190,7 @@ impl Default for Settings {
             command: FmuCommand::from(spec.command) as i32,
             sine_terms: spec.sine_terms as i32,
             shaper_modes: spec.shaper_modes as i32,
+            robust_samples: spec.robust_samples as i32,
             decel: FmuDecel::from(spec.decel) as i32,
             model: FmuModel::from(ModelKind::default()) as i32,
             theta_0: 0.0,
@@ -194,6 +203,13 @@ impl Default for Settings {
         }
     }
 }
+
+fn default_robust_samples() -> i32 {
+    DesignSpec::default().robust_samples as i32
+}
+
+/// Largest `robust_samples` (the core's limit).
+pub const FMU_MAX_ROBUST_SAMPLES: i32 = 25;
 
 fn default_sine_terms() -> i32 {
     DesignSpec::default().sine_terms as i32
@@ -242,9 +258,19 @@ impl Settings {
                 "command",
                 self.command,
                 "1 (torb), 2 (msic), 3 (external), 4 (sine), 5 (zvmm), 6 (tozv), 7 (zv), 8 (zvd), \
-                 9 (zvdd), 10 (ei), 11 (ei2) or 12 (mzv)",
+                 9 (zvdd), 10 (ei), 11 (ei2), 12 (mzv) or 13 (robust)",
             )
         })?;
+        let robust_samples = match usize::try_from(self.robust_samples) {
+            Ok(v) if (1..=FMU_MAX_ROBUST_SAMPLES as usize).contains(&v) => v,
+            _ => {
+                return Err(FmuError::setting(
+                    "robust_samples",
+                    self.robust_samples,
+                    format!("an integer from 1 to {FMU_MAX_ROBUST_SAMPLES}"),
+                ));
+            }
+        };
         let sine_terms = match usize::try_from(self.sine_terms) {
             Ok(v) if (1..=FMU_MAX_SINE_TERMS as usize).contains(&v) => v,
             _ => {
@@ -288,6 +314,7 @@ impl Settings {
             decel,
             sine_terms,
             shaper_modes,
+            robust_samples,
             ..self.spec.clone()
         };
         let mut x0 = vec![0.0; 2 * n + 2];
@@ -329,10 +356,10 @@ mod tests {
 
     #[test]
     fn unknown_enumeration_value_lists_the_items() {
-        let s = Settings { command: 13, ..Settings::default() };
+        let s = Settings { command: 14, ..Settings::default() };
         let msg = s.resolve().unwrap_err().to_string();
-        assert!(msg.contains("command = 13") && msg.contains("3 (external)"), "{msg}");
-        assert!(msg.contains("12 (mzv)"), "{msg}");
+        assert!(msg.contains("command = 14") && msg.contains("3 (external)"), "{msg}");
+        assert!(msg.contains("13 (robust)"), "{msg}");
     }
 
     #[test]
@@ -345,7 +372,7 @@ mod tests {
         }
         assert_eq!(FmuCommand::External.kind(), None);
         let values: Vec<i32> = FmuCommand::ALL.iter().map(|c| *c as i32).collect();
-        assert_eq!(values, (1..=12).collect::<Vec<_>>());
+        assert_eq!(values, (1..=13).collect::<Vec<_>>());
     }
 
     #[test]

@@ -15,7 +15,8 @@
 
 use super::run::Run;
 use super::settings::{
-    FMU_MAX_MODES, FMU_MAX_SHAPER_MODES, FMU_MAX_SINE_TERMS, FmuCommand, FmuDecel, FmuModel, Inputs, Settings,
+    FMU_MAX_MODES, FMU_MAX_ROBUST_SAMPLES, FMU_MAX_SHAPER_MODES, FMU_MAX_SINE_TERMS, FmuCommand, FmuDecel,
+    FmuModel, Inputs, Settings,
 };
 use std::sync::LazyLock;
 
@@ -179,6 +180,11 @@ pub static COMMAND_KIND: EnumType = EnumType {
             name: "mzv",
             value: FmuCommand::Mzv as i32,
             description: "modified ZV shaper per coupled mode (shaper_modes), convolved, applied to TORB",
+        },
+        Item {
+            name: "robust",
+            value: FmuCommand::Robust as i32,
+            description: "robust spill-limited stage on the dtau_grid sampling grid: worst residual over depths h(1 +- robust_h) and cable lengths a(1 +- robust_a) minimised by a cone program",
         },
     ],
 };
@@ -415,10 +421,16 @@ fn build() -> Vec<Variable> {
         integer("n_design", Type::Integer { min: 0, max: FMU_MAX_MODES as i32 }, "Modes of the model the MSIC is designed on [-], 0..30 (0: n_modes)", |s| s.n_design, |s, v| s.n_design = v),
         real("h_design", M, Fixed, "Liquid level the MSIC is designed for (0: h)", |s| s.spec.h_design, |s, v| s.spec.h_design = v),
         real("a_design", M, Fixed, "Cable length the MSIC is designed for (0: a)", |s| s.spec.a_design, |s, v| s.spec.a_design = v),
-        integer("command", Type::Enumeration(&COMMAND_KIND), "Jib command: torb, msic, external (the input u_acc_ext), or a comparison command: sine, zvmm, tozv, zv, zvd, zvdd, ei, ei2, mzv", |s| s.command, |s, v| s.command = v),
+        integer("command", Type::Enumeration(&COMMAND_KIND), "Jib command: torb, msic, external (the input u_acc_ext), a comparison command: sine, zvmm, tozv, zv, zvd, zvdd, ei, ei2, mzv, or robust", |s| s.command, |s, v| s.command = v),
         integer("sine_terms", Type::Integer { min: 1, max: FMU_MAX_SINE_TERMS }, "Sine command: number M of fitted sines [-], 1..64", |s| s.sine_terms, |s, v| s.sine_terms = v),
         integer("shaper_modes", Type::Integer { min: 0, max: FMU_MAX_SHAPER_MODES }, "zvmm, tozv and the shapers: how many coupled modes, lowest first, are cancelled [-], 0..31 (0: all n_design + 1)", |s| s.shaper_modes, |s, v| s.shaper_modes = v),
         real("v_tol", One, Fixed, "ei and ei2: vibration tolerance, the residual ratio left at the design frequency (0 < v_tol < 1)", |s| s.spec.v_tol, |s, v| s.spec.v_tol = v),
+        real("robust_h", One, Fixed, "robust: relative range of liquid depths the command is robust to, h(1 - robust_h)..h(1 + robust_h) (0 <= robust_h < 0.9)", |s| s.spec.robust_h, |s, v| s.spec.robust_h = v),
+        real("robust_a", One, Fixed, "robust: relative range of cable lengths, a(1 - robust_a)..a(1 + robust_a) (0 <= robust_a < 0.9)", |s| s.spec.robust_a, |s, v| s.spec.robust_a = v),
+        integer("robust_samples", Type::Integer { min: 1, max: FMU_MAX_ROBUST_SAMPLES }, "robust: sampled plants per range [-], 1..25", |s| s.robust_samples, |s, v| s.robust_samples = v),
+        real("robust_tol", One, Fixed, "robust with t_a_target = 0: worst-case residual allowed, fraction of TORB's (0 < robust_tol <= 1)", |s| s.spec.robust_tol, |s, v| s.spec.robust_tol = v),
+        real("spill_max", M, Fixed, "robust: limit on the nominal wall wave height |delta| during the move (0: none)", |s| s.spec.spill_max, |s, v| s.spec.spill_max = v),
+        real("t_a_target", S, Fixed, "robust: acceleration stage length (0: the shortest whose worst case is within robust_tol)", |s| s.spec.t_a_target, |s, v| s.spec.t_a_target = v),
         real("dtau", S, Fixed, "MSIC step length (0: the smallest feasible multiple of dtau_grid)", |s| s.spec.dtau, |s, v| s.spec.dtau = v),
         real("dtau_grid", S, Fixed, "Grid of the smallest-feasible step-length scan (the actuator's sampling time)", |s| s.spec.dtau_grid, |s, v| s.spec.dtau_grid = v),
         integer("decel", Type::Enumeration(&DECEL_KIND), "MSIC deceleration stage: negated (-A_1..-A_m) or mirrored (-A_m..-A_1)", |s| s.decel, |s, v| s.decel = v),
@@ -523,7 +535,7 @@ fn build() -> Vec<Variable> {
     t.push(calculated(
         "dtau_used".into(),
         S,
-        "Step length of the acceleration stage (TORB: v_max/a_max; sine: the fitted MSIC's; 0 for external, tozv and the shaped commands zvmm, zv, zvd, zvdd, ei, ei2, mzv, which have no equal steps)".into(),
+        "Step length of the acceleration stage (TORB: v_max/a_max; sine: the fitted MSIC's; robust: dtau_grid; 0 for external, tozv and the shaped commands zvmm, zv, zvd, zvdd, ei, ei2, mzv, which have no equal steps)".into(),
         0,
         |r, _, _| r.dtau(),
     ));
@@ -532,8 +544,8 @@ fn build() -> Vec<Variable> {
         causality: Causality::CalculatedParameter,
         variability: Fixed,
         initial: Initial::Calculated,
-        ty: Type::Integer { min: 0, max: MAX_STEPS as i32 },
-        description: "Number m of acceleration steps (MSIC: 2 n_design + 3; TORB: 1; sine: the 63 of the fitted 30-mode MSIC; external, tozv and the shaped commands: 0) [-]".into(),
+        ty: Type::Integer { min: 0, max: i32::MAX },
+        description: "Number m of acceleration steps (MSIC: 2 n_design + 3; TORB: 1; sine: the 63 of the fitted 30-mode MSIC; robust: t_a/dtau_grid, the first 63 in A[k]; external, tozv and the shaped commands: 0) [-]".into(),
         element: 0,
         access: Access::IntOut(|r, _| r.amplitudes().len() as i32),
     });
@@ -624,6 +636,12 @@ mod tests {
             "sine_terms",
             "shaper_modes",
             "v_tol",
+            "robust_h",
+            "robust_a",
+            "robust_samples",
+            "robust_tol",
+            "spill_max",
+            "t_a_target",
             "dtau",
             "dtau_grid",
             "decel",

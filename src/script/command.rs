@@ -1,7 +1,7 @@
 //! Commands for a move: `torb()`, `msic(#{ dtau: 0.24, decel: "mirrored", n_design: 1 })`,
 //! and the comparison commands `sine()` (eq. 12), `zvmm()` (eq. 13), `tozv()` (eq. 14) and
 //! the standard shapers applied to TORB, `zv()`, `zvd()`, `zvdd()`, `ei()`, `ei2()`,
-//! `mzv()`. Each also takes a map of the core's `DesignSpec` fields, e.g.
+//! `mzv()`, and the robust spill-limited `robust()` (a cone program). Each also takes a map of the core's `DesignSpec` fields, e.g.
 //! `sine(#{ sine_terms: 8 })`, `ei(#{ v_tol: 0.02 })`, `zv(#{ shaper_modes: 1 })`.
 //! `command.updated(#{ n_design: 3 })` is a copy with some options changed.
 //! A command value is a design recipe (the core's `DesignSpec`); it is
@@ -41,6 +41,15 @@ impl ScriptCommand {
             )
             .to_lowercase(),
             CommandKind::Torb => "torb()".to_string(),
+            CommandKind::Robust => format!(
+                "robust(robust_h = {}, robust_a = {}, robust_samples = {}, spill_max = {}, t_a_target = {}, n_design = {})",
+                s.robust_h,
+                s.robust_a,
+                s.robust_samples,
+                s.spill_max,
+                if s.t_a_target == 0.0 { "fastest".to_string() } else { s.t_a_target.to_string() },
+                s.n_design
+            ),
             CommandKind::Sine => format!(
                 "sine(sine_terms = {}, sine_n = {}, sine_dtau = {}, decel = {:?})",
                 s.sine_terms, s.sine_n, s.sine_dtau, s.decel
@@ -87,6 +96,8 @@ impl CustomType for ScriptCommand {
             .with_fn("ei2", |map: Map| ScriptCommand::of(CommandKind::Ei2, &map))
             .with_fn("mzv", || ScriptCommand::plain(CommandKind::Mzv))
             .with_fn("mzv", |map: Map| ScriptCommand::of(CommandKind::Mzv, &map))
+            .with_fn("robust", || ScriptCommand::plain(CommandKind::Robust))
+            .with_fn("robust", |map: Map| ScriptCommand::of(CommandKind::Robust, &map))
             .with_fn("updated", |c: &mut ScriptCommand, map: Map| -> RResult<ScriptCommand> {
                 let kind = c.0.command;
                 let mut spec: DesignSpec = from_map(&c.0, &map, kind.name())?;

@@ -122,6 +122,12 @@ fn design(p: &Params, cmd: &ScriptCommand) -> RResult<Map> {
             m.insert("impulse_times".into(), floats(&mut impulses.times.iter().copied()).into());
             m.insert("impulse_amplitudes".into(), floats(&mut impulses.amplitudes.iter().copied()).into());
         }
+        PlanDetail::Robust(r) => {
+            m.insert("worst_percent".into(), r.worst_percent.into());
+            m.insert("peak_delta".into(), r.peak_delta.into());
+            m.insert("solves".into(), (r.solves as rhai::INT).into());
+            m.insert("solve_seconds".into(), r.solve_seconds.into());
+        }
         PlanDetail::Steps | PlanDetail::BangBang { .. } => {}
     }
     Ok(m)

@@ -40,6 +40,7 @@ COMMAND = {
     "ei": 10,
     "ei2": 11,
     "mzv": 12,
+    "robust": 13,
 }
 DECEL = {"negated": 1, "mirrored": 2}
 MODEL = {"nonlinear": 1, "linear": 2}

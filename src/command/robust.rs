@@ -1,0 +1,600 @@
+//! The robust, spill-limited command: an acceleration stage of many steps on
+//! the actuator's sampling grid `Δ` (default 0.01 s, `m = t_a/Δ` steps),
+//! designed by a second-order cone program (Clarabel).
+//!
+//! On the linear model every quantity is linear in the step amplitudes `A`:
+//! the state at `t_a`, `x_a = Σ_k Φ^{m−k} Γ A_k`; the state at the end of the
+//! move, `x(T) = e^{F(T−t_a)} x_a + M B` with `B` the deceleration steps
+//! (`−A`, or `−A` reversed when mirrored); the wall wave height at every grid
+//! instant, `δ_l = Σ_{k≤l} c Φ^{l−k} Γ A_k`. The columns `Φ^l Γ` come from one
+//! recursion per sampled plant. The program is
+//!
+//! ```text
+//! minimise  w
+//! s.t.      residual_j(x_j(T)) ≤ w · residual_j(TORB)   every sampled plant j (eq. 15, a sum of 2-norms)
+//!           x_nom(t_a) = 0   (x_nom(T) = 0 with the mirrored deceleration)   exact nominal rest
+//!           Δ Σ A_k = v_f,   |A_k| ≤ a_max,   |δ_nom(t_l)| ≤ δ_max       (spill limit, optional)
+//! ```
+//!
+//! over plants sampled at `h_a ∈ h_m [1 − ε_h, 1 + ε_h]` × `a_a ∈ a_m [1 − ε_a, 1 + ε_a]`.
+//! The distance budget is `v_f t_a ≤ d` (both stages together cover `v_f t_a`; with the
+//! mirrored deceleration an equality on the stage's distance makes it so).
+//! With `t_a_target = 0` the shortest `t_a` on the grid whose worst case is within
+//! the tolerance is found by bisection.
+
+use super::error::DesignError;
+use super::maneuver::{Decel, StepStage};
+use super::profile::{Command, Shape};
+use super::torb::torb;
+use crate::model::{Equivalent, Modal, ModelKind, Params, Plant, Zoh, residual_amplitude};
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use nalgebra::{DMatrix, DVector};
+use std::time::Instant;
+use thiserror::Error;
+
+/// Settings of the robust design.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobustSpec {
+    /// Relative depth range `ε_h`: plants at `h_m (1 ± ε_h)` [-].
+    pub eps_h: f64,
+    /// Relative cable-length range `ε_a` [-].
+    pub eps_a: f64,
+    /// Samples per range (a range of 0 has one).
+    pub samples: usize,
+    /// Spill limit on `|δ|` of the nominal plant [m] (0: none).
+    pub spill_max: f64,
+    /// Acceleration stage length [s] (0: the shortest within `tol`).
+    pub t_a_target: f64,
+    /// Worst-case residual allowed when searching the shortest `t_a`, as a fraction of TORB's.
+    pub tol: f64,
+    /// Step length, the actuator's sampling grid `Δ` [s].
+    pub grid: f64,
+    pub decel: Decel,
+}
+
+impl Default for RobustSpec {
+    fn default() -> Self {
+        RobustSpec {
+            eps_h: 0.3,
+            eps_a: 0.0,
+            samples: 7,
+            spill_max: 0.0,
+            t_a_target: 0.0,
+            tol: 0.05,
+            grid: 0.01,
+            decel: Decel::Negated,
+        }
+    }
+}
+
+/// The worst case of one sampled plant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SampleResidual {
+    /// Liquid level and cable length of the sampled plant [m].
+    pub level: f64,
+    pub cable: f64,
+    /// Residual (eq. 15) at `T` on its linear model, in percent of TORB's there.
+    pub percent: f64,
+}
+
+/// A robust design and what it achieves on the sampled linear plants.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobustDesign {
+    pub stage: StepStage,
+    /// Largest `percent` over the samples.
+    pub worst_percent: f64,
+    pub samples: Vec<SampleResidual>,
+    /// Largest `|δ|` of the nominal linear plant at the grid instants of the move [m].
+    pub peak_delta: f64,
+    /// Cone programs solved (one, or those of the `t_a` search), their total time [s] and
+    /// interior-point iterations.
+    pub solves: usize,
+    pub solve_seconds: f64,
+    pub iterations: u32,
+}
+
+/// Why a robust command could not be designed.
+#[derive(Clone, Debug, PartialEq, Error)]
+pub enum RobustError {
+    #[error(
+        "t_a_target = {t_a} s is too short: reaching v_f = {v_f} m/s with |A_k| <= a_max = {a_max} m/s² \
+         takes at least {t_min} s"
+    )]
+    TooShort { t_a: f64, v_f: f64, a_max: f64, t_min: f64 },
+    #[error(
+        "t_a_target = {t_a} s is too long for d = {d} m: both stages cover v_f t_a = {covered:.4} m, \
+         so t_a may be at most d/v_f = {t_max:.4} s"
+    )]
+    TooLong { t_a: f64, d: f64, covered: f64, t_max: f64 },
+    #[error(
+        "spill_max = {spill_max} m cannot be met at t_a = {t_a} s: without it the design is feasible, \
+         with it no stage reaches v_f with exact nominal rest and |A_k| <= a_max"
+    )]
+    Spill { spill_max: f64, t_a: f64 },
+    #[error(
+        "no stage of t_a = {t_a} s reaches v_f with exact nominal rest and |A_k| <= a_max \
+         (the {constraints} rest conditions need more or longer steps)"
+    )]
+    Infeasible { t_a: f64, constraints: usize },
+    #[error(
+        "no t_a up to {t_max:.4} s (d/v_f) keeps the worst case within robust_tol = {tol_percent} % of TORB's: \
+         the best, at t_a = {t_max:.4} s, is {best_percent:.3} %{spill}"
+    )]
+    NoFastest { t_max: f64, tol_percent: f64, best_percent: f64, spill: String },
+    #[error("the cone solver stopped with {status} at t_a = {t_a} s")]
+    Solver { status: String, t_a: f64 },
+}
+
+/// One sampled plant's linear maps.
+struct Sample {
+    level: f64,
+    cable: f64,
+    omega: Vec<f64>,
+    zoh: Zoh,
+    /// `Φ^l Γ` for `l = 0..m` (the columns of the stage map).
+    columns: Vec<DVector<f64>>,
+    /// `e^{F (T − t_a)}`, the free flight of the stage's end state to `T`.
+    flight: DMatrix<f64>,
+    torb_residual: f64,
+}
+
+fn linear_plant(p: &Params) -> Plant {
+    Plant::new(Equivalent::new(p), ModelKind::Linear)
+}
+
+/// State of the linear `plant` at the end of the piecewise-constant `command`, from rest.
+fn end_state(f: &DMatrix<f64>, g: &DVector<f64>, command: &Command) -> DVector<f64> {
+    let mut x = DVector::zeros(f.nrows());
+    for seg in command.segments() {
+        let u = match seg.shape {
+            Shape::Const(u) => u,
+            Shape::Sines(_) => unreachable!("TORB is piecewise constant"),
+        };
+        x = Zoh::new(f, g, seg.end - seg.start).apply(&x, u);
+    }
+    x
+}
+
+impl Sample {
+    fn new(p: &Params, m: usize, grid: f64) -> Result<Self, DesignError> {
+        let plant = linear_plant(p);
+        let omega = Modal::new(&plant)?.natural_frequencies();
+        let (f, g) = plant.linear_matrices();
+        let zoh = Zoh::new(&f, &g, grid);
+        let mut columns = Vec::with_capacity(m);
+        let mut v = zoh.gamma.clone();
+        for _ in 0..m {
+            let next = &zoh.phi * &v;
+            columns.push(std::mem::replace(&mut v, next));
+        }
+        let flight = Zoh::new(&f, &g, p.distance / p.v_max).phi;
+        let torb_end = end_state(&f, &g, &torb(p.distance, p.v_max, p.a_max)?);
+        let torb_residual = residual_amplitude(torb_end.as_slice(), &omega, p.level);
+        Ok(Sample { level: p.level, cable: p.cable, omega, zoh, columns, flight, torb_residual })
+    }
+
+    /// `x(T)` as a matrix acting on the stage amplitudes (dimension × m).
+    fn end_map(&self, decel: Decel) -> DMatrix<f64> {
+        let m = self.columns.len();
+        let dim = self.columns[0].len();
+        let mut stage = DMatrix::zeros(dim, m);
+        for k in 0..m {
+            stage.set_column(k, &self.columns[m - 1 - k]);
+        }
+        let mut end = &self.flight * &stage;
+        match decel {
+            Decel::Negated => end -= &stage,
+            Decel::Mirrored => {
+                // B_k = −A_{m−1−k}: column k of M R is column m−1−k of M
+                for k in 0..m {
+                    let mut col = end.column_mut(k);
+                    col -= stage.column(m - 1 - k);
+                }
+            }
+        }
+        end
+    }
+
+    /// Residual of the end state in percent of TORB's on this plant.
+    fn percent(&self, end: &DVector<f64>) -> f64 {
+        100.0 * residual_amplitude(end.as_slice(), &self.omega, self.level) / self.torb_residual
+    }
+}
+
+/// The sampled values of `centre (1 ± eps)`.
+fn range(centre: f64, eps: f64, samples: usize) -> Vec<f64> {
+    if eps == 0.0 || samples == 1 {
+        return vec![centre];
+    }
+    (0..samples).map(|k| centre * (1.0 - eps + 2.0 * eps * k as f64 / (samples - 1) as f64)).collect()
+}
+
+fn check(p: &Params, spec: &RobustSpec) -> Result<(), DesignError> {
+    for (name, v) in [("robust_h", spec.eps_h), ("robust_a", spec.eps_a)] {
+        if !(v.is_finite() && (0.0..0.9).contains(&v)) {
+            return Err(DesignError::setting(name, v, "a relative range from 0 to below 0.9 (0.3: ±30 %)"));
+        }
+    }
+    if !(1..=25).contains(&spec.samples) {
+        return Err(DesignError::setting("robust_samples", spec.samples as f64, "an integer from 1 to 25"));
+    }
+    if !(spec.spill_max.is_finite() && spec.spill_max >= 0.0) {
+        return Err(DesignError::setting(
+            "spill_max",
+            spec.spill_max,
+            "a wave height limit >= 0 m (0: none)",
+        ));
+    }
+    if !(spec.t_a_target.is_finite() && spec.t_a_target >= 0.0) {
+        return Err(DesignError::setting(
+            "t_a_target",
+            spec.t_a_target,
+            "a stage length >= 0 s (0: fastest)",
+        ));
+    }
+    if !(spec.tol.is_finite() && spec.tol > 0.0 && spec.tol <= 1.0) {
+        return Err(DesignError::setting(
+            "robust_tol",
+            spec.tol,
+            "a fraction of TORB's residual in (0, 1] (0.05: 5 %)",
+        ));
+    }
+    if !(spec.grid.is_finite() && spec.grid >= 1e-3) {
+        return Err(DesignError::setting("dtau_grid", spec.grid, "a sampling grid >= 0.001 s"));
+    }
+    p.validate()?;
+    Ok(())
+}
+
+/// The sparse cone program for `m` steps: variables `[A (m), w, s_{j,i}]`.
+struct Program {
+    a: CscMatrix<f64>,
+    b: Vec<f64>,
+    cones: Vec<SupportedConeT<f64>>,
+    vars: usize,
+    /// The nominal equalities `E A = e` (rows of the zero cone, `A` part only).
+    equalities: (DMatrix<f64>, DVector<f64>),
+}
+
+#[derive(Default)]
+struct Triplets {
+    rows: Vec<usize>,
+    cols: Vec<usize>,
+    vals: Vec<f64>,
+    b: Vec<f64>,
+}
+
+impl Triplets {
+    /// Appends one row `Σ coef x_col (+ s) = b`; returns its index.
+    fn row(&mut self, entries: impl IntoIterator<Item = (usize, f64)>, b: f64) -> usize {
+        let r = self.b.len();
+        for (c, v) in entries {
+            if v != 0.0 {
+                self.rows.push(r);
+                self.cols.push(c);
+                self.vals.push(v);
+            }
+        }
+        self.b.push(b);
+        r
+    }
+}
+
+/// Per-mode eq. (15) weights of the state rows: mode 0 is the swing (θ, θ̇/ω_1), mode i the
+/// slosh (q_i/h, q̇_i/(h ω_{i+1})).
+fn weights(omega: &[f64], level: f64, n: usize) -> Vec<[(usize, f64); 2]> {
+    (0..=n)
+        .map(|i| {
+            let scale = if i == 0 { 1.0 } else { 1.0 / level };
+            [(i, scale), (n + 1 + i, scale / omega[i.min(omega.len() - 1)])]
+        })
+        .collect()
+}
+
+fn build(nominal: &Sample, samples: &[Sample], p: &Params, spec: &RobustSpec, m: usize) -> Program {
+    let n = p.n_modes;
+    let w_col = m;
+    let s_col = |j: usize, i: usize| m + 1 + j * (n + 1) + i;
+    let vars = m + 1 + samples.len() * (n + 1);
+    let mut t = Triplets::default();
+    // Zero cone: exact nominal rest, the velocity. With the negated deceleration rest at t_a
+    // is rest at T; the mirrored one's own response is not the stage's, so it asks for rest
+    // at T. (Rest at t_a and of the mirrored stage together are nearly the same conditions
+    // twice for lightly damped modes, and numerically inconsistent.)
+    let mut eq_rows: Vec<(Vec<f64>, f64)> = Vec::new();
+    let nominal_end = (spec.decel == Decel::Mirrored).then(|| nominal.end_map(Decel::Mirrored));
+    for (r, scale) in weights(&nominal.omega, nominal.level, n).iter().flatten() {
+        let row: Vec<f64> = match &nominal_end {
+            Some(end) => (0..m).map(|k| scale * end[(*r, k)]).collect(),
+            None => (0..m).map(|k| scale * nominal.columns[m - 1 - k][*r]).collect(),
+        };
+        eq_rows.push((row, 0.0));
+    }
+    eq_rows.push((vec![spec.grid; m], p.v_max));
+    if spec.decel == Decel::Mirrored {
+        // The mirrored stage covers what the acceleration stage does; fixing that at v_f t_a / 2
+        // (as the negated deceleration does by itself) keeps T − t_a = d/v_f, and the flight
+        // map a constant.
+        let t_a = m as f64 * spec.grid;
+        let g2 = spec.grid * spec.grid;
+        eq_rows.push(((0..m).map(|k| g2 * (m as f64 - k as f64 - 0.5) / t_a).collect(), 0.5 * p.v_max));
+    }
+    for (row, b) in &eq_rows {
+        t.row(row.iter().copied().enumerate(), *b);
+    }
+    let zeros = t.b.len();
+    // Nonnegative cone: |A_k| <= a_max, the worst-case epigraph, the spill limit.
+    for k in 0..m {
+        t.row([(k, 1.0)], p.a_max);
+        t.row([(k, -1.0)], p.a_max);
+    }
+    for (j, s) in samples.iter().enumerate() {
+        t.row((0..=n).map(|i| (s_col(j, i), 1.0)).chain([(w_col, -s.torb_residual)]), 0.0);
+    }
+    if spec.spill_max > 0.0 {
+        // δ_l = Σ_{k<=l} r_{l−k} A_k with r_i = Σ_q (Φ^i Γ)_q; the negated deceleration's
+        // wave is the same with the sign flipped, the mirrored one's runs on A reversed.
+        let r: Vec<f64> = nominal.columns.iter().map(|c| c.rows(1, n).sum()).collect();
+        let stages: &[bool] = if spec.decel == Decel::Mirrored { &[false, true] } else { &[false] };
+        for &reversed in stages {
+            for l in 0..m {
+                let col = |k: usize| if reversed { m - 1 - k } else { k };
+                let row: Vec<(usize, f64)> = (0..=l).map(|k| (col(k), r[l - k])).collect();
+                t.row(row.iter().copied(), spec.spill_max);
+                t.row(row.iter().map(|&(c, v)| (c, -v)), spec.spill_max);
+            }
+        }
+    }
+    let nonneg = t.b.len() - zeros;
+    // Second-order cones: (s_{j,i}, weighted position, weighted velocity) of each mode at T.
+    for (j, s) in samples.iter().enumerate() {
+        let end = s.end_map(spec.decel);
+        for (i, pair) in weights(&s.omega, s.level, n).iter().enumerate() {
+            t.row([(s_col(j, i), -1.0)], 0.0);
+            for (r, scale) in pair {
+                t.row((0..m).map(|k| (k, -scale * end[(*r, k)])), 0.0);
+            }
+        }
+    }
+    let mut cones = vec![SupportedConeT::ZeroConeT(zeros), SupportedConeT::NonnegativeConeT(nonneg)];
+    cones.extend(std::iter::repeat_n(SupportedConeT::SecondOrderConeT(3), samples.len() * (n + 1)));
+    let rows = t.b.len();
+    let e = DMatrix::from_fn(eq_rows.len(), m, |r, k| eq_rows[r].0[k]);
+    let e_rhs = DVector::from_iterator(eq_rows.len(), eq_rows.iter().map(|(_, b)| *b));
+    Program {
+        a: CscMatrix::new_from_triplets(rows, vars, t.rows, t.cols, t.vals),
+        b: t.b,
+        cones,
+        vars,
+        equalities: (e, e_rhs),
+    }
+}
+
+/// The outcome of one cone program.
+enum Solve {
+    Solved { stage: StepStage, worst: f64, samples: Vec<SampleResidual>, peak_delta: f64 },
+    Infeasible,
+}
+
+struct Designer<'a> {
+    p: &'a Params,
+    spec: &'a RobustSpec,
+    solves: usize,
+    seconds: f64,
+    iterations: u32,
+}
+
+impl Designer<'_> {
+    fn models(&self, m: usize) -> Result<(Sample, Vec<Sample>), DesignError> {
+        let p = self.p;
+        let nominal = Sample::new(p, m, self.spec.grid)?;
+        let mut samples = Vec::new();
+        for h in range(p.level, self.spec.eps_h, self.spec.samples) {
+            for a in range(p.cable, self.spec.eps_a, self.spec.samples) {
+                samples.push(Sample::new(&Params { level: h, cable: a, ..p.clone() }, m, self.spec.grid)?);
+            }
+        }
+        Ok((nominal, samples))
+    }
+
+    fn solve(&mut self, m: usize, spill: bool) -> Result<Solve, DesignError> {
+        let spec =
+            RobustSpec { spill_max: if spill { self.spec.spill_max } else { 0.0 }, ..self.spec.clone() };
+        let t_a = m as f64 * spec.grid;
+        let (nominal, samples) = self.models(m)?;
+        let program = build(&nominal, &samples, self.p, &spec, m);
+        let mut q = vec![0.0; program.vars];
+        q[m] = 1.0;
+        let empty = CscMatrix::new_from_triplets(program.vars, program.vars, vec![], vec![], vec![]);
+        let settings = DefaultSettings { verbose: false, max_iter: 400, ..DefaultSettings::default() };
+        let started = Instant::now();
+        let mut solver = DefaultSolver::new(&empty, &q, &program.a, &program.b, &program.cones, settings)
+            .map_err(|e| RobustError::Solver { status: format!("{e:?}"), t_a })?;
+        solver.solve();
+        self.solves += 1;
+        self.seconds += started.elapsed().as_secs_f64();
+        self.iterations += solver.solution.iterations;
+        match solver.solution.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => {}
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                return Ok(Solve::Infeasible);
+            }
+            status => return Err(RobustError::Solver { status: format!("{status:?}"), t_a }.into()),
+        }
+        // The interior point meets the equalities to its tolerance; project the steps onto
+        // them exactly (the least-norm correction), so the nominal rest holds to rounding.
+        let (e, rhs) = &program.equalities;
+        let mut a = DVector::from_column_slice(&solver.solution.x[..m]);
+        let defect = e * &a - rhs;
+        if let Ok(fix) = e.clone().svd(true, true).solve(&defect, 1e-14) {
+            a -= fix;
+        }
+        let amplitudes: Vec<f64> = a.iter().map(|v| v.clamp(-self.p.a_max, self.p.a_max)).collect();
+        let mut per_sample: Vec<SampleResidual> = samples
+            .iter()
+            .map(|s| {
+                let end = s.end_map(spec.decel) * DVector::from_column_slice(&amplitudes);
+                SampleResidual { level: s.level, cable: s.cable, percent: s.percent(&end) }
+            })
+            .collect();
+        per_sample.sort_by(|x, y| (x.level, x.cable).partial_cmp(&(y.level, y.cable)).unwrap());
+        let worst = per_sample.iter().fold(0.0, |w: f64, s| w.max(s.percent));
+        let n = self.p.n_modes;
+        // the nominal wave at the grid instants, by the ZOH recursion (the negated
+        // deceleration's is its mirror image; the mirrored one's runs on the steps reversed)
+        let mut peak_delta: f64 = 0.0;
+        let reversed: Vec<f64> = amplitudes.iter().rev().copied().collect();
+        let waves: &[&[f64]] =
+            if spec.decel == Decel::Mirrored { &[&amplitudes, &reversed] } else { &[&amplitudes] };
+        for steps in waves {
+            let mut x = DVector::zeros(2 * n + 2);
+            for a in steps.iter() {
+                x = nominal.zoh.apply(&x, *a);
+                peak_delta = peak_delta.max(x.rows(1, n).sum().abs());
+            }
+        }
+        Ok(Solve::Solved {
+            stage: StepStage { dtau: spec.grid, amplitudes },
+            worst,
+            samples: per_sample,
+            peak_delta,
+        })
+    }
+
+    fn design(&mut self, m: usize) -> Result<RobustDesign, DesignError> {
+        let t_a = m as f64 * self.spec.grid;
+        match self.solve(m, true)? {
+            Solve::Solved { stage, worst, samples, peak_delta } => Ok(RobustDesign {
+                stage,
+                worst_percent: worst,
+                samples,
+                peak_delta,
+                solves: self.solves,
+                solve_seconds: self.seconds,
+                iterations: self.iterations,
+            }),
+            Solve::Infeasible => {
+                let spill_max = self.spec.spill_max;
+                if spill_max > 0.0 && matches!(self.solve(m, false)?, Solve::Solved { .. }) {
+                    Err(RobustError::Spill { spill_max, t_a }.into())
+                } else {
+                    let constraints = 2 * self.p.n_modes + 2;
+                    Err(RobustError::Infeasible { t_a, constraints }.into())
+                }
+            }
+        }
+    }
+
+    /// Whether `m` steps meet the tolerance (and the spill limit).
+    fn passes(&mut self, m: usize) -> Result<Option<f64>, DesignError> {
+        Ok(match self.solve(m, true)? {
+            Solve::Solved { worst, .. } => Some(worst).filter(|w| *w <= 100.0 * self.spec.tol),
+            Solve::Infeasible => None,
+        })
+    }
+}
+
+/// Designs the robust acceleration stage for the design model `p` (its `n_modes`, `h`, `a`
+/// are the nominal model; `d`, `v_max`, `a_max` the move).
+pub fn robust(p: &Params, spec: &RobustSpec) -> Result<RobustDesign, DesignError> {
+    check(p, spec)?;
+    let grid = spec.grid;
+    let m_min = (p.v_max / (p.a_max * grid) - 1e-9).ceil().max(1.0) as usize;
+    let m_max = (p.distance / (p.v_max * grid) + 1e-9).floor() as usize;
+    let mut designer = Designer { p, spec, solves: 0, seconds: 0.0, iterations: 0 };
+    if spec.t_a_target > 0.0 {
+        let m = (spec.t_a_target / grid).round().max(1.0) as usize;
+        let t_a = m as f64 * grid;
+        if m < m_min {
+            return Err(RobustError::TooShort {
+                t_a,
+                v_f: p.v_max,
+                a_max: p.a_max,
+                t_min: m_min as f64 * grid,
+            }
+            .into());
+        }
+        if m > m_max {
+            return Err(RobustError::TooLong {
+                t_a,
+                d: p.distance,
+                covered: p.v_max * t_a,
+                t_max: p.distance / p.v_max,
+            }
+            .into());
+        }
+        return designer.design(m);
+    }
+    let t_max = m_max as f64 * grid;
+    if m_max < m_min {
+        return Err(RobustError::TooLong {
+            t_a: m_min as f64 * grid,
+            d: p.distance,
+            covered: p.v_max * m_min as f64 * grid,
+            t_max,
+        }
+        .into());
+    }
+    // Bisection on the number of steps: `hi` passes, `lo` does not.
+    if designer.passes(m_max)?.is_none() {
+        let best_percent = match designer.solve(m_max, true)? {
+            Solve::Solved { worst, .. } => worst,
+            Solve::Infeasible => f64::INFINITY,
+        };
+        return Err(RobustError::NoFastest {
+            t_max,
+            tol_percent: 100.0 * spec.tol,
+            best_percent,
+            spill: if spec.spill_max > 0.0 {
+                format!(" with spill_max = {} m", spec.spill_max)
+            } else {
+                String::new()
+            },
+        }
+        .into());
+    }
+    let (mut lo, mut hi) = (m_min - 1, m_max);
+    while hi - lo > 1 {
+        let mid = lo + (hi - lo) / 2;
+        if designer.passes(mid)?.is_some() {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    designer.design(hi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_are_symmetric_about_the_nominal_value() {
+        assert_eq!(range(2.0, 0.0, 7), vec![2.0]);
+        let r = range(1.0, 0.3, 7);
+        assert_eq!(r.len(), 7);
+        assert!((r[0] - 0.7).abs() < 1e-15 && (r[3] - 1.0).abs() < 1e-15 && (r[6] - 1.3).abs() < 1e-15);
+    }
+
+    #[test]
+    fn bad_settings_are_named() {
+        let p = Params::default();
+        for (spec, name) in [
+            (RobustSpec { eps_h: 1.0, ..RobustSpec::default() }, "robust_h"),
+            (RobustSpec { samples: 0, ..RobustSpec::default() }, "robust_samples"),
+            (RobustSpec { spill_max: -1.0, ..RobustSpec::default() }, "spill_max"),
+            (RobustSpec { tol: 0.0, ..RobustSpec::default() }, "robust_tol"),
+        ] {
+            let err = robust(&p, &spec).unwrap_err().to_string();
+            assert!(err.contains(name), "{err}");
+        }
+        let err =
+            robust(&p, &RobustSpec { t_a_target: 0.2, ..RobustSpec::default() }).unwrap_err().to_string();
+        assert!(err.contains("too short") && err.contains("0.34"), "{err}");
+        let err =
+            robust(&p, &RobustSpec { t_a_target: 2.5, ..RobustSpec::default() }).unwrap_err().to_string();
+        assert!(err.contains("too long") && err.contains("d/v_f"), "{err}");
+    }
+}
