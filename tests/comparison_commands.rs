@@ -432,6 +432,12 @@ fn planner_builds_every_command_kind() {
                 assert!((impulses.sum() - 1.0).abs() < 1e-12);
                 assert_close("T", c.duration(), reference.duration() + impulses.duration(), 1e-12);
             }
+            (PlanDetail::Robust(r), CommandKind::Robust) => {
+                // the fastest stage whose worst case over h(1 ± 0.3) is within 5 % of TORB's
+                assert!(r.worst_percent <= 5.0, "{r:?}");
+                assert_eq!(plan.dtau, 0.01, "the sampling grid");
+                assert_close("T", c.duration(), c.accel_end() + p.distance / p.v_max, 1e-9);
+            }
             (d, k) => panic!("{k:?} gave {d:?}"),
         }
     }
