@@ -1,7 +1,8 @@
 //! Speed of the core: the MSIC design solve, the smallest-Δτ scan, a full
 //! nonlinear simulation with 1 ms output, and a sensitivity sweep on all cores
 //! (throughput in runs per second: each run designs nothing new, simulates one
-//! command on one plant to its end and reads its residual).
+//! command on one plant to its end and reads its residual), and the robust
+//! command's cone program and its fastest-t_a search.
 
 use crane::command::{Decel, DesignSpec, Limits, MsicDesigner, plan};
 use crane::model::{Equivalent, ModelKind, Params, Plant};
@@ -93,5 +94,30 @@ fn sensitivity_sweep(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, design_solve, smallest_dtau_scan, nonlinear_simulation, sensitivity_sweep);
+/// One robust cone program (t_a = 1.95 s, 7 sampled depths) for n = 1 and 5, and the
+/// fastest-t_a search (bisection over the cone programs) for n = 1.
+fn robust_design(c: &mut Criterion) {
+    use crane::command::{RobustSpec, robust};
+    let mut g = c.benchmark_group("robust");
+    g.sample_size(10);
+    for n in [1, 5] {
+        let p = Params { n_modes: n, ..Params::default() };
+        let spec = RobustSpec { t_a_target: 1.95, ..RobustSpec::default() };
+        g.bench_function(format!("solve_n={n}_t_a=1.95_7_samples"), |b| {
+            b.iter(|| robust(&p, &spec).unwrap())
+        });
+    }
+    let p = Params::default();
+    g.bench_function("fastest_search_n=1", |b| b.iter(|| robust(&p, &RobustSpec::default()).unwrap()));
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    design_solve,
+    smallest_dtau_scan,
+    nonlinear_simulation,
+    sensitivity_sweep,
+    robust_design
+);
 criterion_main!(benches);

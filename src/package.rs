@@ -165,6 +165,7 @@ pub const SCRIPTS: &[(&str, &str)] = &[
     ("disturbance.rhai", include_str!("../scripts/disturbance.rhai")),
     ("modes.rhai", include_str!("../scripts/modes.rhai")),
     ("pick_place.rhai", include_str!("../scripts/pick_place.rhai")),
+    ("robust.rhai", include_str!("../scripts/robust.rhai")),
     ("sensitivity.rhai", include_str!("../scripts/sensitivity.rhai")),
     ("sine_fit.rhai", include_str!("../scripts/sine_fit.rhai")),
     ("step_length.rhai", include_str!("../scripts/step_length.rhai")),

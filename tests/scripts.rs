@@ -254,3 +254,24 @@ fn comparison_script_to_zv_is_shortest_and_all_cancel_the_residual() {
     }
     check_png(&dir.join("comparison.png"));
 }
+
+#[test]
+fn robust_script_keeps_the_whole_band_where_the_msic_does_not() {
+    let (rows, dir) = run_quick("robust.rhai");
+    let get =
+        |l: &str| rows.iter().find(|r| r.contains_key("label") && s(r, "label").starts_with(l)).unwrap();
+    let (msic, robust, spill) = (get("MSIC"), get("robust ±30 % depth"), get("robust, spill"));
+    // the prototype's figures at t_a = 1.95 s: MSIC under 5 % only from 0.88 up; robust over 0.7–1.3
+    assert!(f(msic, "band_lo") > 0.75, "{msic:?}");
+    for r in [robust, spill] {
+        assert!(f(r, "band_lo") <= 0.7 + 1e-9 && f(r, "band_hi") >= 1.3 - 1e-9, "{r:?}");
+        assert!(f(r, "worst") <= 2.8, "{r:?}");
+    }
+    assert!(f(get("robust, fastest"), "t_a") < 1.95 && f(get("robust, fastest"), "worst") <= 5.0 + 1e-9);
+    let modes: Vec<&Map> = rows.iter().filter(|r| r.contains_key("solve_seconds")).collect();
+    assert_eq!(modes.len(), 2, "n = 1 and 3 on the reduced grid");
+    for m in modes {
+        assert!(f(m, "band_lo") <= 0.7 + 1e-9 && f(m, "band_hi") >= 1.3 - 1e-9, "{m:?}");
+    }
+    check_png(&dir.join("robust.png"));
+}

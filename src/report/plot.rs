@@ -41,6 +41,8 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// Drawn dashed (e.g. a second family of curves on the same axes).
     pub dashed: bool,
+    /// A marker at every point as well (a curve of one point shows as its marker).
+    pub markers: bool,
 }
 
 /// One x–y panel.
@@ -84,6 +86,9 @@ pub fn panels(
         if !x_lo.is_finite() {
             continue;
         }
+        // room for markers at the edges
+        let x_pad = if panel.series.iter().any(|s| s.markers) { 0.04 * (x_hi - x_lo).max(1e-9) } else { 0.0 };
+        let (x_lo, x_hi) = (x_lo - x_pad, x_hi + x_pad);
         let (y_lo, y_hi) = panel.y_range.unwrap_or_else(|| {
             let (lo, hi) = points()
                 .map(|p| p.1)
@@ -119,6 +124,12 @@ pub fn panels(
                 .map_err(|e| err(&e))?
                 .label(s.label.as_str())
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], style.stroke_width(3)));
+            if s.markers {
+                let fill = style.filled();
+                chart
+                    .draw_series(s.points.iter().filter(finite).map(clip).map(|p| Circle::new(p, 6, fill)))
+                    .map_err(|e| err(&e))?;
+            }
         }
         for (label, y) in &panel.hlines {
             let style = BLACK.stroke_width(1);
@@ -169,6 +180,7 @@ pub fn four_panels(path: &Path, title: &str, series: &[(String, &Response)]) -> 
                     label: label.clone(),
                     points: r.t.iter().copied().zip(signal(r)).collect(),
                     dashed: false,
+                    markers: false,
                 })
                 .collect(),
             ..Panel::default()

@@ -298,6 +298,7 @@ struct CurveSpec {
     x: Vec<f64>,
     y: Vec<f64>,
     dashed: bool,
+    markers: bool,
 }
 
 #[derive(Deserialize, Default)]
@@ -333,7 +334,12 @@ fn panel(spec: PanelSpec, k: usize) -> RResult<Panel> {
                     c.y.len()
                 ));
             }
-            Ok(Series { label: c.label, points: c.x.into_iter().zip(c.y).collect(), dashed: c.dashed })
+            Ok(Series {
+                label: c.label,
+                points: c.x.into_iter().zip(c.y).collect(),
+                dashed: c.dashed,
+                markers: c.markers,
+            })
         })
         .collect::<RResult<Vec<Series>>>()?;
     let hline_label = if spec.hline_label.is_empty() { "reference".to_string() } else { spec.hline_label };
