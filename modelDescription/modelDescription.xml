@@ -4,7 +4,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="crane"
-  guid="{f8511210-f881-7e3c-e197-0ea9b7e0a566}"
+  guid="{bdc14209-5931-0658-5009-761f2e9b58bb}"
   description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
   version="0.1.0"
   license="MIT OR Apache-2.0"
@@ -59,6 +59,9 @@
     </Unit>
     <Unit name="N">
       <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="%">
+      <BaseUnit factor="0.01"/>
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
@@ -536,383 +539,387 @@
       <Real unit="s"/>
     </ScalarVariable>
     <!-- index 110 -->
-    <ScalarVariable name="steps" valueReference="109" description="Number m of acceleration steps (MSIC: 2 n_design + 3; TORB: 1; sine: the 63 of the fitted 30-mode MSIC; robust: t_a/dtau_grid, the first 63 in A[k]; external, tozv and the shaped commands: 0) [-]" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Integer min="0" max="2147483647"/>
+    <ScalarVariable name="robust_worst" valueReference="109" description="robust: worst residual over the sampled plants (linear model), in percent of TORB&apos;s on each (0 for the other commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="%"/>
     </ScalarVariable>
     <!-- index 111 -->
-    <ScalarVariable name="A[1]" valueReference="110" description="Amplitude of acceleration step 1 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="m/s2"/>
+    <ScalarVariable name="steps" valueReference="110" description="Number m of acceleration steps (MSIC: 2 n_design + 3; TORB: 1; sine: the 63 of the fitted 30-mode MSIC; robust: t_a/dtau_grid, the first 63 in A[k]; external, tozv and the shaped commands: 0) [-]" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Integer min="0" max="2147483647"/>
     </ScalarVariable>
     <!-- index 112 -->
-    <ScalarVariable name="A[2]" valueReference="111" description="Amplitude of acceleration step 2 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[1]" valueReference="111" description="Amplitude of acceleration step 1 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 113 -->
-    <ScalarVariable name="A[3]" valueReference="112" description="Amplitude of acceleration step 3 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[2]" valueReference="112" description="Amplitude of acceleration step 2 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 114 -->
-    <ScalarVariable name="A[4]" valueReference="113" description="Amplitude of acceleration step 4 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[3]" valueReference="113" description="Amplitude of acceleration step 3 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 115 -->
-    <ScalarVariable name="A[5]" valueReference="114" description="Amplitude of acceleration step 5 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[4]" valueReference="114" description="Amplitude of acceleration step 4 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 116 -->
-    <ScalarVariable name="A[6]" valueReference="115" description="Amplitude of acceleration step 6 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[5]" valueReference="115" description="Amplitude of acceleration step 5 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 117 -->
-    <ScalarVariable name="A[7]" valueReference="116" description="Amplitude of acceleration step 7 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[6]" valueReference="116" description="Amplitude of acceleration step 6 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 118 -->
-    <ScalarVariable name="A[8]" valueReference="117" description="Amplitude of acceleration step 8 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[7]" valueReference="117" description="Amplitude of acceleration step 7 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 119 -->
-    <ScalarVariable name="A[9]" valueReference="118" description="Amplitude of acceleration step 9 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[8]" valueReference="118" description="Amplitude of acceleration step 8 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 120 -->
-    <ScalarVariable name="A[10]" valueReference="119" description="Amplitude of acceleration step 10 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[9]" valueReference="119" description="Amplitude of acceleration step 9 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 121 -->
-    <ScalarVariable name="A[11]" valueReference="120" description="Amplitude of acceleration step 11 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[10]" valueReference="120" description="Amplitude of acceleration step 10 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 122 -->
-    <ScalarVariable name="A[12]" valueReference="121" description="Amplitude of acceleration step 12 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[11]" valueReference="121" description="Amplitude of acceleration step 11 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 123 -->
-    <ScalarVariable name="A[13]" valueReference="122" description="Amplitude of acceleration step 13 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[12]" valueReference="122" description="Amplitude of acceleration step 12 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 124 -->
-    <ScalarVariable name="A[14]" valueReference="123" description="Amplitude of acceleration step 14 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[13]" valueReference="123" description="Amplitude of acceleration step 13 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 125 -->
-    <ScalarVariable name="A[15]" valueReference="124" description="Amplitude of acceleration step 15 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[14]" valueReference="124" description="Amplitude of acceleration step 14 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 126 -->
-    <ScalarVariable name="A[16]" valueReference="125" description="Amplitude of acceleration step 16 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[15]" valueReference="125" description="Amplitude of acceleration step 15 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 127 -->
-    <ScalarVariable name="A[17]" valueReference="126" description="Amplitude of acceleration step 17 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[16]" valueReference="126" description="Amplitude of acceleration step 16 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 128 -->
-    <ScalarVariable name="A[18]" valueReference="127" description="Amplitude of acceleration step 18 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[17]" valueReference="127" description="Amplitude of acceleration step 17 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 129 -->
-    <ScalarVariable name="A[19]" valueReference="128" description="Amplitude of acceleration step 19 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[18]" valueReference="128" description="Amplitude of acceleration step 18 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 130 -->
-    <ScalarVariable name="A[20]" valueReference="129" description="Amplitude of acceleration step 20 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[19]" valueReference="129" description="Amplitude of acceleration step 19 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 131 -->
-    <ScalarVariable name="A[21]" valueReference="130" description="Amplitude of acceleration step 21 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[20]" valueReference="130" description="Amplitude of acceleration step 20 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 132 -->
-    <ScalarVariable name="A[22]" valueReference="131" description="Amplitude of acceleration step 22 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[21]" valueReference="131" description="Amplitude of acceleration step 21 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 133 -->
-    <ScalarVariable name="A[23]" valueReference="132" description="Amplitude of acceleration step 23 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[22]" valueReference="132" description="Amplitude of acceleration step 22 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 134 -->
-    <ScalarVariable name="A[24]" valueReference="133" description="Amplitude of acceleration step 24 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[23]" valueReference="133" description="Amplitude of acceleration step 23 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 135 -->
-    <ScalarVariable name="A[25]" valueReference="134" description="Amplitude of acceleration step 25 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[24]" valueReference="134" description="Amplitude of acceleration step 24 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 136 -->
-    <ScalarVariable name="A[26]" valueReference="135" description="Amplitude of acceleration step 26 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[25]" valueReference="135" description="Amplitude of acceleration step 25 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 137 -->
-    <ScalarVariable name="A[27]" valueReference="136" description="Amplitude of acceleration step 27 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[26]" valueReference="136" description="Amplitude of acceleration step 26 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 138 -->
-    <ScalarVariable name="A[28]" valueReference="137" description="Amplitude of acceleration step 28 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[27]" valueReference="137" description="Amplitude of acceleration step 27 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 139 -->
-    <ScalarVariable name="A[29]" valueReference="138" description="Amplitude of acceleration step 29 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[28]" valueReference="138" description="Amplitude of acceleration step 28 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 140 -->
-    <ScalarVariable name="A[30]" valueReference="139" description="Amplitude of acceleration step 30 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[29]" valueReference="139" description="Amplitude of acceleration step 29 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 141 -->
-    <ScalarVariable name="A[31]" valueReference="140" description="Amplitude of acceleration step 31 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[30]" valueReference="140" description="Amplitude of acceleration step 30 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 142 -->
-    <ScalarVariable name="A[32]" valueReference="141" description="Amplitude of acceleration step 32 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[31]" valueReference="141" description="Amplitude of acceleration step 31 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 143 -->
-    <ScalarVariable name="A[33]" valueReference="142" description="Amplitude of acceleration step 33 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[32]" valueReference="142" description="Amplitude of acceleration step 32 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 144 -->
-    <ScalarVariable name="A[34]" valueReference="143" description="Amplitude of acceleration step 34 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[33]" valueReference="143" description="Amplitude of acceleration step 33 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 145 -->
-    <ScalarVariable name="A[35]" valueReference="144" description="Amplitude of acceleration step 35 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[34]" valueReference="144" description="Amplitude of acceleration step 34 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 146 -->
-    <ScalarVariable name="A[36]" valueReference="145" description="Amplitude of acceleration step 36 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[35]" valueReference="145" description="Amplitude of acceleration step 35 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 147 -->
-    <ScalarVariable name="A[37]" valueReference="146" description="Amplitude of acceleration step 37 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[36]" valueReference="146" description="Amplitude of acceleration step 36 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 148 -->
-    <ScalarVariable name="A[38]" valueReference="147" description="Amplitude of acceleration step 38 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[37]" valueReference="147" description="Amplitude of acceleration step 37 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 149 -->
-    <ScalarVariable name="A[39]" valueReference="148" description="Amplitude of acceleration step 39 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[38]" valueReference="148" description="Amplitude of acceleration step 38 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 150 -->
-    <ScalarVariable name="A[40]" valueReference="149" description="Amplitude of acceleration step 40 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[39]" valueReference="149" description="Amplitude of acceleration step 39 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 151 -->
-    <ScalarVariable name="A[41]" valueReference="150" description="Amplitude of acceleration step 41 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[40]" valueReference="150" description="Amplitude of acceleration step 40 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 152 -->
-    <ScalarVariable name="A[42]" valueReference="151" description="Amplitude of acceleration step 42 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[41]" valueReference="151" description="Amplitude of acceleration step 41 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 153 -->
-    <ScalarVariable name="A[43]" valueReference="152" description="Amplitude of acceleration step 43 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[42]" valueReference="152" description="Amplitude of acceleration step 42 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 154 -->
-    <ScalarVariable name="A[44]" valueReference="153" description="Amplitude of acceleration step 44 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[43]" valueReference="153" description="Amplitude of acceleration step 43 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 155 -->
-    <ScalarVariable name="A[45]" valueReference="154" description="Amplitude of acceleration step 45 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[44]" valueReference="154" description="Amplitude of acceleration step 44 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 156 -->
-    <ScalarVariable name="A[46]" valueReference="155" description="Amplitude of acceleration step 46 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[45]" valueReference="155" description="Amplitude of acceleration step 45 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 157 -->
-    <ScalarVariable name="A[47]" valueReference="156" description="Amplitude of acceleration step 47 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[46]" valueReference="156" description="Amplitude of acceleration step 46 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 158 -->
-    <ScalarVariable name="A[48]" valueReference="157" description="Amplitude of acceleration step 48 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[47]" valueReference="157" description="Amplitude of acceleration step 47 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 159 -->
-    <ScalarVariable name="A[49]" valueReference="158" description="Amplitude of acceleration step 49 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[48]" valueReference="158" description="Amplitude of acceleration step 48 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 160 -->
-    <ScalarVariable name="A[50]" valueReference="159" description="Amplitude of acceleration step 50 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[49]" valueReference="159" description="Amplitude of acceleration step 49 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 161 -->
-    <ScalarVariable name="A[51]" valueReference="160" description="Amplitude of acceleration step 51 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[50]" valueReference="160" description="Amplitude of acceleration step 50 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 162 -->
-    <ScalarVariable name="A[52]" valueReference="161" description="Amplitude of acceleration step 52 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[51]" valueReference="161" description="Amplitude of acceleration step 51 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 163 -->
-    <ScalarVariable name="A[53]" valueReference="162" description="Amplitude of acceleration step 53 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[52]" valueReference="162" description="Amplitude of acceleration step 52 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 164 -->
-    <ScalarVariable name="A[54]" valueReference="163" description="Amplitude of acceleration step 54 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[53]" valueReference="163" description="Amplitude of acceleration step 53 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 165 -->
-    <ScalarVariable name="A[55]" valueReference="164" description="Amplitude of acceleration step 55 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[54]" valueReference="164" description="Amplitude of acceleration step 54 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 166 -->
-    <ScalarVariable name="A[56]" valueReference="165" description="Amplitude of acceleration step 56 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[55]" valueReference="165" description="Amplitude of acceleration step 55 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 167 -->
-    <ScalarVariable name="A[57]" valueReference="166" description="Amplitude of acceleration step 57 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[56]" valueReference="166" description="Amplitude of acceleration step 56 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 168 -->
-    <ScalarVariable name="A[58]" valueReference="167" description="Amplitude of acceleration step 58 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[57]" valueReference="167" description="Amplitude of acceleration step 57 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 169 -->
-    <ScalarVariable name="A[59]" valueReference="168" description="Amplitude of acceleration step 59 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[58]" valueReference="168" description="Amplitude of acceleration step 58 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 170 -->
-    <ScalarVariable name="A[60]" valueReference="169" description="Amplitude of acceleration step 60 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[59]" valueReference="169" description="Amplitude of acceleration step 59 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 171 -->
-    <ScalarVariable name="A[61]" valueReference="170" description="Amplitude of acceleration step 61 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[60]" valueReference="170" description="Amplitude of acceleration step 60 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 172 -->
-    <ScalarVariable name="A[62]" valueReference="171" description="Amplitude of acceleration step 62 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[61]" valueReference="171" description="Amplitude of acceleration step 61 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 173 -->
-    <ScalarVariable name="A[63]" valueReference="172" description="Amplitude of acceleration step 63 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="A[62]" valueReference="172" description="Amplitude of acceleration step 62 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 174 -->
-    <ScalarVariable name="omega_n[1]" valueReference="173" description="Coupled natural frequency 1 (the swing mode) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="rad/s"/>
+    <ScalarVariable name="A[63]" valueReference="173" description="Amplitude of acceleration step 63 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 175 -->
-    <ScalarVariable name="omega_n[2]" valueReference="174" description="Coupled natural frequency 2 (sloshing mode 1) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[1]" valueReference="174" description="Coupled natural frequency 1 (the swing mode) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 176 -->
-    <ScalarVariable name="omega_n[3]" valueReference="175" description="Coupled natural frequency 3 (sloshing mode 2) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[2]" valueReference="175" description="Coupled natural frequency 2 (sloshing mode 1) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 177 -->
-    <ScalarVariable name="omega_n[4]" valueReference="176" description="Coupled natural frequency 4 (sloshing mode 3) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[3]" valueReference="176" description="Coupled natural frequency 3 (sloshing mode 2) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 178 -->
-    <ScalarVariable name="omega_n[5]" valueReference="177" description="Coupled natural frequency 5 (sloshing mode 4) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[4]" valueReference="177" description="Coupled natural frequency 4 (sloshing mode 3) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 179 -->
-    <ScalarVariable name="omega_n[6]" valueReference="178" description="Coupled natural frequency 6 (sloshing mode 5) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[5]" valueReference="178" description="Coupled natural frequency 5 (sloshing mode 4) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 180 -->
-    <ScalarVariable name="omega_n[7]" valueReference="179" description="Coupled natural frequency 7 (sloshing mode 6) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[6]" valueReference="179" description="Coupled natural frequency 6 (sloshing mode 5) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 181 -->
-    <ScalarVariable name="omega_n[8]" valueReference="180" description="Coupled natural frequency 8 (sloshing mode 7) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[7]" valueReference="180" description="Coupled natural frequency 7 (sloshing mode 6) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 182 -->
-    <ScalarVariable name="omega_n[9]" valueReference="181" description="Coupled natural frequency 9 (sloshing mode 8) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[8]" valueReference="181" description="Coupled natural frequency 8 (sloshing mode 7) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 183 -->
-    <ScalarVariable name="omega_n[10]" valueReference="182" description="Coupled natural frequency 10 (sloshing mode 9) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[9]" valueReference="182" description="Coupled natural frequency 9 (sloshing mode 8) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 184 -->
-    <ScalarVariable name="omega_n[11]" valueReference="183" description="Coupled natural frequency 11 (sloshing mode 10) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[10]" valueReference="183" description="Coupled natural frequency 10 (sloshing mode 9) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 185 -->
-    <ScalarVariable name="omega_n[12]" valueReference="184" description="Coupled natural frequency 12 (sloshing mode 11) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[11]" valueReference="184" description="Coupled natural frequency 11 (sloshing mode 10) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 186 -->
-    <ScalarVariable name="omega_n[13]" valueReference="185" description="Coupled natural frequency 13 (sloshing mode 12) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[12]" valueReference="185" description="Coupled natural frequency 12 (sloshing mode 11) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 187 -->
-    <ScalarVariable name="omega_n[14]" valueReference="186" description="Coupled natural frequency 14 (sloshing mode 13) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[13]" valueReference="186" description="Coupled natural frequency 13 (sloshing mode 12) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 188 -->
-    <ScalarVariable name="omega_n[15]" valueReference="187" description="Coupled natural frequency 15 (sloshing mode 14) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[14]" valueReference="187" description="Coupled natural frequency 14 (sloshing mode 13) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 189 -->
-    <ScalarVariable name="omega_n[16]" valueReference="188" description="Coupled natural frequency 16 (sloshing mode 15) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[15]" valueReference="188" description="Coupled natural frequency 15 (sloshing mode 14) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 190 -->
-    <ScalarVariable name="omega_n[17]" valueReference="189" description="Coupled natural frequency 17 (sloshing mode 16) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[16]" valueReference="189" description="Coupled natural frequency 16 (sloshing mode 15) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 191 -->
-    <ScalarVariable name="omega_n[18]" valueReference="190" description="Coupled natural frequency 18 (sloshing mode 17) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[17]" valueReference="190" description="Coupled natural frequency 17 (sloshing mode 16) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 192 -->
-    <ScalarVariable name="omega_n[19]" valueReference="191" description="Coupled natural frequency 19 (sloshing mode 18) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[18]" valueReference="191" description="Coupled natural frequency 18 (sloshing mode 17) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 193 -->
-    <ScalarVariable name="omega_n[20]" valueReference="192" description="Coupled natural frequency 20 (sloshing mode 19) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[19]" valueReference="192" description="Coupled natural frequency 19 (sloshing mode 18) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 194 -->
-    <ScalarVariable name="omega_n[21]" valueReference="193" description="Coupled natural frequency 21 (sloshing mode 20) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[20]" valueReference="193" description="Coupled natural frequency 20 (sloshing mode 19) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 195 -->
-    <ScalarVariable name="omega_n[22]" valueReference="194" description="Coupled natural frequency 22 (sloshing mode 21) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[21]" valueReference="194" description="Coupled natural frequency 21 (sloshing mode 20) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 196 -->
-    <ScalarVariable name="omega_n[23]" valueReference="195" description="Coupled natural frequency 23 (sloshing mode 22) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[22]" valueReference="195" description="Coupled natural frequency 22 (sloshing mode 21) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 197 -->
-    <ScalarVariable name="omega_n[24]" valueReference="196" description="Coupled natural frequency 24 (sloshing mode 23) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[23]" valueReference="196" description="Coupled natural frequency 23 (sloshing mode 22) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 198 -->
-    <ScalarVariable name="omega_n[25]" valueReference="197" description="Coupled natural frequency 25 (sloshing mode 24) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[24]" valueReference="197" description="Coupled natural frequency 24 (sloshing mode 23) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 199 -->
-    <ScalarVariable name="omega_n[26]" valueReference="198" description="Coupled natural frequency 26 (sloshing mode 25) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[25]" valueReference="198" description="Coupled natural frequency 25 (sloshing mode 24) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 200 -->
-    <ScalarVariable name="omega_n[27]" valueReference="199" description="Coupled natural frequency 27 (sloshing mode 26) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[26]" valueReference="199" description="Coupled natural frequency 26 (sloshing mode 25) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 201 -->
-    <ScalarVariable name="omega_n[28]" valueReference="200" description="Coupled natural frequency 28 (sloshing mode 27) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[27]" valueReference="200" description="Coupled natural frequency 27 (sloshing mode 26) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 202 -->
-    <ScalarVariable name="omega_n[29]" valueReference="201" description="Coupled natural frequency 29 (sloshing mode 28) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[28]" valueReference="201" description="Coupled natural frequency 28 (sloshing mode 27) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 203 -->
-    <ScalarVariable name="omega_n[30]" valueReference="202" description="Coupled natural frequency 30 (sloshing mode 29) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[29]" valueReference="202" description="Coupled natural frequency 29 (sloshing mode 28) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 204 -->
-    <ScalarVariable name="omega_n[31]" valueReference="203" description="Coupled natural frequency 31 (sloshing mode 30) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="omega_n[30]" valueReference="203" description="Coupled natural frequency 30 (sloshing mode 29) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- index 205 -->
+    <ScalarVariable name="omega_n[31]" valueReference="204" description="Coupled natural frequency 31 (sloshing mode 30) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
   </ModelVariables>
@@ -1156,6 +1163,7 @@
       <Unknown index="202"/>
       <Unknown index="203"/>
       <Unknown index="204"/>
+      <Unknown index="205"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

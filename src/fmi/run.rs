@@ -12,7 +12,7 @@
 
 use super::error::FmuError;
 use super::settings::{FmuCommand, Inputs, Settings};
-use crate::command::{Plan, plan, plan_legs};
+use crate::command::{DetailedPlan, Plan, PlanDetail, plan_detailed, plan_legs};
 use crate::model::{Equivalent, Modal, Plant};
 use crate::sim::{Drive, Simulation, Snapshot, Tolerances, residual_amplitude, schedule_simulation};
 use std::path::PathBuf;
@@ -24,6 +24,8 @@ pub struct Run {
     pub settings: Settings,
     /// The designed command (None for `command = external`).
     pub plan: Option<Plan>,
+    /// The robust command's worst case over its sampled plants [% of TORB's] (0 otherwise).
+    pub robust_worst: f64,
     /// The plant driven by the command, and the integrator.
     pub sim: Simulation,
     /// Coupled natural frequencies of the plant `ω_{n,1..n+1}` \[rad/s\].
@@ -71,18 +73,32 @@ impl Run {
                 ));
             };
             plan.command = schedule.command.clone();
-            return Ok(Run { settings: settings.clone(), plan: Some(plan), sim, omega_n, later_omega_n });
+            return Ok(Run {
+                settings: settings.clone(),
+                plan: Some(plan),
+                robust_worst: 0.0,
+                sim,
+                omega_n,
+                later_omega_n,
+            });
         }
-        let plan = match r.command {
-            FmuCommand::External => None,
-            _ => Some(plan(&r.params, &r.spec, &r.x0)?),
+        let (plan, robust_worst) = match r.command {
+            FmuCommand::External => (None, 0.0),
+            _ => {
+                let DetailedPlan { plan, detail } = plan_detailed(&r.params, &r.spec, &r.x0)?;
+                let worst = match detail {
+                    PlanDetail::Robust(d) => d.worst_percent,
+                    _ => 0.0,
+                };
+                (Some(plan), worst)
+            }
         };
         let drive = match &plan {
             Some(p) => Drive::Command(p.command.clone()),
             None => Drive::Hold { accel: inputs.u_acc_ext, since: 0.0, x: 0.0, v: 0.0 },
         };
         let sim = Simulation::new(plant, drive, &r.x0, r.tolerances)?;
-        Ok(Run { settings: settings.clone(), plan, sim, omega_n, later_omega_n: Vec::new() })
+        Ok(Run { settings: settings.clone(), plan, robust_worst, sim, omega_n, later_omega_n: Vec::new() })
     }
 
     /// Whether the jib follows the input `u_acc_ext`.

@@ -60,6 +60,7 @@ pub enum Unit {
     Rad,
     RadPerS,
     N,
+    Percent,
 }
 
 impl Unit {
@@ -78,6 +79,7 @@ impl Unit {
             Unit::Rad => "rad",
             Unit::RadPerS => "rad/s",
             Unit::N => "N",
+            Unit::Percent => "%",
         }
     }
 
@@ -96,6 +98,7 @@ impl Unit {
             Unit::Rad => ([0, 0, 0, 1], 1.0),
             Unit::RadPerS => ([0, 0, -1, 1], 1.0),
             Unit::N => ([1, 1, -2, 0], 1.0),
+            Unit::Percent => ([0, 0, 0, 0], 0.01),
         }
     }
 }
@@ -538,6 +541,13 @@ fn build() -> Vec<Variable> {
         "Step length of the acceleration stage (TORB: v_max/a_max; sine: the fitted MSIC's; robust: dtau_grid; 0 for external, tozv and the shaped commands zvmm, zv, zvd, zvdd, ei, ei2, mzv, which have no equal steps)".into(),
         0,
         |r, _, _| r.dtau(),
+    ));
+    t.push(calculated(
+        "robust_worst".into(),
+        Percent,
+        "robust: worst residual over the sampled plants (linear model), in percent of TORB's on each (0 for the other commands)".into(),
+        0,
+        |r, _, _| r.robust_worst,
     ));
     t.push(Variable {
         name: "steps".into(),

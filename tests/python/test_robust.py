@@ -13,7 +13,8 @@ T_A = 1.95  # the stage length of the prototype's figures (MSIC: 5 steps of 0.39
 
 
 def end_of(start, stop_time):
-    res = simulate(pytest.fmu_path, start, stop_time=stop_time, output=["x", "v", "vib_amp", "T", "t_a"])
+    res = simulate(pytest.fmu_path, start, stop_time=stop_time,
+                   output=["x", "v", "vib_amp", "T", "t_a", "robust_worst", "steps", "dtau_used"])
     return res[-1]
 
 
@@ -28,6 +29,10 @@ def test_robust_ends_at_rest_at_d():
     assert end["v"] == pytest.approx(0.0, abs=1e-9)
     # T = t_a + d/v_f for a stage and its negated deceleration
     assert end["T"] == pytest.approx(end["t_a"] + D / 0.3, abs=1e-9)
+    # the fastest stage on the 0.01 s grid whose worst case over h(1 ± 0.3) is within 5 %
+    assert end["dtau_used"] == pytest.approx(0.01, abs=1e-12)
+    assert end["steps"] == round(end["t_a"] / 0.01)
+    assert 0.0 < end["robust_worst"] <= 5.0
     torb = end_of({"command": COMMAND["torb"]}, stop_time=5.0)["vib_amp"]
     assert end["vib_amp"] < 0.05 * torb
 
