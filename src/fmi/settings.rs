@@ -246,6 +246,15 @@ fn count(name: &'static str, value: i32, lo: usize, what: &str) -> Result<usize,
     }
 }
 
+/// An integer setting in `lo..=hi`, or the error naming it.
+fn within(name: &'static str, value: i32, lo: i32, hi: i32, what: &str) -> Result<usize, FmuError> {
+    if (lo..=hi).contains(&value) {
+        Ok(value as usize)
+    } else {
+        Err(FmuError::setting(name, value, format!("an integer from {lo}{what} to {hi}")))
+    }
+}
+
 impl Settings {
     /// Checks what the FMU itself limits (counts, enumerations, finite initial state) and
     /// translates into the core's types. The core's own rules are checked by the core.
@@ -261,36 +270,10 @@ impl Settings {
                  9 (zvdd), 10 (ei), 11 (ei2), 12 (mzv) or 13 (robust)",
             )
         })?;
-        let robust_samples = match usize::try_from(self.robust_samples) {
-            Ok(v) if (1..=FMU_MAX_ROBUST_SAMPLES as usize).contains(&v) => v,
-            _ => {
-                return Err(FmuError::setting(
-                    "robust_samples",
-                    self.robust_samples,
-                    format!("an integer from 1 to {FMU_MAX_ROBUST_SAMPLES}"),
-                ));
-            }
-        };
-        let sine_terms = match usize::try_from(self.sine_terms) {
-            Ok(v) if (1..=FMU_MAX_SINE_TERMS as usize).contains(&v) => v,
-            _ => {
-                return Err(FmuError::setting(
-                    "sine_terms",
-                    self.sine_terms,
-                    format!("an integer from 1 to {FMU_MAX_SINE_TERMS}"),
-                ));
-            }
-        };
-        let shaper_modes = match usize::try_from(self.shaper_modes) {
-            Ok(v) if v <= FMU_MAX_SHAPER_MODES as usize => v,
-            _ => {
-                return Err(FmuError::setting(
-                    "shaper_modes",
-                    self.shaper_modes,
-                    format!("an integer from 0 (all coupled modes) to {FMU_MAX_SHAPER_MODES}"),
-                ));
-            }
-        };
+        let robust_samples = within("robust_samples", self.robust_samples, 1, FMU_MAX_ROBUST_SAMPLES, "")?;
+        let sine_terms = within("sine_terms", self.sine_terms, 1, FMU_MAX_SINE_TERMS, "")?;
+        let shaper_modes =
+            within("shaper_modes", self.shaper_modes, 0, FMU_MAX_SHAPER_MODES, " (all coupled modes)")?;
         let decel = match self.decel {
             1 => Decel::Negated,
             2 => Decel::Mirrored,
