@@ -77,3 +77,17 @@ fn run_quick_runs_a_study_on_its_reduced_grid() {
     assert_eq!(depths.len(), 2, "{csv}");
     assert!(dir.join("tradeoff.png").is_file());
 }
+
+#[test]
+fn design_takes_every_command_and_any_design_option() {
+    let (ok, out, err) = crane(&["design", "--command", "robust", "--option", "t_a_target=1.95", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // the stage on the 0.01 s sampling grid, T = t_a + d/v_f
+    assert_eq!(v["steps"], 195);
+    assert!((v["T"].as_f64().unwrap() - (1.95 + 0.6 / 0.3)).abs() < 1e-9, "{v}");
+    let (ok, _, err) = crane(&["design", "--command", "robus"]);
+    assert!(!ok && err.contains("robust") && err.contains("tozv"), "{err}");
+    let (ok, _, err) = crane(&["design", "--option", "robust_hh=0.2"]);
+    assert!(!ok && err.contains("robust_hh") && err.contains("robust_h"), "{err}");
+}

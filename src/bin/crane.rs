@@ -121,10 +121,19 @@ impl PlantArgs {
     }
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum CommandArg {
-    Torb,
-    Msic,
+/// A command kind by its name (`torb`, `msic`, `sine`, …, `robust`).
+fn command_kind(name: &str) -> Result<CommandKind, String> {
+    CommandKind::ALL.into_iter().find(|k| k.name() == name).ok_or_else(|| {
+        let names: Vec<&str> = CommandKind::ALL.iter().map(|k| k.name()).collect();
+        format!("unknown command {name:?}; the commands are {}", names.join(", "))
+    })
+}
+
+/// `KEY=VALUE` of a design setting (a number, true/false, or text).
+fn design_option(s: &str) -> Result<(String, serde_json::Value), String> {
+    let (k, v) = s.split_once('=').ok_or_else(|| format!("{s:?}: give KEY=VALUE, e.g. robust_h=0.2"))?;
+    let value = serde_json::from_str(v).unwrap_or_else(|_| serde_json::Value::String(v.to_string()));
+    Ok((k.trim().to_string(), value))
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -136,8 +145,9 @@ enum DecelArg {
 /// The command (defaults: the MSIC with the smallest feasible step, negated deceleration).
 #[derive(Args, Clone)]
 struct CommandArgs {
-    #[arg(long, value_enum, default_value = "msic")]
-    command: CommandArg,
+    /// The command: torb, msic, sine, zvmm, tozv, zv, zvd, zvdd, ei, ei2, mzv or robust.
+    #[arg(long, default_value = "msic", value_parser = command_kind)]
+    command: CommandKind,
     /// Step length [s] (0: the smallest feasible on --dtau-grid).
     #[arg(long, default_value_t = DesignSpec::default().dtau)]
     dtau: f64,
@@ -155,15 +165,16 @@ struct CommandArgs {
     /// Cable length the command is designed for [m] (0: the plant's).
     #[arg(long, default_value_t = 0.0)]
     a_design: f64,
+    /// Any other design setting, KEY=VALUE (repeatable), e.g. `--option robust_h=0.2`,
+    /// `--option spill_max=0.002`, `--option v_tol=0.02`.
+    #[arg(long = "option", value_parser = design_option)]
+    options: Vec<(String, serde_json::Value)>,
 }
 
 impl CommandArgs {
-    fn spec(&self) -> DesignSpec {
-        DesignSpec {
-            command: match self.command {
-                CommandArg::Torb => CommandKind::Torb,
-                CommandArg::Msic => CommandKind::Msic,
-            },
+    fn spec(&self) -> Result<DesignSpec, String> {
+        let spec = DesignSpec {
+            command: self.command,
             dtau: self.dtau,
             dtau_grid: self.dtau_grid,
             decel: match self.decel {
@@ -174,7 +185,15 @@ impl CommandArgs {
             h_design: self.h_design,
             a_design: self.a_design,
             ..DesignSpec::default()
+        };
+        if self.options.is_empty() {
+            return Ok(spec);
         }
+        let mut json = serde_json::to_value(&spec).map_err(|e| e.to_string())?;
+        for (k, v) in &self.options {
+            json[k.as_str()] = v.clone();
+        }
+        serde_json::from_value(json).map_err(|e| format!("--option: {e}"))
     }
 }
 
@@ -266,7 +285,7 @@ fn outcome(
 
 fn design(args: DesignArgs) -> Result<(), String> {
     let p = args.plant.params();
-    let spec = args.command.spec();
+    let spec = args.command.spec()?;
     let x0 = vec![0.0; 2 * p.n_modes + 2];
     let plan = crane::command::plan(&p, &spec, &x0).map_err(|e| e.to_string())?;
     let r = outcome(&p, &spec, &RunOptions::default())?;
@@ -302,7 +321,7 @@ fn design(args: DesignArgs) -> Result<(), String> {
 
 fn simulate(args: SimulateArgs) -> Result<(), String> {
     let p = args.plant.params();
-    let spec = args.command.spec();
+    let spec = args.command.spec()?;
     let opts = RunOptions {
         t_end: args.t_end,
         dt_out: args.dt_out,
