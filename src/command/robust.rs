@@ -132,7 +132,7 @@ struct Sample {
     cable: f64,
     omega: Vec<f64>,
     zoh: Zoh,
-    /// `Φ^l Γ` for `l = 0..m` (the columns of the stage map).
+    /// `Φ^l Γ` for `l = 0..m_max` (the columns of the stage map of any `m <= m_max` steps).
     columns: Vec<DVector<f64>>,
     /// `e^{F (T − t_a)}`, the free flight of the stage's end state to `T`.
     flight: DMatrix<f64>,
@@ -157,14 +157,14 @@ fn end_state(f: &DMatrix<f64>, g: &DVector<f64>, command: &Command) -> DVector<f
 }
 
 impl Sample {
-    fn new(p: &Params, m: usize, grid: f64) -> Result<Self, DesignError> {
+    fn new(p: &Params, m_max: usize, grid: f64) -> Result<Self, DesignError> {
         let plant = linear_plant(p);
         let omega = Modal::new(&plant)?.natural_frequencies();
         let (f, g) = plant.linear_matrices();
         let zoh = Zoh::new(&f, &g, grid);
-        let mut columns = Vec::with_capacity(m);
+        let mut columns = Vec::with_capacity(m_max);
         let mut v = zoh.gamma.clone();
-        for _ in 0..m {
+        for _ in 0..m_max {
             let next = &zoh.phi * &v;
             columns.push(std::mem::replace(&mut v, next));
         }
@@ -174,9 +174,8 @@ impl Sample {
         Ok(Sample { level: p.level, cable: p.cable, omega, zoh, columns, flight, torb_residual })
     }
 
-    /// `x(T)` as a matrix acting on the stage amplitudes (dimension × m).
-    fn end_map(&self, decel: Decel) -> DMatrix<f64> {
-        let m = self.columns.len();
+    /// `x(T)` as a matrix acting on `m` stage amplitudes (dimension × m).
+    fn end_map(&self, m: usize, decel: Decel) -> DMatrix<f64> {
         let dim = self.columns[0].len();
         let mut stage = DMatrix::zeros(dim, m);
         for k in 0..m {
@@ -292,7 +291,15 @@ fn weights(omega: &[f64], level: f64, n: usize) -> Vec<[(usize, f64); 2]> {
         .collect()
 }
 
-fn build(nominal: &Sample, samples: &[Sample], p: &Params, spec: &RobustSpec, m: usize) -> Program {
+/// The program for `m` steps; `ends[j]` is sample j's end map (`Sample::end_map`).
+fn build(
+    nominal: &Sample,
+    samples: &[Sample],
+    ends: &[DMatrix<f64>],
+    p: &Params,
+    spec: &RobustSpec,
+    m: usize,
+) -> Program {
     let n = p.n_modes;
     let w_col = m;
     let s_col = |j: usize, i: usize| m + 1 + j * (n + 1) + i;
@@ -303,7 +310,7 @@ fn build(nominal: &Sample, samples: &[Sample], p: &Params, spec: &RobustSpec, m:
     // at T. (Rest at t_a and of the mirrored stage together are nearly the same conditions
     // twice for lightly damped modes, and numerically inconsistent.)
     let mut eq_rows: Vec<(Vec<f64>, f64)> = Vec::new();
-    let nominal_end = (spec.decel == Decel::Mirrored).then(|| nominal.end_map(Decel::Mirrored));
+    let nominal_end = (spec.decel == Decel::Mirrored).then(|| nominal.end_map(m, Decel::Mirrored));
     for (r, scale) in weights(&nominal.omega, nominal.level, n).iter().flatten() {
         let row: Vec<f64> = match &nominal_end {
             Some(end) => (0..m).map(|k| scale * end[(*r, k)]).collect(),
@@ -348,8 +355,7 @@ fn build(nominal: &Sample, samples: &[Sample], p: &Params, spec: &RobustSpec, m:
     }
     let nonneg = t.b.len() - zeros;
     // Second-order cones: (s_{j,i}, weighted position, weighted velocity) of each mode at T.
-    for (j, s) in samples.iter().enumerate() {
-        let end = s.end_map(spec.decel);
+    for (j, (s, end)) in samples.iter().zip(ends).enumerate() {
         for (i, pair) in weights(&s.omega, s.level, n).iter().enumerate() {
             t.row([(s_col(j, i), -1.0)], 0.0);
             for (r, scale) in pair {
@@ -380,30 +386,33 @@ enum Solve {
 struct Designer<'a> {
     p: &'a Params,
     spec: &'a RobustSpec,
+    /// The nominal plant and the sampled ones, their maps long enough for any `m` tried.
+    nominal: Sample,
+    samples: Vec<Sample>,
     solves: usize,
     seconds: f64,
     iterations: u32,
 }
 
-impl Designer<'_> {
-    fn models(&self, m: usize) -> Result<(Sample, Vec<Sample>), DesignError> {
-        let p = self.p;
-        let nominal = Sample::new(p, m, self.spec.grid)?;
+impl<'a> Designer<'a> {
+    fn new(p: &'a Params, spec: &'a RobustSpec, m_max: usize) -> Result<Self, DesignError> {
+        let nominal = Sample::new(p, m_max, spec.grid)?;
         let mut samples = Vec::new();
-        for h in range(p.level, self.spec.eps_h, self.spec.samples) {
-            for a in range(p.cable, self.spec.eps_a, self.spec.samples) {
-                samples.push(Sample::new(&Params { level: h, cable: a, ..p.clone() }, m, self.spec.grid)?);
+        for h in range(p.level, spec.eps_h, spec.samples) {
+            for a in range(p.cable, spec.eps_a, spec.samples) {
+                samples.push(Sample::new(&Params { level: h, cable: a, ..p.clone() }, m_max, spec.grid)?);
             }
         }
-        Ok((nominal, samples))
+        Ok(Designer { p, spec, nominal, samples, solves: 0, seconds: 0.0, iterations: 0 })
     }
 
     fn solve(&mut self, m: usize, spill: bool) -> Result<Solve, DesignError> {
         let spec =
             RobustSpec { spill_max: if spill { self.spec.spill_max } else { 0.0 }, ..self.spec.clone() };
         let t_a = m as f64 * spec.grid;
-        let (nominal, samples) = self.models(m)?;
-        let program = build(&nominal, &samples, self.p, &spec, m);
+        let (nominal, samples) = (&self.nominal, &self.samples);
+        let ends: Vec<DMatrix<f64>> = samples.iter().map(|s| s.end_map(m, spec.decel)).collect();
+        let program = build(nominal, samples, &ends, self.p, &spec, m);
         let mut q = vec![0.0; program.vars];
         q[m] = 1.0;
         let empty = CscMatrix::new_from_triplets(program.vars, program.vars, vec![], vec![], vec![]);
@@ -431,10 +440,12 @@ impl Designer<'_> {
             a -= fix;
         }
         let amplitudes: Vec<f64> = a.iter().map(|v| v.clamp(-self.p.a_max, self.p.a_max)).collect();
+        let steps = DVector::from_column_slice(&amplitudes);
         let mut per_sample: Vec<SampleResidual> = samples
             .iter()
-            .map(|s| {
-                let end = s.end_map(spec.decel) * DVector::from_column_slice(&amplitudes);
+            .zip(&ends)
+            .map(|(s, end)| {
+                let end = end * &steps;
                 SampleResidual { level: s.level, cable: s.cable, percent: s.percent(&end) }
             })
             .collect();
@@ -462,10 +473,10 @@ impl Designer<'_> {
         })
     }
 
-    fn design(&mut self, m: usize) -> Result<RobustDesign, DesignError> {
-        let t_a = m as f64 * self.spec.grid;
-        match self.solve(m, true)? {
-            Solve::Solved { stage, worst, samples, peak_delta } => Ok(RobustDesign {
+    /// The design of a solved program, with the solve counts so far.
+    fn finish(&self, solved: Solve) -> Option<RobustDesign> {
+        match solved {
+            Solve::Solved { stage, worst, samples, peak_delta } => Some(RobustDesign {
                 stage,
                 worst_percent: worst,
                 samples,
@@ -474,23 +485,32 @@ impl Designer<'_> {
                 solve_seconds: self.seconds,
                 iterations: self.iterations,
             }),
-            Solve::Infeasible => {
-                let spill_max = self.spec.spill_max;
-                if spill_max > 0.0 && matches!(self.solve(m, false)?, Solve::Solved { .. }) {
-                    Err(RobustError::Spill { spill_max, t_a }.into())
-                } else {
-                    let constraints = 2 * self.p.n_modes + 2;
-                    Err(RobustError::Infeasible { t_a, constraints }.into())
-                }
-            }
+            Solve::Infeasible => None,
         }
     }
 
-    /// Whether `m` steps meet the tolerance (and the spill limit).
-    fn passes(&mut self, m: usize) -> Result<Option<f64>, DesignError> {
+    /// The design of `m` steps, or the error naming the constraint that cannot be met.
+    fn design(&mut self, m: usize) -> Result<RobustDesign, DesignError> {
+        let solved = self.solve(m, true)?;
+        if let Some(design) = self.finish(solved) {
+            return Ok(design);
+        }
+        let t_a = m as f64 * self.spec.grid;
+        let spill_max = self.spec.spill_max;
+        if spill_max > 0.0 && matches!(self.solve(m, false)?, Solve::Solved { .. }) {
+            Err(RobustError::Spill { spill_max, t_a }.into())
+        } else {
+            Err(RobustError::Infeasible { t_a, constraints: 2 * self.p.n_modes + 2 }.into())
+        }
+    }
+
+    /// The solved program of `m` steps if it meets the tolerance (and the spill limit), or
+    /// else its worst case (infinite when infeasible).
+    fn passes(&mut self, m: usize) -> Result<Result<Solve, f64>, DesignError> {
         Ok(match self.solve(m, true)? {
-            Solve::Solved { worst, .. } => Some(worst).filter(|w| *w <= 100.0 * self.spec.tol),
-            Solve::Infeasible => None,
+            Solve::Solved { worst, .. } if worst > 100.0 * self.spec.tol => Err(worst),
+            Solve::Infeasible => Err(f64::INFINITY),
+            solved => Ok(solved),
         })
     }
 }
@@ -502,7 +522,6 @@ pub fn robust(p: &Params, spec: &RobustSpec) -> Result<RobustDesign, DesignError
     let grid = spec.grid;
     let m_min = (p.v_max / (p.a_max * grid) - 1e-9).ceil().max(1.0) as usize;
     let m_max = (p.distance / (p.v_max * grid) + 1e-9).floor() as usize;
-    let mut designer = Designer { p, spec, solves: 0, seconds: 0.0, iterations: 0 };
     if spec.t_a_target > 0.0 {
         let m = (spec.t_a_target / grid).round().max(1.0) as usize;
         let t_a = m as f64 * grid;
@@ -524,7 +543,7 @@ pub fn robust(p: &Params, spec: &RobustSpec) -> Result<RobustDesign, DesignError
             }
             .into());
         }
-        return designer.design(m);
+        return Designer::new(p, spec, m)?.design(m);
     }
     let t_max = m_max as f64 * grid;
     if m_max < m_min {
@@ -536,34 +555,27 @@ pub fn robust(p: &Params, spec: &RobustSpec) -> Result<RobustDesign, DesignError
         }
         .into());
     }
-    // Bisection on the number of steps: `hi` passes, `lo` does not.
-    if designer.passes(m_max)?.is_none() {
-        let best_percent = match designer.solve(m_max, true)? {
-            Solve::Solved { worst, .. } => worst,
-            Solve::Infeasible => f64::INFINITY,
-        };
-        return Err(RobustError::NoFastest {
-            t_max,
-            tol_percent: 100.0 * spec.tol,
-            best_percent,
-            spill: if spec.spill_max > 0.0 {
-                format!(" with spill_max = {} m", spec.spill_max)
-            } else {
-                String::new()
-            },
-        }
-        .into());
-    }
+    // Bisection on the number of steps: `hi` passes (its program kept), `lo` does not.
+    let mut designer = Designer::new(p, spec, m_max)?;
+    let mut best = designer.passes(m_max)?.map_err(|best_percent| RobustError::NoFastest {
+        t_max,
+        tol_percent: 100.0 * spec.tol,
+        best_percent,
+        spill: if spec.spill_max > 0.0 {
+            format!(" with spill_max = {} m", spec.spill_max)
+        } else {
+            String::new()
+        },
+    })?;
     let (mut lo, mut hi) = (m_min - 1, m_max);
     while hi - lo > 1 {
         let mid = lo + (hi - lo) / 2;
-        if designer.passes(mid)?.is_some() {
-            hi = mid;
-        } else {
-            lo = mid;
+        match designer.passes(mid)? {
+            Ok(solved) => (hi, best) = (mid, solved),
+            Err(_) => lo = mid,
         }
     }
-    designer.design(hi)
+    Ok(designer.finish(best).expect("the kept program was solved"))
 }
 
 #[cfg(test)]
