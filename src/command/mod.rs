@@ -28,7 +28,7 @@ pub use maneuver::{Decel, StepStage, rest_to_rest, rest_to_rest_with, step_dista
 pub use msic::{Limits, MsicDesigner};
 pub use newton::NewtonError;
 pub use plan::{CommandKind, DesignSpec, DetailedPlan, Plan, PlanDetail, plan, plan_detailed, project_state};
-pub use profile::{Command, Segment, Shape, Sine};
+pub use profile::{Command, Segment, Shape, Sine, linear_state_at};
 pub use robust::{RobustDesign, RobustError, RobustSpec, SampleResidual, robust};
 pub use shapers::{ShaperKind, multi_mode_shaper, shaped_torb, shaper};
 pub use sine::{SineFit, SineFitError, fit_sines, sine_rest_to_rest};

@@ -7,6 +7,8 @@
 //! `x(T) = d` holds to rounding. Time starts at 0; after the last segment
 //! the acceleration is 0 and the jib coasts at its final velocity.
 
+use crate::model::{Plant, Zoh};
+use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
 /// One term `A sin(Ω t + φ)` of a smooth command (eq. 12), `t` from 0.
@@ -233,4 +235,25 @@ impl Command {
             }
         }
     }
+}
+
+/// The linear model's state at `t_end` under a piecewise-constant `command` from `x0`,
+/// stepped exactly segment by segment. Panics on a smooth (sine) segment.
+pub fn linear_state_at(plant: &Plant, command: &Command, x0: &[f64], t_end: f64) -> Vec<f64> {
+    let (f, g) = plant.linear_matrices();
+    let mut x = DVector::from_column_slice(x0);
+    let mut t = 0.0;
+    for seg in command.segments() {
+        if t >= t_end {
+            break;
+        }
+        let Shape::Const(u) = seg.shape else { panic!("ZOH stepping needs a piecewise-constant command") };
+        let t1 = seg.end.min(t_end);
+        x = Zoh::new(&f, &g, t1 - t).apply(&x, u);
+        t = t1;
+    }
+    if t < t_end {
+        x = Zoh::new(&f, &g, t_end - t).apply(&x, 0.0);
+    }
+    x.as_slice().to_vec()
 }

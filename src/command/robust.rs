@@ -24,7 +24,7 @@
 
 use super::error::DesignError;
 use super::maneuver::{Decel, StepStage};
-use super::profile::{Command, Shape};
+use super::profile::linear_state_at;
 use super::torb::torb;
 use crate::model::{Equivalent, Modal, ModelKind, Params, Plant, Zoh, residual_amplitude};
 use clarabel::algebra::CscMatrix;
@@ -143,19 +143,6 @@ fn linear_plant(p: &Params) -> Plant {
     Plant::new(Equivalent::new(p), ModelKind::Linear)
 }
 
-/// State of the linear `plant` at the end of the piecewise-constant `command`, from rest.
-fn end_state(f: &DMatrix<f64>, g: &DVector<f64>, command: &Command) -> DVector<f64> {
-    let mut x = DVector::zeros(f.nrows());
-    for seg in command.segments() {
-        let u = match seg.shape {
-            Shape::Const(u) => u,
-            Shape::Sines(_) => unreachable!("TORB is piecewise constant"),
-        };
-        x = Zoh::new(f, g, seg.end - seg.start).apply(&x, u);
-    }
-    x
-}
-
 impl Sample {
     fn new(p: &Params, m_max: usize, grid: f64) -> Result<Self, DesignError> {
         let plant = linear_plant(p);
@@ -169,8 +156,9 @@ impl Sample {
             columns.push(std::mem::replace(&mut v, next));
         }
         let flight = Zoh::new(&f, &g, p.distance / p.v_max).phi;
-        let torb_end = end_state(&f, &g, &torb(p.distance, p.v_max, p.a_max)?);
-        let torb_residual = residual_amplitude(torb_end.as_slice(), &omega, p.level);
+        let torb = torb(p.distance, p.v_max, p.a_max)?;
+        let torb_end = linear_state_at(&plant, &torb, &vec![0.0; plant.state_len()], torb.duration());
+        let torb_residual = residual_amplitude(&torb_end, &omega, p.level);
         Ok(Sample { level: p.level, cable: p.cable, omega, zoh, columns, flight, torb_residual })
     }
 

@@ -1,17 +1,17 @@
 //! Simulation: the Dormand–Prince integrator with stops at switch times, the
-//! plant driven by a command, exact ZOH stepping of the linear model, and the
-//! metrics of SPEC §6.
+//! plant driven by a command, and the metrics of SPEC §6 (exact ZOH stepping of
+//! the linear model is re-exported from `command` and `model`).
 
 pub mod dopri;
 pub mod legs;
 pub mod metrics;
 pub mod response;
 pub mod simulation;
-pub mod zoh;
 
+pub use crate::command::linear_state_at;
+pub use crate::model::Zoh;
 pub use dopri::{Dopri5, SimError, Tolerances};
 pub use legs::{RunError, leg_residuals, residuals_against_torb, schedule_simulation, torb_legs};
 pub use metrics::{percent_of, residual_amplitude};
 pub use response::Response;
 pub use simulation::{Drive, Simulation, Snapshot, Stop};
-pub use zoh::{Zoh, linear_state_at};
