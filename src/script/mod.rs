@@ -31,7 +31,7 @@ use sandbox::{Limits, OutputDir};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use thiserror::Error;
-use values::{RResult, fail};
+use values::{RResult, fail, float_array, record};
 
 /// Why a script did not give what was asked of it.
 #[derive(Debug, Error)]
@@ -94,42 +94,41 @@ fn register_simulation(engine: &mut Engine, progress: bool) {
 fn design(p: &Params, cmd: &ScriptCommand) -> RResult<Map> {
     let x0 = vec![0.0; 2 * p.n_modes + 2];
     let DetailedPlan { plan: pl, detail } = plan_detailed(p, &cmd.0, &x0).or_else(|e| fail(e.to_string()))?;
-    let floats = |xs: &mut dyn Iterator<Item = f64>| xs.map(Dynamic::from_float).collect::<Array>();
-    let mut m = Map::new();
-    m.insert("dtau".into(), pl.dtau.into());
-    m.insert("steps".into(), (pl.amplitudes.len() as rhai::INT).into());
-    m.insert("amplitudes".into(), floats(&mut pl.amplitudes.iter().copied()).into());
-    m.insert("T".into(), pl.command.duration().into());
-    m.insert("t_a".into(), pl.command.accel_end().into());
-    match detail {
+    let mut m = record([
+        ("dtau", pl.dtau.into()),
+        ("steps", (pl.amplitudes.len() as rhai::INT).into()),
+        ("amplitudes", float_array(pl.amplitudes.iter().copied())),
+        ("T", pl.command.duration().into()),
+        ("t_a", pl.command.accel_end().into()),
+    ]);
+    let more = match detail {
         PlanDetail::Sine(fit) => {
-            let terms: Array = fit
-                .terms
-                .iter()
-                .map(|s| {
-                    let mut t = Map::new();
-                    t.insert("A".into(), s.amplitude.into());
-                    t.insert("omega".into(), s.omega.into());
-                    t.insert("phi".into(), s.phase.into());
-                    Dynamic::from_map(t)
-                })
-                .collect();
-            m.insert("terms".into(), terms.into());
-            m.insert("rms_misfit".into(), fit.rms_misfit.into());
-            m.insert("v_a".into(), fit.final_velocity.into());
+            let term = |s: &crate::command::Sine| {
+                Dynamic::from_map(record([
+                    ("A", s.amplitude.into()),
+                    ("omega", s.omega.into()),
+                    ("phi", s.phase.into()),
+                ]))
+            };
+            record([
+                ("terms", fit.terms.iter().map(term).collect::<Array>().into()),
+                ("rms_misfit", fit.rms_misfit.into()),
+                ("v_a", fit.final_velocity.into()),
+            ])
         }
-        PlanDetail::Shaper { impulses, .. } => {
-            m.insert("impulse_times".into(), floats(&mut impulses.times.iter().copied()).into());
-            m.insert("impulse_amplitudes".into(), floats(&mut impulses.amplitudes.iter().copied()).into());
-        }
-        PlanDetail::Robust(r) => {
-            m.insert("worst_percent".into(), r.worst_percent.into());
-            m.insert("peak_delta".into(), r.peak_delta.into());
-            m.insert("solves".into(), (r.solves as rhai::INT).into());
-            m.insert("solve_seconds".into(), r.solve_seconds.into());
-        }
-        PlanDetail::Steps | PlanDetail::BangBang { .. } => {}
-    }
+        PlanDetail::Shaper { impulses, .. } => record([
+            ("impulse_times", float_array(impulses.times.iter().copied())),
+            ("impulse_amplitudes", float_array(impulses.amplitudes.iter().copied())),
+        ]),
+        PlanDetail::Robust(r) => record([
+            ("worst_percent", r.worst_percent.into()),
+            ("peak_delta", r.peak_delta.into()),
+            ("solves", (r.solves as rhai::INT).into()),
+            ("solve_seconds", r.solve_seconds.into()),
+        ]),
+        PlanDetail::Steps | PlanDetail::BangBang { .. } => Map::new(),
+    };
+    m.extend(more);
     Ok(m)
 }
 

@@ -6,7 +6,7 @@
 use super::command::ScriptCommand;
 use super::crane::Crane;
 use super::maneuver::ScriptManeuver;
-use super::values::{RResult, fail, number, opt_string};
+use super::values::{RResult, fail, number, opt_string, record};
 use crate::command::{Leg, plan_legs};
 use crate::model::{ModelKind, Params};
 use crate::sim::{Response, Tolerances, residuals_against_torb, schedule_simulation};
@@ -193,19 +193,22 @@ impl ScriptResponse {
         self.legs
             .iter()
             .map(|l| {
-                let mut m = Map::new();
-                m.insert("kind".into(), l.kind.into());
-                m.insert("start".into(), l.start.into());
-                m.insert("end".into(), l.end.into());
-                m.insert("from".into(), l.from.into());
-                m.insert("to".into(), l.to.into());
-                m.insert("level".into(), l.level.into());
-                m.insert("dtau".into(), l.dtau.into());
-                m.insert("steps".into(), (l.steps as rhai::INT).into());
+                let mut m = record([
+                    ("kind", l.kind.into()),
+                    ("start", l.start.into()),
+                    ("end", l.end.into()),
+                    ("from", l.from.into()),
+                    ("to", l.to.into()),
+                    ("level", l.level.into()),
+                    ("dtau", l.dtau.into()),
+                    ("steps", (l.steps as rhai::INT).into()),
+                ]);
                 if let Some((s, t)) = l.residual {
-                    m.insert("residual".into(), s.into());
-                    m.insert("residual_torb".into(), t.into());
-                    m.insert("residual_percent".into(), (100.0 * s / t).into());
+                    m.extend(record([
+                        ("residual", s.into()),
+                        ("residual_torb", t.into()),
+                        ("residual_percent", (100.0 * s / t).into()),
+                    ]));
                 }
                 Dynamic::from_map(m)
             })

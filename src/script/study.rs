@@ -14,21 +14,13 @@
 use super::command::ScriptCommand;
 use super::crane::Crane;
 use super::sandbox::OutputDir;
-use super::values::{RResult, fail, from_map, to_json};
+use super::values::{RResult, fail, float_array as floats, from_map, record, to_json};
 use crate::command::DesignSpec;
 use crate::model::ModelKind;
 use crate::report::{Panel, Series, panels};
 use crate::study::{self, Varied};
 use rhai::{Array, Dynamic, Engine, Map};
 use serde::{Deserialize, Serialize, de::DeserializeOwned};
-
-fn floats(xs: impl IntoIterator<Item = f64>) -> Dynamic {
-    xs.into_iter().map(Dynamic::from_float).collect::<Array>().into()
-}
-
-fn map<const N: usize>(entries: [(&str, Dynamic); N]) -> Dynamic {
-    Dynamic::from_map(entries.into_iter().map(|(k, v)| (k.into(), v)).collect::<Map>())
-}
 
 /// Commands to study: each a command (labelled by its `to_string`) or `#{ label, command }`.
 fn labelled_commands(cases: &Array) -> RResult<Vec<(String, DesignSpec)>> {
@@ -62,10 +54,6 @@ fn read<T: DeserializeOwned + Serialize>(base: T, opts: &Map, what: &str) -> RRe
     from_map(&base, opts, what)
 }
 
-fn study_err(e: study::StudyError) -> Box<rhai::EvalAltResult> {
-    fail::<()>(e.to_string()).unwrap_err()
-}
-
 #[derive(Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 struct SensitivityOptions {
@@ -86,15 +74,15 @@ impl Default for SensitivityOptions {
 
 fn sensitivity(c: &Crane, cases: &Array, opts: &Map, progress: bool) -> RResult<Array> {
     let o = read(SensitivityOptions::default(), opts, "sensitivity options")?;
-    let varied = Varied::parse(&o.vary).map_err(study_err)?;
+    let varied = Varied::parse(&o.vary).or_else(|e| fail(e.to_string()))?;
     let cases = labelled_commands(cases)?;
-    let curves =
-        study::sensitivity(&c.0, varied, &o.ratios, &cases, o.model, progress.into()).map_err(study_err)?;
+    let curves = study::sensitivity(&c.0, varied, &o.ratios, &cases, o.model, progress.into())
+        .or_else(|e| fail(e.to_string()))?;
     Ok(curves
         .into_iter()
         .map(|cv| {
             let band = cv.band;
-            map([
+            Dynamic::from_map(record([
                 ("label", cv.label.into()),
                 ("command", cv.kind.name().into()),
                 ("n_design", (cv.n_design as rhai::INT).into()),
@@ -108,7 +96,7 @@ fn sensitivity(c: &Crane, cases: &Array, opts: &Map, progress: bool) -> RResult<
                 ("band_hi", band.map_or(f64::NAN, |b| b.hi).into()),
                 ("band_width", band.map_or(0.0, |b| b.width()).into()),
                 ("band_open", band.is_some_and(|b| b.open_lo || b.open_hi).into()),
-            ])
+            ]))
         })
         .collect())
 }
@@ -142,18 +130,19 @@ fn initial_disturbance(c: &Crane, cmd: &ScriptCommand, opts: &Map, progress: boo
         .map(|deg| (deg.to_radians(), 0.0))
         .chain(o.q1_0.iter().map(|f| (0.0, f * h)))
         .collect();
-    let rows = study::disturbance(&c.0, &cmd.0, &states, o.model, progress.into()).map_err(study_err)?;
+    let rows = study::disturbance(&c.0, &cmd.0, &states, o.model, progress.into())
+        .or_else(|e| fail(e.to_string()))?;
     Ok(rows
         .into_iter()
         .map(|r| {
-            map([
+            Dynamic::from_map(record([
                 ("theta_0", r.theta_0.to_degrees().into()),
                 ("q1_0", (r.q1_0 / h).into()),
                 ("initial", r.initial.into()),
                 ("residual", r.residual.into()),
                 ("replanned", r.replanned.into()),
                 ("torb_residual", r.torb_residual.into()),
-            ])
+            ]))
         })
         .collect())
 }
@@ -177,13 +166,13 @@ impl Default for TradeoffOptions {
 fn tradeoff(c: &Crane, cmd: &ScriptCommand, opts: &Map, progress: bool) -> RResult<Array> {
     let o = read(TradeoffOptions::default(), opts, "tradeoff options")?;
     let levels = if o.levels.is_empty() { vec![c.0.level] } else { o.levels };
-    let curves =
-        study::tradeoff(&c.0, &levels, &cmd.0, o.dtau_max, o.model, progress.into()).map_err(study_err)?;
+    let curves = study::tradeoff(&c.0, &levels, &cmd.0, o.dtau_max, o.model, progress.into())
+        .or_else(|e| fail(e.to_string()))?;
     Ok(curves
         .into_iter()
         .map(|cv| {
             let pts = &cv.points;
-            map([
+            Dynamic::from_map(record([
                 ("h", cv.level.into()),
                 ("torb_T", cv.torb_duration.into()),
                 ("torb_psi", cv.torb_psi_mm.into()),
@@ -193,7 +182,7 @@ fn tradeoff(c: &Crane, cmd: &ScriptCommand, opts: &Map, progress: bool) -> RResu
                 ("psi", floats(pts.iter().map(|p| p.psi_mm))),
                 ("reduction", floats(pts.iter().map(|p| p.reduction_percent))),
                 ("residual", floats(pts.iter().map(|p| p.residual))),
-            ])
+            ]))
         })
         .collect())
 }
@@ -213,12 +202,12 @@ fn unmodelled_modes(c: &Crane, cmd: &ScriptCommand, n: &Array, opts: &Map, progr
             _ => fail(format!("n_design must be a positive integer, got {v} ({})", v.type_name())),
         })
         .collect::<RResult<Vec<usize>>>()?;
-    let rows =
-        study::unmodelled_modes(&c.0, &cmd.0, &n_designs, o.model, progress.into()).map_err(study_err)?;
+    let rows = study::unmodelled_modes(&c.0, &cmd.0, &n_designs, o.model, progress.into())
+        .or_else(|e| fail(e.to_string()))?;
     Ok(rows
         .into_iter()
         .map(|r| {
-            map([
+            Dynamic::from_map(record([
                 ("n_design", (r.n_design as rhai::INT).into()),
                 ("dtau", r.dtau.into()),
                 ("t_a", r.accel_end.into()),
@@ -226,7 +215,7 @@ fn unmodelled_modes(c: &Crane, cmd: &ScriptCommand, n: &Array, opts: &Map, progr
                 ("psi", r.psi_mm.into()),
                 ("residual", r.residual.into()),
                 ("residual_percent", r.residual_percent.into()),
-            ])
+            ]))
         })
         .collect())
 }
@@ -234,12 +223,12 @@ fn unmodelled_modes(c: &Crane, cmd: &ScriptCommand, n: &Array, opts: &Map, progr
 fn compare(c: &Crane, cases: &Array) -> RResult<Array> {
     let cases = labelled_commands(cases)?;
     let specs: Vec<DesignSpec> = cases.iter().map(|(_, s)| s.clone()).collect();
-    let reports = study::compare(&c.0, &specs).map_err(study_err)?;
+    let reports = study::compare(&c.0, &specs).or_else(|e| fail(e.to_string()))?;
     Ok(reports
         .into_iter()
         .zip(cases)
         .map(|(r, (label, _))| {
-            map([
+            Dynamic::from_map(record([
                 ("label", label.into()),
                 ("command", r.kind.name().into()),
                 ("T", r.duration.into()),
@@ -249,7 +238,7 @@ fn compare(c: &Crane, cases: &Array) -> RResult<Array> {
                 ("linear_residual", r.linear_residual.into()),
                 ("residual_percent", r.residual_percent.into()),
                 ("peak_accel", r.peak_accel.into()),
-            ])
+            ]))
         })
         .collect())
 }
@@ -272,13 +261,13 @@ fn wall_force(c: &Crane, cases: &Array, opts: &Map, progress: bool) -> RResult<A
     let o = read(WallForceOptions::default(), opts, "wall_force options")?;
     let cases = labelled_commands(cases)?;
     let specs: Vec<DesignSpec> = cases.iter().map(|(_, s)| s.clone()).collect();
-    let runs =
-        study::wall_force(&c.0, &specs, o.t_end, o.dt_out, o.model, progress.into()).map_err(study_err)?;
+    let runs = study::wall_force(&c.0, &specs, o.t_end, o.dt_out, o.model, progress.into())
+        .or_else(|e| fail(e.to_string()))?;
     Ok(runs
         .into_iter()
         .zip(cases)
         .map(|(w, (label, _))| {
-            map([
+            Dynamic::from_map(record([
                 ("label", label.into()),
                 ("command", w.kind.name().into()),
                 ("T", w.duration.into()),
@@ -286,7 +275,7 @@ fn wall_force(c: &Crane, cases: &Array, opts: &Map, progress: bool) -> RResult<A
                 ("force", floats(w.force)),
                 ("peak", w.peak.into()),
                 ("residual_peak", w.residual_peak.into()),
-            ])
+            ]))
         })
         .collect())
 }

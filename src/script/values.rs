@@ -12,6 +12,16 @@ pub fn fail<T>(message: impl Into<String>) -> RResult<T> {
     Err(EvalAltResult::ErrorRuntime(Dynamic::from(message.into()), Position::NONE).into())
 }
 
+/// An array of floats for a script.
+pub fn float_array(xs: impl IntoIterator<Item = f64>) -> Dynamic {
+    xs.into_iter().map(Dynamic::from_float).collect::<rhai::Array>().into()
+}
+
+/// A map for a script from `(key, value)` pairs, in order.
+pub fn record<const N: usize>(entries: [(&str, Dynamic); N]) -> Map {
+    entries.into_iter().map(|(k, v)| (k.into(), v)).collect()
+}
+
 /// A number given as a float or an integer (`move_to(1, …)` means 1.0).
 pub fn number(value: &Dynamic, what: &str) -> RResult<f64> {
     if let Ok(f) = value.as_float() {
