@@ -58,6 +58,7 @@ pub fn tradeoff(
     let torb_spec = DesignSpec { command: CommandKind::Torb, ..DesignSpec::default() };
     let mut runs = Vec::new();
     let mut curves = Vec::new();
+    let mut beds = Vec::new();
     for &level in levels {
         let pl = Params { level, ..p.clone() };
         let bed = Testbed::new(&pl, kind, &format!("h = {level} m"))?;
@@ -75,13 +76,13 @@ pub fn tradeoff(
             points: Vec::new(),
         });
         let k = curves.len() - 1;
-        runs.extend(
-            (first..=last.max(first)).map(|i| (k, pl.clone(), bed.clone(), i as f64 * spec.dtau_grid)),
-        );
+        runs.extend((first..=last.max(first)).map(|i| (k, i as f64 * spec.dtau_grid)));
+        beds.push(bed);
     }
-    let results = sweep("trade-off", &runs, progress, |(k, pl, bed, dtau)| {
-        let what = format!("dtau = {dtau} s at h = {} m", pl.level);
-        match plan(pl, &DesignSpec { dtau: *dtau, ..spec.clone() }, &[]) {
+    let results = sweep("trade-off", &runs, progress, |&(k, dtau)| {
+        let bed: &Testbed = &beds[k];
+        let what = format!("dtau = {dtau} s at h = {} m", bed.params.level);
+        match plan(&bed.params, &DesignSpec { dtau, ..spec.clone() }, &[]) {
             Ok(design) => {
                 let o = bed.run(&design.command, &[]).map_err(StudyError::sim(&what))?;
                 Ok(Some(TradeoffPoint {
@@ -89,7 +90,7 @@ pub fn tradeoff(
                     accel_end: design.command.accel_end(),
                     duration: design.command.duration(),
                     psi_mm: o.psi_mm,
-                    reduction_percent: 100.0 * (1.0 - o.psi_mm / curves[*k].torb_psi_mm),
+                    reduction_percent: 100.0 * (1.0 - o.psi_mm / curves[k].torb_psi_mm),
                     residual: o.residual,
                 }))
             }
@@ -98,9 +99,9 @@ pub fn tradeoff(
             Err(e) => Err(StudyError::design(what)(e)),
         }
     });
-    for ((k, ..), r) in runs.iter().zip(results) {
+    for (&(k, _), r) in runs.iter().zip(results) {
         if let Some(point) = r? {
-            curves[*k].points.push(point);
+            curves[k].points.push(point);
         }
     }
     Ok(curves)
