@@ -300,10 +300,7 @@ impl Settings {
             robust_samples,
             ..self.spec.clone()
         };
-        let mut x0 = vec![0.0; 2 * n + 2];
-        x0[0] = self.theta_0;
-        x0[1] = self.q1_0;
-        x0[n + 1] = self.theta_dot_0;
+        let x0 = crate::model::initial_state(n, self.theta_0, self.theta_dot_0, self.q1_0);
         Ok(Resolved {
             params,
             spec,

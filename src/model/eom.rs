@@ -14,6 +14,16 @@ use super::equivalent::Equivalent;
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
+/// The state `[θ, q_1..q_n, θ̇, q̇_1..q̇_n]` of `n` modes with swing `theta` [rad], swing rate
+/// `theta_dot` [rad/s] and first slosh mode `q1` [m], the rest at rest.
+pub fn initial_state(n: usize, theta: f64, theta_dot: f64, q1: f64) -> Vec<f64> {
+    let mut x = vec![0.0; 2 * n + 2];
+    x[0] = theta;
+    x[1] = q1;
+    x[n + 1] = theta_dot;
+    x
+}
+
 /// Which equations the plant integrates.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]

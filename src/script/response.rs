@@ -94,11 +94,7 @@ impl RunOptions {
     }
 
     fn initial_state(&self, n: usize) -> Vec<f64> {
-        let mut x0 = vec![0.0; 2 * n + 2];
-        x0[0] = self.theta_0;
-        x0[1] = self.q1_0;
-        x0[n + 1] = self.theta_dot_0;
-        x0
+        crate::model::initial_state(n, self.theta_0, self.theta_dot_0, self.q1_0)
     }
 }
 

@@ -7,7 +7,7 @@
 use super::sweep::{Progress, sweep};
 use super::{StudyError, Testbed};
 use crate::command::{CommandKind, DesignSpec, plan};
-use crate::model::{ModelKind, Params};
+use crate::model::{ModelKind, Params, initial_state};
 use crate::sim::residual_amplitude;
 
 /// One initial state and what each command leaves at its end.
@@ -57,9 +57,7 @@ pub fn disturbance(
         .map_err(StudyError::design("the TORB reference"))?;
     let n = p.n_modes;
     let rows = sweep("initial disturbance", initial, progress, |&(theta_0, q1_0)| {
-        let mut x0 = vec![0.0; 2 * n + 2];
-        x0[0] = theta_0;
-        x0[1] = q1_0;
+        let x0 = initial_state(n, theta_0, 0.0, q1_0);
         let what = format!("θ_0 = {theta_0} rad, q_1(0) = {q1_0} m");
         let replanned = plan(p, &DesignSpec { replan: true, ..spec.clone() }, &x0)
             .map_err(StudyError::design(format!("the re-planned command from {what}")))?;
