@@ -70,6 +70,11 @@ impl FmuCommand {
         FmuCommand::ALL.into_iter().find(|c| *c as i32 == v)
     }
 
+    /// The item's name in the `CommandKind` enumeration.
+    pub fn name(self) -> &'static str {
+        self.kind().map_or("external", |k| k.name())
+    }
+
     /// The core's command kind this item designs (None for `external`).
     pub fn kind(self) -> Option<CommandKind> {
         Some(match self {
@@ -106,20 +111,10 @@ pub enum FmuModel {
 
 impl From<CommandKind> for FmuCommand {
     fn from(k: CommandKind) -> Self {
-        match k {
-            CommandKind::Torb => FmuCommand::Torb,
-            CommandKind::Msic => FmuCommand::Msic,
-            CommandKind::Sine => FmuCommand::Sine,
-            CommandKind::Zvmm => FmuCommand::Zvmm,
-            CommandKind::ToZv => FmuCommand::ToZv,
-            CommandKind::Zv => FmuCommand::Zv,
-            CommandKind::Zvd => FmuCommand::Zvd,
-            CommandKind::Zvdd => FmuCommand::Zvdd,
-            CommandKind::Ei => FmuCommand::Ei,
-            CommandKind::Ei2 => FmuCommand::Ei2,
-            CommandKind::Mzv => FmuCommand::Mzv,
-            CommandKind::Robust => FmuCommand::Robust,
-        }
+        FmuCommand::ALL
+            .into_iter()
+            .find(|c| c.kind() == Some(k))
+            .expect("every command kind has an FMU value")
     }
 }
 
@@ -263,12 +258,9 @@ impl Settings {
         let n_design =
             count("n_design", self.n_design, 0, " (0: the plant's n_modes; the FMU exposes A[1]..A[63])")?;
         let command = FmuCommand::from_value(self.command).ok_or_else(|| {
-            FmuError::setting(
-                "command",
-                self.command,
-                "1 (torb), 2 (msic), 3 (external), 4 (sine), 5 (zvmm), 6 (tozv), 7 (zv), 8 (zvd), \
-                 9 (zvdd), 10 (ei), 11 (ei2), 12 (mzv) or 13 (robust)",
-            )
+            let items: Vec<String> =
+                FmuCommand::ALL.iter().map(|c| format!("{} ({})", *c as i32, c.name())).collect();
+            FmuError::setting("command", self.command, format!("one of {}", items.join(", ")))
         })?;
         let robust_samples = within("robust_samples", self.robust_samples, 1, FMU_MAX_ROBUST_SAMPLES, "")?;
         let sine_terms = within("sine_terms", self.sine_terms, 1, FMU_MAX_SINE_TERMS, "")?;
@@ -353,6 +345,10 @@ mod tests {
         assert_eq!(FmuCommand::External.kind(), None);
         let values: Vec<i32> = FmuCommand::ALL.iter().map(|c| *c as i32).collect();
         assert_eq!(values, (1..=13).collect::<Vec<_>>());
+        // the modelDescription's enumeration names each value as the errors do
+        for item in super::super::variables::COMMAND_KIND.items {
+            assert_eq!(FmuCommand::from_value(item.value).map(FmuCommand::name), Some(item.name));
+        }
     }
 
     #[test]
