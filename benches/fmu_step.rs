@@ -6,12 +6,13 @@
 //!
 //! `cargo bench --bench fmu_step`; per-step medians are in the report as `time`.
 
+#[path = "../tests/common/fmu.rs"]
+mod fmu;
+
 use crane::fmi::abi::*;
 use crane::fmi::c_types::*;
-use crane::fmi::description::guid;
 use crane::fmi::variables::reference_of;
 use criterion::{Criterion, criterion_group, criterion_main};
-use std::ffi::CString;
 use std::hint::black_box;
 
 const H: f64 = 1e-3;
@@ -23,44 +24,18 @@ struct Unit {
     k: usize,
     outputs: Vec<fmi2ValueReference>,
     values: Vec<f64>,
-    _callbacks: Box<fmi2CallbackFunctions>,
 }
 
 impl Unit {
     fn new(n_modes: i32) -> Unit {
-        let callbacks = Box::new(fmi2CallbackFunctions {
-            logger: None,
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: std::ptr::null_mut(),
-        });
-        let guid = CString::new(guid()).unwrap();
-        let c = unsafe {
-            fmi2Instantiate(
-                c"bench".as_ptr(),
-                fmi2CoSimulation,
-                guid.as_ptr(),
-                std::ptr::null(),
-                &*callbacks,
-                0,
-                0,
-            )
-        };
-        assert!(!c.is_null());
+        let c = fmu::initialized(c"bench", &[("n_modes", n_modes)], None);
         let vr = |n: &str| reference_of(n).unwrap();
-        unsafe {
-            assert_eq!(fmi2SetInteger(c, &vr("n_modes"), 1, &n_modes), fmi2OK);
-            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
-            assert_eq!(fmi2EnterInitializationMode(c), fmi2OK);
-            assert_eq!(fmi2ExitInitializationMode(c), fmi2OK);
-        }
         let mut start = std::ptr::null_mut();
         assert_eq!(unsafe { fmi2GetFMUstate(c, &mut start) }, fmi2OK);
         let outputs: Vec<u32> =
             ["x", "v", "u_acc", "theta", "theta_dot", "delta", "F_wall", "vib_amp", "psi"].map(vr).to_vec();
         let values = vec![0.0; outputs.len()];
-        Unit { c, start, k: 0, outputs, values, _callbacks: callbacks }
+        Unit { c, start, k: 0, outputs, values }
     }
 
     fn step(&mut self) {

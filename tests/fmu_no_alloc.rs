@@ -3,12 +3,12 @@
 //! 5 modes, crossing every switch time) and for the external input (changed every step).
 //! One test function only, so that no other test allocates meanwhile.
 
+mod common;
+
 use crane::fmi::abi::*;
 use crane::fmi::c_types::*;
-use crane::fmi::description::guid;
 use crane::fmi::variables::reference_of;
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::ffi::CString;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
@@ -33,27 +33,7 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 fn instance(command: i32) -> fmi2Component {
-    let callbacks = Box::leak(Box::new(fmi2CallbackFunctions {
-        logger: None,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: std::ptr::null_mut(),
-    }));
-    let guid = CString::new(guid()).unwrap();
-    let c = unsafe {
-        fmi2Instantiate(c"alloc".as_ptr(), fmi2CoSimulation, guid.as_ptr(), std::ptr::null(), callbacks, 0, 0)
-    };
-    assert!(!c.is_null());
-    let vr = |n: &str| reference_of(n).unwrap();
-    unsafe {
-        assert_eq!(fmi2SetInteger(c, &vr("n_modes"), 1, &5), fmi2OK);
-        assert_eq!(fmi2SetInteger(c, &vr("command"), 1, &command), fmi2OK);
-        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, 6.0), fmi2OK);
-        assert_eq!(fmi2EnterInitializationMode(c), fmi2OK);
-        assert_eq!(fmi2ExitInitializationMode(c), fmi2OK);
-    }
-    c
+    common::fmu::initialized(c"alloc", &[("n_modes", 5), ("command", command)], Some(6.0))
 }
 
 #[test]

@@ -2,6 +2,8 @@
 //! level, a design, and a nonlinear run over the whole command.
 #![allow(dead_code)]
 
+pub mod fmu;
+
 use crane::command::{Decel, DesignSpec, Plan, plan};
 use crane::model::{Equivalent, ModelKind, Params, Plant};
 use crane::sim::{Drive, Simulation, Tolerances};
