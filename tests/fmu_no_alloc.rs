@@ -1,7 +1,10 @@
 //! fmi2DoStep and fmi2GetReal allocate nothing: a counting global allocator watches a whole
 //! 6 s maneuver at a 1 ms step through the C functions, for a designed command (MSIC,
 //! 5 modes, crossing every switch time) and for the external input (changed every step).
-//! One test function only, so that no other test allocates meanwhile.
+//!
+//! The counter is per thread: only what the calling (stepping) thread allocates counts. The
+//! test harness's own threads (its main thread collecting results, a pool started earlier)
+//! allocate at times of their own choosing; a process-wide counter saw them in some runs.
 
 mod common;
 
@@ -9,22 +12,40 @@ use crane::fmi::abi::*;
 use crane::fmi::c_types::*;
 use crane::fmi::variables::reference_of;
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // A const-initialised Cell has no destructor: reading it never allocates, so the
+    // allocator can use it without recursing.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count() {
+    // `try_with`: during thread teardown the slot may be gone; nothing to count then.
+    let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+}
+
+/// Allocations made so far by the calling thread.
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        count();
+        unsafe { System.alloc_zeroed(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -43,12 +64,12 @@ fn do_step_and_get_real_allocate_nothing() {
         .collect();
     let mut values = vec![0.0; outputs.len()];
     let u_ext = reference_of("u_acc_ext").unwrap();
-    let probe = ALLOCATIONS.load(Ordering::SeqCst);
+    let probe = allocations();
     std::hint::black_box(Vec::<u8>::with_capacity(8));
-    assert!(ALLOCATIONS.load(Ordering::SeqCst) > probe, "the counter counts");
+    assert!(allocations() > probe, "the counter counts this thread's allocations");
     for command in [2, 3] {
         let c = instance(command);
-        let before = ALLOCATIONS.load(Ordering::SeqCst);
+        let before = allocations();
         for k in 0..6000 {
             if command == 3 {
                 let u = if k < 333 {
@@ -64,7 +85,7 @@ fn do_step_and_get_real_allocate_nothing() {
             let s = unsafe { fmi2GetReal(c, outputs.as_ptr(), outputs.len(), values.as_mut_ptr()) };
             assert_eq!(s, fmi2OK);
         }
-        let after = ALLOCATIONS.load(Ordering::SeqCst);
+        let after = allocations();
         assert_eq!(after - before, 0, "command {command}: {} allocations in 6000 steps", after - before);
         fmi2FreeInstance(c);
     }

@@ -94,18 +94,11 @@ CHECK(fmi2GetBooleanStatus) CHECK(fmi2GetStringStatus)
 
 #[test]
 fn header_compiles_with_the_official_fmi2_headers() {
-    let headers = match fmi_headers() {
-        Ok(dir) => dir,
-        Err(why) if std::env::var("CI").as_deref() == Ok("true") => {
-            panic!("the FMI 2.0 headers are needed under CI=true: {why}")
-        }
-        Err(why) => {
-            eprintln!(
-                "skipped: {why} (create the venv: python3 -m venv .venv && .venv/bin/pip install fmpy==0.3.32)"
-            );
-            return;
-        }
-    };
+    // Always compiled: a skipped check proves nothing. `bash tools/setup.sh` creates the venv
+    // that carries the official headers (FMPy's c-code folder) and installs gcc.
+    let headers = fmi_headers().unwrap_or_else(|why| {
+        panic!("the official FMI 2.0 headers are needed: {why} (run `bash tools/setup.sh`)")
+    });
     let dir = std::env::temp_dir().join(format!("crane-header-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     let source = dir.join("check.c");

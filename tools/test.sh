@@ -5,6 +5,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/setup.sh
+echo "==> cargo fmt --check"
+cargo fmt --check
+echo "==> cargo clippy"
+cargo clippy --all-targets --locked -- -D warnings
 echo "==> cargo test"
 cargo test --release --locked
 echo "==> benchmarks build"
