@@ -3,16 +3,20 @@
 //! FMI 2.0 co-simulation interface.
 //!
 //! Layers, bottom up: [`model`] (the plant), [`command`] (jib commands),
-//! [`sim`] (integration and metrics), [`study`] (the paper's comparisons and
-//! parameter studies, swept on all cores), then [`fmi`] (the FMI 2.0 C ABI),
-//! [`package`] (the `crane.fmu` archive), [`script`] (rhai) and [`report`]
-//! (tables, CSV, plots) on top.
+//! [`sim`] (integration and metrics), then [`fmi`] (the FMI 2.0 C ABI) and
+//! [`script`] (rhai maneuvers) on top. With the `cli` feature (a default one;
+//! the FMU is built without it) also `study` (the paper's comparisons and
+//! parameter studies, swept on all cores), `package` (the `crane.fmu`
+//! archive), `report` (tables, CSV, plots) and the studies' script bindings.
 
 pub mod command;
 pub mod fmi;
 pub mod model;
+#[cfg(feature = "cli")]
 pub mod package;
+#[cfg(feature = "cli")]
 pub mod report;
 pub mod script;
 pub mod sim;
+#[cfg(feature = "cli")]
 pub mod study;

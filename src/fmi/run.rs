@@ -53,9 +53,8 @@ impl Run {
                 ));
             }
             let path = script_path(&settings.maneuver, resources);
-            let legs =
-                crate::script::eval_maneuver(&path, &r.params, Some(std::sync::Arc::new(|_: &str| {})))
-                    .map_err(|e| FmuError::Script(e.to_string()))?;
+            let legs = crate::script::eval_maneuver(&path, &r.params, std::sync::Arc::new(|_: &str| {}))
+                .map_err(|e| FmuError::Script(e.to_string()))?;
             let schedule = plan_legs(&r.params, &legs, 0.0, &r.x0)?;
             let first = schedule.legs.iter().find_map(|l| l.plan.clone());
             let later_omega_n = schedule

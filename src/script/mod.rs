@@ -14,24 +14,25 @@ pub mod crane;
 pub mod maneuver;
 pub mod response;
 pub mod sandbox;
+#[cfg(feature = "cli")]
 pub mod study;
 pub mod values;
+
+#[cfg(feature = "cli")]
+mod cli;
 
 pub use command::ScriptCommand;
 pub use crane::Crane;
 pub use maneuver::ScriptManeuver;
 pub use response::{RunOptions, ScriptResponse};
 
-use crate::command::{DetailedPlan, Leg, PlanDetail, plan_detailed};
+use crate::command::Leg;
 use crate::model::Params;
-use crate::report::{csv, format_table, four_panels};
-use crate::study::sweep;
-use rhai::{Array, Dynamic, Engine, Map, Scope};
-use sandbox::{Limits, OutputDir};
+use rhai::{Dynamic, Engine, Scope};
+use sandbox::Limits;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use thiserror::Error;
-use values::{RResult, fail, float_array, record};
 
 /// Why a script did not give what was asked of it.
 #[derive(Debug, Error)]
@@ -58,222 +59,54 @@ pub struct Host {
     pub progress: bool,
 }
 
-/// A sandboxed engine with every binding registered.
-pub fn engine(host: &Host) -> Engine {
+/// A sandboxed engine with the maneuver subset only: `crane`, the command constructors,
+/// `move_to`, `dwell`, `set_level` and rhai's arithmetic. This is all the FMU evaluates:
+/// nothing in it plots, writes files, prints to the process's streams or starts threads.
+/// `print` and `debug` go to `on_print`.
+pub fn maneuver_engine(on_print: PrintFn) -> Engine {
     let mut engine = Engine::new();
     Limits::default().apply(&mut engine);
-    engine
-        .build_type::<Crane>()
-        .build_type::<ScriptCommand>()
-        .build_type::<ScriptManeuver>()
-        .build_type::<ScriptResponse>();
-    if let Some(p) = &host.on_print {
-        let p = p.clone();
-        engine.on_print(move |s| p(s));
-        let p = host.on_print.clone();
-        engine.on_debug(move |s, _, _| p.as_ref().map_or((), |p| p(s)));
-    }
-    let out = OutputDir(host.out_dir.clone());
-    register_simulation(&mut engine, host.progress);
-    study::register(&mut engine, out.clone(), host.progress);
-    register_output(&mut engine, out);
+    engine.build_type::<Crane>().build_type::<ScriptCommand>().build_type::<ScriptManeuver>();
+    let p = on_print.clone();
+    engine.on_print(move |s| p(s));
+    engine.on_debug(move |s, _, _| on_print(s));
     engine
 }
 
-fn register_simulation(engine: &mut Engine, progress: bool) {
+/// A sandboxed engine with every binding registered: the maneuver subset, and with the
+/// `cli` feature the simulations, the studies, tables, CSV files and plots.
+pub fn engine(host: &Host) -> Engine {
+    // without a sink of the host's own, print goes to standard output (the command line)
+    let on_print: PrintFn = host.on_print.clone().unwrap_or_else(|| Arc::new(|s: &str| println!("{s}")));
+    #[allow(unused_mut)] // only the cli feature adds bindings
+    let mut engine = maneuver_engine(on_print);
+    #[cfg(feature = "cli")]
+    cli::register(&mut engine, host);
     engine
-        .register_fn("simulate", |c: Crane, what: Dynamic| response::simulate(&c, &what, &Map::new()))
-        .register_fn("simulate", |c: Crane, what: Dynamic, opts: Map| response::simulate(&c, &what, &opts))
-        .register_fn("simulate_all", move |cases: Array| simulate_all(&cases, &Map::new(), progress))
-        .register_fn("simulate_all", move |cases: Array, opts: Map| simulate_all(&cases, &opts, progress))
-        .register_fn("design", |c: Crane, cmd: ScriptCommand| design(&c.0, &cmd));
-}
-
-/// `design(crane, command)`: the command for one move over `d`, without simulating; with
-/// the sine fit (`terms`, `rms_misfit`, `v_a`) or the shaper's impulses when it has them.
-fn design(p: &Params, cmd: &ScriptCommand) -> RResult<Map> {
-    let x0 = vec![0.0; 2 * p.n_modes + 2];
-    let DetailedPlan { plan: pl, detail } = plan_detailed(p, &cmd.0, &x0).or_else(|e| fail(e.to_string()))?;
-    let mut m = record([
-        ("dtau", pl.dtau.into()),
-        ("steps", (pl.amplitudes.len() as rhai::INT).into()),
-        ("amplitudes", float_array(pl.amplitudes.iter().copied())),
-        ("T", pl.command.duration().into()),
-        ("t_a", pl.command.accel_end().into()),
-    ]);
-    let more = match detail {
-        PlanDetail::Sine(fit) => {
-            let term = |s: &crate::command::Sine| {
-                Dynamic::from_map(record([
-                    ("A", s.amplitude.into()),
-                    ("omega", s.omega.into()),
-                    ("phi", s.phase.into()),
-                ]))
-            };
-            record([
-                ("terms", fit.terms.iter().map(term).collect::<Array>().into()),
-                ("rms_misfit", fit.rms_misfit.into()),
-                ("v_a", fit.final_velocity.into()),
-            ])
-        }
-        PlanDetail::Shaper { impulses, .. } => record([
-            ("impulse_times", float_array(impulses.times.iter().copied())),
-            ("impulse_amplitudes", float_array(impulses.amplitudes.iter().copied())),
-        ]),
-        PlanDetail::Robust(r) => record([
-            ("worst_percent", r.worst_percent.into()),
-            ("peak_delta", r.peak_delta.into()),
-            ("solves", (r.solves as rhai::INT).into()),
-            ("solve_seconds", r.solve_seconds.into()),
-        ]),
-        PlanDetail::Steps | PlanDetail::BangBang { .. } => Map::new(),
-    };
-    m.extend(more);
-    Ok(m)
-}
-
-/// Runs every case on all cores, with a progress bar when asked.
-fn simulate_all(cases: &Array, opts: &Map, progress: bool) -> RResult<Array> {
-    let cases = response::parse_cases(cases, opts)?;
-    let results =
-        sweep("simulating", &cases, progress.into(), |(p, legs, o)| response::run_native(p, legs, o));
-    results
-        .into_iter()
-        .enumerate()
-        .map(|(i, r)| r.map(Dynamic::from).or_else(|e| fail(format!("case {i}: {e}"))))
-        .collect()
-}
-
-fn cell(v: &Dynamic) -> String {
-    if let Ok(f) = v.as_float() {
-        if f != 0.0 && (f.abs() < 1e-3 || f.abs() >= 1e6) { format!("{f:.4e}") } else { format!("{f:.4}") }
-    } else {
-        v.to_string()
-    }
-}
-
-/// Rows of a table: an array of maps (keys as columns, in `columns`' order or sorted).
-fn table_rows(columns: Option<&Array>, rows: &Array) -> RResult<(Vec<String>, Vec<Vec<String>>)> {
-    let headers: Vec<String> = match columns {
-        Some(c) => c.iter().map(|h| h.to_string()).collect(),
-        None => match rows.first() {
-            Some(r) if r.is_map() => r.clone().cast::<Map>().keys().map(|k| k.to_string()).collect(),
-            Some(r) if r.is_array() => {
-                return fail(format!(
-                    "rows given as arrays need a header: print_table(headers, rows); got {}",
-                    r.type_name()
-                ));
-            }
-            _ => Vec::new(),
-        },
-    };
-    let body = rows
-        .iter()
-        .map(|r| {
-            if r.is_map() {
-                let m = r.clone().cast::<Map>();
-                Ok(headers.iter().map(|h| m.get(h.as_str()).map(cell).unwrap_or_default()).collect())
-            } else if r.is_array() {
-                Ok(r.clone().into_array().unwrap_or_default().iter().map(cell).collect())
-            } else {
-                fail(format!("a table row is a map or an array, not a {}", r.type_name()))
-            }
-        })
-        .collect::<RResult<_>>()?;
-    Ok((headers, body))
-}
-
-fn responses(what: &Dynamic) -> RResult<Vec<ScriptResponse>> {
-    if let Some(r) = what.clone().try_cast::<ScriptResponse>() {
-        return Ok(vec![r]);
-    }
-    match what.clone().into_array() {
-        Ok(a) => a
-            .into_iter()
-            .map(|r| {
-                let name = r.type_name();
-                r.try_cast::<ScriptResponse>()
-                    .map_or_else(|| fail(format!("plot takes responses, not a {name}")), Ok)
-            })
-            .collect(),
-        Err(t) => fail(format!("plot takes a response or an array of responses, not a {t}")),
-    }
-}
-
-fn plot(out: &OutputDir, what: &Dynamic, path: &str, opts: &Map) -> RResult<()> {
-    let rs = responses(what)?;
-    let labels: Vec<String> = match opts.get("labels") {
-        Some(l) => l
-            .clone()
-            .into_array()
-            .or_else(|t| fail(format!("labels must be an array, not {t}")))?
-            .iter()
-            .map(|x| x.to_string())
-            .collect(),
-        None => rs
-            .iter()
-            .enumerate()
-            .map(|(i, r)| if r.label.is_empty() { format!("run {}", i + 1) } else { r.label.clone() })
-            .collect(),
-    };
-    let title =
-        values::opt_string(opts, "title")?.unwrap_or_else(|| "crane with a sloshing container".into());
-    let file = out.resolve(path).or_else(fail)?;
-    let series: Vec<(String, &crate::sim::Response)> = rs
-        .iter()
-        .enumerate()
-        .map(|(i, r)| (labels.get(i).cloned().unwrap_or_default(), r.response.as_ref()))
-        .collect();
-    four_panels(&file, &title, &series).or_else(|e| fail(e.to_string()))
-}
-
-fn register_output(engine: &mut Engine, out: OutputDir) {
-    engine.register_fn("print_table", |rows: Array| -> RResult<()> {
-        let (h, b) = table_rows(None, &rows)?;
-        print!("{}", format_table(&h, &b));
-        Ok(())
-    });
-    engine.register_fn("print_table", |headers: Array, rows: Array| -> RResult<()> {
-        let (h, b) = table_rows(Some(&headers), &rows)?;
-        print!("{}", format_table(&h, &b));
-        Ok(())
-    });
-    let o = out.clone();
-    engine.register_fn("write_csv", move |r: ScriptResponse, path: &str| -> RResult<()> {
-        let file = o.resolve(path).or_else(fail)?;
-        csv::write_response(&file, &r.response)
-            .or_else(|e| fail(format!("cannot write {}: {e}", file.display())))
-    });
-    let o = out.clone();
-    engine.register_fn("write_csv", move |headers: Array, rows: Array, path: &str| -> RResult<()> {
-        let (h, b) = table_rows(Some(&headers), &rows)?;
-        let file = o.resolve(path).or_else(fail)?;
-        csv::write_table(&file, &h, &b).or_else(|e| fail(format!("cannot write {}: {e}", file.display())))
-    });
-    let o = out.clone();
-    engine.register_fn("plot", move |what: Dynamic, path: &str| plot(&o, &what, path, &Map::new()));
-    let o = out;
-    engine.register_fn("plot", move |what: Dynamic, path: &str, opts: Map| plot(&o, &what, path, &opts));
 }
 
 /// Runs the script at `path` and returns its value.
 pub fn run_file(path: &Path, host: &Host, scope: &mut Scope) -> Result<Dynamic, ScriptError> {
+    eval_file(&engine(host), path, scope)
+}
+
+/// Reads the script at `path` and evaluates it with `engine`.
+fn eval_file(engine: &Engine, path: &Path, scope: &mut Scope) -> Result<Dynamic, ScriptError> {
     let name = path.display().to_string();
     let source =
         std::fs::read_to_string(path).map_err(|source| ScriptError::Read { path: name.clone(), source })?;
-    let engine = engine(host);
     engine
         .eval_with_scope::<Dynamic>(scope, &source)
         .map_err(|e| ScriptError::Eval { path: name, message: e.to_string() })
 }
 
 /// Evaluates a maneuver script for the plant `p` (in scope as `plant`): its value must be a
-/// maneuver (a command alone is one move over `d`). `print` goes to `on_print`.
-pub fn eval_maneuver(path: &Path, p: &Params, on_print: Option<PrintFn>) -> Result<Vec<Leg>, ScriptError> {
-    let host = Host { out_dir: None, on_print, progress: false };
+/// maneuver (a command alone is one move over `d`). The engine is the maneuver subset
+/// ([`maneuver_engine`]); `print` and `debug` go to `on_print`.
+pub fn eval_maneuver(path: &Path, p: &Params, on_print: PrintFn) -> Result<Vec<Leg>, ScriptError> {
     let mut scope = Scope::new();
     scope.push_constant("plant", Crane(p.clone()));
-    let value = run_file(path, &host, &mut scope)?;
+    let value = eval_file(&maneuver_engine(on_print), path, &mut scope)?;
     let name = path.display().to_string();
     if let Some(m) = value.clone().try_cast::<ScriptManeuver>() {
         Ok(m.0)
@@ -340,6 +173,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg(feature = "cli")]
     fn writes_stay_inside_the_output_directory() {
         let dir = std::env::temp_dir().join(format!("crane-sandbox-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
@@ -366,6 +200,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg(feature = "cli")]
     fn design_reports_the_table2_row() {
         let m = eval("design(crane(), msic(#{ dtau: 0.24, decel: \"mirrored\" }))").unwrap().cast::<Map>();
         assert_eq!(m["steps"].as_int().unwrap(), 5);
@@ -375,6 +210,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg(feature = "cli")]
     fn simulate_all_runs_every_case() {
         let v = eval(
             "let c = crane(); simulate_all([[c, torb()], #{ crane: c.updated(#{ h: 0.05 }), maneuver: msic(), label: \"deep\" }], #{ t_end: 3 })",

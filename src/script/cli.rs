@@ -1,0 +1,197 @@
+//! The bindings only the command line has (feature `cli`): simulations (one run, or many
+//! on all cores), `design`, the studies ([`super::study`]), tables on standard output, CSV
+//! files and plots below the host's output directory.
+
+use super::sandbox::OutputDir;
+use super::values::{self, RResult, fail, float_array, record};
+use super::{Crane, Host, ScriptCommand, ScriptResponse, response, study};
+use crate::command::{DetailedPlan, PlanDetail, plan_detailed};
+use crate::model::Params;
+use crate::report::{csv, format_table, four_panels};
+use crate::study::sweep;
+use rhai::{Array, Dynamic, Engine, Map};
+
+/// Registers the command line's bindings on a maneuver engine.
+pub(super) fn register(engine: &mut Engine, host: &Host) {
+    engine.build_type::<ScriptResponse>();
+    let out = OutputDir(host.out_dir.clone());
+    register_simulation(engine, host.progress);
+    study::register(engine, out.clone(), host.progress);
+    register_output(engine, out);
+}
+
+fn register_simulation(engine: &mut Engine, progress: bool) {
+    engine
+        .register_fn("simulate", |c: Crane, what: Dynamic| response::simulate(&c, &what, &Map::new()))
+        .register_fn("simulate", |c: Crane, what: Dynamic, opts: Map| response::simulate(&c, &what, &opts))
+        .register_fn("simulate_all", move |cases: Array| simulate_all(&cases, &Map::new(), progress))
+        .register_fn("simulate_all", move |cases: Array, opts: Map| simulate_all(&cases, &opts, progress))
+        .register_fn("design", |c: Crane, cmd: ScriptCommand| design(&c.0, &cmd));
+}
+
+/// `design(crane, command)`: the command for one move over `d`, without simulating; with
+/// the sine fit (`terms`, `rms_misfit`, `v_a`) or the shaper's impulses when it has them.
+fn design(p: &Params, cmd: &ScriptCommand) -> RResult<Map> {
+    let x0 = vec![0.0; 2 * p.n_modes + 2];
+    let DetailedPlan { plan: pl, detail } = plan_detailed(p, &cmd.0, &x0).or_else(|e| fail(e.to_string()))?;
+    let mut m = record([
+        ("dtau", pl.dtau.into()),
+        ("steps", (pl.amplitudes.len() as rhai::INT).into()),
+        ("amplitudes", float_array(pl.amplitudes.iter().copied())),
+        ("T", pl.command.duration().into()),
+        ("t_a", pl.command.accel_end().into()),
+    ]);
+    let more = match detail {
+        PlanDetail::Sine(fit) => {
+            let term = |s: &crate::command::Sine| {
+                Dynamic::from_map(record([
+                    ("A", s.amplitude.into()),
+                    ("omega", s.omega.into()),
+                    ("phi", s.phase.into()),
+                ]))
+            };
+            record([
+                ("terms", fit.terms.iter().map(term).collect::<Array>().into()),
+                ("rms_misfit", fit.rms_misfit.into()),
+                ("v_a", fit.final_velocity.into()),
+            ])
+        }
+        PlanDetail::Shaper { impulses, .. } => record([
+            ("impulse_times", float_array(impulses.times.iter().copied())),
+            ("impulse_amplitudes", float_array(impulses.amplitudes.iter().copied())),
+        ]),
+        PlanDetail::Robust(r) => record([
+            ("worst_percent", r.worst_percent.into()),
+            ("peak_delta", r.peak_delta.into()),
+            ("solves", (r.solves as rhai::INT).into()),
+            ("solve_seconds", r.solve_seconds.into()),
+        ]),
+        PlanDetail::Steps | PlanDetail::BangBang { .. } => Map::new(),
+    };
+    m.extend(more);
+    Ok(m)
+}
+
+/// Runs every case on all cores, with a progress bar when asked.
+fn simulate_all(cases: &Array, opts: &Map, progress: bool) -> RResult<Array> {
+    let cases = response::parse_cases(cases, opts)?;
+    let results =
+        sweep("simulating", &cases, progress.into(), |(p, legs, o)| response::run_native(p, legs, o));
+    results
+        .into_iter()
+        .enumerate()
+        .map(|(i, r)| r.map(Dynamic::from).or_else(|e| fail(format!("case {i}: {e}"))))
+        .collect()
+}
+
+fn cell(v: &Dynamic) -> String {
+    if let Ok(f) = v.as_float() {
+        if f != 0.0 && (f.abs() < 1e-3 || f.abs() >= 1e6) { format!("{f:.4e}") } else { format!("{f:.4}") }
+    } else {
+        v.to_string()
+    }
+}
+
+/// Rows of a table: an array of maps (keys as columns, in `columns`' order or sorted).
+fn table_rows(columns: Option<&Array>, rows: &Array) -> RResult<(Vec<String>, Vec<Vec<String>>)> {
+    let headers: Vec<String> = match columns {
+        Some(c) => c.iter().map(|h| h.to_string()).collect(),
+        None => match rows.first() {
+            Some(r) if r.is_map() => r.clone().cast::<Map>().keys().map(|k| k.to_string()).collect(),
+            Some(r) if r.is_array() => {
+                return fail(format!(
+                    "rows given as arrays need a header: print_table(headers, rows); got {}",
+                    r.type_name()
+                ));
+            }
+            _ => Vec::new(),
+        },
+    };
+    let body = rows
+        .iter()
+        .map(|r| {
+            if r.is_map() {
+                let m = r.clone().cast::<Map>();
+                Ok(headers.iter().map(|h| m.get(h.as_str()).map(cell).unwrap_or_default()).collect())
+            } else if r.is_array() {
+                Ok(r.clone().into_array().unwrap_or_default().iter().map(cell).collect())
+            } else {
+                fail(format!("a table row is a map or an array, not a {}", r.type_name()))
+            }
+        })
+        .collect::<RResult<_>>()?;
+    Ok((headers, body))
+}
+
+fn responses(what: &Dynamic) -> RResult<Vec<ScriptResponse>> {
+    if let Some(r) = what.clone().try_cast::<ScriptResponse>() {
+        return Ok(vec![r]);
+    }
+    match what.clone().into_array() {
+        Ok(a) => a
+            .into_iter()
+            .map(|r| {
+                let name = r.type_name();
+                r.try_cast::<ScriptResponse>()
+                    .map_or_else(|| fail(format!("plot takes responses, not a {name}")), Ok)
+            })
+            .collect(),
+        Err(t) => fail(format!("plot takes a response or an array of responses, not a {t}")),
+    }
+}
+
+fn plot(out: &OutputDir, what: &Dynamic, path: &str, opts: &Map) -> RResult<()> {
+    let rs = responses(what)?;
+    let labels: Vec<String> = match opts.get("labels") {
+        Some(l) => l
+            .clone()
+            .into_array()
+            .or_else(|t| fail(format!("labels must be an array, not {t}")))?
+            .iter()
+            .map(|x| x.to_string())
+            .collect(),
+        None => rs
+            .iter()
+            .enumerate()
+            .map(|(i, r)| if r.label.is_empty() { format!("run {}", i + 1) } else { r.label.clone() })
+            .collect(),
+    };
+    let title =
+        values::opt_string(opts, "title")?.unwrap_or_else(|| "crane with a sloshing container".into());
+    let file = out.resolve(path).or_else(fail)?;
+    let series: Vec<(String, &crate::sim::Response)> = rs
+        .iter()
+        .enumerate()
+        .map(|(i, r)| (labels.get(i).cloned().unwrap_or_default(), r.response.as_ref()))
+        .collect();
+    four_panels(&file, &title, &series).or_else(|e| fail(e.to_string()))
+}
+
+fn register_output(engine: &mut Engine, out: OutputDir) {
+    engine.register_fn("print_table", |rows: Array| -> RResult<()> {
+        let (h, b) = table_rows(None, &rows)?;
+        print!("{}", format_table(&h, &b));
+        Ok(())
+    });
+    engine.register_fn("print_table", |headers: Array, rows: Array| -> RResult<()> {
+        let (h, b) = table_rows(Some(&headers), &rows)?;
+        print!("{}", format_table(&h, &b));
+        Ok(())
+    });
+    let o = out.clone();
+    engine.register_fn("write_csv", move |r: ScriptResponse, path: &str| -> RResult<()> {
+        let file = o.resolve(path).or_else(fail)?;
+        csv::write_response(&file, &r.response)
+            .or_else(|e| fail(format!("cannot write {}: {e}", file.display())))
+    });
+    let o = out.clone();
+    engine.register_fn("write_csv", move |headers: Array, rows: Array, path: &str| -> RResult<()> {
+        let (h, b) = table_rows(Some(&headers), &rows)?;
+        let file = o.resolve(path).or_else(fail)?;
+        csv::write_table(&file, &h, &b).or_else(|e| fail(format!("cannot write {}: {e}", file.display())))
+    });
+    let o = out.clone();
+    engine.register_fn("plot", move |what: Dynamic, path: &str| plot(&o, &what, path, &Map::new()));
+    let o = out;
+    engine.register_fn("plot", move |what: Dynamic, path: &str, opts: Map| plot(&o, &what, path, &opts));
+}
