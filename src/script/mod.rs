@@ -142,6 +142,7 @@ pub(crate) mod testing {
 #[cfg(test)]
 mod tests {
     use super::testing::eval;
+    #[cfg(feature = "cli")]
     use super::*;
 
     #[test]
