@@ -4,7 +4,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="crane"
-  guid="{bdc14209-5931-0658-5009-761f2e9b58bb}"
+  guid="{5ef1b359-73fb-d9e8-c398-9b5208e26868}"
   description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
   version="0.1.0"
   license="MIT OR Apache-2.0"
@@ -99,6 +99,7 @@
     <Category name="logEvents" description="state changes, the designed command (T, dtau, steps), settings that are ignored"/>
     <Category name="logStatusDiscard" description="why a status query returned fmi2Discard"/>
     <Category name="logStatusError" description="why a call returned fmi2Error (always sent, whatever the debug logging settings)"/>
+    <Category name="logScript" description="what the maneuver script printed (print, debug)"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="6" stepSize="0.001"/>
   <ModelVariables>

@@ -3,15 +3,21 @@
 //! ```text
 //! modelDescription.xml            generated from src/fmi/variables.rs
 //! binaries/linux64/crane.so       the cdylib libcrane.so, renamed to the modelIdentifier
-//! resources/README.txt            what the unit is
-//! documentation/index.html        the variables table and the paper
+//! resources/README.txt            the commands and every variable, from the table
+//! resources/*.rhai                the maneuver scripts (not the studies)
+//! documentation/index.html        the same as tables, and the paper
 //! ```
 //!
-//! Paths in the archive use forward slashes. The binary is whatever
-//! `cargo build --release` left next to the `crane` executable.
+//! Paths in the archive use forward slashes. Each platform's binary is given
+//! ([`Binary`]); the Linux one is by default the portable build
+//! ([`portable_linux_library`]: `--lib --no-default-features` for glibc 2.28,
+//! built by tools/setup.sh). Packaging refuses a binary that does not carry
+//! the GUID of this modelDescription (a stale build).
 
 use crate::fmi::description::{self, MODEL_IDENTIFIER, escape, real_text};
-use crate::fmi::variables::{Causality, Initial, Start, Type, Variability, table};
+use crate::fmi::logger::Category;
+use crate::fmi::variables::{Causality, ENUM_TYPES, Initial, Start, Type, Variability, Variable, table};
+use std::fmt::Write as _;
 use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -23,10 +29,16 @@ use zip::write::SimpleFileOptions;
 #[derive(Debug, Error)]
 pub enum PackageError {
     #[error(
-        "the FMU binary {0} does not exist: build it first with `cargo build --release` \
-         (the crane library is built as the cdylib libcrane.so next to the crane executable)"
+        "the FMU binary {0} does not exist: build it first with `bash tools/setup.sh` (the portable \
+         Linux library: cargo zigbuild --release --locked --lib --no-default-features --target \
+         x86_64-unknown-linux-gnu.2.28) or give its path with --linux-so"
     )]
     MissingLibrary(PathBuf),
+    #[error(
+        "{path} does not carry this modelDescription's GUID {guid}: it was built from other sources; \
+         rebuild it (bash tools/setup.sh) and package again"
+    )]
+    StaleLibrary { path: PathBuf, guid: String },
     #[error("{path}: {source}")]
     Io { path: PathBuf, source: std::io::Error },
     #[error("writing the zip archive {path}: {source}")]
@@ -36,10 +48,69 @@ pub enum PackageError {
 /// File name of the cdylib Cargo builds.
 pub const LIBRARY_FILE: &str = "libcrane.so";
 
+/// The platforms a unit can carry a binary for (`binaries/<dir>/crane.<ext>`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Platform {
+    /// x86_64 Linux, glibc 2.28 or newer.
+    Linux64,
+}
+
+impl Platform {
+    /// The platform's folder under `binaries/` (FMI 2.0 §2.3).
+    pub fn dir(self) -> &'static str {
+        match self {
+            Platform::Linux64 => "linux64",
+        }
+    }
+
+    /// The shared library's extension.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Platform::Linux64 => "so",
+        }
+    }
+
+    /// The binary's path in the archive.
+    pub fn archive_path(self) -> String {
+        format!("binaries/{}/{MODEL_IDENTIFIER}.{}", self.dir(), self.extension())
+    }
+}
+
+/// One platform's built library, to be packaged.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Binary {
+    pub platform: Platform,
+    pub path: PathBuf,
+}
+
+/// Target directory of the portable Linux build, below Cargo's `target/`: what
+/// `cargo zigbuild --release --locked --lib --no-default-features --target
+/// x86_64-unknown-linux-gnu.2.28` writes (the glibc version is not part of the folder).
+pub const PORTABLE_LINUX_DIR: &str = "x86_64-unknown-linux-gnu/release";
+
+/// The portable Linux build, `target/x86_64-unknown-linux-gnu/release/libcrane.so`, found
+/// from the running executable (`target/<profile>/crane` or a test in `target/<profile>/deps`).
+pub fn portable_linux_library() -> Result<PathBuf, PackageError> {
+    let exe = std::env::current_exe()
+        .map_err(|source| PackageError::Io { path: PathBuf::from("(current executable)"), source })?;
+    let candidates: Vec<PathBuf> = exe
+        .ancestors()
+        .skip(2)
+        .take(2)
+        .map(|target| target.join(PORTABLE_LINUX_DIR).join(LIBRARY_FILE))
+        .collect();
+    candidates.iter().find(|p| p.is_file()).cloned().ok_or_else(|| {
+        PackageError::MissingLibrary(
+            candidates.first().cloned().unwrap_or_else(|| PathBuf::from(LIBRARY_FILE)),
+        )
+    })
+}
+
 /// The cdylib next to the running executable (the same `target/<profile>` directory, or
 /// its `deps/` subdirectory where Cargo builds it; from a test executable in `deps/`, the
-/// directory above). The newest one wins: `cargo run --bin crane` rebuilds `deps/libcrane.so`
-/// without always copying it up to `target/<profile>/`.
+/// directory above): the default-feature build, for tests that package in-tree. The newest
+/// one wins: `cargo run --bin crane` rebuilds `deps/libcrane.so` without always copying it
+/// up to `target/<profile>/`.
 pub fn library_next_to_executable() -> Result<PathBuf, PackageError> {
     let exe = std::env::current_exe()
         .map_err(|source| PackageError::Io { path: PathBuf::from("(current executable)"), source })?;
@@ -65,68 +136,175 @@ pub fn default_output() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from("target/fmu/crane.fmu"))
 }
 
-/// `resources/README.txt`.
+/// Text of a variable's type: `Real [unit]`, `Integer min..max`, an enumeration with its items.
+fn type_text(v: &Variable) -> String {
+    match v.ty {
+        Type::Real(u) => format!("Real [{}]", u.name()),
+        Type::Integer { min, max } => format!("Integer {min}..{max}"),
+        Type::Boolean => "Boolean".to_string(),
+        Type::String => "String".to_string(),
+        Type::Enumeration(e) => {
+            let items: Vec<String> = e.items.iter().map(|i| format!("{}={}", i.name, i.value)).collect();
+            format!("{} ({})", e.name, items.join(", "))
+        }
+    }
+}
+
+/// Text of a variable's start value ("calculated" for calculated ones, empty for none).
+fn start_text(v: &Variable) -> String {
+    match (v.start(), v.initial) {
+        (Some(Start::Real(x)), _) => real_text(x),
+        (Some(Start::Integer(i)), _) => i.to_string(),
+        (Some(Start::Boolean(b)), _) => b.to_string(),
+        (Some(Start::String(text)), _) => format!("\"{text}\""),
+        (None, Initial::Calculated) => "calculated".to_string(),
+        (None, _) => String::new(),
+    }
+}
+
+fn causality_text(c: Causality) -> &'static str {
+    match c {
+        Causality::Parameter => "parameter",
+        Causality::CalculatedParameter => "calculated parameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+    }
+}
+
+fn variability_text(v: Variability) -> &'static str {
+    match v {
+        Variability::Fixed => "fixed",
+        Variability::Tunable => "tunable",
+        Variability::Continuous => "continuous",
+    }
+}
+
+/// The sections of the documentation: heading and the causality it lists.
+const SECTIONS: [(&str, Causality); 4] = [
+    ("Parameters", Causality::Parameter),
+    ("Inputs", Causality::Input),
+    ("Outputs", Causality::Output),
+    ("Calculated parameters (set when initialization ends)", Causality::CalculatedParameter),
+];
+
+/// What a maneuver script may call (the unit's engine has nothing else).
+const MANEUVER_FUNCTIONS: [(&str, &str); 5] = [
+    ("crane(), crane(#{ h: 0.2, ... })", "a plant: the defaults of Table 1, entries changed by the map"),
+    (
+        "torb(), msic(#{ ... }), sine(), zvmm(), tozv(), zv(), zvd(), zvdd(), ei(), ei2(), mzv(), robust()",
+        "the commands, with the design options of the map",
+    ),
+    ("move_to(x, command)", "a leg: move the jib to x [m] with the command, designed for the level in force"),
+    ("dwell(seconds)", "a leg: stand still"),
+    ("set_level(h)", "a leg: the liquid level becomes h [m] (filling or pouring while standing still)"),
+];
+
+/// `resources/README.txt`: the unit, its commands, every variable, the maneuver scripts and
+/// the log categories, generated from the variable table.
 pub fn resources_readme() -> String {
-    format!(
+    let mut out = format!(
         "crane.fmu (FMI 2.0 Co-Simulation, modelIdentifier \"{MODEL_IDENTIFIER}\", GUID {})\n\n\
          An overhead crane's jib carrying a rigid container of sloshing liquid on a cable,\n\
          with the liquid replaced by its equivalent mechanical model (Graham & Rodriguez),\n\
-         driven by a jib acceleration command: TORB (time-optimal rigid body), MSIC (the\n\
-         multistep input command that leaves no residual sloshing) or an external input.\n\n\
+         driven by a jib acceleration command designed when initialization ends.\n\n\
          Reference: A. Alshaya, K. Alghanim, \"Command Shaping for Sloshing Suppression of a\n\
          Suspended Liquid Container\", ASME J. Dyn. Sys., Meas., Control 142(12), 121003\n\
-         (2020), DOI 10.1115/1.4047957.\n\n\
-         The .rhai files here are maneuver scripts: set the String parameter `maneuver`\n\
-         to one of them (e.g. pick_place.rhai) and its legs drive the jib. They also run\n\
-         as studies on the command line (`crane run`).\n\
-         See documentation/index.html for the variables.\n",
+         (2020), DOI 10.1115/1.4047957.\n",
         description::guid()
-    )
+    );
+    for e in ENUM_TYPES {
+        let _ = writeln!(out, "\n{} ({}), set as Integer:", e.name, e.description);
+        for i in e.items {
+            let _ = writeln!(out, "  {:>2} {:<9} {}", i.value, i.name, i.description);
+        }
+    }
+    for (heading, causality) in SECTIONS {
+        let _ = writeln!(out, "\n{heading}: name, value reference, type, start, description");
+        for v in table().iter().filter(|v| v.causality == causality) {
+            let start = start_text(v);
+            let start = if start.is_empty() { String::new() } else { format!(", start {start}") };
+            let _ = writeln!(out, "  {} (vr {}, {}{start}): {}", v.name, v.vr, type_text(v), v.description);
+        }
+    }
+    out.push_str(
+        "\nManeuver scripts: the .rhai files here are maneuvers. Set the String parameter\n\
+         `maneuver` to one of them (e.g. pick_place.rhai) or to an absolute path, and its\n\
+         legs drive the jib; the script sees the unit's plant as `plant`. A script may use:\n",
+    );
+    for (call, what) in MANEUVER_FUNCTIONS {
+        let _ = writeln!(out, "  {call}\n      {what}");
+    }
+    out.push_str(
+        "and rhai's arithmetic; legs join with `+`. What it prints goes to the logger.\n\nLog categories:\n",
+    );
+    for c in Category::ALL {
+        let _ = writeln!(out, "  {}: {}", c.name(), c.description());
+    }
+    out.push_str("\nSee documentation/index.html for the same as a table.\n");
+    out
 }
 
-/// `documentation/index.html`: the variables table, rendered from the same table as the XML.
+/// `documentation/index.html`: the commands and every variable, rendered from the same table
+/// as the XML.
 pub fn documentation_html() -> String {
-    let mut rows = String::new();
-    for (vr, v) in table().iter().enumerate() {
-        let causality = match v.causality {
-            Causality::Parameter => "parameter",
-            Causality::CalculatedParameter => "calculated parameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-        };
-        let variability = match v.variability {
-            Variability::Fixed => "fixed",
-            Variability::Tunable => "tunable",
-            Variability::Continuous => "continuous",
-        };
-        let ty = match v.ty {
-            Type::Real(_) => "Real".to_string(),
-            Type::Integer { min, max } => format!("Integer {min}..{max}"),
-            Type::Boolean => "Boolean".to_string(),
-            Type::String => "String".to_string(),
-            Type::Enumeration(e) => {
-                let items: Vec<String> = e.items.iter().map(|i| format!("{}={}", i.name, i.value)).collect();
-                format!("{} ({})", e.name, items.join(", "))
-            }
-        };
-        let start = match (v.start(), v.initial) {
-            (Some(Start::Real(x)), _) => real_text(x),
-            (Some(Start::Integer(i)), _) => i.to_string(),
-            (Some(Start::Boolean(b)), _) => b.to_string(),
-            (Some(Start::String(text)), _) => format!("\"{text}\""),
-            (None, Initial::Calculated) => "calculated".to_string(),
-            (None, _) => String::new(),
-        };
-        rows.push_str(&format!(
-            "<tr><td>{vr}</td><td><code>{}</code></td><td>{causality}</td><td>{variability}</td>\
-             <td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-            escape(&v.name),
-            escape(&ty),
-            v.unit().map(|u| escape(u.name())).unwrap_or_default(),
-            escape(&start),
-            escape(&v.description)
-        ));
+    let mut sections = String::new();
+    for e in ENUM_TYPES {
+        let _ = writeln!(
+            sections,
+            "<h2>{} <small>({}, set as Integer)</small></h2>\n<table>\n<tr><th>value</th><th>name</th><th>description</th></tr>",
+            escape(e.name),
+            escape(e.description)
+        );
+        for i in e.items {
+            let _ = writeln!(
+                sections,
+                "<tr><td>{}</td><td><code>{}</code></td><td>{}</td></tr>",
+                i.value,
+                escape(i.name),
+                escape(i.description)
+            );
+        }
+        sections.push_str("</table>\n");
     }
+    for (heading, causality) in SECTIONS {
+        let _ = writeln!(
+            sections,
+            "<h2>{}</h2>\n<table>\n<tr><th>vr</th><th>name</th><th>causality</th><th>variability</th>\
+             <th>type</th><th>unit</th><th>start</th><th>description</th></tr>",
+            escape(heading)
+        );
+        for v in table().iter().filter(|v| v.causality == causality) {
+            let _ = writeln!(
+                sections,
+                "<tr><td>{}</td><td><code>{}</code></td><td>{}</td><td>{}</td>\
+                 <td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                v.vr,
+                escape(v.name),
+                causality_text(v.causality),
+                variability_text(v.variability),
+                escape(&type_text(v)),
+                v.unit().map(|u| escape(u.name())).unwrap_or_default(),
+                escape(&start_text(v)),
+                escape(v.description)
+            );
+        }
+        sections.push_str("</table>\n");
+    }
+    sections.push_str("<h2>Maneuver scripts</h2>\n<p>The <code>.rhai</code> files in <code>resources/</code> are maneuvers: set the String parameter <code>maneuver</code> to one of them (or an absolute path) and its legs drive the jib; the script sees the unit's plant as <code>plant</code>. What it prints goes to the logger (category <code>logScript</code>). A script may use rhai's arithmetic and:</p>\n<table>\n");
+    for (call, what) in MANEUVER_FUNCTIONS {
+        let _ =
+            writeln!(sections, "<tr><td><code>{}</code></td><td>{}</td></tr>", escape(call), escape(what));
+    }
+    sections.push_str("</table>\n<h2>Log categories</h2>\n<table>\n");
+    for c in Category::ALL {
+        let _ = writeln!(
+            sections,
+            "<tr><td><code>{}</code></td><td>{}</td></tr>",
+            c.name(),
+            escape(c.description())
+        );
+    }
+    sections.push_str("</table>\n");
     format!(
         r#"<!DOCTYPE html>
 <html lang="en">
@@ -137,8 +315,8 @@ pub fn documentation_html() -> String {
 <h1>crane.fmu</h1>
 <p>FMI 2.0 Co-Simulation unit (modelIdentifier <code>{MODEL_IDENTIFIER}</code>, GUID <code>{guid}</code>):
 an overhead crane's jib carrying a suspended container of sloshing liquid, driven by
-a time-optimal rigid-body command (TORB), the multistep input command (MSIC) that
-leaves no residual sloshing, or an external acceleration input.</p>
+one of the commands below (the multistep input command, MSIC, by default), an external
+acceleration input, or the legs of a maneuver script.</p>
 <p>Reference: A. Alshaya, K. Alghanim, "Command Shaping for Sloshing Suppression of a
 Suspended Liquid Container", <i>ASME J. Dyn. Sys., Meas., Control</i> 142(12), 121003 (2020),
 <a href="https://doi.org/10.1115/1.4047957">DOI 10.1115/1.4047957</a>.</p>
@@ -146,10 +324,7 @@ Suspended Liquid Container", <i>ASME J. Dyn. Sys., Meas., Control</i> 142(12), 1
 integrated inside fmi2DoStep by a Dormand&ndash;Prince 5(4) integrator that stops at every
 switch time of the command. Bad parameters make fmi2ExitInitializationMode fail with a
 message naming the parameter, its value and the allowed range.</p>
-<h2>Variables</h2>
-<table>
-<tr><th>vr</th><th>name</th><th>causality</th><th>variability</th><th>type</th><th>unit</th><th>start</th><th>description</th></tr>
-{rows}</table>
+{sections}
 </body>
 </html>
 "#,
@@ -157,35 +332,29 @@ message naming the parameter, its value and the allowed range.</p>
     )
 }
 
-/// The example scripts of `scripts/`, shipped in the unit's `resources/` (the `maneuver`
-/// parameter names one of them, e.g. `pick_place.rhai`). A test checks none is missing.
-pub const SCRIPTS: &[(&str, &str)] = &[
-    ("comparison.rhai", include_str!("../scripts/comparison.rhai")),
-    ("depths.rhai", include_str!("../scripts/depths.rhai")),
-    ("disturbance.rhai", include_str!("../scripts/disturbance.rhai")),
-    ("modes.rhai", include_str!("../scripts/modes.rhai")),
-    ("pick_place.rhai", include_str!("../scripts/pick_place.rhai")),
-    ("robust.rhai", include_str!("../scripts/robust.rhai")),
-    ("sensitivity.rhai", include_str!("../scripts/sensitivity.rhai")),
-    ("sine_fit.rhai", include_str!("../scripts/sine_fit.rhai")),
-    ("step_length.rhai", include_str!("../scripts/step_length.rhai")),
-    ("table2.rhai", include_str!("../scripts/table2.rhai")),
-    ("table3.rhai", include_str!("../scripts/table3.rhai")),
-    ("tradeoff.rhai", include_str!("../scripts/tradeoff.rhai")),
-    ("unmodelled.rhai", include_str!("../scripts/unmodelled.rhai")),
-    ("wall_force.rhai", include_str!("../scripts/wall_force.rhai")),
-];
+/// The maneuver scripts of `scripts/`, shipped in the unit's `resources/` (the `maneuver`
+/// parameter names one of them). The studies stay out: they need the command line's bindings.
+/// A test checks that exactly the scripts that evaluate as maneuvers in the unit are here.
+pub const MANEUVERS: &[(&str, &str)] = &[("pick_place.rhai", include_str!("../scripts/pick_place.rhai"))];
 
-/// Writes `crane.fmu` to `out` with `library` (a built `libcrane.so`) as its binary.
-pub fn write_fmu(out: &Path, library: &Path) -> Result<(), PackageError> {
-    if !library.is_file() {
-        return Err(PackageError::MissingLibrary(library.to_path_buf()));
-    }
+/// Writes `crane.fmu` to `out` with one binary per platform.
+pub fn write_fmu(out: &Path, binaries: &[Binary]) -> Result<(), PackageError> {
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |source| PackageError::Io { path, source }
     };
-    let binary = std::fs::read(library).map_err(io(library))?;
+    let guid = description::guid();
+    let mut libraries = Vec::with_capacity(binaries.len());
+    for b in binaries {
+        if !b.path.is_file() {
+            return Err(PackageError::MissingLibrary(b.path.clone()));
+        }
+        let bytes = std::fs::read(&b.path).map_err(io(&b.path))?;
+        if !bytes.windows(guid.len()).any(|w| w == guid.as_bytes()) {
+            return Err(PackageError::StaleLibrary { path: b.path.clone(), guid: guid.to_string() });
+        }
+        libraries.push((b.platform.archive_path(), bytes));
+    }
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(io(dir))?;
     }
@@ -195,18 +364,15 @@ pub fn write_fmu(out: &Path, library: &Path) -> Result<(), PackageError> {
     let text =
         SimpleFileOptions::default().compression_method(CompressionMethod::Deflated).unix_permissions(0o644);
     let exec = text.unix_permissions(0o755);
-    let so_name = format!("binaries/linux64/{MODEL_IDENTIFIER}.so");
     let readme = resources_readme();
     let doc = documentation_html();
-    let scripts: Vec<(String, &[u8], SimpleFileOptions)> =
-        SCRIPTS.iter().map(|(name, body)| (format!("resources/{name}"), body.as_bytes(), text)).collect();
-    let entries: [(&str, &[u8], SimpleFileOptions); 4] = [
-        ("modelDescription.xml", description::model_description().as_bytes(), text),
-        (&so_name, &binary, exec),
-        ("resources/README.txt", readme.as_bytes(), text),
-        ("documentation/index.html", doc.as_bytes(), text),
+    let mut entries: Vec<(String, &[u8], SimpleFileOptions)> = vec![
+        ("modelDescription.xml".into(), description::model_description().as_bytes(), text),
+        ("resources/README.txt".into(), readme.as_bytes(), text),
+        ("documentation/index.html".into(), doc.as_bytes(), text),
     ];
-    let entries = entries.into_iter().chain(scripts.iter().map(|(n, d, o)| (n.as_str(), *d, *o)));
+    entries.extend(libraries.iter().map(|(name, bytes)| (name.clone(), bytes.as_slice(), exec)));
+    entries.extend(MANEUVERS.iter().map(|(name, body)| (format!("resources/{name}"), body.as_bytes(), text)));
     for (name, data, options) in entries {
         zip.start_file(name, options).map_err(zerr)?;
         zip.write_all(data).map_err(io(out))?;
@@ -216,19 +382,78 @@ pub fn write_fmu(out: &Path, library: &Path) -> Result<(), PackageError> {
 }
 
 #[cfg(test)]
-mod script_list_tests {
-    use super::SCRIPTS;
+mod tests {
+    use super::*;
+    use crate::model::Params;
+    use std::sync::Arc;
 
-    #[test]
-    fn every_script_in_scripts_is_shipped() {
-        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts");
-        let mut on_disk: Vec<String> = std::fs::read_dir(&dir)
+    fn scripts_on_disk() -> Vec<(String, PathBuf)> {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts");
+        let mut on_disk: Vec<(String, PathBuf)> = std::fs::read_dir(&dir)
             .unwrap()
-            .filter_map(|e| e.ok()?.file_name().into_string().ok())
-            .filter(|n| n.ends_with(".rhai"))
+            .filter_map(|e| {
+                let e = e.ok()?;
+                let name = e.file_name().into_string().ok()?;
+                name.ends_with(".rhai").then(|| (name, e.path()))
+            })
             .collect();
         on_disk.sort();
-        let shipped: Vec<String> = SCRIPTS.iter().map(|(n, _)| n.to_string()).collect();
-        assert_eq!(shipped, on_disk, "src/package.rs SCRIPTS must list every scripts/*.rhai");
+        on_disk
+    }
+
+    #[test]
+    fn exactly_the_maneuvers_are_shipped() {
+        let p = Params::default();
+        let mut maneuvers = Vec::new();
+        for (name, path) in scripts_on_disk() {
+            // the unit's own engine: a study calls bindings it does not have and fails
+            if crate::script::eval_maneuver(&path, &p, Arc::new(|_: &str| {})).is_ok() {
+                maneuvers.push(name);
+            }
+        }
+        let shipped: Vec<String> = MANEUVERS.iter().map(|(n, _)| n.to_string()).collect();
+        assert_eq!(shipped, maneuvers, "src/package.rs MANEUVERS must list the maneuver scripts, no study");
+    }
+
+    #[test]
+    fn readme_and_documentation_list_every_variable_and_item() {
+        let readme = resources_readme();
+        let html = documentation_html();
+        for v in table() {
+            assert!(readme.contains(&format!("  {} (vr {}, ", v.name, v.vr)), "README.txt lacks {}", v.name);
+            assert!(readme.contains(v.description), "README.txt lacks the description of {}", v.name);
+            let row = format!("<tr><td>{}</td><td><code>{}</code></td>", v.vr, escape(v.name));
+            assert!(html.contains(&row), "index.html lacks {}", v.name);
+            assert!(html.contains(&escape(v.description)), "index.html lacks the description of {}", v.name);
+        }
+        for e in ENUM_TYPES {
+            for i in e.items {
+                assert!(
+                    readme.contains(&format!(" {} {:<9} {}", i.value, i.name, i.description)),
+                    "{}",
+                    i.name
+                );
+                assert!(html.contains(&format!("<code>{}</code>", i.name)), "{}", i.name);
+            }
+        }
+        for c in Category::ALL {
+            assert!(readme.contains(c.name()) && html.contains(c.name()), "{}", c.name());
+        }
+    }
+
+    #[test]
+    fn a_library_without_this_guid_is_refused() {
+        let dir = std::env::temp_dir().join(format!("crane-package-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let lib = dir.join("libcrane.so");
+        std::fs::write(&lib, b"not the library of this modelDescription").unwrap();
+        let out = dir.join("crane.fmu");
+        let err = write_fmu(&out, &[Binary { platform: Platform::Linux64, path: lib }]).unwrap_err();
+        assert!(matches!(err, PackageError::StaleLibrary { .. }), "{err}");
+        assert!(!out.exists());
+        let err = write_fmu(&out, &[Binary { platform: Platform::Linux64, path: dir.join("none.so") }])
+            .unwrap_err();
+        assert!(matches!(err, PackageError::MissingLibrary(_)), "{err}");
+        std::fs::remove_dir_all(&dir).ok();
     }
 }

@@ -24,7 +24,11 @@ fn package() -> &'static PathBuf {
         let library = crane::package::library_next_to_executable().expect("the cdylib is built");
         // target/<profile>/fmu-import/crane.fmu, overwritten by every run
         let fmu = library.parent().and_then(|d| d.parent()).unwrap_or(&library).join("fmu-import/crane.fmu");
-        crane::package::write_fmu(&fmu, &library).expect("packaging");
+        crane::package::write_fmu(
+            &fmu,
+            &[crane::package::Binary { platform: crane::package::Platform::Linux64, path: library }],
+        )
+        .expect("packaging");
         fmu
     })
 }

@@ -5,10 +5,11 @@
 //!   (step length, amplitudes, T, Ψ) as a table or JSON.
 //! - `crane simulate [options] [--csv FILE] [--plot FILE]`: one move, its
 //!   metrics, the sampled response as CSV and the four-panel plot.
-//! - `crane fmu [--out PATH] [--write-xml]`: packages `crane.fmu` (default
-//!   `target/fmu/crane.fmu`) from the `libcrane.so` that `cargo build --release`
-//!   left next to this executable; `--write-xml` also rewrites the committed
-//!   `modelDescription/modelDescription.xml` from the variable table.
+//! - `crane fmu [--out PATH] [--linux-so PATH] [--write-xml]`: packages `crane.fmu`
+//!   (default `target/fmu/crane.fmu`) from the portable Linux library (default
+//!   `target/x86_64-unknown-linux-gnu/release/libcrane.so`, built by tools/setup.sh
+//!   without the `cli` feature for glibc 2.28); `--write-xml` first rewrites the
+//!   committed `modelDescription/modelDescription.xml` from the variable table.
 //!
 //! Plant and command options default to the paper's Table 1 (`Params::default()`,
 //! `DesignSpec::default()`).
@@ -248,18 +249,32 @@ struct FmuArgs {
     /// Also rewrite modelDescription/modelDescription.xml (the committed copy) from the table.
     #[arg(long)]
     write_xml: bool,
+    /// The Linux library to package [default: the portable build,
+    /// target/x86_64-unknown-linux-gnu/release/libcrane.so, made by tools/setup.sh].
+    #[arg(long, value_name = "PATH")]
+    linux_so: Option<PathBuf>,
 }
 
 fn fmu(args: FmuArgs) -> Result<(), String> {
     if args.write_xml {
         let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("modelDescription/modelDescription.xml");
-        std::fs::write(&path, crane::fmi::description::model_description())
-            .map_err(|e| format!("{}: {e}", path.display()))?;
-        eprintln!("wrote {}", path.display());
+        let xml = crane::fmi::description::generated();
+        if xml != crane::fmi::description::model_description() {
+            std::fs::write(&path, &xml).map_err(|e| format!("{}: {e}", path.display()))?;
+            // the libraries carry the XML they were built with: they must be built again
+            return Err(format!(
+                "wrote {}: the variable table changed it; rebuild (bash tools/setup.sh) and package again",
+                path.display()
+            ));
+        }
     }
-    let library = crane::package::library_next_to_executable().map_err(|e| e.to_string())?;
+    let linux = match args.linux_so {
+        Some(path) => path,
+        None => crane::package::portable_linux_library().map_err(|e| e.to_string())?,
+    };
+    let binaries = [crane::package::Binary { platform: crane::package::Platform::Linux64, path: linux }];
     let out = args.out.unwrap_or_else(crane::package::default_output);
-    crane::package::write_fmu(&out, &library).map_err(|e| e.to_string())?;
+    crane::package::write_fmu(&out, &binaries).map_err(|e| e.to_string())?;
     println!("{}", out.display());
     Ok(())
 }

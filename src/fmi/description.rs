@@ -6,15 +6,17 @@
 //! capability or the version gives another GUID, and fmi2Instantiate refuses
 //! a modelDescription that does not match the binary.
 //!
-//! The committed copy lives in `modelDescription/modelDescription.xml`; a test
-//! fails when it drifts from what this file generates. Regenerate it with
+//! The committed copy lives in `modelDescription/modelDescription.xml` and is
+//! what the library carries (`include_str!`), GUID included: nothing is built
+//! on first use, so loading and unloading the library allocates nothing that
+//! outlives it. Tests fail when the copy drifts from what this file generates
+//! or when its GUID is not the hash of its content. Regenerate it with
 //! `cargo run --release --bin crane -- fmu --write-xml`.
 
 use super::logger::Category;
 use super::variables::{Causality, ENUM_TYPES, Initial, Start, Type, Unit, Variability, Variable, table};
 use std::collections::BTreeSet;
 use std::fmt::Write;
-use std::sync::LazyLock;
 
 /// `modelIdentifier`: the binary is `binaries/linux64/crane.so`.
 pub const MODEL_IDENTIFIER: &str = "crane";
@@ -63,12 +65,12 @@ fn variability(v: Variability) -> &'static str {
     }
 }
 
-fn scalar_variable(out: &mut String, vr: usize, v: &Variable) {
+fn scalar_variable(out: &mut String, index: usize, v: &Variable) {
     let _ = write!(
         out,
-        "    <!-- index {} -->\n    <ScalarVariable name=\"{}\" valueReference=\"{vr}\" description=\"{}\" causality=\"{}\" variability=\"{}\"",
-        vr + 1,
-        escape(&v.name),
+        "    <!-- index {index} -->\n    <ScalarVariable name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"",
+        escape(v.name),
+        v.vr,
         escape(&v.description),
         causality(v.causality),
         variability(v.variability),
@@ -192,19 +194,19 @@ fn generate(guid: &str) -> String {
         real_text(step)
     );
     out.push_str("  <ModelVariables>\n");
-    for (vr, v) in table().iter().enumerate() {
-        scalar_variable(&mut out, vr, v);
+    for (i, v) in table().iter().enumerate() {
+        scalar_variable(&mut out, i + 1, v);
     }
     out.push_str("  </ModelVariables>\n  <ModelStructure>\n    <Outputs>\n");
-    for (vr, v) in table().iter().enumerate() {
+    for (i, v) in table().iter().enumerate() {
         if v.causality == Causality::Output {
-            let _ = writeln!(out, "      <Unknown index=\"{}\"/>", vr + 1);
+            let _ = writeln!(out, "      <Unknown index=\"{}\"/>", i + 1);
         }
     }
     out.push_str("    </Outputs>\n    <InitialUnknowns>\n");
-    for (vr, v) in table().iter().enumerate() {
+    for (i, v) in table().iter().enumerate() {
         if matches!(v.causality, Causality::Output | Causality::CalculatedParameter) {
-            let _ = writeln!(out, "      <Unknown index=\"{}\"/>", vr + 1);
+            let _ = writeln!(out, "      <Unknown index=\"{}\"/>", i + 1);
         }
     }
     out.push_str("    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n");
@@ -218,22 +220,31 @@ fn fnv1a_128(bytes: &[u8]) -> u128 {
     bytes.iter().fold(OFFSET, |h, &b| (h ^ b as u128).wrapping_mul(PRIME))
 }
 
-static GUID: LazyLock<String> = LazyLock::new(|| {
+/// The GUID the variable table gives: the hash of the document without it.
+pub fn generated_guid() -> String {
     let h = fnv1a_128(generate(GUID_PLACEHOLDER).as_bytes());
     let hex = format!("{h:032x}");
     format!("{{{}-{}-{}-{}-{}}}", &hex[0..8], &hex[8..12], &hex[12..16], &hex[16..20], &hex[20..32])
-});
+}
 
-static XML: LazyLock<String> = LazyLock::new(|| generate(&GUID));
+/// `modelDescription.xml` as the variable table gives it now (what `crane fmu --write-xml`
+/// commits).
+pub fn generated() -> String {
+    generate(&generated_guid())
+}
 
-/// The GUID of this FMU (derived from the variable table).
+/// The committed `modelDescription.xml`, which the library carries.
+const XML: &str = include_str!("../../modelDescription/modelDescription.xml");
+
+/// The GUID of this FMU: the one in the committed XML (a test checks it is the table's).
 pub fn guid() -> &'static str {
-    &GUID
+    // a malformed copy cannot pass the tests; an empty GUID then only makes instantiation fail
+    XML.split_once("guid=\"").and_then(|(_, rest)| rest.split_once('"')).map_or("", |(g, _)| g)
 }
 
 /// The complete `modelDescription.xml`.
 pub fn model_description() -> &'static str {
-    &XML
+    XML
 }
 
 #[cfg(test)]
@@ -249,8 +260,9 @@ mod tests {
     fn committed_model_description_matches_the_table() {
         let path = committed_path();
         let committed = std::fs::read_to_string(&path).unwrap_or_default();
+        assert_eq!(committed, model_description(), "the library carries the committed copy");
         assert!(
-            committed == model_description(),
+            committed == generated(),
             "{} differs from what src/fmi/variables.rs generates; regenerate it with\n    \
              cargo run --release --bin crane -- fmu --write-xml\nand commit it",
             path.display()
@@ -264,6 +276,7 @@ mod tests {
             fnv1a_128(generate("x").replace("unit=\"m\"", "unit=\"mm\"").as_bytes())
         );
         let g = guid();
+        assert_eq!(g, generated_guid(), "the committed GUID is the hash of the committed content");
         assert_eq!(g.len(), 38);
         assert!(g.starts_with('{') && g.ends_with('}'));
         assert!(model_description().contains(&format!("guid=\"{g}\"")));
@@ -274,8 +287,8 @@ mod tests {
         let xml = model_description();
         let (_, structure) = xml.split_once("<ModelStructure>").expect("structure");
         let (outputs, initial) = structure.split_once("<InitialUnknowns>").expect("initial unknowns");
-        for (vr, v) in table().iter().enumerate() {
-            let entry = format!("<Unknown index=\"{}\"/>", vr + 1);
+        for (i, v) in table().iter().enumerate() {
+            let entry = format!("<Unknown index=\"{}\"/>", i + 1);
             assert_eq!(outputs.contains(&entry), v.causality == Causality::Output, "{} in <Outputs>", v.name);
             assert_eq!(
                 initial.contains(&entry),

@@ -9,7 +9,7 @@
 use super::description;
 use super::error::FmuError;
 use super::fmu_state::{Experiment, SavedState};
-use super::logger::Logger;
+use super::logger::{Category, Logger};
 use super::run::Run;
 use super::settings::{Inputs, Settings};
 use super::state_machine::{Call, Mode};
@@ -146,7 +146,8 @@ impl Instance {
         let run = match self.run.take() {
             Some(run) => run,
             None => {
-                let run = Run::prepare(&self.settings, &self.inputs, &self.resource_location)?;
+                let script_log = |m: &str| self.logger.log(Category::Script, m);
+                let run = Run::prepare(&self.settings, &self.inputs, &self.resource_location, &script_log)?;
                 self.log_design(&run);
                 run
             }
@@ -207,7 +208,7 @@ impl Instance {
         if ok {
             Ok(v)
         } else {
-            Err(FmuError::WrongType { vr, name: v.name.clone(), actual: v.ty.api_name(), requested })
+            Err(FmuError::WrongType { vr, name: v.name.into(), actual: v.ty.api_name(), requested })
         }
     }
 
@@ -225,7 +226,7 @@ impl Instance {
                 }
                 match &self.run {
                     Some(run) => Source::Run(run, &self.inputs),
-                    None => return Err(FmuError::NotInitialized(v.name.clone())),
+                    None => return Err(FmuError::NotInitialized(v.name.into())),
                 }
             }
         })
@@ -285,7 +286,7 @@ impl Instance {
             _ => None,
         };
         match why {
-            Some((when, why)) => Err(FmuError::NotSettable { name: v.name.clone(), when, why }),
+            Some((when, why)) => Err(FmuError::NotSettable { name: v.name.into(), when, why }),
             None => Ok(()),
         }
     }
@@ -436,7 +437,8 @@ impl Instance {
                 let reuse = self.run.as_ref().is_some_and(|r| r.settings == s.settings);
                 if !reuse {
                     self.run = None;
-                    let run = Run::prepare(&s.settings, &s.inputs, &self.resource_location)?;
+                    let script_log = |m: &str| self.logger.log(Category::Script, m);
+                    let run = Run::prepare(&s.settings, &s.inputs, &self.resource_location, &script_log)?;
                     self.run = Some(run);
                 }
                 if let Some(run) = self.run.as_mut() {

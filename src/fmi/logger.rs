@@ -7,7 +7,8 @@
 //! Which messages go out (FMI 2.0.4 §2.1.5): the message that comes with an
 //! fmi2Error return (category `logStatusError`) always goes out, as the
 //! standard says the logger "was called" whenever fmi2Error is returned.
-//! The debug categories (`logEvents`, `logStatusDiscard`) go out only when
+//! The debug categories (`logEvents`, `logStatusDiscard`, `logScript`: what a
+//! maneuver script prints, which never goes to the process's own streams) go out only when
 //! debug logging is on (`loggingOn` at fmi2Instantiate, or fmi2SetDebugLogging)
 //! and the category is enabled.
 
@@ -27,11 +28,14 @@ pub enum Category {
     StatusDiscard,
     /// Why a call returned fmi2Error.
     StatusError,
+    /// What a maneuver script printed (`print`, `debug`).
+    Script,
 }
 
 impl Category {
     /// Every category, in the order of `<LogCategories>`.
-    pub const ALL: [Category; 3] = [Category::Events, Category::StatusDiscard, Category::StatusError];
+    pub const ALL: [Category; 4] =
+        [Category::Events, Category::StatusDiscard, Category::StatusError, Category::Script];
 
     /// The name in the modelDescription.
     pub fn name(self) -> &'static str {
@@ -39,6 +43,7 @@ impl Category {
             Category::Events => "logEvents",
             Category::StatusDiscard => "logStatusDiscard",
             Category::StatusError => "logStatusError",
+            Category::Script => "logScript",
         }
     }
 
@@ -47,6 +52,7 @@ impl Category {
             Category::Events => c"logEvents",
             Category::StatusDiscard => c"logStatusDiscard",
             Category::StatusError => c"logStatusError",
+            Category::Script => c"logScript",
         }
     }
 
@@ -60,6 +66,7 @@ impl Category {
             Category::StatusError => {
                 "why a call returned fmi2Error (always sent, whatever the debug logging settings)"
             }
+            Category::Script => "what the maneuver script printed (print, debug)",
         }
     }
 
@@ -68,6 +75,7 @@ impl Category {
             Category::Events => fmi2OK,
             Category::StatusDiscard => fmi2Discard,
             Category::StatusError => fmi2Error,
+            Category::Script => fmi2OK,
         }
     }
 

@@ -12,10 +12,13 @@
 
 use super::error::FmuError;
 use super::settings::{FmuCommand, Inputs, Settings};
+use crate::command::Leg;
 use crate::command::{DetailedPlan, Plan, PlanDetail, plan_detailed, plan_legs};
+use crate::model::Params;
 use crate::model::{Equivalent, Modal, Plant};
 use crate::sim::{Drive, Simulation, Snapshot, Tolerances, residual_amplitude, schedule_simulation};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
 
 /// The designed command, the simulation and the derived constants.
 #[derive(Clone, Debug)]
@@ -37,8 +40,14 @@ pub struct Run {
 
 impl Run {
     /// Validates `settings`, designs the command (or the maneuver script's legs) and starts
-    /// the simulation at t = 0. `resources` is the resource location the importer gave.
-    pub fn prepare(settings: &Settings, inputs: &Inputs, resources: &str) -> Result<Run, FmuError> {
+    /// the simulation at t = 0. `resources` is the resource location the importer gave; what
+    /// a maneuver script prints goes to `script_log` (the importer's logger).
+    pub fn prepare(
+        settings: &Settings,
+        inputs: &Inputs,
+        resources: &str,
+        script_log: &dyn Fn(&str),
+    ) -> Result<Run, FmuError> {
         let r = settings.resolve()?;
         r.params.validate()?;
         r.tolerances.validate()?;
@@ -53,8 +62,7 @@ impl Run {
                 ));
             }
             let path = script_path(&settings.maneuver, resources);
-            let legs = crate::script::eval_maneuver(&path, &r.params, std::sync::Arc::new(|_: &str| {}))
-                .map_err(|e| FmuError::Script(e.to_string()))?;
+            let legs = eval_script(&path, &r.params, script_log)?;
             let schedule = plan_legs(&r.params, &legs, 0.0, &r.x0)?;
             let first = schedule.legs.iter().find_map(|l| l.plan.clone());
             let later_omega_n = schedule
@@ -183,6 +191,25 @@ impl Run {
     pub fn theta_dot(&self) -> f64 {
         self.sim.state()[self.sim.plant().n() + 1]
     }
+}
+
+/// The legs of the maneuver script at `path`. What it prints is collected during the
+/// evaluation and then handed to `log`, also when the script fails (its prints may say why):
+/// the importer's process is not ours, nothing goes to its standard output or error.
+fn eval_script(path: &Path, p: &Params, log: &dyn Fn(&str)) -> Result<Vec<Leg>, FmuError> {
+    let printed: Arc<Mutex<Vec<String>>> = Arc::default();
+    let sink = Arc::clone(&printed);
+    let on_print = Arc::new(move |s: &str| {
+        if let Ok(mut lines) = sink.lock() {
+            lines.push(s.to_string());
+        }
+    });
+    let legs = crate::script::eval_maneuver(path, p, on_print);
+    let lines = printed.lock().map(|mut l| std::mem::take(&mut *l)).unwrap_or_default();
+    for line in &lines {
+        log(line);
+    }
+    legs.map_err(|e| FmuError::Script(e.to_string()))
 }
 
 /// The file a `maneuver` names: an absolute path as it is, otherwise a file in the
