@@ -2,25 +2,34 @@
 # Installs what building and testing crane.fmu needs on a fresh Debian machine
 # with a Rust toolchain, builds the release library and packages the unit:
 #   - libclang-dev (the `fmi` crate's bindgen, used by the Rust import test)
-#   - .venv with pinned FMPy, fmu-manipulation-toolbox and pytest
+#   - .venv with pinned FMPy, fmu-manipulation-toolbox, pytest and cargo-zigbuild (which
+#     brings zig: the unit's library is linked against glibc 2.28)
+#   - the portable unit library target/x86_64-unknown-linux-gnu/release/libcrane.so
+#     (`--lib --no-default-features`: no plots, studies or threads in the unit)
 #   - target/fmu/crane.fmu
 # Safe to run again: each step is skipped when already done.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-if ! dpkg -s libclang-dev >/dev/null 2>&1 || ! command -v gcc >/dev/null 2>&1; then
-  echo "==> installing libclang-dev and gcc"
+if ! dpkg -s libclang-dev >/dev/null 2>&1 || ! command -v gcc >/dev/null 2>&1 || ! command -v readelf >/dev/null 2>&1; then
+  echo "==> installing libclang-dev, gcc and binutils"
   SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
   $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq libclang-dev gcc >/dev/null
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq libclang-dev gcc binutils >/dev/null
 fi
 
-if [ ! -x .venv/bin/fmpy ] || ! .venv/bin/python -c "import fmpy, pytest, fmu_manipulation_toolbox" 2>/dev/null; then
+if [ ! -x .venv/bin/fmpy ] || [ ! -x .venv/bin/cargo-zigbuild ] \
+  || ! .venv/bin/python -c "import fmpy, pytest, fmu_manipulation_toolbox, ziglang" 2>/dev/null; then
   echo "==> creating .venv with FMPy"
   python3 -m venv .venv
   .venv/bin/pip install -q --disable-pip-version-check -r tools/requirements.txt
 fi
 
-echo "==> building the release library and packaging target/fmu/crane.fmu"
+echo "==> building the command line and the unit's portable library (glibc 2.28)"
 cargo build --release --locked
-cargo run --release --locked --quiet --bin crane -- fmu --out target/fmu/crane.fmu
+# cargo-zigbuild finds zig through the venv's python-zig (package ziglang)
+PATH="$PWD/.venv/bin:$PATH" cargo zigbuild --release --locked --lib --no-default-features \
+  --target x86_64-unknown-linux-gnu.2.28
+echo "==> packaging target/fmu/crane.fmu"
+cargo run --release --locked --quiet --bin crane -- fmu --out target/fmu/crane.fmu \
+  --linux-so target/x86_64-unknown-linux-gnu/release/libcrane.so
