@@ -27,6 +27,13 @@ pub enum DesignError {
     Distance { stages: f64, d: f64, cruise: f64, what: String },
     #[error("no feasible dtau on the grid {grid} s up to {max_dtau} s: {last}")]
     NoFeasible { grid: f64, max_dtau: f64, last: Box<DesignError> },
+    /// The smallest-Δτ scan reached [`super::msic::MAX_SCAN_POINTS`] without a feasible step.
+    #[error(
+        "dtau_grid = {grid} s is too fine: the smallest-dtau scan tried its limit of {limit} grid \
+         points (dtau up to {reached} s) without a feasible step length, and the scan runs to \
+         {max_dtau} s; choose dtau_grid >= {finest:.3e} s or give dtau"
+    )]
+    ScanPoints { grid: f64, limit: usize, reached: f64, max_dtau: f64, finest: f64 },
     #[error("the MSIC equations are singular at dtau = {dtau} s")]
     Singular { dtau: f64 },
     #[error("leg {index} ({leg}): {source}")]
@@ -45,6 +52,12 @@ pub enum DesignError {
     /// No robust command (cone program) meets the request.
     #[error(transparent)]
     Robust(#[from] RobustError),
+    /// A convolved shaper with more impulses than [`super::impulses::MAX_IMPULSES`].
+    #[error(
+        "the {shaper} shaper convolved over {modes} modes has {count} impulses, above the limit of \
+         {limit}: it can cancel at most {max_modes} modes (set shaper_modes to at most {max_modes})"
+    )]
+    Impulses { shaper: &'static str, modes: usize, count: u128, limit: usize, max_modes: usize },
     /// A smooth command whose acceleration exceeds the limit.
     #[error("the {command} command peaks at |ü| = {peak:.4} m/s², above a_max = {a_max} m/s²")]
     Peak { command: &'static str, peak: f64, a_max: f64 },

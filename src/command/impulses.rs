@@ -78,6 +78,16 @@ pub struct Impulses {
 /// Times closer than this [s] are one impulse (convolution merges them).
 const MERGE: f64 = 1e-12;
 
+/// Most impulses a convolved shaper may have (counted before coincident times merge).
+///
+/// The shaped TORB command switches at every impulse time plus each TORB edge, and the
+/// simulation stops at every switch: 4096 impulses are ~16 000 command segments, still a
+/// design and a run of well under a second. It covers ZV on 12 modes, ZVD, MZV and EI on 7,
+/// ZVDD and 2-hump EI on 6: more modes than a sloshing container has above the noise (the
+/// slosh masses fall off as 1/j³). The count grows as `k^modes`, so without a cap 13 ZVDD
+/// modes already ask for 2³² impulses: an allocation that aborts the host.
+pub const MAX_IMPULSES: usize = 4096;
+
 impl Impulses {
     /// A sequence from its times and amplitudes (sorted by time; coincident times merged).
     pub fn new(times: Vec<f64>, amplitudes: Vec<f64>) -> Result<Self, DesignError> {
@@ -150,9 +160,31 @@ impl Impulses {
         Self::merged(pairs)
     }
 
-    /// The convolution of all `shapers` (the identity for none).
-    pub fn convolve_all<'a>(shapers: impl IntoIterator<Item = &'a Impulses>) -> Impulses {
-        shapers.into_iter().fold(Impulses::identity(), |acc, s| acc.convolve(s))
+    /// The convolution of all `shapers` (the identity for none), refused before any
+    /// allocation when the product of their impulse counts exceeds [`MAX_IMPULSES`]
+    /// (`what` names the shaper in the error).
+    pub fn convolve_all(shapers: &[Impulses], what: &'static str) -> Result<Impulses, DesignError> {
+        let count = shapers.iter().fold(1u128, |acc, s| acc.saturating_mul(s.len() as u128));
+        if count > MAX_IMPULSES as u128 {
+            // the most leading (lowest) modes whose product still fits
+            let mut fits = 0;
+            let mut product = 1u128;
+            for s in shapers {
+                product = product.saturating_mul(s.len() as u128);
+                if product > MAX_IMPULSES as u128 {
+                    break;
+                }
+                fits += 1;
+            }
+            return Err(DesignError::Impulses {
+                shaper: what,
+                modes: shapers.len(),
+                count,
+                limit: MAX_IMPULSES,
+                max_modes: fits,
+            });
+        }
+        Ok(shapers.iter().fold(Impulses::identity(), |acc, s| acc.convolve(s)))
     }
 
     /// `Σ_k A_k e^{λ(t_m − t_k)}`: the factor by which the shaper multiplies the modal state

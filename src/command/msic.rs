@@ -16,6 +16,15 @@ use super::maneuver::{Decel, StepStage, cruise_length, step_distance};
 use crate::model::{Modal, Plant};
 use nalgebra::{Complex, DMatrix, DVector};
 
+/// Most grid points the smallest-Δτ scan tries.
+///
+/// The scan solves one `m × m` system per point (`m = 2n + 3 ≤ 83`), so 4096 points stay
+/// well under a second at 40 modes. The SPEC's cases find their step within 80 points of the
+/// default 0.01 s grid; 4096 leaves room for a grid 50 times finer, and a grid so fine that
+/// the first feasible step lies beyond it (`dtau_grid = 1e-9` s: 10⁸ points) would keep the
+/// caller waiting for hours.
+pub const MAX_SCAN_POINTS: usize = 4096;
+
 /// Designs MSIC stages on one linear design model.
 #[derive(Clone, Debug)]
 pub struct MsicDesigner {
@@ -124,7 +133,8 @@ impl MsicDesigner {
         Ok(stage)
     }
 
-    /// The smallest feasible `Δτ = k·grid`, `k = 1, 2, …`, up to `max_dtau`.
+    /// The smallest feasible `Δτ = k·grid`, `k = 1, 2, …`, up to `max_dtau`, walking at most
+    /// [`MAX_SCAN_POINTS`] points (an error names the limit when the walk reaches it first).
     pub fn smallest_feasible(
         &self,
         grid: f64,
@@ -135,8 +145,18 @@ impl MsicDesigner {
             return Err(DesignError::setting("dtau_grid", grid, "a finite grid step > 0 s"));
         }
         let mut last = None;
+        // as f64 → usize saturates: an infinite or huge ratio is a huge count, not a wrap.
         let kmax = (max_dtau / grid + 1e-9).floor() as usize;
         for k in 1..=kmax {
+            if k > MAX_SCAN_POINTS {
+                return Err(DesignError::ScanPoints {
+                    grid,
+                    limit: MAX_SCAN_POINTS,
+                    reached: MAX_SCAN_POINTS as f64 * grid,
+                    max_dtau,
+                    finest: max_dtau / MAX_SCAN_POINTS as f64,
+                });
+            }
             match self.design_feasible(k as f64 * grid, limits) {
                 Ok(stage) => return Ok(stage),
                 Err(e) => last = Some(e),

@@ -56,6 +56,18 @@ impl ShaperKind {
     pub const ALL: [ShaperKind; 6] =
         [ShaperKind::Zv, ShaperKind::Zvd, ShaperKind::Zvdd, ShaperKind::Mzv, ShaperKind::Ei, ShaperKind::Ei2];
 
+    /// The name the scripts and the FMU use (`"zv"`, `"zvd"`, …).
+    pub fn name(&self) -> &'static str {
+        match self {
+            ShaperKind::Zv => "zv",
+            ShaperKind::Zvd => "zvd",
+            ShaperKind::Zvdd => "zvdd",
+            ShaperKind::Ei => "ei",
+            ShaperKind::Ei2 => "ei2",
+            ShaperKind::Mzv => "mzv",
+        }
+    }
+
     /// Whether the shaper uses the vibration tolerance `v_tol`.
     pub fn uses_v_tol(&self) -> bool {
         matches!(self, ShaperKind::Ei | ShaperKind::Ei2)
@@ -118,7 +130,7 @@ pub fn multi_mode_shaper(kind: ShaperKind, modes: &[Mode], v_tol: f64) -> Result
         return Err(DesignError::setting("shaper_modes", 0.0, "at least one mode to shape for"));
     }
     let shapers = modes.iter().map(|&m| shaper(kind, m, v_tol)).collect::<Result<Vec<_>, _>>()?;
-    Ok(Impulses::convolve_all(&shapers))
+    Impulses::convolve_all(&shapers, kind.name())
 }
 
 /// The TORB command over `d` at `v_max`, `a_max` convolved with `shaper` (`Σ A_k = 1`,
