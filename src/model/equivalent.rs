@@ -7,7 +7,7 @@
 //! downward from the jib. Corrections against the printed paper:
 //! `ω_i² = (jπg/W) tanh(jπh/W)` and `l_i = L + h_i`.
 
-use super::params::Params;
+use super::params::{ParamError, Params};
 use std::f64::consts::PI;
 
 /// One sloshing mode `i` of the equivalent model.
@@ -116,6 +116,59 @@ impl Equivalent {
             level: h,
             modes,
         }
+    }
+
+    /// Checks the derived quantities that the equations divide by or multiply with: finite,
+    /// and positive where physics says so (masses, stiffnesses, frequencies, the inertia
+    /// about the jib and the mass matrix's Schur complement `I_eq − Σ m_i l_i²`, whose
+    /// positivity is the mass matrix's positive definiteness). Inputs that are each in range
+    /// can still overflow or underflow these (`W = 5.6e-309`, `a = 1e300`, `g = 1.8e308`);
+    /// `p` names the inputs in the message.
+    pub fn check(&self, p: &Params) -> Result<(), ParamError> {
+        let refuse = |name: &'static str, v: f64, rule: &str, formula: &str| {
+            Err(ParamError::new(
+                name,
+                v,
+                format!(
+                    "{rule} ({formula}, from W = {:?}, H = {:?}, a = {:?}, h = {:?}, rho = {:?}, m_c = {:?}, \
+                     I_c = {:?}, g = {:?}): the parameters are too extreme for the equivalent model",
+                    p.width, p.height, p.cable, p.level, p.rho, p.m_c, p.i_c, p.g
+                ),
+            ))
+        };
+        let positive = |name: &'static str, v: f64, formula: &str| {
+            if v.is_finite() && v > 0.0 { Ok(()) } else { refuse(name, v, "finite and > 0", formula) }
+        };
+        let finite = |name: &'static str, v: f64, formula: &str| {
+            if v.is_finite() { Ok(()) } else { refuse(name, v, "finite", formula) }
+        };
+        positive("m_f (derived)", self.m_f, "m_f = rho W h")?;
+        for (i, m) in self.modes.iter().enumerate() {
+            let mode = |what: &str| format!("{what} of slosh mode {}", i + 1);
+            positive("m_i (derived)", m.mass, &mode("sloshing mass m_i"))?;
+            positive("omega_i (derived)", m.omega, &mode("omega_i² = (jπg/W) tanh(jπh/W)"))?;
+            positive("omega_i² (derived)", m.omega * m.omega, &mode("omega_i²"))?;
+            positive("k_i (derived)", m.stiffness, &mode("spring stiffness k_i"))?;
+            finite("c_i (derived)", m.damping, &mode("damper c_i = 2 zeta omega_i m_i"))?;
+            finite("h_i (derived)", m.height, &mode("height h_i"))?;
+            finite("l_i (derived)", m.arm, &mode("arm l_i = L + h_i"))?;
+            finite("m_i l_i² (derived)", m.mass * m.arm * m.arm, &mode("m_i l_i²"))?;
+        }
+        finite("m_0 (derived)", self.m_0, "rigid liquid mass m_0")?;
+        finite("h_0 (derived)", self.h_0, "height h_0 of the rigid mass")?;
+        finite("I_0 (derived)", self.i_0, "rigid-mass inertia I_0")?;
+        finite("l_0 (derived)", self.l_0, "arm l_0 = L + h_0")?;
+        positive("l_c (derived)", self.l_c, "arm l_c = a + H/2")?;
+        positive("I_eq (derived)", self.i_eq, "inertia about the jib I_eq")?;
+        positive("M_l (derived)", self.m_l, "first mass moment about the jib M_l")?;
+        positive("g M_l (derived)", self.g * self.m_l, "swing stiffness g M_l")?;
+        let reduced = self.i_eq - self.modes.iter().map(|m| m.mass * m.arm * m.arm).sum::<f64>();
+        positive(
+            "I_eq - sum m_i l_i² (derived)",
+            reduced,
+            "the mass matrix's Schur complement I_eq − Σ m_i l_i², > 0 for a positive definite mass matrix",
+        )?;
+        Ok(())
     }
 
     /// Number of sloshing modes `n`.

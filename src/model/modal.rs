@@ -12,7 +12,7 @@
 //! the eigenvalues in the upper half-plane; `ω_{n,1}` is the swing mode.
 
 use super::eom::Plant;
-use nalgebra::{Complex, DMatrix, DVector};
+use nalgebra::{Complex, DMatrix, DVector, Schur};
 use thiserror::Error;
 
 type C64 = Complex<f64>;
@@ -27,6 +27,25 @@ pub enum ModalError {
     Overdamped { found: usize, expected: usize },
     #[error("the eigenvectors of the linear model are linearly dependent (repeated eigenvalues)")]
     Defective,
+    /// An entry of the linear model's matrix `F` is not finite (parameters too extreme).
+    #[error(
+        "the linear model's matrix F has the non-finite entry {value} at row {row}, column {col}: \
+         the parameters are too extreme for its eigen-decomposition"
+    )]
+    NonFinite { row: usize, col: usize, value: f64 },
+    /// The real Schur iteration did not converge within its iteration limit.
+    #[error(
+        "the eigen-decomposition of the linear model ({dim}×{dim}) did not converge within its \
+         limit of {limit} QR iterations"
+    )]
+    NoConvergence { dim: usize, limit: usize },
+}
+
+/// QR iterations the Schur decomposition of a `dim × dim` matrix may take: LAPACK's
+/// `dlahqr` bound, `30·max(10, dim)` (a few per eigenvalue converge in practice; 30 per
+/// eigenvalue means it never will).
+pub fn schur_iteration_limit(dim: usize) -> usize {
+    30 * dim.max(10)
 }
 
 /// Eigen-decomposition of the linear model.
@@ -46,9 +65,16 @@ impl Modal {
         let (f, g) = plant.linear_matrices();
         let dim = f.nrows();
         let expected = dim / 2;
+        // nalgebra's unbounded Schur iteration never ends on a matrix with inf or NaN in it.
+        if let Some((k, &value)) = f.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(ModalError::NonFinite { row: k % dim, col: k / dim, value });
+        }
         let scale = f.amax().max(1.0);
+        let limit = schur_iteration_limit(dim);
+        let schur =
+            Schur::try_new(f.clone(), f64::EPSILON, limit).ok_or(ModalError::NoConvergence { dim, limit })?;
         let mut lambda: Vec<C64> =
-            f.complex_eigenvalues().iter().copied().filter(|l| l.im > 1e-9 * scale).collect();
+            schur.complex_eigenvalues().iter().copied().filter(|l| l.im > 1e-9 * scale).collect();
         if lambda.len() != expected {
             return Err(ModalError::Overdamped { found: lambda.len(), expected });
         }

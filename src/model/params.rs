@@ -133,6 +133,8 @@ impl Params {
                 format!("an integer from 1 to {MAX_MODES}"),
             ));
         }
-        Ok(())
+        // Each input in range does not make the model computable: check what is derived.
+        super::equivalent::Equivalent::new(self).check(self)
     }
+
 }
