@@ -20,6 +20,23 @@ pub enum SimError {
     Tolerance { name: &'static str, value: f64, allowed: &'static str },
     #[error("cannot integrate backwards from t = {from} s to t = {to} s")]
     Backwards { from: f64, to: f64 },
+    /// One call took more integrator steps than [`super::simulation::MAX_STEPS_PER_CALL`].
+    #[error(
+        "the integration from t = {from} s to t = {to} s used its limit of {limit} steps per call \
+         and stopped at t = {reached} s: ask for a shorter interval per call (a smaller \
+         communication step, a shorter t_end)"
+    )]
+    StepLimit { limit: u64, from: f64, to: f64, reached: f64 },
+    /// A response would hold more values than [`super::simulation::MAX_RESPONSE_VALUES`].
+    #[error(
+        "a response from t = {from} s to t_end = {t_end} s every dt_out = {dt} s has {samples} \
+         samples of {width} values, above the limit of {limit} values: at most {max_samples} \
+         samples for this model (a larger dt_out or a shorter t_end)"
+    )]
+    Samples { from: f64, t_end: f64, dt: f64, samples: f64, width: usize, limit: usize, max_samples: usize },
+    /// The response buffer could not be allocated.
+    #[error("cannot allocate a response of {samples} samples of {width} values: {reason}")]
+    Allocation { samples: usize, width: usize, reason: String },
 }
 
 /// Relative and absolute tolerances of the error control.

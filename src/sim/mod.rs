@@ -14,4 +14,4 @@ pub use dopri::{Dopri5, SimError, Tolerances};
 pub use legs::{RunError, leg_residuals, residuals_against_torb, schedule_simulation, torb_legs};
 pub use metrics::{percent_of, residual_amplitude};
 pub use response::Response;
-pub use simulation::{Drive, Simulation, Snapshot, Stop};
+pub use simulation::{Drive, MAX_RESPONSE_VALUES, MAX_STEPS_PER_CALL, Simulation, Snapshot, Stop};

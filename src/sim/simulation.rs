@@ -11,6 +11,25 @@ use super::response::Response;
 use crate::command::{Command, Shape};
 use crate::model::Plant;
 
+/// Most integrator steps (accepted and rejected) one call of [`Simulation::advance`],
+/// [`Simulation::advance_to`] or [`Simulation::sample`] may take: one fmi2DoStep, or one
+/// whole run of a script or a study.
+///
+/// The step length is bounded by the stiffest mode's stability limit (`h ω_max ≲ 3`), so the
+/// cost of a call grows with its length and nothing else stops a call over 10³⁰⁰ s. A
+/// million steps are about a second of work at 40 modes, and cover more than the
+/// simulated 10⁴ s of a 30-mode plant at the SPEC tolerances (≈ 60 steps per second of the
+/// fastest mode's motion): every run the paper and the scripts make fits many times over.
+pub const MAX_STEPS_PER_CALL: u64 = 1_000_000;
+
+/// Most values (samples × (2n + 3)) one sampled response may hold: 2²⁴ `f64`, 128 MiB.
+///
+/// It is checked before anything is allocated: `t_end = 1e9` s at `dt_out = 1e-3` s would
+/// otherwise ask for terabytes and abort the host. The limit is 3 million samples of the
+/// one-mode model (an hour at 1 ms) or 260 000 of a 30-mode model, more than a plot or a
+/// CSV can show.
+pub const MAX_RESPONSE_VALUES: usize = 1 << 24;
+
 /// What drives the jib.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Drive {
@@ -93,6 +112,14 @@ pub struct Simulation {
     dopri: Dopri5,
     /// The piece the stored FSAL derivative belongs to (its end time).
     piece_end: f64,
+}
+
+/// The step budget of one call: the step count at which it stops, and the interval it was
+/// asked for (for the error).
+struct Budget {
+    until: u64,
+    from: f64,
+    to: f64,
 }
 
 /// The integration state that fully determines the future: restore it and
@@ -216,22 +243,34 @@ impl Simulation {
         }
     }
 
-    /// Integrates to `t_target` or to the next switch time, whichever comes first.
+    /// Integrates to `t_target` or to the next switch time, whichever comes first, in at
+    /// most [`MAX_STEPS_PER_CALL`] steps.
     pub fn advance(&mut self, t_target: f64) -> Result<Stop, SimError> {
-        self.run_piece(t_target, |_, _, _| {})
+        let budget = self.budget(t_target);
+        self.run_piece(t_target, &budget, |_, _, _| {})
     }
 
-    /// Integrates to `t_target`, through every switch on the way.
+    /// Integrates to `t_target`, through every switch on the way, in at most
+    /// [`MAX_STEPS_PER_CALL`] steps.
     pub fn advance_to(&mut self, t_target: f64) -> Result<(), SimError> {
-        while let Stop::Switch(_) = self.advance(t_target)? {}
+        let budget = self.budget(t_target);
+        while let Stop::Switch(_) = self.run_piece(t_target, &budget, |_, _, _| {})? {}
         Ok(())
     }
 
+    /// The step budget of one call from now to `t_target`.
+    fn budget(&self, t_target: f64) -> Budget {
+        let (a, r) = self.step_counts();
+        Budget { until: a.saturating_add(r).saturating_add(MAX_STEPS_PER_CALL), from: self.t, to: t_target }
+    }
+
     /// Integrates over the piece in force up to `t_target`, calling
-    /// `after_step(dopri, t_new, y)` after every accepted step. Allocates nothing.
+    /// `after_step(dopri, t_new, y)` after every accepted step, until the step count
+    /// reaches `budget.until`. Allocates nothing.
     fn run_piece(
         &mut self,
         t_target: f64,
+        budget: &Budget,
         mut after_step: impl FnMut(&Dopri5, f64, &[f64]),
     ) -> Result<Stop, SimError> {
         if t_target < self.t {
@@ -258,6 +297,14 @@ impl Simulation {
             dy[dim] = weight * delta * delta;
         };
         while *t < stop {
+            if dopri.accepted.saturating_add(dopri.rejected) >= budget.until {
+                return Err(SimError::StepLimit {
+                    limit: MAX_STEPS_PER_CALL,
+                    from: budget.from,
+                    to: budget.to,
+                    reached: *t,
+                });
+            }
             *t = dopri.step(&mut rhs, *t, y, stop)?;
             after_step(dopri, *t, y);
         }
@@ -276,15 +323,37 @@ impl Simulation {
             });
         }
         let t0 = self.t;
-        let count = ((t_end - t0) / dt + 1e-9).floor().max(0.0) as usize + 1;
         let width = self.y.len();
-        let mut times = Vec::with_capacity(count);
-        let mut flat = Vec::with_capacity(count * width);
+        // Counted in f64 and checked before any allocation (a cast would saturate silently).
+        let samples = ((t_end - t0) / dt + 1e-9).floor().max(0.0) + 1.0;
+        let max_samples = MAX_RESPONSE_VALUES / width;
+        if !(t_end.is_finite() && samples <= max_samples as f64) {
+            return Err(SimError::Samples {
+                from: t0,
+                t_end,
+                dt,
+                samples,
+                width,
+                limit: MAX_RESPONSE_VALUES,
+                max_samples,
+            });
+        }
+        let count = samples as usize;
+        let alloc = |e: std::collections::TryReserveError| SimError::Allocation {
+            samples: count,
+            width,
+            reason: e.to_string(),
+        };
+        let mut times: Vec<f64> = Vec::new();
+        times.try_reserve_exact(count).map_err(alloc)?;
+        let mut flat: Vec<f64> = Vec::new();
+        flat.try_reserve_exact(count * width).map_err(alloc)?;
+        let budget = self.budget(t_end);
         times.push(t0);
         flat.extend_from_slice(&self.y);
         let mut k = 1;
         loop {
-            let stop = self.run_piece(t_end, |dopri, t_new, y| {
+            let stop = self.run_piece(t_end, &budget, |dopri, t_new, y| {
                 while k < count {
                     let ts = t0 + k as f64 * dt;
                     if ts > t_new {
