@@ -11,6 +11,14 @@ use super::profile::Command;
 use crate::model::{Equivalent, ModelKind, Params, Plant};
 use serde::{Deserialize, Serialize};
 
+/// Most legs a maneuver may have.
+///
+/// Every move is designed on its own (an MSIC scan, milliseconds at many modes) and twice more
+/// for the TORB comparison of its residual, so the design of a maneuver costs a few seconds at
+/// this count. A thousand legs is hundreds of pick-and-place cycles in one script; a
+/// maneuver built in a loop past that is a runaway loop, not a plan.
+pub const MAX_LEGS: usize = 1000;
+
 /// One leg of a maneuver.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -72,6 +80,7 @@ impl Schedule {
 /// simulation has yet to find).
 pub fn plan_legs(p: &Params, legs: &[Leg], start: f64, x0: &[f64]) -> Result<Schedule, DesignError> {
     p.validate()?;
+    check_leg_count(legs.len())?;
     let mut params = p.clone();
     let mut parts: Vec<(Command, f64)> = Vec::new();
     let mut reports = Vec::new();
@@ -128,6 +137,18 @@ pub fn plan_legs(p: &Params, legs: &[Leg], start: f64, x0: &[f64]) -> Result<Sch
     }
     let command = Command::concatenate(parts.iter().map(|(c, k)| (c, *k)));
     Ok(Schedule { command, start, level_changes, legs: reports })
+}
+
+/// Refuses more than [`MAX_LEGS`] legs.
+pub fn check_leg_count(legs: usize) -> Result<(), DesignError> {
+    if legs > MAX_LEGS {
+        return Err(DesignError::setting(
+            "legs",
+            legs as f64,
+            format!("at most {MAX_LEGS} legs in one maneuver (the limit of legs per maneuver)"),
+        ));
+    }
+    Ok(())
 }
 
 fn describe(leg: &Leg) -> String {

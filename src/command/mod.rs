@@ -22,10 +22,10 @@ pub mod zvmm;
 
 pub use bang_bang::{BangBang, NewtonStats, ToZv, ToZvError, bang_bang_rest_to_rest, to_zv};
 pub use error::DesignError;
-pub use impulses::{Impulses, Mode};
-pub use legs::{Leg, LegReport, Schedule, plan_legs};
+pub use impulses::{Impulses, MAX_IMPULSES, Mode};
+pub use legs::{Leg, LegReport, MAX_LEGS, Schedule, check_leg_count, plan_legs};
 pub use maneuver::{Decel, StepStage, rest_to_rest, rest_to_rest_with, step_distance};
-pub use msic::{Limits, MsicDesigner};
+pub use msic::{Limits, MAX_SCAN_POINTS, MsicDesigner};
 pub use newton::NewtonError;
 pub use plan::{CommandKind, DesignSpec, DetailedPlan, Plan, PlanDetail, plan, plan_detailed, project_state};
 pub use profile::{Command, Segment, Shape, Sine, linear_state_at};

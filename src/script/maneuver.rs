@@ -7,13 +7,113 @@
 //! ```
 
 use super::command::ScriptCommand;
-use super::values::{RResult, number};
-use crate::command::Leg;
+use super::values::{RResult, fail, number};
+use crate::command::{Leg, MAX_LEGS};
 use rhai::{CustomType, Dynamic, TypeBuilder};
+use std::sync::Arc;
 
 /// A sequence of legs, from the jib's start position.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct ScriptManeuver(pub Vec<Leg>);
+pub struct ScriptManeuver(pub Legs);
+
+/// A persistent list of legs: cloning it and joining two are O(1), so a maneuver built leg
+/// by leg in a loop (`m = m + dwell(1)`, `m.dwell(1)`) costs linear time, not quadratic (rhai
+/// clones a value at every `+` and every method return). At most [`MAX_LEGS`] legs.
+#[derive(Clone, Debug, Default)]
+pub struct Legs(Option<Arc<Node>>);
+
+#[derive(Debug)]
+enum Node {
+    Leaf(Leg),
+    /// Both sides non-empty; `len` legs in all.
+    Join { left: Arc<Node>, right: Arc<Node>, len: usize },
+}
+
+impl Node {
+    fn len(&self) -> usize {
+        match self {
+            Node::Leaf(_) => 1,
+            Node::Join { len, .. } => *len,
+        }
+    }
+}
+
+impl Legs {
+    /// Number of legs.
+    pub fn len(&self) -> usize {
+        self.0.as_ref().map_or(0, |n| n.len())
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.0.is_none()
+    }
+
+    fn leaf(leg: Leg) -> Self {
+        Legs(Some(Arc::new(Node::Leaf(leg))))
+    }
+
+    /// `self` followed by `other`, refused beyond [`MAX_LEGS`] legs.
+    pub fn join(&self, other: &Legs) -> Result<Legs, String> {
+        let len = self.len() + other.len();
+        if len > MAX_LEGS {
+            return Err(format!(
+                "a maneuver of {len} legs is not allowed: it must have at most {MAX_LEGS} legs \
+                 (the limit of legs per maneuver)"
+            ));
+        }
+        Ok(match (&self.0, &other.0) {
+            (None, _) => other.clone(),
+            (_, None) => self.clone(),
+            (Some(l), Some(r)) => Legs(Some(Arc::new(Node::Join { left: l.clone(), right: r.clone(), len }))),
+        })
+    }
+
+    /// The legs in order (iteratively: a list built leg by leg is a deep left-leaning tree).
+    pub fn to_vec(&self) -> Vec<Leg> {
+        let mut out = Vec::with_capacity(self.len());
+        let mut stack: Vec<&Node> = self.0.as_deref().into_iter().collect();
+        while let Some(node) = stack.pop() {
+            match node {
+                Node::Leaf(leg) => out.push(leg.clone()),
+                Node::Join { left, right, .. } => {
+                    stack.push(right);
+                    stack.push(left);
+                }
+            }
+        }
+        out
+    }
+}
+
+impl PartialEq for Legs {
+    fn eq(&self, other: &Self) -> bool {
+        self.len() == other.len() && self.to_vec() == other.to_vec()
+    }
+}
+
+impl From<Vec<Leg>> for Legs {
+    /// A balanced tree of `legs` (not checked against [`MAX_LEGS`]: [`crate::command::plan_legs`] is).
+    fn from(legs: Vec<Leg>) -> Self {
+        fn build(legs: &[Leg]) -> Option<Arc<Node>> {
+            match legs {
+                [] => None,
+                [leg] => Some(Arc::new(Node::Leaf(leg.clone()))),
+                _ => {
+                    let (a, b) = legs.split_at(legs.len() / 2);
+                    Some(Arc::new(Node::Join { left: build(a)?, right: build(b)?, len: legs.len() }))
+                }
+            }
+        }
+        Legs(build(&legs))
+    }
+}
+
+impl ScriptManeuver {
+    /// The legs in order.
+    pub fn legs(&self) -> Vec<Leg> {
+        self.0.to_vec()
+    }
+}
 
 fn move_leg(x: &Dynamic, c: &ScriptCommand) -> RResult<Leg> {
     Ok(Leg::MoveTo { to: number(x, "move_to's position x [m]")?, spec: c.0.clone() })
@@ -28,9 +128,9 @@ fn level_leg(h: &Dynamic) -> RResult<Leg> {
 }
 
 impl ScriptManeuver {
-    fn push(&mut self, leg: Leg) -> ScriptManeuver {
-        self.0.push(leg);
-        self.clone()
+    fn push(&mut self, leg: Leg) -> RResult<ScriptManeuver> {
+        self.0 = self.0.join(&Legs::leaf(leg)).or_else(fail)?;
+        Ok(self.clone())
     }
 }
 
@@ -39,32 +139,38 @@ impl CustomType for ScriptManeuver {
         b.with_name("Maneuver")
             .with_fn("maneuver", ScriptManeuver::default)
             .with_fn("move_to", |x: Dynamic, c: ScriptCommand| -> RResult<ScriptManeuver> {
-                Ok(ScriptManeuver(vec![move_leg(&x, &c)?]))
+                Ok(ScriptManeuver(Legs::leaf(move_leg(&x, &c)?)))
             })
             .with_fn("dwell", |s: Dynamic| -> RResult<ScriptManeuver> {
-                Ok(ScriptManeuver(vec![dwell_leg(&s)?]))
+                Ok(ScriptManeuver(Legs::leaf(dwell_leg(&s)?)))
             })
             .with_fn("set_level", |h: Dynamic| -> RResult<ScriptManeuver> {
-                Ok(ScriptManeuver(vec![level_leg(&h)?]))
+                Ok(ScriptManeuver(Legs::leaf(level_leg(&h)?)))
             })
             .with_fn(
                 "move_to",
                 |m: &mut ScriptManeuver, x: Dynamic, c: ScriptCommand| -> RResult<ScriptManeuver> {
-                    Ok(m.push(move_leg(&x, &c)?))
+                    m.push(move_leg(&x, &c)?)
                 },
             )
             .with_fn("dwell", |m: &mut ScriptManeuver, s: Dynamic| -> RResult<ScriptManeuver> {
-                Ok(m.push(dwell_leg(&s)?))
+                m.push(dwell_leg(&s)?)
             })
             .with_fn("set_level", |m: &mut ScriptManeuver, h: Dynamic| -> RResult<ScriptManeuver> {
-                Ok(m.push(level_leg(&h)?))
+                m.push(level_leg(&h)?)
             })
-            .with_fn("+", |a: ScriptManeuver, b: ScriptManeuver| ScriptManeuver([a.0, b.0].concat()))
-            .with_fn("+=", |a: &mut ScriptManeuver, b: ScriptManeuver| a.0.extend(b.0))
+            .with_fn("+", |a: ScriptManeuver, b: ScriptManeuver| -> RResult<ScriptManeuver> {
+                Ok(ScriptManeuver(a.0.join(&b.0).or_else(fail)?))
+            })
+            .with_fn("+=", |a: &mut ScriptManeuver, b: ScriptManeuver| -> RResult<()> {
+                a.0 = a.0.join(&b.0).or_else(fail)?;
+                Ok(())
+            })
             .with_get("legs", |m: &mut ScriptManeuver| m.0.len() as rhai::INT)
             .with_fn("to_string", |m: &mut ScriptManeuver| {
                 let legs: Vec<String> =
-                    m.0.iter()
+                    m.legs()
+                        .iter()
                         .map(|l| match l {
                             Leg::MoveTo { to, spec } => {
                                 format!("move_to({to}, {:?})", spec.command).to_lowercase()
@@ -84,7 +190,7 @@ mod tests {
     use crate::script::testing::eval;
 
     fn legs(src: &str) -> Vec<Leg> {
-        eval(src).unwrap_or_else(|e| panic!("{e}")).cast::<ScriptManeuver>().0
+        eval(src).unwrap_or_else(|e| panic!("{e}")).cast::<ScriptManeuver>().legs()
     }
 
     #[test]

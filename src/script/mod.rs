@@ -38,6 +38,12 @@ use values::{RResult, fail, float_array, record};
 pub enum ScriptError {
     #[error("cannot read script {path}: {source}")]
     Read { path: String, source: std::io::Error },
+    /// A script path that names a device, a FIFO, a directory or a socket.
+    #[error("cannot read script {path}: it is a {kind}, not a regular file (scripts are read from regular files only)")]
+    NotAFile { path: String, kind: &'static str },
+    /// A script file larger than [`MAX_SCRIPT_BYTES`].
+    #[error("cannot read script {path}: it is larger than the limit of {limit} bytes for a script file")]
+    TooLarge { path: String, limit: u64 },
     #[error("script {path}: {message}")]
     Eval { path: String, message: String },
     #[error("script {path} must end with a maneuver (e.g. `move_to(0.6, msic())`), but it gave a {got}")]
@@ -256,11 +262,57 @@ fn register_output(engine: &mut Engine, out: OutputDir) {
     engine.register_fn("plot", move |what: Dynamic, path: &str, opts: Map| plot(&o, &what, path, &opts));
 }
 
-/// Runs the script at `path` and returns its value.
+/// Largest script file read: 1 MiB. The paper's longest study script is a few KiB; a
+/// maneuver of [`crate::command::MAX_LEGS`] legs written out is under 50 KiB. Reading stops
+/// there, so `/dev/zero` or a huge file cannot exhaust the host's memory.
+pub const MAX_SCRIPT_BYTES: u64 = 1 << 20;
+
+/// What a file of this type is called in an error.
+fn file_kind(t: std::fs::FileType) -> &'static str {
+    use std::os::unix::fs::FileTypeExt;
+    if t.is_dir() {
+        "directory"
+    } else if t.is_fifo() {
+        "FIFO"
+    } else if t.is_char_device() {
+        "character device"
+    } else if t.is_block_device() {
+        "block device"
+    } else if t.is_socket() {
+        "socket"
+    } else {
+        "special file"
+    }
+}
+
+/// The text of the script file at `path`: a regular file of at most [`MAX_SCRIPT_BYTES`].
+///
+/// The type is checked before opening (opening a FIFO would block until a writer comes),
+/// the file is opened non-blocking and its handle checked again (the path may have been
+/// swapped in between), and at most one byte more than the limit is read.
+pub fn read_script(path: &Path) -> Result<String, ScriptError> {
+    use std::io::Read;
+    use std::os::unix::fs::OpenOptionsExt;
+    let name = path.display().to_string();
+    let io = |source| ScriptError::Read { path: name.clone(), source };
+    let check = |t: std::fs::FileType| {
+        if t.is_file() { Ok(()) } else { Err(ScriptError::NotAFile { path: name.clone(), kind: file_kind(t) }) }
+    };
+    check(std::fs::metadata(path).map_err(io)?.file_type())?;
+    let file = std::fs::OpenOptions::new().read(true).custom_flags(libc::O_NONBLOCK).open(path).map_err(io)?;
+    check(file.metadata().map_err(io)?.file_type())?;
+    let mut bytes = Vec::new();
+    file.take(MAX_SCRIPT_BYTES + 1).read_to_end(&mut bytes).map_err(io)?;
+    if bytes.len() as u64 > MAX_SCRIPT_BYTES {
+        return Err(ScriptError::TooLarge { path: name, limit: MAX_SCRIPT_BYTES });
+    }
+    String::from_utf8(bytes).map_err(|e| io(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))
+}
+
+/// Runs the script at `path` (see [`read_script`]) and returns its value.
 pub fn run_file(path: &Path, host: &Host, scope: &mut Scope) -> Result<Dynamic, ScriptError> {
     let name = path.display().to_string();
-    let source =
-        std::fs::read_to_string(path).map_err(|source| ScriptError::Read { path: name.clone(), source })?;
+    let source = read_script(path)?;
     let engine = engine(host);
     engine
         .eval_with_scope::<Dynamic>(scope, &source)
@@ -276,7 +328,7 @@ pub fn eval_maneuver(path: &Path, p: &Params, on_print: Option<PrintFn>) -> Resu
     let value = run_file(path, &host, &mut scope)?;
     let name = path.display().to_string();
     if let Some(m) = value.clone().try_cast::<ScriptManeuver>() {
-        Ok(m.0)
+        Ok(m.legs())
     } else if let Some(c) = value.clone().try_cast::<ScriptCommand>() {
         Ok(vec![Leg::MoveTo { to: p.distance, spec: c.0 }])
     } else {

@@ -214,7 +214,7 @@ impl ScriptResponse {
 
 fn as_legs(what: &Dynamic, crane: &Crane) -> RResult<Vec<Leg>> {
     if let Some(m) = what.clone().try_cast::<ScriptManeuver>() {
-        Ok(m.0)
+        Ok(m.legs())
     } else if let Some(c) = what.clone().try_cast::<ScriptCommand>() {
         // A command alone is one move over the crane's distance d.
         Ok(vec![Leg::MoveTo { to: crane.0.distance, spec: c.0 }])
