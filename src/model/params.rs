@@ -136,5 +136,4 @@ impl Params {
         // Each input in range does not make the model computable: check what is derived.
         super::equivalent::Equivalent::new(self).check(self)
     }
-
 }

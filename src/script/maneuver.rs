@@ -26,7 +26,11 @@ pub struct Legs(Option<Arc<Node>>);
 enum Node {
     Leaf(Leg),
     /// Both sides non-empty; `len` legs in all.
-    Join { left: Arc<Node>, right: Arc<Node>, len: usize },
+    Join {
+        left: Arc<Node>,
+        right: Arc<Node>,
+        len: usize,
+    },
 }
 
 impl Node {
@@ -168,17 +172,17 @@ impl CustomType for ScriptManeuver {
             })
             .with_get("legs", |m: &mut ScriptManeuver| m.0.len() as rhai::INT)
             .with_fn("to_string", |m: &mut ScriptManeuver| {
-                let legs: Vec<String> =
-                    m.legs()
-                        .iter()
-                        .map(|l| match l {
-                            Leg::MoveTo { to, spec } => {
-                                format!("move_to({to}, {:?})", spec.command).to_lowercase()
-                            }
-                            Leg::Dwell { duration } => format!("dwell({duration})"),
-                            Leg::SetLevel { level } => format!("set_level({level})"),
-                        })
-                        .collect();
+                let legs: Vec<String> = m
+                    .legs()
+                    .iter()
+                    .map(|l| match l {
+                        Leg::MoveTo { to, spec } => {
+                            format!("move_to({to}, {:?})", spec.command).to_lowercase()
+                        }
+                        Leg::Dwell { duration } => format!("dwell({duration})"),
+                        Leg::SetLevel { level } => format!("set_level({level})"),
+                    })
+                    .collect();
                 legs.join(" + ")
             });
     }

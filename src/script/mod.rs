@@ -39,7 +39,9 @@ pub enum ScriptError {
     #[error("cannot read script {path}: {source}")]
     Read { path: String, source: std::io::Error },
     /// A script path that names a device, a FIFO, a directory or a socket.
-    #[error("cannot read script {path}: it is a {kind}, not a regular file (scripts are read from regular files only)")]
+    #[error(
+        "cannot read script {path}: it is a {kind}, not a regular file (scripts are read from regular files only)"
+    )]
     NotAFile { path: String, kind: &'static str },
     /// A script file larger than [`MAX_SCRIPT_BYTES`].
     #[error("cannot read script {path}: it is larger than the limit of {limit} bytes for a script file")]
@@ -296,10 +298,15 @@ pub fn read_script(path: &Path) -> Result<String, ScriptError> {
     let name = path.display().to_string();
     let io = |source| ScriptError::Read { path: name.clone(), source };
     let check = |t: std::fs::FileType| {
-        if t.is_file() { Ok(()) } else { Err(ScriptError::NotAFile { path: name.clone(), kind: file_kind(t) }) }
+        if t.is_file() {
+            Ok(())
+        } else {
+            Err(ScriptError::NotAFile { path: name.clone(), kind: file_kind(t) })
+        }
     };
     check(std::fs::metadata(path).map_err(io)?.file_type())?;
-    let file = std::fs::OpenOptions::new().read(true).custom_flags(libc::O_NONBLOCK).open(path).map_err(io)?;
+    let file =
+        std::fs::OpenOptions::new().read(true).custom_flags(libc::O_NONBLOCK).open(path).map_err(io)?;
     check(file.metadata().map_err(io)?.file_type())?;
     let mut bytes = Vec::new();
     file.take(MAX_SCRIPT_BYTES + 1).read_to_end(&mut bytes).map_err(io)?;
