@@ -15,11 +15,13 @@ use crate::model::Plant;
 /// [`Simulation::advance_to`] or [`Simulation::sample`] may take: one fmi2DoStep, or one
 /// whole run of a script or a study.
 ///
-/// The step length is bounded by the stiffest mode's stability limit (`h ω_max ≲ 3`), so the
-/// cost of a call grows with its length and nothing else stops a call over 10³⁰⁰ s. A
-/// million steps are about a second of work at 40 modes, and cover more than the
-/// simulated 10⁴ s of a 30-mode plant at the SPEC tolerances (≈ 60 steps per second of the
-/// fastest mode's motion): every run the paper and the scripts make fits many times over.
+/// The step length is bounded by the stiffest mode's stability limit (`h ω_max ≲ 3.3`), so
+/// the cost of a call grows with its length, and nothing else stops a call over 10³⁰⁰ s.
+/// A million steps are seconds of work (O(n) each, microseconds at a few modes), and cover
+/// up to 3.3·10⁶/ω_max seconds of simulated time (over 30 000 s for the 40-mode model of
+/// Table 1, ω_max ≈ 99 rad/s) once the motion has died down; fewer while the slosh modes
+/// are excited and the error control sets the step. The SPEC's maneuvers last seconds. A
+/// longer run is split into several calls (communication steps, a shorter `t_end`).
 pub const MAX_STEPS_PER_CALL: u64 = 1_000_000;
 
 /// Most values (samples × (2n + 3)) one sampled response may hold: 2²⁴ `f64`, 128 MiB.
