@@ -39,6 +39,14 @@ use thiserror::Error;
 pub enum ScriptError {
     #[error("cannot read script {path}: {source}")]
     Read { path: String, source: std::io::Error },
+    /// A script path that names a device, a FIFO, a directory or a socket.
+    #[error(
+        "cannot read script {path}: it is a {kind}, not a regular file (scripts are read from regular files only)"
+    )]
+    NotAFile { path: String, kind: &'static str },
+    /// A script file larger than [`MAX_SCRIPT_BYTES`].
+    #[error("cannot read script {path}: it is larger than the limit of {limit} bytes for a script file")]
+    TooLarge { path: String, limit: u64 },
     #[error("script {path}: {message}")]
     Eval { path: String, message: String },
     #[error("script {path} must end with a maneuver (e.g. `move_to(0.6, msic())`), but it gave a {got}")]
@@ -85,6 +93,69 @@ pub fn engine(host: &Host) -> Engine {
     engine
 }
 
+/// Largest script file read: 1 MiB. The paper's longest study script is a few KiB; a
+/// maneuver of [`crate::command::MAX_LEGS`] legs written out is under 50 KiB. Reading stops
+/// there, so `/dev/zero` or a huge file cannot exhaust the host's memory.
+pub const MAX_SCRIPT_BYTES: u64 = 1 << 20;
+
+/// What a file of this type is called in an error.
+fn file_kind(t: std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return "FIFO";
+        } else if t.is_char_device() {
+            return "character device";
+        } else if t.is_block_device() {
+            return "block device";
+        } else if t.is_socket() {
+            return "socket";
+        }
+    }
+    if t.is_dir() { "directory" } else { "special file" }
+}
+
+/// Opens `path` for reading without blocking: opening a FIFO for reading would wait until a
+/// writer comes.
+fn open_nonblocking(path: &Path) -> std::io::Result<std::fs::File> {
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(libc::O_NONBLOCK);
+    }
+    options.open(path)
+}
+
+/// The text of the script file at `path`: a regular file of at most [`MAX_SCRIPT_BYTES`].
+///
+/// The type is checked before opening, the file is opened non-blocking and its handle
+/// checked again (the path may have been swapped in between), and at most one byte more
+/// than the limit is read.
+pub fn read_script(path: &Path) -> Result<String, ScriptError> {
+    use std::io::Read;
+    let name = path.display().to_string();
+    let io = |source| ScriptError::Read { path: name.clone(), source };
+    let check = |t: std::fs::FileType| {
+        if t.is_file() {
+            Ok(())
+        } else {
+            Err(ScriptError::NotAFile { path: name.clone(), kind: file_kind(t) })
+        }
+    };
+    check(std::fs::metadata(path).map_err(io)?.file_type())?;
+    let file = open_nonblocking(path).map_err(io)?;
+    check(file.metadata().map_err(io)?.file_type())?;
+    let mut bytes = Vec::new();
+    file.take(MAX_SCRIPT_BYTES + 1).read_to_end(&mut bytes).map_err(io)?;
+    if bytes.len() as u64 > MAX_SCRIPT_BYTES {
+        return Err(ScriptError::TooLarge { path: name, limit: MAX_SCRIPT_BYTES });
+    }
+    String::from_utf8(bytes).map_err(|e| io(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))
+}
+
 /// Runs the script at `path` and returns its value.
 pub fn run_file(path: &Path, host: &Host, scope: &mut Scope) -> Result<Dynamic, ScriptError> {
     eval_file(&engine(host), path, scope)
@@ -93,8 +164,7 @@ pub fn run_file(path: &Path, host: &Host, scope: &mut Scope) -> Result<Dynamic, 
 /// Reads the script at `path` and evaluates it with `engine`.
 fn eval_file(engine: &Engine, path: &Path, scope: &mut Scope) -> Result<Dynamic, ScriptError> {
     let name = path.display().to_string();
-    let source =
-        std::fs::read_to_string(path).map_err(|source| ScriptError::Read { path: name.clone(), source })?;
+    let source = read_script(path)?;
     engine
         .eval_with_scope::<Dynamic>(scope, &source)
         .map_err(|e| ScriptError::Eval { path: name, message: e.to_string() })
@@ -109,7 +179,7 @@ pub fn eval_maneuver(path: &Path, p: &Params, on_print: PrintFn) -> Result<Vec<L
     let value = eval_file(&maneuver_engine(on_print), path, &mut scope)?;
     let name = path.display().to_string();
     if let Some(m) = value.clone().try_cast::<ScriptManeuver>() {
-        Ok(m.0)
+        Ok(m.legs())
     } else if let Some(c) = value.clone().try_cast::<ScriptCommand>() {
         Ok(vec![Leg::MoveTo { to: p.distance, spec: c.0 }])
     } else {
@@ -203,6 +273,7 @@ mod tests {
     #[test]
     #[cfg(feature = "cli")]
     fn design_reports_the_table2_row() {
+        use rhai::Map;
         let m = eval("design(crane(), msic(#{ dtau: 0.24, decel: \"mirrored\" }))").unwrap().cast::<Map>();
         assert_eq!(m["steps"].as_int().unwrap(), 5);
         let a0 = m["amplitudes"].clone().into_array().unwrap()[0].as_float().unwrap();
