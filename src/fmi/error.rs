@@ -52,6 +52,39 @@ pub enum FmuError {
         diff = given - expected
     )]
     CommunicationPoint { given: f64, expected: f64 },
+    /// A communication point that is not a finite number.
+    #[error("currentCommunicationPoint = {0} s is not allowed: it must be a finite time")]
+    CommunicationPointNotFinite(f64),
+    /// A step longer than this unit takes in one call.
+    #[error(
+        "communicationStepSize = {h:e} s is not allowed: a step is at most {max} s \
+         (its work grows with its length; take several steps)"
+    )]
+    StepTooLong { h: f64, max: f64 },
+    /// A step whose end rounds to its start (or behind the instance's time).
+    #[error(
+        "the step from t = {t} s by h = {h:e} s does not advance the time: at t the resolution \
+         of a time is {resolution:e} s, so t + h rounds to t; take a step longer than that \
+         (or start the experiment nearer 0)"
+    )]
+    NoProgress { t: f64, h: f64, resolution: f64 },
+    /// A step past the longest run this unit simulates.
+    #[error(
+        "the step to {end} s ends {elapsed:e} s after the start time {start} s: a run of this FMU \
+         lasts at most {max:e} s",
+        elapsed = end - start
+    )]
+    Horizon { end: f64, start: f64, max: f64 },
+    /// A string longer than this unit accepts.
+    #[error("{name} has {len} bytes: it may have at most {max} (the longest file path Linux accepts)")]
+    TooLong { name: String, len: usize, max: usize },
+    /// A saved state whose simulation would need a maneuver script to run again.
+    #[error(
+        "the FMU state's simulation is driven by the maneuver script {0:?}, and restoring a state \
+         never runs a script: restore it into an instance initialized with the same parameters \
+         and maneuver (such as the one that saved it)"
+    )]
+    RestoreScript(String),
     /// A step size that is not a finite number > 0.
     #[error("communicationStepSize = {0} s is not allowed: it must be a finite number > 0")]
     StepSize(f64),

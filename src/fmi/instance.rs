@@ -8,16 +8,25 @@
 
 use super::description;
 use super::error::FmuError;
-use super::fmu_state::{Experiment, SavedState};
+use super::fmu_state::{Experiment, MAX_HORIZON, SavedState, TIME_TOLERANCE};
 use super::logger::Logger;
 use super::run::Run;
-use super::settings::{Inputs, Settings};
+use super::settings::{Inputs, MAX_STRING_BYTES, Settings};
 use super::state_machine::{Call, Mode};
 use super::variables::{Access, Causality, Type, Variability, Variable, by_reference, table};
 use std::ffi::c_void;
 
-/// Tolerance of the communication-point check, relative to `max(1, |t|)`.
-const TIME_TOLERANCE: f64 = 1e-9;
+/// Longest communication step fmi2DoStep accepts \[s\]. A step's work grows with its length
+/// (the integrator follows oscillations of 0.1 s and shorter), and a step of 1e300 s would
+/// never end: a step of 1000 s costs about 3 s with 30
+/// modes, and no co-simulation of a crane move needs a longer communication step.
+pub const MAX_STEP_SIZE: f64 = 1000.0;
+
+/// The distance from `t` to the next larger f64 in magnitude: the resolution of the time at `t`.
+fn resolution(t: f64) -> f64 {
+    let a = t.abs();
+    f64::from_bits(a.to_bits() + 1) - a
+}
 
 /// An FMU instance (what `fmi2Component` points to).
 pub struct Instance {
@@ -109,19 +118,16 @@ impl Instance {
         start: f64,
         stop: Option<f64>,
     ) -> Result<(), FmuError> {
-        if !start.is_finite() {
-            return Err(FmuError::Experiment { name: "startTime", value: start, allowed: "a finite time" });
-        }
-        if let Some(stop) = stop {
-            if !(stop.is_finite() && stop >= start) {
+        let experiment = Experiment::check(start, stop)?;
+        if let Some(tol) = tolerance {
+            // unused, but a relative tolerance that is not a positive number cannot be meant
+            if !(tol.is_finite() && tol > 0.0) {
                 return Err(FmuError::Experiment {
-                    name: "stopTime",
-                    value: stop,
-                    allowed: "a finite time >= startTime",
+                    name: "tolerance",
+                    value: tol,
+                    allowed: "a finite relative tolerance > 0 (or toleranceDefined = fmi2False)",
                 });
             }
-        }
-        if let Some(tol) = tolerance {
             let rtol = self.settings.rtol;
             self.logger.event(|| {
                 format!(
@@ -130,7 +136,7 @@ impl Instance {
                 )
             });
         }
-        self.experiment = Experiment { start, stop };
+        self.experiment = experiment;
         self.time = start;
         Ok(())
     }
@@ -379,6 +385,9 @@ impl Instance {
         for (vr, x) in vrs.iter().zip(values) {
             let v = Self::variable(*vr, "String")?;
             self.check_settable(v)?;
+            if x.len() > MAX_STRING_BYTES {
+                return Err(FmuError::TooLong { name: v.name.clone(), len: x.len(), max: MAX_STRING_BYTES });
+            }
             match v.access {
                 Access::StrParam { set, .. } => set(&mut self.settings, x),
                 _ => unreachable!("check_settable refuses outputs"),
@@ -389,21 +398,38 @@ impl Instance {
     }
 
     /// fmi2DoStep: integrates from `t` to `t + h`. Allocates nothing.
+    ///
+    /// Every argument is checked for finiteness explicitly (`inf > inf` is false, so a
+    /// comparison alone lets infinities through), the step must be at most
+    /// [`MAX_STEP_SIZE`] and must move the time in floating point, and the run may not go
+    /// past the stop time or [`MAX_HORIZON`] after the start time.
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), FmuError> {
+        if !t.is_finite() {
+            return Err(FmuError::CommunicationPointNotFinite(t));
+        }
         if !(h.is_finite() && h > 0.0) {
             return Err(FmuError::StepSize(h));
         }
+        if h > MAX_STEP_SIZE {
+            return Err(FmuError::StepTooLong { h, max: MAX_STEP_SIZE });
+        }
         let off = (t - self.time).abs();
-        if off.is_nan() || off > TIME_TOLERANCE * t.abs().max(1.0) {
+        if !(off <= TIME_TOLERANCE * t.abs().max(1.0)) {
             return Err(FmuError::CommunicationPoint { given: t, expected: self.time });
         }
         let end = t + h;
+        if !(end > t && end > self.time) {
+            return Err(FmuError::NoProgress { t, h, resolution: resolution(t) });
+        }
         if let Some(stop) = self.experiment.stop {
             if end > stop + TIME_TOLERANCE * stop.abs().max(1.0) {
                 return Err(FmuError::PastStop { end, stop });
             }
         }
         let start = self.experiment.start;
+        if end - start > MAX_HORIZON {
+            return Err(FmuError::Horizon { end, start, max: MAX_HORIZON });
+        }
         let run = self.run.as_mut().ok_or_else(|| FmuError::NotInitialized("the simulation".into()))?;
         run.advance_to(end - start, &self.inputs)?;
         self.time = end;
@@ -429,18 +455,35 @@ impl Instance {
         }
     }
 
+    /// Puts the instance into state `s`, or leaves it as it was and says why not.
+    ///
+    /// A state with a simulation needs its command: the run of this instance when it was
+    /// built from the same parameters (bit for bit), else one designed again from the
+    /// state's parameters, which then pass every check of fmi2ExitInitializationMode.
+    /// Designing again never runs a maneuver script: a script reads files and runs code,
+    /// and a state is data, which an edited blob must not turn into code. So a state with
+    /// a simulation driven by a script restores only into an instance initialized with
+    /// that same script and parameters (such as the one that saved it).
     fn restore(&mut self, s: &SavedState) -> Result<(), FmuError> {
+        s.check()?;
         match &s.snapshot {
             None => self.run = None,
             Some(snapshot) => {
-                let reuse = self.run.as_ref().is_some_and(|r| r.settings == s.settings);
-                if !reuse {
-                    self.run = None;
-                    let run = Run::prepare(&s.settings, &s.inputs, &self.resource_location)?;
-                    self.run = Some(run);
-                }
-                if let Some(run) = self.run.as_mut() {
+                let reuse = self.run.as_ref().is_some_and(|r| same_settings(&r.settings, &s.settings));
+                if reuse {
+                    if let Some(run) = self.run.as_mut() {
+                        run.restore(snapshot)?;
+                    }
+                } else {
+                    if !s.settings.maneuver.is_empty() {
+                        return Err(FmuError::RestoreScript(
+                            super::logger::abbreviate(&s.settings.maneuver, 200).into_owned(),
+                        ));
+                    }
+                    let mut run = Run::prepare(&s.settings, &s.inputs, &self.resource_location)?;
                     run.restore(snapshot)?;
+                    self.log_design(&run);
+                    self.run = Some(run);
                 }
             }
         }
@@ -504,7 +547,7 @@ impl Instance {
     /// fmi2DeSerializeFMUstate: a new state handed out.
     pub fn deserialize_fmu_state(&mut self, bytes: &[u8]) -> Result<*mut c_void, FmuError> {
         let s = SavedState::from_bytes(bytes, description::guid())?;
-        s.settings.resolve()?;
+        s.check()?;
         Ok(self.hand_out(s))
     }
 
@@ -517,4 +560,10 @@ impl Instance {
     pub fn call_allowed(&self, call: Call) -> bool {
         call.allowed().contains(self.mode)
     }
+}
+
+/// Whether two parameter sets are the same bit for bit (a NaN set before initialization
+/// equals itself here, unlike under `==`).
+fn same_settings(a: &Settings, b: &Settings) -> bool {
+    a == b || matches!((postcard::to_stdvec(a), postcard::to_stdvec(b)), (Ok(x), Ok(y)) if x == y)
 }

@@ -18,6 +18,27 @@ use super::c_types::{
 use super::error::FmuError;
 use std::ffi::{CStr, CString};
 
+/// Longest message sent to the importer \[bytes\]: a message quotes what the caller passed
+/// (a string parameter, a script's error), and the importer's log should not grow by
+/// megabytes because of it. Longer messages are cut with a note of their length.
+pub const MAX_MESSAGE_BYTES: usize = 4096;
+
+/// Longest instance name passed to the logger \[bytes\] (the name is the importer's choice).
+pub const MAX_NAME_BYTES: usize = 256;
+
+/// `s` cut to at most `max` bytes (on a character boundary), with a note of its length when cut.
+pub fn abbreviate(s: &str, max: usize) -> std::borrow::Cow<'_, str> {
+    if s.len() <= max {
+        return s.into();
+    }
+    let note = format!("… [cut: {} bytes in all]", s.len());
+    let mut end = max.saturating_sub(note.len());
+    while !s.is_char_boundary(end) {
+        end -= 1;
+    }
+    format!("{}{note}", &s[..end]).into()
+}
+
 /// A log category declared in the modelDescription.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Category {
@@ -101,7 +122,7 @@ impl Logger {
         Logger {
             callback: functions.and_then(|f| f.logger),
             environment: functions.map_or(std::ptr::null_mut(), |f| f.componentEnvironment),
-            instance_name: c_string(instance_name),
+            instance_name: c_string(&abbreviate(instance_name, MAX_NAME_BYTES)),
             debug: logging_on,
             enabled: ALL_BITS,
         }
@@ -146,7 +167,7 @@ impl Logger {
             return;
         }
         if let Some(cb) = self.callback {
-            let msg = c_string(message);
+            let msg = c_string(&abbreviate(message, MAX_MESSAGE_BYTES));
             // SAFETY: the importer gave this callback for this purpose; every pointer passed is a
             // valid NUL-terminated string that outlives the call, and "%s" consumes exactly one.
             unsafe {

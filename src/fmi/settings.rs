@@ -215,6 +215,11 @@ pub const FMU_MAX_SINE_TERMS: i32 = 64;
 /// Largest `shaper_modes`: every coupled mode of a 30-mode design model.
 pub const FMU_MAX_SHAPER_MODES: i32 = FMU_MAX_MODES as i32 + 1;
 
+/// Longest String parameter value fmi2SetString accepts \[bytes\]: `maneuver` names a file, and
+/// Linux's PATH_MAX is 4096 bytes (with its NUL), so nothing longer can name one. It also
+/// bounds the size of a saved FMU state.
+pub const MAX_STRING_BYTES: usize = 4095;
+
 /// The input of the FMU.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Inputs {

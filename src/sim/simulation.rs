@@ -321,9 +321,45 @@ impl Simulation {
     }
 
     /// Restores a [`Snapshot`] taken from a simulation of the same plant and drive.
+    ///
+    /// A snapshot may come from outside (a serialized FMU state), so it is checked as
+    /// strictly as a simulation could have produced it before anything changes: the plant's
+    /// number of values, all finite, a non-negative Ψ quadrature, a finite time ≥ 0, a
+    /// proposed step finite and ≥ 0 (0: the integrator chooses), and a held input that is
+    /// finite and was set no later than now. On an error the simulation is unchanged.
     pub fn restore(&mut self, s: &Snapshot) -> Result<(), String> {
         if s.y.len() != self.y.len() {
             return Err(format!("the state has {} values, this plant needs {}", s.y.len(), self.y.len()));
+        }
+        if let Some((i, v)) = s.y.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(format!("value {i} of the state is {v}: every value must be finite"));
+        }
+        let quadrature = s.y[self.y.len() - 1];
+        if quadrature < 0.0 {
+            return Err(format!("the Ψ quadrature ∫δ²dt is {quadrature}: it cannot be negative"));
+        }
+        if !(s.t.is_finite() && s.t >= 0.0) {
+            return Err(format!("the time {} s is not allowed: it must be finite and >= 0", s.t));
+        }
+        if !(s.h.is_finite() && s.h >= 0.0) {
+            return Err(format!("the proposed step {} s is not allowed: it must be finite and >= 0", s.h));
+        }
+        if let Some(hold) = s.hold {
+            if hold.iter().any(|v| !v.is_finite()) || !(0.0..=s.t).contains(&hold[1]) {
+                return Err(format!(
+                    "the held input [accel, since, x, v] = {hold:?} is not allowed: all finite, \
+                     set between 0 and the time {} s",
+                    s.t
+                ));
+            }
+        }
+        match (&self.drive, s.hold) {
+            (Drive::Hold { .. }, Some(_)) | (Drive::Command(_), None) => {}
+            _ => {
+                return Err(
+                    "the state was saved with another kind of drive (command or external input)".into()
+                );
+            }
         }
         self.t = s.t;
         self.y.copy_from_slice(&s.y);
@@ -331,13 +367,9 @@ impl Simulation {
         self.dopri.restart();
         self.piece_end = f64::NAN;
         self.sync_plant();
-        match (&mut self.drive, s.hold) {
-            (Drive::Hold { accel, since, x, v }, Some([a, s0, x0, v0])) => {
-                (*accel, *since, *x, *v) = (a, s0, x0, v0);
-                Ok(())
-            }
-            (Drive::Command(_), None) => Ok(()),
-            _ => Err("the state was saved with another kind of drive (command or external input)".into()),
+        if let (Drive::Hold { accel, since, x, v }, Some([a, s0, x0, v0])) = (&mut self.drive, s.hold) {
+            (*accel, *since, *x, *v) = (a, s0, x0, v0);
         }
+        Ok(())
     }
 }

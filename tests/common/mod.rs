@@ -3,6 +3,7 @@
 #![allow(dead_code)]
 
 pub mod fmu;
+pub mod logged;
 
 use crane::command::{Decel, DesignSpec, Plan, plan};
 use crane::model::{Equivalent, ModelKind, Params, Plant};

@@ -1,0 +1,233 @@
+//! An instance through the C ABI with a logger that records what reaches it, for the tests
+#![allow(non_upper_case_globals)]
+//! that check the messages (robustness) and the fuzz (which keeps only the last few and the
+//! longest lengths, so that 10⁵ calls do not pile up messages).
+#![allow(dead_code)]
+
+use crane::fmi::abi::*;
+use crane::fmi::c_types::*;
+use crane::fmi::description::guid;
+use crane::fmi::variables::reference_of;
+use std::ffi::{CStr, CString, c_void};
+use std::sync::Mutex;
+
+/// What the logger received.
+#[derive(Debug, Default)]
+pub struct Record {
+    /// The last messages, newest last (status, category, message); at most [`KEEP`].
+    pub last: Vec<(fmi2Status, String, String)>,
+    /// Messages received.
+    pub count: usize,
+    /// Longest message and longest instance name received \[bytes\].
+    pub longest_message: usize,
+    pub longest_name: usize,
+}
+
+/// Messages kept in [`Record::last`].
+pub const KEEP: usize = 16;
+
+pub type Log = Mutex<Record>;
+
+/// FMI's logger is variadic, which Rust cannot define: a function with the one `%s` argument
+/// is ABI-compatible with that call on the targets we build for (the unit always passes "%s").
+unsafe extern "C" fn record(
+    env: fmi2ComponentEnvironment,
+    name: fmi2String,
+    status: fmi2Status,
+    category: fmi2String,
+    format: fmi2String,
+    message: fmi2String,
+) {
+    let log = unsafe { &*(env as *const Log) };
+    let (name, format, category, message) = unsafe {
+        (
+            CStr::from_ptr(name).to_bytes().len(),
+            CStr::from_ptr(format).to_string_lossy(),
+            CStr::from_ptr(category).to_string_lossy().into_owned(),
+            CStr::from_ptr(message).to_string_lossy().into_owned(),
+        )
+    };
+    assert_eq!(format, "%s");
+    let mut r = log.lock().unwrap_or_else(|e| e.into_inner());
+    r.count += 1;
+    r.longest_message = r.longest_message.max(message.len());
+    r.longest_name = r.longest_name.max(name);
+    if r.last.len() == KEEP {
+        r.last.remove(0);
+    }
+    r.last.push((status, category, message));
+}
+
+/// The callbacks of an importer that logs into `log`.
+pub fn callbacks(log: &Log) -> fmi2CallbackFunctions {
+    type Fixed = unsafe extern "C" fn(
+        fmi2ComponentEnvironment,
+        fmi2String,
+        fmi2Status,
+        fmi2String,
+        fmi2String,
+        fmi2String,
+    );
+    let logger = record as Fixed;
+    fmi2CallbackFunctions {
+        // SAFETY: see `record`.
+        logger: unsafe { std::mem::transmute::<Option<Fixed>, fmi2CallbackLogger>(Some(logger)) },
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: log as *const Log as *mut c_void,
+    }
+}
+
+/// The value reference of `name`.
+pub fn vr(name: &str) -> fmi2ValueReference {
+    reference_of(name).unwrap_or_else(|| panic!("no variable {name}"))
+}
+
+/// An instance with its logger, freed on drop.
+pub struct Logged {
+    pub c: fmi2Component,
+    pub log: Box<Log>,
+    _callbacks: Box<fmi2CallbackFunctions>,
+}
+
+impl Logged {
+    /// A co-simulation instance named `name` (None if fmi2Instantiate refused).
+    pub fn try_new(name: &str, logging_on: bool) -> Option<Logged> {
+        let log = Box::new(Log::default());
+        let cb = Box::new(callbacks(&log));
+        let guid = CString::new(guid()).unwrap();
+        let name = CString::new(name).unwrap();
+        let c = unsafe {
+            fmi2Instantiate(
+                name.as_ptr(),
+                fmi2CoSimulation,
+                guid.as_ptr(),
+                c"file:///nonexistent/resources".as_ptr(),
+                &*cb,
+                fmi2False,
+                logging_on as fmi2Boolean,
+            )
+        };
+        (!c.is_null()).then(|| Logged { c, log, _callbacks: cb })
+    }
+
+    /// A co-simulation instance named "robust".
+    pub fn new() -> Logged {
+        Logged::try_new("robust", false).expect("fmi2Instantiate")
+    }
+
+    /// An instance with the Integer parameters set, the experiment from `start` (to `stop`)
+    /// and initialized.
+    pub fn initialized(integers: &[(&str, i32)], start: f64, stop: Option<f64>) -> Logged {
+        let f = Logged::new();
+        for (n, v) in integers {
+            assert_eq!(f.set_integer(n, *v), fmi2OK, "{n} = {v}: {}", f.last_error());
+        }
+        let (defined, t_stop) = stop.map_or((0, 0.0), |t| (1, t));
+        assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, start, defined, t_stop), fmi2OK, "{}", f.last_error());
+        assert_eq!(fmi2EnterInitializationMode(f.c), fmi2OK);
+        assert_eq!(fmi2ExitInitializationMode(f.c), fmi2OK, "{}", f.last_error());
+        f
+    }
+
+    /// The last message logged with fmi2Error ("" if none).
+    pub fn last_error(&self) -> String {
+        let r = self.log.lock().unwrap();
+        r.last.iter().rev().find(|(s, ..)| *s == fmi2Error).map(|(.., m)| m.clone()).unwrap_or_default()
+    }
+
+    pub fn set_real(&self, name: &str, v: f64) -> fmi2Status {
+        unsafe { fmi2SetReal(self.c, &vr(name), 1, &v) }
+    }
+
+    pub fn set_integer(&self, name: &str, v: i32) -> fmi2Status {
+        unsafe { fmi2SetInteger(self.c, &vr(name), 1, &v) }
+    }
+
+    pub fn set_string(&self, name: &str, v: &str) -> fmi2Status {
+        let s = CString::new(v).unwrap();
+        unsafe { fmi2SetString(self.c, &vr(name), 1, &s.as_ptr()) }
+    }
+
+    /// A Real variable's value, or the status when the get failed.
+    pub fn real(&self, name: &str) -> Result<f64, fmi2Status> {
+        let mut v = f64::NAN;
+        match unsafe { fmi2GetReal(self.c, &vr(name), 1, &mut v) } {
+            fmi2OK => Ok(v),
+            s => Err(s),
+        }
+    }
+
+    pub fn integer(&self, name: &str) -> Result<i32, fmi2Status> {
+        let mut v = 0;
+        match unsafe { fmi2GetInteger(self.c, &vr(name), 1, &mut v) } {
+            fmi2OK => Ok(v),
+            s => Err(s),
+        }
+    }
+
+    /// A new FMU state (panics if fmi2GetFMUstate fails).
+    pub fn get_state(&self) -> fmi2FMUstate {
+        let mut s: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(unsafe { fmi2GetFMUstate(self.c, &mut s) }, fmi2OK, "{}", self.last_error());
+        s
+    }
+
+    /// The serialized bytes of `state` (panics on failure).
+    pub fn serialize(&self, state: fmi2FMUstate) -> Vec<u8> {
+        let mut size = 0usize;
+        assert_eq!(unsafe { fmi2SerializedFMUstateSize(self.c, state, &mut size) }, fmi2OK);
+        let mut bytes = vec![0u8; size];
+        assert_eq!(
+            unsafe { fmi2SerializeFMUstate(self.c, state, bytes.as_mut_ptr() as *mut fmi2Byte, size) },
+            fmi2OK
+        );
+        bytes
+    }
+
+    /// fmi2DeSerializeFMUstate of `bytes`: the new state, or the status.
+    pub fn deserialize(&self, bytes: &[u8]) -> Result<fmi2FMUstate, fmi2Status> {
+        let mut s: fmi2FMUstate = std::ptr::null_mut();
+        match unsafe {
+            fmi2DeSerializeFMUstate(self.c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), &mut s)
+        } {
+            fmi2OK => Ok(s),
+            st => Err(st),
+        }
+    }
+
+    /// The instance's time (fmi2GetRealStatus cannot be asked in the error state).
+    pub fn time(&self) -> f64 {
+        unsafe { &*(self.c as *const crane::fmi::instance::Instance) }.time()
+    }
+}
+
+impl Drop for Logged {
+    fn drop(&mut self) {
+        fmi2FreeInstance(self.c);
+    }
+}
+
+/// Runs `body` on its own thread and fails if it takes longer than `secs` (a hang, not a
+/// slow machine: the bound is far above what any call should take).
+pub fn bounded<T: Send + 'static>(secs: u64, what: &str, body: impl FnOnce() -> T + Send + 'static) -> T {
+    let (tx, rx) = std::sync::mpsc::channel();
+    let h = std::thread::spawn(move || {
+        let _ = tx.send(body());
+    });
+    match rx.recv_timeout(std::time::Duration::from_secs(secs)) {
+        Ok(v) => {
+            let _ = h.join();
+            v
+        }
+        Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+            // the body panicked: re-raise its panic here
+            match h.join() {
+                Err(p) => std::panic::resume_unwind(p),
+                Ok(()) => unreachable!("the body sends before it ends"),
+            }
+        }
+        Err(_) => panic!("{what} did not return within {secs} s"),
+    }
+}
