@@ -112,6 +112,11 @@ impl Logged {
         (!c.is_null()).then(|| Logged { c, log, _callbacks: cb })
     }
 
+    /// Takes over an instance made by the caller's own fmi2Instantiate with these callbacks.
+    pub fn from_parts(c: fmi2Component, log: Box<Log>, callbacks: Box<fmi2CallbackFunctions>) -> Logged {
+        Logged { c, log, _callbacks: callbacks }
+    }
+
     /// A co-simulation instance named "robust".
     pub fn new() -> Logged {
         Logged::try_new("robust", false).expect("fmi2Instantiate")

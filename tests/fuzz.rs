@@ -1,0 +1,1244 @@
+//! Seeded random calls of the `extern "C"` functions, in process, as a hostile or careless
+//! importer would make them: every call in every state, NaN/±inf/huge Reals, out-of-range
+//! Integers, enumerations and Booleans, long strings, NULL where a caller can pass it,
+//! random, truncated and edited FMU state blobs, and the robustness table's cases.
+//!
+//! Checked after every call: the status is one FMI defines (OK, Discard or Error: this
+//! unit never warns, never returns Fatal or Pending); a call the state machine does not
+//! allow in the instance's state is refused; after fmi2Error the instance refuses what the
+//! error state must (steps, settings, initialization) until fmi2Reset or fmi2SetFMUstate;
+//! a step that succeeds moves the time forward and keeps it finite; a non-finite time or
+//! step is never accepted; every message and instance name reaching the logger is bounded.
+//!
+//! A watchdog thread fails the run (printing the call and its arguments) when one call
+//! takes more than `FUZZ_BUDGET_S` seconds (30 by default). `FUZZ_CALLS` sets the number of
+//! calls (10⁵ by default; `tools/test.sh` runs a shorter run of the same sequences under
+//! valgrind). The seeds are fixed, so every run makes the same calls.
+//!
+//! The cases are a table ([`CASES`]) of named functions with weights: a new case is one
+//! function and one row. The parameter values drawn in the bulk keep designs cheap (at most
+//! 3 modes, the commands that design in milliseconds); the expensive designs run as one
+//! case every [`EXPENSIVE_EVERY`] calls.
+
+#![allow(non_upper_case_globals)]
+
+mod common;
+
+use common::logged::{Log, Logged, vr};
+use crane::fmi::abi::*;
+use crane::fmi::c_types::*;
+use crane::fmi::description::guid;
+use crane::fmi::fmu_state::SavedState;
+use crane::fmi::instance::{Instance, MAX_STEP_SIZE};
+use crane::fmi::logger::{MAX_MESSAGE_BYTES, MAX_NAME_BYTES};
+use crane::fmi::settings::MAX_STRING_BYTES;
+use crane::fmi::variables::table;
+use std::ffi::{CString, c_char};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+/// The fixed seeds; the calls are shared out between them.
+const SEEDS: [u64; 4] = [0x5eed_0001, 0x5eed_0002, 0xc0ff_ee00, 0x0dd_ba11];
+/// One expensive design (sine, zvmm, tozv, robust, 30 modes) every this many calls.
+const EXPENSIVE_EVERY: usize = 5_000;
+/// Instances alive at once.
+const POOL: usize = 3;
+
+/// What the watchdog watches: the call under way and since when.
+static CURRENT: Mutex<Option<(Instant, String)>> = Mutex::new(None);
+
+fn env_usize(name: &str, default: usize) -> usize {
+    std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(default)
+}
+
+/// The state the harness expects an instance to be in (its own reading of FMI 2.0 §4.2.4).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Expect {
+    Instantiated,
+    Init,
+    Step,
+    Terminated,
+    Error,
+    /// After restoring a state of unknown content: no expectation until Reset or a known state.
+    Unknown,
+}
+
+/// The kinds of call, for the state-machine check.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Kind {
+    Setup,
+    EnterInit,
+    ExitInit,
+    DoStep,
+    Terminate,
+    Set,
+    Get,
+    Status,
+    /// Allowed in every state (FMU states, logging, reset, unsupported functions).
+    Any,
+}
+
+/// Whether FMI 2.0 says the call must be refused in `mode`.
+fn must_refuse(kind: Kind, mode: Expect) -> bool {
+    use Expect::*;
+    match (kind, mode) {
+        (_, Unknown) | (Kind::Any, _) => false,
+        (Kind::Setup | Kind::EnterInit, m) => m != Instantiated,
+        (Kind::ExitInit, m) => m != Init,
+        (Kind::DoStep | Kind::Terminate, m) => m != Step,
+        (Kind::Set, m) => matches!(m, Terminated | Error),
+        (Kind::Get, m) => m == Instantiated,
+        (Kind::Status, m) => !matches!(m, Step | Terminated),
+    }
+}
+
+struct Inst {
+    f: Logged,
+    mode: Expect,
+    /// States handed out by this instance, with the mode they hold (Unknown: not known).
+    states: Vec<(fmi2FMUstate, Expect)>,
+}
+
+/// A serialized state and the mode it holds.
+#[derive(Clone)]
+struct Blob {
+    bytes: Vec<u8>,
+    mode: Expect,
+}
+
+struct Ctx {
+    rng: fastrand::Rng,
+    pool: Vec<Option<Inst>>,
+    blobs: Vec<Blob>,
+    calls: usize,
+    /// Outcomes seen, for the summary: (case, status) counts.
+    statuses: [usize; 6],
+    longest_message: usize,
+    longest_name: usize,
+}
+
+/// Interesting Reals: the non-finite, the huge, the tiny, signs, and a few ordinary ones.
+fn any_real(rng: &mut fastrand::Rng) -> f64 {
+    const V: [f64; 16] = [
+        0.0,
+        -0.0,
+        1.0,
+        -1.0,
+        0.5,
+        1e-3,
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        1e300,
+        -1e300,
+        f64::MAX,
+        f64::MIN_POSITIVE,
+        5e-324,
+        1e8,
+        1e-9,
+    ];
+    if rng.u8(..) < 32 { f64::from_bits(rng.u64(..)) } else { V[rng.usize(..V.len())] }
+}
+
+/// Values for a parameter that keep a design cheap when accepted (the core's own bounds on
+/// costly inputs are another table's rows): ordinary values near the default, or values
+/// the parameter checks refuse (non-finite, zero, negative).
+fn param_real(rng: &mut fastrand::Rng, default: f64) -> f64 {
+    const BAD: [f64; 6] = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 0.0, -1.0, -0.0];
+    match rng.u8(..4) {
+        0 => BAD[rng.usize(..BAD.len())],
+        1 => default,
+        _ => default * [0.5, 0.8, 1.25, 2.0][rng.usize(..4)],
+    }
+}
+
+/// Integer values for `name`: cheap valid ones and out-of-range ones.
+fn param_int(rng: &mut fastrand::Rng, name: &str) -> i32 {
+    const OUT: [i32; 5] = [i32::MIN, -1, 0, 99, i32::MAX];
+    if rng.u8(..4) == 0 {
+        return OUT[rng.usize(..OUT.len())];
+    }
+    match name {
+        "n_modes" => rng.i32(1..=3),
+        "n_design" => rng.i32(0..=3),
+        // torb, msic, external, zv, zvd, mzv: designed in milliseconds
+        "command" => [1, 2, 3, 7, 8, 12][rng.usize(..6)],
+        "decel" | "model" => rng.i32(1..=2),
+        "shaper_modes" => rng.i32(0..=2),
+        "sine_terms" => rng.i32(1..=8),
+        "robust_samples" => rng.i32(1..=3),
+        _ => rng.i32(-2..=40),
+    }
+}
+
+fn script() -> String {
+    concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/pick_place.rhai").to_string()
+}
+
+fn any_string(rng: &mut fastrand::Rng) -> String {
+    match rng.u8(..7) {
+        0 => String::new(),
+        1 => "m".repeat(MAX_STRING_BYTES + 1 + rng.usize(..100_000)),
+        2 => format!("/nonexistent/{}", "p".repeat(MAX_STRING_BYTES - 13)),
+        3 => "pick_place.rhai".into(),
+        4 => script(),
+        5 => "/nonexistent/x.rhai".into(),
+        _ => "ü%s%n\u{1F600}".repeat(rng.usize(..50)),
+    }
+}
+
+impl Ctx {
+    fn new(seed: u64) -> Ctx {
+        Ctx {
+            rng: fastrand::Rng::with_seed(seed),
+            pool: (0..POOL).map(|_| None).collect(),
+            blobs: Vec::new(),
+            calls: 0,
+            statuses: [0; 6],
+            longest_message: 0,
+            longest_name: 0,
+        }
+    }
+
+    /// Runs one C call under the watchdog and checks the status against the expected mode of
+    /// instance `i` (if any); updates the mode on an error.
+    fn call(
+        &mut self,
+        i: Option<usize>,
+        kind: Kind,
+        what: impl FnOnce() -> String,
+        f: impl FnOnce() -> fmi2Status,
+    ) -> fmi2Status {
+        let desc = what();
+        *CURRENT.lock().unwrap() = Some((Instant::now(), desc.clone()));
+        let st = f();
+        *CURRENT.lock().unwrap() = None;
+        self.calls += 1;
+        assert!(matches!(st, fmi2OK | fmi2Discard | fmi2Error), "{desc}: status {st}");
+        self.statuses[st as usize] += 1;
+        if let Some(i) = i {
+            let inst = self.pool[i].as_mut().expect("a live instance");
+            if must_refuse(kind, inst.mode) {
+                assert_eq!(st, fmi2Error, "{desc} must be refused in {:?}", inst.mode);
+            }
+            if st == fmi2Error {
+                inst.mode = Expect::Error;
+            }
+        }
+        st
+    }
+
+    fn live(&mut self) -> Option<usize> {
+        let live: Vec<usize> = (0..POOL).filter(|&i| self.pool[i].is_some()).collect();
+        if live.is_empty() { None } else { Some(live[self.rng.usize(..live.len())]) }
+    }
+
+    fn c(&self, i: usize) -> fmi2Component {
+        self.pool[i].as_ref().unwrap().f.c
+    }
+
+    fn inst(&mut self, i: usize) -> &mut Inst {
+        self.pool[i].as_mut().unwrap()
+    }
+
+    fn time(&self, i: usize) -> f64 {
+        unsafe { &*(self.c(i) as *const Instance) }.time()
+    }
+
+    fn free(&mut self, i: usize) {
+        if let Some(inst) = self.pool[i].take() {
+            let r = inst.f.log.lock().unwrap();
+            self.longest_message = self.longest_message.max(r.longest_message);
+            self.longest_name = self.longest_name.max(r.longest_name);
+            assert!(r.longest_message <= MAX_MESSAGE_BYTES, "a message of {} bytes", r.longest_message);
+            assert!(r.longest_name <= MAX_NAME_BYTES, "an instance name of {} bytes", r.longest_name);
+            drop(r);
+            let c = inst.f.c;
+            *CURRENT.lock().unwrap() = Some((Instant::now(), "fmi2FreeInstance".into()));
+            drop(inst); // Logged's drop calls fmi2FreeInstance
+            *CURRENT.lock().unwrap() = None;
+            let _ = c;
+            self.calls += 1;
+        }
+    }
+
+    /// A slot for a new instance (frees one when all are taken).
+    fn slot(&mut self) -> usize {
+        match (0..POOL).find(|&i| self.pool[i].is_none()) {
+            Some(i) => i,
+            None => {
+                let i = self.rng.usize(..POOL);
+                self.free(i);
+                i
+            }
+        }
+    }
+
+    /// A new instance, set up and initialized with cheap parameters, in slot `i`.
+    fn fresh(&mut self, integers: &[(&str, i32)], start: f64) -> usize {
+        let i = self.slot();
+        let f = Logged::try_new("fuzz", self.rng.bool()).expect("instantiate");
+        self.pool[i] = Some(Inst { f, mode: Expect::Instantiated, states: Vec::new() });
+        for (n, v) in integers {
+            let c = self.c(i);
+            let st = self.call(
+                Some(i),
+                Kind::Set,
+                || format!("fmi2SetInteger({n} = {v})"),
+                || unsafe { fmi2SetInteger(c, &vr(n), 1, v) },
+            );
+            assert_eq!(st, fmi2OK);
+        }
+        let c = self.c(i);
+        assert_eq!(
+            self.call(
+                Some(i),
+                Kind::Setup,
+                || format!("fmi2SetupExperiment(start {start})"),
+                || fmi2SetupExperiment(c, 0, 0.0, start, 0, 0.0)
+            ),
+            fmi2OK
+        );
+        assert_eq!(
+            self.call(
+                Some(i),
+                Kind::EnterInit,
+                || "fmi2EnterInitializationMode".into(),
+                || fmi2EnterInitializationMode(c)
+            ),
+            fmi2OK
+        );
+        self.inst(i).mode = Expect::Init;
+        let st = self.call(
+            Some(i),
+            Kind::ExitInit,
+            || format!("fmi2ExitInitializationMode after {integers:?}"),
+            || fmi2ExitInitializationMode(c),
+        );
+        assert_eq!(st, fmi2OK, "{}", self.pool[i].as_ref().unwrap().f.last_error());
+        self.inst(i).mode = Expect::Step;
+        i
+    }
+
+    fn do_step(&mut self, i: usize, t: f64, h: f64) -> fmi2Status {
+        let c = self.c(i);
+        let before = self.time(i);
+        let st = self.call(
+            Some(i),
+            Kind::DoStep,
+            || format!("fmi2DoStep({t:e}, {h:e}) at time {before:e}"),
+            || fmi2DoStep(c, t, h, fmi2False),
+        );
+        let after = self.time(i);
+        assert!(after.is_finite(), "fmi2DoStep({t}, {h}) made the time {after}");
+        if !(t.is_finite() && h.is_finite()) || h > MAX_STEP_SIZE {
+            assert_eq!(st, fmi2Error, "fmi2DoStep({t}, {h}) accepted");
+        }
+        if st == fmi2OK {
+            assert!(after > before, "fmi2DoStep({t}, {h}) returned OK and the time stayed at {before}");
+            self.inst(i).mode = Expect::Step;
+        } else {
+            assert_eq!(after, before, "a refused fmi2DoStep({t}, {h}) moved the time");
+        }
+        st
+    }
+
+    fn get_state(&mut self, i: usize) -> Option<fmi2FMUstate> {
+        let c = self.c(i);
+        let mut s: fmi2FMUstate = std::ptr::null_mut();
+        let st = self.call(
+            Some(i),
+            Kind::Any,
+            || "fmi2GetFMUstate(new)".into(),
+            || unsafe { fmi2GetFMUstate(c, &mut s) },
+        );
+        (st == fmi2OK).then(|| {
+            let mode = self.inst(i).mode;
+            self.inst(i).states.push((s, mode));
+            s
+        })
+    }
+
+    fn serialize(&mut self, i: usize, s: fmi2FMUstate) -> Option<Vec<u8>> {
+        let c = self.c(i);
+        let mut size = 0usize;
+        if self.call(
+            Some(i),
+            Kind::Any,
+            || "fmi2SerializedFMUstateSize".into(),
+            || unsafe { fmi2SerializedFMUstateSize(c, s, &mut size) },
+        ) != fmi2OK
+        {
+            return None;
+        }
+        let mut bytes = vec![0u8; size];
+        let st = self.call(
+            Some(i),
+            Kind::Any,
+            || format!("fmi2SerializeFMUstate({size} bytes)"),
+            || unsafe { fmi2SerializeFMUstate(c, s, bytes.as_mut_ptr() as *mut fmi2Byte, size) },
+        );
+        (st == fmi2OK).then_some(bytes)
+    }
+
+    /// Deserializes `bytes` in instance `i`; the new state is recorded with `mode`.
+    fn deserialize(&mut self, i: usize, bytes: &[u8], mode: Expect) -> Option<fmi2FMUstate> {
+        let c = self.c(i);
+        let mut s: fmi2FMUstate = std::ptr::null_mut();
+        let n = bytes.len();
+        let st = self.call(
+            Some(i),
+            Kind::Any,
+            || format!("fmi2DeSerializeFMUstate({n} bytes)"),
+            || unsafe { fmi2DeSerializeFMUstate(c, bytes.as_ptr() as *const fmi2Byte, n, &mut s) },
+        );
+        (st == fmi2OK).then(|| {
+            self.inst(i).states.push((s, mode));
+            s
+        })
+    }
+
+    fn set_state(&mut self, i: usize, k: usize) -> fmi2Status {
+        let c = self.c(i);
+        let (s, mode) = self.inst(i).states[k];
+        let st = self.call(
+            Some(i),
+            Kind::Any,
+            || format!("fmi2SetFMUstate(state holding {mode:?})"),
+            || fmi2SetFMUstate(c, s),
+        );
+        if st == fmi2OK {
+            self.inst(i).mode = mode;
+        }
+        st
+    }
+
+    fn step_some(&mut self, i: usize, n: usize) {
+        for _ in 0..n {
+            let t = self.time(i);
+            let h = [1e-3, 0.01, 0.1, 0.5][self.rng.usize(..4)];
+            self.do_step(i, t, h);
+        }
+    }
+}
+
+type Case = fn(&mut Ctx);
+
+/// The cases, named, with their weights. Add a row to add a case.
+const CASES: &[(&str, u32, Case)] = &[
+    ("instantiate", 4, case_instantiate),
+    ("free_instance", 2, case_free_instance),
+    ("setup_experiment", 6, case_setup_experiment),
+    ("enter_initialization", 6, case_enter_init),
+    ("exit_initialization", 6, case_exit_init),
+    ("terminate", 2, case_terminate),
+    ("reset", 3, case_reset),
+    ("set_real", 10, case_set_real),
+    ("set_integer", 8, case_set_integer),
+    ("set_boolean", 3, case_set_boolean),
+    ("set_string", 3, case_set_string),
+    ("get_values", 10, case_get_values),
+    ("do_step", 20, case_do_step),
+    ("get_state", 4, case_get_state),
+    ("set_state", 4, case_set_state),
+    ("free_state", 3, case_free_state),
+    ("serialize_state", 3, case_serialize),
+    ("deserialize_blob", 6, case_deserialize),
+    ("debug_logging", 2, case_debug_logging),
+    ("status_and_unsupported", 5, case_status_and_unsupported),
+    ("null_instance", 1, case_null_instance),
+    ("row4_non_finite_step", 2, case_row4),
+    ("row9_edited_blob", 2, case_row9),
+    ("row10_non_finite_settings_round_trip", 1, case_row10),
+    ("row11_long_strings", 1, case_row11),
+    ("row12_step_without_progress", 1, case_row12),
+];
+
+/// Run every [`EXPENSIVE_EVERY`] calls, not drawn: designs that take up to a few seconds.
+const EXPENSIVE: &[(&str, Case)] = &[("expensive_design", case_expensive)];
+
+fn case_instantiate(x: &mut Ctx) {
+    let i = x.slot();
+    let rng = &mut x.rng;
+    let name = match rng.u8(..4) {
+        0 => "n".repeat(rng.usize(..300_000)),
+        1 => String::new(),
+        _ => "fuzz".into(),
+    };
+    let fmu_type = [fmi2CoSimulation, fmi2CoSimulation, fmi2ModelExchange, 7, u32::MAX][rng.usize(..5)];
+    let right = CString::new(guid()).unwrap();
+    let wrong = c"{not-the-guid}";
+    let guid_kind = rng.u8(..6);
+    let logging = [0, 1, 2, -1][rng.usize(..4)];
+    let null_name = rng.u8(..10) == 0;
+    let null_functions = rng.u8(..10) == 0;
+    let resources =
+        [c"file:///nonexistent/resources".as_ptr(), std::ptr::null(), c"::".as_ptr()][rng.usize(..3)];
+    let log = Box::new(Log::default());
+    let cb = Box::new(common::logged::callbacks(&log));
+    let cname = CString::new(name.clone()).unwrap();
+    let g = match guid_kind {
+        0 => wrong.as_ptr(),
+        1 => std::ptr::null(),
+        _ => right.as_ptr(),
+    };
+    let n_ptr = if null_name { std::ptr::null() } else { cname.as_ptr() };
+    let f_ptr: *const fmi2CallbackFunctions = if null_functions { std::ptr::null() } else { &*cb };
+    let expect_ok = !null_name && !null_functions && fmu_type == fmi2CoSimulation && guid_kind >= 2;
+    *CURRENT.lock().unwrap() =
+        Some((Instant::now(), format!("fmi2Instantiate(name of {} bytes, type {fmu_type})", name.len())));
+    let c = unsafe { fmi2Instantiate(n_ptr, fmu_type, g, resources, f_ptr, 0, logging) };
+    *CURRENT.lock().unwrap() = None;
+    x.calls += 1;
+    assert_eq!(!c.is_null(), expect_ok, "fmi2Instantiate(type {fmu_type}, guid kind {guid_kind})");
+    let r = log.lock().unwrap();
+    assert!(r.longest_message <= MAX_MESSAGE_BYTES && r.longest_name <= MAX_NAME_BYTES);
+    drop(r);
+    if !c.is_null() {
+        let f = Logged::from_parts(c, log, cb);
+        x.pool[i] = Some(Inst { f, mode: Expect::Instantiated, states: Vec::new() });
+    }
+}
+
+fn case_free_instance(x: &mut Ctx) {
+    match x.live() {
+        Some(i) if x.rng.u8(..4) != 0 => x.free(i),
+        _ => {
+            fmi2FreeInstance(std::ptr::null_mut());
+            x.calls += 1;
+        }
+    }
+}
+
+fn case_setup_experiment(x: &mut Ctx) {
+    let Some(i) = x.live() else { return };
+    let rng = &mut x.rng;
+    let tol_defined = [0, 1, 2][rng.usize(..3)];
+    let tol = if rng.bool() { 1e-6 } else { any_real(rng) };
+    let start = if rng.bool() { 0.0 } else { any_real(rng) };
+    let stop_defined = [0, 1, -3][rng.usize(..3)];
+    let stop = match rng.u8(..3) {
+        0 => start + 10.0,
+        1 => any_real(rng),
+        _ => start + 1.0,
+    };
+    let c = x.c(i);
+    let mode = x.inst(i).mode;
+    let st = x.call(
+        Some(i),
+        Kind::Setup,
+        || format!("fmi2SetupExperiment({tol_defined}, {tol:e}, {start:e}, {stop_defined}, {stop:e})"),
+        || fmi2SetupExperiment(c, tol_defined, tol, start, stop_defined, stop),
+    );
+    if mode == Expect::Instantiated {
+        let ok = start.is_finite()
+            && (stop_defined == 0 || (stop.is_finite() && stop >= start))
+            && (tol_defined == 0 || (tol.is_finite() && tol > 0.0));
+        assert_eq!(
+            st == fmi2OK,
+            ok,
+            "fmi2SetupExperiment({tol_defined}, {tol}, {start}, {stop_defined}, {stop})"
+        );
+    }
+}
+
+fn case_enter_init(x: &mut Ctx) {
+    let Some(i) = x.live() else { return };
+    let c = x.c(i);
+    if x.call(
+        Some(i),
+        Kind::EnterInit,
+        || "fmi2EnterInitializationMode".into(),
+        || fmi2EnterInitializationMode(c),
+    ) == fmi2OK
+    {
+        x.inst(i).mode = Expect::Init;
+    }
+}
+
+fn case_exit_init(x: &mut Ctx) {
+    let Some(i) = x.live() else { return };
+    let c = x.c(i);
+    if x.call(
+        Some(i),
+        Kind::ExitInit,
+        || "fmi2ExitInitializationMode".into(),
+        || fmi2ExitInitializationMode(c),
+    ) == fmi2OK
+    {
+        x.inst(i).mode = Expect::Step;
+    }
+}
+
+fn case_terminate(x: &mut Ctx) {
+    let Some(i) = x.live() else { return };
+    let c = x.c(i);
+    if x.call(Some(i), Kind::Terminate, || "fmi2Terminate".into(), || fmi2Terminate(c)) == fmi2OK {
+        x.inst(i).mode = Expect::Terminated;
+    }
+}
+
+fn case_reset(x: &mut Ctx) {
+    let Some(i) = x.live() else { return };
+    let c = x.c(i);
+    let st = x.call(Some(i), Kind::Any, || "fmi2Reset".into(), || fmi2Reset(c));
+    assert_eq!(st, fmi2OK, "fmi2Reset is allowed in every state");
+    x.inst(i).mode = Expect::Instantiated;
+}
+
+/// A value reference: mostly a variable's, sometimes one past the table or random.
+fn any_vr(rng: &mut fastrand::Rng) -> u32 {
+    let n = table().len() as u32;
+    match rng.u8(..10) {
+        0 => n + rng.u32(..3),
+        1 => rng.u32(..),
+        _ => rng.u32(..n),
+    }
+}
+
+fn case_set_real(x: &mut Ctx) {
+    let Some(i) = x.live() else { return };
+    let rng = &mut x.rng;
+    let n = rng.usize(..4);
+    let vrs: Vec<u32> = (0..n).map(|_| any_vr(rng)).collect();
+    let values: Vec<f64> = vrs
+        .iter()
+        .map(|&r| match table().get(r as usize) {
+            Some(v) if v.name == "u_acc_ext" => any_real(rng),
+            Some(v) => match v.start() {
+                Some(crane::fmi::variables::Start::Real(d)) if d != 0.0 => param_real(rng, d),
+                // zero defaults (initial state, design overrides): small values or refused ones
+                _ => [0.0, 0.05, f64::NAN, f64::INFINITY, -1.0][rng.usize(..5)],
+            },
+            None => any_real(rng),
+        })
+        .collect();
+    let null = rng.u8(..12) == 0;
+    let c = x.c(i);
+    x.call(
+        Some(i),
+        Kind::Set,
+        || format!("fmi2SetReal({vrs:?}, {values:?}, null {null})"),
+        || unsafe { fmi2SetReal(c, if null { std::ptr::null() } else { vrs.as_ptr() }, n, values.as_ptr()) },
+    );
+}
+
+fn case_set_integer(x: &mut Ctx) {
+    let Some(i) = x.live() else { return };
+    let rng = &mut x.rng;
+    let n = rng.usize(..4);
+    let vrs: Vec<u32> = (0..n).map(|_| any_vr(rng)).collect();
+    let values: Vec<i32> = vrs
+        .iter()
+        .map(|&r| match table().get(r as usize) {
+            Some(v) => param_int(rng, &v.name),
+            None => rng.i32(..),
+        })
+        .collect();
+    let null = rng.u8(..12) == 0;
+    let c = x.c(i);
+    x.call(
+        Some(i),
+        Kind::Set,
+        || format!("fmi2SetInteger({vrs:?}, {values:?}, null {null})"),
+        || unsafe {
+            fmi2SetInteger(c, vrs.as_ptr(), n, if null { std::ptr::null() } else { values.as_ptr() })
+        },
+    );
+}
+
+fn case_set_boolean(x: &mut Ctx) {
+    let Some(i) = x.live() else { return };
+    let rng = &mut x.rng;
+    let n = rng.usize(..3);
+    let vrs: Vec<u32> = (0..n).map(|_| if rng.bool() { vr("replan") } else { any_vr(rng) }).collect();
+    let values: Vec<fmi2Boolean> = (0..n).map(|_| [0, 1, 2, -1, i32::MIN][rng.usize(..5)]).collect();
+    let c = x.c(i);
+    x.call(
+        Some(i),
+        Kind::Set,
+        || format!("fmi2SetBoolean({vrs:?}, {values:?})"),
+        || unsafe { fmi2SetBoolean(c, vrs.as_ptr(), n, values.as_ptr()) },
+    );
+}
+
+fn case_set_string(x: &mut Ctx) {
+    let Some(i) = x.live() else { return };
+    let s = any_string(&mut x.rng);
+    let null = x.rng.u8(..8) == 0;
+    let r = if x.rng.u8(..4) == 0 { any_vr(&mut x.rng) } else { vr("maneuver") };
+    let cs = CString::new(s.clone()).unwrap();
+    let p: *const c_char = if null { std::ptr::null() } else { cs.as_ptr() };
+    let c = x.c(i);
+    let long = s.len() > MAX_STRING_BYTES;
+    let st = x.call(
+        Some(i),
+        Kind::Set,
+        || format!("fmi2SetString(vr {r}, {} bytes, null {null})", s.len()),
+        || unsafe { fmi2SetString(c, &r, 1, &p) },
+    );
+    if long || null {
+        assert_eq!(st, fmi2Error, "a string of {} bytes (or NULL) accepted", s.len());
+    }
+}
+
+fn case_get_values(x: &mut Ctx) {
+    let Some(i) = x.live() else { return };
+    let rng = &mut x.rng;
+    let n = rng.usize(..5);
+    let vrs: Vec<u32> = (0..n).map(|_| any_vr(rng)).collect();
+    let null_out = rng.u8(..12) == 0;
+    let which = rng.u8(..4);
+    let c = x.c(i);
+    let mut reals = vec![0.0; n];
+    let mut ints = vec![0; n];
+    let mut strs: Vec<fmi2String> = vec![std::ptr::null(); n];
+    let desc = || format!("fmi2Get[{which}]({vrs:?}, null out {null_out})");
+    x.call(Some(i), Kind::Get, desc, || unsafe {
+        match which {
+            0 => fmi2GetReal(
+                c,
+                vrs.as_ptr(),
+                n,
+                if null_out { std::ptr::null_mut() } else { reals.as_mut_ptr() },
+            ),
+            1 => fmi2GetInteger(
+                c,
+                vrs.as_ptr(),
+                n,
+                if null_out { std::ptr::null_mut() } else { ints.as_mut_ptr() },
+            ),
+            2 => fmi2GetBoolean(
+                c,
+                vrs.as_ptr(),
+                n,
+                if null_out { std::ptr::null_mut() } else { ints.as_mut_ptr() },
+            ),
+            _ => fmi2GetString(
+                c,
+                vrs.as_ptr(),
+                n,
+                if null_out { std::ptr::null_mut() } else { strs.as_mut_ptr() },
+            ),
+        }
+    });
+}
+
+fn case_do_step(x: &mut Ctx) {
+    let i = match x.live() {
+        Some(i) if x.rng.u8(..8) != 0 => i,
+        _ => {
+            let cmd = [1, 2, 3, 7][x.rng.usize(..4)];
+            let n = x.rng.i32(1..=3);
+            x.fresh(&[("command", cmd), ("n_modes", n)], 0.0)
+        }
+    };
+    let now = x.time(i);
+    let rng = &mut x.rng;
+    let t = match rng.u8(..10) {
+        0 => any_real(rng),
+        1 => now + 1.0,
+        _ => now,
+    };
+    let h = match rng.u8(..40) {
+        0..=4 => any_real(rng),
+        5 => MAX_STEP_SIZE,
+        6 => MAX_STEP_SIZE * 1.0001,
+        _ => [1e-3, 0.01, 0.1, 0.37][rng.usize(..4)],
+    };
+    x.do_step(i, t, h);
+}
+
+fn case_get_state(x: &mut Ctx) {
+    let Some(i) = x.live() else { return };
+    let c = x.c(i);
+    match x.rng.u8(..6) {
+        0 => {
+            x.call(
+                Some(i),
+                Kind::Any,
+                || "fmi2GetFMUstate(NULL)".into(),
+                || unsafe { fmi2GetFMUstate(c, std::ptr::null_mut()) },
+            );
+        }
+        1 if !x.inst(i).states.is_empty() => {
+            // overwrite an existing state
+            let len = x.inst(i).states.len();
+            let k = x.rng.usize(..len);
+            let mut s = x.inst(i).states[k].0;
+            if x.call(
+                Some(i),
+                Kind::Any,
+                || "fmi2GetFMUstate(existing)".into(),
+                || unsafe { fmi2GetFMUstate(c, &mut s) },
+            ) == fmi2OK
+            {
+                let mode = x.inst(i).mode;
+                x.inst(i).states[k].1 = mode;
+            }
+        }
+        _ => {
+            if let Some(s) = x.get_state(i) {
+                let mode = x.inst(i).mode;
+                if x.blobs.len() < 64 && x.rng.bool() {
+                    if let Some(bytes) = x.serialize(i, s) {
+                        x.blobs.push(Blob { bytes, mode });
+                    }
+                }
+            }
+        }
+    }
+}
+
+fn case_set_state(x: &mut Ctx) {
+    let Some(i) = x.live() else { return };
+    let c = x.c(i);
+    let n = x.inst(i).states.len();
+    match x.rng.u8(..8) {
+        0 => {
+            let st = x.call(
+                Some(i),
+                Kind::Any,
+                || "fmi2SetFMUstate(NULL)".into(),
+                || fmi2SetFMUstate(c, std::ptr::null_mut()),
+            );
+            assert_eq!(st, fmi2Error);
+        }
+        1 => {
+            let bogus = 0x10 as fmi2FMUstate;
+            let st =
+                x.call(Some(i), Kind::Any, || "fmi2SetFMUstate(0x10)".into(), || fmi2SetFMUstate(c, bogus));
+            assert_eq!(st, fmi2Error);
+        }
+        2 => {
+            // another instance's state is not this one's
+            let other =
+                (0..POOL).find(|&j| j != i && x.pool[j].as_ref().is_some_and(|o| !o.states.is_empty()));
+            if let Some(j) = other {
+                let s = x.inst(j).states[0].0;
+                let st = x.call(
+                    Some(i),
+                    Kind::Any,
+                    || "fmi2SetFMUstate(another instance's)".into(),
+                    || fmi2SetFMUstate(c, s),
+                );
+                assert_eq!(st, fmi2Error);
+            }
+        }
+        _ if n > 0 => {
+            let k = x.rng.usize(..n);
+            x.set_state(i, k);
+        }
+        _ => {}
+    }
+}
+
+fn case_free_state(x: &mut Ctx) {
+    let Some(i) = x.live() else { return };
+    let c = x.c(i);
+    let n = x.inst(i).states.len();
+    match x.rng.u8(..5) {
+        0 => {
+            x.call(
+                Some(i),
+                Kind::Any,
+                || "fmi2FreeFMUstate(NULL)".into(),
+                || unsafe { fmi2FreeFMUstate(c, std::ptr::null_mut()) },
+            );
+        }
+        1 => {
+            let mut s: fmi2FMUstate = std::ptr::null_mut();
+            x.call(
+                Some(i),
+                Kind::Any,
+                || "fmi2FreeFMUstate(&NULL)".into(),
+                || unsafe { fmi2FreeFMUstate(c, &mut s) },
+            );
+        }
+        _ if n > 0 => {
+            let k = x.rng.usize(..n);
+            let mut s = x.inst(i).states[k].0;
+            let st = x.call(
+                Some(i),
+                Kind::Any,
+                || "fmi2FreeFMUstate".into(),
+                || unsafe { fmi2FreeFMUstate(c, &mut s) },
+            );
+            assert_eq!(st, fmi2OK);
+            assert!(s.is_null(), "fmi2FreeFMUstate leaves the pointer NULL");
+            x.inst(i).states.remove(k);
+        }
+        _ => {}
+    }
+}
+
+fn case_serialize(x: &mut Ctx) {
+    let Some(i) = x.live() else { return };
+    let c = x.c(i);
+    let n = x.inst(i).states.len();
+    if n == 0 {
+        return;
+    }
+    let k = x.rng.usize(..n);
+    let (s, _) = x.inst(i).states[k];
+    let mut size = 0usize;
+    match x.rng.u8(..4) {
+        0 => {
+            x.call(
+                Some(i),
+                Kind::Any,
+                || "fmi2SerializedFMUstateSize(size NULL)".into(),
+                || unsafe { fmi2SerializedFMUstateSize(c, s, std::ptr::null_mut()) },
+            );
+        }
+        1 => {
+            if x.call(
+                Some(i),
+                Kind::Any,
+                || "fmi2SerializedFMUstateSize".into(),
+                || unsafe { fmi2SerializedFMUstateSize(c, s, &mut size) },
+            ) == fmi2OK
+            {
+                // a buffer one byte short, and a NULL buffer
+                let mut b = vec![0u8; size.saturating_sub(1)];
+                let st = x.call(
+                    Some(i),
+                    Kind::Any,
+                    || "fmi2SerializeFMUstate(short)".into(),
+                    || unsafe { fmi2SerializeFMUstate(c, s, b.as_mut_ptr() as *mut fmi2Byte, b.len()) },
+                );
+                assert_eq!(st, fmi2Error);
+            }
+        }
+        2 => {
+            let st = x.call(
+                Some(i),
+                Kind::Any,
+                || "fmi2SerializeFMUstate(NULL buffer)".into(),
+                || unsafe { fmi2SerializeFMUstate(c, s, std::ptr::null_mut(), 1 << 20) },
+            );
+            assert_eq!(st, fmi2Error);
+        }
+        _ => {
+            if let Some(bytes) = x.serialize(i, s) {
+                let mode = x.inst(i).states.iter().find(|(p, _)| *p == s).map_or(Expect::Unknown, |e| e.1);
+                if x.blobs.len() < 64 {
+                    x.blobs.push(Blob { bytes, mode });
+                }
+            }
+        }
+    }
+}
+
+fn case_deserialize(x: &mut Ctx) {
+    let Some(i) = x.live() else { return };
+    let rng = &mut x.rng;
+    let source = (!x.blobs.is_empty()).then(|| x.blobs[rng.usize(..x.blobs.len())].clone());
+    let (bytes, mode, restore) = match (rng.u8(..6), source) {
+        (0, _) | (_, None) => {
+            let n = rng.usize(..2_000);
+            ((0..n).map(|_| rng.u8(..)).collect::<Vec<u8>>(), Expect::Unknown, false)
+        }
+        (1, Some(b)) => {
+            let n = rng.usize(..b.bytes.len().max(1));
+            (b.bytes[..n].to_vec(), Expect::Unknown, false)
+        }
+        (2, Some(b)) => {
+            let mut v = b.bytes.clone();
+            for _ in 0..rng.usize(1..4) {
+                let k = rng.usize(..v.len());
+                v[k] = rng.u8(..);
+            }
+            // a flipped byte may make any parameters: restore only if they are the original's
+            let same = match (SavedState::from_bytes(&v, guid()), SavedState::from_bytes(&b.bytes, guid())) {
+                (Ok(e), Ok(o)) => {
+                    postcard::to_stdvec(&e.settings).ok() == postcard::to_stdvec(&o.settings).ok()
+                }
+                _ => false,
+            };
+            (v, Expect::Unknown, same)
+        }
+        (_, Some(b)) => (b.bytes, b.mode, true),
+    };
+    let c = x.c(i);
+    let null = x.rng.u8(..16) == 0;
+    if null {
+        let n = bytes.len();
+        let st = x.call(
+            Some(i),
+            Kind::Any,
+            || format!("fmi2DeSerializeFMUstate({n} bytes, NULL buffer)"),
+            || unsafe {
+                let mut s: fmi2FMUstate = std::ptr::null_mut();
+                fmi2DeSerializeFMUstate(c, std::ptr::null(), n, &mut s)
+            },
+        );
+        if n > 0 {
+            assert_eq!(st, fmi2Error);
+        }
+        return;
+    }
+    if x.deserialize(i, &bytes, mode).is_some() && restore {
+        let k = x.inst(i).states.len() - 1;
+        x.set_state(i, k);
+    }
+}
+
+fn case_debug_logging(x: &mut Ctx) {
+    let Some(i) = x.live() else { return };
+    let names = [c"logEvents", c"logStatusError", c"logStatusDiscard", c"nonsense", c""];
+    let rng = &mut x.rng;
+    let n = rng.usize(..4);
+    let mut cats: Vec<fmi2String> = (0..n).map(|_| names[rng.usize(..names.len())].as_ptr()).collect();
+    if n > 0 && rng.u8(..8) == 0 {
+        cats[0] = std::ptr::null();
+    }
+    let on = [0, 1, 5][rng.usize(..3)];
+    let c = x.c(i);
+    x.call(
+        Some(i),
+        Kind::Any,
+        || format!("fmi2SetDebugLogging({on}, {n} categories)"),
+        || unsafe {
+            fmi2SetDebugLogging(c, on, n, if rng_null(n) { std::ptr::null() } else { cats.as_ptr() })
+        },
+    );
+}
+
+fn rng_null(n: usize) -> bool {
+    n == 3
+}
+
+fn case_status_and_unsupported(x: &mut Ctx) {
+    let Some(i) = x.live() else { return };
+    let c = x.c(i);
+    let kind = [0u32, 1, 2, 3, 4, u32::MAX][x.rng.usize(..6)];
+    let null = x.rng.bool();
+    let which = x.rng.u8(..18);
+    let mut real = 0.0;
+    let mut int = 0;
+    let mut st_out = 0u32;
+    let mut s: fmi2String = std::ptr::null();
+    let mut buf = [0.0f64; 4];
+    let vrs = [0u32, 1, 2, 3];
+    let status_kind = which < 5;
+    let k = if status_kind { Kind::Status } else { Kind::Any };
+    let st = x.call(
+        Some(i),
+        k,
+        || format!("status/unsupported #{which}, kind {kind}, null {null}"),
+        || unsafe {
+            match which {
+                0 => fmi2GetStatus(c, kind, if null { std::ptr::null_mut() } else { &mut st_out }),
+                1 => fmi2GetRealStatus(c, kind, if null { std::ptr::null_mut() } else { &mut real }),
+                2 => fmi2GetIntegerStatus(c, kind, &mut int),
+                3 => fmi2GetBooleanStatus(c, kind, if null { std::ptr::null_mut() } else { &mut int }),
+                4 => fmi2GetStringStatus(c, kind, &mut s),
+                5 => fmi2CancelStep(c),
+                6 => fmi2GetDirectionalDerivative(
+                    c,
+                    vrs.as_ptr(),
+                    4,
+                    vrs.as_ptr(),
+                    4,
+                    buf.as_ptr(),
+                    buf.as_mut_ptr(),
+                ),
+                7 => fmi2EnterEventMode(c),
+                8 => fmi2NewDiscreteStates(c, std::ptr::null_mut()),
+                9 => fmi2EnterContinuousTimeMode(c),
+                10 => fmi2CompletedIntegratorStep(c, 0, std::ptr::null_mut(), std::ptr::null_mut()),
+                11 => fmi2SetTime(c, f64::NAN),
+                12 => fmi2SetContinuousStates(c, buf.as_ptr(), 4),
+                13 => fmi2GetDerivatives(c, buf.as_mut_ptr(), 4),
+                14 => fmi2GetEventIndicators(c, buf.as_mut_ptr(), 4),
+                15 => fmi2GetContinuousStates(c, std::ptr::null_mut(), 9),
+                16 => fmi2SetRealInputDerivatives(c, vrs.as_ptr(), 1, &int, buf.as_ptr()),
+                _ => fmi2GetRealOutputDerivatives(c, vrs.as_ptr(), 1, &int, buf.as_mut_ptr()),
+            }
+        },
+    );
+    if !status_kind {
+        assert_eq!(st, fmi2Error, "unsupported function #{which} returned {st}");
+    }
+    if which == 1 && st == fmi2OK {
+        assert!(real.is_finite(), "fmi2LastSuccessfulTime = {real}");
+    }
+}
+
+fn case_null_instance(x: &mut Ctx) {
+    let null = std::ptr::null_mut();
+    let mut v = 0.0;
+    for st in [
+        fmi2DoStep(null, 0.0, 1.0, 0),
+        fmi2Reset(null),
+        fmi2Terminate(null),
+        fmi2SetupExperiment(null, 0, 0.0, 0.0, 0, 0.0),
+        fmi2EnterInitializationMode(null),
+        fmi2ExitInitializationMode(null),
+        fmi2SetFMUstate(null, null),
+        unsafe { fmi2GetReal(null, &0, 1, &mut v) },
+        unsafe { fmi2GetFMUstate(null, std::ptr::null_mut()) },
+    ] {
+        assert_eq!(st, fmi2Error);
+        x.calls += 1;
+    }
+}
+
+fn case_row4(x: &mut Ctx) {
+    let n = x.rng.i32(1..=3);
+    let i = x.fresh(&[("n_modes", n)], 0.0);
+    x.step_some(i, 2);
+    let now = x.time(i);
+    let inf = f64::INFINITY;
+    let (t, h) = [(inf, 1e-3), (-inf, 1e-3), (f64::NAN, 1e-3), (now, inf), (now, f64::NAN), (now, -inf)]
+        [x.rng.usize(..6)];
+    assert_eq!(x.do_step(i, t, h), fmi2Error);
+    // the error state refuses the next step, whatever it is
+    assert_eq!(x.do_step(i, now, 1e-3), fmi2Error);
+}
+
+fn case_row9(x: &mut Ctx) {
+    let i = x.fresh(&[], 0.0);
+    x.step_some(i, 3);
+    let Some(s) = x.get_state(i) else { panic!("fmi2GetFMUstate in step mode") };
+    let bytes = x.serialize(i, s).expect("serialize");
+    let mut st = SavedState::from_bytes(&bytes, guid()).expect("its own blob");
+    match x.rng.u8(..6) {
+        0 => st.settings.maneuver = "/dev/zero".into(),
+        1 => st.settings.maneuver = script(),
+        2 => st.time = 1e300,
+        3 => st.snapshot.as_mut().unwrap().y[0] = f64::NAN,
+        4 => st.snapshot.as_mut().unwrap().t = 1e300,
+        _ => st.time = -st.time - 1.0,
+    }
+    let blob = st.to_bytes().unwrap();
+    match x.deserialize(i, &blob, Expect::Step) {
+        Some(_) => {
+            let k = x.inst(i).states.len() - 1;
+            assert_eq!(x.set_state(i, k), fmi2Error, "an edited state was restored");
+        }
+        None => {}
+    }
+}
+
+fn case_row10(x: &mut Ctx) {
+    let i = x.slot();
+    let f = Logged::new();
+    x.pool[i] = Some(Inst { f, mode: Expect::Instantiated, states: Vec::new() });
+    let c = x.c(i);
+    let v = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY][x.rng.usize(..3)];
+    let r = vr(["h", "W", "rtol", "zeta"][x.rng.usize(..4)]);
+    assert_eq!(
+        x.call(
+            Some(i),
+            Kind::Set,
+            || format!("fmi2SetReal({r}, {v})"),
+            || unsafe { fmi2SetReal(c, &r, 1, &v) }
+        ),
+        fmi2OK
+    );
+    let m = [3, 0, i32::MAX][x.rng.usize(..3)];
+    assert_eq!(
+        x.call(
+            Some(i),
+            Kind::Set,
+            || format!("fmi2SetInteger(model, {m})"),
+            || unsafe { fmi2SetInteger(c, &vr("model"), 1, &m) }
+        ),
+        fmi2OK
+    );
+    let s = x.get_state(i).expect("fmi2GetFMUstate");
+    let bytes = x.serialize(i, s).expect("serialize");
+    let back = x.deserialize(i, &bytes, Expect::Instantiated).expect("the unit reads its own blob");
+    let again = x.serialize(i, back).expect("serialize");
+    assert_eq!(again, bytes, "the state does not round-trip bit for bit");
+    x.blobs.push(Blob { bytes, mode: Expect::Instantiated });
+}
+
+fn case_row11(x: &mut Ctx) {
+    let Some(i) = x.live() else { return };
+    let long = "x".repeat(1_000_000 + x.rng.usize(..9_000_000));
+    let cs = CString::new(long).unwrap();
+    let p = cs.as_ptr();
+    let c = x.c(i);
+    let st = x.call(
+        Some(i),
+        Kind::Set,
+        || "fmi2SetString(maneuver, up to 10 MB)".into(),
+        || unsafe { fmi2SetString(c, &vr("maneuver"), 1, &p) },
+    );
+    assert_eq!(st, fmi2Error);
+}
+
+fn case_row12(x: &mut Ctx) {
+    let start = [1e8, 1e12, 1e300, -1e16][x.rng.usize(..4)];
+    let i = x.fresh(&[], start);
+    // half the spacing of f64 at `start` or less: the end rounds to the start
+    let h = start.abs() * f64::EPSILON * 0.25;
+    assert_eq!(x.do_step(i, start, h), fmi2Error);
+}
+
+fn case_expensive(x: &mut Ctx) {
+    let (cmd, n) =
+        [(4, 1), (5, 3), (6, 2), (13, 1), (2, 30), (1, 30), (9, 2), (10, 3), (11, 2)][x.rng.usize(..9)];
+    let i = x.fresh(&[("command", cmd), ("n_modes", n)], 0.0);
+    let t = x.time(i);
+    assert_eq!(x.do_step(i, t, 2.0), fmi2OK);
+}
+
+fn run(seed: u64, calls: usize) -> Ctx {
+    let mut x = Ctx::new(seed);
+    let total: u32 = CASES.iter().map(|c| c.1).sum();
+    let mut next_expensive = EXPENSIVE_EVERY;
+    while x.calls < calls {
+        if x.calls >= next_expensive {
+            next_expensive += EXPENSIVE_EVERY;
+            let (_, case) = EXPENSIVE[x.rng.usize(..EXPENSIVE.len())];
+            case(&mut x);
+            continue;
+        }
+        let mut pick = x.rng.u32(..total);
+        let case = CASES.iter().find(|(_, w, _)| {
+            if pick < *w {
+                true
+            } else {
+                pick -= w;
+                false
+            }
+        });
+        (case.expect("a case").2)(&mut x);
+    }
+    for i in 0..POOL {
+        x.free(i);
+    }
+    x
+}
+
+#[test]
+fn fuzz_the_c_functions_with_seeded_random_calls() {
+    let calls = env_usize("FUZZ_CALLS", 100_000);
+    let budget = Duration::from_secs(env_usize("FUZZ_BUDGET_S", 30) as u64);
+    std::thread::spawn(move || {
+        loop {
+            std::thread::sleep(Duration::from_millis(100));
+            if let Some((since, what)) = CURRENT.lock().unwrap_or_else(|e| e.into_inner()).as_ref() {
+                if since.elapsed() > budget {
+                    eprintln!("fuzz: {what} has taken more than {} s", budget.as_secs());
+                    std::process::exit(1);
+                }
+            }
+        }
+    });
+    let per_seed = calls.div_ceil(SEEDS.len());
+    let mut made = 0;
+    for seed in SEEDS {
+        let x = run(seed, per_seed);
+        made += x.calls;
+        println!(
+            "seed {seed:#x}: {} calls: {} OK, {} Discard, {} Error; longest message {} bytes, longest name {} bytes",
+            x.calls, x.statuses[0], x.statuses[2], x.statuses[3], x.longest_message, x.longest_name
+        );
+    }
+    assert!(made >= calls, "{made} calls made, {calls} asked for");
+}
