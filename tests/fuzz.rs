@@ -1000,13 +1000,10 @@ fn case_debug_logging(x: &mut Ctx) {
         Kind::Any,
         || format!("fmi2SetDebugLogging({on}, {n} categories)"),
         || unsafe {
-            fmi2SetDebugLogging(c, on, n, if rng_null(n) { std::ptr::null() } else { cats.as_ptr() })
+            // three categories behind a NULL array: refused, not read
+            fmi2SetDebugLogging(c, on, n, if n == 3 { std::ptr::null() } else { cats.as_ptr() })
         },
     );
-}
-
-fn rng_null(n: usize) -> bool {
-    n == 3
 }
 
 fn case_status_and_unsupported(x: &mut Ctx) {
@@ -1113,12 +1110,10 @@ fn case_row9(x: &mut Ctx) {
         _ => st.time = -st.time - 1.0,
     }
     let blob = st.to_bytes().unwrap();
-    match x.deserialize(i, &blob, Expect::Step) {
-        Some(_) => {
-            let k = x.inst(i).states.len() - 1;
-            assert_eq!(x.set_state(i, k), fmi2Error, "an edited state was restored");
-        }
-        None => {}
+    // refused on reading, or on restoring
+    if x.deserialize(i, &blob, Expect::Step).is_some() {
+        let k = x.inst(i).states.len() - 1;
+        assert_eq!(x.set_state(i, k), fmi2Error, "an edited state was restored");
     }
 }
 

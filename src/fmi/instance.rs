@@ -414,11 +414,12 @@ impl Instance {
             return Err(FmuError::StepTooLong { h, max: MAX_STEP_SIZE });
         }
         let off = (t - self.time).abs();
-        if !(off <= TIME_TOLERANCE * t.abs().max(1.0)) {
+        if off.is_nan() || off > TIME_TOLERANCE * t.abs().max(1.0) {
             return Err(FmuError::CommunicationPoint { given: t, expected: self.time });
         }
         let end = t + h;
-        if !(end > t && end > self.time) {
+        // t, h and the time are finite here, so these comparisons mean what they say
+        if end <= t || end <= self.time {
             return Err(FmuError::NoProgress { t, h, resolution: resolution(t) });
         }
         if let Some(stop) = self.experiment.stop {
