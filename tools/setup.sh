@@ -2,6 +2,7 @@
 # Installs what building and testing crane.fmu needs on a fresh Debian machine
 # with a Rust toolchain, builds the release library and packages the unit:
 #   - libclang-dev (the `fmi` crate's bindgen, used by the Rust import test)
+#   - valgrind (the fuzz's shorter run under it, tools/test.sh)
 #   - .venv with pinned FMPy, fmu-manipulation-toolbox, pytest and cargo-zigbuild (which
 #     brings zig: the unit's library is linked against glibc 2.28)
 #   - the portable unit library target/x86_64-unknown-linux-gnu/release/libcrane.so
@@ -11,11 +12,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-if ! dpkg -s libclang-dev >/dev/null 2>&1 || ! command -v gcc >/dev/null 2>&1 || ! command -v readelf >/dev/null 2>&1; then
-  echo "==> installing libclang-dev, gcc and binutils"
+if ! dpkg -s libclang-dev >/dev/null 2>&1 || ! command -v gcc >/dev/null 2>&1 \
+  || ! command -v readelf >/dev/null 2>&1 || ! command -v valgrind >/dev/null 2>&1; then
+  echo "==> installing libclang-dev, gcc, binutils and valgrind"
   SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
   $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq libclang-dev gcc binutils >/dev/null
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq libclang-dev gcc binutils valgrind >/dev/null
 fi
 
 if [ ! -x .venv/bin/fmpy ] || [ ! -x .venv/bin/cargo-zigbuild ] \
