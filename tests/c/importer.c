@@ -1,0 +1,385 @@
+/*
+ * A small FMI 2.0 co-simulation importer for crane's binary, the same source for both
+ * platforms: compiled with gcc it dlopen()s binaries/linux64/crane.so, compiled with
+ * x86_64-w64-mingw32-gcc (run under wine64) it LoadLibrary()s binaries/win64/crane.dll.
+ * It includes the official FMI 2.0 headers (fmi2FunctionTypes.h from FMPy's c-code/).
+ *
+ *   importer LIBRARY MODEL_DESCRIPTION_XML RESOURCE_URI OUTPUT_FILE
+ *
+ * It runs the SPEC §7 rows (Tables 2 and 3), a bad parameter, state get/set and
+ * serialization, and a 10^5-step run, and writes every value read as "key value" lines
+ * (%.17g) to OUTPUT_FILE. tests/python/test_windows.py checks those values against the
+ * SPEC and the Linux file against the Windows one. The importer itself checks only what
+ * the FMI standard fixes (status codes, bit-exact restores); any call that should succeed
+ * and does not ends the program with a message and exit status 1.
+ */
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <math.h>
+
+#include "fmi2FunctionTypes.h"
+
+#ifdef _WIN32
+#include <windows.h>
+typedef HMODULE Library;
+static Library open_library(const char *path) { return LoadLibraryA(path); }
+static void *symbol(Library lib, const char *name) {
+    /* FARPROC to void * without the cast ISO C forbids between function and object pointers */
+    FARPROC f = GetProcAddress(lib, name);
+    void *p;
+    memcpy(&p, &f, sizeof p);
+    return p;
+}
+static void close_library(Library lib) { FreeLibrary(lib); }
+#else
+#include <dlfcn.h>
+typedef void *Library;
+static Library open_library(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
+static void *symbol(Library lib, const char *name) { return dlsym(lib, name); }
+static void close_library(Library lib) { dlclose(lib); }
+#endif
+
+/* The functions this importer calls, typed by the standard's function types. */
+static struct {
+    fmi2InstantiateTYPE *instantiate;
+    fmi2FreeInstanceTYPE *free_instance;
+    fmi2SetupExperimentTYPE *setup_experiment;
+    fmi2EnterInitializationModeTYPE *enter_init;
+    fmi2ExitInitializationModeTYPE *exit_init;
+    fmi2TerminateTYPE *terminate;
+    fmi2SetRealTYPE *set_real;
+    fmi2GetRealTYPE *get_real;
+    fmi2SetIntegerTYPE *set_integer;
+    fmi2GetIntegerTYPE *get_integer;
+    fmi2DoStepTYPE *do_step;
+    fmi2GetFMUstateTYPE *get_state;
+    fmi2SetFMUstateTYPE *set_state;
+    fmi2FreeFMUstateTYPE *free_state;
+    fmi2SerializedFMUstateSizeTYPE *serialized_size;
+    fmi2SerializeFMUstateTYPE *serialize;
+    fmi2DeSerializeFMUstateTYPE *deserialize;
+} fmi;
+
+static FILE *out;
+static char *model_description;
+static char guid[128];
+static const char *resources;
+
+static void die(const char *what, const char *detail) {
+    fprintf(stderr, "importer: %s%s%s\n", what, detail ? ": " : "", detail ? detail : "");
+    exit(1);
+}
+
+/* ---- the logger callback: keeps the messages of the current scenario ---- */
+static char log_text[8192];
+static int log_count;
+
+static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status,
+                   fmi2String category, fmi2String message, ...) {
+    char line[2048];
+    va_list args;
+    (void)env;
+    (void)instance;
+    (void)status;
+    (void)category;
+    va_start(args, message);
+    vsnprintf(line, sizeof line, message, args);
+    va_end(args);
+    log_count++;
+    if (strlen(log_text) + strlen(line) + 2 < sizeof log_text) {
+        strcat(log_text, line);
+        strcat(log_text, "\n");
+    }
+}
+
+static void clear_log(void) {
+    log_text[0] = '\0';
+    log_count = 0;
+}
+
+static const fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
+
+/* ---- modelDescription.xml: the GUID and value references by name ---- */
+static char *read_file(const char *path) {
+    FILE *f = fopen(path, "rb");
+    long n;
+    char *text;
+    if (!f) die("cannot open", path);
+    fseek(f, 0, SEEK_END);
+    n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    text = malloc((size_t)n + 1);
+    if (!text || fread(text, 1, (size_t)n, f) != (size_t)n) die("cannot read", path);
+    text[n] = '\0';
+    fclose(f);
+    return text;
+}
+
+static fmi2ValueReference vr(const char *name) {
+    char pattern[160];
+    const char *at;
+    snprintf(pattern, sizeof pattern, "name=\"%s\" valueReference=\"", name);
+    at = strstr(model_description, pattern);
+    if (!at) die("modelDescription.xml has no variable", name);
+    return (fmi2ValueReference)strtoul(at + strlen(pattern), NULL, 10);
+}
+
+static void read_guid(void) {
+    const char *at = strstr(model_description, "guid=\"");
+    size_t n;
+    if (!at) die("modelDescription.xml has no guid", NULL);
+    at += 6;
+    n = strcspn(at, "\"");
+    if (n >= sizeof guid) die("guid too long", NULL);
+    memcpy(guid, at, n);
+    guid[n] = '\0';
+}
+
+/* ---- calls that must succeed ---- */
+static void ok(fmi2Status s, const char *call) {
+    if (s != fmi2OK) {
+        fprintf(stderr, "importer: %s returned status %d; log:\n%s", call, (int)s, log_text);
+        exit(1);
+    }
+}
+
+static fmi2Component instantiate(const char *name) {
+    fmi2Component c = fmi.instantiate(name, fmi2CoSimulation, guid, resources, &callbacks, fmi2False,
+                                      fmi2True);
+    if (!c) die("fmi2Instantiate returned NULL for", name);
+    return c;
+}
+
+static double get(fmi2Component c, const char *name) {
+    fmi2ValueReference r = vr(name);
+    fmi2Real v = 0;
+    ok(fmi.get_real(c, &r, 1, &v), name);
+    return v;
+}
+
+static void set(fmi2Component c, const char *name, double value) {
+    fmi2ValueReference r = vr(name);
+    ok(fmi.set_real(c, &r, 1, &value), name);
+}
+
+static int get_int(fmi2Component c, const char *name) {
+    fmi2ValueReference r = vr(name);
+    fmi2Integer v = 0;
+    ok(fmi.get_integer(c, &r, 1, &v), name);
+    return v;
+}
+
+static void set_int(fmi2Component c, const char *name, int value) {
+    fmi2ValueReference r = vr(name);
+    fmi2Integer v = value;
+    ok(fmi.set_integer(c, &r, 1, &v), name);
+}
+
+static void put(const char *prefix, const char *key, double value) {
+    fprintf(out, "%s.%s %.17g\n", prefix, key, value);
+}
+
+/* Communication points are k·h (never t += h). */
+static void step(fmi2Component c, long k, double h) { ok(fmi.do_step(c, k * h, h, fmi2True), "fmi2DoStep"); }
+
+static const char *const SIGNALS[] = {"x", "v", "u_acc", "theta", "theta_dot", "q[1]", "q_dot[1]",
+                                      "delta", "F_wall", "psi", "vib_amp"};
+#define N_SIGNALS (sizeof SIGNALS / sizeof SIGNALS[0])
+
+static void put_signals(fmi2Component c, const char *prefix) {
+    size_t i;
+    for (i = 0; i < N_SIGNALS; i++) put(prefix, SIGNALS[i], get(c, SIGNALS[i]));
+}
+
+/* ---- SPEC §7: one row (h, dtau; dtau = 0 asks for the smallest feasible one) ---- */
+static void spec_row(const char *prefix, double level, double dtau) {
+    const double h = 1e-3;
+    fmi2Component c = instantiate(prefix);
+    double T;
+    long k, n;
+    int i, steps;
+    char name[16];
+    clear_log();
+    ok(fmi.setup_experiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "fmi2SetupExperiment");
+    set(c, "h", level);
+    set(c, "dtau", dtau);
+    set_int(c, "decel", 2); /* mirrored, as the SPEC's tables */
+    ok(fmi.enter_init(c), "fmi2EnterInitializationMode");
+    ok(fmi.exit_init(c), "fmi2ExitInitializationMode");
+    steps = get_int(c, "steps");
+    put(prefix, "steps", steps);
+    for (i = 1; i <= steps; i++) {
+        snprintf(name, sizeof name, "A[%d]", i);
+        put(prefix, name, get(c, name));
+    }
+    put(prefix, "dtau_used", get(c, "dtau_used"));
+    put(prefix, "t_a", get(c, "t_a"));
+    T = get(c, "T");
+    put(prefix, "T", T);
+    put(prefix, "omega_n[1]", get(c, "omega_n[1]"));
+    put(prefix, "omega_n[2]", get(c, "omega_n[2]"));
+    /* to the end of the move: Ψ covers [0, t_a], x must reach d */
+    n = (long)ceil(T / h - 1e-9);
+    for (k = 0; k < n; k++) step(c, k, h);
+    put_signals(c, prefix);
+    ok(fmi.terminate(c), "fmi2Terminate");
+    fmi.free_instance(c);
+}
+
+/* ---- a bad parameter: fmi2Error, a logged message, and the process goes on ---- */
+static void bad_parameter(void) {
+    fmi2Component c = instantiate("bad");
+    fmi2Status s;
+    clear_log();
+    ok(fmi.setup_experiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "fmi2SetupExperiment");
+    set(c, "h", 0.6); /* above H = 0.5 */
+    ok(fmi.enter_init(c), "fmi2EnterInitializationMode");
+    s = fmi.exit_init(c);
+    fprintf(out, "bad.exit_status %d\n", (int)s);
+    fprintf(out, "bad.log_count %d\n", log_count);
+    fprintf(out, "bad.log_names_h %d\n", strstr(log_text, "h = 0.6") != NULL);
+    s = fmi.do_step(c, 0.0, 1e-3, fmi2True);
+    fprintf(out, "bad.step_status %d\n", (int)s);
+    fmi.free_instance(c);
+    fprintf(out, "bad.alive 1\n");
+}
+
+/* ---- state get/set and serialization: the continuation repeats bit for bit ---- */
+#define RECORDED 600
+static double first[RECORDED][N_SIGNALS], again[RECORDED][N_SIGNALS];
+
+static void record(fmi2Component c, long k0, double h, double rec[RECORDED][N_SIGNALS]) {
+    long k;
+    size_t i;
+    for (k = 0; k < RECORDED; k++) {
+        step(c, k0 + k, h);
+        for (i = 0; i < N_SIGNALS; i++) rec[k][i] = get(c, SIGNALS[i]);
+    }
+}
+
+static int mismatches(void) {
+    long k;
+    size_t i;
+    int n = 0;
+    for (k = 0; k < RECORDED; k++)
+        for (i = 0; i < N_SIGNALS; i++) n += memcmp(&first[k][i], &again[k][i], sizeof(double)) != 0;
+    return n;
+}
+
+static void state(void) {
+    const double h = 1e-3;
+    const long k0 = 800;
+    fmi2Component c = instantiate("state");
+    fmi2FMUstate saved = NULL;
+    size_t size = 0;
+    fmi2Byte *bytes;
+    long k;
+    clear_log();
+    ok(fmi.setup_experiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "fmi2SetupExperiment");
+    set_int(c, "n_modes", 2);
+    ok(fmi.enter_init(c), "fmi2EnterInitializationMode");
+    ok(fmi.exit_init(c), "fmi2ExitInitializationMode");
+    for (k = 0; k < k0; k++) step(c, k, h);
+    ok(fmi.get_state(c, &saved), "fmi2GetFMUstate");
+    ok(fmi.serialized_size(c, saved, &size), "fmi2SerializedFMUstateSize");
+    bytes = malloc(size ? size : 1);
+    if (!bytes) die("out of memory", NULL);
+    ok(fmi.serialize(c, saved, bytes, size), "fmi2SerializeFMUstate");
+    record(c, k0, h, first);
+    put_signals(c, "state.end");
+
+    ok(fmi.set_state(c, saved), "fmi2SetFMUstate");
+    record(c, k0, h, again);
+    fprintf(out, "state.set_mismatches %d\n", mismatches());
+
+    ok(fmi.free_state(c, &saved), "fmi2FreeFMUstate");
+    saved = NULL;
+    ok(fmi.deserialize(c, bytes, size, &saved), "fmi2DeSerializeFMUstate");
+    ok(fmi.set_state(c, saved), "fmi2SetFMUstate (deserialized)");
+    record(c, k0, h, again);
+    fprintf(out, "state.deserialized_mismatches %d\n", mismatches());
+    ok(fmi.free_state(c, &saved), "fmi2FreeFMUstate");
+    free(bytes);
+    ok(fmi.terminate(c), "fmi2Terminate");
+    fmi.free_instance(c);
+}
+
+/* ---- 10^5 steps of 1 ms with the default parameters ---- */
+static void long_run(void) {
+    const double h = 1e-3;
+    const long n = 100000;
+    fmi2Component c = instantiate("long");
+    char prefix[32];
+    long k;
+    clear_log();
+    ok(fmi.setup_experiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "fmi2SetupExperiment");
+    ok(fmi.enter_init(c), "fmi2EnterInitializationMode");
+    ok(fmi.exit_init(c), "fmi2ExitInitializationMode");
+    for (k = 0; k < n; k++) {
+        step(c, k, h);
+        if ((k + 1) % 500 == 0 && k < 5000) { /* samples through the move */
+            snprintf(prefix, sizeof prefix, "long.t%ld", k + 1);
+            put_signals(c, prefix);
+        }
+    }
+    put("long", "steps", (double)n);
+    put_signals(c, "long.end");
+    ok(fmi.terminate(c), "fmi2Terminate");
+    fmi.free_instance(c);
+}
+
+#define LOAD(field, name)                                            \
+    do {                                                             \
+        *(void **)&fmi.field = symbol(lib, name);                    \
+        if (!fmi.field) die("the library does not export", name);   \
+    } while (0)
+
+int main(int argc, char **argv) {
+    Library lib;
+    if (argc != 5) {
+        fprintf(stderr, "usage: importer LIBRARY MODEL_DESCRIPTION_XML RESOURCE_URI OUTPUT_FILE\n");
+        return 2;
+    }
+    model_description = read_file(argv[2]);
+    read_guid();
+    resources = argv[3];
+    lib = open_library(argv[1]);
+    if (!lib) die("cannot load", argv[1]);
+    LOAD(instantiate, "fmi2Instantiate");
+    LOAD(free_instance, "fmi2FreeInstance");
+    LOAD(setup_experiment, "fmi2SetupExperiment");
+    LOAD(enter_init, "fmi2EnterInitializationMode");
+    LOAD(exit_init, "fmi2ExitInitializationMode");
+    LOAD(terminate, "fmi2Terminate");
+    LOAD(set_real, "fmi2SetReal");
+    LOAD(get_real, "fmi2GetReal");
+    LOAD(set_integer, "fmi2SetInteger");
+    LOAD(get_integer, "fmi2GetInteger");
+    LOAD(do_step, "fmi2DoStep");
+    LOAD(get_state, "fmi2GetFMUstate");
+    LOAD(set_state, "fmi2SetFMUstate");
+    LOAD(free_state, "fmi2FreeFMUstate");
+    LOAD(serialized_size, "fmi2SerializedFMUstateSize");
+    LOAD(serialize, "fmi2SerializeFMUstate");
+    LOAD(deserialize, "fmi2DeSerializeFMUstate");
+    out = fopen(argv[4], "w");
+    if (!out) die("cannot write", argv[4]);
+
+    spec_row("table2.dtau0.24", 0.025, 0.24);
+    spec_row("table2.dtau0.30", 0.025, 0.30);
+    spec_row("table2.dtau0.35", 0.025, 0.35);
+    spec_row("table3.h0.025", 0.025, 0.0);
+    spec_row("table3.h0.05", 0.05, 0.0);
+    spec_row("table3.h0.15", 0.15, 0.0);
+    spec_row("table3.h0.20", 0.20, 0.0);
+    bad_parameter();
+    state();
+    long_run();
+    fprintf(out, "done 1\n");
+    fclose(out);
+    close_library(lib);
+    free(model_description);
+    return 0;
+}
