@@ -373,7 +373,7 @@ int main(int argc, char **argv) {
     spec_row("table3.h0.025", 0.025, 0.0);
     spec_row("table3.h0.05", 0.05, 0.0);
     spec_row("table3.h0.15", 0.15, 0.0);
-    spec_row("table3.h0.20", 0.20, 0.0);
+    spec_row("table3.h0.2", 0.20, 0.0);
     bad_parameter();
     state();
     long_run();
