@@ -3,12 +3,16 @@
 //! ```text
 //! modelDescription.xml            generated from src/fmi/variables.rs
 //! binaries/linux64/crane.so       the cdylib libcrane.so, renamed to the modelIdentifier
+//! binaries/win64/crane.dll        the same cdylib built for x86_64-pc-windows-gnu (optional)
 //! resources/README.txt            what the unit is
 //! documentation/index.html        the variables table and the paper
 //! ```
 //!
-//! Paths in the archive use forward slashes. The binary is whatever
-//! `cargo build --release` left next to the `crane` executable.
+//! Paths in the archive use forward slashes. The Linux binary is whatever
+//! `cargo build --release` left next to the `crane` executable; the Windows one is what
+//! `tools/build-windows.sh` left in `target/x86_64-pc-windows-gnu/release/crane.dll`.
+//! Both are built from the same sources, so they carry the same GUID and one
+//! `modelDescription.xml` describes both.
 
 use crate::fmi::description::{self, MODEL_IDENTIFIER, escape, real_text};
 use crate::fmi::variables::{Causality, Initial, Start, Type, Variability, table};
@@ -27,6 +31,17 @@ pub enum PackageError {
          (the crane library is built as the cdylib libcrane.so next to the crane executable)"
     )]
     MissingLibrary(PathBuf),
+    #[error(
+        "the win64 binary {0} does not exist: build it first with `bash tools/build-windows.sh`, \
+         or package without it (`--platforms linux64`)"
+    )]
+    MissingWindowsLibrary(PathBuf),
+    #[error("unknown platform {0:?}: the unit can carry linux64 and win64")]
+    UnknownPlatform(String),
+    #[error("platform {0} is given twice")]
+    DuplicatePlatform(&'static str),
+    #[error("the unit needs a binary for at least one platform (linux64, win64)")]
+    NoPlatform,
     #[error("{path}: {source}")]
     Io { path: PathBuf, source: std::io::Error },
     #[error("writing the zip archive {path}: {source}")]
@@ -55,6 +70,119 @@ pub fn library_next_to_executable() -> Result<PathBuf, PackageError> {
         .max_by_key(|(modified, _)| *modified)
         .map(|(_, p)| p)
         .ok_or_else(|| PackageError::MissingLibrary(candidates[0].clone()))
+}
+
+/// A platform the unit carries a binary for, in FMI 2.0's naming (§2.3 of the standard:
+/// `binaries/<platform>/<modelIdentifier>.<extension>`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Platform {
+    /// 64-bit Linux, `binaries/linux64/crane.so`.
+    Linux64,
+    /// 64-bit Windows, `binaries/win64/crane.dll`.
+    Win64,
+}
+
+impl Platform {
+    /// Every platform, in the order they are written into the archive.
+    pub const ALL: [Platform; 2] = [Platform::Linux64, Platform::Win64];
+
+    /// The folder name under `binaries/`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Platform::Linux64 => "linux64",
+            Platform::Win64 => "win64",
+        }
+    }
+
+    /// The binary's path inside the archive.
+    pub fn archive_path(self) -> String {
+        let extension = match self {
+            Platform::Linux64 => "so",
+            Platform::Win64 => "dll",
+        };
+        format!("binaries/{}/{MODEL_IDENTIFIER}.{extension}", self.name())
+    }
+
+    /// Where the build leaves this platform's binary (see the module docs).
+    pub fn default_binary(self) -> Result<PathBuf, PackageError> {
+        match self {
+            Platform::Linux64 => library_next_to_executable(),
+            Platform::Win64 => {
+                let dll = windows_library();
+                if dll.is_file() { Ok(dll) } else { Err(PackageError::MissingWindowsLibrary(dll)) }
+            }
+        }
+    }
+}
+
+impl std::str::FromStr for Platform {
+    type Err = PackageError;
+
+    fn from_str(s: &str) -> Result<Platform, PackageError> {
+        Platform::ALL
+            .into_iter()
+            .find(|p| p.name() == s.trim())
+            .ok_or_else(|| PackageError::UnknownPlatform(s.to_string()))
+    }
+}
+
+/// Parses a comma-separated platform list such as `linux64,win64`.
+pub fn parse_platforms(list: &str) -> Result<Vec<Platform>, PackageError> {
+    let mut platforms: Vec<Platform> = Vec::new();
+    for item in list.split(',').filter(|i| !i.trim().is_empty()) {
+        let p: Platform = item.parse()?;
+        if platforms.contains(&p) {
+            return Err(PackageError::DuplicatePlatform(p.name()));
+        }
+        platforms.push(p);
+    }
+    if platforms.is_empty() {
+        return Err(PackageError::NoPlatform);
+    }
+    Ok(platforms)
+}
+
+/// The Cargo target directory of the running executable (`target/` for
+/// `target/<profile>/crane` and for a test executable in `target/<profile>/deps/`).
+fn target_dir() -> PathBuf {
+    let exe = std::env::current_exe().unwrap_or_default();
+    let mut dir = exe.parent().unwrap_or(Path::new(".")).to_path_buf();
+    if dir.file_name().is_some_and(|n| n == "deps") {
+        dir.pop();
+    }
+    dir.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("target"))
+}
+
+/// `target/x86_64-pc-windows-gnu/release/crane.dll`: where `tools/build-windows.sh`
+/// (and `cargo build --release --target x86_64-pc-windows-gnu`) leave the Windows cdylib.
+pub fn windows_library() -> PathBuf {
+    target_dir().join("x86_64-pc-windows-gnu").join("release").join(format!("{MODEL_IDENTIFIER}.dll"))
+}
+
+/// The platforms `crane fmu` packages when none are named: linux64 always, and win64 when
+/// its DLL is built and not older than the Linux library. A DLL older than the library was
+/// built from older sources (the build script builds the library first, then the DLL), and
+/// a unit whose two binaries disagree is worse than one without Windows. The second value
+/// says why win64 was left out, for the caller to print.
+pub fn default_platforms(linux: &Path) -> (Vec<Platform>, Option<String>) {
+    let dll = windows_library();
+    let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
+    match (modified(&dll), modified(linux)) {
+        (None, _) => (
+            vec![Platform::Linux64],
+            Some(format!("win64 left out: {} is not built (bash tools/build-windows.sh)", dll.display())),
+        ),
+        (Some(d), Some(l)) if d < l => (
+            vec![Platform::Linux64],
+            Some(format!(
+                "win64 left out: {} is older than {}; rebuild it with bash tools/build-windows.sh, \
+                 or name it with --platforms linux64,win64",
+                dll.display(),
+                linux.display()
+            )),
+        ),
+        _ => (vec![Platform::Linux64, Platform::Win64], None),
+    }
 }
 
 /// Where `crane fmu` writes by default: `target/fmu/crane.fmu` beside `target/<profile>/`.
@@ -176,16 +304,35 @@ pub const SCRIPTS: &[(&str, &str)] = &[
     ("wall_force.rhai", include_str!("../scripts/wall_force.rhai")),
 ];
 
-/// Writes `crane.fmu` to `out` with `library` (a built `libcrane.so`) as its binary.
+/// Writes `crane.fmu` to `out` with `library` (a built `libcrane.so`) as its only binary.
 pub fn write_fmu(out: &Path, library: &Path) -> Result<(), PackageError> {
-    if !library.is_file() {
-        return Err(PackageError::MissingLibrary(library.to_path_buf()));
+    write_fmu_for(out, &[(Platform::Linux64, library.to_path_buf())])
+}
+
+/// Writes `crane.fmu` to `out` with one binary per platform (each given as the built file).
+pub fn write_fmu_for(out: &Path, binaries: &[(Platform, PathBuf)]) -> Result<(), PackageError> {
+    if binaries.is_empty() {
+        return Err(PackageError::NoPlatform);
+    }
+    for (i, (platform, path)) in binaries.iter().enumerate() {
+        if binaries[..i].iter().any(|(p, _)| p == platform) {
+            return Err(PackageError::DuplicatePlatform(platform.name()));
+        }
+        if !path.is_file() {
+            return Err(match platform {
+                Platform::Linux64 => PackageError::MissingLibrary(path.clone()),
+                Platform::Win64 => PackageError::MissingWindowsLibrary(path.clone()),
+            });
+        }
     }
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |source| PackageError::Io { path, source }
     };
-    let binary = std::fs::read(library).map_err(io(library))?;
+    let mut files = Vec::with_capacity(binaries.len());
+    for (platform, path) in binaries {
+        files.push((platform.archive_path(), std::fs::read(path).map_err(io(path))?));
+    }
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(io(dir))?;
     }
@@ -195,18 +342,21 @@ pub fn write_fmu(out: &Path, library: &Path) -> Result<(), PackageError> {
     let text =
         SimpleFileOptions::default().compression_method(CompressionMethod::Deflated).unix_permissions(0o644);
     let exec = text.unix_permissions(0o755);
-    let so_name = format!("binaries/linux64/{MODEL_IDENTIFIER}.so");
     let readme = resources_readme();
     let doc = documentation_html();
     let scripts: Vec<(String, &[u8], SimpleFileOptions)> =
         SCRIPTS.iter().map(|(name, body)| (format!("resources/{name}"), body.as_bytes(), text)).collect();
-    let entries: [(&str, &[u8], SimpleFileOptions); 4] = [
-        ("modelDescription.xml", description::model_description().as_bytes(), text),
-        (&so_name, &binary, exec),
+    let head = [("modelDescription.xml", description::model_description().as_bytes(), text)];
+    let binaries = files.iter().map(|(name, data)| (name.as_str(), data.as_slice(), exec));
+    let rest: [(&str, &[u8], SimpleFileOptions); 2] = [
         ("resources/README.txt", readme.as_bytes(), text),
         ("documentation/index.html", doc.as_bytes(), text),
     ];
-    let entries = entries.into_iter().chain(scripts.iter().map(|(n, d, o)| (n.as_str(), *d, *o)));
+    let entries = head
+        .into_iter()
+        .chain(binaries)
+        .chain(rest)
+        .chain(scripts.iter().map(|(n, d, o)| (n.as_str(), *d, *o)));
     for (name, data, options) in entries {
         zip.start_file(name, options).map_err(zerr)?;
         zip.write_all(data).map_err(io(out))?;
@@ -230,5 +380,78 @@ mod script_list_tests {
         on_disk.sort();
         let shipped: Vec<String> = SCRIPTS.iter().map(|(n, _)| n.to_string()).collect();
         assert_eq!(shipped, on_disk, "src/package.rs SCRIPTS must list every scripts/*.rhai");
+    }
+}
+
+#[cfg(test)]
+mod platform_tests {
+    use super::*;
+
+    #[test]
+    fn platform_list_parses_and_rejects_unknown_duplicate_and_empty() {
+        assert_eq!(parse_platforms("linux64,win64").unwrap(), vec![Platform::Linux64, Platform::Win64]);
+        assert_eq!(parse_platforms(" win64 ").unwrap(), vec![Platform::Win64]);
+        let unknown = parse_platforms("linux64,darwin64").unwrap_err().to_string();
+        assert!(unknown.contains("\"darwin64\"") && unknown.contains("linux64 and win64"), "{unknown}");
+        assert!(matches!(parse_platforms("win64,win64"), Err(PackageError::DuplicatePlatform("win64"))));
+        assert!(matches!(parse_platforms(""), Err(PackageError::NoPlatform)));
+        assert!(matches!(parse_platforms(",,"), Err(PackageError::NoPlatform)));
+    }
+
+    #[test]
+    fn archive_paths_follow_fmi2_platform_folders() {
+        assert_eq!(Platform::Linux64.archive_path(), "binaries/linux64/crane.so");
+        assert_eq!(Platform::Win64.archive_path(), "binaries/win64/crane.dll");
+    }
+
+    /// A temporary directory of this test process, removed on drop.
+    struct TempDir(PathBuf);
+    impl TempDir {
+        fn new(name: &str) -> TempDir {
+            let dir = std::env::temp_dir().join(format!("crane-package-{name}-{}", std::process::id()));
+            std::fs::create_dir_all(&dir).unwrap();
+            TempDir(dir)
+        }
+    }
+    impl Drop for TempDir {
+        fn drop(&mut self) {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+
+    #[test]
+    fn both_binaries_land_in_their_platform_folders_byte_for_byte() {
+        let tmp = TempDir::new("two");
+        let (so, dll) = (tmp.0.join("libcrane.so"), tmp.0.join("crane.dll"));
+        std::fs::write(&so, b"\x7fELF linux").unwrap();
+        std::fs::write(&dll, b"MZ windows").unwrap();
+        let out = tmp.0.join("crane.fmu");
+        write_fmu_for(&out, &[(Platform::Linux64, so), (Platform::Win64, dll)]).unwrap();
+        let mut zip = zip::ZipArchive::new(File::open(&out).unwrap()).unwrap();
+        let mut read = |name: &str| {
+            let mut data = Vec::new();
+            std::io::Read::read_to_end(&mut zip.by_name(name).unwrap(), &mut data).unwrap();
+            data
+        };
+        assert_eq!(read("binaries/linux64/crane.so"), b"\x7fELF linux");
+        assert_eq!(read("binaries/win64/crane.dll"), b"MZ windows");
+        assert!(!read("modelDescription.xml").is_empty());
+    }
+
+    #[test]
+    fn a_missing_or_repeated_binary_is_an_error_naming_it() {
+        let tmp = TempDir::new("missing");
+        let so = tmp.0.join("libcrane.so");
+        std::fs::write(&so, b"so").unwrap();
+        let out = tmp.0.join("crane.fmu");
+        let missing = tmp.0.join("nowhere/crane.dll");
+        let err = write_fmu_for(&out, &[(Platform::Linux64, so.clone()), (Platform::Win64, missing.clone())])
+            .unwrap_err();
+        assert!(matches!(&err, PackageError::MissingWindowsLibrary(p) if *p == missing), "{err}");
+        assert!(err.to_string().contains("tools/build-windows.sh"), "{err}");
+        let twice = write_fmu_for(&out, &[(Platform::Linux64, so.clone()), (Platform::Linux64, so)]);
+        assert!(matches!(twice, Err(PackageError::DuplicatePlatform("linux64"))));
+        assert!(matches!(write_fmu_for(&out, &[]), Err(PackageError::NoPlatform)));
+        assert!(!out.exists(), "nothing is written when an input is wrong");
     }
 }

@@ -5,7 +5,7 @@
 //!   (step length, amplitudes, T, Ψ) as a table or JSON.
 //! - `crane simulate [options] [--csv FILE] [--plot FILE]`: one move, its
 //!   metrics, the sampled response as CSV and the four-panel plot.
-//! - `crane fmu [--out PATH] [--write-xml]`: packages `crane.fmu` (default
+//! - `crane fmu [--out PATH] [--write-xml] [--platforms linux64,win64]`: packages `crane.fmu` (default
 //!   `target/fmu/crane.fmu`) from the `libcrane.so` that `cargo build --release`
 //!   left next to this executable; `--write-xml` also rewrites the committed
 //!   `modelDescription/modelDescription.xml` from the variable table.
@@ -248,6 +248,17 @@ struct FmuArgs {
     /// Also rewrite modelDescription/modelDescription.xml (the committed copy) from the table.
     #[arg(long)]
     write_xml: bool,
+    /// Platforms to carry binaries for, comma-separated: linux64, win64. Each named one must be
+    /// built. [default: linux64, and win64 when target/x86_64-pc-windows-gnu/release/crane.dll
+    /// is built and not older than the Linux library]
+    #[arg(long)]
+    platforms: Option<String>,
+    /// The Linux binary [default: the libcrane.so Cargo built next to this executable].
+    #[arg(long)]
+    linux64_binary: Option<PathBuf>,
+    /// The Windows binary [default: target/x86_64-pc-windows-gnu/release/crane.dll].
+    #[arg(long)]
+    win64_binary: Option<PathBuf>,
 }
 
 fn fmu(args: FmuArgs) -> Result<(), String> {
@@ -257,9 +268,30 @@ fn fmu(args: FmuArgs) -> Result<(), String> {
             .map_err(|e| format!("{}: {e}", path.display()))?;
         eprintln!("wrote {}", path.display());
     }
-    let library = crane::package::library_next_to_executable().map_err(|e| e.to_string())?;
+    use crane::package::Platform;
+    let binary = |platform: Platform| -> Result<PathBuf, String> {
+        let given = match platform {
+            Platform::Linux64 => args.linux64_binary.clone(),
+            Platform::Win64 => args.win64_binary.clone(),
+        };
+        given.map_or_else(|| platform.default_binary().map_err(|e| e.to_string()), Ok)
+    };
+    let platforms = match &args.platforms {
+        Some(list) => crane::package::parse_platforms(list).map_err(|e| e.to_string())?,
+        None if args.win64_binary.is_some() => vec![Platform::Linux64, Platform::Win64],
+        None => {
+            let (platforms, note) = crane::package::default_platforms(&binary(Platform::Linux64)?);
+            if let Some(note) = note {
+                eprintln!("{note}");
+            }
+            platforms
+        }
+    };
+    let binaries = platforms.iter().map(|&p| Ok((p, binary(p)?))).collect::<Result<Vec<_>, String>>()?;
     let out = args.out.unwrap_or_else(crane::package::default_output);
-    crane::package::write_fmu(&out, &library).map_err(|e| e.to_string())?;
+    crane::package::write_fmu_for(&out, &binaries).map_err(|e| e.to_string())?;
+    let names: Vec<&str> = platforms.iter().map(|p| p.name()).collect();
+    eprintln!("packaged binaries for {}", names.join(", "));
     println!("{}", out.display());
     Ok(())
 }
