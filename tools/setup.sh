@@ -3,7 +3,9 @@
 # with a Rust toolchain, builds the release library and packages the unit:
 #   - libclang-dev (the `fmi` crate's bindgen, used by the Rust import test)
 #   - .venv with pinned FMPy, fmu-manipulation-toolbox and pytest
-#   - target/fmu/crane.fmu
+#   - target/fmu/crane.fmu, carrying the binaries of the platforms in CRANE_PLATFORMS
+#     (default linux64,win64; CRANE_PLATFORMS=linux64 builds no Windows part and needs
+#     neither MinGW nor wine)
 # Safe to run again: each step is skipped when already done.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,4 +25,14 @@ fi
 
 echo "==> building the release library and packaging target/fmu/crane.fmu"
 cargo build --release --locked
-cargo run --release --locked --quiet --bin crane -- fmu --out target/fmu/crane.fmu
+
+# ---- win64: binaries/win64/crane.dll (tools/build-windows.sh installs MinGW-w64, wine64 and,
+# without rustup's Windows target, Debian's Rust; it is built after the Linux library, so
+# `crane fmu` sees it as current) ----
+CRANE_PLATFORMS="${CRANE_PLATFORMS:-linux64,win64}"
+case ",$CRANE_PLATFORMS," in
+  *,win64,*) bash tools/build-windows.sh ;;
+esac
+# ---- end win64 ----
+
+cargo run --release --locked --quiet --bin crane -- fmu --platforms "$CRANE_PLATFORMS" --out target/fmu/crane.fmu

@@ -1,0 +1,224 @@
+"""The unit's two binaries, binaries/linux64/crane.so and binaries/win64/crane.dll, driven by
+the project's C importer (tests/c/importer.c): compiled with gcc against the .so, and with
+x86_64-w64-mingw32-gcc and run under wine64 against the DLL.
+
+- the DLL imports only Windows system DLLs (no MinGW runtime to ship) and exports the same
+  fmi2 functions as the .so;
+- each binary reproduces every SPEC §7 row (Tables 2 and 3), fails a bad parameter with
+  fmi2Error and a logged message without taking the process down, restores a saved or
+  serialized state bit for bit, and runs 10^5 steps;
+- every value the importer reads agrees between Linux and Windows to 1e-12 relative.
+
+Under wine the importer finds a test-only stand-in for bcryptprimitives.dll beside it
+(tests/c/bcryptprimitives.c: wine 8 lacks ProcessPrng, which Rust's std imports on
+Windows 10+); the unit never carries it. Wine runs in a prefix of its own per test session.
+
+These tests need the unit built with its win64 binary (`bash tools/setup.sh`). With
+CRANE_PLATFORMS=linux64 (a build without the Windows part) they are skipped.
+"""
+
+import math
+import os
+import pathlib
+import re
+import shutil
+import subprocess
+import tempfile
+
+import fmpy
+import pytest
+from spec_tables import AMPLITUDE_TOL, PSI_REL_TOL, T_TOL, TABLE2, TABLE3
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+C_DIR = ROOT / "tests" / "c"
+FMI_HEADERS = pathlib.Path(fmpy.__file__).parent / "c-code"
+WINE = "/usr/lib/wine/wine64"
+AGREE_REL = 1e-12
+TIMEOUT = 900  # s: catches a hang; a run takes seconds
+D = 0.6  # m, Table 1's travel distance
+H = 0.5  # m, Table 1's container height (the bad parameter is h above it)
+FMI2_ERROR = 3
+
+# What a Windows 10 system provides; anything else (libgcc_s_seh-1.dll, libwinpthread-1.dll,
+# libstdc++-6.dll, ...) would have to ship with the unit.
+SYSTEM_DLLS = {"kernel32.dll", "ntdll.dll", "bcryptprimitives.dll", "advapi32.dll", "userenv.dll",
+               "ws2_32.dll", "msvcrt.dll", "ucrtbase.dll", "bcrypt.dll", "user32.dll", "shell32.dll",
+               "ole32.dll", "oleaut32.dll", "secur32.dll", "crypt32.dll", "dbghelp.dll"}
+
+pytestmark = pytest.mark.skipif(
+    "win64" not in os.environ.get("CRANE_PLATFORMS", "linux64,win64").split(","),
+    reason="CRANE_PLATFORMS excludes win64: the unit was built without its Windows binary",
+)
+
+
+def run(cmd, **kw):
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=TIMEOUT, **kw)
+    assert done.returncode == 0, f"{cmd[0]} exited with {done.returncode}:\n{done.stdout}\n{done.stderr}"
+    return done
+
+
+def win_path(p):
+    """wine maps the Unix root to drive Z:."""
+    return "Z:" + str(p).replace("/", "\\")
+
+
+@pytest.fixture(scope="session")
+def binaries(unzipped):
+    so = pathlib.Path(unzipped) / "binaries" / "linux64" / "crane.so"
+    dll = pathlib.Path(unzipped) / "binaries" / "win64" / "crane.dll"
+    assert so.is_file(), "the unit has no binaries/linux64/crane.so"
+    assert dll.is_file(), ("the unit has no binaries/win64/crane.dll: build it with `bash tools/setup.sh` "
+                           "(or set CRANE_PLATFORMS=linux64 to test a unit without it)")
+    return {"linux": so, "windows": dll}
+
+
+@pytest.fixture(scope="session")
+def work():
+    d = pathlib.Path(tempfile.mkdtemp(prefix="crane_windows_"))
+    yield d
+    prefix = d / "wineprefix"
+    if prefix.is_dir():  # ends the wineserver of this session's prefix only
+        subprocess.run(["wineserver", "-k"], env={**os.environ, "WINEPREFIX": str(prefix)},
+                       capture_output=True, timeout=60)
+    shutil.rmtree(d, ignore_errors=True)
+
+
+def compile_importers(work):
+    flags = ["-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", "-O2", f"-I{FMI_HEADERS}"]
+    src = str(C_DIR / "importer.c")
+    native = work / "importer"
+    run(["gcc", *flags, src, "-o", str(native), "-ldl", "-lm"])
+    win = work / "win"
+    win.mkdir()
+    exe = win / "importer.exe"
+    run(["x86_64-w64-mingw32-gcc", *flags, src, "-o", str(exe)])
+    run(["x86_64-w64-mingw32-gcc", "-shared", "-O2", "-Wall", "-Wextra", "-Werror",
+         "-o", str(win / "bcryptprimitives.dll"), str(C_DIR / "bcryptprimitives.c"),
+         str(C_DIR / "bcryptprimitives.def"), "-ladvapi32"])
+    return native, exe
+
+
+def parse(path):
+    values = {}
+    for line in pathlib.Path(path).read_text().splitlines():
+        key, value = line.rsplit(" ", 1)
+        values[key] = float(value)
+    return values
+
+
+@pytest.fixture(scope="session")
+def results(binaries, unzipped, work):
+    """The importer's values from both platforms: {"linux": {key: value}, "windows": {...}}."""
+    native, exe = compile_importers(work)
+    md = pathlib.Path(unzipped) / "modelDescription.xml"
+    resources = pathlib.Path(unzipped) / "resources"
+    run([str(native), str(binaries["linux"]), str(md), resources.as_uri(), str(work / "linux.txt")])
+    env = {**os.environ, "WINEPREFIX": str(work / "wineprefix"), "WINEDEBUG": "-all",
+           # the stand-in beside the importer, not wine's builtin; no Mono/Gecko install dialogs
+           "WINEDLLOVERRIDES": "bcryptprimitives=n,b;mscoree=;mshtml=", "DISPLAY": ""}
+    run([WINE, str(exe), win_path(binaries["windows"]), win_path(md),
+         "file:///" + win_path(resources).replace("\\", "/"), win_path(work / "windows.txt")],
+        env=env, cwd=str(exe.parent))
+    return {"linux": parse(work / "linux.txt"), "windows": parse(work / "windows.txt")}
+
+
+def objdump(dll):
+    return run(["x86_64-w64-mingw32-objdump", "-p", str(dll)]).stdout
+
+
+def test_dll_imports_only_windows_system_dlls(binaries):
+    text = objdump(binaries["windows"])
+    imports = [m.lower() for m in re.findall(r"DLL Name: (\S+)", text)]
+    assert "kernel32.dll" in imports, f"no import table read from objdump -p:\n{text[:2000]}"
+    foreign = [d for d in imports if d not in SYSTEM_DLLS and not d.startswith("api-ms-win-")]
+    assert foreign == [], f"crane.dll needs DLLs a Windows system lacks: {foreign} (all: {imports})"
+    print("crane.dll imports:", ", ".join(imports))
+
+
+def test_dll_exports_the_same_fmi2_functions_as_the_so(binaries):
+    text = objdump(binaries["windows"])
+    start = text.index("[Ordinal/Name Pointer] Table")
+    dll = set(re.findall(r"\]\s+(fmi2\w+)", text[start:]))
+    nm = run(["nm", "-D", "--defined-only", str(binaries["linux"])]).stdout
+    so = set(re.findall(r"\sT\s+(fmi2\w+)", nm))
+    assert len(so) == 34, f"the FMI 2.0 standard has 34 functions, the .so exports {len(so)}"
+    assert dll == so, f"only in the .so: {so - dll}; only in the DLL: {dll - so}"
+
+
+def test_linux_and_windows_agree_on_every_value(results):
+    lin, win = results["linux"], results["windows"]
+    assert lin.keys() == win.keys()
+    assert lin["done"] == win["done"] == 1
+    worst_key, worst = None, 0.0
+    disagree = []
+    for key, a in lin.items():
+        b = win[key]
+        scale = max(abs(a), abs(b))
+        rel = 0.0 if a == b else abs(a - b) / scale
+        if rel > worst:
+            worst_key, worst = key, rel
+        if rel > AGREE_REL:
+            disagree.append(f"{key}: linux {a!r}, windows {b!r} (rel {rel:.3g})")
+    print(f"{len(lin)} values; largest relative difference {worst:.3g} ({worst_key})")
+    assert disagree == [], "\n".join(disagree)
+
+
+ROWS = [("table2", f"dtau{dtau:.2f}", row) for row in TABLE2 for dtau in [row[1]]] + \
+       [("table3", f"h{row[0]:g}", row) for row in TABLE3]
+
+
+@pytest.mark.parametrize("platform", ["linux", "windows"])
+@pytest.mark.parametrize("table,name,row", ROWS, ids=[f"{t}-{n}" for t, n, _ in ROWS])
+def test_spec_row(results, platform, table, name, row):
+    v = results[platform]
+    p = f"{table}.{name}."
+    h, dtau, smallest, amps, psi, t_total = row
+    assert v[p + "steps"] == 5, "m = 2n + 3 steps for n = 1"
+    assert v[p + "dtau_used"] == pytest.approx(dtau, abs=1e-12)
+    for k, want in enumerate(amps, start=1):
+        assert v[p + f"A[{k}]"] == pytest.approx(want, abs=AMPLITUDE_TOL), f"A[{k}]"
+    assert v[p + "t_a"] == pytest.approx(5 * dtau, abs=1e-12)
+    assert v[p + "T"] == pytest.approx(t_total, abs=T_TOL)
+    assert v[p + "psi"] == pytest.approx(psi, rel=PSI_REL_TOL)
+    # rest-to-rest: at x = d, at rest, with the command over, once T has passed
+    assert v[p + "x"] == pytest.approx(D, abs=1e-9)
+    assert v[p + "v"] == pytest.approx(0.0, abs=1e-9)
+    assert v[p + "u_acc"] == 0.0
+    # the swing mode lies below the sloshing mode
+    assert 0 < v[p + "omega_n[1]"] < v[p + "omega_n[2]"]
+
+
+@pytest.mark.parametrize("platform", ["linux", "windows"])
+def test_bad_parameter_is_an_error_with_a_message_and_the_process_goes_on(results, platform):
+    v = results[platform]
+    assert v["bad.exit_status"] == FMI2_ERROR, f"h = 0.6 > H = {H}: fmi2ExitInitializationMode fails"
+    assert v["bad.log_count"] >= 1, "the logger callback received the reason"
+    assert v["bad.log_names_h"] == 1, "the message names the parameter and its value (h = 0.6)"
+    assert v["bad.step_status"] == FMI2_ERROR, "the failed instance refuses to step"
+    assert v["bad.alive"] == 1 and v["done"] == 1, "the importer ran on after the failure"
+
+
+@pytest.mark.parametrize("platform", ["linux", "windows"])
+def test_restored_state_continues_bit_for_bit(results, platform):
+    v = results[platform]
+    assert v["state.set_mismatches"] == 0, "fmi2SetFMUstate: the 600 steps after it repeat bit for bit"
+    assert v["state.deserialized_mismatches"] == 0, "fmi2DeSerializeFMUstate: the same"
+    # the recorded window (0.8 s to 1.4 s) lies inside the move: the jib is under way
+    assert 0 < v["state.end.x"] < D and v["state.end.v"] > 0
+
+
+@pytest.mark.parametrize("platform", ["linux", "windows"])
+def test_hundred_thousand_steps(results, platform):
+    v = results[platform]
+    assert v["long.steps"] == 1e5
+    for key, value in v.items():
+        if key.startswith("long."):
+            assert math.isfinite(value), key
+    # the move ended at t = T < 5 s: the jib rests at d with no command
+    assert v["long.end.x"] == pytest.approx(D, abs=1e-9)
+    assert v["long.end.v"] == pytest.approx(0.0, abs=1e-9)
+    assert v["long.end.u_acc"] == 0.0
+    # Ψ covers [0, t_a] only, so it no longer changes after t = 5 s
+    assert v["long.end.psi"] == v["long.t5000.psi"]
+    # the free response after the move is damped: its vibration amplitude (eq. 15) decays
+    assert v["long.end.vib_amp"] < v["long.t5000.vib_amp"]
