@@ -3,6 +3,7 @@
 //! ```text
 //! modelDescription.xml            generated from src/fmi/variables.rs
 //! binaries/linux64/crane.so       the cdylib libcrane.so, renamed to the modelIdentifier
+//! binaries/win64/crane.dll        the same cdylib built for x86_64-pc-windows-gnu (optional)
 //! resources/README.txt            the commands and every variable, from the table
 //! resources/*.rhai                the maneuver scripts (not the studies)
 //! documentation/index.html        the same as tables, and the paper
@@ -11,8 +12,11 @@
 //! Paths in the archive use forward slashes. Each platform's binary is given
 //! ([`Binary`]); the Linux one is by default the portable build
 //! ([`portable_linux_library`]: `--lib --no-default-features` for glibc 2.28,
-//! built by tools/setup.sh). Packaging refuses a binary that does not carry
-//! the GUID of this modelDescription (a stale build).
+//! built by tools/setup.sh); the Windows one is what `tools/build-windows.sh`
+//! left in `target/x86_64-pc-windows-gnu/release/crane.dll` ([`windows_library`]).
+//! Both are built from the same sources, so one `modelDescription.xml` describes
+//! both; packaging refuses a binary that does not carry the GUID of this
+//! modelDescription (a stale build).
 
 use crate::fmi::description::{self, MODEL_IDENTIFIER, escape, real_text};
 use crate::fmi::logger::Category;
@@ -31,7 +35,7 @@ pub enum PackageError {
     #[error(
         "the FMU binary {0} does not exist: build it first with `bash tools/setup.sh` (the portable \
          Linux library: cargo zigbuild --release --locked --lib --no-default-features --target \
-         x86_64-unknown-linux-gnu.2.28) or give its path with --linux-so"
+         x86_64-unknown-linux-gnu.2.28) or give its path with --linux64-binary"
     )]
     MissingLibrary(PathBuf),
     #[error(
@@ -39,6 +43,17 @@ pub enum PackageError {
          rebuild it (bash tools/setup.sh) and package again"
     )]
     StaleLibrary { path: PathBuf, guid: String },
+    #[error(
+        "the win64 binary {0} does not exist: build it first with `bash tools/build-windows.sh`, \
+         or package without it (`--platforms linux64`)"
+    )]
+    MissingWindowsLibrary(PathBuf),
+    #[error("unknown platform {0:?}: the unit can carry linux64 and win64")]
+    UnknownPlatform(String),
+    #[error("platform {0} is given twice")]
+    DuplicatePlatform(&'static str),
+    #[error("the unit needs a binary for at least one platform (linux64, win64)")]
+    NoPlatform,
     #[error("{path}: {source}")]
     Io { path: PathBuf, source: std::io::Error },
     #[error("writing the zip archive {path}: {source}")]
@@ -48,18 +63,24 @@ pub enum PackageError {
 /// File name of the cdylib Cargo builds.
 pub const LIBRARY_FILE: &str = "libcrane.so";
 
-/// The platforms a unit can carry a binary for (`binaries/<dir>/crane.<ext>`).
+/// The platforms a unit can carry a binary for (`binaries/<name>/crane.<ext>`, FMI 2.0 §2.3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Platform {
-    /// x86_64 Linux, glibc 2.28 or newer.
+    /// x86_64 Linux, glibc 2.28 or newer: `binaries/linux64/crane.so`.
     Linux64,
+    /// 64-bit Windows: `binaries/win64/crane.dll`.
+    Win64,
 }
 
 impl Platform {
-    /// The platform's folder under `binaries/` (FMI 2.0 §2.3).
-    pub fn dir(self) -> &'static str {
+    /// Every platform, in the order they are written into the archive.
+    pub const ALL: [Platform; 2] = [Platform::Linux64, Platform::Win64];
+
+    /// The platform's folder under `binaries/`.
+    pub fn name(self) -> &'static str {
         match self {
             Platform::Linux64 => "linux64",
+            Platform::Win64 => "win64",
         }
     }
 
@@ -67,12 +88,93 @@ impl Platform {
     pub fn extension(self) -> &'static str {
         match self {
             Platform::Linux64 => "so",
+            Platform::Win64 => "dll",
         }
     }
 
     /// The binary's path in the archive.
     pub fn archive_path(self) -> String {
-        format!("binaries/{}/{MODEL_IDENTIFIER}.{}", self.dir(), self.extension())
+        format!("binaries/{}/{MODEL_IDENTIFIER}.{}", self.name(), self.extension())
+    }
+
+    /// Where the build leaves this platform's binary (see the module docs).
+    pub fn default_binary(self) -> Result<PathBuf, PackageError> {
+        match self {
+            Platform::Linux64 => portable_linux_library(),
+            Platform::Win64 => {
+                let dll = windows_library();
+                if dll.is_file() { Ok(dll) } else { Err(PackageError::MissingWindowsLibrary(dll)) }
+            }
+        }
+    }
+}
+
+impl std::str::FromStr for Platform {
+    type Err = PackageError;
+
+    fn from_str(s: &str) -> Result<Platform, PackageError> {
+        Platform::ALL
+            .into_iter()
+            .find(|p| p.name() == s.trim())
+            .ok_or_else(|| PackageError::UnknownPlatform(s.to_string()))
+    }
+}
+
+/// Parses a comma-separated platform list such as `linux64,win64`.
+pub fn parse_platforms(list: &str) -> Result<Vec<Platform>, PackageError> {
+    let mut platforms: Vec<Platform> = Vec::new();
+    for item in list.split(',').filter(|i| !i.trim().is_empty()) {
+        let p: Platform = item.parse()?;
+        if platforms.contains(&p) {
+            return Err(PackageError::DuplicatePlatform(p.name()));
+        }
+        platforms.push(p);
+    }
+    if platforms.is_empty() {
+        return Err(PackageError::NoPlatform);
+    }
+    Ok(platforms)
+}
+
+/// The Cargo target directory of the running executable (`target/` for
+/// `target/<profile>/crane` and for a test executable in `target/<profile>/deps/`).
+fn target_dir() -> PathBuf {
+    let exe = std::env::current_exe().unwrap_or_default();
+    let mut dir = exe.parent().unwrap_or(Path::new(".")).to_path_buf();
+    if dir.file_name().is_some_and(|n| n == "deps") {
+        dir.pop();
+    }
+    dir.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("target"))
+}
+
+/// `target/x86_64-pc-windows-gnu/release/crane.dll`: where `tools/build-windows.sh`
+/// leaves the Windows cdylib.
+pub fn windows_library() -> PathBuf {
+    target_dir().join("x86_64-pc-windows-gnu").join("release").join(format!("{MODEL_IDENTIFIER}.dll"))
+}
+
+/// The platforms `crane fmu` packages when none are named: linux64 always, and win64 when
+/// its DLL is built and not older than the Linux library (the build script builds the
+/// library first, then the DLL; an older DLL was built from older sources). The second value
+/// says why win64 was left out, for the caller to print.
+pub fn default_platforms(linux: &Path) -> (Vec<Platform>, Option<String>) {
+    let dll = windows_library();
+    let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
+    match (modified(&dll), modified(linux)) {
+        (None, _) => (
+            vec![Platform::Linux64],
+            Some(format!("win64 left out: {} is not built (bash tools/build-windows.sh)", dll.display())),
+        ),
+        (Some(d), Some(l)) if d < l => (
+            vec![Platform::Linux64],
+            Some(format!(
+                "win64 left out: {} is older than {}; rebuild it with bash tools/build-windows.sh, \
+                 or name it with --platforms linux64,win64",
+                dll.display(),
+                linux.display()
+            )),
+        ),
+        _ => (vec![Platform::Linux64, Platform::Win64], None),
     }
 }
 
@@ -343,11 +445,20 @@ pub fn write_fmu(out: &Path, binaries: &[Binary]) -> Result<(), PackageError> {
         let path = path.to_path_buf();
         move |source| PackageError::Io { path, source }
     };
+    if binaries.is_empty() {
+        return Err(PackageError::NoPlatform);
+    }
     let guid = description::guid();
     let mut libraries = Vec::with_capacity(binaries.len());
-    for b in binaries {
+    for (i, b) in binaries.iter().enumerate() {
+        if binaries[..i].iter().any(|o| o.platform == b.platform) {
+            return Err(PackageError::DuplicatePlatform(b.platform.name()));
+        }
         if !b.path.is_file() {
-            return Err(PackageError::MissingLibrary(b.path.clone()));
+            return Err(match b.platform {
+                Platform::Linux64 => PackageError::MissingLibrary(b.path.clone()),
+                Platform::Win64 => PackageError::MissingWindowsLibrary(b.path.clone()),
+            });
         }
         let bytes = std::fs::read(&b.path).map_err(io(&b.path))?;
         if !bytes.windows(guid.len()).any(|w| w == guid.as_bytes()) {
@@ -454,6 +565,69 @@ mod tests {
         let err = write_fmu(&out, &[Binary { platform: Platform::Linux64, path: dir.join("none.so") }])
             .unwrap_err();
         assert!(matches!(err, PackageError::MissingLibrary(_)), "{err}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn platform_list_parses_and_rejects_unknown_duplicate_and_empty() {
+        assert_eq!(parse_platforms("linux64,win64").unwrap(), vec![Platform::Linux64, Platform::Win64]);
+        assert_eq!(parse_platforms(" win64 ").unwrap(), vec![Platform::Win64]);
+        let unknown = parse_platforms("linux64,darwin64").unwrap_err().to_string();
+        assert!(unknown.contains("\"darwin64\"") && unknown.contains("linux64 and win64"), "{unknown}");
+        assert!(matches!(parse_platforms("win64,win64"), Err(PackageError::DuplicatePlatform("win64"))));
+        assert!(matches!(parse_platforms(""), Err(PackageError::NoPlatform)));
+        assert!(matches!(parse_platforms(",,"), Err(PackageError::NoPlatform)));
+    }
+
+    #[test]
+    fn archive_paths_follow_fmi2_platform_folders() {
+        assert_eq!(Platform::Linux64.archive_path(), "binaries/linux64/crane.so");
+        assert_eq!(Platform::Win64.archive_path(), "binaries/win64/crane.dll");
+    }
+
+    #[test]
+    fn both_binaries_land_in_their_platform_folders_byte_for_byte() {
+        let dir = std::env::temp_dir().join(format!("crane-package-two-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let guid = description::guid();
+        let (so, dll) = (dir.join("libcrane.so"), dir.join("crane.dll"));
+        std::fs::write(&so, format!("\x7fELF linux {guid}")).unwrap();
+        std::fs::write(&dll, format!("MZ windows {guid}")).unwrap();
+        let out = dir.join("crane.fmu");
+        let binaries = [
+            Binary { platform: Platform::Linux64, path: so },
+            Binary { platform: Platform::Win64, path: dll },
+        ];
+        write_fmu(&out, &binaries).unwrap();
+        let mut zip = zip::ZipArchive::new(File::open(&out).unwrap()).unwrap();
+        let mut read = |name: &str| {
+            let mut data = Vec::new();
+            std::io::Read::read_to_end(&mut zip.by_name(name).unwrap(), &mut data).unwrap();
+            data
+        };
+        assert_eq!(read("binaries/linux64/crane.so"), format!("\x7fELF linux {guid}").as_bytes());
+        assert_eq!(read("binaries/win64/crane.dll"), format!("MZ windows {guid}").as_bytes());
+        assert!(!read("modelDescription.xml").is_empty());
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_missing_or_repeated_binary_is_an_error_naming_it() {
+        let dir = std::env::temp_dir().join(format!("crane-package-missing-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let so = dir.join("libcrane.so");
+        std::fs::write(&so, description::guid()).unwrap();
+        let out = dir.join("crane.fmu");
+        let missing = dir.join("nowhere/crane.dll");
+        let linux = Binary { platform: Platform::Linux64, path: so };
+        let err = write_fmu(&out, &[linux.clone(), Binary { platform: Platform::Win64, path: missing.clone() }])
+            .unwrap_err();
+        assert!(matches!(&err, PackageError::MissingWindowsLibrary(p) if *p == missing), "{err}");
+        assert!(err.to_string().contains("tools/build-windows.sh"), "{err}");
+        let twice = write_fmu(&out, &[linux.clone(), linux]);
+        assert!(matches!(twice, Err(PackageError::DuplicatePlatform("linux64"))));
+        assert!(matches!(write_fmu(&out, &[]), Err(PackageError::NoPlatform)));
+        assert!(!out.exists(), "nothing is written when an input is wrong");
         std::fs::remove_dir_all(&dir).ok();
     }
 }

@@ -7,7 +7,9 @@
 #     brings zig: the unit's library is linked against glibc 2.28)
 #   - the portable unit library target/x86_64-unknown-linux-gnu/release/libcrane.so
 #     (`--lib --no-default-features`: no plots, studies or threads in the unit)
-#   - target/fmu/crane.fmu
+#   - target/fmu/crane.fmu, carrying the binaries of the platforms in CRANE_PLATFORMS
+#     (default linux64,win64; CRANE_PLATFORMS=linux64 builds no Windows part and needs
+#     neither MinGW nor wine)
 # Safe to run again: each step is skipped when already done.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -32,6 +34,16 @@ cargo build --release --locked
 # cargo-zigbuild finds zig through the venv's python-zig (package ziglang)
 PATH="$PWD/.venv/bin:$PATH" cargo zigbuild --release --locked --lib --no-default-features \
   --target x86_64-unknown-linux-gnu.2.28
-echo "==> packaging target/fmu/crane.fmu"
-cargo run --release --locked --quiet --bin crane -- fmu --out target/fmu/crane.fmu \
-  --linux-so target/x86_64-unknown-linux-gnu/release/libcrane.so
+
+# ---- win64: binaries/win64/crane.dll (tools/build-windows.sh installs MinGW-w64, wine64 and,
+# without rustup's Windows target, Debian's Rust; it is built after the Linux library, so
+# `crane fmu` sees it as current) ----
+CRANE_PLATFORMS="${CRANE_PLATFORMS:-linux64,win64}"
+case ",$CRANE_PLATFORMS," in
+  *,win64,*) bash tools/build-windows.sh ;;
+esac
+# ---- end win64 ----
+
+echo "==> packaging target/fmu/crane.fmu ($CRANE_PLATFORMS)"
+cargo run --release --locked --quiet --bin crane -- fmu --platforms "$CRANE_PLATFORMS" \
+  --out target/fmu/crane.fmu --linux64-binary target/x86_64-unknown-linux-gnu/release/libcrane.so

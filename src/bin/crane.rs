@@ -5,11 +5,14 @@
 //!   (step length, amplitudes, T, Ψ) as a table or JSON.
 //! - `crane simulate [options] [--csv FILE] [--plot FILE]`: one move, its
 //!   metrics, the sampled response as CSV and the four-panel plot.
-//! - `crane fmu [--out PATH] [--linux-so PATH] [--write-xml]`: packages `crane.fmu`
-//!   (default `target/fmu/crane.fmu`) from the portable Linux library (default
+//! - `crane fmu [--out PATH] [--platforms linux64,win64] [--linux64-binary PATH]
+//!   [--win64-binary PATH] [--write-xml]`: packages `crane.fmu` (default
+//!   `target/fmu/crane.fmu`) from the portable Linux library (default
 //!   `target/x86_64-unknown-linux-gnu/release/libcrane.so`, built by tools/setup.sh
-//!   without the `cli` feature for glibc 2.28); `--write-xml` first rewrites the
-//!   committed `modelDescription/modelDescription.xml` from the variable table.
+//!   without the `cli` feature for glibc 2.28) and, when built, the Windows DLL
+//!   (`target/x86_64-pc-windows-gnu/release/crane.dll`, tools/build-windows.sh);
+//!   `--write-xml` first rewrites the committed `modelDescription/modelDescription.xml`
+//!   from the variable table.
 //!
 //! Plant and command options default to the paper's Table 1 (`Params::default()`,
 //! `DesignSpec::default()`).
@@ -249,10 +252,18 @@ struct FmuArgs {
     /// Also rewrite modelDescription/modelDescription.xml (the committed copy) from the table.
     #[arg(long)]
     write_xml: bool,
-    /// The Linux library to package [default: the portable build,
+    /// Platforms to carry binaries for, comma-separated: linux64, win64. Each named one must be
+    /// built. [default: linux64, and win64 when target/x86_64-pc-windows-gnu/release/crane.dll
+    /// is built and not older than the Linux library]
+    #[arg(long)]
+    platforms: Option<String>,
+    /// The Linux library [default: the portable build,
     /// target/x86_64-unknown-linux-gnu/release/libcrane.so, made by tools/setup.sh].
     #[arg(long, value_name = "PATH")]
-    linux_so: Option<PathBuf>,
+    linux64_binary: Option<PathBuf>,
+    /// The Windows binary [default: target/x86_64-pc-windows-gnu/release/crane.dll].
+    #[arg(long, value_name = "PATH")]
+    win64_binary: Option<PathBuf>,
 }
 
 fn fmu(args: FmuArgs) -> Result<(), String> {
@@ -268,13 +279,33 @@ fn fmu(args: FmuArgs) -> Result<(), String> {
             ));
         }
     }
-    let linux = match args.linux_so {
-        Some(path) => path,
-        None => crane::package::portable_linux_library().map_err(|e| e.to_string())?,
+    use crane::package::Platform;
+    let binary = |platform: Platform| -> Result<PathBuf, String> {
+        let given = match platform {
+            Platform::Linux64 => args.linux64_binary.clone(),
+            Platform::Win64 => args.win64_binary.clone(),
+        };
+        given.map_or_else(|| platform.default_binary().map_err(|e| e.to_string()), Ok)
     };
-    let binaries = [crane::package::Binary { platform: crane::package::Platform::Linux64, path: linux }];
+    let platforms = match &args.platforms {
+        Some(list) => crane::package::parse_platforms(list).map_err(|e| e.to_string())?,
+        None if args.win64_binary.is_some() => vec![Platform::Linux64, Platform::Win64],
+        None => {
+            let (platforms, note) = crane::package::default_platforms(&binary(Platform::Linux64)?);
+            if let Some(note) = note {
+                eprintln!("{note}");
+            }
+            platforms
+        }
+    };
+    let binaries = platforms
+        .iter()
+        .map(|&platform| Ok(crane::package::Binary { platform, path: binary(platform)? }))
+        .collect::<Result<Vec<_>, String>>()?;
     let out = args.out.unwrap_or_else(crane::package::default_output);
     crane::package::write_fmu(&out, &binaries).map_err(|e| e.to_string())?;
+    let names: Vec<&str> = platforms.iter().map(|p| p.name()).collect();
+    eprintln!("packaged binaries for {}", names.join(", "));
     println!("{}", out.display());
     Ok(())
 }
