@@ -620,8 +620,9 @@ mod tests {
         let out = dir.join("crane.fmu");
         let missing = dir.join("nowhere/crane.dll");
         let linux = Binary { platform: Platform::Linux64, path: so };
-        let err = write_fmu(&out, &[linux.clone(), Binary { platform: Platform::Win64, path: missing.clone() }])
-            .unwrap_err();
+        let err =
+            write_fmu(&out, &[linux.clone(), Binary { platform: Platform::Win64, path: missing.clone() }])
+                .unwrap_err();
         assert!(matches!(&err, PackageError::MissingWindowsLibrary(p) if *p == missing), "{err}");
         assert!(err.to_string().contains("tools/build-windows.sh"), "{err}");
         let twice = write_fmu(&out, &[linux.clone(), linux]);
