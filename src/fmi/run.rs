@@ -263,4 +263,43 @@ mod tests {
         assert_eq!(script_path("a.rhai", "file:/tmp/r"), PathBuf::from("/tmp/r/a.rhai"));
         assert_eq!(script_path("/abs/m.rhai", "file:///tmp/r"), PathBuf::from("/abs/m.rhai"));
     }
+
+    /// A maneuver script in a fresh per-process file.
+    fn script(name: &str, body: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("crane-run-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(name);
+        std::fs::write(&path, body).unwrap();
+        path
+    }
+
+    #[test]
+    fn what_a_script_prints_goes_to_the_log_also_when_it_fails() {
+        let logged = std::cell::RefCell::new(Vec::<String>::new());
+        let log = |m: &str| logged.borrow_mut().push(m.to_string());
+        let ok = script("prints.rhai", "print(\"leg one\"); debug(2 + 3); move_to(0.6, msic())");
+        let legs = eval_script(&ok, &Params::default(), &log).unwrap();
+        assert_eq!(legs.len(), 1);
+        assert_eq!(logged.borrow().len(), 2);
+        assert_eq!(logged.borrow()[0], "leg one");
+        assert!(logged.borrow()[1].contains('5'), "{:?}", logged.borrow());
+        logged.borrow_mut().clear();
+        let bad = script("fails.rhai", "print(\"before\"); move_to(\"far\", msic())");
+        assert!(matches!(eval_script(&bad, &Params::default(), &log), Err(FmuError::Script(_))));
+        assert_eq!(*logged.borrow(), vec!["before".to_string()]);
+    }
+
+    #[test]
+    fn the_unit_engine_has_no_study_plot_or_table_bindings() {
+        for call in [
+            "simulate(crane(), msic())",
+            "print_table([#{ a: 1 }])",
+            "sensitivity(crane(), [])",
+            "plot(0, \"x.png\")",
+        ] {
+            let path = script("study.rhai", &format!("{call}; move_to(0.6, msic())"));
+            let err = eval_script(&path, &Params::default(), &|_| {}).unwrap_err().to_string();
+            assert!(err.contains("Function not found"), "{call}: {err}");
+        }
+    }
 }

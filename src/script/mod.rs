@@ -144,6 +144,8 @@ mod tests {
     use super::testing::eval;
     #[cfg(feature = "cli")]
     use super::*;
+    #[cfg(feature = "cli")]
+    use rhai::Map;
 
     #[test]
     fn endless_loop_ends_with_a_clear_error() {
