@@ -275,7 +275,6 @@ mod tests {
     #[test]
     #[cfg(feature = "cli")]
     fn design_reports_the_table2_row() {
-        use rhai::Map;
         let m = eval("design(crane(), msic(#{ dtau: 0.24, decel: \"mirrored\" }))").unwrap().cast::<Map>();
         assert_eq!(m["steps"].as_int().unwrap(), 5);
         let a0 = m["amplitudes"].clone().into_array().unwrap()[0].as_float().unwrap();
