@@ -71,7 +71,7 @@ fn scalar_variable(out: &mut String, index: usize, v: &Variable) {
         "    <!-- index {index} -->\n    <ScalarVariable name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"",
         escape(v.name),
         v.vr,
-        escape(&v.description),
+        escape(v.description),
         causality(v.causality),
         variability(v.variability),
     );

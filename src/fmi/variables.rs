@@ -886,15 +886,15 @@ const fn joined(groups: &[&[Variable]]) -> [Variable; COUNT] {
     out
 }
 
-const ROWS: [Variable; COUNT] = joined(&GROUPS);
+static TABLE: [Variable; COUNT] = joined(&GROUPS);
 
 /// The largest value reference in use.
 pub const LAST_REFERENCE: u32 = {
     let mut last = 0;
     let mut i = 0;
     while i < COUNT {
-        if ROWS[i].vr > last {
-            last = ROWS[i].vr;
+        if TABLE[i].vr > last {
+            last = TABLE[i].vr;
         }
         i += 1;
     }
@@ -906,19 +906,17 @@ const NO_ROW: u16 = u16::MAX;
 
 /// Position in the table of each value reference (`NO_ROW` for none). Two rows with one
 /// value reference stop the build.
-const POSITION_OF_REFERENCE: [u16; LAST_REFERENCE as usize + 1] = {
+static POSITION_OF_REFERENCE: [u16; LAST_REFERENCE as usize + 1] = {
     let mut at = [NO_ROW; LAST_REFERENCE as usize + 1];
     let mut i = 0;
     while i < COUNT {
-        let vr = ROWS[i].vr as usize;
+        let vr = TABLE[i].vr as usize;
         assert!(at[vr] == NO_ROW, "two variables share a value reference");
         at[vr] = i as u16;
         i += 1;
     }
     at
 };
-
-static TABLE: [Variable; COUNT] = ROWS;
 
 /// Every variable, in the order of the XML.
 pub fn table() -> &'static [Variable] {
