@@ -452,6 +452,7 @@ const CASES: &[(&str, u32, Case)] = &[
     ("row10_non_finite_settings_round_trip", 1, case_row10),
     ("row11_long_strings", 1, case_row11),
     ("row12_step_without_progress", 1, case_row12),
+    ("core_limits_rows_1_2_3_5_7_8", 1, case_core_limits),
 ];
 
 /// Run every [`EXPENSIVE_EVERY`] calls, not drawn: designs that take up to a few seconds.
@@ -631,7 +632,7 @@ fn case_set_integer(x: &mut Ctx) {
     let values: Vec<i32> = vrs
         .iter()
         .map(|&r| match table().get(r as usize) {
-            Some(v) => param_int(rng, &v.name),
+            Some(v) => param_int(rng, v.name),
             None => rng.i32(..),
         })
         .collect();
@@ -1172,6 +1173,106 @@ fn case_row12(x: &mut Ctx) {
     // half the spacing of f64 at `start` or less: the end rounds to the start
     let h = start.abs() * f64::EPSILON * 0.25;
     assert_eq!(x.do_step(i, start, h), fmi2Error);
+}
+
+/// A maneuver of 100 000 one-millisecond dwells (row 7), written once per process.
+fn long_maneuver() -> String {
+    let path = std::env::temp_dir().join(format!("crane-fuzz-legs-{}.rhai", std::process::id()));
+    if !path.is_file() {
+        std::fs::write(&path, "let m = dwell(0.001);\nfor i in 0..100000 { m += dwell(0.001); }\nm\n")
+            .unwrap();
+    }
+    path.display().to_string()
+}
+
+/// The core's bounded work (rows 1, 2, 3, 5, 7 and 8 of the robustness table): each request
+/// is refused with fmi2Error at initialization (or at the step), within the call's budget.
+fn case_core_limits(x: &mut Ctx) {
+    let i = x.slot();
+    let f = Logged::try_new("fuzz", x.rng.bool()).expect("instantiate");
+    x.pool[i] = Some(Inst { f, mode: Expect::Instantiated, states: Vec::new() });
+    let c = x.c(i);
+    let row = [1, 2, 3, 5, 7, 8][x.rng.usize(..6)];
+    type Values<T> = Vec<(&'static str, T)>;
+    let (integers, reals, strings): (Values<i32>, Values<f64>, Values<String>) = match row {
+        // zvdd, zv, zvd on more modes than the impulse cap allows
+        1 => (
+            vec![("command", [9, 7, 8][x.rng.usize(..3)]), ("n_modes", [12, 16, 30][x.rng.usize(..3)])],
+            vec![],
+            vec![],
+        ),
+        2 => (
+            vec![],
+            vec![("W", 5.6e-309), ("H", 1e160), ("a", 1e300), ("g", 1.7e308), ("m_c", 1.7e308)],
+            vec![],
+        ),
+        3 => (vec![], vec![("dtau_grid", 1e-9)], vec![]),
+        7 => (vec![], vec![], vec![("maneuver", long_maneuver())]),
+        8 => (
+            vec![],
+            vec![],
+            vec![("maneuver", ["/dev/zero", "/dev/stdin", "/"][x.rng.usize(..3)].to_string())],
+        ),
+        _ => (vec![], vec![], vec![]),
+    };
+    for (n, v) in &integers {
+        let st = x.call(
+            Some(i),
+            Kind::Set,
+            || format!("fmi2SetInteger({n} = {v})"),
+            || unsafe { fmi2SetInteger(c, &vr(n), 1, v) },
+        );
+        assert_eq!(st, fmi2OK);
+    }
+    for (n, v) in &reals {
+        let st = x.call(
+            Some(i),
+            Kind::Set,
+            || format!("fmi2SetReal({n} = {v:e})"),
+            || unsafe { fmi2SetReal(c, &vr(n), 1, v) },
+        );
+        assert_eq!(st, fmi2OK);
+    }
+    for (n, v) in &strings {
+        let cs = CString::new(v.as_str()).unwrap();
+        let p = cs.as_ptr();
+        let st = x.call(
+            Some(i),
+            Kind::Set,
+            || format!("fmi2SetString({n} = {v})"),
+            || unsafe { fmi2SetString(c, &vr(n), 1, &p) },
+        );
+        assert_eq!(st, fmi2OK);
+    }
+    let st = x.call(
+        Some(i),
+        Kind::Setup,
+        || "fmi2SetupExperiment(start 0)".into(),
+        || fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0),
+    );
+    assert_eq!(st, fmi2OK);
+    let st = x.call(
+        Some(i),
+        Kind::EnterInit,
+        || "fmi2EnterInitializationMode".into(),
+        || fmi2EnterInitializationMode(c),
+    );
+    assert_eq!(st, fmi2OK);
+    x.inst(i).mode = Expect::Init;
+    let st = x.call(
+        Some(i),
+        Kind::ExitInit,
+        || format!("fmi2ExitInitializationMode (row {row})"),
+        || fmi2ExitInitializationMode(c),
+    );
+    if row == 5 {
+        // a designed move, then one step of 1e300 s without a stop time
+        assert_eq!(st, fmi2OK);
+        x.inst(i).mode = Expect::Step;
+        assert_eq!(x.do_step(i, 0.0, 1e300), fmi2Error, "a step of 1e300 s");
+    } else {
+        assert_eq!(st, fmi2Error, "row {row}: initialization must be refused");
+    }
 }
 
 fn case_expensive(x: &mut Ctx) {

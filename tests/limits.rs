@@ -336,7 +336,7 @@ fn row5_one_call_over_an_enormous_interval_stops_at_the_step_limit() {
         let p = Params::default();
         let plant = Plant::new(Equivalent::new(&p), ModelKind::Nonlinear);
         let drive = Drive::Hold { accel: 0.1, since: 0.0, x: 0.0, v: 0.0 };
-        let mut sim = Simulation::new(plant, drive, &vec![0.0; 4], Tolerances::default()).unwrap();
+        let mut sim = Simulation::new(plant, drive, &[0.0; 4], Tolerances::default()).unwrap();
         let err = sim.advance_to(1e300).unwrap_err();
         (err, sim.time())
     });
@@ -395,7 +395,7 @@ fn row6_a_response_too_large_is_refused_before_allocating() {
         let p = Params::default();
         let plant = Plant::new(Equivalent::new(&p), ModelKind::Linear);
         let drive = Drive::Hold { accel: 0.0, since: 0.0, x: 0.0, v: 0.0 };
-        let mut sim = Simulation::new(plant, drive, &vec![0.0; 4], Tolerances::default()).unwrap();
+        let mut sim = Simulation::new(plant, drive, &[0.0; 4], Tolerances::default()).unwrap();
         let over = sim.clone().sample(ok_t_end + dt, dt).map(|_| ());
         // at rest with no input the response is exactly zero: few steps, many samples
         let under = sim.sample(ok_t_end, dt).map(|r| r.len());
@@ -500,7 +500,7 @@ fn row8_devices_fifos_and_large_files_are_not_read() {
         (PathBuf::from("/dev/zero"), "character device"),
         (fifo(&dir), "FIFO"),
         (dir.clone(), "directory"),
-        (big, &"limit of 1048576 bytes"),
+        (big, "limit of 1048576 bytes"),
     ];
     for (path, word) in cases {
         let p = path.clone();
