@@ -362,7 +362,8 @@ fn row5_fmi2_do_step_over_1e300_s_without_stop_time_is_an_error() {
     assert_eq!(init, fmi2OK, "{errors:?}");
     assert_eq!(step, Some(fmi2Error), "{errors:?}");
     let msg = errors.join("\n");
-    assert!(msg.contains("limit"), "{msg}");
+    // refused up front by the boundary's longest step, or by the integrator's step limit
+    assert!(msg.contains("limit") || msg.contains("a step is at most 1000 s"), "{msg}");
     // after a designed command the damped plant comes to rest exactly (its state underflows
     // to 0 and the step length is free to grow): the step may reach 1e300 s, a correct
     // result, or stop at a limit; either way it returns
@@ -370,7 +371,10 @@ fn row5_fmi2_do_step_over_1e300_s_without_stop_time_is_an_error() {
     assert_eq!(init, fmi2OK, "{errors:?}");
     match step {
         Some(s) if s == fmi2OK => assert!(errors.is_empty()),
-        Some(s) if s == fmi2Error => assert!(errors.join("\n").contains("limit"), "{errors:?}"),
+        Some(s) if s == fmi2Error => {
+            let msg = errors.join("\n");
+            assert!(msg.contains("limit") || msg.contains("a step is at most 1000 s"), "{msg}")
+        }
         s => panic!("{s:?}: {errors:?}"),
     }
 }
@@ -409,10 +413,8 @@ fn row6_a_response_too_large_is_refused_before_allocating() {
 fn row6_through_the_c_functions() {
     let dir = scratch("row6");
     let path = script_file(&dir, "huge.rhai", &format!("{HUGE_RESPONSE};\nmove_to(0.6, msic())"));
-    init_fails_naming(
-        Setup { maneuver: Some(path), ..Setup::default() },
-        &[&format!("limit of {MAX_RESPONSE_VALUES} values")],
-    );
+    // the unit's engine is the maneuver subset: a script cannot ask it for a response at all
+    init_fails_naming(Setup { maneuver: Some(path), ..Setup::default() }, &["Function not found: simulate"]);
 }
 
 // ---------------------------------------------------------------- row 7: script-built maneuvers
