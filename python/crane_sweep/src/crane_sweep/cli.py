@@ -1,0 +1,59 @@
+"""`crane-sweep GRID.toml --fmu crane.fmu --out results.parquet [--scheduler tcp://HOST:8786]`
+runs a sweep; `crane-sweep plot residual|map RESULTS ...` draws its pictures."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .grid import GridError, load_grid
+from .store import StoreError
+
+
+def _sweep_parser():
+    p = argparse.ArgumentParser(
+        prog="crane-sweep",
+        description="Run a parameter sweep of crane.fmu on Dask; results stream into a Parquet directory. "
+        "`crane-sweep plot --help` for the pictures.",
+    )
+    p.add_argument("grid", help="the grid file (TOML: [start] values, [run] stop_time, step, outputs)")
+    p.add_argument("--fmu", required=True, help="the unit, e.g. target/fmu/crane.fmu")
+    p.add_argument("--out", required=True, help="results directory (Parquet dataset), e.g. results.parquet")
+    p.add_argument("--scheduler", help="address of a running Dask scheduler (default: a LocalCluster here)")
+    p.add_argument("--workers", type=int, help="LocalCluster worker processes (default: the machine's cores)")
+    p.add_argument("--batch-size", type=int, help="cases per task (default: about 8 tasks per worker thread)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] == "plot":
+        from .plot import main as plot_main
+
+        return plot_main(argv[1:])
+    args = _sweep_parser().parse_args(argv)
+    for name in ("workers", "batch_size"):
+        v = getattr(args, name)
+        if v is not None and v < 1:
+            print(f"crane-sweep: --{name.replace('_', '-')} = {v}: it must be at least 1", file=sys.stderr)
+            return 2
+    from .sweep import run_sweep
+
+    try:
+        grid = load_grid(args.grid, args.fmu)
+        s = run_sweep(grid, args.fmu, args.out, args.scheduler, args.workers, args.batch_size, not args.no_progress)
+    except (GridError, StoreError, OSError) as e:
+        print(f"crane-sweep: {e}", file=sys.stderr)
+        return 2
+    rate = f", {s.cases_per_second:.1f} cases/s on {s.workers} worker(s)" if s.ran else ""
+    print(
+        f"{s.cases} cases: {s.ran} run now ({s.failed} failed), {s.skipped} already in {args.out}"
+        f"{rate}",
+        file=sys.stderr,
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

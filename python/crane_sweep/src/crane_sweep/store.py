@@ -1,0 +1,113 @@
+"""Results as a Parquet dataset directory (`results.parquet/`): one file per finished
+batch, written under a dot-name and renamed into place, so every file in the
+directory is complete and readable at any moment.
+
+A single growing file with pyarrow's ParquetWriter would be unreadable until it is
+closed (its footer comes last): a sweep killed halfway would lose everything. With
+one file per batch a killed sweep keeps every batch that finished, and a restart
+reads their case keys and runs only the rest. `_sweep.json` holds the run settings
+and the unit's GUID; a restart with other settings is refused instead of mixing
+results of different runs in one table.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import uuid
+from pathlib import Path
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from .grid import Grid
+
+MANIFEST = "_sweep.json"
+_ARROW = {"Real": pa.float64(), "Integer": pa.int64(), "Enumeration": pa.string(), "Boolean": pa.bool_()}
+
+
+class StoreError(RuntimeError):
+    """A results directory that cannot be used for this grid."""
+
+
+def schema(grid: Grid) -> pa.Schema:
+    """The table's columns: case key, grid index, a column per start value, a column per
+    output (float64, null when the case failed) and `error`. Units and descriptions ride
+    along as field metadata (the plots label their axes with them)."""
+
+    def meta(var, what=None):
+        return {"unit": var.unit, "description": what or var.description}
+
+    fields = [pa.field("case", pa.string()), pa.field("index", pa.int64())]
+    for name in grid.names:
+        var = grid.variables[name]
+        fields.append(pa.field(name, _ARROW.get(var.type, pa.string()), metadata=meta(var)))
+    for o in grid.outputs:
+        what = o.variable.description if o.reducer is None else f"{o.reducer} of {o.variable.description}"
+        fields.append(pa.field(o.column, pa.float64(), metadata=meta(o.variable, what)))
+    fields.append(pa.field("error", pa.string()))
+    return pa.schema(fields)
+
+
+class ResultStore:
+    """The results directory of one sweep."""
+
+    def __init__(self, path: str | Path, grid: Grid):
+        self.path = Path(path)
+        self.schema = schema(grid)
+        settings = grid.run_settings()
+        if self.path.exists() and not self.path.is_dir():
+            raise StoreError(f"{self.path} exists and is not a results directory (a Parquet dataset directory)")
+        self.path.mkdir(parents=True, exist_ok=True)
+        manifest = self.path / MANIFEST
+        if manifest.exists():
+            old = json.loads(manifest.read_text())
+            if old != settings:
+                diff = {k: (old.get(k), v) for k, v in settings.items() if old.get(k) != v}
+                raise StoreError(
+                    f"{self.path} holds results of other run settings {diff} (old, new); "
+                    "give another --out, or remove it to start over"
+                )
+        else:
+            _atomic_write(manifest, json.dumps(settings, indent=1).encode())
+        # leftovers of a sweep killed while writing: never complete, never read
+        for tmp in self.path.glob(".part-*"):
+            tmp.unlink(missing_ok=True)
+
+    def done_keys(self) -> set[str]:
+        """The case keys already in the directory."""
+        keys: set[str] = set()
+        for f in self.parts():
+            keys.update(pq.read_table(f, columns=["case"]).column("case").to_pylist())
+        return keys
+
+    def parts(self) -> list[Path]:
+        return sorted(self.path.glob("part-*.parquet"))
+
+    def write(self, rows: list[dict]) -> Path:
+        """Writes one finished batch as its own file (atomically)."""
+        table = pa.Table.from_pylist(rows, schema=self.schema)
+        name = f"part-{rows[0]['index']:09d}-{uuid.uuid4().hex[:8]}.parquet"
+        tmp = self.path / f".{name}"
+        pq.write_table(table, tmp)
+        with open(tmp, "rb+") as fh:
+            os.fsync(fh.fileno())
+        os.replace(tmp, self.path / name)
+        return self.path / name
+
+
+def _atomic_write(path: Path, data: bytes):
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_bytes(data)
+    os.replace(tmp, path)
+
+
+def read_results(path: str | Path) -> pa.Table:
+    """All rows of a results directory (or one Parquet file), sorted by grid index."""
+    p = Path(path)
+    files = sorted(p.glob("part-*.parquet")) if p.is_dir() else [p]
+    if not files:
+        raise StoreError(f"{p} holds no results (no part-*.parquet files)")
+    tables = [pq.read_table(f) for f in files]
+    table = pa.concat_tables(tables)
+    return table.sort_by("index")

@@ -1,0 +1,136 @@
+"""Runs a grid on Dask: a LocalCluster of worker processes on this machine by default,
+or an existing cluster given by its scheduler's address. Batches of cases are tasks;
+each finished batch is written to the results directory as it arrives."""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from distributed import Client, LocalCluster, as_completed
+from tqdm import tqdm
+
+from .grid import Grid
+from .store import ResultStore
+from .unit import UnitPlugin, run_batch
+
+# Tasks in flight per worker thread: enough to keep every worker busy while the
+# client writes, few enough that a stopped sweep loses little.
+_IN_FLIGHT_PER_THREAD = 4
+
+
+@dataclass
+class SweepSummary:
+    """What one call of `run_sweep` did."""
+
+    cases: int  # in the grid
+    skipped: int  # already in the results directory
+    ran: int  # now
+    failed: int  # of those run now, with an error message
+    seconds: float  # wall time of the cases run now (cluster start excluded)
+    workers: int
+
+    @property
+    def cases_per_second(self) -> float:
+        return self.ran / self.seconds if self.seconds > 0 else float("nan")
+
+
+def default_batch_size(n_cases: int, threads: int) -> int:
+    """About 8 batches per worker thread, 1..200 cases each: the results land often and
+    the per-task overhead of Dask (milliseconds) stays small against a batch's runs."""
+    return max(1, min(200, math.ceil(n_cases / (8 * max(1, threads)))))
+
+
+def run_sweep(
+    grid: Grid,
+    fmu: str | Path,
+    out: str | Path,
+    scheduler: str | None = None,
+    n_workers: int | None = None,
+    batch_size: int | None = None,
+    progress: bool = True,
+) -> SweepSummary:
+    """Runs every case of `grid` not yet in `out` and writes the results there.
+
+    With `scheduler` (e.g. "tcp://10.0.0.5:8786") the cases run on that cluster;
+    without, on a LocalCluster of `n_workers` processes (default: the machine's cores),
+    one thread each."""
+    store = ResultStore(out, grid)
+    done = store.done_keys()
+    todo = [c for c in grid.cases() if c.key not in done]
+    seen = set()
+    unique = []
+    for c in todo:  # the same start values twice in a grid are one case
+        if c.key not in seen:
+            seen.add(c.key)
+            unique.append(c)
+    todo = unique
+    total = len(todo) + len(done)
+    if not todo:
+        return SweepSummary(total, len(done), 0, 0, 0.0, 0)
+
+    fmu_bytes = Path(fmu).read_bytes()
+    cluster = None
+    if scheduler is None:
+        cluster = LocalCluster(
+            n_workers=n_workers or os.cpu_count() or 1,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.WARNING,
+        )
+        client = Client(cluster)
+    else:
+        client = Client(scheduler, timeout="30s")
+    try:
+        plugin = UnitPlugin(fmu_bytes, grid.guid)
+        client.register_plugin(plugin, name=plugin.name)
+        threads = sum(client.nthreads().values()) or 1
+        workers = len(client.nthreads())
+        size = batch_size or default_batch_size(len(todo), threads)
+        batches = [todo[i : i + size] for i in range(0, len(todo), size)]
+        variables = {n: grid.variables[n] for n in set(grid.names) | {"T"}}
+        common = client.scatter([variables, grid.outputs], broadcast=True)
+        bar = tqdm(
+            total=total,
+            initial=len(done),
+            unit="case",
+            desc="crane-sweep",
+            disable=not progress,
+            file=sys.stderr,
+            smoothing=0.1,
+        )
+        started = time.perf_counter()
+        ran = failed = 0
+
+        def submit(batch):
+            payload = [(c.index, c.key, c.values) for c in batch]
+            return client.submit(
+                run_batch, plugin.name, payload, common[0], common[1], grid.stop_time, grid.step, pure=False
+            )
+
+        pending = iter(batches)
+        in_flight = [submit(b) for _, b in zip(range(_IN_FLIGHT_PER_THREAD * threads), pending)]
+        queue = as_completed(in_flight)
+        for future in queue:
+            rows = future.result()
+            store.write(rows)
+            ran += len(rows)
+            failed += sum(1 for r in rows if r["error"])
+            bar.update(len(rows))
+            bar.set_postfix(failed=failed, refresh=False)
+            nxt = next(pending, None)
+            if nxt is not None:
+                queue.add(submit(nxt))
+            future.release()
+        bar.close()
+        return SweepSummary(total, len(done), ran, failed, time.perf_counter() - started, workers)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
