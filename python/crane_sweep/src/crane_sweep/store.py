@@ -46,7 +46,8 @@ def schema(grid: Grid) -> pa.Schema:
         what = o.variable.description if o.reducer is None else f"{o.reducer} of {o.variable.description}"
         fields.append(pa.field(o.column, pa.float64(), metadata=meta(o.variable, what)))
     fields.append(pa.field("error", pa.string()))
-    return pa.schema(fields)
+    # the start value columns, for readers that must tell them from outputs (the plots)
+    return pa.schema(fields, metadata={"start": ",".join(grid.names)})
 
 
 class ResultStore:

@@ -1,0 +1,352 @@
+"""crane-sweep: grids of cases run on Dask workers through FMPy, results in Parquet.
+
+The references are independent of the sweep: the Rust sensitivity study (the
+`crane` binary running a rhai script), a plain serial FMPy loop that instantiates a
+fresh unit per case, and SPEC §4/§6 (the MSIC leaves well under 1 % of TORB's
+residual on its design plant).
+"""
+
+import math
+import os
+import pathlib
+import signal
+import struct
+import subprocess
+import sys
+import time
+
+import pyarrow.parquet as pq
+import pytest
+from conftest import ROOT, Unit
+
+from crane_sweep import GridError, parse_grid, read_results, run_sweep
+from crane_sweep.plot import PlotError, map_plot, residual_plot
+
+CRANE = ROOT / "target" / "release" / "crane"
+BIN = pathlib.Path(sys.executable).parent
+H_M = 0.025  # the modelled depth of Table 1 (h/W = 0.1)
+RATIOS = [0.7 + 0.6 * k / 24 for k in range(25)]  # as scripts/sensitivity.rhai spells them
+DTAUS = [0.24, 0.27, 0.3, 0.36]  # the smallest feasible step (SPEC Table 2) and longer ones
+
+
+def toml_value(v):
+    if isinstance(v, str):
+        return f'"{v}"'
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, list):
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{ " + ", ".join(f"{k} = {toml_value(x)}" for k, x in v.items()) + " }"
+    return repr(v)
+
+
+def write_grid(path, start, run):
+    lines = ["[start]"] + [f"{k} = {toml_value(v)}" for k, v in start.items()]
+    lines += ["[run]"] + [f"{k} = {toml_value(v)}" for k, v in run.items()]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def serial(unzipped, model_description, cases, stop_time, step, outputs):
+    """The plain loop: a fresh instance per case, stepped at k·step to the stop time."""
+    md = model_description
+    enum = {
+        v.name: {it.name: int(it.value) for it in v.declaredType.items}
+        for v in md.modelVariables
+        if v.type == "Enumeration"
+    }
+    results = []
+    for values in cases:
+        u = Unit(unzipped, md, "serial")
+        try:
+            u.initialize(**{k: enum[k][v] if k in enum else v for k, v in values.items()})
+            stop = u.get("T") if stop_time == "T" else stop_time
+            peaks = {}
+            names = [o[len("max_abs(") : -1] for o in outputs if o.startswith("max_abs(")]
+
+            def sample():
+                for n in names:
+                    peaks[n] = max(peaks.get(n, 0.0), abs(u.get(n)))
+
+            sample()
+            n_steps = max(1, math.ceil(stop / step - 1e-9))
+            t = 0.0
+            for k in range(1, n_steps + 1):
+                tn = stop if k == n_steps else min(k * step, stop)
+                u.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=tn - t)
+                t = tn
+                sample()
+            row = {}
+            for o in outputs:
+                if o.startswith("max_abs("):
+                    row[f"max_abs_{o[8:-1]}"] = peaks[o[8:-1]]
+                else:
+                    row[o] = u.get(o)
+            results.append(row)
+        finally:
+            u.free()
+    return results
+
+
+def rust_sensitivity(tmp_path):
+    """Residuals of the Rust study (src/study/sensitivity.rs through the rhai binding):
+    MSIC at each dtau designed for h_m, and TORB, on the plants h = ratio · h_m."""
+    if not CRANE.is_file():
+        pytest.fail(f"{CRANE} is not built: `cargo build --release --locked`")
+    cases = ", ".join(f'#{{ label: "{d!r}", command: msic(#{{ n_design: 1, dtau: {d!r} }}) }}' for d in DTAUS)
+    script = tmp_path / "study.rhai"
+    script.write_text(
+        f"let c = crane(#{{ h: {H_M!r}, n: 1 }});\n"
+        f"let ratios = [{', '.join(repr(r) for r in RATIOS)}];\n"
+        f'let curves = sensitivity(c, [{cases}, #{{ label: "torb", command: torb() }}], '
+        '#{ vary: "h", ratios: ratios });\n'
+        "for cv in curves { for i in 0..ratios.len() { print(`${cv.label} ${i} ${cv.residual[i]}`); } }\n"
+    )
+    out = subprocess.run(
+        [str(CRANE), "run", str(script), "--out", str(tmp_path / "study_out")],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert out.returncode == 0, out.stderr
+    residual = {}
+    for line in out.stdout.splitlines():
+        label, i, value = line.split()
+        residual[(label, RATIOS[int(i)])] = float(value)
+    assert len(residual) == 25 * 5
+    return residual
+
+
+def grid_200():
+    start = {
+        "h": [r * H_M for r in RATIOS],
+        "h_design": [H_M],
+        "n_design": [1],
+        "n_modes": [1],
+        "dtau": DTAUS,
+        "command": ["msic", "torb"],
+    }
+    # One communication step to the end of the command: the unit's integrator then
+    # stops only at the command's switch times, as the study's does (every extra
+    # communication point is a landing point that moves the trajectory by ~rtol).
+    run = {"stop_time": "T", "step": 100.0, "outputs": ["vib_amp", "psi", "T"]}
+    return start, run
+
+
+@pytest.fixture(scope="module")
+def sweep_200(tmp_path_factory, fmu_path):
+    tmp = tmp_path_factory.mktemp("sweep200")
+    start, run = grid_200()
+    grid = parse_grid({"start": start, "run": run}, fmu_path)
+    assert grid.n_cases == 200
+    summary = run_sweep(grid, fmu_path, tmp / "results.parquet", n_workers=2, batch_size=10, progress=False)
+    return grid, summary, read_results(tmp / "results.parquet"), tmp
+
+
+def test_200_cases_on_two_workers_equal_the_rust_sensitivity_study(sweep_200, tmp_path):
+    grid, summary, table, _ = sweep_200
+    assert (summary.ran, summary.failed, summary.workers) == (200, 0, 2)
+    rust = rust_sensitivity(tmp_path)
+    rows = table.to_pylist()
+    assert len(rows) == 200
+    for r in rows:
+        ratio = RATIOS[[k for k, x in enumerate(RATIOS) if x * H_M == r["h"]][0]]
+        label = "torb" if r["command"] == "torb" else repr(r["dtau"])
+        expected = rust[(label, ratio)]
+        assert r["error"] == ""
+        assert abs(r["vib_amp"] - expected) <= 1e-9 * abs(expected), (r, expected)
+    # SPEC §4: the MSIC (negated deceleration) cancels on its design plant, leaving
+    # about 0.1 % of TORB's residual on the nonlinear model
+    at_design = {r["dtau"]: r["vib_amp"] for r in rows if r["h"] == H_M and r["command"] == "msic"}
+    torb = [r["vib_amp"] for r in rows if r["h"] == H_M and r["command"] == "torb"][0]
+    assert all(v < 0.01 * torb for v in at_design.values()), (at_design, torb)
+
+
+def test_200_cases_on_two_workers_equal_a_serial_fmpy_loop_exactly(sweep_200, unzipped, model_description):
+    grid, _, table, _ = sweep_200
+    rows = table.to_pylist()
+    cases = [{k: r[k] for k in grid.names} for r in rows]
+    expected = serial(unzipped, model_description, cases, "T", 100.0, ["vib_amp", "psi", "T"])
+    for r, e in zip(rows, expected):
+        assert (r["vib_amp"], r["psi"], r["T"]) == (e["vib_amp"], e["psi"], e["T"]), (r, e)
+    # the grid's index and key: every case once, in grid order
+    assert [r["index"] for r in rows] == list(range(200))
+    assert sorted(r["case"] for r in rows) == sorted(c.key for c in grid.cases())
+
+
+def test_plots_of_a_results_directory_are_pngs_with_the_reference(sweep_200):
+    _, _, table, tmp = sweep_200
+    png = tmp / "residual.png"
+    residual_plot(table, "h", "vib_amp", [], png)
+    heat = tmp / "map.png"
+    map_plot(table, "h", "dtau", "vib_amp", ["command=msic"], heat)
+    for f in (png, heat):
+        head = f.read_bytes()[:24]
+        assert head[:8] == b"\x89PNG\r\n\x1a\n"
+        width, height = struct.unpack(">II", head[16:24])
+        assert width > 300 and height > 300
+    with pytest.raises(PlotError, match="no column 'l'"):
+        residual_plot(table, "l", "vib_amp", [], tmp / "x.png")
+
+
+def test_enumerations_come_from_the_model_description(fmu_path, model_description):
+    grid = parse_grid(
+        {
+            "start": {"h": {"linspace": [0.02, 0.03, 5]}, "command": ["msic", "zvd"], "n_modes": [1]},
+            "run": {"stop_time": 5.0, "step": 1e-3, "outputs": ["vib_amp", "psi"]},
+        },
+        fmu_path,
+    )
+    items = {
+        it.name: int(it.value)
+        for v in model_description.modelVariables
+        if v.name == "command"
+        for it in v.declaredType.items
+    }
+    assert grid.variables["command"].items == items
+    cases = list(grid.cases())
+    assert len(cases) == 10 and grid.n_cases == 10
+    assert [c.values["command"] for c in cases[:2]] == ["msic", "zvd"]
+    assert [c.values["h"] for c in cases[::2]] == [0.02, 0.0225, 0.025, 0.0275, 0.03]
+    with pytest.raises(GridError, match=r"'bang'.* torb \(1\), msic \(2\)"):
+        parse_grid({"start": {"command": ["bang"]}, "run": {"stop_time": 1.0, "outputs": ["psi"]}}, fmu_path)
+    with pytest.raises(GridError, match="no variable 'hh'"):
+        parse_grid({"start": {"hh": [1.0]}, "run": {"stop_time": 1.0, "outputs": ["psi"]}}, fmu_path)
+    with pytest.raises(GridError, match="only parameters and inputs"):
+        parse_grid({"start": {"psi": [1.0]}, "run": {"stop_time": 1.0, "outputs": ["psi"]}}, fmu_path)
+
+
+def test_random_samples_are_seeded_within_bounds_and_keys_are_order_free(fmu_path):
+    def grid(seed):
+        return parse_grid(
+            {
+                "start": {"a": {"uniform": [0.25, 0.35], "samples": 16, "seed": seed}, "command": ["torb"]},
+                "run": {"stop_time": "T", "step": 0.01, "outputs": ["vib_amp", "max_abs(theta)"]},
+            },
+            fmu_path,
+        )
+
+    a1 = [c.values["a"] for c in grid(7).cases()]
+    assert a1 == [c.values["a"] for c in grid(7).cases()]
+    assert a1 != [c.values["a"] for c in grid(8).cases()]
+    assert all(0.25 <= a < 0.35 for a in a1) and len(set(a1)) == 16
+    c = next(grid(7).cases())
+    from crane_sweep.grid import case_key
+
+    assert case_key(dict(reversed(list(c.values.items())))) == c.key
+    assert case_key({**c.values, "a": math.nextafter(c.values["a"], 1.0)}) != c.key
+
+
+def test_a_failing_case_is_recorded_with_its_message(tmp_path, fmu_path, unzipped, model_description):
+    # dtau = 0.05 s is infeasible (SPEC Table 2: 0.24 s is the smallest feasible step);
+    # the next case runs on the same instance after fmi2Reset from its error state.
+    start = {"dtau": [0.05, 0.3], "command": ["msic"]}
+    run = {"stop_time": "T", "step": 0.01, "outputs": ["vib_amp", "max_abs(delta)"]}
+    grid = parse_grid({"start": start, "run": run}, fmu_path)
+    s = run_sweep(grid, fmu_path, tmp_path / "r.parquet", n_workers=1, batch_size=2, progress=False)
+    assert (s.ran, s.failed) == (2, 1)
+    bad, good = read_results(tmp_path / "r.parquet").to_pylist()
+    assert "fmi2ExitInitializationMode" in bad["error"] and "dtau = 0.05" in bad["error"], bad["error"]
+    assert "a_max = 0.9" in bad["error"] and "0.24" in bad["error"], bad["error"]
+    assert bad["vib_amp"] is None and bad["max_abs_delta"] is None
+    assert good["error"] == ""
+    e = serial(unzipped, model_description, [{"dtau": 0.3, "command": "msic"}], "T", 0.01, run["outputs"])[0]
+    assert (good["vib_amp"], good["max_abs_delta"]) == (e["vib_amp"], e["max_abs_delta"])
+
+
+def cli(*args, timeout):
+    return subprocess.run([str(BIN / "crane-sweep"), *map(str, args)], capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def test_a_sweep_killed_halfway_and_restarted_has_every_case_once(tmp_path, fmu_path):
+    start = {"h": {"linspace": [0.02, 0.03, 15]}, "command": ["msic", "torb", "zv", "zvd"]}
+    run = {"stop_time": 5.0, "step": 1e-3, "outputs": ["vib_amp", "max_abs(delta)", "max_abs(theta)"]}
+    path = write_grid(tmp_path / "grid.toml", start, run)
+    out = tmp_path / "results.parquet"
+    args = [path, "--fmu", fmu_path, "--out", out, "--workers", 2, "--batch-size", 2, "--no-progress"]
+    # its own session: the kill takes the client and the worker processes it started
+    p = subprocess.Popen([str(BIN / "crane-sweep"), *map(str, args)], start_new_session=True,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 180
+        while not list(out.glob("part-*.parquet")):
+            assert p.poll() is None, "the sweep ended before writing a batch"
+            assert time.monotonic() < deadline, "no batch written within 180 s"
+            time.sleep(0.02)
+    finally:
+        try:
+            os.killpg(p.pid, signal.SIGKILL)
+        except ProcessLookupError:  # the group is gone already (the assertion above says why)
+            pass
+        p.wait(timeout=60)
+    before = sum(pq.read_metadata(f).num_rows for f in out.glob("part-*.parquet"))
+    assert 0 < before < 60, before
+    again = cli(*args, timeout=300)
+    assert again.returncode == 0, again.stderr
+    assert f"{60 - before} run now (0 failed), {before} already in" in again.stderr, again.stderr
+    rows = read_results(out).to_pylist()
+    grid = parse_grid({"start": start, "run": run}, fmu_path)
+    assert sorted(r["case"] for r in rows) == sorted(c.key for c in grid.cases())
+    assert sorted(r["index"] for r in rows) == list(range(60))
+    assert all(r["error"] == "" and math.isfinite(r["vib_amp"]) and math.isfinite(r["max_abs_delta"]) for r in rows)
+    # a third run has nothing left to do
+    third = cli(*args, timeout=120)
+    assert third.returncode == 0 and "0 run now" in third.stderr and "60 already in" in third.stderr
+
+
+def test_a_scheduler_and_two_workers_as_separate_processes_on_loopback(tmp_path, fmu_path, unzipped,
+                                                                       model_description):
+    from distributed import Client
+
+    sched_file = tmp_path / "scheduler.json"
+    procs = []
+    logs = []
+
+    def start(*cmd):
+        log = open(tmp_path / f"proc{len(procs)}.log", "w")
+        logs.append(log)
+        procs.append(subprocess.Popen([str(BIN / "dask"), *map(str, cmd)], stdout=log, stderr=subprocess.STDOUT))
+
+    try:
+        start("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file", sched_file)
+        deadline = time.monotonic() + 120
+        while not sched_file.exists():
+            assert procs[0].poll() is None, (tmp_path / "proc0.log").read_text()
+            assert time.monotonic() < deadline, "the scheduler wrote no address within 120 s"
+            time.sleep(0.1)
+        import json
+
+        time.sleep(0.2)
+        address = json.loads(sched_file.read_text())["address"]
+        assert address.startswith("tcp://127.0.0.1:")
+        for k in range(2):
+            start("worker", address, "--nthreads", "1", "--nworkers", "1", "--no-dashboard", "--host", "127.0.0.1",
+                  "--local-directory", tmp_path / f"w{k}")
+        with Client(address, timeout="60s") as c:
+            c.wait_for_workers(2, timeout=120)
+        start_values = {"h": [0.025, 0.05], "command": ["msic", "zvd", "torb"], "n_modes": [1, 2]}
+        run = {"stop_time": "T", "step": 0.01, "outputs": ["vib_amp", "psi", "max_abs(delta)"]}
+        path = write_grid(tmp_path / "grid.toml", start_values, run)
+        out = tmp_path / "results.parquet"
+        done = cli(path, "--fmu", fmu_path, "--out", out, "--scheduler", address, "--batch-size", 2,
+                   "--no-progress", timeout=300)
+        assert done.returncode == 0, done.stderr
+        assert "12 run now (0 failed)" in done.stderr and "on 2 worker(s)" in done.stderr, done.stderr
+        rows = read_results(out).to_pylist()
+        cases = [{k: r[k] for k in start_values} for r in rows]
+        expected = serial(unzipped, model_description, cases, "T", 0.01, run["outputs"])
+        for r, e in zip(rows, expected):
+            assert {k: r[k] for k in e} == e
+    finally:
+        for p in reversed(procs):
+            p.terminate()
+        for p in reversed(procs):
+            try:
+                p.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait(timeout=30)
+        for log in logs:
+            log.close()
