@@ -4,7 +4,8 @@
 #   - libclang-dev (the `fmi` crate's bindgen, used by the Rust import test)
 #   - valgrind (the fuzz's shorter run under it, tools/test.sh)
 #   - .venv with pinned FMPy, fmu-manipulation-toolbox, pytest and cargo-zigbuild (which
-#     brings zig: the unit's library is linked against glibc 2.28)
+#     brings zig: the unit's library is linked against glibc 2.28), Dask, pyarrow, tqdm and
+#     matplotlib, and the sweep package python/crane_sweep (command crane-sweep), editable
 #   - the portable unit library target/x86_64-unknown-linux-gnu/release/libcrane.so
 #     (`--lib --no-default-features`: no plots, studies or threads in the unit)
 #   - target/fmu/crane.fmu, carrying the binaries of the platforms in CRANE_PLATFORMS
@@ -23,10 +24,16 @@ if ! dpkg -s libclang-dev >/dev/null 2>&1 || ! command -v gcc >/dev/null 2>&1 \
 fi
 
 if [ ! -x .venv/bin/fmpy ] || [ ! -x .venv/bin/cargo-zigbuild ] \
-  || ! .venv/bin/python -c "import fmpy, pytest, fmu_manipulation_toolbox, ziglang" 2>/dev/null; then
-  echo "==> creating .venv with FMPy"
+  || ! .venv/bin/python -c "import fmpy, pytest, fmu_manipulation_toolbox, ziglang, dask, distributed, pyarrow, tqdm, matplotlib" 2>/dev/null; then
+  echo "==> creating .venv with FMPy and Dask"
   python3 -m venv .venv
   .venv/bin/pip install -q --disable-pip-version-check -r tools/requirements.txt
+fi
+if [ ! -x .venv/bin/crane-sweep ] || ! .venv/bin/python -c "import crane_sweep" 2>/dev/null \
+  || [ "$(.venv/bin/python -c 'import crane_sweep, pathlib; print(pathlib.Path(crane_sweep.__file__).resolve().parents[2])')" \
+       != "$(cd python/crane_sweep && pwd -P)" ]; then
+  echo "==> installing python/crane_sweep (crane-sweep) into .venv"
+  .venv/bin/pip install -q --disable-pip-version-check --no-deps -e python/crane_sweep
 fi
 
 echo "==> building the command line and the unit's portable library (glibc 2.28)"
