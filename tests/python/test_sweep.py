@@ -255,6 +255,57 @@ def test_a_failing_case_is_recorded_with_its_message(tmp_path, fmu_path, unzippe
     assert (good["vib_amp"], good["max_abs_delta"]) == (e["vib_amp"], e["max_abs_delta"])
 
 
+def test_one_instance_runs_every_case_with_reset(unzipped, model_description, fmu_path):
+    from crane_sweep.unit import CaseRunner
+
+    grid = parse_grid(
+        {
+            "start": {"dtau": [0.3, 0.05, 0.24], "command": ["msic"], "h": [0.025, 0.05]},
+            "run": {"stop_time": "T", "step": 0.01, "outputs": ["vib_amp", "max_abs(theta)", "steps"]},
+        },
+        fmu_path,
+    )
+    runner = CaseRunner(unzipped)
+    component = runner.fmu.component
+    try:
+        got = [runner.run(c.values, grid.variables, grid.outputs, "T", 0.01) for c in grid.cases()]
+        assert runner.fmu.component == component and runner.cases_run == 6
+    finally:
+        runner.close()
+    cases = [c.values for c in grid.cases()]
+    ok = [c for c, (_, err) in zip(cases, got) if not err]
+    assert [c["dtau"] for c in cases if c not in ok] == [0.05, 0.05]
+    expected = serial(unzipped, model_description, ok, "T", 0.01, ["vib_amp", "max_abs(theta)", "steps"])
+    assert [r for r, err in got if not err] == [{**e, "steps": float(e["steps"])} for e in expected]
+    # SPEC §4: the MSIC has 2n + 3 = 5 steps for one mode
+    assert all(r["steps"] == 5.0 for r, err in got if not err)
+
+
+def test_the_command_line_refuses_bad_grids_with_the_reason(tmp_path, fmu_path):
+    bad = write_grid(tmp_path / "bad.toml", {"h": [0.02]}, {"stop_time": -1.0, "outputs": ["psi"]})
+    r = cli(bad, "--fmu", fmu_path, "--out", tmp_path / "o.parquet", timeout=60)
+    assert r.returncode == 2 and "stop_time = -1.0" in r.stderr, r.stderr
+    r = cli(bad, "--fmu", tmp_path / "missing.fmu", "--out", tmp_path / "o.parquet", timeout=60)
+    assert r.returncode == 2 and "cannot read the unit" in r.stderr, r.stderr
+    good = write_grid(tmp_path / "good.toml", {"h": [0.02]}, {"stop_time": 1.0, "outputs": ["psi"]})
+    (tmp_path / "file.parquet").write_text("")
+    r = cli(good, "--fmu", fmu_path, "--out", tmp_path / "file.parquet", timeout=60)
+    assert r.returncode == 2 and "not a results directory" in r.stderr, r.stderr
+
+
+def test_a_results_directory_of_other_run_settings_is_refused(tmp_path, fmu_path):
+    from crane_sweep import ResultStore, StoreError
+
+    def grid(step):
+        return parse_grid({"start": {"h": [0.02]}, "run": {"stop_time": 1.0, "step": step, "outputs": ["psi"]}},
+                          fmu_path)
+
+    ResultStore(tmp_path / "r.parquet", grid(1e-3))
+    ResultStore(tmp_path / "r.parquet", grid(1e-3))  # the same settings: a restart
+    with pytest.raises(StoreError, match="step"):
+        ResultStore(tmp_path / "r.parquet", grid(1e-2))
+
+
 def cli(*args, timeout):
     return subprocess.run([str(BIN / "crane-sweep"), *map(str, args)], capture_output=True, text=True,
                           timeout=timeout)

@@ -46,6 +46,9 @@ def main(argv: list[str] | None = None) -> int:
     except (GridError, StoreError, OSError) as e:
         print(f"crane-sweep: {e}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"crane-sweep: stopped; the finished batches are in {args.out}, run again to go on", file=sys.stderr)
+        return 130
     rate = f", {s.cases_per_second:.1f} cases/s on {s.workers} worker(s)" if s.ran else ""
     print(
         f"{s.cases} cases: {s.ran} run now ({s.failed} failed), {s.skipped} already in {args.out}"

@@ -39,7 +39,6 @@ MAX_CASES = 10_000_000
 # Bound on the communication steps of one case (a typo such as step = 1e-9).
 MAX_STEPS_PER_CASE = 10_000_000
 
-_REDUCERS = {"max_abs": "max |x|", "max": "max x", "min": "min x"}
 _OUTPUT_RE = re.compile(r"^\s*(max_abs|max|min)\s*\(\s*([^()\s]+)\s*\)\s*$")
 
 
@@ -134,7 +133,10 @@ def _canonical(v):
 
 def unit_variables(fmu: str | Path) -> tuple[dict[str, Variable], str]:
     """The unit's variables by name, with enumeration items, and its GUID."""
-    md = read_model_description(str(fmu))
+    try:
+        md = read_model_description(str(fmu))
+    except Exception as e:  # noqa: BLE001 -- FMPy raises several kinds for a missing or broken unit
+        raise GridError(f"cannot read the unit {fmu}: {e}") from None
     out = {}
     for v in md.modelVariables:
         items = {}
