@@ -6,6 +6,7 @@ fresh unit per case, and SPEC §4/§6 (the MSIC leaves well under 1 % of TORB's
 residual on its design plant).
 """
 
+import json
 import math
 import os
 import pathlib
@@ -363,14 +364,14 @@ def test_a_scheduler_and_two_workers_as_separate_processes_on_loopback(tmp_path,
     try:
         start("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file", sched_file)
         deadline = time.monotonic() + 120
-        while not sched_file.exists():
+        address = None
+        while address is None:
             assert procs[0].poll() is None, (tmp_path / "proc0.log").read_text()
             assert time.monotonic() < deadline, "the scheduler wrote no address within 120 s"
-            time.sleep(0.1)
-        import json
-
-        time.sleep(0.2)
-        address = json.loads(sched_file.read_text())["address"]
+            try:  # the file may exist before its JSON is complete
+                address = json.loads(sched_file.read_text())["address"]
+            except (OSError, ValueError, KeyError):
+                time.sleep(0.1)
         assert address.startswith("tcp://127.0.0.1:")
         for k in range(2):
             start("worker", address, "--nthreads", "1", "--nworkers", "1", "--no-dashboard", "--host", "127.0.0.1",
