@@ -108,17 +108,27 @@ def run_sweep(
         started = time.perf_counter()
         ran = failed = 0
 
+        batch_of = {}
+
         def submit(batch):
             payload = [(c.index, c.key, c.values) for c in batch]
-            return client.submit(
+            future = client.submit(
                 run_batch, plugin.name, payload, common[0], common[1], grid.stop_time, grid.step, pure=False
             )
+            batch_of[future.key] = batch
+            return future
 
         pending = iter(batches)
         in_flight = [submit(b) for _, b in zip(range(_IN_FLIGHT_PER_THREAD * threads), pending)]
         queue = as_completed(in_flight)
         for future in queue:
-            rows = future.result()
+            batch = batch_of.pop(future.key)
+            try:
+                rows = future.result()
+            except Exception as e:  # noqa: BLE001 -- a batch whose worker died (the unit crashed it)
+                # is recorded case by case like any failure; the sweep goes on
+                msg = f"the task of this case's batch failed ({type(e).__name__}: {e})"
+                rows = [{"case": c.key, "index": c.index, **c.values, "error": msg} for c in batch]
             store.write(rows)
             ran += len(rows)
             failed += sum(1 for r in rows if r["error"])
