@@ -301,8 +301,13 @@ def test_a_results_directory_of_other_run_settings_is_refused(tmp_path, fmu_path
         return parse_grid({"start": {"h": [0.02]}, "run": {"stop_time": 1.0, "step": step, "outputs": ["psi"]}},
                           fmu_path)
 
-    ResultStore(tmp_path / "r.parquet", grid(1e-3))
-    ResultStore(tmp_path / "r.parquet", grid(1e-3))  # the same settings: a restart
+    store = ResultStore(tmp_path / "r.parquet", grid(1e-3))
+    case = next(grid(1e-3).cases())
+    store.write([{"case": case.key, "index": 0, "h": 0.02, "psi": 1.0, "error": ""}])
+    (tmp_path / "r.parquet" / "part-000000001-cut.parquet").write_bytes(b"PAR1")  # a file cut short
+    again = ResultStore(tmp_path / "r.parquet", grid(1e-3))  # the same settings: a restart
+    assert again.done_keys() == {case.key}
+    assert [f.name for f in again.parts()] == [store.parts()[0].name]
     with pytest.raises(StoreError, match="step"):
         ResultStore(tmp_path / "r.parquet", grid(1e-2))
 

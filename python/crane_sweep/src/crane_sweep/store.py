@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 import uuid
 from pathlib import Path
 
@@ -79,7 +80,13 @@ class ResultStore:
         """The case keys already in the directory."""
         keys: set[str] = set()
         for f in self.parts():
-            keys.update(pq.read_table(f, columns=["case"]).column("case").to_pylist())
+            try:
+                keys.update(pq.read_table(f, columns=["case"]).column("case").to_pylist())
+            except (OSError, pa.ArrowException) as e:
+                broken = f.with_name(f".broken-{f.name}")
+                os.replace(f, broken)
+                print(f"crane-sweep: {f} is unreadable ({e}); set aside as {broken.name}, its cases run again",
+                      file=sys.stderr)
         return keys
 
     def parts(self) -> list[Path]:
@@ -91,8 +98,9 @@ class ResultStore:
         name = f"part-{rows[0]['index']:09d}-{uuid.uuid4().hex[:8]}.parquet"
         tmp = self.path / f".{name}"
         pq.write_table(table, tmp)
-        with open(tmp, "rb+") as fh:
-            os.fsync(fh.fileno())
+        # The rename makes the file appear complete to every reader, and a killed process
+        # cannot undo it; no fsync (it costs tens of ms a batch on a busy disk): a file
+        # lost to a power cut is set aside on the next start and its cases run again.
         os.replace(tmp, self.path / name)
         return self.path / name
 
