@@ -4,7 +4,7 @@
 //! command on one plant to its end and reads its residual), and the robust
 //! command's cone program and its fastest-t_a search.
 
-use crane::command::{Decel, DesignSpec, Limits, MsicDesigner, plan};
+use crane::command::{Decel, DesignSpec, Limits, MsicDesigner, ShaperKind, plan};
 use crane::model::{Equivalent, ModelKind, Params, Plant};
 use crane::sim::{Drive, Simulation, Tolerances};
 use crane::study::{Progress, Varied, sensitivity};
@@ -80,7 +80,10 @@ fn sensitivity_sweep(c: &mut Criterion) {
             .collect();
         cases.push((
             "ZV".into(),
-            DesignSpec { command: crane::command::CommandKind::Zv, ..DesignSpec::default() },
+            DesignSpec {
+                command: crane::command::CommandKind::Shaped(ShaperKind::Zv),
+                ..DesignSpec::default()
+            },
         ));
         let runs = (cases.len() + 1) * ratios.len();
         g.throughput(Throughput::Elements(runs as u64));

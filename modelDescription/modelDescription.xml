@@ -4,7 +4,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="crane"
-  guid="{5ef1b359-73fb-d9e8-c398-9b5208e26868}"
+  guid="{cbe6093d-5ab5-4bc4-f336-0eb8609e2b06}"
   description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
   version="0.1.0"
   license="MIT OR Apache-2.0"
@@ -152,11 +152,11 @@
       <Real unit="m/s2" start="0.9"/>
     </ScalarVariable>
     <!-- index 13 -->
-    <ScalarVariable name="n_modes" valueReference="12" description="Number of sloshing modes n of the plant&apos;s equivalent model [-], 1..30" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="n_modes" valueReference="12" description="Number of sloshing modes n of the plant&apos;s equivalent model [-], 1..40 (the FMU: 1..30, its q[1]..q[30])" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="30" start="1"/>
     </ScalarVariable>
     <!-- index 14 -->
-    <ScalarVariable name="n_design" valueReference="13" description="Modes of the model the MSIC is designed on [-], 0..30 (0: n_modes)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="n_design" valueReference="13" description="Modes of the model the MSIC is designed on [-], 0..40 (the FMU: 0..30, its A[1]..A[63]; 0: n_modes)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="30" start="0"/>
     </ScalarVariable>
     <!-- index 15 -->
@@ -168,7 +168,7 @@
       <Real unit="m" start="0"/>
     </ScalarVariable>
     <!-- index 17 -->
-    <ScalarVariable name="command" valueReference="16" description="Jib command: torb, msic, external (the input u_acc_ext), a comparison command: sine, zvmm, tozv, zv, zvd, zvdd, ei, ei2, mzv, or robust" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="command" valueReference="16" description="Jib command, an item of CommandKind (external, the input u_acc_ext, in the FMU only)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="CommandKind" start="2"/>
     </ScalarVariable>
     <!-- index 18 -->

@@ -14,6 +14,7 @@ pub mod fmi;
 pub mod model;
 #[cfg(feature = "cli")]
 pub mod package;
+pub mod registry;
 #[cfg(feature = "cli")]
 pub mod report;
 pub mod script;

@@ -240,7 +240,7 @@ pub fn default_output() -> PathBuf {
 
 /// Text of a variable's type: `Real [unit]`, `Integer min..max`, an enumeration with its items.
 fn type_text(v: &Variable) -> String {
-    match v.ty {
+    match v.ty() {
         Type::Real(u) => format!("Real [{}]", u.name()),
         Type::Integer { min, max } => format!("Integer {min}..{max}"),
         Type::Boolean => "Boolean".to_string(),

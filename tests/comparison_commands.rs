@@ -446,7 +446,7 @@ fn planner_builds_every_command_kind() {
     assert_eq!((d.sine_terms, d.sine_n, d.sine_dtau, d.v_tol, d.shaper_modes), (6, 30, 0.03, 0.05, 0));
     let spec: DesignSpec =
         serde_json::from_str(r#"{"command": "ei2", "v_tol": 0.1, "shaper_modes": 1}"#).unwrap();
-    assert_eq!((spec.command, spec.v_tol, spec.shaper_modes), (CommandKind::Ei2, 0.1, 1));
+    assert_eq!((spec.command, spec.v_tol, spec.shaper_modes), (CommandKind::Shaped(ShaperKind::Ei2), 0.1, 1));
     let one = plan_detailed(&params(0.05, 3), &spec, &[]).unwrap();
     let PlanDetail::Shaper { impulses, modes } = one.detail else { panic!() };
     assert_eq!((modes.len(), impulses.len()), (1, 4), "the 2-hump EI for the swing mode only");
@@ -456,7 +456,10 @@ fn planner_builds_every_command_kind() {
 fn new_design_settings_are_checked_and_named() {
     let p = params(0.025, 1);
     for (spec, name) in [
-        (DesignSpec { command: CommandKind::Ei, v_tol: 1.5, ..DesignSpec::default() }, "v_tol = 1.5"),
+        (
+            DesignSpec { command: CommandKind::Shaped(ShaperKind::Ei), v_tol: 1.5, ..DesignSpec::default() },
+            "v_tol = 1.5",
+        ),
         (DesignSpec { command: CommandKind::Sine, sine_terms: 0, ..DesignSpec::default() }, "sine_terms = 0"),
         (DesignSpec { command: CommandKind::Sine, sine_n: 41, ..DesignSpec::default() }, "sine_n = 41"),
         (
@@ -464,7 +467,11 @@ fn new_design_settings_are_checked_and_named() {
             "sine_dtau = -0.03",
         ),
         (
-            DesignSpec { command: CommandKind::Zv, shaper_modes: 3, ..DesignSpec::default() },
+            DesignSpec {
+                command: CommandKind::Shaped(ShaperKind::Zv),
+                shaper_modes: 3,
+                ..DesignSpec::default()
+            },
             "shaper_modes = 3",
         ),
         (DesignSpec { command: CommandKind::Zvmm, replan: true, ..DesignSpec::default() }, "replan"),

@@ -33,6 +33,7 @@ use crane::fmi::instance::{Instance, MAX_STEP_SIZE};
 use crane::fmi::logger::{MAX_MESSAGE_BYTES, MAX_NAME_BYTES};
 use crane::fmi::settings::MAX_STRING_BYTES;
 use crane::fmi::variables::table;
+use crane::registry::Value;
 use std::ffi::{CString, c_char};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
@@ -1103,8 +1104,12 @@ fn case_row9(x: &mut Ctx) {
     let bytes = x.serialize(i, s).expect("serialize");
     let mut st = SavedState::from_bytes(&bytes, guid()).expect("its own blob");
     match x.rng.u8(..6) {
-        0 => st.settings.maneuver = "/dev/zero".into(),
-        1 => st.settings.maneuver = script(),
+        0 => {
+            st.settings.set_named("maneuver", Value::String("/dev/zero".into()));
+        }
+        1 => {
+            st.settings.set_named("maneuver", Value::String(script()));
+        }
         2 => st.time = 1e300,
         3 => st.snapshot.as_mut().unwrap().y[0] = f64::NAN,
         4 => st.snapshot.as_mut().unwrap().t = 1e300,

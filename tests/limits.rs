@@ -13,9 +13,9 @@ use crane::command::{
 use crane::fmi::abi::*;
 use crane::fmi::c_types::*;
 use crane::fmi::description::guid;
-use crane::fmi::settings::FmuCommand;
 use crane::fmi::variables::reference_of;
 use crane::model::{Equivalent, Modal, ModalError, ModelKind, Params, Plant};
+use crane::registry::EXTERNAL;
 use crane::script::{Host, MAX_SCRIPT_BYTES, ScriptError, eval_maneuver, eval_str};
 use crane::sim::{Drive, MAX_RESPONSE_VALUES, MAX_STEPS_PER_CALL, SimError, Simulation, Tolerances};
 use std::ffi::{CStr, CString, c_void};
@@ -171,10 +171,10 @@ fn most_modes(k: usize) -> usize {
 #[test]
 fn row1_shaper_impulses_are_capped_and_the_error_names_the_modes_a_shaper_can_cancel() {
     for (kind, command, n) in [
-        (ShaperKind::Zvdd, CommandKind::Zvdd, 12),
-        (ShaperKind::Zv, CommandKind::Zv, 16),
-        (ShaperKind::Zvd, CommandKind::Zvd, 30),
-        (ShaperKind::Mzv, CommandKind::Mzv, 30),
+        (ShaperKind::Zvdd, CommandKind::Shaped(ShaperKind::Zvdd), 12),
+        (ShaperKind::Zv, CommandKind::Shaped(ShaperKind::Zv), 16),
+        (ShaperKind::Zvd, CommandKind::Shaped(ShaperKind::Zvd), 30),
+        (ShaperKind::Mzv, CommandKind::Shaped(ShaperKind::Mzv), 30),
     ] {
         let err = within_watchdog("shaper design", move || {
             let p = Params { n_modes: n, ..Params::default() };
@@ -200,7 +200,11 @@ fn row1_a_shaper_on_as_many_modes_as_it_can_cancel_cancels_each_of_them() {
     let detail = within_watchdog("shaper design", || {
         let p = Params { n_modes: 12, ..Params::default() };
         let max = most_modes(per_mode(ShaperKind::Zvdd));
-        let spec = DesignSpec { command: CommandKind::Zvdd, shaper_modes: max, ..DesignSpec::default() };
+        let spec = DesignSpec {
+            command: CommandKind::Shaped(ShaperKind::Zvdd),
+            shaper_modes: max,
+            ..DesignSpec::default()
+        };
         plan_detailed(&p, &spec, &[]).unwrap().detail
     });
     let crane::command::PlanDetail::Shaper { impulses, modes } = detail else { panic!("a shaper") };
@@ -216,10 +220,11 @@ fn row1_a_shaper_on_as_many_modes_as_it_can_cancel_cancels_each_of_them() {
 
 #[test]
 fn row1_through_the_c_functions() {
-    for (cmd, n) in
-        [(FmuCommand::Zvdd, 12), (FmuCommand::Zv, 16), (FmuCommand::Zvd, 30), (FmuCommand::Mzv, 30)]
+    for (shaper, n) in
+        [(ShaperKind::Zvdd, 12), (ShaperKind::Zv, 16), (ShaperKind::Zvd, 30), (ShaperKind::Mzv, 30)]
     {
-        let setup = Setup { integers: vec![("command", cmd as i32), ("n_modes", n)], ..Setup::default() };
+        let cmd = CommandKind::Shaped(shaper).entry().value;
+        let setup = Setup { integers: vec![("command", cmd), ("n_modes", n)], ..Setup::default() };
         init_fails_naming(setup, &["impulses", &format!("limit of {MAX_IMPULSES}"), "shaper_modes"]);
     }
 }
@@ -354,7 +359,7 @@ fn row5_fmi2_do_step_over_1e300_s_without_stop_time_is_an_error() {
     // a held jib acceleration keeps the pendulum swinging: every step costs work, and one
     // step of 1e300 s must end at the step limit
     let setup = Setup {
-        integers: vec![("command", FmuCommand::External as i32)],
+        integers: vec![("command", EXTERNAL.1)],
         reals: vec![("u_acc_ext", 0.1)],
         ..Setup::default()
     };

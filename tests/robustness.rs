@@ -15,6 +15,7 @@ use crane::fmi::fmu_state::{MAX_HORIZON, MAX_STATE_BYTES, SavedState};
 use crane::fmi::instance::MAX_STEP_SIZE;
 use crane::fmi::logger::{MAX_MESSAGE_BYTES, MAX_NAME_BYTES};
 use crane::fmi::settings::MAX_STRING_BYTES;
+use crane::registry::Value;
 
 /// A bound on each test far above what its calls need: only a hang reaches it.
 const BOUND_S: u64 = 60;
@@ -140,7 +141,9 @@ fn row9_an_edited_state_naming_a_script_is_refused_without_reading_it() {
         let made = std::process::Command::new("mkfifo").arg(&fifo).status().expect("mkfifo");
         assert!(made.success());
         let (f, _, bytes) = stepped();
-        let blob = edited(&bytes, |s| s.settings.maneuver = fifo.to_string_lossy().into_owned());
+        let blob = edited(&bytes, |s| {
+            s.settings.set_named("maneuver", Value::String(fifo.to_string_lossy().into_owned()));
+        });
         // the blob is well formed: it is handed out, and refused when it would be restored
         let state = f.deserialize(&blob).expect("a well-formed state");
         assert_eq!(fmi2SetFMUstate(f.c, state), fmi2Error);
@@ -218,7 +221,13 @@ fn row9_an_edited_huge_time_or_inconsistent_simulation_is_refused() {
                 },
                 "values",
             ),
-            ("other n_modes", |s| s.settings.n_modes = 2, "values"),
+            (
+                "other n_modes",
+                |s| {
+                    s.settings.set_named("n_modes", Value::Integer(2));
+                },
+                "values",
+            ),
             ("negative step", |s| s.snapshot.as_mut().unwrap().h = -1e-3, "proposed step"),
             ("NaN step", |s| s.snapshot.as_mut().unwrap().h = f64::NAN, "proposed step"),
             ("held input on a command", |s| s.snapshot.as_mut().unwrap().hold = Some([0.0; 4]), "drive"),
@@ -229,10 +238,34 @@ fn row9_an_edited_huge_time_or_inconsistent_simulation_is_refused() {
             ),
             ("step mode without a simulation", |s| s.snapshot = None, "no simulation"),
             ("input NaN", |s| s.inputs.u_acc_ext = f64::NAN, "u_acc_ext"),
-            ("invalid parameter", |s| s.settings.params.level = 0.6, "h"),
-            ("bad enumeration", |s| s.settings.model = 3, "model"),
-            ("rtol NaN", |s| s.settings.rtol = f64::NAN, "rtol"),
-            ("long maneuver", |s| s.settings.maneuver = "x".repeat(MAX_STRING_BYTES + 1), "bytes"),
+            (
+                "invalid parameter",
+                |s| {
+                    s.settings.set_named("h", Value::Real(0.6));
+                },
+                "h",
+            ),
+            (
+                "bad enumeration",
+                |s| {
+                    s.settings.set_named("model", Value::Integer(3));
+                },
+                "model",
+            ),
+            (
+                "rtol NaN",
+                |s| {
+                    s.settings.set_named("rtol", Value::Real(f64::NAN));
+                },
+                "rtol",
+            ),
+            (
+                "long maneuver",
+                |s| {
+                    s.settings.set_named("maneuver", Value::String("x".repeat(MAX_STRING_BYTES + 1)));
+                },
+                "bytes",
+            ),
         ];
         for (name, edit, part) in cases {
             let blob = edited(&bytes, edit);

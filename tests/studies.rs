@@ -4,7 +4,7 @@
 
 mod common;
 use common::*;
-use crane::command::{CommandKind, DesignSpec, plan};
+use crane::command::{CommandKind, DesignSpec, ShaperKind, plan};
 use crane::model::{ModelKind, Params};
 use crane::study::{Progress, Varied, disturbance, sensitivity, tradeoff, unmodelled_modes, wall_force};
 
@@ -22,7 +22,10 @@ fn sensitivity_is_exact_at_the_design_point_of_the_linear_model() {
     let cases = [
         msic_at(0.0),
         ("ZVMM".to_string(), DesignSpec { command: CommandKind::Zvmm, ..DesignSpec::default() }),
-        ("ZVD".to_string(), DesignSpec { command: CommandKind::Zvd, ..DesignSpec::default() }),
+        (
+            "ZVD".to_string(),
+            DesignSpec { command: CommandKind::Shaped(ShaperKind::Zvd), ..DesignSpec::default() },
+        ),
     ];
     for varied in [Varied::Level, Varied::Cable] {
         let curves =
@@ -75,7 +78,7 @@ fn disturbance_superposes_on_the_linear_model_and_replanning_cancels_it() {
     }
     let err = disturbance(
         &p,
-        &DesignSpec { command: CommandKind::Zv, ..DesignSpec::default() },
+        &DesignSpec { command: CommandKind::Shaped(ShaperKind::Zv), ..DesignSpec::default() },
         &states,
         ModelKind::Linear,
         Progress::Hidden,

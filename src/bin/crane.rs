@@ -17,9 +17,10 @@
 //! Plant and command options default to the paper's Table 1 (`Params::default()`,
 //! `DesignSpec::default()`).
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
-use crane::command::{CommandKind, Decel, DesignSpec, Leg};
-use crane::model::{ModelKind, Params};
+use clap::{Args, Parser, Subcommand};
+use crane::command::{CommandKind, DesignSpec, Leg};
+use crane::model::Params;
+use crane::registry::{self, Config, EXTERNAL, Interface, Kind, SETTINGS, Setting};
 use crane::report::{format_table, four_panels};
 use crane::script::{Host, RunOptions, run_file};
 use crane::sim::Tolerances;
@@ -61,181 +62,127 @@ struct RunArgs {
     quick: bool,
 }
 
-/// The plant and the move (defaults: Table 1).
-#[derive(Args, Clone)]
-struct PlantArgs {
-    /// Container width W [m].
-    #[arg(long = "W", default_value_t = Params::default().width)]
-    width: f64,
-    /// Container height H [m].
-    #[arg(long = "H", default_value_t = Params::default().height)]
-    height: f64,
-    /// Liquid level h [m] (0 < h < H).
-    #[arg(long = "h", default_value_t = Params::default().level)]
-    level: f64,
-    /// Cable length a [m].
-    #[arg(long = "a", default_value_t = Params::default().cable)]
-    cable: f64,
-    /// Container mass m_c [kg].
-    #[arg(long = "m-c", default_value_t = Params::default().m_c)]
-    m_c: f64,
-    /// Container inertia I_c [kg m²].
-    #[arg(long = "I-c", default_value_t = Params::default().i_c)]
-    i_c: f64,
-    /// Liquid density ρ [kg/m³].
-    #[arg(long, default_value_t = Params::default().rho)]
-    rho: f64,
-    /// Sloshing damping ratio ζ.
-    #[arg(long, default_value_t = Params::default().zeta)]
-    zeta: f64,
-    /// Gravity g [m/s²].
-    #[arg(long, default_value_t = Params::default().g)]
-    g: f64,
-    /// Travel distance d [m].
-    #[arg(long = "d", default_value_t = Params::default().distance)]
-    distance: f64,
-    /// Cruise velocity v_f [m/s].
-    #[arg(long, default_value_t = Params::default().v_max)]
-    v_max: f64,
-    /// Acceleration limit a_max [m/s²].
-    #[arg(long, default_value_t = Params::default().a_max)]
-    a_max: f64,
-    /// Sloshing modes n of the plant.
-    #[arg(long = "n", default_value_t = Params::default().n_modes)]
-    n_modes: usize,
+/// The plant, the move and the command design: one option per setting of the registry that
+/// the command line carries (`--h`, `--d`, `--n-modes`, `--command`, `--robust-h`, …),
+/// defaults from the core's (Table 1). `--option KEY=VALUE` sets any setting by its name.
+#[derive(Clone, Default)]
+struct SettingArgs {
+    /// The options given, in order: the setting and its text.
+    given: Vec<(&'static Setting, String)>,
+    options: Vec<String>,
 }
 
-impl PlantArgs {
-    fn params(&self) -> Params {
-        Params {
-            width: self.width,
-            height: self.height,
-            level: self.level,
-            cable: self.cable,
-            m_c: self.m_c,
-            i_c: self.i_c,
-            rho: self.rho,
-            zeta: self.zeta,
-            g: self.g,
-            distance: self.distance,
-            v_max: self.v_max,
-            a_max: self.a_max,
-            n_modes: self.n_modes,
+/// A setting's option name: its name with `-` for `_` (`v_max` → `--v-max`).
+fn flag(s: &Setting) -> String {
+    s.name.replace('_', "-")
+}
+
+fn help(s: &Setting) -> String {
+    let unit = s.unit().filter(|u| *u != crane::registry::Unit::One).map(|u| format!(" [{}]", u.name()));
+    let items = match s.kind {
+        Kind::Choice { of, .. } => format!(
+            " ({})",
+            of.items.iter().filter(|i| i.name != EXTERNAL.0).map(|i| i.name).collect::<Vec<_>>().join(", ")
+        ),
+        _ => String::new(),
+    };
+    format!("{}{}{items}", s.description, unit.unwrap_or_default())
+}
+
+impl clap::FromArgMatches for SettingArgs {
+    fn from_arg_matches(m: &clap::ArgMatches) -> Result<Self, clap::Error> {
+        let mut args = SettingArgs::default();
+        args.update_from_arg_matches(m)?;
+        Ok(args)
+    }
+
+    fn update_from_arg_matches(&mut self, m: &clap::ArgMatches) -> Result<(), clap::Error> {
+        for s in SETTINGS.iter().filter(|s| s.on.cli) {
+            // only what the command line gave: the defaults are the registry's already
+            if m.value_source(s.name) == Some(clap::parser::ValueSource::CommandLine) {
+                if let Some(v) = m.get_one::<String>(s.name) {
+                    self.given.push((s, v.clone()));
+                }
+            }
         }
+        self.options.extend(m.get_many::<String>("option").into_iter().flatten().cloned());
+        Ok(())
     }
 }
 
-/// A command kind by its name (`torb`, `msic`, `sine`, …, `robust`).
-fn command_kind(name: &str) -> Result<CommandKind, String> {
-    CommandKind::ALL.into_iter().find(|k| k.name() == name).ok_or_else(|| {
-        let names: Vec<&str> = CommandKind::ALL.iter().map(|k| k.name()).collect();
-        format!("unknown command {name:?}; the commands are {}", names.join(", "))
-    })
+impl Args for SettingArgs {
+    fn augment_args(cmd: clap::Command) -> clap::Command {
+        let cmd = SETTINGS.iter().filter(|s| s.on.cli).fold(cmd, |cmd, s| {
+            let mut arg = clap::Arg::new(s.name).long(flag(s)).value_name(s.name).help(help(s));
+            arg = arg.default_value(s.default_text()).hide_default_value(false);
+            if s.name == "n_modes" {
+                arg = arg.visible_alias("n");
+            }
+            cmd.arg(arg)
+        });
+        cmd.arg(
+            clap::Arg::new("option")
+                .long("option")
+                .value_name("KEY=VALUE")
+                .action(clap::ArgAction::Append)
+                .help("Any setting by its name, e.g. --option robust_h=0.2 (repeatable)"),
+        )
+    }
+
+    fn augment_args_for_update(cmd: clap::Command) -> clap::Command {
+        Self::augment_args(cmd)
+    }
 }
 
-/// `KEY=VALUE` of a design setting (a number, true/false, or text).
-fn design_option(s: &str) -> Result<(String, serde_json::Value), String> {
-    let (k, v) = s.split_once('=').ok_or_else(|| format!("{s:?}: give KEY=VALUE, e.g. robust_h=0.2"))?;
-    let value = serde_json::from_str(v).unwrap_or_else(|_| serde_json::Value::String(v.to_string()));
-    Ok((k.trim().to_string(), value))
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum DecelArg {
-    Negated,
-    Mirrored,
-}
-
-/// The command (defaults: the MSIC with the smallest feasible step, negated deceleration).
-#[derive(Args, Clone)]
-struct CommandArgs {
-    /// The command: torb, msic, sine, zvmm, tozv, zv, zvd, zvdd, ei, ei2, mzv or robust.
-    #[arg(long, default_value = "msic", value_parser = command_kind)]
-    command: CommandKind,
-    /// Step length [s] (0: the smallest feasible on --dtau-grid).
-    #[arg(long, default_value_t = DesignSpec::default().dtau)]
-    dtau: f64,
-    /// Grid of the step-length scan [s].
-    #[arg(long, default_value_t = DesignSpec::default().dtau_grid)]
-    dtau_grid: f64,
-    #[arg(long, value_enum, default_value = "negated")]
-    decel: DecelArg,
-    /// Modes of the design model (0: the plant's).
-    #[arg(long, default_value_t = 0)]
-    n_design: usize,
-    /// Level the command is designed for [m] (0: the plant's).
-    #[arg(long, default_value_t = 0.0)]
-    h_design: f64,
-    /// Cable length the command is designed for [m] (0: the plant's).
-    #[arg(long, default_value_t = 0.0)]
-    a_design: f64,
-    /// Any other design setting, KEY=VALUE (repeatable), e.g. `--option robust_h=0.2`,
-    /// `--option spill_max=0.002`, `--option v_tol=0.02`.
-    #[arg(long = "option", value_parser = design_option)]
-    options: Vec<(String, serde_json::Value)>,
-}
-
-impl CommandArgs {
-    fn spec(&self) -> Result<DesignSpec, String> {
-        let spec = DesignSpec {
-            command: self.command,
-            dtau: self.dtau,
-            dtau_grid: self.dtau_grid,
-            decel: match self.decel {
-                DecelArg::Negated => Decel::Negated,
-                DecelArg::Mirrored => Decel::Mirrored,
-            },
-            n_design: self.n_design,
-            h_design: self.h_design,
-            a_design: self.a_design,
-            ..DesignSpec::default()
-        };
-        if self.options.is_empty() {
-            return Ok(spec);
+impl SettingArgs {
+    /// The settings given, written into the core's types through the registry.
+    fn config(&self) -> Result<Config, String> {
+        let mut c = Config::default();
+        let mut given = self.given.clone();
+        for o in &self.options {
+            let (k, v) = o
+                .split_once('=')
+                .ok_or_else(|| format!("--option {o:?}: give KEY=VALUE, e.g. robust_h=0.2"))?;
+            let s = registry::setting(k.trim()).filter(|s| s.on.cli || s.on.script).ok_or_else(|| {
+                let names: Vec<&str> =
+                    SETTINGS.iter().filter(|s| s.on.cli || s.on.script).map(|s| s.name).collect();
+                format!("--option: unknown setting {k:?}; the settings are {}", names.join(", "))
+            })?;
+            given.push((s, v.to_string()));
         }
-        let mut json = serde_json::to_value(&spec).map_err(|e| e.to_string())?;
-        for (k, v) in &self.options {
-            json[k.as_str()] = v.clone();
+        for (s, text) in given {
+            let value = s.parse(&text).map_err(|e| e.to_string())?;
+            s.write(&mut c, &value, Interface::Core).map_err(|e| e.to_string())?;
         }
-        serde_json::from_value(json).map_err(|e| format!("--option: {e}"))
+        if c.run.external {
+            return Err(format!(
+                "--command external is the FMU's own (its input drives the jib); the commands are {}",
+                CommandKind::names()
+            ));
+        }
+        Ok(c)
     }
 }
 
 #[derive(Args)]
 struct DesignArgs {
     #[command(flatten)]
-    plant: PlantArgs,
-    #[command(flatten)]
-    command: CommandArgs,
+    settings: SettingArgs,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum ModelArg {
-    Nonlinear,
-    Linear,
-}
-
 #[derive(Args)]
 struct SimulateArgs {
     #[command(flatten)]
-    plant: PlantArgs,
-    #[command(flatten)]
-    command: CommandArgs,
-    /// Plant equations.
-    #[arg(long, value_enum, default_value = "nonlinear")]
-    model: ModelArg,
+    settings: SettingArgs,
     /// End of the run [s] (default: T + 2 s).
     #[arg(long)]
     t_end: Option<f64>,
     /// Output step [s].
     #[arg(long, default_value_t = 1e-3)]
     dt_out: f64,
-    /// Relative tolerance of the integrator.
-    #[arg(long, default_value_t = Tolerances::default().rtol)]
-    rtol: f64,
     /// Write the sampled response here.
     #[arg(long)]
     csv: Option<PathBuf>,
@@ -330,8 +277,7 @@ fn outcome(
 }
 
 fn design(args: DesignArgs) -> Result<(), String> {
-    let p = args.plant.params();
-    let spec = args.command.spec()?;
+    let Config { params: p, spec, .. } = args.settings.config()?;
     let x0 = vec![0.0; 2 * p.n_modes + 2];
     let plan = crane::command::plan(&p, &spec, &x0).map_err(|e| e.to_string())?;
     let r = outcome(&p, &spec, &RunOptions::default())?;
@@ -366,16 +312,12 @@ fn design(args: DesignArgs) -> Result<(), String> {
 }
 
 fn simulate(args: SimulateArgs) -> Result<(), String> {
-    let p = args.plant.params();
-    let spec = args.command.spec()?;
+    let Config { params: p, spec, run } = args.settings.config()?;
     let opts = RunOptions {
         t_end: args.t_end,
         dt_out: args.dt_out,
-        model: match args.model {
-            ModelArg::Nonlinear => ModelKind::Nonlinear,
-            ModelArg::Linear => ModelKind::Linear,
-        },
-        tolerances: Tolerances { rtol: args.rtol, ..Tolerances::default() },
+        model: run.model,
+        tolerances: Tolerances { rtol: run.rtol, ..Tolerances::default() },
         ..RunOptions::default()
     };
     let r = outcome(&p, &spec, &opts)?;
@@ -396,7 +338,7 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
         eprintln!("wrote {}", path.display());
     }
     if let Some(path) = &args.plot {
-        let label = format!("{:?}", spec.command).to_lowercase();
+        let label = spec.command.name().to_string();
         let title = format!("h = {} m, n = {}, d = {} m", p.level, p.n_modes, p.distance);
         four_panels(path, &title, &[(label, r.response.as_ref())]).map_err(|e| e.to_string())?;
         eprintln!("wrote {}", path.display());

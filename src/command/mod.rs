@@ -6,6 +6,7 @@
 //! by a cone program.
 
 pub mod bang_bang;
+pub mod catalog;
 pub mod error;
 pub mod impulses;
 pub mod legs;
@@ -21,16 +22,17 @@ pub mod torb;
 pub mod zvmm;
 
 pub use bang_bang::{BangBang, NewtonStats, ToZv, ToZvError, bang_bang_rest_to_rest, to_zv};
+pub use catalog::{COMMANDS, CommandEntry, CommandKind};
 pub use error::DesignError;
 pub use impulses::{Impulses, MAX_IMPULSES, Mode};
 pub use legs::{Leg, LegReport, MAX_LEGS, Schedule, check_leg_count, plan_legs};
 pub use maneuver::{Decel, StepStage, rest_to_rest, rest_to_rest_with, step_distance};
 pub use msic::{Limits, MAX_SCAN_POINTS, MsicDesigner};
 pub use newton::NewtonError;
-pub use plan::{CommandKind, DesignSpec, DetailedPlan, Plan, PlanDetail, plan, plan_detailed, project_state};
+pub use plan::{DesignSpec, DetailedPlan, Plan, PlanDetail, plan, plan_detailed, project_state};
 pub use profile::{Command, Segment, Shape, Sine, linear_state_at};
-pub use robust::{RobustDesign, RobustError, RobustSpec, SampleResidual, robust};
+pub use robust::{MAX_ROBUST_SAMPLES, RobustDesign, RobustError, RobustSpec, SampleResidual, robust};
 pub use shapers::{ShaperKind, multi_mode_shaper, shaped_torb, shaper};
-pub use sine::{SineFit, SineFitError, fit_sines, sine_rest_to_rest};
+pub use sine::{MAX_SINE_TERMS, SineFit, SineFitError, fit_sines, sine_rest_to_rest};
 pub use torb::{torb, torb_stage};
 pub use zvmm::{Zvmm, ZvmmError, zvmm};

@@ -9,6 +9,7 @@
 //! mode first): all `n_design + 1` of them, or the `shaper_modes` lowest.
 
 use super::bang_bang::{ToZv, bang_bang_rest_to_rest, to_zv};
+use super::catalog::CommandKind;
 use super::error::DesignError;
 use super::impulses::{Impulses, Mode};
 use super::maneuver::{Decel, StepStage, rest_to_rest_with};
@@ -16,92 +17,11 @@ use super::msic::{Limits, MsicDesigner};
 use super::profile::Command;
 use super::robust::{RobustDesign, RobustSpec, robust};
 use super::shapers::{ShaperKind, multi_mode_shaper, shaped_torb, validate_v_tol};
-use super::sine::{SineFit, fit_sines, sine_rest_to_rest};
+use super::sine::{MAX_SINE_TERMS, SineFit, fit_sines, sine_rest_to_rest};
 use super::torb::{torb, torb_stage};
 use super::zvmm::zvmm;
 use crate::model::{Equivalent, MAX_MODES, Modal, ModelKind, Params, Plant};
 use serde::{Deserialize, Serialize};
-
-/// The commands the planner can build.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum CommandKind {
-    /// Time-optimal rigid-body bang–coast–bang.
-    Torb,
-    /// Multistep input command.
-    #[default]
-    Msic,
-    /// Smooth sine command (eq. 12) fitted to a many-mode MSIC (`sine_*` settings).
-    Sine,
-    /// Multimode zero-vibration shaper (eq. 13) convolved with TORB.
-    Zvmm,
-    /// Time-optimal bang–bang zero-vibration stage (eq. 14).
-    #[serde(rename = "tozv")]
-    ToZv,
-    /// ZV shaper per coupled mode, convolved, applied to TORB.
-    Zv,
-    /// ZVD shaper per coupled mode, convolved, applied to TORB.
-    Zvd,
-    /// ZVDD shaper per coupled mode, convolved, applied to TORB.
-    Zvdd,
-    /// Extra-insensitive shaper (`v_tol`) per coupled mode, convolved, applied to TORB.
-    Ei,
-    /// Two-hump EI shaper (`v_tol`) per coupled mode, convolved, applied to TORB.
-    Ei2,
-    /// Modified ZV shaper per coupled mode, convolved, applied to TORB.
-    Mzv,
-    /// Robust, spill-limited stage on the sampling grid, by a cone program (`robust_*` settings).
-    Robust,
-}
-
-impl CommandKind {
-    /// Every kind, TORB and MSIC first.
-    pub const ALL: [CommandKind; 12] = [
-        CommandKind::Torb,
-        CommandKind::Msic,
-        CommandKind::Sine,
-        CommandKind::Zvmm,
-        CommandKind::ToZv,
-        CommandKind::Zv,
-        CommandKind::Zvd,
-        CommandKind::Zvdd,
-        CommandKind::Ei,
-        CommandKind::Ei2,
-        CommandKind::Mzv,
-        CommandKind::Robust,
-    ];
-
-    /// The name used by serde, the scripts and the FMU (`"torb"`, `"msic"`, `"tozv"`, …).
-    pub fn name(&self) -> &'static str {
-        match self {
-            CommandKind::Torb => "torb",
-            CommandKind::Msic => "msic",
-            CommandKind::Sine => "sine",
-            CommandKind::Zvmm => "zvmm",
-            CommandKind::ToZv => "tozv",
-            CommandKind::Zv => "zv",
-            CommandKind::Zvd => "zvd",
-            CommandKind::Zvdd => "zvdd",
-            CommandKind::Ei => "ei",
-            CommandKind::Ei2 => "ei2",
-            CommandKind::Mzv => "mzv",
-            CommandKind::Robust => "robust",
-        }
-    }
-
-    /// The standard shaper this kind applies to TORB, if it is one.
-    pub fn shaper(&self) -> Option<ShaperKind> {
-        Some(match self {
-            CommandKind::Zv => ShaperKind::Zv,
-            CommandKind::Zvd => ShaperKind::Zvd,
-            CommandKind::Zvdd => ShaperKind::Zvdd,
-            CommandKind::Ei => ShaperKind::Ei,
-            CommandKind::Ei2 => ShaperKind::Ei2,
-            CommandKind::Mzv => ShaperKind::Mzv,
-            _ => return None,
-        })
-    }
-}
 
 /// How to design the command; `None`/0 fields mean "same as the plant".
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -241,11 +161,11 @@ impl DesignSpec {
         }
         match self.command {
             CommandKind::Sine => {
-                if !(1..=64).contains(&self.sine_terms) {
+                if !(1..=MAX_SINE_TERMS).contains(&self.sine_terms) {
                     return Err(DesignError::setting(
                         "sine_terms",
                         self.sine_terms as f64,
-                        "an integer from 1 to 64",
+                        format!("an integer from 1 to {MAX_SINE_TERMS}"),
                     ));
                 }
                 if !(1..=MAX_MODES).contains(&self.sine_n) {
@@ -263,7 +183,7 @@ impl DesignSpec {
                     ));
                 }
             }
-            CommandKind::Ei | CommandKind::Ei2 => validate_v_tol(self.v_tol)?,
+            CommandKind::Shaped(ShaperKind::Ei | ShaperKind::Ei2) => validate_v_tol(self.v_tol)?,
             _ => {}
         }
         if self.replan && !matches!(self.command, CommandKind::Msic | CommandKind::Sine | CommandKind::Torb) {
@@ -334,90 +254,105 @@ pub fn plan(p: &Params, spec: &DesignSpec, x0: &[f64]) -> Result<Plan, DesignErr
 pub fn plan_detailed(p: &Params, spec: &DesignSpec, x0: &[f64]) -> Result<DetailedPlan, DesignError> {
     p.validate()?;
     spec.validate()?;
-    match spec.command {
-        CommandKind::Torb => {
-            let stage = torb_stage(p.v_max, p.a_max);
-            let plan = Plan {
-                command: torb(p.distance, p.v_max, p.a_max)?,
-                dtau: stage.dtau,
-                amplitudes: stage.amplitudes,
-            };
-            Ok(DetailedPlan { plan, detail: PlanDetail::Steps })
+    (spec.command.entry().design)(p, spec, x0)
+}
+
+/// The design functions of the catalogue's commands ([`super::catalog::COMMANDS`]); each
+/// is called with checked parameters and a checked spec.
+pub(crate) mod design {
+    use super::*;
+
+    fn limits(p: &Params, spec: &DesignSpec) -> Limits {
+        Limits { distance: p.distance, v_max: p.v_max, a_max: p.a_max, decel: spec.decel }
+    }
+
+    /// TORB.
+    pub fn torb(p: &Params, _spec: &DesignSpec, _x0: &[f64]) -> Result<DetailedPlan, DesignError> {
+        let stage = torb_stage(p.v_max, p.a_max);
+        let plan = Plan {
+            command: super::torb(p.distance, p.v_max, p.a_max)?,
+            dtau: stage.dtau,
+            amplitudes: stage.amplitudes,
+        };
+        Ok(DetailedPlan { plan, detail: PlanDetail::Steps })
+    }
+
+    /// The MSIC: the given `dtau`, or the smallest feasible on `dtau_grid`.
+    pub fn msic(p: &Params, spec: &DesignSpec, x0: &[f64]) -> Result<DetailedPlan, DesignError> {
+        let dp = checked_design(spec.design_params(p))?;
+        let design = Plant::new(Equivalent::new(&dp), ModelKind::Linear);
+        let mut designer = MsicDesigner::new(&design)?;
+        if spec.replan {
+            designer = designer.with_initial_state(&project_state(x0, p.n_modes, dp.n_modes));
         }
-        CommandKind::Msic => {
-            let dp = checked_design(spec.design_params(p))?;
-            let design = Plant::new(Equivalent::new(&dp), ModelKind::Linear);
-            let mut designer = MsicDesigner::new(&design)?;
-            if spec.replan {
-                designer = designer.with_initial_state(&project_state(x0, p.n_modes, dp.n_modes));
-            }
-            let limits = Limits { distance: p.distance, v_max: p.v_max, a_max: p.a_max, decel: spec.decel };
-            let bound = designer.scan_bound(&limits);
-            let stage = if spec.dtau == 0.0 {
-                designer.smallest_feasible(spec.dtau_grid, bound, &limits)?
-            } else {
-                designer.design_feasible(spec.dtau, &limits).map_err(|e| match e {
-                    DesignError::Amplitude { dtau, index, value, a_max, .. } => DesignError::Amplitude {
-                        dtau,
-                        index,
-                        value,
-                        a_max,
-                        smallest: designer
-                            .smallest_feasible(spec.dtau_grid, bound, &limits)
-                            .ok()
-                            .map(|s| s.dtau),
-                    },
-                    e => e,
-                })?
-            };
-            let down = designer.deceleration(&stage, spec.decel, p.v_max)?;
-            let command = rest_to_rest_with(&stage, down, p.distance)?;
-            let plan = Plan { command, dtau: stage.dtau, amplitudes: stage.amplitudes };
-            Ok(DetailedPlan { plan, detail: PlanDetail::Steps })
+        let limits = limits(p, spec);
+        let bound = designer.scan_bound(&limits);
+        let stage = if spec.dtau == 0.0 {
+            designer.smallest_feasible(spec.dtau_grid, bound, &limits)?
+        } else {
+            designer.design_feasible(spec.dtau, &limits).map_err(|e| match e {
+                DesignError::Amplitude { dtau, index, value, a_max, .. } => DesignError::Amplitude {
+                    dtau,
+                    index,
+                    value,
+                    a_max,
+                    smallest: designer.smallest_feasible(spec.dtau_grid, bound, &limits).ok().map(|s| s.dtau),
+                },
+                e => e,
+            })?
+        };
+        let down = designer.deceleration(&stage, spec.decel, p.v_max)?;
+        let command = rest_to_rest_with(&stage, down, p.distance)?;
+        let plan = Plan { command, dtau: stage.dtau, amplitudes: stage.amplitudes };
+        Ok(DetailedPlan { plan, detail: PlanDetail::Steps })
+    }
+
+    /// The sine command fitted to a `sine_n`-mode MSIC of step `sine_dtau`.
+    pub fn sine(p: &Params, spec: &DesignSpec, x0: &[f64]) -> Result<DetailedPlan, DesignError> {
+        let dp = checked_design(Params { n_modes: spec.sine_n, ..spec.design_params(p) })?;
+        let design = Plant::new(Equivalent::new(&dp), ModelKind::Linear);
+        let mut designer = MsicDesigner::new(&design)?;
+        if spec.replan {
+            designer = designer.with_initial_state(&project_state(x0, p.n_modes, dp.n_modes));
         }
-        CommandKind::Sine => {
-            let dp = checked_design(Params { n_modes: spec.sine_n, ..spec.design_params(p) })?;
-            let design = Plant::new(Equivalent::new(&dp), ModelKind::Linear);
-            let mut designer = MsicDesigner::new(&design)?;
-            if spec.replan {
-                designer = designer.with_initial_state(&project_state(x0, p.n_modes, dp.n_modes));
-            }
-            let limits = Limits { distance: p.distance, v_max: p.v_max, a_max: p.a_max, decel: spec.decel };
-            let stage: StepStage = designer.design_feasible(spec.sine_dtau, &limits)?;
-            let fit = fit_sines(&stage, spec.sine_terms)?;
-            let command = sine_rest_to_rest(&fit, spec.decel, p.distance)?;
-            check_peak(&command, "sine", p.a_max)?;
-            let plan = Plan { command, dtau: stage.dtau, amplitudes: stage.amplitudes };
-            Ok(DetailedPlan { plan, detail: PlanDetail::Sine(fit) })
-        }
-        CommandKind::Robust => {
-            let dp = checked_design(spec.design_params(p))?;
-            let design = robust(&dp, &spec.robust_spec())?;
-            let command = rest_to_rest_with(&design.stage, design.stage.decel_steps(spec.decel), p.distance)?;
-            let plan = Plan { command, dtau: design.stage.dtau, amplitudes: design.stage.amplitudes.clone() };
-            Ok(DetailedPlan { plan, detail: PlanDetail::Robust(design) })
-        }
-        CommandKind::ToZv => {
-            let dp = checked_design(spec.design_params(p))?;
-            let modes = spec.modes(&Plant::new(Equivalent::new(&dp), ModelKind::Linear))?;
-            let limits = Limits { distance: p.distance, v_max: p.v_max, a_max: p.a_max, decel: spec.decel };
-            let design = to_zv(&modes, &limits)?;
-            let command = bang_bang_rest_to_rest(&design.stage, spec.decel, p.distance)?;
-            let plan = Plan { command, dtau: 0.0, amplitudes: Vec::new() };
-            Ok(DetailedPlan { plan, detail: PlanDetail::BangBang { design, modes } })
-        }
-        kind => {
-            // ZVMM and the standard shapers, convolved with TORB.
-            let dp = checked_design(spec.design_params(p))?;
-            let modes = spec.modes(&Plant::new(Equivalent::new(&dp), ModelKind::Linear))?;
-            let impulses = match kind.shaper() {
-                Some(shaper) => multi_mode_shaper(shaper, &modes, spec.v_tol)?,
-                None => zvmm(&modes)?.impulses,
-            };
-            let command = shaped_torb(&impulses, p.distance, p.v_max, p.a_max)?;
-            let plan = Plan { command, dtau: 0.0, amplitudes: Vec::new() };
-            Ok(DetailedPlan { plan, detail: PlanDetail::Shaper { impulses, modes } })
-        }
+        let stage: StepStage = designer.design_feasible(spec.sine_dtau, &limits(p, spec))?;
+        let fit = fit_sines(&stage, spec.sine_terms)?;
+        let command = sine_rest_to_rest(&fit, spec.decel, p.distance)?;
+        check_peak(&command, "sine", p.a_max)?;
+        let plan = Plan { command, dtau: stage.dtau, amplitudes: stage.amplitudes };
+        Ok(DetailedPlan { plan, detail: PlanDetail::Sine(fit) })
+    }
+
+    /// The robust spill-limited command.
+    pub fn robust(p: &Params, spec: &DesignSpec, _x0: &[f64]) -> Result<DetailedPlan, DesignError> {
+        let dp = checked_design(spec.design_params(p))?;
+        let design = super::robust(&dp, &spec.robust_spec())?;
+        let command = rest_to_rest_with(&design.stage, design.stage.decel_steps(spec.decel), p.distance)?;
+        let plan = Plan { command, dtau: design.stage.dtau, amplitudes: design.stage.amplitudes.clone() };
+        Ok(DetailedPlan { plan, detail: PlanDetail::Robust(design) })
+    }
+
+    /// TO ZV on the `shaper_modes` coupled modes.
+    pub fn to_zv(p: &Params, spec: &DesignSpec, _x0: &[f64]) -> Result<DetailedPlan, DesignError> {
+        let dp = checked_design(spec.design_params(p))?;
+        let modes = spec.modes(&Plant::new(Equivalent::new(&dp), ModelKind::Linear))?;
+        let design = super::to_zv(&modes, &limits(p, spec))?;
+        let command = bang_bang_rest_to_rest(&design.stage, spec.decel, p.distance)?;
+        let plan = Plan { command, dtau: 0.0, amplitudes: Vec::new() };
+        Ok(DetailedPlan { plan, detail: PlanDetail::BangBang { design, modes } })
+    }
+
+    /// ZVMM or a standard shaper on the `shaper_modes` coupled modes, convolved with TORB.
+    pub fn shaped(p: &Params, spec: &DesignSpec, _x0: &[f64]) -> Result<DetailedPlan, DesignError> {
+        let dp = checked_design(spec.design_params(p))?;
+        let modes = spec.modes(&Plant::new(Equivalent::new(&dp), ModelKind::Linear))?;
+        let impulses = match spec.command {
+            CommandKind::Shaped(shaper) => multi_mode_shaper(shaper, &modes, spec.v_tol)?,
+            _ => zvmm(&modes)?.impulses,
+        };
+        let command = shaped_torb(&impulses, p.distance, p.v_max, p.a_max)?;
+        let plan = Plan { command, dtau: 0.0, amplitudes: Vec::new() };
+        Ok(DetailedPlan { plan, detail: PlanDetail::Shaper { impulses, modes } })
     }
 }
 

@@ -53,18 +53,13 @@ pub struct RobustSpec {
     pub decel: Decel,
 }
 
+/// Most sampled plants per range (`robust_samples`).
+pub const MAX_ROBUST_SAMPLES: usize = 25;
+
 impl Default for RobustSpec {
+    /// The robust settings of `DesignSpec::default()` (the one place they are written).
     fn default() -> Self {
-        RobustSpec {
-            eps_h: 0.3,
-            eps_a: 0.0,
-            samples: 7,
-            spill_max: 0.0,
-            t_a_target: 0.0,
-            tol: 0.05,
-            grid: 0.01,
-            decel: Decel::Negated,
-        }
+        crate::command::DesignSpec::default().robust_spec()
     }
 }
 
@@ -203,8 +198,12 @@ fn check(p: &Params, spec: &RobustSpec) -> Result<(), DesignError> {
             return Err(DesignError::setting(name, v, "a relative range from 0 to below 0.9 (0.3: ±30 %)"));
         }
     }
-    if !(1..=25).contains(&spec.samples) {
-        return Err(DesignError::setting("robust_samples", spec.samples as f64, "an integer from 1 to 25"));
+    if !(1..=MAX_ROBUST_SAMPLES).contains(&spec.samples) {
+        return Err(DesignError::setting(
+            "robust_samples",
+            spec.samples as f64,
+            format!("an integer from 1 to {MAX_ROBUST_SAMPLES}"),
+        ));
     }
     if !(spec.spill_max.is_finite() && spec.spill_max >= 0.0) {
         return Err(DesignError::setting(

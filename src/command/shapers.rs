@@ -26,16 +26,15 @@
 //! `K` weighting keeps the zero at the design frequency for `ζ > 0`, and the hump heights
 //! then differ from `v_tol` by O(ζ).
 
+use super::catalog::CommandKind;
 use super::error::DesignError;
 use super::impulses::{Impulses, Mode};
 use super::profile::Command;
 use super::torb::torb;
-use serde::{Deserialize, Serialize};
 use std::f64::consts::SQRT_2;
 
 /// Which standard shaper.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ShaperKind {
     /// Zero vibration: 2 impulses over `T_d/2`.
     Zv,
@@ -56,16 +55,9 @@ impl ShaperKind {
     pub const ALL: [ShaperKind; 6] =
         [ShaperKind::Zv, ShaperKind::Zvd, ShaperKind::Zvdd, ShaperKind::Mzv, ShaperKind::Ei, ShaperKind::Ei2];
 
-    /// The name the scripts and the FMU use (`"zv"`, `"zvd"`, …).
+    /// The name of its command in the catalogue (`"zv"`, `"zvd"`, …).
     pub fn name(&self) -> &'static str {
-        match self {
-            ShaperKind::Zv => "zv",
-            ShaperKind::Zvd => "zvd",
-            ShaperKind::Zvdd => "zvdd",
-            ShaperKind::Ei => "ei",
-            ShaperKind::Ei2 => "ei2",
-            ShaperKind::Mzv => "mzv",
-        }
+        CommandKind::Shaped(*self).name()
     }
 
     /// Whether the shaper uses the vibration tolerance `v_tol`.

@@ -187,10 +187,17 @@ impl Gradient for Problem {
     }
 }
 
+/// Most sines a fit may have (`sine_terms`).
+pub const MAX_SINE_TERMS: usize = 64;
+
 /// Fits `terms` sines to the steps of `stage` (see the module doc).
 pub fn fit_sines(stage: &StepStage, terms: usize) -> Result<SineFit, DesignError> {
-    if !(1..=64).contains(&terms) {
-        return Err(DesignError::setting("sine_terms", terms as f64, "an integer from 1 to 64"));
+    if !(1..=MAX_SINE_TERMS).contains(&terms) {
+        return Err(DesignError::setting(
+            "sine_terms",
+            terms as f64,
+            format!("an integer from 1 to {MAX_SINE_TERMS}"),
+        ));
     }
     let m = stage.amplitudes.len();
     if m == 0 || !(stage.dtau.is_finite() && stage.dtau > 0.0) {

@@ -8,7 +8,7 @@ use super::abi::*;
 use super::c_types::*;
 use super::description::guid;
 use super::variables::reference_of;
-use crate::command::{CommandKind, Decel, DesignSpec, plan};
+use crate::command::{CommandKind, Decel, DesignSpec, ShaperKind, plan};
 use crate::model::Params;
 use std::ffi::{CStr, CString, c_void};
 use std::sync::Mutex;
@@ -355,7 +355,8 @@ fn a_shaped_command_has_no_steps_and_is_the_library_s_design() {
     assert_eq!(f.set_integer("command", 7), fmi2OK);
     assert_eq!(f.set_integer("shaper_modes", 1), fmi2OK);
     assert_eq!(f.initialize(), fmi2OK, "{}", f.last_error());
-    let spec = DesignSpec { command: CommandKind::Zv, shaper_modes: 1, ..DesignSpec::default() };
+    let spec =
+        DesignSpec { command: CommandKind::Shaped(ShaperKind::Zv), shaper_modes: 1, ..DesignSpec::default() };
     let p = plan(&Params::default(), &spec, &[0.0; 4]).unwrap();
     assert_eq!(f.real("T"), p.command.duration());
     assert_eq!((f.integer("steps"), f.real("dtau_used"), f.real("A[1]")), (0, 0.0, 0.0));

@@ -88,7 +88,7 @@ fn scalar_variable(out: &mut String, index: usize, v: &Variable) {
         Some(Start::String(text)) => format!(" start=\"{}\"", escape(&text)),
         None => String::new(),
     };
-    let _ = match v.ty {
+    let _ = match v.ty() {
         Type::Real(unit) => write!(out, "<Real unit=\"{}\"{start}/>", escape(unit.name())),
         Type::Integer { min, max } => write!(out, "<Integer min=\"{min}\" max=\"{max}\"{start}/>"),
         Type::Boolean => write!(out, "<Boolean{start}/>"),

@@ -17,7 +17,7 @@
 //! produced it.
 
 use super::error::FmuError;
-use super::settings::{Inputs, MAX_STRING_BYTES, Settings};
+use super::settings::{Inputs, Settings};
 use super::state_machine::Mode;
 use crate::sim::Snapshot;
 use serde::{Deserialize, Serialize};
@@ -134,12 +134,7 @@ impl SavedState {
                 self.inputs.u_acc_ext
             )));
         }
-        if self.settings.maneuver.len() > MAX_STRING_BYTES {
-            return Err(bad(format!(
-                "its maneuver has {} bytes, fmi2SetString accepts at most {MAX_STRING_BYTES}",
-                self.settings.maneuver.len()
-            )));
-        }
+        self.settings.check().map_err(bad)?;
         let Experiment { start, stop } = self.experiment;
         let t = self.time;
         let tol = |x: f64| TIME_TOLERANCE * x.abs().max(1.0);

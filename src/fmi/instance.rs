@@ -13,7 +13,8 @@ use super::logger::{Category, Logger};
 use super::run::Run;
 use super::settings::{Inputs, MAX_STRING_BYTES, Settings};
 use super::state_machine::{Call, Mode};
-use super::variables::{Access, Causality, Type, Variability, Variable, by_reference, table};
+use super::variables::{Access, Causality, LAST_REFERENCE, Type, Variability, Variable, by_reference};
+use crate::registry::Value;
 use std::ffi::c_void;
 
 /// Longest communication step fmi2DoStep accepts \[s\]. A step's work grows with its length
@@ -56,13 +57,6 @@ impl std::fmt::Debug for Instance {
             .field("time", &self.time)
             .finish_non_exhaustive()
     }
-}
-
-/// What a getter needs: the parameters, the input and (for outputs) the run.
-enum Source<'a> {
-    Settings(&'a Settings),
-    Inputs(&'a Inputs),
-    Run(&'a Run, &'a Inputs),
 }
 
 impl Instance {
@@ -128,7 +122,7 @@ impl Instance {
                     allowed: "a finite relative tolerance > 0 (or toleranceDefined = fmi2False)",
                 });
             }
-            let rtol = self.settings.rtol;
+            let rtol = self.settings.rtol();
             self.logger.event(|| {
                 format!(
                     "tolerance = {tol} from fmi2SetupExperiment is not used: the integrator's \
@@ -203,50 +197,54 @@ impl Instance {
     }
 
     fn variable(vr: u32, requested: &'static str) -> Result<&'static Variable, FmuError> {
-        let v = by_reference(vr).ok_or(FmuError::UnknownReference { vr, last: table().len() - 1 })?;
+        let v = by_reference(vr).ok_or(FmuError::UnknownReference { vr, last: LAST_REFERENCE as usize })?;
         let ok = matches!(
-            (v.ty, requested),
+            (v.ty(), requested),
             (Type::Real(_), "Real")
                 | (Type::Integer { .. } | Type::Enumeration(_), "Integer")
                 | (Type::Boolean, "Boolean")
                 | (Type::String, "String")
         );
-        if ok {
-            Ok(v)
-        } else {
-            Err(FmuError::WrongType { vr, name: v.name.into(), actual: v.ty.api_name(), requested })
-        }
+        if ok { Ok(v) } else { Err(Self::wrong_type(v, requested)) }
     }
 
-    /// Where the value of `v` comes from; builds the run in initialization mode.
-    fn source(&mut self, v: &Variable) -> Result<Source<'_>, FmuError> {
-        Ok(match v.access {
-            Access::RealParam { .. }
-            | Access::IntParam { .. }
-            | Access::BoolParam { .. }
-            | Access::StrParam { .. } => Source::Settings(&self.settings),
-            Access::RealInput { .. } => Source::Inputs(&self.inputs),
-            Access::RealOut(_) | Access::IntOut(_) => {
-                if self.mode == Mode::InitializationMode {
-                    self.ensure_run()?;
-                }
-                match &self.run {
-                    Some(run) => Source::Run(run, &self.inputs),
-                    None => return Err(FmuError::NotInitialized(v.name.into())),
-                }
-            }
-        })
+    fn wrong_type(v: &Variable, requested: &'static str) -> FmuError {
+        FmuError::WrongType { vr: v.vr, name: v.name.into(), actual: v.ty().api_name(), requested }
+    }
+
+    /// The run the outputs are read from; built in initialization mode.
+    fn run_for(&mut self, v: &Variable) -> Result<&Run, FmuError> {
+        if self.mode == Mode::InitializationMode {
+            self.ensure_run()?;
+        }
+        self.run.as_ref().ok_or_else(|| FmuError::NotInitialized(v.name.into()))
+    }
+
+    /// The parameter value of `v` as set.
+    fn setting(&self, at: usize) -> Result<&Value, FmuError> {
+        self.settings
+            .get(at)
+            .ok_or(FmuError::UnknownReference { vr: at as u32, last: LAST_REFERENCE as usize })
     }
 
     /// fmi2GetReal.
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmuError> {
         for (vr, o) in vrs.iter().zip(out.iter_mut()) {
             let v = Self::variable(*vr, "Real")?;
-            *o = match (v.access, self.source(v)?) {
-                (Access::RealParam { get, .. }, Source::Settings(s)) => get(s),
-                (Access::RealInput { get, .. }, Source::Inputs(i)) => get(i),
-                (Access::RealOut(get), Source::Run(r, i)) => get(r, i, v.element),
-                _ => unreachable!("the source follows the access"),
+            *o = match v.access {
+                Access::Setting(at) => match self.setting(at)? {
+                    Value::Real(x) => *x,
+                    _ => return Err(Self::wrong_type(v, "Real")),
+                },
+                Access::Input { get, .. } => get(&self.inputs),
+                Access::Real { get, .. } => {
+                    self.run_for(v)?;
+                    match &self.run {
+                        Some(run) => get(run, &self.inputs, v.element),
+                        None => return Err(FmuError::NotInitialized(v.name.into())),
+                    }
+                }
+                Access::Integer { .. } => return Err(Self::wrong_type(v, "Real")),
             };
         }
         Ok(())
@@ -256,10 +254,13 @@ impl Instance {
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<(), FmuError> {
         for (vr, o) in vrs.iter().zip(out.iter_mut()) {
             let v = Self::variable(*vr, "Integer")?;
-            *o = match (v.access, self.source(v)?) {
-                (Access::IntParam { get, .. }, Source::Settings(s)) => get(s),
-                (Access::IntOut(get), Source::Run(r, _)) => get(r, v.element),
-                _ => unreachable!("the source follows the access"),
+            *o = match v.access {
+                Access::Setting(at) => match self.setting(at)? {
+                    Value::Integer(i) => *i,
+                    _ => return Err(Self::wrong_type(v, "Integer")),
+                },
+                Access::Integer { get, .. } => get(self.run_for(v)?, v.element),
+                Access::Input { .. } | Access::Real { .. } => return Err(Self::wrong_type(v, "Integer")),
             };
         }
         Ok(())
@@ -269,9 +270,9 @@ impl Instance {
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Result<(), FmuError> {
         for (vr, o) in vrs.iter().zip(out.iter_mut()) {
             let v = Self::variable(*vr, "Boolean")?;
-            *o = match (v.access, self.source(v)?) {
-                (Access::BoolParam { get, .. }, Source::Settings(s)) => get(s),
-                _ => unreachable!("the source follows the access"),
+            *o = match (v.access, v.access_setting().and_then(|at| self.settings.get(at))) {
+                (Access::Setting(_), Some(Value::Boolean(b))) => *b,
+                _ => return Err(Self::wrong_type(v, "Boolean")),
             };
         }
         Ok(())
@@ -301,9 +302,9 @@ impl Instance {
     /// in step mode only `rtol` (the one tunable parameter) can change.
     fn parameter_changed(&mut self) -> Result<(), FmuError> {
         if self.mode == Mode::StepComplete {
-            let rtol = self.settings.rtol;
+            let rtol = self.settings.rtol();
             if let Some(run) = self.run.as_mut() {
-                if run.settings.rtol != rtol {
+                if run.settings.rtol() != rtol {
                     run.set_rtol(rtol)?;
                 }
             }
@@ -313,27 +314,34 @@ impl Instance {
         Ok(())
     }
 
+    /// Sets parameter `v` to `x` (of the parameter's type), designing anew as
+    /// [`Self::parameter_changed`] says; a refused change leaves the old value.
+    fn set_setting(&mut self, v: &Variable, x: Value, requested: &'static str) -> Result<(), FmuError> {
+        self.check_settable(v)?;
+        let Access::Setting(at) = v.access else {
+            return Err(Self::wrong_type(v, requested));
+        };
+        let old = self.settings.set(at, x).ok_or_else(|| Self::wrong_type(v, requested))?;
+        if let Err(e) = self.parameter_changed() {
+            self.settings.set(at, old);
+            return Err(e);
+        }
+        Ok(())
+    }
+
     /// fmi2SetReal.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError> {
         for (vr, &x) in vrs.iter().zip(values) {
             let v = Self::variable(*vr, "Real")?;
-            self.check_settable(v)?;
             match v.access {
-                Access::RealParam { get, set } => {
-                    let old = get(&self.settings);
-                    set(&mut self.settings, x);
-                    if let Err(e) = self.parameter_changed() {
-                        set(&mut self.settings, old);
-                        return Err(e);
-                    }
-                }
-                Access::RealInput { set, .. } => {
+                Access::Input { set, .. } => {
+                    self.check_settable(v)?;
                     if !x.is_finite() {
-                        return Err(FmuError::setting("u_acc_ext", x, "a finite number"));
+                        return Err(FmuError::setting(v.name, x, "a finite number"));
                     }
                     set(&mut self.inputs, x);
                 }
-                _ => unreachable!("check_settable refuses outputs"),
+                _ => self.set_setting(v, Value::Real(x), "Real")?,
             }
         }
         Ok(())
@@ -343,12 +351,7 @@ impl Instance {
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmuError> {
         for (vr, &x) in vrs.iter().zip(values) {
             let v = Self::variable(*vr, "Integer")?;
-            self.check_settable(v)?;
-            match v.access {
-                Access::IntParam { set, .. } => set(&mut self.settings, x),
-                _ => unreachable!("check_settable refuses outputs"),
-            }
-            self.parameter_changed()?;
+            self.set_setting(v, Value::Integer(x), "Integer")?;
         }
         Ok(())
     }
@@ -357,12 +360,7 @@ impl Instance {
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
         for (vr, &x) in vrs.iter().zip(values) {
             let v = Self::variable(*vr, "Boolean")?;
-            self.check_settable(v)?;
-            match v.access {
-                Access::BoolParam { set, .. } => set(&mut self.settings, x),
-                _ => unreachable!("check_settable refuses outputs"),
-            }
-            self.parameter_changed()?;
+            self.set_setting(v, Value::Boolean(x), "Boolean")?;
         }
         Ok(())
     }
@@ -372,11 +370,12 @@ impl Instance {
         self.strings.clear();
         for vr in vrs {
             let v = Self::variable(*vr, "String")?;
-            let Access::StrParam { get, .. } = v.access else {
-                unreachable!("String variables are parameters")
+            let text = match v.access_setting().and_then(|at| self.settings.get(at)) {
+                Some(Value::String(text)) => text,
+                _ => return Err(Self::wrong_type(v, "String")),
             };
             // a NUL inside cannot come from fmi2SetString, which takes C strings
-            self.strings.push(std::ffi::CString::new(get(&self.settings)).unwrap_or_default());
+            self.strings.push(std::ffi::CString::new(text.as_str()).unwrap_or_default());
         }
         Ok(&self.strings)
     }
@@ -393,11 +392,7 @@ impl Instance {
                     max: MAX_STRING_BYTES,
                 });
             }
-            match v.access {
-                Access::StrParam { set, .. } => set(&mut self.settings, x),
-                _ => unreachable!("check_settable refuses outputs"),
-            }
-            self.parameter_changed()?;
+            self.set_setting(v, Value::String(x.to_string()), "String")?;
         }
         Ok(())
     }
@@ -481,9 +476,9 @@ impl Instance {
                         run.restore(snapshot)?;
                     }
                 } else {
-                    if !s.settings.maneuver.is_empty() {
+                    if !s.settings.maneuver().is_empty() {
                         return Err(FmuError::RestoreScript(
-                            super::logger::abbreviate(&s.settings.maneuver, 200).into_owned(),
+                            super::logger::abbreviate(s.settings.maneuver(), 200).into_owned(),
                         ));
                     }
                     // no script runs here (refused above), so nothing can print

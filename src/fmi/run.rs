@@ -11,7 +11,7 @@
 //! time and allocates nothing.
 
 use super::error::FmuError;
-use super::settings::{FmuCommand, Inputs, Settings};
+use super::settings::{Inputs, Settings};
 use crate::command::Leg;
 use crate::command::{DetailedPlan, Plan, PlanDetail, plan_detailed, plan_legs};
 use crate::model::Params;
@@ -53,15 +53,16 @@ impl Run {
         r.tolerances.validate()?;
         let plant = Plant::new(Equivalent::new(&r.params), r.model);
         let omega_n = Modal::new(&plant)?.natural_frequencies();
-        if !settings.maneuver.is_empty() {
-            if r.command == FmuCommand::External {
+        let maneuver = settings.maneuver();
+        if !maneuver.is_empty() {
+            if r.external {
                 return Err(FmuError::setting(
                     "maneuver",
-                    settings.maneuver.as_str(),
+                    maneuver,
                     "empty when command = external (a script's legs and an external input cannot both drive the jib)",
                 ));
             }
-            let path = script_path(&settings.maneuver, resources);
+            let path = script_path(maneuver, resources);
             let legs = eval_script(&path, &r.params, script_log)?;
             let schedule = plan_legs(&r.params, &legs, 0.0, &r.x0)?;
             let first = schedule.legs.iter().find_map(|l| l.plan.clone());
@@ -75,7 +76,7 @@ impl Run {
             let Some(mut plan) = first else {
                 return Err(FmuError::setting(
                     "maneuver",
-                    settings.maneuver.as_str(),
+                    maneuver,
                     "a script whose maneuver has at least one move_to leg of nonzero length",
                 ));
             };
@@ -89,9 +90,9 @@ impl Run {
                 later_omega_n,
             });
         }
-        let (plan, robust_worst) = match r.command {
-            FmuCommand::External => (None, 0.0),
-            _ => {
+        let (plan, robust_worst) = match r.external {
+            true => (None, 0.0),
+            false => {
                 let DetailedPlan { plan, detail } = plan_detailed(&r.params, &r.spec, &r.x0)?;
                 let worst = match detail {
                     PlanDetail::Robust(d) => d.worst_percent,
@@ -126,7 +127,7 @@ impl Run {
     /// Changes the integrator's relative tolerance from now on (`rtol` is tunable).
     pub fn set_rtol(&mut self, rtol: f64) -> Result<(), FmuError> {
         self.sim.set_tolerances(Tolerances { rtol, ..Tolerances::default() })?;
-        self.settings.rtol = rtol;
+        self.settings.set(super::settings::position("rtol"), crate::registry::Value::Real(rtol));
         Ok(())
     }
 

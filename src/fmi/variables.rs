@@ -18,10 +18,9 @@
 //! in +x; `q_i` along the container's lateral axis relative to the wall.
 
 use super::run::Run;
-use super::settings::{
-    FMU_MAX_MODES, FMU_MAX_ROBUST_SAMPLES, FMU_MAX_SHAPER_MODES, FMU_MAX_SINE_TERMS, FmuCommand, FmuDecel,
-    FmuModel, Inputs, Settings,
-};
+use super::settings::{FMU_MAX_MODES, Inputs, Settings, position};
+pub use crate::registry::{ENUMERATIONS as ENUM_TYPES, Enumeration, Item, Unit, Value as Start};
+use crate::registry::{Kind, SETTINGS};
 
 /// FMI causality.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -48,199 +47,13 @@ pub enum Initial {
     None,
 }
 
-/// A unit of `<UnitDefinitions>`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Unit {
-    One,
-    M,
-    Mm,
-    S,
-    Kg,
-    KgM2,
-    KgPerM3,
-    MPerS,
-    MPerS2,
-    Rad,
-    RadPerS,
-    N,
-    Percent,
-}
-
-impl Unit {
-    /// The unit's name in the modelDescription.
-    pub fn name(self) -> &'static str {
-        match self {
-            Unit::One => "1",
-            Unit::M => "m",
-            Unit::Mm => "mm",
-            Unit::S => "s",
-            Unit::Kg => "kg",
-            Unit::KgM2 => "kg.m2",
-            Unit::KgPerM3 => "kg/m3",
-            Unit::MPerS => "m/s",
-            Unit::MPerS2 => "m/s2",
-            Unit::Rad => "rad",
-            Unit::RadPerS => "rad/s",
-            Unit::N => "N",
-            Unit::Percent => "%",
-        }
-    }
-
-    /// SI base-unit exponents `(kg, m, s, rad)` and the factor to the base unit.
-    pub fn base(self) -> ([i32; 4], f64) {
-        match self {
-            Unit::One => ([0, 0, 0, 0], 1.0),
-            Unit::M => ([0, 1, 0, 0], 1.0),
-            Unit::Mm => ([0, 1, 0, 0], 1e-3),
-            Unit::S => ([0, 0, 1, 0], 1.0),
-            Unit::Kg => ([1, 0, 0, 0], 1.0),
-            Unit::KgM2 => ([1, 2, 0, 0], 1.0),
-            Unit::KgPerM3 => ([1, -3, 0, 0], 1.0),
-            Unit::MPerS => ([0, 1, -1, 0], 1.0),
-            Unit::MPerS2 => ([0, 1, -2, 0], 1.0),
-            Unit::Rad => ([0, 0, 0, 1], 1.0),
-            Unit::RadPerS => ([0, 0, -1, 1], 1.0),
-            Unit::N => ([1, 1, -2, 0], 1.0),
-            Unit::Percent => ([0, 0, 0, 0], 0.01),
-        }
-    }
-}
-
-/// One item of an enumeration type.
-#[derive(Clone, Copy, Debug)]
-pub struct Item {
-    pub name: &'static str,
-    pub value: i32,
-    pub description: &'static str,
-}
-
-/// An enumeration type of `<TypeDefinitions>`.
-#[derive(Debug)]
-pub struct EnumType {
-    pub name: &'static str,
-    pub description: &'static str,
-    pub items: &'static [Item],
-}
-
-/// `CommandKind`: which command drives the jib.
-pub static COMMAND_KIND: EnumType = EnumType {
-    name: "CommandKind",
-    description: "Jib acceleration command",
-    items: &[
-        Item {
-            name: "torb",
-            value: FmuCommand::Torb as i32,
-            description: "time-optimal rigid-body bang-coast-bang (the unshaped reference)",
-        },
-        Item {
-            name: "msic",
-            value: FmuCommand::Msic as i32,
-            description: "multistep input command, 2n+3 steps designed on the linear model",
-        },
-        Item {
-            name: "external",
-            value: FmuCommand::External as i32,
-            description: "the input u_acc_ext, held constant over each communication step",
-        },
-        Item {
-            name: "sine",
-            value: FmuCommand::Sine as i32,
-            description: "smooth sine command (eq. 12): sine_terms sines fitted to a 30-mode MSIC",
-        },
-        Item {
-            name: "zvmm",
-            value: FmuCommand::Zvmm as i32,
-            description: "multimode zero-vibration impulse sequence (eq. 13) convolved with TORB",
-        },
-        Item {
-            name: "tozv",
-            value: FmuCommand::ToZv as i32,
-            description: "time-optimal bang-bang zero-vibration command (eq. 14), switch times by Newton",
-        },
-        Item {
-            name: "zv",
-            value: FmuCommand::Zv as i32,
-            description: "ZV shaper per coupled mode (shaper_modes), convolved, applied to TORB",
-        },
-        Item {
-            name: "zvd",
-            value: FmuCommand::Zvd as i32,
-            description: "ZVD shaper per coupled mode (shaper_modes), convolved, applied to TORB",
-        },
-        Item {
-            name: "zvdd",
-            value: FmuCommand::Zvdd as i32,
-            description: "ZVDD shaper per coupled mode (shaper_modes), convolved, applied to TORB",
-        },
-        Item {
-            name: "ei",
-            value: FmuCommand::Ei as i32,
-            description: "extra-insensitive shaper (v_tol) per coupled mode, convolved, applied to TORB",
-        },
-        Item {
-            name: "ei2",
-            value: FmuCommand::Ei2 as i32,
-            description: "two-hump EI shaper (v_tol) per coupled mode, convolved, applied to TORB",
-        },
-        Item {
-            name: "mzv",
-            value: FmuCommand::Mzv as i32,
-            description: "modified ZV shaper per coupled mode (shaper_modes), convolved, applied to TORB",
-        },
-        Item {
-            name: "robust",
-            value: FmuCommand::Robust as i32,
-            description: "robust spill-limited stage on the dtau_grid sampling grid: worst residual over depths h(1 +- robust_h) and cable lengths a(1 +- robust_a) minimised by a cone program",
-        },
-    ],
-};
-
-/// `DecelKind`: how the deceleration stage is built from the acceleration steps.
-pub static DECEL_KIND: EnumType = EnumType {
-    name: "DecelKind",
-    description: "Deceleration stage of the MSIC",
-    items: &[
-        Item {
-            name: "negated",
-            value: FmuDecel::Negated as i32,
-            description: "-A_1..-A_m: cancels the acceleration stage on the linear model",
-        },
-        Item {
-            name: "mirrored",
-            value: FmuDecel::Mirrored as i32,
-            description: "-A_m..-A_1: the paper's mirrored velocity profile",
-        },
-    ],
-};
-
-/// `ModelKind`: which equations of motion the plant integrates.
-pub static MODEL_KIND: EnumType = EnumType {
-    name: "ModelKind",
-    description: "Equations of motion of the plant",
-    items: &[
-        Item {
-            name: "nonlinear",
-            value: FmuModel::Nonlinear as i32,
-            description: "the paper's eqs. (3a), (3b)",
-        },
-        Item {
-            name: "linear",
-            value: FmuModel::Linear as i32,
-            description: "the linearised eqs. (5a), (5b)",
-        },
-    ],
-};
-
-/// The enumeration types, in the order of `<TypeDefinitions>`.
-pub static ENUM_TYPES: [&EnumType; 3] = [&COMMAND_KIND, &DECEL_KIND, &MODEL_KIND];
-
 /// The FMI type of a variable.
 #[derive(Clone, Copy, Debug)]
 pub enum Type {
     Real(Unit),
     Integer { min: i32, max: i32 },
     Boolean,
-    Enumeration(&'static EnumType),
+    Enumeration(&'static Enumeration),
     String,
 }
 
@@ -257,23 +70,18 @@ impl Type {
     }
 }
 
-/// How a variable's value is read and written.
+/// A variable's type and how its value is read and written, in one.
 #[derive(Clone, Copy)]
 pub enum Access {
-    /// A Real parameter.
-    RealParam { get: fn(&Settings) -> f64, set: fn(&mut Settings, f64) },
-    /// An Integer or Enumeration parameter.
-    IntParam { get: fn(&Settings) -> i32, set: fn(&mut Settings, i32) },
-    /// A Boolean parameter.
-    BoolParam { get: fn(&Settings) -> bool, set: fn(&mut Settings, bool) },
-    /// A String parameter.
-    StrParam { get: fn(&Settings) -> &str, set: fn(&mut Settings, &str) },
+    /// A parameter: the registry's setting at this position of [`SETTINGS`]; its type,
+    /// unit and range are the setting's.
+    Setting(usize),
     /// A Real input.
-    RealInput { get: fn(&Inputs) -> f64, set: fn(&mut Inputs, f64) },
+    Input { unit: Unit, get: fn(&Inputs) -> f64, set: fn(&mut Inputs, f64) },
     /// A Real output or calculated parameter; the `usize` is the element index of an array.
-    RealOut(fn(&Run, &Inputs, usize) -> f64),
+    Real { unit: Unit, get: fn(&Run, &Inputs, usize) -> f64 },
     /// An Integer calculated parameter.
-    IntOut(fn(&Run, usize) -> i32),
+    Integer { min: i32, max: i32, get: fn(&Run, usize) -> i32 },
 }
 
 /// One ScalarVariable.
@@ -285,40 +93,48 @@ pub struct Variable {
     pub causality: Causality,
     pub variability: Variability,
     pub initial: Initial,
-    pub ty: Type,
     pub description: &'static str,
     /// Element index (0-based) for array elements such as `q[3]` (2), else 0.
     pub element: usize,
     pub access: Access,
 }
 
-/// A start value, for the XML and the documentation.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Start {
-    Real(f64),
-    Integer(i32),
-    Boolean(bool),
-    String(String),
-}
-
 impl Variable {
+    /// The FMI type (for a parameter: its setting's, with the FMU's range).
+    pub fn ty(&self) -> Type {
+        match self.access {
+            Access::Setting(at) => match SETTINGS[at].kind {
+                Kind::Real { unit, .. } => Type::Real(unit),
+                Kind::Count { min, fmu_max, .. } => Type::Integer { min, max: fmu_max },
+                Kind::Choice { of, .. } => Type::Enumeration(of),
+                Kind::Flag { .. } => Type::Boolean,
+                Kind::Text { .. } => Type::String,
+            },
+            Access::Input { unit, .. } | Access::Real { unit, .. } => Type::Real(unit),
+            Access::Integer { min, max, .. } => Type::Integer { min, max },
+        }
+    }
+
     /// The start value (from the defaults), for variables that have one.
     pub fn start(&self) -> Option<Start> {
-        let s = Settings::default();
-        let i = Inputs::default();
         match self.access {
-            Access::RealParam { get, .. } => Some(Start::Real(get(&s))),
-            Access::IntParam { get, .. } => Some(Start::Integer(get(&s))),
-            Access::BoolParam { get, .. } => Some(Start::Boolean(get(&s))),
-            Access::StrParam { get, .. } => Some(Start::String(get(&s).to_string())),
-            Access::RealInput { get, .. } => Some(Start::Real(get(&i))),
-            Access::RealOut(_) | Access::IntOut(_) => None,
+            Access::Setting(at) => Settings::default().get(at).cloned(),
+            Access::Input { get, .. } => Some(Start::Real(get(&Inputs::default()))),
+            Access::Real { .. } | Access::Integer { .. } => None,
+        }
+    }
+
+    /// The registry position of a parameter's setting.
+    pub fn access_setting(&self) -> Option<usize> {
+        match self.access {
+            Access::Setting(at) => Some(at),
+            _ => None,
         }
     }
 
     /// The unit, for Reals.
     pub fn unit(&self) -> Option<Unit> {
-        match self.ty {
+        match self.ty() {
             Type::Real(u) => Some(u),
             _ => None,
         }
@@ -330,46 +146,18 @@ pub const MAX_STEPS: usize = 2 * FMU_MAX_MODES + 3;
 /// Largest number of coupled natural frequencies: `30 + 1`.
 pub const MAX_FREQUENCIES: usize = FMU_MAX_MODES + 1;
 
-const fn real(
-    name: &'static str,
-    vr: u32,
-    unit: Unit,
-    variability: Variability,
-    description: &'static str,
-    get: fn(&Settings) -> f64,
-    set: fn(&mut Settings, f64),
-) -> Variable {
+/// The parameter row of the registry's setting `name`: its name and description.
+const fn param(name: &'static str, vr: u32, variability: Variability) -> Variable {
+    let at = position(name);
     Variable {
-        name,
+        name: SETTINGS[at].name,
         vr,
         causality: Causality::Parameter,
         variability,
         initial: Initial::Exact,
-        ty: Type::Real(unit),
-        description,
+        description: SETTINGS[at].description,
         element: 0,
-        access: Access::RealParam { get, set },
-    }
-}
-
-const fn integer(
-    name: &'static str,
-    vr: u32,
-    ty: Type,
-    description: &'static str,
-    get: fn(&Settings) -> i32,
-    set: fn(&mut Settings, i32),
-) -> Variable {
-    Variable {
-        name,
-        vr,
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        initial: Initial::Exact,
-        ty,
-        description,
-        element: 0,
-        access: Access::IntParam { get, set },
+        access: Access::Setting(at),
     }
 }
 
@@ -387,10 +175,9 @@ const fn output(
         causality: Causality::Output,
         variability: Variability::Continuous,
         initial: Initial::Calculated,
-        ty: Type::Real(unit),
         description,
         element,
-        access: Access::RealOut(get),
+        access: Access::Real { unit, get },
     }
 }
 
@@ -408,314 +195,61 @@ const fn calculated(
         causality: Causality::CalculatedParameter,
         variability: Variability::Fixed,
         initial: Initial::Calculated,
-        ty: Type::Real(unit),
         description,
         element,
-        access: Access::RealOut(get),
+        access: Access::Real { unit, get },
     }
 }
 
-/// Parameters and the input, in the order of the XML.
+/// Parameters (the registry's settings the FMU carries) and the input, in the order of the XML.
 const PARAMETERS: [Variable; 37] = {
-    use Unit::*;
     use Variability::{Fixed, Tunable};
     [
-        // Plant (SPEC §1, Table 1)
-        real(
-            "W",
-            0,
-            M,
-            Fixed,
-            "Container width in the direction of motion",
-            |s| s.params.width,
-            |s, v| s.params.width = v,
-        ),
-        real("H", 1, M, Fixed, "Container height", |s| s.params.height, |s, v| s.params.height = v),
-        real(
-            "h",
-            2,
-            M,
-            Fixed,
-            "Liquid fill level (0 < h < H)",
-            |s| s.params.level,
-            |s, v| s.params.level = v,
-        ),
-        real(
-            "a",
-            3,
-            M,
-            Fixed,
-            "Cable length from the jib to the container top",
-            |s| s.params.cable,
-            |s, v| s.params.cable = v,
-        ),
-        real("m_c", 4, Kg, Fixed, "Container mass", |s| s.params.m_c, |s, v| s.params.m_c = v),
-        real(
-            "I_c",
-            5,
-            KgM2,
-            Fixed,
-            "Container moment of inertia about its centre of mass",
-            |s| s.params.i_c,
-            |s, v| s.params.i_c = v,
-        ),
-        real(
-            "rho",
-            6,
-            KgPerM3,
-            Fixed,
-            "Liquid density (liquid mass m_f = rho W h per metre of depth)",
-            |s| s.params.rho,
-            |s, v| s.params.rho = v,
-        ),
-        real(
-            "zeta",
-            7,
-            One,
-            Fixed,
-            "Damping ratio of every sloshing mode (0 <= zeta < 1)",
-            |s| s.params.zeta,
-            |s, v| s.params.zeta = v,
-        ),
-        real("g", 8, MPerS2, Fixed, "Gravitational acceleration", |s| s.params.g, |s, v| s.params.g = v),
-        // Maneuver
-        real(
-            "d",
-            9,
-            M,
-            Fixed,
-            "Travel distance of the rest-to-rest move",
-            |s| s.params.distance,
-            |s, v| s.params.distance = v,
-        ),
-        real(
-            "v_max",
-            10,
-            MPerS,
-            Fixed,
-            "Maximum (cruise) jib velocity v_f",
-            |s| s.params.v_max,
-            |s, v| s.params.v_max = v,
-        ),
-        real(
-            "a_max",
-            11,
-            MPerS2,
-            Fixed,
-            "Maximum jib acceleration: bound on every |A_k|, TORB's acceleration",
-            |s| s.params.a_max,
-            |s, v| s.params.a_max = v,
-        ),
-        integer(
-            "n_modes",
-            12,
-            Type::Integer { min: 1, max: FMU_MAX_MODES as i32 },
-            "Number of sloshing modes n of the plant's equivalent model [-], 1..30",
-            |s| s.n_modes,
-            |s, v| s.n_modes = v,
-        ),
-        // Design
-        integer(
-            "n_design",
-            13,
-            Type::Integer { min: 0, max: FMU_MAX_MODES as i32 },
-            "Modes of the model the MSIC is designed on [-], 0..30 (0: n_modes)",
-            |s| s.n_design,
-            |s, v| s.n_design = v,
-        ),
-        real(
-            "h_design",
-            14,
-            M,
-            Fixed,
-            "Liquid level the MSIC is designed for (0: h)",
-            |s| s.spec.h_design,
-            |s, v| s.spec.h_design = v,
-        ),
-        real(
-            "a_design",
-            15,
-            M,
-            Fixed,
-            "Cable length the MSIC is designed for (0: a)",
-            |s| s.spec.a_design,
-            |s, v| s.spec.a_design = v,
-        ),
-        integer(
-            "command",
-            16,
-            Type::Enumeration(&COMMAND_KIND),
-            "Jib command: torb, msic, external (the input u_acc_ext), a comparison command: sine, zvmm, tozv, zv, zvd, zvdd, ei, ei2, mzv, or robust",
-            |s| s.command,
-            |s, v| s.command = v,
-        ),
-        integer(
-            "sine_terms",
-            17,
-            Type::Integer { min: 1, max: FMU_MAX_SINE_TERMS },
-            "Sine command: number M of fitted sines [-], 1..64",
-            |s| s.sine_terms,
-            |s, v| s.sine_terms = v,
-        ),
-        integer(
-            "shaper_modes",
-            18,
-            Type::Integer { min: 0, max: FMU_MAX_SHAPER_MODES },
-            "zvmm, tozv and the shapers: how many coupled modes, lowest first, are cancelled [-], 0..31 (0: all n_design + 1)",
-            |s| s.shaper_modes,
-            |s, v| s.shaper_modes = v,
-        ),
-        real(
-            "v_tol",
-            19,
-            One,
-            Fixed,
-            "ei and ei2: vibration tolerance, the residual ratio left at the design frequency (0 < v_tol < 1)",
-            |s| s.spec.v_tol,
-            |s, v| s.spec.v_tol = v,
-        ),
-        real(
-            "robust_h",
-            20,
-            One,
-            Fixed,
-            "robust: relative range of liquid depths the command is robust to, h(1 - robust_h)..h(1 + robust_h) (0 <= robust_h < 0.9)",
-            |s| s.spec.robust_h,
-            |s, v| s.spec.robust_h = v,
-        ),
-        real(
-            "robust_a",
-            21,
-            One,
-            Fixed,
-            "robust: relative range of cable lengths, a(1 - robust_a)..a(1 + robust_a) (0 <= robust_a < 0.9)",
-            |s| s.spec.robust_a,
-            |s, v| s.spec.robust_a = v,
-        ),
-        integer(
-            "robust_samples",
-            22,
-            Type::Integer { min: 1, max: FMU_MAX_ROBUST_SAMPLES },
-            "robust: sampled plants per range [-], 1..25",
-            |s| s.robust_samples,
-            |s, v| s.robust_samples = v,
-        ),
-        real(
-            "robust_tol",
-            23,
-            One,
-            Fixed,
-            "robust with t_a_target = 0: worst-case residual allowed, fraction of TORB's (0 < robust_tol <= 1)",
-            |s| s.spec.robust_tol,
-            |s, v| s.spec.robust_tol = v,
-        ),
-        real(
-            "spill_max",
-            24,
-            M,
-            Fixed,
-            "robust: limit on the nominal wall wave height |delta| during the move (0: none)",
-            |s| s.spec.spill_max,
-            |s, v| s.spec.spill_max = v,
-        ),
-        real(
-            "t_a_target",
-            25,
-            S,
-            Fixed,
-            "robust: acceleration stage length (0: the shortest whose worst case is within robust_tol)",
-            |s| s.spec.t_a_target,
-            |s, v| s.spec.t_a_target = v,
-        ),
-        real(
-            "dtau",
-            26,
-            S,
-            Fixed,
-            "MSIC step length (0: the smallest feasible multiple of dtau_grid)",
-            |s| s.spec.dtau,
-            |s, v| s.spec.dtau = v,
-        ),
-        real(
-            "dtau_grid",
-            27,
-            S,
-            Fixed,
-            "Grid of the smallest-feasible step-length scan (the actuator's sampling time)",
-            |s| s.spec.dtau_grid,
-            |s, v| s.spec.dtau_grid = v,
-        ),
-        integer(
-            "decel",
-            28,
-            Type::Enumeration(&DECEL_KIND),
-            "MSIC deceleration stage: negated (-A_1..-A_m) or mirrored (-A_m..-A_1)",
-            |s| s.decel,
-            |s, v| s.decel = v,
-        ),
-        integer(
-            "model",
-            29,
-            Type::Enumeration(&MODEL_KIND),
-            "Plant equations: nonlinear (3a, 3b) or linear (5a, 5b)",
-            |s| s.model,
-            |s, v| s.model = v,
-        ),
-        Variable {
-            name: "replan",
-            vr: 30,
-            causality: Causality::Parameter,
-            variability: Fixed,
-            initial: Initial::Exact,
-            ty: Type::Boolean,
-            description: "Design the MSIC to cancel the initial state as well (false: design from rest, the initial disturbance stays)",
-            element: 0,
-            access: Access::BoolParam { get: |s| s.spec.replan, set: |s, v| s.spec.replan = v },
-        },
-        Variable {
-            name: "maneuver",
-            vr: 31,
-            causality: Causality::Parameter,
-            variability: Fixed,
-            initial: Initial::Exact,
-            ty: Type::String,
-            description: "Maneuver script (rhai) whose legs drive the jib: a file in the unit's resources/ (e.g. pick_place.rhai) or an absolute path; empty: one move over d with command",
-            element: 0,
-            access: Access::StrParam { get: |s| &s.maneuver, set: |s, v| s.maneuver = v.to_string() },
-        },
-        // Initial state
-        real("theta_0", 32, Rad, Fixed, "Initial swing angle", |s| s.theta_0, |s, v| s.theta_0 = v),
-        real(
-            "theta_dot_0",
-            33,
-            RadPerS,
-            Fixed,
-            "Initial swing rate",
-            |s| s.theta_dot_0,
-            |s, v| s.theta_dot_0 = v,
-        ),
-        real("q1_0", 34, M, Fixed, "Initial displacement of sloshing mode 1", |s| s.q1_0, |s, v| s.q1_0 = v),
-        // Integrator
-        real(
-            "rtol",
-            35,
-            One,
-            Tunable,
-            "Relative tolerance of the Dormand-Prince 5(4) integrator (absolute tolerance 1e-12)",
-            |s| s.rtol,
-            |s, v| s.rtol = v,
-        ),
-        // Input
+        param("W", 0, Fixed),
+        param("H", 1, Fixed),
+        param("h", 2, Fixed),
+        param("a", 3, Fixed),
+        param("m_c", 4, Fixed),
+        param("I_c", 5, Fixed),
+        param("rho", 6, Fixed),
+        param("zeta", 7, Fixed),
+        param("g", 8, Fixed),
+        param("d", 9, Fixed),
+        param("v_max", 10, Fixed),
+        param("a_max", 11, Fixed),
+        param("n_modes", 12, Fixed),
+        param("n_design", 13, Fixed),
+        param("h_design", 14, Fixed),
+        param("a_design", 15, Fixed),
+        param("command", 16, Fixed),
+        param("sine_terms", 17, Fixed),
+        param("shaper_modes", 18, Fixed),
+        param("v_tol", 19, Fixed),
+        param("robust_h", 20, Fixed),
+        param("robust_a", 21, Fixed),
+        param("robust_samples", 22, Fixed),
+        param("robust_tol", 23, Fixed),
+        param("spill_max", 24, Fixed),
+        param("t_a_target", 25, Fixed),
+        param("dtau", 26, Fixed),
+        param("dtau_grid", 27, Fixed),
+        param("decel", 28, Fixed),
+        param("model", 29, Fixed),
+        param("replan", 30, Fixed),
+        param("maneuver", 31, Fixed),
+        param("theta_0", 32, Fixed),
+        param("theta_dot_0", 33, Fixed),
+        param("q1_0", 34, Fixed),
+        param("rtol", 35, Tunable),
         Variable {
             name: "u_acc_ext",
             vr: 36,
             causality: Causality::Input,
             variability: Variability::Continuous,
             initial: Initial::None,
-            ty: Type::Real(MPerS2),
             description: "Jib acceleration when command = external, held constant over each communication step",
             element: 0,
-            access: Access::RealInput { get: |i| i.u_acc_ext, set: |i, v| i.u_acc_ext = v },
+            access: Access::Input { unit: Unit::MPerS2, get: |i| i.u_acc_ext, set: |i, v| i.u_acc_ext = v },
         },
     ]
 };
@@ -813,10 +347,9 @@ const DESIGN: [Variable; 5] = {
             causality: Causality::CalculatedParameter,
             variability: Variability::Fixed,
             initial: Initial::Calculated,
-            ty: Type::Integer { min: 0, max: i32::MAX },
             description: "Number m of acceleration steps (MSIC: 2 n_design + 3; TORB: 1; sine: the 63 of the fitted 30-mode MSIC; robust: t_a/dtau_grid, the first 63 in A[k]; external, tozv and the shaped commands: 0) [-]",
             element: 0,
-            access: Access::IntOut(|r, _| r.amplitudes().len() as i32),
+            access: Access::Integer { min: 0, max: i32::MAX, get: |r, _| r.amplitudes().len() as i32 },
         },
     ]
 };
@@ -1105,30 +638,38 @@ mod tests {
     #[test]
     fn setters_write_what_getters_read() {
         for v in table() {
-            let mut s = Settings::default();
             match v.access {
-                Access::RealParam { get, set } => {
-                    set(&mut s, 12.5);
-                    assert_eq!(get(&s), 12.5, "{}", v.name);
+                Access::Setting(at) => {
+                    let mut s = Settings::default();
+                    let new = match v.ty() {
+                        Type::Real(_) => Start::Real(12.5),
+                        Type::Integer { .. } | Type::Enumeration(_) => Start::Integer(17),
+                        Type::Boolean => Start::Boolean(true),
+                        Type::String => Start::String("x.rhai".into()),
+                    };
+                    assert!(s.set(at, new.clone()).is_some(), "{}: the row's type is the setting's", v.name);
+                    assert_eq!(s.get(at), Some(&new), "{}", v.name);
                 }
-                Access::IntParam { get, set } => {
-                    set(&mut s, 17);
-                    assert_eq!(get(&s), 17, "{}", v.name);
-                }
-                Access::BoolParam { get, set } => {
-                    set(&mut s, true);
-                    assert!(get(&s), "{}", v.name);
-                }
-                Access::StrParam { get, set } => {
-                    set(&mut s, "x.rhai");
-                    assert_eq!(get(&s), "x.rhai", "{}", v.name);
-                }
-                Access::RealInput { get, set } => {
+                Access::Input { get, set, .. } => {
                     let mut i = Inputs::default();
                     set(&mut i, 0.25);
                     assert_eq!(get(&i), 0.25, "{}", v.name);
                 }
-                Access::RealOut(_) | Access::IntOut(_) => {}
+                Access::Real { .. } | Access::Integer { .. } => {}
+            }
+        }
+    }
+
+    #[test]
+    fn every_fmu_setting_of_the_registry_has_one_row_with_its_name() {
+        for (at, s) in SETTINGS.iter().enumerate() {
+            let rows: Vec<&Variable> = table().iter().filter(|v| v.access_setting() == Some(at)).collect();
+            if s.on.fmu {
+                assert_eq!(rows.len(), 1, "{} must have one parameter row", s.name);
+                assert_eq!(rows[0].name, s.name);
+                assert_eq!(rows[0].description, s.description);
+            } else {
+                assert!(rows.is_empty(), "{} is not an FMU setting", s.name);
             }
         }
     }

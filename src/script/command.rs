@@ -8,7 +8,7 @@
 //! designed for each move's distance and the level in force when used.
 
 use super::values::{RResult, from_map};
-use crate::command::{CommandKind, DesignSpec};
+use crate::command::{COMMANDS, CommandKind, DesignSpec};
 use rhai::{CustomType, Map, TypeBuilder};
 
 /// How a move is commanded.
@@ -55,16 +55,16 @@ impl ScriptCommand {
                 s.sine_terms, s.sine_n, s.sine_dtau, s.decel
             )
             .to_lowercase(),
-            kind => {
+            CommandKind::Zvmm | CommandKind::ToZv | CommandKind::Shaped(_) => {
                 let modes = match s.shaper_modes {
                     0 => "all".to_string(),
                     k => k.to_string(),
                 };
-                let v_tol = match kind {
-                    CommandKind::Ei | CommandKind::Ei2 => format!("v_tol = {}, ", s.v_tol),
+                let v_tol = match s.command.shaper() {
+                    Some(shaper) if shaper.uses_v_tol() => format!("v_tol = {}, ", s.v_tol),
                     _ => String::new(),
                 };
-                format!("{}({v_tol}shaper_modes = {modes}, n_design = {})", kind.name(), s.n_design)
+                format!("{}({v_tol}shaper_modes = {modes}, n_design = {})", s.command.name(), s.n_design)
             }
         }
     }
@@ -72,48 +72,29 @@ impl ScriptCommand {
 
 impl CustomType for ScriptCommand {
     fn build(mut b: TypeBuilder<Self>) {
-        b.with_name("Command")
-            .with_fn("torb", || {
-                ScriptCommand(DesignSpec { command: CommandKind::Torb, ..DesignSpec::default() })
-            })
-            .with_fn("msic", || ScriptCommand(DesignSpec::default()))
-            .with_fn("msic", |map: Map| ScriptCommand::of(CommandKind::Msic, &map))
-            .with_fn("sine", || ScriptCommand::plain(CommandKind::Sine))
-            .with_fn("sine", |map: Map| ScriptCommand::of(CommandKind::Sine, &map))
-            .with_fn("zvmm", || ScriptCommand::plain(CommandKind::Zvmm))
-            .with_fn("zvmm", |map: Map| ScriptCommand::of(CommandKind::Zvmm, &map))
-            .with_fn("tozv", || ScriptCommand::plain(CommandKind::ToZv))
-            .with_fn("tozv", |map: Map| ScriptCommand::of(CommandKind::ToZv, &map))
-            .with_fn("zv", || ScriptCommand::plain(CommandKind::Zv))
-            .with_fn("zv", |map: Map| ScriptCommand::of(CommandKind::Zv, &map))
-            .with_fn("zvd", || ScriptCommand::plain(CommandKind::Zvd))
-            .with_fn("zvd", |map: Map| ScriptCommand::of(CommandKind::Zvd, &map))
-            .with_fn("zvdd", || ScriptCommand::plain(CommandKind::Zvdd))
-            .with_fn("zvdd", |map: Map| ScriptCommand::of(CommandKind::Zvdd, &map))
-            .with_fn("ei", || ScriptCommand::plain(CommandKind::Ei))
-            .with_fn("ei", |map: Map| ScriptCommand::of(CommandKind::Ei, &map))
-            .with_fn("ei2", || ScriptCommand::plain(CommandKind::Ei2))
-            .with_fn("ei2", |map: Map| ScriptCommand::of(CommandKind::Ei2, &map))
-            .with_fn("mzv", || ScriptCommand::plain(CommandKind::Mzv))
-            .with_fn("mzv", |map: Map| ScriptCommand::of(CommandKind::Mzv, &map))
-            .with_fn("robust", || ScriptCommand::plain(CommandKind::Robust))
-            .with_fn("robust", |map: Map| ScriptCommand::of(CommandKind::Robust, &map))
-            .with_fn("updated", |c: &mut ScriptCommand, map: Map| -> RResult<ScriptCommand> {
-                let kind = c.0.command;
-                let mut spec: DesignSpec = from_map(&c.0, &map, kind.name())?;
-                spec.command = kind;
-                Ok(ScriptCommand(spec))
-            })
-            .with_get("kind", |c: &mut ScriptCommand| c.0.command.name().to_string())
-            .with_get("dtau", |c: &mut ScriptCommand| c.0.dtau)
-            .with_fn("to_string", |c: &mut ScriptCommand| c.describe());
+        b.with_name("Command");
+        // one constructor pair per command of the catalogue: `zv()`, `zv(#{ .. })`, …
+        for entry in &COMMANDS {
+            let kind = entry.kind;
+            b.with_fn(entry.name, move || ScriptCommand::plain(kind))
+                .with_fn(entry.name, move |map: Map| ScriptCommand::of(kind, &map));
+        }
+        b.with_fn("updated", |c: &mut ScriptCommand, map: Map| -> RResult<ScriptCommand> {
+            let kind = c.0.command;
+            let mut spec: DesignSpec = from_map(&c.0, &map, kind.name())?;
+            spec.command = kind;
+            Ok(ScriptCommand(spec))
+        })
+        .with_get("kind", |c: &mut ScriptCommand| c.0.command.name().to_string())
+        .with_get("dtau", |c: &mut ScriptCommand| c.0.dtau)
+        .with_fn("to_string", |c: &mut ScriptCommand| c.describe());
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::command::Decel;
+    use crate::command::{Decel, ShaperKind};
     use crate::script::testing::{eval, float};
 
     fn spec(src: &str) -> DesignSpec {
@@ -150,7 +131,10 @@ mod tests {
         assert_eq!(spec("ei(#{ v_tol: 0.02 })").v_tol, 0.02);
         assert_eq!(spec("ei2(#{ v_tol: 1 })").v_tol, 1.0);
         let s = spec("zvd(#{ shaper_modes: 2, n_design: 3, h_design: 0.05 })");
-        assert_eq!((s.command, s.shaper_modes, s.n_design, s.h_design), (CommandKind::Zvd, 2, 3, 0.05));
+        assert_eq!(
+            (s.command, s.shaper_modes, s.n_design, s.h_design),
+            (CommandKind::Shaped(ShaperKind::Zvd), 2, 3, 0.05)
+        );
         assert_eq!(spec("tozv(#{ decel: \"mirrored\" })").decel, Decel::Mirrored);
         let err = eval("zv(#{ v_toll: 0.1 })").unwrap_err();
         assert!(err.contains("unknown field `v_toll`") && err.contains("zv"), "{err}");

@@ -1,0 +1,290 @@
+//! Every command, declared once: its name (the same in the FMU's `CommandKind`
+//! enumeration, rhai's constructor, `crane --command` and serde), its FMU
+//! enumeration value, its description, the design settings it reads and its
+//! design function. The FMU's enumeration, the rhai constructors, the command
+//! line's `--command` values and the documentation are built from
+//! [`COMMANDS`]; `plan_detailed` calls [`CommandEntry::design`].
+//!
+//! Adding a command: a variant of [`CommandKind`], its design function in its
+//! own file, one [`CommandEntry`] in [`COMMANDS`] and its arm in
+//! [`CommandKind::entry`] (an exhaustive match: a variant without an entry
+//! does not compile).
+
+use super::error::DesignError;
+use super::plan::{DesignSpec, DetailedPlan};
+use super::shapers::ShaperKind;
+use crate::model::Params;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+/// The commands the planner can build.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum CommandKind {
+    /// Time-optimal rigid-body bang–coast–bang.
+    Torb,
+    /// Multistep input command.
+    #[default]
+    Msic,
+    /// Smooth sine command (eq. 12) fitted to a many-mode MSIC (`sine_*` settings).
+    Sine,
+    /// Multimode zero-vibration shaper (eq. 13) convolved with TORB.
+    Zvmm,
+    /// Time-optimal bang–bang zero-vibration stage (eq. 14).
+    ToZv,
+    /// A standard shaper per coupled mode, convolved, applied to TORB.
+    Shaped(ShaperKind),
+    /// Robust, spill-limited stage on the sampling grid, by a cone program (`robust_*` settings).
+    Robust,
+}
+
+/// Designs a command: the plant `p`, the design request, the plant's initial state
+/// (read when `spec.replan`).
+pub type DesignFn = fn(&Params, &DesignSpec, &[f64]) -> Result<DetailedPlan, DesignError>;
+
+/// One command of the catalogue.
+#[derive(Clone, Copy, Debug)]
+pub struct CommandEntry {
+    pub kind: CommandKind,
+    /// Its name everywhere: FMU enumeration item, rhai constructor, `--command`, serde.
+    pub name: &'static str,
+    /// Its value in the FMU's `CommandKind` enumeration (published: never changes).
+    pub value: i32,
+    pub description: &'static str,
+    /// The design settings it reads besides the common ones (`n_design`, `h_design`,
+    /// `a_design`, `decel`).
+    pub options: &'static [&'static str],
+    pub design: DesignFn,
+}
+
+/// The FMU's own item of the `CommandKind` enumeration: no design, the jib follows the input.
+pub const EXTERNAL: (&str, i32, &str) =
+    ("external", 3, "the input u_acc_ext, held constant over each communication step");
+
+use super::plan::design as d;
+
+const SHAPER_OPTIONS: &[&str] = &["shaper_modes"];
+const EI_OPTIONS: &[&str] = &["shaper_modes", "v_tol"];
+
+/// Every command, TORB and MSIC first, in the order of their FMU values.
+pub static COMMANDS: [CommandEntry; 12] = [
+    CommandEntry {
+        kind: CommandKind::Torb,
+        name: "torb",
+        value: 1,
+        description: "time-optimal rigid-body bang-coast-bang (the unshaped reference)",
+        options: &[],
+        design: d::torb,
+    },
+    CommandEntry {
+        kind: CommandKind::Msic,
+        name: "msic",
+        value: 2,
+        description: "multistep input command, 2n+3 steps designed on the linear model",
+        options: &["dtau", "dtau_grid", "replan"],
+        design: d::msic,
+    },
+    CommandEntry {
+        kind: CommandKind::Sine,
+        name: "sine",
+        value: 4,
+        description: "smooth sine command (eq. 12): sine_terms sines fitted to a 30-mode MSIC",
+        options: &["sine_terms", "sine_n", "sine_dtau", "replan"],
+        design: d::sine,
+    },
+    CommandEntry {
+        kind: CommandKind::Zvmm,
+        name: "zvmm",
+        value: 5,
+        description: "multimode zero-vibration impulse sequence (eq. 13) convolved with TORB",
+        options: SHAPER_OPTIONS,
+        design: d::shaped,
+    },
+    CommandEntry {
+        kind: CommandKind::ToZv,
+        name: "tozv",
+        value: 6,
+        description: "time-optimal bang-bang zero-vibration command (eq. 14), switch times by Newton",
+        options: SHAPER_OPTIONS,
+        design: d::to_zv,
+    },
+    CommandEntry {
+        kind: CommandKind::Shaped(ShaperKind::Zv),
+        name: "zv",
+        value: 7,
+        description: "ZV shaper per coupled mode (shaper_modes), convolved, applied to TORB",
+        options: SHAPER_OPTIONS,
+        design: d::shaped,
+    },
+    CommandEntry {
+        kind: CommandKind::Shaped(ShaperKind::Zvd),
+        name: "zvd",
+        value: 8,
+        description: "ZVD shaper per coupled mode (shaper_modes), convolved, applied to TORB",
+        options: SHAPER_OPTIONS,
+        design: d::shaped,
+    },
+    CommandEntry {
+        kind: CommandKind::Shaped(ShaperKind::Zvdd),
+        name: "zvdd",
+        value: 9,
+        description: "ZVDD shaper per coupled mode (shaper_modes), convolved, applied to TORB",
+        options: SHAPER_OPTIONS,
+        design: d::shaped,
+    },
+    CommandEntry {
+        kind: CommandKind::Shaped(ShaperKind::Ei),
+        name: "ei",
+        value: 10,
+        description: "extra-insensitive shaper (v_tol) per coupled mode, convolved, applied to TORB",
+        options: EI_OPTIONS,
+        design: d::shaped,
+    },
+    CommandEntry {
+        kind: CommandKind::Shaped(ShaperKind::Ei2),
+        name: "ei2",
+        value: 11,
+        description: "two-hump EI shaper (v_tol) per coupled mode, convolved, applied to TORB",
+        options: EI_OPTIONS,
+        design: d::shaped,
+    },
+    CommandEntry {
+        kind: CommandKind::Shaped(ShaperKind::Mzv),
+        name: "mzv",
+        value: 12,
+        description: "modified ZV shaper per coupled mode (shaper_modes), convolved, applied to TORB",
+        options: SHAPER_OPTIONS,
+        design: d::shaped,
+    },
+    CommandEntry {
+        kind: CommandKind::Robust,
+        name: "robust",
+        value: 13,
+        description: "robust spill-limited stage on the dtau_grid sampling grid: worst residual over depths h(1 +- robust_h) and cable lengths a(1 +- robust_a) minimised by a cone program",
+        options: &[
+            "robust_h",
+            "robust_a",
+            "robust_samples",
+            "robust_tol",
+            "spill_max",
+            "t_a_target",
+            "dtau_grid",
+        ],
+        design: d::robust,
+    },
+];
+
+impl CommandKind {
+    /// Every kind, in the catalogue's order.
+    pub const ALL: [CommandKind; 12] = {
+        let mut all = [CommandKind::Msic; 12];
+        let mut i = 0;
+        while i < 12 {
+            all[i] = COMMANDS_KINDS[i];
+            i += 1;
+        }
+        all
+    };
+
+    /// The kind's entry in [`COMMANDS`].
+    pub fn entry(self) -> &'static CommandEntry {
+        let at = match self {
+            CommandKind::Torb => 0,
+            CommandKind::Msic => 1,
+            CommandKind::Sine => 2,
+            CommandKind::Zvmm => 3,
+            CommandKind::ToZv => 4,
+            CommandKind::Shaped(ShaperKind::Zv) => 5,
+            CommandKind::Shaped(ShaperKind::Zvd) => 6,
+            CommandKind::Shaped(ShaperKind::Zvdd) => 7,
+            CommandKind::Shaped(ShaperKind::Ei) => 8,
+            CommandKind::Shaped(ShaperKind::Ei2) => 9,
+            CommandKind::Shaped(ShaperKind::Mzv) => 10,
+            CommandKind::Robust => 11,
+        };
+        &COMMANDS[at]
+    }
+
+    /// The name used everywhere (`"torb"`, `"msic"`, `"tozv"`, …).
+    pub fn name(self) -> &'static str {
+        self.entry().name
+    }
+
+    /// The command called `name`.
+    pub fn from_name(name: &str) -> Option<CommandKind> {
+        COMMANDS.iter().find(|e| e.name == name).map(|e| e.kind)
+    }
+
+    /// The standard shaper this kind applies to TORB, if it is one.
+    pub fn shaper(self) -> Option<ShaperKind> {
+        match self {
+            CommandKind::Shaped(s) => Some(s),
+            _ => None,
+        }
+    }
+
+    /// The names of every command, comma-separated (for messages).
+    pub fn names() -> String {
+        COMMANDS.iter().map(|e| e.name).collect::<Vec<_>>().join(", ")
+    }
+}
+
+/// The kinds of [`COMMANDS`], for the const [`CommandKind::ALL`].
+const COMMANDS_KINDS: [CommandKind; 12] = [
+    CommandKind::Torb,
+    CommandKind::Msic,
+    CommandKind::Sine,
+    CommandKind::Zvmm,
+    CommandKind::ToZv,
+    CommandKind::Shaped(ShaperKind::Zv),
+    CommandKind::Shaped(ShaperKind::Zvd),
+    CommandKind::Shaped(ShaperKind::Zvdd),
+    CommandKind::Shaped(ShaperKind::Ei),
+    CommandKind::Shaped(ShaperKind::Ei2),
+    CommandKind::Shaped(ShaperKind::Mzv),
+    CommandKind::Robust,
+];
+
+impl Serialize for CommandKind {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+impl<'de> Deserialize<'de> for CommandKind {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let name = String::deserialize(d)?;
+        CommandKind::from_name(&name).ok_or_else(|| {
+            serde::de::Error::custom(format!(
+                "unknown command `{name}`, expected one of {}",
+                CommandKind::names()
+            ))
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_kind_has_its_own_entry() {
+        for (i, kind) in CommandKind::ALL.into_iter().enumerate() {
+            assert_eq!(kind.entry().kind, kind);
+            assert_eq!(COMMANDS[i].kind, kind);
+            assert_eq!(CommandKind::from_name(kind.name()), Some(kind));
+        }
+        let mut values: Vec<i32> = COMMANDS.iter().map(|e| e.value).chain([EXTERNAL.1]).collect();
+        values.sort();
+        assert_eq!(values, (1..=13).collect::<Vec<_>>(), "the FMU values are 1..=13, each once");
+    }
+
+    #[test]
+    fn serde_speaks_the_catalogue_names() {
+        for kind in CommandKind::ALL {
+            let json = serde_json::to_string(&kind).unwrap();
+            assert_eq!(json, format!("\"{}\"", kind.name()));
+            assert_eq!(serde_json::from_str::<CommandKind>(&json).unwrap(), kind);
+        }
+        let err = serde_json::from_str::<CommandKind>("\"zw\"").unwrap_err().to_string();
+        assert!(err.contains("unknown command `zw`") && err.contains("robust"), "{err}");
+    }
+}
