@@ -96,7 +96,7 @@ pub static COMMANDS: [CommandEntry; 12] = [
         value: 5,
         description: "multimode zero-vibration impulse sequence (eq. 13) convolved with TORB",
         options: SHAPER_OPTIONS,
-        design: d::shaped,
+        design: d::zvmm,
     },
     CommandEntry {
         kind: CommandKind::ToZv,
@@ -112,7 +112,7 @@ pub static COMMANDS: [CommandEntry; 12] = [
         value: 7,
         description: "ZV shaper per coupled mode (shaper_modes), convolved, applied to TORB",
         options: SHAPER_OPTIONS,
-        design: d::shaped,
+        design: d::shaper,
     },
     CommandEntry {
         kind: CommandKind::Shaped(ShaperKind::Zvd),
@@ -120,7 +120,7 @@ pub static COMMANDS: [CommandEntry; 12] = [
         value: 8,
         description: "ZVD shaper per coupled mode (shaper_modes), convolved, applied to TORB",
         options: SHAPER_OPTIONS,
-        design: d::shaped,
+        design: d::shaper,
     },
     CommandEntry {
         kind: CommandKind::Shaped(ShaperKind::Zvdd),
@@ -128,7 +128,7 @@ pub static COMMANDS: [CommandEntry; 12] = [
         value: 9,
         description: "ZVDD shaper per coupled mode (shaper_modes), convolved, applied to TORB",
         options: SHAPER_OPTIONS,
-        design: d::shaped,
+        design: d::shaper,
     },
     CommandEntry {
         kind: CommandKind::Shaped(ShaperKind::Ei),
@@ -136,7 +136,7 @@ pub static COMMANDS: [CommandEntry; 12] = [
         value: 10,
         description: "extra-insensitive shaper (v_tol) per coupled mode, convolved, applied to TORB",
         options: EI_OPTIONS,
-        design: d::shaped,
+        design: d::shaper,
     },
     CommandEntry {
         kind: CommandKind::Shaped(ShaperKind::Ei2),
@@ -144,7 +144,7 @@ pub static COMMANDS: [CommandEntry; 12] = [
         value: 11,
         description: "two-hump EI shaper (v_tol) per coupled mode, convolved, applied to TORB",
         options: EI_OPTIONS,
-        design: d::shaped,
+        design: d::shaper,
     },
     CommandEntry {
         kind: CommandKind::Shaped(ShaperKind::Mzv),
@@ -152,7 +152,7 @@ pub static COMMANDS: [CommandEntry; 12] = [
         value: 12,
         description: "modified ZV shaper per coupled mode (shaper_modes), convolved, applied to TORB",
         options: SHAPER_OPTIONS,
-        design: d::shaped,
+        design: d::shaper,
     },
     CommandEntry {
         kind: CommandKind::Robust,

@@ -184,9 +184,17 @@ impl DesignSpec {
                 }
             }
             CommandKind::Shaped(ShaperKind::Ei | ShaperKind::Ei2) => validate_v_tol(self.v_tol)?,
-            _ => {}
+            CommandKind::Torb
+            | CommandKind::Msic
+            | CommandKind::Zvmm
+            | CommandKind::ToZv
+            | CommandKind::Robust
+            | CommandKind::Shaped(ShaperKind::Zv | ShaperKind::Zvd | ShaperKind::Zvdd | ShaperKind::Mzv) => {}
         }
-        if self.replan && !matches!(self.command, CommandKind::Msic | CommandKind::Sine | CommandKind::Torb) {
+        // TORB, the unshaped reference, ignores the initial state; the others re-plan if
+        // their catalogue entry reads `replan`
+        let replans = self.command.entry().options.contains(&"replan") || self.command == CommandKind::Torb;
+        if self.replan && !replans {
             return Err(DesignError::setting(
                 "replan",
                 1.0,
@@ -342,14 +350,30 @@ pub(crate) mod design {
         Ok(DetailedPlan { plan, detail: PlanDetail::BangBang { design, modes } })
     }
 
-    /// ZVMM or a standard shaper on the `shaper_modes` coupled modes, convolved with TORB.
-    pub fn shaped(p: &Params, spec: &DesignSpec, _x0: &[f64]) -> Result<DetailedPlan, DesignError> {
+    /// ZVMM on the `shaper_modes` coupled modes, convolved with TORB.
+    pub fn zvmm(p: &Params, spec: &DesignSpec, _x0: &[f64]) -> Result<DetailedPlan, DesignError> {
         let dp = checked_design(spec.design_params(p))?;
         let modes = spec.modes(&Plant::new(Equivalent::new(&dp), ModelKind::Linear))?;
-        let impulses = match spec.command {
-            CommandKind::Shaped(shaper) => multi_mode_shaper(shaper, &modes, spec.v_tol)?,
-            _ => zvmm(&modes)?.impulses,
+        let impulses = super::zvmm(&modes)?.impulses;
+        shaped_by(p, impulses, modes)
+    }
+
+    /// A standard shaper per coupled mode (`shaper_modes`), convolved, applied to TORB.
+    pub fn shaper(p: &Params, spec: &DesignSpec, _x0: &[f64]) -> Result<DetailedPlan, DesignError> {
+        let CommandKind::Shaped(shaper) = spec.command else {
+            return Err(DesignError::setting(
+                "command",
+                0.0,
+                "a standard shaper (zv, zvd, zvdd, ei, ei2, mzv)",
+            ));
         };
+        let dp = checked_design(spec.design_params(p))?;
+        let modes = spec.modes(&Plant::new(Equivalent::new(&dp), ModelKind::Linear))?;
+        let impulses = multi_mode_shaper(shaper, &modes, spec.v_tol)?;
+        shaped_by(p, impulses, modes)
+    }
+
+    fn shaped_by(p: &Params, impulses: Impulses, modes: Vec<Mode>) -> Result<DetailedPlan, DesignError> {
         let command = shaped_torb(&impulses, p.distance, p.v_max, p.a_max)?;
         let plan = Plan { command, dtau: 0.0, amplitudes: Vec::new() };
         Ok(DetailedPlan { plan, detail: PlanDetail::Shaper { impulses, modes } })
