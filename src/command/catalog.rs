@@ -49,9 +49,11 @@ pub struct CommandEntry {
     /// Its value in the FMU's `CommandKind` enumeration (published: never changes).
     pub value: i32,
     pub description: &'static str,
-    /// The design settings it reads besides the common ones (`n_design`, `h_design`,
-    /// `a_design`, `decel`).
+    /// The design settings that tell one design of it from another, in the order its
+    /// description (rhai's `to_string`) shows them.
     pub options: &'static [&'static str],
+    /// Whether it can be designed from the plant's initial state (`replan`).
+    pub replans: bool,
     pub design: DesignFn,
 }
 
@@ -61,8 +63,8 @@ pub const EXTERNAL: (&str, i32, &str) =
 
 use super::plan::design as d;
 
-const SHAPER_OPTIONS: &[&str] = &["shaper_modes"];
-const EI_OPTIONS: &[&str] = &["shaper_modes", "v_tol"];
+const SHAPER_OPTIONS: &[&str] = &["shaper_modes", "n_design"];
+const EI_OPTIONS: &[&str] = &["v_tol", "shaper_modes", "n_design"];
 
 /// Every command, TORB and MSIC first, in the order of their FMU values.
 pub static COMMANDS: [CommandEntry; 12] = [
@@ -72,6 +74,7 @@ pub static COMMANDS: [CommandEntry; 12] = [
         value: 1,
         description: "time-optimal rigid-body bang-coast-bang (the unshaped reference)",
         options: &[],
+        replans: false,
         design: d::torb,
     },
     CommandEntry {
@@ -79,7 +82,8 @@ pub static COMMANDS: [CommandEntry; 12] = [
         name: "msic",
         value: 2,
         description: "multistep input command, 2n+3 steps designed on the linear model",
-        options: &["dtau", "dtau_grid", "replan"],
+        options: &["dtau", "decel", "n_design"],
+        replans: true,
         design: d::msic,
     },
     CommandEntry {
@@ -87,7 +91,8 @@ pub static COMMANDS: [CommandEntry; 12] = [
         name: "sine",
         value: 4,
         description: "smooth sine command (eq. 12): sine_terms sines fitted to a 30-mode MSIC",
-        options: &["sine_terms", "sine_n", "sine_dtau", "replan"],
+        options: &["sine_terms", "sine_n", "sine_dtau", "decel"],
+        replans: true,
         design: d::sine,
     },
     CommandEntry {
@@ -96,6 +101,7 @@ pub static COMMANDS: [CommandEntry; 12] = [
         value: 5,
         description: "multimode zero-vibration impulse sequence (eq. 13) convolved with TORB",
         options: SHAPER_OPTIONS,
+        replans: false,
         design: d::zvmm,
     },
     CommandEntry {
@@ -104,6 +110,7 @@ pub static COMMANDS: [CommandEntry; 12] = [
         value: 6,
         description: "time-optimal bang-bang zero-vibration command (eq. 14), switch times by Newton",
         options: SHAPER_OPTIONS,
+        replans: false,
         design: d::to_zv,
     },
     CommandEntry {
@@ -112,6 +119,7 @@ pub static COMMANDS: [CommandEntry; 12] = [
         value: 7,
         description: "ZV shaper per coupled mode (shaper_modes), convolved, applied to TORB",
         options: SHAPER_OPTIONS,
+        replans: false,
         design: d::shaper,
     },
     CommandEntry {
@@ -120,6 +128,7 @@ pub static COMMANDS: [CommandEntry; 12] = [
         value: 8,
         description: "ZVD shaper per coupled mode (shaper_modes), convolved, applied to TORB",
         options: SHAPER_OPTIONS,
+        replans: false,
         design: d::shaper,
     },
     CommandEntry {
@@ -128,6 +137,7 @@ pub static COMMANDS: [CommandEntry; 12] = [
         value: 9,
         description: "ZVDD shaper per coupled mode (shaper_modes), convolved, applied to TORB",
         options: SHAPER_OPTIONS,
+        replans: false,
         design: d::shaper,
     },
     CommandEntry {
@@ -136,6 +146,7 @@ pub static COMMANDS: [CommandEntry; 12] = [
         value: 10,
         description: "extra-insensitive shaper (v_tol) per coupled mode, convolved, applied to TORB",
         options: EI_OPTIONS,
+        replans: false,
         design: d::shaper,
     },
     CommandEntry {
@@ -144,6 +155,7 @@ pub static COMMANDS: [CommandEntry; 12] = [
         value: 11,
         description: "two-hump EI shaper (v_tol) per coupled mode, convolved, applied to TORB",
         options: EI_OPTIONS,
+        replans: false,
         design: d::shaper,
     },
     CommandEntry {
@@ -152,6 +164,7 @@ pub static COMMANDS: [CommandEntry; 12] = [
         value: 12,
         description: "modified ZV shaper per coupled mode (shaper_modes), convolved, applied to TORB",
         options: SHAPER_OPTIONS,
+        replans: false,
         design: d::shaper,
     },
     CommandEntry {
@@ -159,15 +172,8 @@ pub static COMMANDS: [CommandEntry; 12] = [
         name: "robust",
         value: 13,
         description: "robust spill-limited stage on the dtau_grid sampling grid: worst residual over depths h(1 +- robust_h) and cable lengths a(1 +- robust_a) minimised by a cone program",
-        options: &[
-            "robust_h",
-            "robust_a",
-            "robust_samples",
-            "robust_tol",
-            "spill_max",
-            "t_a_target",
-            "dtau_grid",
-        ],
+        options: &["robust_h", "robust_a", "robust_samples", "spill_max", "t_a_target", "n_design"],
+        replans: false,
         design: d::robust,
     },
 ];

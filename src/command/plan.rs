@@ -16,7 +16,7 @@ use super::maneuver::{Decel, StepStage, rest_to_rest_with};
 use super::msic::{Limits, MsicDesigner};
 use super::profile::Command;
 use super::robust::{RobustDesign, RobustSpec, robust};
-use super::shapers::{ShaperKind, multi_mode_shaper, shaped_torb, validate_v_tol};
+use super::shapers::{multi_mode_shaper, shaped_torb};
 use super::sine::{MAX_SINE_TERMS, SineFit, fit_sines, sine_rest_to_rest};
 use super::torb::{torb, torb_stage};
 use super::zvmm::zvmm;
@@ -159,41 +159,9 @@ impl DesignSpec {
                 return Err(DesignError::setting(name, v, "a finite length >= 0 m (0: the plant's)"));
             }
         }
-        match self.command {
-            CommandKind::Sine => {
-                if !(1..=MAX_SINE_TERMS).contains(&self.sine_terms) {
-                    return Err(DesignError::setting(
-                        "sine_terms",
-                        self.sine_terms as f64,
-                        format!("an integer from 1 to {MAX_SINE_TERMS}"),
-                    ));
-                }
-                if !(1..=MAX_MODES).contains(&self.sine_n) {
-                    return Err(DesignError::setting(
-                        "sine_n",
-                        self.sine_n as f64,
-                        format!("an integer from 1 to {MAX_MODES}"),
-                    ));
-                }
-                if !(self.sine_dtau.is_finite() && self.sine_dtau > 0.0) {
-                    return Err(DesignError::setting(
-                        "sine_dtau",
-                        self.sine_dtau,
-                        "a finite step length > 0 s",
-                    ));
-                }
-            }
-            CommandKind::Shaped(ShaperKind::Ei | ShaperKind::Ei2) => validate_v_tol(self.v_tol)?,
-            CommandKind::Torb
-            | CommandKind::Msic
-            | CommandKind::Zvmm
-            | CommandKind::ToZv
-            | CommandKind::Robust
-            | CommandKind::Shaped(ShaperKind::Zv | ShaperKind::Zvd | ShaperKind::Zvdd | ShaperKind::Mzv) => {}
-        }
         // TORB, the unshaped reference, ignores the initial state; the others re-plan if
         // their catalogue entry reads `replan`
-        let replans = self.command.entry().options.contains(&"replan") || self.command == CommandKind::Torb;
+        let replans = self.command.entry().replans || self.command == CommandKind::Torb;
         if self.replan && !replans {
             return Err(DesignError::setting(
                 "replan",
@@ -317,6 +285,23 @@ pub(crate) mod design {
 
     /// The sine command fitted to a `sine_n`-mode MSIC of step `sine_dtau`.
     pub fn sine(p: &Params, spec: &DesignSpec, x0: &[f64]) -> Result<DetailedPlan, DesignError> {
+        if !(1..=MAX_SINE_TERMS).contains(&spec.sine_terms) {
+            return Err(DesignError::setting(
+                "sine_terms",
+                spec.sine_terms as f64,
+                format!("an integer from 1 to {MAX_SINE_TERMS}"),
+            ));
+        }
+        if !(1..=MAX_MODES).contains(&spec.sine_n) {
+            return Err(DesignError::setting(
+                "sine_n",
+                spec.sine_n as f64,
+                format!("an integer from 1 to {MAX_MODES}"),
+            ));
+        }
+        if !(spec.sine_dtau.is_finite() && spec.sine_dtau > 0.0) {
+            return Err(DesignError::setting("sine_dtau", spec.sine_dtau, "a finite step length > 0 s"));
+        }
         let dp = checked_design(Params { n_modes: spec.sine_n, ..spec.design_params(p) })?;
         let design = Plant::new(Equivalent::new(&dp), ModelKind::Linear);
         let mut designer = MsicDesigner::new(&design)?;

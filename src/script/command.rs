@@ -9,6 +9,7 @@
 
 use super::values::{RResult, from_map};
 use crate::command::{COMMANDS, CommandKind, DesignSpec};
+use crate::registry::{self, Config, Kind, Value};
 use rhai::{CustomType, Map, TypeBuilder};
 
 /// How a move is commanded.
@@ -29,46 +30,37 @@ impl ScriptCommand {
         Ok(ScriptCommand(spec))
     }
 
-    /// The command and its design options, as `to_string` shows it (also a default label).
+    /// The command and its design options, as `to_string` shows it (also a default label):
+    /// its name and the catalogue's options with their values, e.g.
+    /// `zv(shaper_modes = all, n_design = 0)`.
     pub fn describe(&self) -> String {
-        let s = &self.0;
-        match s.command {
-            CommandKind::Msic => format!(
-                "msic(dtau = {}, decel = {:?}, n_design = {})",
-                if s.dtau == 0.0 { "smallest".to_string() } else { s.dtau.to_string() },
-                s.decel,
-                s.n_design
-            )
-            .to_lowercase(),
-            CommandKind::Torb => "torb()".to_string(),
-            CommandKind::Robust => format!(
-                "robust(robust_h = {}, robust_a = {}, robust_samples = {}, spill_max = {}, t_a_target = {}, n_design = {})",
-                s.robust_h,
-                s.robust_a,
-                s.robust_samples,
-                s.spill_max,
-                if s.t_a_target == 0.0 { "fastest".to_string() } else { s.t_a_target.to_string() },
-                s.n_design
-            ),
-            CommandKind::Sine => format!(
-                "sine(sine_terms = {}, sine_n = {}, sine_dtau = {}, decel = {:?})",
-                s.sine_terms, s.sine_n, s.sine_dtau, s.decel
-            )
-            .to_lowercase(),
-            CommandKind::Zvmm | CommandKind::ToZv | CommandKind::Shaped(_) => {
-                let modes = match s.shaper_modes {
-                    0 => "all".to_string(),
-                    k => k.to_string(),
+        let config = Config { spec: self.0.clone(), ..Config::default() };
+        let entry = self.0.command.entry();
+        let shown: Vec<String> = entry
+            .options
+            .iter()
+            .filter_map(|name| registry::setting(name))
+            .map(|s| {
+                let text = match (s.kind, s.read(&config)) {
+                    (Kind::Choice { of, .. }, Value::Integer(v)) => {
+                        of.by_value(v).map_or(v.to_string(), |i| i.name.to_string())
+                    }
+                    (_, v) if v == Value::Real(0.0) || v == Value::Integer(0) => ZERO_MEANS
+                        .iter()
+                        .find(|(n, _)| *n == s.name)
+                        .map_or(v.to_string(), |(_, w)| w.to_string()),
+                    (_, v) => v.to_string(),
                 };
-                let v_tol = match s.command.shaper() {
-                    Some(shaper) if shaper.uses_v_tol() => format!("v_tol = {}, ", s.v_tol),
-                    _ => String::new(),
-                };
-                format!("{}({v_tol}shaper_modes = {modes}, n_design = {})", s.command.name(), s.n_design)
-            }
-        }
+                format!("{} = {text}", s.name)
+            })
+            .collect();
+        format!("{}({})", entry.name, shown.join(", "))
     }
 }
+
+/// What 0 means for the options that `to_string` shows in words.
+const ZERO_MEANS: [(&str, &str); 3] =
+    [("dtau", "smallest"), ("t_a_target", "fastest"), ("shaper_modes", "all")];
 
 impl CustomType for ScriptCommand {
     fn build(mut b: TypeBuilder<Self>) {
