@@ -6,7 +6,7 @@
 //! at the time its level is set.
 
 use super::error::DesignError;
-use super::plan::{DesignSpec, Plan, plan};
+use super::plan::{DesignSpec, DetailedPlan, Plan, PlanDetail, plan_detailed};
 use super::profile::Command;
 use crate::model::{Equivalent, ModelKind, Params, Plant};
 use serde::{Deserialize, Serialize};
@@ -46,6 +46,9 @@ pub struct LegReport {
     pub level: f64,
     /// The rest-to-rest design of a move (None for a dwell, a level change or a move of length 0).
     pub plan: Option<Plan>,
+    /// What else the move's design found (the robust command's worst case, a shaper's
+    /// impulses, …); None where `plan` is None.
+    pub detail: Option<PlanDetail>,
 }
 
 /// A planned multi-leg maneuver.
@@ -92,33 +95,37 @@ pub fn plan_legs(p: &Params, legs: &[Leg], start: f64, x0: &[f64]) -> Result<Sch
             leg: describe(leg),
             source: Box::new(source),
         };
-        let (command, sign, to, leg_plan) = match leg {
+        let (command, sign, to, leg_plan, detail) = match leg {
             Leg::MoveTo { to, spec } => {
                 if !to.is_finite() {
                     return Err(at(DesignError::setting("to", *to, "a finite position in m")));
                 }
                 let distance = (to - x).abs();
                 if distance == 0.0 {
-                    (Command::dwell(0.0), 1.0, *to, None)
+                    (Command::dwell(0.0), 1.0, *to, None, None)
                 } else {
                     let first = parts.iter().all(|(c, _)| c.duration() == 0.0);
-                    let pl = plan(&Params { distance, ..params.clone() }, spec, if first { x0 } else { &[] })
-                        .map_err(at)?;
-                    (pl.command.clone(), (to - x).signum(), *to, Some(pl))
+                    let DetailedPlan { plan, detail } = plan_detailed(
+                        &Params { distance, ..params.clone() },
+                        spec,
+                        if first { x0 } else { &[] },
+                    )
+                    .map_err(at)?;
+                    (plan.command.clone(), (to - x).signum(), *to, Some(plan), Some(detail))
                 }
             }
             Leg::Dwell { duration } => {
                 if !(duration.is_finite() && *duration >= 0.0) {
                     return Err(at(DesignError::setting("dwell", *duration, "a finite duration >= 0 s")));
                 }
-                (Command::dwell(*duration), 1.0, x, None)
+                (Command::dwell(*duration), 1.0, x, None, None)
             }
             Leg::SetLevel { level } => {
                 let next = Params { level: *level, ..params.clone() };
                 next.validate().map_err(|e| at(e.into()))?;
                 params = next;
                 level_changes.push((t, *level));
-                (Command::dwell(0.0), 1.0, x, None)
+                (Command::dwell(0.0), 1.0, x, None, None)
             }
         };
         let end = t + command.duration();
@@ -130,12 +137,17 @@ pub fn plan_legs(p: &Params, legs: &[Leg], start: f64, x0: &[f64]) -> Result<Sch
             to,
             level: params.level,
             plan: leg_plan,
+            detail,
         });
         parts.push((command, sign));
         t = end;
         x = to;
     }
-    let command = Command::concatenate(parts.iter().map(|(c, k)| (c, *k)));
+    let command = match parts.as_slice() {
+        // a single move forward is its own design, not re-integrated piece by piece
+        [(c, k)] if *k == 1.0 => c.clone(),
+        _ => Command::concatenate(parts.iter().map(|(c, k)| (c, *k))),
+    };
     Ok(Schedule { command, start, level_changes, legs: reports })
 }
 

@@ -6,7 +6,7 @@
 use super::state_machine::{Call, Mode};
 use crate::command::DesignError;
 use crate::model::{ModalError, ParamError};
-use crate::sim::SimError;
+use crate::sim::{RunError, SimError};
 use thiserror::Error;
 
 /// An error of an FMI call.
@@ -118,6 +118,23 @@ pub enum FmuError {
     /// A panic inside the FMU, caught at the boundary.
     #[error("internal error (please report it): {0}")]
     Panic(String),
+}
+
+impl From<RunError> for FmuError {
+    /// The core runner's failures keep their own kind (a parameter, a design, the integrator).
+    fn from(e: RunError) -> Self {
+        match e {
+            RunError::Param(e) => FmuError::Param(e),
+            RunError::Design(e) => FmuError::Design(e),
+            RunError::Sim(e) => FmuError::Sim(e),
+            RunError::Modal(e) => FmuError::Modal(e),
+            RunError::StateLength { len, expected } => FmuError::setting(
+                "initial state",
+                len,
+                format!("{expected} values (2 n + 2), as the settings give"),
+            ),
+        }
+    }
 }
 
 impl FmuError {

@@ -3,20 +3,19 @@
 //! (coupled natural frequencies). All physics is the core's; this file only
 //! puts the pieces together from the [`Settings`].
 //!
-//! Flow: [`Run::prepare`] validates the parameters (`Params::validate`, the
-//! FMU's own limits), designs the command with `command::plan` (or takes the
-//! input `u_acc_ext` for `command = external`), builds the plant and a
-//! `sim::Simulation` from the initial state. [`Run::advance_to`] is what
-//! fmi2DoStep calls: `Simulation::advance_to`, which stops at every switch
-//! time and allocates nothing.
+//! Flow: [`Run::prepare`] resolves the settings and hands them to the core's runner
+//! (`sim::Rig`): it validates the parameters, builds the plant and its frequencies, designs
+//! the command as the one-leg maneuver `move_to(d)` (or the maneuver script's legs) and sets
+//! up the `sim::Simulation` from the initial state; for `command = external` it sets up the
+//! simulation of the held input `u_acc_ext`. [`Run::advance_to`] is what fmi2DoStep calls:
+//! `Simulation::advance_to`, which stops at every switch time and allocates nothing.
 
 use super::error::FmuError;
 use super::settings::{FmuCommand, Inputs, Settings};
 use crate::command::Leg;
-use crate::command::{DetailedPlan, Plan, PlanDetail, plan_detailed, plan_legs};
+use crate::command::{Plan, PlanDetail};
 use crate::model::Params;
-use crate::model::{Equivalent, Modal, Plant};
-use crate::sim::{Drive, Simulation, Snapshot, Tolerances, residual_amplitude, schedule_simulation};
+use crate::sim::{Maneuver, Rig, Simulation, Snapshot, Tolerances, residual_amplitude};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
@@ -49,63 +48,51 @@ impl Run {
         script_log: &dyn Fn(&str),
     ) -> Result<Run, FmuError> {
         let r = settings.resolve()?;
-        r.params.validate()?;
-        r.tolerances.validate()?;
-        let plant = Plant::new(Equivalent::new(&r.params), r.model);
-        let omega_n = Modal::new(&plant)?.natural_frequencies();
-        if !settings.maneuver.is_empty() {
-            if r.command == FmuCommand::External {
+        let rig = Rig::new(&r.params, r.model, r.tolerances)?;
+        let omega_n = rig.natural_frequencies()?;
+        if r.command == FmuCommand::External {
+            if !settings.maneuver.is_empty() {
                 return Err(FmuError::setting(
                     "maneuver",
                     settings.maneuver.as_str(),
                     "empty when command = external (a script's legs and an external input cannot both drive the jib)",
                 ));
             }
-            let path = script_path(&settings.maneuver, resources);
-            let legs = eval_script(&path, &r.params, script_log)?;
-            let schedule = plan_legs(&r.params, &legs, 0.0, &r.x0)?;
-            let first = schedule.legs.iter().find_map(|l| l.plan.clone());
-            let later_omega_n = schedule
-                .plant_changes(&r.params, r.model)
-                .iter()
-                .map(|(t, p)| Ok((*t, Modal::new(p)?.natural_frequencies())))
-                .collect::<Result<_, FmuError>>()?;
-            let sim = schedule_simulation(&r.params, r.model, &schedule, &r.x0, r.tolerances)?;
-            // dtau_used, steps and A[k] describe the first move; T and t_a the whole maneuver
-            let Some(mut plan) = first else {
-                return Err(FmuError::setting(
-                    "maneuver",
-                    settings.maneuver.as_str(),
-                    "a script whose maneuver has at least one move_to leg of nonzero length",
-                ));
-            };
-            plan.command = schedule.command.clone();
+            let sim = rig.hold(inputs.u_acc_ext, &r.x0)?;
             return Ok(Run {
                 settings: settings.clone(),
-                plan: Some(plan),
+                plan: None,
                 robust_worst: 0.0,
                 sim,
                 omega_n,
-                later_omega_n,
+                later_omega_n: Vec::new(),
             });
         }
-        let (plan, robust_worst) = match r.command {
-            FmuCommand::External => (None, 0.0),
-            _ => {
-                let DetailedPlan { plan, detail } = plan_detailed(&r.params, &r.spec, &r.x0)?;
-                let worst = match detail {
-                    PlanDetail::Robust(d) => d.worst_percent,
-                    _ => 0.0,
-                };
-                (Some(plan), worst)
-            }
+        let Maneuver { schedule, sim } = if settings.maneuver.is_empty() {
+            rig.single_move(&r.spec, &r.x0)?
+        } else {
+            let path = script_path(&settings.maneuver, resources);
+            let legs = eval_script(&path, &r.params, script_log)?;
+            rig.maneuver(&legs, 0.0, &r.x0)?
         };
-        let drive = match &plan {
-            Some(p) => Drive::Command(p.command.clone()),
-            None => Drive::Hold { accel: inputs.u_acc_ext, since: 0.0, x: 0.0, v: 0.0 },
+        let later_omega_n = rig.later_frequencies(&schedule)?;
+        // dtau_used, steps, A[k] and robust_worst describe the first move; T and t_a the whole
+        // maneuver
+        let Some((mut plan, detail)) =
+            schedule.legs.iter().find_map(|l| l.plan.clone().zip(l.detail.clone()))
+        else {
+            return Err(FmuError::setting(
+                "maneuver",
+                settings.maneuver.as_str(),
+                "a script whose maneuver has at least one move_to leg of nonzero length",
+            ));
         };
-        let sim = Simulation::new(plant, drive, &r.x0, r.tolerances)?;
-        Ok(Run { settings: settings.clone(), plan, robust_worst, sim, omega_n, later_omega_n: Vec::new() })
+        let robust_worst = match detail {
+            PlanDetail::Robust(d) => d.worst_percent,
+            _ => 0.0,
+        };
+        plan.command = schedule.command;
+        Ok(Run { settings: settings.clone(), plan: Some(plan), robust_worst, sim, omega_n, later_omega_n })
     }
 
     /// Whether the jib follows the input `u_acc_ext`.

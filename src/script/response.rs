@@ -7,9 +7,9 @@ use super::command::ScriptCommand;
 use super::crane::Crane;
 use super::maneuver::ScriptManeuver;
 use super::values::{RResult, fail, number, opt_string, record};
-use crate::command::{Leg, plan_legs};
+use crate::command::Leg;
 use crate::model::{ModelKind, Params};
-use crate::sim::{Response, Tolerances, residuals_against_torb, schedule_simulation};
+use crate::sim::{LegOutcome, Response, Rig, Sampled, Sampling, Tolerances};
 use rhai::{Array, CustomType, Dynamic, Map, TypeBuilder};
 use std::sync::Arc;
 
@@ -98,21 +98,6 @@ impl RunOptions {
     }
 }
 
-/// One leg's outcome.
-#[derive(Clone, Debug, PartialEq)]
-pub struct LegOutcome {
-    pub kind: &'static str,
-    pub start: f64,
-    pub end: f64,
-    pub from: f64,
-    pub to: f64,
-    pub level: f64,
-    pub dtau: f64,
-    pub steps: usize,
-    /// Residual amplitude (eq. 15) at the leg's end, and that of the same leg by TORB.
-    pub residual: Option<(f64, f64)>,
-}
-
 /// A simulated maneuver: the sampled response and its metrics.
 #[derive(Clone, Debug)]
 pub struct ScriptResponse {
@@ -129,45 +114,19 @@ pub fn run(p: &Params, legs: &[Leg], opts: &RunOptions) -> RResult<ScriptRespons
     run_native(p, legs, opts).or_else(fail)
 }
 
-/// [`run`] with a plain error string (for parallel sweeps, outside the engine).
+/// [`run`] with a plain error string (for parallel sweeps, outside the engine): the core's
+/// runner samples the maneuver, this adds the legend label.
 pub fn run_native(p: &Params, legs: &[Leg], opts: &RunOptions) -> Result<ScriptResponse, String> {
     let x0 = opts.initial_state(p.n_modes);
-    let schedule = plan_legs(p, legs, opts.start, &x0).map_err(|e| e.to_string())?;
-    let duration = schedule.duration();
-    let t_end = opts.t_end.unwrap_or(duration + 2.0);
-    let mut sim =
-        schedule_simulation(p, opts.model, &schedule, &x0, opts.tolerances).map_err(|e| e.to_string())?;
-    let response = sim.sample(t_end, opts.dt_out).map_err(|e| e.to_string())?;
-    let residuals = if x0.iter().all(|&v| v == 0.0) {
-        residuals_against_torb(p, opts.model, legs, opts.start, opts.tolerances).map_err(|e| e.to_string())?
-    } else {
-        vec![None; legs.len()]
-    };
-    let legs = schedule
-        .legs
-        .iter()
-        .zip(residuals)
-        .map(|(l, residual)| LegOutcome {
-            kind: match l.leg {
-                Leg::MoveTo { .. } => "move_to",
-                Leg::Dwell { .. } => "dwell",
-                Leg::SetLevel { .. } => "set_level",
-            },
-            start: l.start,
-            end: l.end,
-            from: l.from,
-            to: l.to,
-            level: l.level,
-            dtau: l.plan.as_ref().map_or(0.0, |p| p.dtau),
-            steps: l.plan.as_ref().map_or(0, |p| p.amplitudes.len()),
-            residual,
-        })
-        .collect();
+    let sampling = Sampling { t_end: opts.t_end, dt_out: opts.dt_out };
+    let Sampled { response, duration, t_a, legs } = Rig::new(p, opts.model, opts.tolerances)
+        .and_then(|rig| rig.sampled(legs, opts.start, &x0, sampling))
+        .map_err(|e| e.to_string())?;
     Ok(ScriptResponse {
         response: Arc::new(response),
         label: opts.label.clone().unwrap_or_default(),
         duration,
-        t_a: schedule.command.accel_end(),
+        t_a,
         legs,
     })
 }

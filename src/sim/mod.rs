@@ -1,17 +1,20 @@
 //! Simulation: the Dormand–Prince integrator with stops at switch times, the
-//! plant driven by a command, and the metrics of SPEC §6 (exact ZOH stepping of
+//! plant driven by a command, the one runner that assembles a run ([`Rig`]: plant,
+//! designed legs, simulation) and the metrics of SPEC §6 (exact ZOH stepping of
 //! the linear model is re-exported from `command` and `model`).
 
 pub mod dopri;
 pub mod legs;
 pub mod metrics;
 pub mod response;
+pub mod runner;
 pub mod simulation;
 
 pub use crate::command::linear_state_at;
 pub use crate::model::Zoh;
 pub use dopri::{Dopri5, SimError, Tolerances};
-pub use legs::{RunError, leg_residuals, residuals_against_torb, schedule_simulation, torb_legs};
+pub use legs::torb_legs;
 pub use metrics::{percent_of, residual_amplitude};
 pub use response::Response;
+pub use runner::{LegOutcome, Maneuver, Rig, RunError, Sampled, Sampling};
 pub use simulation::{Drive, MAX_RESPONSE_VALUES, MAX_STEPS_PER_CALL, Simulation, Snapshot, Stop};

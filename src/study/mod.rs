@@ -27,8 +27,8 @@ pub use tradeoff::{TradeoffCurve, TradeoffPoint, tradeoff};
 pub use wall_force::{WallForce, wall_force};
 
 use crate::command::{Command, DesignError};
-use crate::model::{Equivalent, Modal, ModalError, ModelKind, ParamError, Params, Plant};
-use crate::sim::{Drive, SimError, Simulation, Tolerances, residual_amplitude};
+use crate::model::{ModalError, ModelKind, ParamError, Params};
+use crate::sim::{Rig, RunError, Tolerances, residual_amplitude};
 use thiserror::Error;
 
 /// Why a study could not be run; each names the case it failed on.
@@ -37,7 +37,7 @@ pub enum StudyError {
     #[error("designing {what}: {source}")]
     Design { what: String, source: Box<DesignError> },
     #[error("simulating {what}: {source}")]
-    Sim { what: String, source: SimError },
+    Sim { what: String, source: RunError },
     #[error("plant of {what}: {source}")]
     Param { what: String, source: ParamError },
     #[error(transparent)]
@@ -52,9 +52,9 @@ impl StudyError {
         move |source| StudyError::Design { what, source: Box::new(source) }
     }
 
-    pub(crate) fn sim(what: impl Into<String>) -> impl FnOnce(SimError) -> StudyError {
+    pub(crate) fn sim<E: Into<RunError>>(what: impl Into<String>) -> impl FnOnce(E) -> StudyError {
         let what = what.into();
-        move |source| StudyError::Sim { what, source }
+        move |source| StudyError::Sim { what, source: source.into() }
     }
 
     pub(crate) fn setting(name: &'static str, value: impl ToString, allowed: impl Into<String>) -> Self {
@@ -71,34 +71,40 @@ pub struct Outcome {
     pub residual: f64,
 }
 
-/// A plant ready to be run: its equations and the coupled natural frequencies that
-/// weigh the residual amplitude (eq. 15).
+/// A plant ready to be run (the core runner's [`Rig`], at the default tolerances) and the
+/// coupled natural frequencies that weigh the residual amplitude (eq. 15).
 #[derive(Clone, Debug)]
 pub struct Testbed {
-    pub params: Params,
-    pub plant: Plant,
+    pub rig: Rig,
     pub omega: Vec<f64>,
 }
 
 impl Testbed {
     /// The plant `p` (checked) with `kind` equations; `what` names it in errors.
     pub fn new(p: &Params, kind: ModelKind, what: &str) -> Result<Self, StudyError> {
-        p.validate().map_err(|source| StudyError::Param { what: what.to_string(), source })?;
-        let equivalent = Equivalent::new(p);
-        let omega = Modal::new(&Plant::new(equivalent.clone(), ModelKind::Linear))?.natural_frequencies();
-        Ok(Testbed { params: p.clone(), plant: Plant::new(equivalent, kind), omega })
+        let rig = Rig::new(p, kind, Tolerances::default()).map_err(|e| match e {
+            RunError::Param(source) => StudyError::Param { what: what.to_string(), source },
+            other => StudyError::Sim { what: what.to_string(), source: other },
+        })?;
+        let omega = rig.natural_frequencies().map_err(|e| match e {
+            RunError::Modal(e) => StudyError::Modal(e),
+            other => StudyError::Sim { what: what.to_string(), source: other },
+        })?;
+        Ok(Testbed { rig, omega })
+    }
+
+    /// The plant's parameters.
+    pub fn params(&self) -> &Params {
+        &self.rig.params
     }
 
     /// Runs `command` from the state `x0` (empty: rest) to the end of the command.
-    pub fn run(&self, command: &Command, x0: &[f64]) -> Result<Outcome, SimError> {
-        let rest = vec![0.0; self.plant.state_len()];
-        let x0 = if x0.is_empty() { &rest } else { x0 };
-        let mut sim =
-            Simulation::new(self.plant.clone(), Drive::Command(command.clone()), x0, Tolerances::default())?;
+    pub fn run(&self, command: &Command, x0: &[f64]) -> Result<Outcome, RunError> {
+        let mut sim = self.rig.command(command, x0)?;
         sim.advance_to(command.duration())?;
         Ok(Outcome {
             psi_mm: sim.psi(),
-            residual: residual_amplitude(sim.state(), &self.omega, self.plant.model.level),
+            residual: residual_amplitude(sim.state(), &self.omega, self.rig.plant.model.level),
         })
     }
 }

@@ -81,8 +81,8 @@ pub fn tradeoff(
     }
     let results = sweep("trade-off", &runs, progress, |&(k, dtau)| {
         let bed: &Testbed = &beds[k];
-        let what = format!("dtau = {dtau} s at h = {} m", bed.params.level);
-        match plan(&bed.params, &DesignSpec { dtau, ..spec.clone() }, &[]) {
+        let what = format!("dtau = {dtau} s at h = {} m", bed.params().level);
+        match plan(bed.params(), &DesignSpec { dtau, ..spec.clone() }, &[]) {
             Ok(design) => {
                 let o = bed.run(&design.command, &[]).map_err(StudyError::sim(&what))?;
                 Ok(Some(TradeoffPoint {

@@ -6,7 +6,6 @@ use super::sweep::{Progress, sweep};
 use super::{StudyError, Testbed};
 use crate::command::{CommandKind, DesignSpec, plan};
 use crate::model::{ModelKind, Params};
-use crate::sim::{Drive, Simulation, Tolerances};
 
 /// One command's wall force history.
 #[derive(Clone, Debug, PartialEq)]
@@ -42,11 +41,11 @@ pub fn wall_force(
         if !(t_end.is_finite() && t_end > duration) {
             return Err(StudyError::setting("t_end", t_end, format!("a finite time after T = {duration} s")));
         }
-        let x0 = vec![0.0; bed.plant.state_len()];
-        let response =
-            Simulation::new(bed.plant.clone(), Drive::Command(pl.command), &x0, Tolerances::default())
-                .and_then(|mut sim| sim.sample(t_end, dt))
-                .map_err(StudyError::sim(&what))?;
+        let response = bed
+            .rig
+            .command(&pl.command, &[])
+            .and_then(|mut sim| Ok(sim.sample(t_end, dt)?))
+            .map_err(StudyError::sim(&what))?;
         let force = response.wall_force();
         let peak_over = |from: f64| {
             response
