@@ -6,8 +6,8 @@
 //!
 //! `cargo bench --bench fmu_step`; per-step medians are in the report as `time`.
 
-#[path = "../tests/common/fmu.rs"]
-mod fmu;
+#[path = "../tests/common/logged.rs"]
+mod logged;
 
 use crane::fmi::abi::*;
 use crane::fmi::c_types::*;
@@ -19,7 +19,8 @@ const H: f64 = 1e-3;
 const STEPS_PER_RUN: usize = 6000;
 
 struct Unit {
-    c: fmi2Component,
+    /// The instance, freed when the unit is dropped (after its saved state).
+    f: logged::Logged,
     start: fmi2FMUstate,
     k: usize,
     outputs: Vec<fmi2ValueReference>,
@@ -28,25 +29,26 @@ struct Unit {
 
 impl Unit {
     fn new(n_modes: i32) -> Unit {
-        let c = fmu::initialized(c"bench", &[("n_modes", n_modes)], None);
+        let f = logged::Logged::initialized(&[("n_modes", n_modes)], 0.0, None);
+        let c = f.c;
         let vr = |n: &str| reference_of(n).unwrap();
         let mut start = std::ptr::null_mut();
         assert_eq!(unsafe { fmi2GetFMUstate(c, &mut start) }, fmi2OK);
         let outputs: Vec<u32> =
             ["x", "v", "u_acc", "theta", "theta_dot", "delta", "F_wall", "vib_amp", "psi"].map(vr).to_vec();
         let values = vec![0.0; outputs.len()];
-        Unit { c, start, k: 0, outputs, values }
+        Unit { f, start, k: 0, outputs, values }
     }
 
     fn step(&mut self) {
         if self.k == STEPS_PER_RUN {
-            assert_eq!(fmi2SetFMUstate(self.c, self.start), fmi2OK);
+            assert_eq!(fmi2SetFMUstate(self.f.c, self.start), fmi2OK);
             self.k = 0;
         }
         let t = self.k as f64 * H;
-        assert_eq!(fmi2DoStep(self.c, black_box(t), H, fmi2True), fmi2OK);
+        assert_eq!(fmi2DoStep(self.f.c, black_box(t), H, fmi2True), fmi2OK);
         let s = unsafe {
-            fmi2GetReal(self.c, self.outputs.as_ptr(), self.outputs.len(), self.values.as_mut_ptr())
+            fmi2GetReal(self.f.c, self.outputs.as_ptr(), self.outputs.len(), self.values.as_mut_ptr())
         };
         assert_eq!(s, fmi2OK);
         black_box(&self.values);
@@ -56,8 +58,7 @@ impl Unit {
 
 impl Drop for Unit {
     fn drop(&mut self) {
-        unsafe { fmi2FreeFMUstate(self.c, &mut self.start) };
-        fmi2FreeInstance(self.c);
+        unsafe { fmi2FreeFMUstate(self.f.c, &mut self.start) };
     }
 }
 

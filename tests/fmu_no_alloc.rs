@@ -8,6 +8,7 @@
 
 mod common;
 
+use common::logged::Logged;
 use crane::fmi::abi::*;
 use crane::fmi::c_types::*;
 use crane::fmi::variables::reference_of;
@@ -53,8 +54,8 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-fn instance(command: i32) -> fmi2Component {
-    common::fmu::initialized(c"alloc", &[("n_modes", 5), ("command", command)], Some(6.0))
+fn instance(command: i32) -> Logged {
+    Logged::initialized(&[("n_modes", 5), ("command", command)], 0.0, Some(6.0))
 }
 
 #[test]
@@ -68,7 +69,8 @@ fn do_step_and_get_real_allocate_nothing() {
     std::hint::black_box(Vec::<u8>::with_capacity(8));
     assert!(allocations() > probe, "the counter counts this thread's allocations");
     for command in [2, 3] {
-        let c = instance(command);
+        let f = instance(command);
+        let c = f.c;
         let before = allocations();
         for k in 0..6000 {
             if command == 3 {
@@ -87,6 +89,6 @@ fn do_step_and_get_real_allocate_nothing() {
         }
         let after = allocations();
         assert_eq!(after - before, 0, "command {command}: {} allocations in 6000 steps", after - before);
-        fmi2FreeInstance(c);
+        drop(f);
     }
 }

@@ -6,21 +6,22 @@
 
 #![allow(non_upper_case_globals)]
 
+mod common;
+
+use common::logged::Logged;
+
 use crane::command::{
     CommandKind, DesignError, DesignSpec, Limits, MAX_IMPULSES, MAX_LEGS, MAX_SCAN_POINTS, MsicDesigner,
     ShaperKind, plan, plan_detailed, shaper,
 };
-use crane::fmi::abi::*;
 use crane::fmi::c_types::*;
-use crane::fmi::description::guid;
 use crane::fmi::settings::FmuCommand;
-use crane::fmi::variables::reference_of;
 use crane::model::{Equivalent, Modal, ModalError, ModelKind, Params, Plant};
 use crane::script::{Host, MAX_SCRIPT_BYTES, ScriptError, eval_maneuver, eval_str};
 use crane::sim::{Drive, MAX_RESPONSE_VALUES, MAX_STEPS_PER_CALL, SimError, Simulation, Tolerances};
-use std::ffi::{CStr, CString, c_void};
+use std::ffi::CString;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex, mpsc};
+use std::sync::{Arc, mpsc};
 use std::time::Duration;
 
 /// Runs `f` on its own thread and fails the test if it has not returned within 60 s.
@@ -51,23 +52,6 @@ fn quiet() -> Host {
 
 // ---------------------------------------------------------------- the C functions
 
-type Log = Mutex<Vec<(fmi2Status, String)>>;
-
-/// FMI's logger is variadic; this FMU always calls it with `"%s"` and one string, which a
-/// fixed-argument function receives the same way on the targets we build for.
-unsafe extern "C" fn record(
-    env: fmi2ComponentEnvironment,
-    _name: fmi2String,
-    status: fmi2Status,
-    _category: fmi2String,
-    _format: fmi2String,
-    message: fmi2String,
-) {
-    let log = unsafe { &*(env as *const Log) };
-    let message = unsafe { CStr::from_ptr(message).to_string_lossy().into_owned() };
-    log.lock().unwrap().push((status, message));
-}
-
 /// What an importer sets before initialization.
 #[derive(Clone, Default)]
 struct Setup {
@@ -80,59 +64,19 @@ struct Setup {
 /// fmi2DoStep after it) with the error messages the logger received, all on a watchdog.
 fn through_c(setup: Setup, step: Option<(f64, f64)>) -> (fmi2Status, Option<fmi2Status>, Vec<String>) {
     within_watchdog("the C functions", move || {
-        type Fixed = unsafe extern "C" fn(
-            fmi2ComponentEnvironment,
-            fmi2String,
-            fmi2Status,
-            fmi2String,
-            fmi2String,
-            fmi2String,
-        );
-        let log = Box::new(Log::default());
-        let callbacks = Box::new(fmi2CallbackFunctions {
-            // SAFETY: see `record`.
-            logger: unsafe {
-                std::mem::transmute::<Option<Fixed>, fmi2CallbackLogger>(Some(record as Fixed))
-            },
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: &*log as *const Log as *mut c_void,
-        });
-        let guid = CString::new(guid()).unwrap();
-        let c = unsafe {
-            fmi2Instantiate(
-                c"limits".as_ptr(),
-                fmi2CoSimulation,
-                guid.as_ptr(),
-                c"file:///tmp".as_ptr(),
-                &*callbacks,
-                fmi2False,
-                fmi2False,
-            )
-        };
-        assert!(!c.is_null());
-        let vr = |n: &str| reference_of(n).unwrap_or_else(|| panic!("no variable {n}"));
-        unsafe {
-            for (n, v) in &setup.reals {
-                assert_eq!(fmi2SetReal(c, &vr(n), 1, v), fmi2OK, "{n} = {v}");
-            }
-            for (n, v) in &setup.integers {
-                assert_eq!(fmi2SetInteger(c, &vr(n), 1, v), fmi2OK, "{n} = {v}");
-            }
-            if let Some(m) = &setup.maneuver {
-                let s = CString::new(m.as_str()).unwrap();
-                assert_eq!(fmi2SetString(c, &vr("maneuver"), 1, &s.as_ptr()), fmi2OK);
-            }
+        let f = Logged::try_new("limits", false).expect("fmi2Instantiate");
+        for (n, v) in &setup.reals {
+            assert_eq!(f.set_real(n, *v), fmi2OK, "{n} = {v}");
         }
-        assert_eq!(fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), fmi2OK);
-        assert_eq!(fmi2EnterInitializationMode(c), fmi2OK);
-        let init = fmi2ExitInitializationMode(c);
-        let stepped = step.map(|(t, h)| fmi2DoStep(c, t, h, fmi2True));
-        fmi2FreeInstance(c);
-        let errors =
-            log.lock().unwrap().iter().filter(|(s, _)| *s == fmi2Error).map(|(_, m)| m.clone()).collect();
-        (init, stepped, errors)
+        for (n, v) in &setup.integers {
+            assert_eq!(f.set_integer(n, *v), fmi2OK, "{n} = {v}");
+        }
+        if let Some(m) = &setup.maneuver {
+            assert_eq!(f.set_string("maneuver", m), fmi2OK);
+        }
+        let init = f.initialize();
+        let stepped = step.map(|(t, h)| f.step(t, h));
+        (init, stepped, f.errors())
     })
 }
 

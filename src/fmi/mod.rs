@@ -40,6 +40,3 @@ pub mod state_machine;
 pub mod variables;
 
 pub use error::FmuError;
-
-#[cfg(test)]
-mod conformance_tests;

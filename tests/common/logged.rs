@@ -1,7 +1,10 @@
-//! An instance through the C ABI with a logger that records what reaches it, for the tests
+//! The one in-process harness of the unit: an instance through the C ABI, created and
+//! initialized exactly as an importer does (fmi2Instantiate … fmi2ExitInitializationMode),
+//! with the one test logger, which records what reaches it. It keeps only the last few
+//! messages and the longest lengths, so that the fuzz's 10⁵ calls do not pile up messages.
+//! The conformance, robustness, limit, fuzz and allocation tests and the fmu_step bench
+//! drive the unit through it.
 #![allow(non_upper_case_globals)]
-//! that check the messages (robustness) and the fuzz (which keeps only the last few and the
-//! longest lengths, so that 10⁵ calls do not pile up messages).
 #![allow(dead_code)]
 
 use crane::fmi::abi::*;
@@ -122,6 +125,11 @@ impl Logged {
         Logged::try_new("robust", false).expect("fmi2Instantiate")
     }
 
+    /// A co-simulation instance with or without debug logging (panics if refused).
+    pub fn logging(logging_on: bool) -> Logged {
+        Logged::try_new("test", logging_on).expect("fmi2Instantiate")
+    }
+
     /// An instance with the Integer parameters set, the experiment from `start` (to `stop`)
     /// and initialized.
     pub fn initialized(integers: &[(&str, i32)], start: f64, stop: Option<f64>) -> Logged {
@@ -138,8 +146,31 @@ impl Logged {
 
     /// The last message logged with fmi2Error ("" if none).
     pub fn last_error(&self) -> String {
-        let r = self.log.lock().unwrap();
-        r.last.iter().rev().find(|(s, ..)| *s == fmi2Error).map(|(.., m)| m.clone()).unwrap_or_default()
+        self.errors().pop().unwrap_or_default()
+    }
+
+    /// The messages logged with fmi2Error among the last [`KEEP`], oldest first.
+    pub fn errors(&self) -> Vec<String> {
+        let r = self.log.lock().unwrap_or_else(|e| e.into_inner());
+        r.last.iter().filter(|(s, ..)| *s == fmi2Error).map(|(.., m)| m.clone()).collect()
+    }
+
+    /// Messages the logger received so far.
+    pub fn message_count(&self) -> usize {
+        self.log.lock().unwrap_or_else(|e| e.into_inner()).count
+    }
+
+    /// SetupExperiment from 0 (no stop time) and enter/exit initialization; the status of
+    /// the exit.
+    pub fn initialize(&self) -> fmi2Status {
+        assert_eq!(fmi2SetupExperiment(self.c, fmi2False, 0.0, 0.0, fmi2False, 0.0), fmi2OK);
+        assert_eq!(fmi2EnterInitializationMode(self.c), fmi2OK);
+        fmi2ExitInitializationMode(self.c)
+    }
+
+    /// fmi2DoStep from `t` by `h`.
+    pub fn step(&self, t: f64, h: f64) -> fmi2Status {
+        fmi2DoStep(self.c, t, h, fmi2True)
     }
 
     pub fn set_real(&self, name: &str, v: f64) -> fmi2Status {
@@ -170,6 +201,16 @@ impl Logged {
             fmi2OK => Ok(v),
             s => Err(s),
         }
+    }
+
+    /// A Real variable's value (panics with the logged error when the get fails).
+    pub fn get_real(&self, name: &str) -> f64 {
+        self.real(name).unwrap_or_else(|s| panic!("get {name}: status {s}: {}", self.last_error()))
+    }
+
+    /// An Integer variable's value (panics with the logged error when the get fails).
+    pub fn get_integer(&self, name: &str) -> i32 {
+        self.integer(name).unwrap_or_else(|s| panic!("get {name}: status {s}: {}", self.last_error()))
     }
 
     /// A new FMU state (panics if fmi2GetFMUstate fails).

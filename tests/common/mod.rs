@@ -2,7 +2,6 @@
 //! level, a design, and a nonlinear run over the whole command.
 #![allow(dead_code)]
 
-pub mod fmu;
 pub mod logged;
 
 use crane::command::{Decel, DesignSpec, Plan, plan};

@@ -4,155 +4,33 @@
 
 #![allow(non_upper_case_globals)]
 
-use super::abi::*;
-use super::c_types::*;
-use super::description::guid;
-use super::variables::reference_of;
-use crate::command::{CommandKind, Decel, DesignSpec, plan};
-use crate::model::Params;
-use std::ffi::{CStr, CString, c_void};
-use std::sync::Mutex;
+mod common;
 
-type Log = Mutex<Vec<(fmi2Status, String, String)>>;
+use common::logged::{Log, Logged, callbacks, vr};
+use crane::command::{CommandKind, Decel, DesignSpec, plan};
+use crane::fmi::abi::*;
+use crane::fmi::c_types::*;
+use crane::fmi::description::guid;
+use crane::model::Params;
+use std::ffi::{CStr, CString};
 
-/// The logger an importer gives; FMI's is variadic, which Rust cannot define: a function
-/// with the one `%s` argument is ABI-compatible with that call on the targets we build for.
-unsafe extern "C" fn record(
-    env: fmi2ComponentEnvironment,
-    _name: fmi2String,
-    status: fmi2Status,
-    category: fmi2String,
-    format: fmi2String,
-    message: fmi2String,
-) {
-    let log = unsafe { &*(env as *const Log) };
-    let (format, category, message) = unsafe {
-        (
-            CStr::from_ptr(format).to_string_lossy(),
-            CStr::from_ptr(category).to_string_lossy().into_owned(),
-            CStr::from_ptr(message).to_string_lossy().into_owned(),
-        )
-    };
-    assert_eq!(format, "%s");
-    log.lock().unwrap().push((status, category, message));
+/// Every Real output and calculated value, by value reference.
+fn outputs(f: &Logged) -> Vec<f64> {
+    let vrs: Vec<u32> = (vr("x")..=vr("omega_n[31]")).filter(|&r| r != vr("steps")).collect();
+    let mut out = vec![0.0; vrs.len()];
+    let s = unsafe { fmi2GetReal(f.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+    assert_eq!(s, fmi2OK, "{}", f.last_error());
+    out
 }
 
-fn callbacks(log: &Log) -> fmi2CallbackFunctions {
-    type Fixed = unsafe extern "C" fn(
-        fmi2ComponentEnvironment,
-        fmi2String,
-        fmi2Status,
-        fmi2String,
-        fmi2String,
-        fmi2String,
-    );
-    let logger = record as Fixed;
-    fmi2CallbackFunctions {
-        // SAFETY: see `record`.
-        logger: unsafe { std::mem::transmute::<Option<Fixed>, fmi2CallbackLogger>(Some(logger)) },
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: log as *const Log as *mut c_void,
-    }
-}
-
-/// An instance with its logger, freed on drop.
-struct Fmu {
-    c: fmi2Component,
-    log: Box<Log>,
-    _callbacks: Box<fmi2CallbackFunctions>,
-}
-
-fn vr(name: &str) -> fmi2ValueReference {
-    reference_of(name).unwrap_or_else(|| panic!("no variable {name}"))
-}
-
-impl Fmu {
-    fn new(logging_on: bool) -> Fmu {
-        let log = Box::new(Log::default());
-        let cb = Box::new(callbacks(&log));
-        let guid = CString::new(guid()).unwrap();
-        let c = unsafe {
-            fmi2Instantiate(
-                c"test".as_ptr(),
-                fmi2CoSimulation,
-                guid.as_ptr(),
-                c"file:///tmp/resources".as_ptr(),
-                &*cb,
-                fmi2False,
-                logging_on as fmi2Boolean,
-            )
-        };
-        assert!(!c.is_null(), "{:?}", log.lock().unwrap());
-        Fmu { c, log, _callbacks: cb }
-    }
-
-    fn errors(&self) -> Vec<String> {
-        self.log.lock().unwrap().iter().filter(|(s, ..)| *s == fmi2Error).map(|(_, _, m)| m.clone()).collect()
-    }
-
-    fn last_error(&self) -> String {
-        self.errors().pop().unwrap_or_default()
-    }
-
-    fn set_real(&self, name: &str, v: f64) -> fmi2Status {
-        unsafe { fmi2SetReal(self.c, &vr(name), 1, &v) }
-    }
-
-    fn set_integer(&self, name: &str, v: i32) -> fmi2Status {
-        unsafe { fmi2SetInteger(self.c, &vr(name), 1, &v) }
-    }
-
-    fn real(&self, name: &str) -> f64 {
-        let mut v = f64::NAN;
-        let s = unsafe { fmi2GetReal(self.c, &vr(name), 1, &mut v) };
-        assert_eq!(s, fmi2OK, "get {name}: {}", self.last_error());
-        v
-    }
-
-    fn integer(&self, name: &str) -> i32 {
-        let mut v = -1;
-        let s = unsafe { fmi2GetInteger(self.c, &vr(name), 1, &mut v) };
-        assert_eq!(s, fmi2OK, "get {name}: {}", self.last_error());
-        v
-    }
-
-    /// SetupExperiment + enter/exit initialization; returns the status of the exit.
-    fn initialize(&self) -> fmi2Status {
-        assert_eq!(fmi2SetupExperiment(self.c, fmi2False, 0.0, 0.0, fmi2False, 0.0), fmi2OK);
-        assert_eq!(fmi2EnterInitializationMode(self.c), fmi2OK);
-        fmi2ExitInitializationMode(self.c)
-    }
-
-    fn step(&self, t: f64, h: f64) -> fmi2Status {
-        fmi2DoStep(self.c, t, h, fmi2True)
-    }
-
-    /// Every Real output and calculated value, by value reference.
-    fn outputs(&self) -> Vec<f64> {
-        let vrs: Vec<u32> = (vr("x")..=vr("omega_n[31]")).filter(|&r| r != vr("steps")).collect();
-        let mut out = vec![0.0; vrs.len()];
-        let s = unsafe { fmi2GetReal(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
-        assert_eq!(s, fmi2OK, "{}", self.last_error());
-        out
-    }
-
-    /// Steps `k0..k1` of 1 ms from the start, recording the outputs after each.
-    fn run(&self, k0: usize, k1: usize) -> Vec<Vec<u64>> {
-        (k0..k1)
-            .map(|k| {
-                assert_eq!(self.step(k as f64 * 1e-3, 1e-3), fmi2OK, "{}", self.last_error());
-                self.outputs().iter().map(|x| x.to_bits()).collect()
-            })
-            .collect()
-    }
-}
-
-impl Drop for Fmu {
-    fn drop(&mut self) {
-        fmi2FreeInstance(self.c);
-    }
+/// Steps `k0..k1` of 1 ms from the start, recording the outputs after each.
+fn run(f: &Logged, k0: usize, k1: usize) -> Vec<Vec<u64>> {
+    (k0..k1)
+        .map(|k| {
+            assert_eq!(f.step(k as f64 * 1e-3, 1e-3), fmi2OK, "{}", f.last_error());
+            outputs(f).iter().map(|x| x.to_bits()).collect()
+        })
+        .collect()
 }
 
 #[test]
@@ -175,10 +53,10 @@ fn instantiate_refuses_another_guid_and_model_exchange() {
         fmi2Instantiate(c"x".as_ptr(), fmi2ModelExchange, guid.as_ptr(), std::ptr::null(), &cb, 0, 0)
     };
     assert!(c.is_null());
-    let msgs: Vec<String> = log.lock().unwrap().iter().map(|m| m.2.clone()).collect();
+    let msgs: Vec<String> = log.lock().unwrap().last.iter().map(|m| m.2.clone()).collect();
     assert!(msgs[0].contains("does not match this binary's"), "{msgs:?}");
     assert!(msgs[1].contains("Co-Simulation only"), "{msgs:?}");
-    assert!(log.lock().unwrap().iter().all(|m| m.0 == fmi2Error && m.1 == "logStatusError"));
+    assert!(log.lock().unwrap().last.iter().all(|m| m.0 == fmi2Error && m.1 == "logStatusError"));
 }
 
 #[test]
@@ -191,7 +69,7 @@ fn a_null_instance_is_an_error_not_a_crash() {
 
 #[test]
 fn do_step_before_initialization_is_refused_until_reset() {
-    let f = Fmu::new(false);
+    let f = Logged::logging(false);
     assert_eq!(f.step(0.0, 1e-3), fmi2Error);
     let e = f.last_error();
     assert!(
@@ -208,7 +86,7 @@ fn do_step_before_initialization_is_refused_until_reset() {
 
 #[test]
 fn calls_out_of_order_are_refused() {
-    let f = Fmu::new(false);
+    let f = Logged::logging(false);
     assert_eq!(fmi2ExitInitializationMode(f.c), fmi2Error);
     assert!(f.last_error().contains("allowed in initialization mode"));
     fmi2Reset(f.c);
@@ -226,22 +104,22 @@ fn calls_out_of_order_are_refused() {
     assert_eq!(fmi2Terminate(f.c), fmi2OK);
     assert_eq!(f.step(0.0, 1e-3), fmi2Error);
     // the final values stay readable after the error
-    assert_eq!(f.real("x"), 0.0);
+    assert_eq!(f.get_real("x"), 0.0);
 }
 
 #[test]
 fn terminate_keeps_the_values_readable() {
-    let f = Fmu::new(false);
+    let f = Logged::logging(false);
     assert_eq!(f.initialize(), fmi2OK);
-    f.run(0, 100);
-    let before = f.outputs();
+    run(&f, 0, 100);
+    let before = outputs(&f);
     assert_eq!(fmi2Terminate(f.c), fmi2OK);
-    assert_eq!(f.outputs(), before);
+    assert_eq!(outputs(&f), before);
 }
 
 #[test]
 fn model_exchange_and_derivative_functions_say_they_are_unsupported() {
-    let f = Fmu::new(false);
+    let f = Logged::logging(false);
     assert_eq!(fmi2SetTime(f.c, 1.0), fmi2Error);
     assert!(f.last_error().contains("Co-Simulation only"), "{}", f.last_error());
     fmi2Reset(f.c);
@@ -254,7 +132,7 @@ fn model_exchange_and_derivative_functions_say_they_are_unsupported() {
 
 #[test]
 fn fixed_parameters_and_outputs_cannot_be_set_in_step_mode() {
-    let f = Fmu::new(false);
+    let f = Logged::logging(false);
     assert_eq!(f.initialize(), fmi2OK);
     assert_eq!(f.set_real("h", 0.05), fmi2Error);
     assert!(f.last_error().contains("h cannot be set in step mode"), "{}", f.last_error());
@@ -268,7 +146,7 @@ fn fixed_parameters_and_outputs_cannot_be_set_in_step_mode() {
 
 #[test]
 fn wrong_types_and_unknown_references_are_named() {
-    let f = Fmu::new(false);
+    let f = Logged::logging(false);
     let bad = 100_000;
     assert_eq!(unsafe { fmi2SetReal(f.c, &bad, 1, &1.0) }, fmi2Error);
     assert!(f.last_error().contains("value reference 100000 does not exist"));
@@ -284,8 +162,8 @@ fn wrong_types_and_unknown_references_are_named() {
     assert_eq!(unsafe { fmi2SetReal(f.c, std::ptr::null(), 0, std::ptr::null()) }, fmi2OK);
 }
 
-fn init_error(setup: impl Fn(&Fmu)) -> String {
-    let f = Fmu::new(false);
+fn init_error(setup: impl Fn(&Logged)) -> String {
+    let f = Logged::logging(false);
     setup(&f);
     assert_eq!(f.initialize(), fmi2Error);
     let e = f.last_error();
@@ -327,59 +205,59 @@ fn bad_parameters_fail_initialization_with_name_value_and_limit() {
 
 #[test]
 fn the_table_2_row_through_the_c_functions_is_the_library_s_design() {
-    let f = Fmu::new(false);
+    let f = Logged::logging(false);
     assert_eq!(f.set_real("dtau", 0.24), fmi2OK);
     assert_eq!(f.set_integer("decel", 2), fmi2OK);
     assert_eq!(f.initialize(), fmi2OK);
     let spec = DesignSpec { dtau: 0.24, decel: Decel::Mirrored, ..DesignSpec::default() };
     let p = plan(&Params::default(), &spec, &[0.0; 4]).unwrap();
-    assert_eq!(f.integer("steps"), 5);
+    assert_eq!(f.get_integer("steps"), 5);
     for (k, a) in p.amplitudes.iter().enumerate() {
-        assert_eq!(f.real(&format!("A[{}]", k + 1)), *a);
+        assert_eq!(f.get_real(&format!("A[{}]", k + 1)), *a);
     }
-    assert_eq!(f.real("A[6]"), 0.0);
-    assert_eq!(f.real("T"), p.command.duration());
-    assert!((f.real("T") - 3.19).abs() < 0.01);
-    assert_eq!(f.real("dtau_used"), 0.24);
-    assert!((f.real("A[1]") - 0.6544).abs() < 1e-4);
-    assert!(f.real("omega_n[1]") > 0.0 && f.real("omega_n[3]") == 0.0);
-    f.run(0, 6000);
-    assert!((f.real("x") - 0.6).abs() < 1e-12, "x = {}", f.real("x"));
-    assert!(f.real("v").abs() < 1e-12);
-    assert!((f.real("psi") - 3.53).abs() < 0.05 * 3.53, "psi = {}", f.real("psi"));
+    assert_eq!(f.get_real("A[6]"), 0.0);
+    assert_eq!(f.get_real("T"), p.command.duration());
+    assert!((f.get_real("T") - 3.19).abs() < 0.01);
+    assert_eq!(f.get_real("dtau_used"), 0.24);
+    assert!((f.get_real("A[1]") - 0.6544).abs() < 1e-4);
+    assert!(f.get_real("omega_n[1]") > 0.0 && f.get_real("omega_n[3]") == 0.0);
+    run(&f, 0, 6000);
+    assert!((f.get_real("x") - 0.6).abs() < 1e-12, "x = {}", f.get_real("x"));
+    assert!(f.get_real("v").abs() < 1e-12);
+    assert!((f.get_real("psi") - 3.53).abs() < 0.05 * 3.53, "psi = {}", f.get_real("psi"));
 }
 
 #[test]
 fn a_shaped_command_has_no_steps_and_is_the_library_s_design() {
-    let f = Fmu::new(false);
+    let f = Logged::logging(false);
     assert_eq!(f.set_integer("command", 7), fmi2OK);
     assert_eq!(f.set_integer("shaper_modes", 1), fmi2OK);
     assert_eq!(f.initialize(), fmi2OK, "{}", f.last_error());
     let spec = DesignSpec { command: CommandKind::Zv, shaper_modes: 1, ..DesignSpec::default() };
     let p = plan(&Params::default(), &spec, &[0.0; 4]).unwrap();
-    assert_eq!(f.real("T"), p.command.duration());
-    assert_eq!((f.integer("steps"), f.real("dtau_used"), f.real("A[1]")), (0, 0.0, 0.0));
-    f.run(0, (p.command.duration() * 1e3).ceil() as usize + 10);
-    assert!((f.real("x") - Params::default().distance).abs() < 1e-12, "x = {}", f.real("x"));
-    assert!(f.real("v").abs() < 1e-12);
+    assert_eq!(f.get_real("T"), p.command.duration());
+    assert_eq!((f.get_integer("steps"), f.get_real("dtau_used"), f.get_real("A[1]")), (0, 0.0, 0.0));
+    run(&f, 0, (p.command.duration() * 1e3).ceil() as usize + 10);
+    assert!((f.get_real("x") - Params::default().distance).abs() < 1e-12, "x = {}", f.get_real("x"));
+    assert!(f.get_real("v").abs() < 1e-12);
 }
 
 #[test]
 fn calculated_values_can_be_read_in_initialization_mode() {
-    let f = Fmu::new(false);
+    let f = Logged::logging(false);
     assert_eq!(fmi2EnterInitializationMode(f.c), fmi2OK);
-    assert!((f.real("dtau_used") - 0.24).abs() < 1e-12);
-    assert_eq!(f.real("x"), 0.0);
+    assert!((f.get_real("dtau_used") - 0.24).abs() < 1e-12);
+    assert_eq!(f.get_real("x"), 0.0);
     // changing a parameter afterwards designs again
     assert_eq!(f.set_real("dtau", 0.30), fmi2OK);
-    assert!((f.real("A[1]") - 0.2656).abs() < 1e-4);
+    assert!((f.get_real("A[1]") - 0.2656).abs() < 1e-4);
     assert_eq!(fmi2ExitInitializationMode(f.c), fmi2OK);
-    assert_eq!(f.real("dtau_used"), 0.30);
+    assert_eq!(f.get_real("dtau_used"), 0.30);
 }
 
 #[test]
 fn the_communication_point_must_be_the_instance_time() {
-    let f = Fmu::new(false);
+    let f = Logged::logging(false);
     assert_eq!(f.initialize(), fmi2OK);
     assert_eq!(f.step(0.0, 1e-3), fmi2OK);
     assert_eq!(f.step(0.002, 1e-3), fmi2Error);
@@ -393,7 +271,7 @@ fn the_communication_point_must_be_the_instance_time() {
 
 #[test]
 fn no_step_past_the_stop_time() {
-    let f = Fmu::new(false);
+    let f = Logged::logging(false);
     assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 1, 0.5), fmi2OK);
     assert_eq!(fmi2EnterInitializationMode(f.c), fmi2OK);
     assert_eq!(fmi2ExitInitializationMode(f.c), fmi2OK);
@@ -404,17 +282,17 @@ fn no_step_past_the_stop_time() {
 
 #[test]
 fn variable_step_sizes_and_a_late_start_time() {
-    let a = Fmu::new(false);
+    let a = Logged::logging(false);
     assert_eq!(fmi2SetupExperiment(a.c, 0, 0.0, 10.0, 0, 0.0), fmi2OK);
     assert_eq!(fmi2EnterInitializationMode(a.c), fmi2OK);
     assert_eq!(fmi2ExitInitializationMode(a.c), fmi2OK);
-    let b = Fmu::new(false);
+    let b = Logged::logging(false);
     assert_eq!(b.initialize(), fmi2OK);
     // a 0.7 s step from t0 = 10 s: the same state as a 0.7 s step from 0 (up to the rounding
     // of 10.7 - 10), the command starting at t0
     assert_eq!(a.step(10.0, 0.7), fmi2OK);
     assert_eq!(b.step(0.0, 0.7), fmi2OK);
-    for (x, y) in a.outputs().iter().zip(b.outputs()) {
+    for (x, y) in outputs(&a).iter().zip(outputs(&b)) {
         assert!((x - y).abs() <= 1e-12 * y.abs().max(1.0), "{x} {y}");
     }
     assert_eq!(a.step(10.7, 1e-4), fmi2OK);
@@ -425,15 +303,15 @@ fn variable_step_sizes_and_a_late_start_time() {
 
 #[test]
 fn fmu_state_restored_steps_again_bit_for_bit() {
-    let f = Fmu::new(false);
+    let f = Logged::logging(false);
     assert_eq!(f.set_integer("n_modes", 3), fmi2OK);
     assert_eq!(f.initialize(), fmi2OK);
-    f.run(0, 1100);
+    run(&f, 0, 1100);
     let mut state: fmi2FMUstate = std::ptr::null_mut();
     assert_eq!(unsafe { fmi2GetFMUstate(f.c, &mut state) }, fmi2OK);
-    let first = f.run(1100, 1600);
+    let first = run(&f, 1100, 1600);
     assert_eq!(fmi2SetFMUstate(f.c, state), fmi2OK);
-    let again = f.run(1100, 1600);
+    let again = run(&f, 1100, 1600);
     assert_eq!(first, again);
     assert_eq!(unsafe { fmi2FreeFMUstate(f.c, &mut state) }, fmi2OK);
     assert!(state.is_null());
@@ -445,11 +323,11 @@ fn fmu_state_restored_steps_again_bit_for_bit() {
 
 #[test]
 fn serialized_state_restores_into_a_fresh_instance_bit_for_bit() {
-    let a = Fmu::new(false);
+    let a = Logged::logging(false);
     assert_eq!(a.set_real("h", 0.05), fmi2OK);
     assert_eq!(a.set_integer("decel", 2), fmi2OK);
     assert_eq!(a.initialize(), fmi2OK);
-    a.run(0, 700);
+    run(&a, 0, 700);
     let mut state: fmi2FMUstate = std::ptr::null_mut();
     assert_eq!(unsafe { fmi2GetFMUstate(a.c, &mut state) }, fmi2OK);
     let mut size = 0;
@@ -459,14 +337,14 @@ fn serialized_state_restores_into_a_fresh_instance_bit_for_bit() {
     fmi2Reset(a.c);
     assert_eq!(unsafe { fmi2SerializeFMUstate(a.c, state, bytes.as_mut_ptr(), size) }, fmi2OK);
     assert_eq!(fmi2SetFMUstate(a.c, state), fmi2OK);
-    let expected = a.run(700, 1500);
+    let expected = run(&a, 700, 1500);
 
-    let b = Fmu::new(false); // default parameters, never initialized
+    let b = Logged::logging(false); // default parameters, never initialized
     let mut restored: fmi2FMUstate = std::ptr::null_mut();
     assert_eq!(unsafe { fmi2DeSerializeFMUstate(b.c, bytes.as_ptr(), size, &mut restored) }, fmi2OK);
     assert_eq!(fmi2SetFMUstate(b.c, restored), fmi2OK);
-    assert_eq!(b.real("h"), 0.05);
-    assert_eq!(b.run(700, 1500), expected);
+    assert_eq!(b.get_real("h"), 0.05);
+    assert_eq!(run(&b, 700, 1500), expected);
 
     let garbage = b"{\"not\": \"a state\"}";
     let mut s: fmi2FMUstate = std::ptr::null_mut();
@@ -479,7 +357,7 @@ fn serialized_state_restores_into_a_fresh_instance_bit_for_bit() {
 #[test]
 fn two_instances_stepped_alternately_match_each_alone() {
     let make = |h: f64| {
-        let f = Fmu::new(false);
+        let f = Logged::logging(false);
         assert_eq!(f.set_real("h", h), fmi2OK);
         assert_eq!(f.initialize(), fmi2OK);
         f
@@ -488,73 +366,73 @@ fn two_instances_stepped_alternately_match_each_alone() {
     let mut ra = Vec::new();
     let mut rb = Vec::new();
     for k in 0..1500 {
-        ra.extend(a.run(k, k + 1));
-        rb.extend(b.run(k, k + 1));
+        ra.extend(run(&a, k, k + 1));
+        rb.extend(run(&b, k, k + 1));
     }
-    assert_eq!(ra, make(0.025).run(0, 1500));
-    assert_eq!(rb, make(0.05).run(0, 1500));
+    assert_eq!(ra, run(&make(0.025), 0, 1500));
+    assert_eq!(rb, run(&make(0.05), 0, 1500));
     assert_ne!(ra, rb);
 }
 
 #[test]
 fn external_command_follows_the_input_held_over_each_step() {
-    let f = Fmu::new(false);
+    let f = Logged::logging(false);
     assert_eq!(f.set_integer("command", 3), fmi2OK);
     assert_eq!(f.initialize(), fmi2OK);
-    assert_eq!(f.real("T"), 0.0);
-    assert_eq!(f.integer("steps"), 0);
+    assert_eq!(f.get_real("T"), 0.0);
+    assert_eq!(f.get_integer("steps"), 0);
     assert_eq!(f.set_real("u_acc_ext", 0.5), fmi2OK);
-    assert_eq!(f.real("u_acc"), 0.5);
+    assert_eq!(f.get_real("u_acc"), 0.5);
     for k in 0..1000 {
         assert_eq!(f.step(k as f64 * 1e-3, 1e-3), fmi2OK);
     }
-    assert!((f.real("v") - 0.5).abs() < 1e-12);
-    assert!((f.real("x") - 0.25).abs() < 1e-12);
-    assert!(f.real("theta") < 0.0 || f.real("theta") > 0.0);
-    assert!(f.real("psi") > 0.0);
+    assert!((f.get_real("v") - 0.5).abs() < 1e-12);
+    assert!((f.get_real("x") - 0.25).abs() < 1e-12);
+    assert!(f.get_real("theta") < 0.0 || f.get_real("theta") > 0.0);
+    assert!(f.get_real("psi") > 0.0);
     assert_eq!(f.set_real("u_acc_ext", f64::NAN), fmi2Error);
 }
 
 #[test]
 fn rtol_is_tunable_in_step_mode() {
-    let f = Fmu::new(false);
+    let f = Logged::logging(false);
     assert_eq!(f.initialize(), fmi2OK);
-    f.run(0, 100);
+    run(&f, 0, 100);
     assert_eq!(f.set_real("rtol", 1e-6), fmi2OK);
-    assert_eq!(f.real("rtol"), 1e-6);
-    f.run(100, 200);
+    assert_eq!(f.get_real("rtol"), 1e-6);
+    run(&f, 100, 200);
     assert_eq!(f.set_real("rtol", 2.0), fmi2Error);
     assert!(f.last_error().contains("rtol = 2"), "{}", f.last_error());
 }
 
 #[test]
 fn debug_logging_follows_logging_on_and_set_debug_logging() {
-    let quiet = Fmu::new(false);
+    let quiet = Logged::logging(false);
     assert_eq!(quiet.initialize(), fmi2OK);
-    assert!(quiet.log.lock().unwrap().is_empty(), "{:?}", quiet.log.lock().unwrap());
+    assert_eq!(quiet.message_count(), 0, "{:?}", quiet.log.lock().unwrap().last);
 
-    let loud = Fmu::new(true);
+    let loud = Logged::logging(true);
     assert_eq!(loud.initialize(), fmi2OK);
     let events: Vec<String> =
-        loud.log.lock().unwrap().iter().filter(|m| m.1 == "logEvents").map(|m| m.2.clone()).collect();
+        loud.log.lock().unwrap().last.iter().filter(|m| m.1 == "logEvents").map(|m| m.2.clone()).collect();
     assert!(events.iter().any(|m| m.contains("command designed")), "{events:?}");
 
     let unknown = [c"logNoSuchThing".as_ptr()];
     assert_eq!(unsafe { fmi2SetDebugLogging(loud.c, 1, 1, unknown.as_ptr()) }, fmi2Error);
     assert!(loud.last_error().contains("logNoSuchThing"));
     assert_eq!(unsafe { fmi2SetDebugLogging(loud.c, 0, 0, std::ptr::null()) }, fmi2OK);
-    let n = loud.log.lock().unwrap().len();
+    let n = loud.message_count();
     assert_eq!(fmi2Reset(loud.c), fmi2OK);
-    assert_eq!(loud.log.lock().unwrap().len(), n, "debug logging is off");
+    assert_eq!(loud.message_count(), n, "debug logging is off");
     let events = [c"logEvents".as_ptr()];
     assert_eq!(unsafe { fmi2SetDebugLogging(loud.c, 1, 1, events.as_ptr()) }, fmi2OK);
     assert_eq!(loud.initialize(), fmi2OK);
-    assert!(loud.log.lock().unwrap().len() > n);
+    assert!(loud.message_count() > n);
 }
 
 #[test]
 fn status_queries() {
-    let f = Fmu::new(false);
+    let f = Logged::logging(false);
     assert_eq!(f.initialize(), fmi2OK);
     let mut b = 7;
     assert_eq!(unsafe { fmi2GetBooleanStatus(f.c, fmi2Terminated, &mut b) }, fmi2OK);
@@ -568,7 +446,7 @@ fn status_queries() {
 #[test]
 fn replan_cancels_an_initial_swing() {
     let residual = |replan: bool| {
-        let f = Fmu::new(false);
+        let f = Logged::logging(false);
         assert_eq!(f.set_real("theta_0", 0.02), fmi2OK);
         let b = replan as fmi2Boolean;
         assert_eq!(unsafe { fmi2SetBoolean(f.c, &vr("replan"), 1, &b) }, fmi2OK);
@@ -576,11 +454,11 @@ fn replan_cancels_an_initial_swing() {
         let mut got = -1;
         assert_eq!(unsafe { fmi2GetBoolean(f.c, &vr("replan"), 1, &mut got) }, fmi2OK);
         assert_eq!(got, b);
-        assert_eq!(f.real("theta"), 0.02, "the plant starts from theta_0");
+        assert_eq!(f.get_real("theta"), 0.02, "the plant starts from theta_0");
         // the re-planned acceleration stage brings the plant to rest at t_a (SPEC §4)
-        let t_a = f.real("t_a");
+        let t_a = f.get_real("t_a");
         assert_eq!(fmi2DoStep(f.c, 0.0, t_a, fmi2True), fmi2OK);
-        f.real("vib_amp")
+        f.get_real("vib_amp")
     };
     let (kept, cancelled) = (residual(false), residual(true));
     assert!(kept > 0.01, "designed from rest, the initial swing stays: {kept}");
