@@ -180,12 +180,8 @@ impl MsicDesigner {
     }
 }
 
-/// Checks `|A_k| ≤ a_max` and that the stages leave a cruise of length ≥ 0.
-pub fn check(stage: &StepStage, limits: &Limits) -> Result<(), DesignError> {
-    check_with(stage, &stage.decel_steps(limits.decel), limits)
-}
-
-/// [`check`] with the deceleration steps `down` given apart.
+/// Checks `|A_k| ≤ a_max` and that the stages, with the deceleration steps `down`, leave a
+/// cruise of length ≥ 0.
 fn check_with(stage: &StepStage, down: &[f64], limits: &Limits) -> Result<(), DesignError> {
     check_amplitudes(stage, limits)?;
     let v = stage.final_velocity();

@@ -12,8 +12,8 @@ use super::fmu_state::{Experiment, MAX_HORIZON, SavedState, TIME_TOLERANCE};
 use super::logger::{Category, Logger};
 use super::run::Run;
 use super::settings::{Inputs, MAX_STRING_BYTES, Settings};
-use super::state_machine::{Call, Mode};
-use super::variables::{Access, Causality, Type, Variability, Variable, by_reference, table};
+use super::state_machine::Mode;
+use super::variables::{Access, Causality, LAST_REFERENCE, Type, Variability, Variable, by_reference};
 use std::ffi::c_void;
 
 /// Longest communication step fmi2DoStep accepts \[s\]. A step's work grows with its length
@@ -203,7 +203,7 @@ impl Instance {
     }
 
     fn variable(vr: u32, requested: &'static str) -> Result<&'static Variable, FmuError> {
-        let v = by_reference(vr).ok_or(FmuError::UnknownReference { vr, last: table().len() - 1 })?;
+        let v = by_reference(vr).ok_or(FmuError::UnknownReference { vr, last: LAST_REFERENCE as usize })?;
         let ok = matches!(
             (v.ty, requested),
             (Type::Real(_), "Real")
@@ -557,16 +557,6 @@ impl Instance {
         let s = SavedState::from_bytes(bytes, description::guid())?;
         s.check()?;
         Ok(self.hand_out(s))
-    }
-
-    /// Number of FMU states currently handed out.
-    pub fn state_count(&self) -> usize {
-        self.states.len()
-    }
-
-    /// Value reference helpers for callers that know names (tests, benches).
-    pub fn call_allowed(&self, call: Call) -> bool {
-        call.allowed().contains(self.mode)
     }
 }
 

@@ -193,10 +193,6 @@ impl Simulation {
         &self.plants[self.current].1
     }
 
-    pub fn drive(&self) -> &Drive {
-        &self.drive
-    }
-
     /// Current time [s].
     pub fn time(&self) -> f64 {
         self.t
@@ -207,8 +203,8 @@ impl Simulation {
         &self.y[..self.plant().state_len()]
     }
 
-    /// Number of accepted and rejected steps so far.
-    pub fn step_counts(&self) -> (u64, u64) {
+    /// Number of accepted and rejected steps so far (the step budget counts from it).
+    fn step_counts(&self) -> (u64, u64) {
         (self.dopri.accepted, self.dopri.rejected)
     }
 
