@@ -18,9 +18,9 @@
 //! both; packaging refuses a binary that does not carry the GUID of this
 //! modelDescription (a stale build).
 
-use crate::fmi::description::{self, MODEL_IDENTIFIER, escape, real_text};
+use crate::fmi::description::{self, MODEL_IDENTIFIER, escape};
 use crate::fmi::logger::Category;
-use crate::fmi::variables::{Causality, ENUM_TYPES, Initial, Start, Type, Variability, Variable, table};
+use crate::fmi::variables::{Causality, ENUM_TYPES, Initial, Type, Variable, table};
 use std::fmt::Write as _;
 use std::fs::File;
 use std::io::Write;
@@ -252,32 +252,14 @@ fn type_text(v: &Variable) -> String {
     }
 }
 
-/// Text of a variable's start value ("calculated" for calculated ones, empty for none).
+/// Text of a variable's start value as the XML gives it ("calculated" for calculated ones,
+/// empty for none; a String's in quotes).
 fn start_text(v: &Variable) -> String {
-    match (v.start(), v.initial) {
-        (Some(Start::Real(x)), _) => real_text(x),
-        (Some(Start::Integer(i)), _) => i.to_string(),
-        (Some(Start::Boolean(b)), _) => b.to_string(),
-        (Some(Start::String(text)), _) => format!("\"{text}\""),
-        (None, Initial::Calculated) => "calculated".to_string(),
-        (None, _) => String::new(),
-    }
-}
-
-fn causality_text(c: Causality) -> &'static str {
-    match c {
-        Causality::Parameter => "parameter",
-        Causality::CalculatedParameter => "calculated parameter",
-        Causality::Input => "input",
-        Causality::Output => "output",
-    }
-}
-
-fn variability_text(v: Variability) -> &'static str {
-    match v {
-        Variability::Fixed => "fixed",
-        Variability::Tunable => "tunable",
-        Variability::Continuous => "continuous",
+    match (description::start_value(v), v.ty, v.initial) {
+        (Some(text), Type::String, _) => format!("\"{text}\""),
+        (Some(text), ..) => text,
+        (None, _, Initial::Calculated) => "calculated".to_string(),
+        (None, ..) => String::new(),
     }
 }
 
@@ -382,8 +364,8 @@ pub fn documentation_html() -> String {
                  <td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
                 v.vr,
                 escape(v.name),
-                causality_text(v.causality),
-                variability_text(v.variability),
+                description::causality_name(v.causality),
+                description::variability_name(v.variability),
                 escape(&type_text(v)),
                 v.unit().map(|u| escape(u.name())).unwrap_or_default(),
                 escape(&start_text(v)),

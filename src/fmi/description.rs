@@ -48,7 +48,8 @@ pub fn real_text(x: f64) -> String {
     s.strip_suffix(".0").map(str::to_string).unwrap_or(s)
 }
 
-fn causality(c: Causality) -> &'static str {
+/// A causality as FMI 2.0 spells it (the XML's attribute, the documentation's column).
+pub fn causality_name(c: Causality) -> &'static str {
     match c {
         Causality::Parameter => "parameter",
         Causality::CalculatedParameter => "calculatedParameter",
@@ -57,12 +58,23 @@ fn causality(c: Causality) -> &'static str {
     }
 }
 
-fn variability(v: Variability) -> &'static str {
+/// A variability as FMI 2.0 spells it.
+pub fn variability_name(v: Variability) -> &'static str {
     match v {
         Variability::Fixed => "fixed",
         Variability::Tunable => "tunable",
         Variability::Continuous => "continuous",
     }
+}
+
+/// A variable's start value as the XML writes it (unescaped), None when it has none.
+pub fn start_value(v: &Variable) -> Option<String> {
+    Some(match v.start()? {
+        Start::Real(x) => real_text(x),
+        Start::Integer(i) => i.to_string(),
+        Start::Boolean(b) => b.to_string(),
+        Start::String(text) => text,
+    })
 }
 
 fn scalar_variable(out: &mut String, index: usize, v: &Variable) {
@@ -72,8 +84,8 @@ fn scalar_variable(out: &mut String, index: usize, v: &Variable) {
         escape(v.name),
         v.vr,
         escape(v.description),
-        causality(v.causality),
-        variability(v.variability),
+        causality_name(v.causality),
+        variability_name(v.variability),
     );
     match v.initial {
         Initial::Exact => out.push_str(" initial=\"exact\""),
@@ -81,13 +93,7 @@ fn scalar_variable(out: &mut String, index: usize, v: &Variable) {
         Initial::None => {}
     }
     out.push_str(">\n      ");
-    let start = match v.start() {
-        Some(Start::Real(x)) => format!(" start=\"{}\"", real_text(x)),
-        Some(Start::Integer(i)) => format!(" start=\"{i}\""),
-        Some(Start::Boolean(b)) => format!(" start=\"{b}\""),
-        Some(Start::String(text)) => format!(" start=\"{}\"", escape(&text)),
-        None => String::new(),
-    };
+    let start = start_value(v).map_or(String::new(), |text| format!(" start=\"{}\"", escape(&text)));
     let _ = match v.ty {
         Type::Real(unit) => write!(out, "<Real unit=\"{}\"{start}/>", escape(unit.name())),
         Type::Integer { min, max } => write!(out, "<Integer min=\"{min}\" max=\"{max}\"{start}/>"),
