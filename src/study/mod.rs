@@ -37,7 +37,7 @@ pub enum StudyError {
     #[error("designing {what}: {source}")]
     Design { what: String, source: Box<DesignError> },
     #[error("simulating {what}: {source}")]
-    Sim { what: String, source: RunError },
+    Sim { what: String, source: Box<RunError> },
     #[error("plant of {what}: {source}")]
     Param { what: String, source: ParamError },
     #[error(transparent)]
@@ -54,7 +54,7 @@ impl StudyError {
 
     pub(crate) fn sim<E: Into<RunError>>(what: impl Into<String>) -> impl FnOnce(E) -> StudyError {
         let what = what.into();
-        move |source| StudyError::Sim { what, source: source.into() }
+        move |source| StudyError::Sim { what, source: Box::new(source.into()) }
     }
 
     pub(crate) fn setting(name: &'static str, value: impl ToString, allowed: impl Into<String>) -> Self {
@@ -84,11 +84,11 @@ impl Testbed {
     pub fn new(p: &Params, kind: ModelKind, what: &str) -> Result<Self, StudyError> {
         let rig = Rig::new(p, kind, Tolerances::default()).map_err(|e| match e {
             RunError::Param(source) => StudyError::Param { what: what.to_string(), source },
-            other => StudyError::Sim { what: what.to_string(), source: other },
+            other => StudyError::Sim { what: what.to_string(), source: Box::new(other) },
         })?;
         let omega = rig.natural_frequencies().map_err(|e| match e {
             RunError::Modal(e) => StudyError::Modal(e),
-            other => StudyError::Sim { what: what.to_string(), source: other },
+            other => StudyError::Sim { what: what.to_string(), source: Box::new(other) },
         })?;
         Ok(Testbed { rig, omega })
     }
