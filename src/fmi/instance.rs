@@ -12,7 +12,7 @@ use super::fmu_state::{Experiment, MAX_HORIZON, SavedState, TIME_TOLERANCE};
 use super::logger::{Category, Logger};
 use super::run::Run;
 use super::settings::{Inputs, MAX_STRING_BYTES, Settings};
-use super::state_machine::{Call, Mode};
+use super::state_machine::Mode;
 use super::variables::{Access, Causality, LAST_REFERENCE, Type, Variability, Variable, by_reference};
 use crate::registry::Value;
 use std::ffi::c_void;
@@ -552,16 +552,6 @@ impl Instance {
         let s = SavedState::from_bytes(bytes, description::guid())?;
         s.check()?;
         Ok(self.hand_out(s))
-    }
-
-    /// Number of FMU states currently handed out.
-    pub fn state_count(&self) -> usize {
-        self.states.len()
-    }
-
-    /// Value reference helpers for callers that know names (tests, benches).
-    pub fn call_allowed(&self, call: Call) -> bool {
-        call.allowed().contains(self.mode)
     }
 }
 
