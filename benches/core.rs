@@ -94,6 +94,71 @@ fn sensitivity_sweep(c: &mut Criterion) {
     g.finish();
 }
 
+/// The whole Fig. 13 study as `scripts/sensitivity.rhai` runs it (without its plots and
+/// tables): depths h/W = 0.1, 0.2, 0.4, the depth and the cable length varied over 25 ratios
+/// 0.7…1.3, MSIC on n = 1, 3, 5 design modes at 1, 1.25, 1.5 times the smallest feasible Δτ
+/// and the six standard shapers, plus TORB on every plant: 4 500 runs.
+fn fig13_study(c: &mut Criterion) {
+    use crane::command::CommandKind;
+    let ratios: Vec<f64> = (0..=24).map(|k| 0.7 + 0.6 * k as f64 / 24.0).collect();
+    let shapers = [
+        CommandKind::Zv,
+        CommandKind::Zvd,
+        CommandKind::Zvdd,
+        CommandKind::Ei,
+        CommandKind::Ei2,
+        CommandKind::Mzv,
+    ];
+    let mut g = c.benchmark_group("fig13_study");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(4500));
+    g.bench_function("4500_runs", |b| {
+        b.iter(|| {
+            let mut runs = 0;
+            for hw in [0.1, 0.2, 0.4] {
+                for varied in [Varied::Level, Varied::Cable] {
+                    let base = Params { level: hw * 0.25, ..Params::default() };
+                    for n in [1, 3, 5] {
+                        let smallest =
+                            plan(&Params { n_modes: n, ..base.clone() }, &DesignSpec::default(), &[])
+                                .unwrap()
+                                .dtau;
+                        let mut cases: Vec<(String, DesignSpec)> = [1.0, 1.25, 1.5]
+                            .iter()
+                            .map(|f| {
+                                let dtau = (f * smallest * 100.0_f64).round() / 100.0;
+                                (
+                                    format!("MSIC {dtau}"),
+                                    DesignSpec { dtau, n_design: n, ..DesignSpec::default() },
+                                )
+                            })
+                            .collect();
+                        cases.extend(shapers.iter().map(|&command| {
+                            (
+                                format!("{command:?}"),
+                                DesignSpec { command, n_design: n, ..DesignSpec::default() },
+                            )
+                        }));
+                        let curves = sensitivity(
+                            &base,
+                            varied,
+                            &ratios,
+                            &cases,
+                            ModelKind::Nonlinear,
+                            Progress::Hidden,
+                        )
+                        .unwrap();
+                        runs += (curves.len() + 1) * ratios.len();
+                    }
+                }
+            }
+            assert_eq!(runs, 4500);
+            runs
+        })
+    });
+    g.finish();
+}
+
 /// One robust cone program (t_a = 1.95 s, 7 sampled depths) for n = 1 and 5, and the
 /// fastest-t_a search (bisection over the cone programs) for n = 1.
 fn robust_design(c: &mut Criterion) {
@@ -118,6 +183,7 @@ criterion_group!(
     smallest_dtau_scan,
     nonlinear_simulation,
     sensitivity_sweep,
+    fig13_study,
     robust_design
 );
 criterion_main!(benches);

@@ -4,6 +4,10 @@
 //! of the outputs an importer records. The maneuver (6 s: command and coast) is replayed from
 //! an fmi2FMUstate saved at t = 0 each time it ends, so the mix of steps is that of a run.
 //!
+//! A second group runs one whole maneuver per iteration: the n = 5 MSIC command with
+//! Δτ = 0.10 s over T + 5 s = 8.3 s, 8300 fmi2DoStep + fmi2GetReal at 1 ms from a state saved
+//! at t = 0, for `model = nonlinear` and `model = linear`.
+//!
 //! `cargo bench --bench fmu_step`; per-step medians are in the report as `time`.
 
 #[path = "../tests/common/fmu.rs"]
@@ -70,5 +74,44 @@ fn do_step(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, do_step);
+/// One instance of `n_modes = 5`, `dtau = 0.10` s and the given `model` (1 nonlinear, 2
+/// linear), initialized, with its state at t = 0 saved; the maneuver's `T` [s].
+fn maneuver_unit(model: i32) -> (fmi2Component, fmi2FMUstate, f64) {
+    let c = fmu::instantiated(c"maneuver", &[("n_modes", 5), ("model", model)], &[("dtau", 0.10)], None);
+    let mut start = std::ptr::null_mut();
+    assert_eq!(unsafe { fmi2GetFMUstate(c, &mut start) }, fmi2OK);
+    let t_vr = reference_of("T").unwrap();
+    let mut duration = 0.0;
+    assert_eq!(unsafe { fmi2GetReal(c, &t_vr, 1, &mut duration) }, fmi2OK);
+    (c, start, duration)
+}
+
+fn maneuver(c: &mut Criterion) {
+    let mut g = c.benchmark_group("maneuver_n5_dtau0.10_8.3s_1ms");
+    g.sample_size(30);
+    for (name, model) in [("nonlinear", 1), ("linear", 2)] {
+        let (unit, start, duration) = maneuver_unit(model);
+        let steps = ((duration + 5.0) / H).round() as usize;
+        assert_eq!(steps, 8300, "T = {duration} s");
+        let vr = |n: &str| reference_of(n).unwrap();
+        let outputs: Vec<u32> =
+            ["x", "v", "u_acc", "theta", "theta_dot", "delta", "F_wall", "vib_amp", "psi"].map(vr).to_vec();
+        let mut values = vec![0.0; outputs.len()];
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                assert_eq!(fmi2SetFMUstate(unit, start), fmi2OK);
+                for k in 0..steps {
+                    assert_eq!(fmi2DoStep(unit, k as f64 * H, H, fmi2True), fmi2OK);
+                    let s =
+                        unsafe { fmi2GetReal(unit, outputs.as_ptr(), outputs.len(), values.as_mut_ptr()) };
+                    assert_eq!(s, fmi2OK);
+                }
+                black_box(values[0])
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, do_step, maneuver);
 criterion_main!(benches);

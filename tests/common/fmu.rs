@@ -13,6 +13,16 @@ use std::ffi::{CStr, CString};
 /// experiment set up (with `stop` as stop time when given) and initialized. The callbacks
 /// (no logger) live as long as the process.
 pub fn initialized(name: &CStr, integers: &[(&str, i32)], stop: Option<f64>) -> fmi2Component {
+    instantiated(name, integers, &[], stop)
+}
+
+/// [`initialized`] with the Real parameters `reals` set as well.
+pub fn instantiated(
+    name: &CStr,
+    integers: &[(&str, i32)],
+    reals: &[(&str, f64)],
+    stop: Option<f64>,
+) -> fmi2Component {
     let callbacks = Box::leak(Box::new(fmi2CallbackFunctions {
         logger: None,
         allocateMemory: None,
@@ -28,6 +38,9 @@ pub fn initialized(name: &CStr, integers: &[(&str, i32)], stop: Option<f64>) -> 
     unsafe {
         for (n, v) in integers {
             assert_eq!(fmi2SetInteger(c, &reference_of(n).unwrap(), 1, v), fmi2OK, "{n} = {v}");
+        }
+        for (n, v) in reals {
+            assert_eq!(fmi2SetReal(c, &reference_of(n).unwrap(), 1, v), fmi2OK, "{n} = {v}");
         }
         let (defined, t_stop) = stop.map_or((0, 0.0), |t| (1, t));
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, defined, t_stop), fmi2OK);
