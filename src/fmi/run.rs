@@ -70,7 +70,8 @@ impl Run {
                 .iter()
                 .map(|(t, p)| Ok((*t, Modal::new(p)?.natural_frequencies())))
                 .collect::<Result<_, FmuError>>()?;
-            let sim = schedule_simulation(&r.params, r.model, &schedule, &r.x0, r.tolerances)?;
+            let mut sim = schedule_simulation(&r.params, r.model, &schedule, &r.x0, r.tolerances)?;
+            sim.step_linear_exactly();
             // dtau_used, steps and A[k] describe the first move; T and t_a the whole maneuver
             let Some(mut plan) = first else {
                 return Err(FmuError::setting(
@@ -104,7 +105,8 @@ impl Run {
             Some(p) => Drive::Command(p.command.clone()),
             None => Drive::Hold { accel: inputs.u_acc_ext, since: 0.0, x: 0.0, v: 0.0 },
         };
-        let sim = Simulation::new(plant, drive, &r.x0, r.tolerances)?;
+        let mut sim = Simulation::new(plant, drive, &r.x0, r.tolerances)?;
+        sim.step_linear_exactly();
         Ok(Run { settings: settings.clone(), plan, robust_worst, sim, omega_n, later_omega_n: Vec::new() })
     }
 
@@ -114,12 +116,17 @@ impl Run {
     }
 
     /// Integrates to simulation time `t` (seconds since the start time), with the
-    /// held input `u_acc_ext` for an external command. Allocates nothing.
+    /// held input `u_acc_ext` for an external command (landing on `t`: the input may change
+    /// there); a designed command takes the integrator's natural steps and reads the state
+    /// at `t` from the dense output. Allocates nothing.
     pub fn advance_to(&mut self, t: f64, inputs: &Inputs) -> Result<(), FmuError> {
+        let t = t.max(self.sim.time());
         if self.external() {
             self.sim.set_hold(inputs.u_acc_ext);
+            self.sim.advance_to(t)?;
+        } else {
+            self.sim.advance_dense(t)?;
         }
-        self.sim.advance_to(t.max(self.sim.time()))?;
         Ok(())
     }
 

@@ -56,6 +56,8 @@ pub struct Modal {
     /// Inverse of the eigenvector matrix `V` (column `p` of `V` belongs to `lambda[p]`,
     /// column `N + p` to its conjugate).
     v_inv: DMatrix<C64>,
+    /// The eigenvector matrix `V` itself (for stepping the linear model exactly).
+    v: DMatrix<C64>,
     /// `V⁻¹ G`: how the jib acceleration drives each mode.
     b: DVector<C64>,
 }
@@ -101,7 +103,7 @@ impl Modal {
         }
         let v_inv = v.clone().try_inverse().ok_or(ModalError::Defective)?;
         let b = &v_inv * g.map(|x| C64::new(x, 0.0));
-        Ok(Modal { lambda, v_inv, b })
+        Ok(Modal { lambda, v_inv, v, b })
     }
 
     /// Coupled natural frequencies `ω_{n,1} < … < ω_{n,n+1}` [rad/s].
@@ -113,6 +115,13 @@ impl Modal {
     pub fn coordinates(&self, x: &[f64]) -> Vec<C64> {
         let half = self.lambda.len();
         (0..half).map(|p| (0..x.len()).map(|k| self.v_inv[(p, k)] * x[k]).sum()).collect()
+    }
+
+    /// Every eigenvalue (the upper-half-plane ones, then their conjugates), the eigenvector
+    /// matrix `V` (column `p` belongs to eigenvalue `p`) and its inverse.
+    pub fn eigensystem(&self) -> (Vec<C64>, &DMatrix<C64>, &DMatrix<C64>) {
+        let all = self.lambda.iter().copied().chain(self.lambda.iter().map(|l| l.conj())).collect();
+        (all, &self.v, &self.v_inv)
     }
 
     /// Input gains `b_p` of the upper-half-plane modes.

@@ -288,6 +288,61 @@ impl Dopri5 {
         }
     }
 
+    /// The last accepted step `(t_old, h_done, dense-output coefficients)`, for a snapshot.
+    pub fn last_step(&self) -> (f64, f64, Vec<f64>) {
+        (self.t_old, self.h_done, self.cont.concat())
+    }
+
+    /// Restores a step saved by [`Dopri5::last_step`] (`cont` has five times the dimension).
+    pub fn set_last_step(&mut self, t_old: f64, h_done: f64, cont: &[f64]) {
+        self.t_old = t_old;
+        self.h_done = h_done;
+        let dim = self.y_new.len();
+        for (c, saved) in self.cont.iter_mut().zip(cont.chunks_exact(dim)) {
+            c.copy_from_slice(saved);
+        }
+    }
+
+    /// `∫ (Σ_{i ∈ sum} y_i(s))² ds` from the start of the last accepted step to `t`, with
+    /// `y(s)` its dense output: five-point Gauss–Legendre, exact for the square of the
+    /// quartic interpolant. A quadrature integrated along (such as `∫δ² dt`) is read from this
+    /// inside a step rather than from its own interpolant: the error control does not watch
+    /// it, and this makes it as accurate as the components it integrates.
+    pub fn dense_square_integral(&self, t: f64, sum: std::ops::Range<usize>) -> f64 {
+        const X: [f64; 5] =
+            [0.046910077030668, 0.2307653449471585, 0.5, 0.7692346550528415, 0.953089922969332];
+        const W: [f64; 5] = [
+            0.11846344252809454,
+            0.23931433524968324,
+            0.28444444444444444,
+            0.23931433524968324,
+            0.11846344252809454,
+        ];
+        let theta = ((t - self.t_old) / self.h_done).clamp(0.0, 1.0);
+        let mut acc = 0.0;
+        for (x, w) in X.iter().zip(W) {
+            let s = theta * x;
+            let s1 = 1.0 - s;
+            let c = &self.cont;
+            let v: f64 = sum
+                .clone()
+                .map(|i| c[0][i] + s * (c[1][i] + s1 * (c[2][i] + s * (c[3][i] + s1 * c[4][i]))))
+                .sum();
+            acc += w * v * v;
+        }
+        acc * theta * self.h_done
+    }
+
+    /// The time the last accepted step started at.
+    pub fn last_step_start(&self) -> f64 {
+        self.t_old
+    }
+
+    /// The value of component `i` at the start of the last accepted step.
+    pub fn step_start(&self, i: usize) -> f64 {
+        self.cont[0][i]
+    }
+
     /// Dense output inside the last accepted step at time `t`, into `out`.
     pub fn dense(&self, t: f64, out: &mut [f64]) {
         let s = ((t - self.t_old) / self.h_done).clamp(0.0, 1.0);

@@ -3,6 +3,7 @@
 //! the linear model is re-exported from `command` and `model`).
 
 pub mod dopri;
+pub mod exact;
 pub mod legs;
 pub mod metrics;
 pub mod response;
@@ -11,7 +12,8 @@ pub mod simulation;
 pub use crate::command::linear_state_at;
 pub use crate::model::Zoh;
 pub use dopri::{Dopri5, SimError, Tolerances};
+pub use exact::ExactLinear;
 pub use legs::{RunError, leg_residuals, residuals_against_torb, schedule_simulation, torb_legs};
 pub use metrics::{percent_of, residual_amplitude};
 pub use response::Response;
-pub use simulation::{Drive, MAX_RESPONSE_VALUES, MAX_STEPS_PER_CALL, Simulation, Snapshot, Stop};
+pub use simulation::{Ahead, Drive, MAX_RESPONSE_VALUES, MAX_STEPS_PER_CALL, Simulation, Snapshot, Stop};

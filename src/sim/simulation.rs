@@ -1,15 +1,24 @@
 //! The plant driven by a command, integrated by [`Dopri5`] with a stop at
 //! every switch time (SPEC §5).
 //!
+//! Two ways to reach a time: [`Simulation::advance_to`] lands the integrator on it exactly
+//! (the held input of an external command may change there), and
+//! [`Simulation::advance_dense`] lets the integrator take its natural steps, still stopping
+//! at every switch time, and reads the state at the requested time from the dense output
+//! of the step that covers it (a designed command does not change at a communication
+//! point, so the step there is wasted work). The integrator may then stand ahead of the
+//! reported time; a [`Snapshot`] carries that step so the future repeats bit for bit.
+//!
 //! The integrated vector is the plant state `[θ, q.., θ̇, q̇..]` followed by
 //! one quadrature `∫ δ² dt` over the acceleration stage, from which Ψ comes
 //! exactly. The jib's own position and velocity are not integrated: they are
 //! known in closed form from the command.
 
 use super::dopri::{Dopri5, SimError, Tolerances};
+use super::exact::ExactLinear;
 use super::response::Response;
 use crate::command::{Command, Shape};
-use crate::model::Plant;
+use crate::model::{ModelKind, Plant};
 
 /// Most integrator steps (accepted and rejected) one call of [`Simulation::advance`],
 /// [`Simulation::advance_to`] or [`Simulation::sample`] may take: one fmi2DoStep, or one
@@ -108,12 +117,19 @@ pub struct Simulation {
     /// Index of the plant in force.
     current: usize,
     drive: Drive,
-    /// Plant state followed by the Ψ quadrature.
+    /// Plant state followed by the Ψ quadrature, where the integrator stands.
     y: Vec<f64>,
+    /// Where the integrator stands (at or after the reported time `at`).
     t: f64,
+    /// The reported time, and the state there (equal to `t`, `y` unless the integrator is
+    /// ahead, when they come from the dense output of its last step).
+    at: f64,
+    y_at: Vec<f64>,
     dopri: Dopri5,
     /// The piece the stored FSAL derivative belongs to (its end time).
     piece_end: f64,
+    /// The exact stepper that replaces the integrator (see [`Simulation::step_linear_exactly`]).
+    exact: Option<Box<ExactLinear>>,
 }
 
 /// The step budget of one call: the step count at which it stops, and the interval it was
@@ -128,10 +144,26 @@ struct Budget {
 /// the same steps follow, bit for bit.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Snapshot {
+    /// The reported time and the state there.
     pub t: f64,
     pub y: Vec<f64>,
+    /// The integrator's proposed next step.
     pub h: f64,
     pub hold: Option<[f64; 4]>,
+    /// The integrator's step when it stands ahead of `t` (see [`Simulation::advance_dense`]).
+    pub ahead: Option<Ahead>,
+}
+
+/// The last accepted step of an integrator standing ahead of the reported time: where it
+/// stands and the dense-output coefficients of the step `[t_old, t_old + h_done]`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Ahead {
+    pub t: f64,
+    pub y: Vec<f64>,
+    pub t_old: f64,
+    pub h_done: f64,
+    /// The five dense-output coefficient vectors, one after the other.
+    pub cont: Vec<f64>,
 }
 
 impl Simulation {
@@ -147,9 +179,12 @@ impl Simulation {
             plants: vec![(f64::NEG_INFINITY, plant)],
             current: 0,
             drive,
+            y_at: y.clone(),
             y,
             t: 0.0,
+            at: 0.0,
             piece_end: f64::NAN,
+            exact: None,
         })
     }
 
@@ -165,8 +200,42 @@ impl Simulation {
         assert!(changes.windows(2).all(|w| w[0].0 <= w[1].0), "plant changes in time order");
         self.plants.truncate(1);
         self.plants.extend(changes);
+        if self.plants.len() > 1 {
+            self.exact = None;
+        }
         self.sync_plant();
         self
+    }
+
+    /// From now on, steps the linear model exactly from switch to switch and to every
+    /// requested time ([`ExactLinear`]: cached maps per step length) instead of integrating
+    /// it, when the plant is linear, the only one of the run, and the drive a
+    /// piecewise-constant command. Returns whether it does.
+    pub fn step_linear_exactly(&mut self) -> bool {
+        let constant = matches!(&self.drive, Drive::Command(c)
+            if c.segments().iter().all(|s| matches!(s.shape, Shape::Const(_))));
+        if self.plants.len() == 1 && self.plant().kind == ModelKind::Linear && constant {
+            self.settle();
+            self.exact = ExactLinear::new(self.plant()).map(Box::new);
+        }
+        self.exact.is_some()
+    }
+
+    /// Whether the integrator stands ahead of the reported time.
+    fn is_ahead(&self) -> bool {
+        self.t != self.at
+    }
+
+    /// Brings the integrator back to the reported time: the dense-output state there
+    /// becomes the integration state (before anything changes the drive or the tolerances,
+    /// or a call that lands on its times exactly).
+    fn settle(&mut self) {
+        if self.is_ahead() {
+            self.t = self.at;
+            self.y.copy_from_slice(&self.y_at);
+            self.dopri.restart();
+            self.piece_end = f64::NAN;
+        }
     }
 
     /// Puts in force the plant that belongs to the current time.
@@ -181,6 +250,7 @@ impl Simulation {
     /// Changes the integrator's tolerances from now on; the proposed step carries over.
     pub fn set_tolerances(&mut self, tol: Tolerances) -> Result<(), SimError> {
         tol.validate()?;
+        self.settle();
         let (h, accepted, rejected) = (self.dopri.h, self.dopri.accepted, self.dopri.rejected);
         self.dopri = Dopri5::new(self.y.len(), self.plant().state_len(), tol);
         (self.dopri.h, self.dopri.accepted, self.dopri.rejected) = (h, accepted, rejected);
@@ -199,12 +269,12 @@ impl Simulation {
 
     /// Current time [s].
     pub fn time(&self) -> f64 {
-        self.t
+        self.at
     }
 
     /// Current plant state `[θ, q.., θ̇, q̇..]`.
     pub fn state(&self) -> &[f64] {
-        &self.y[..self.plant().state_len()]
+        &self.y_at[..self.plant().state_len()]
     }
 
     /// Number of accepted and rejected steps so far.
@@ -222,17 +292,18 @@ impl Simulation {
 
     /// Ψ [mm]: RMS of δ over `[0, min(t, t_a)]` (0 at t = 0).
     pub fn psi(&self) -> f64 {
-        let window = self.t.min(self.accel_end());
-        if window > 0.0 { 1e3 * (self.y[self.plant().state_len()] / window).max(0.0).sqrt() } else { 0.0 }
+        let window = self.at.min(self.accel_end());
+        if window > 0.0 { 1e3 * (self.y_at[self.plant().state_len()] / window).max(0.0).sqrt() } else { 0.0 }
     }
 
     /// Jib acceleration, velocity and position `(ü, u̇, u)` now.
     pub fn jib(&self) -> (f64, f64, f64) {
-        self.drive.kinematics(self.t)
+        self.drive.kinematics(self.at)
     }
 
     /// Changes a held input from now on (no effect on a command drive).
     pub fn set_hold(&mut self, accel: f64) {
+        self.settle();
         let (_, v, x) = self.jib();
         if let Drive::Hold { accel: a, since, x: x0, v: v0 } = &mut self.drive {
             if *a != accel {
@@ -248,15 +319,67 @@ impl Simulation {
     /// Integrates to `t_target` or to the next switch time, whichever comes first, in at
     /// most [`MAX_STEPS_PER_CALL`] steps.
     pub fn advance(&mut self, t_target: f64) -> Result<Stop, SimError> {
+        self.settle();
         let budget = self.budget(t_target);
-        self.run_piece(t_target, &budget, |_, _, _| {})
+        let stop = self.run_piece(t_target, &budget, |_, _, _| {});
+        self.report_here();
+        stop
     }
 
     /// Integrates to `t_target`, through every switch on the way, in at most
     /// [`MAX_STEPS_PER_CALL`] steps.
     pub fn advance_to(&mut self, t_target: f64) -> Result<(), SimError> {
+        self.settle();
         let budget = self.budget(t_target);
-        while let Stop::Switch(_) = self.run_piece(t_target, &budget, |_, _, _| {})? {}
+        let result = self.run_to(t_target, &budget);
+        self.report_here();
+        result
+    }
+
+    fn run_to(&mut self, t_target: f64, budget: &Budget) -> Result<(), SimError> {
+        while let Stop::Switch(_) = self.run_piece(t_target, budget, |_, _, _| {})? {}
+        Ok(())
+    }
+
+    /// 1 if the integrator's last step lies in the Ψ window (t_a is a switch time, so a step
+    /// lies wholly inside or outside it), else 0.
+    fn window_weight(&self) -> f64 {
+        if self.dopri.last_step_start() < self.accel_end() { 1.0 } else { 0.0 }
+    }
+
+    /// The reported time and state are where the integrator stands.
+    fn report_here(&mut self) {
+        self.at = self.t;
+        self.y_at.copy_from_slice(&self.y);
+    }
+
+    /// Reports the state at `t_target` from the integrator's natural steps: it steps on (still
+    /// stopping at every switch time and plant change) until it stands at or after
+    /// `t_target`, and the state there comes from the dense output of the step that covers
+    /// it. At most [`MAX_STEPS_PER_CALL`] steps; allocates nothing.
+    pub fn advance_dense(&mut self, t_target: f64) -> Result<(), SimError> {
+        if t_target < self.at {
+            return Err(SimError::Backwards { from: self.at, to: t_target });
+        }
+        if self.exact.is_some() {
+            // exact steps cost the same for any length: land on t_target
+            return self.advance_to(t_target);
+        }
+        let budget = self.budget(t_target);
+        while self.t < t_target {
+            // the piece's end is the only stop: the integrator does not land on t_target
+            if let Err(e) = self.integrate(f64::INFINITY, t_target, &budget, |_, _, _| {}) {
+                self.settle();
+                return Err(e);
+            }
+        }
+        self.at = t_target;
+        if self.t == t_target {
+            self.y_at.copy_from_slice(&self.y);
+        } else {
+            let weight = self.window_weight();
+            dense_state(&self.dopri, self.plant().n(), weight, t_target, &mut self.y_at);
+        }
         Ok(())
     }
 
@@ -273,6 +396,19 @@ impl Simulation {
         &mut self,
         t_target: f64,
         budget: &Budget,
+        after_step: impl FnMut(&Dopri5, f64, &[f64]),
+    ) -> Result<Stop, SimError> {
+        self.integrate(t_target, t_target, budget, after_step)
+    }
+
+    /// Integrates over the piece in force, landing on `t_target` if it ends later, and
+    /// returns once the integrator stands at or after `until` (≤ `t_target`) or at the
+    /// piece's end.
+    fn integrate(
+        &mut self,
+        t_target: f64,
+        until: f64,
+        budget: &Budget,
         mut after_step: impl FnMut(&Dopri5, f64, &[f64]),
     ) -> Result<Stop, SimError> {
         if t_target < self.t {
@@ -281,7 +417,7 @@ impl Simulation {
         self.sync_plant();
         let accel_end = self.accel_end();
         let next_change = self.plants.get(self.current + 1).map_or(f64::INFINITY, |c| c.0);
-        let Simulation { plants, current, drive, y, t, dopri, piece_end } = self;
+        let Simulation { plants, current, drive, y, t, dopri, piece_end, exact, .. } = self;
         let plant = &plants[*current].1;
         let (end, shape) = drive.piece_at(*t);
         let end = end.min(next_change);
@@ -293,12 +429,21 @@ impl Simulation {
         // t_a is a switch time, so a piece lies wholly inside or outside the Ψ window.
         let weight = if *t < accel_end { 1.0 } else { 0.0 };
         let dim = plant.state_len();
+        if let Some(exact) = exact.as_deref_mut() {
+            if *t < stop {
+                let (x, quadrature) = y.split_at_mut(dim);
+                exact.step(x, &mut quadrature[0], shape.accel(*t), stop - *t, weight);
+                *t = stop;
+            }
+            return Ok(if stop < t_target { Stop::Switch(stop) } else { Stop::Reached });
+        }
         let mut rhs = |t: f64, y: &[f64], dy: &mut [f64]| {
             plant.rhs(&y[..dim], shape.accel(t), &mut dy[..dim]);
             let delta = plant.wave_height(y);
             dy[dim] = weight * delta * delta;
         };
-        while *t < stop {
+        let until = until.min(stop);
+        while *t < until {
             if dopri.accepted.saturating_add(dopri.rejected) >= budget.until {
                 return Err(SimError::StepLimit {
                     limit: MAX_STEPS_PER_CALL,
@@ -317,6 +462,13 @@ impl Simulation {
     /// integrator's dense output between its own steps (it stops only at
     /// switch times and at `t_end`).
     pub fn sample(&mut self, t_end: f64, dt: f64) -> Result<Response, SimError> {
+        self.settle();
+        let result = self.sample_here(t_end, dt);
+        self.report_here();
+        result
+    }
+
+    fn sample_here(&mut self, t_end: f64, dt: f64) -> Result<Response, SimError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(SimError::Tolerance {
                 name: "dt_out",
@@ -351,10 +503,23 @@ impl Simulation {
         let mut flat: Vec<f64> = Vec::new();
         flat.try_reserve_exact(count * width).map_err(alloc)?;
         let budget = self.budget(t_end);
+        let n = self.plant().n();
         times.push(t0);
         flat.extend_from_slice(&self.y);
+        if self.exact.is_some() {
+            for k in 1..count {
+                let ts = t0 + k as f64 * dt;
+                self.run_to(ts, &budget)?;
+                times.push(ts);
+                flat.extend_from_slice(&self.y);
+            }
+            self.run_to(t_end, &budget)?;
+            return Ok(Response::new(&self.plants, &self.drive, self.accel_end(), times, flat));
+        }
         let mut k = 1;
+        let accel_end = self.accel_end();
         loop {
+            let weight = if self.t < accel_end { 1.0 } else { 0.0 };
             let stop = self.run_piece(t_end, &budget, |dopri, t_new, y| {
                 while k < count {
                     let ts = t0 + k as f64 * dt;
@@ -364,7 +529,7 @@ impl Simulation {
                     let at = flat.len();
                     flat.extend_from_slice(y);
                     if ts != t_new {
-                        dopri.dense(ts, &mut flat[at..]);
+                        dense_state(dopri, n, weight, ts, &mut flat[at..]);
                     }
                     times.push(ts);
                     k += 1;
@@ -381,9 +546,13 @@ impl Simulation {
     /// The state that determines the future (see [`Snapshot`]).
     pub fn snapshot(&self) -> Snapshot {
         Snapshot {
-            t: self.t,
-            y: self.y.clone(),
+            t: self.at,
+            y: self.y_at.clone(),
             h: self.dopri.h,
+            ahead: self.is_ahead().then(|| {
+                let (t_old, h_done, cont) = self.dopri.last_step();
+                Ahead { t: self.t, y: self.y.clone(), t_old, h_done, cont }
+            }),
             hold: match self.drive {
                 Drive::Hold { accel, since, x, v } => Some([accel, since, x, v]),
                 Drive::Command(_) => None,
@@ -424,7 +593,40 @@ impl Simulation {
                 ));
             }
         }
+        if let Some(a) = &s.ahead {
+            if a.y.len() != self.y.len() || a.cont.len() != 5 * self.y.len() {
+                return Err(format!(
+                    "the integrator's step has {} values and {} dense-output coefficients, this \
+                     plant needs {} and {}",
+                    a.y.len(),
+                    a.cont.len(),
+                    self.y.len(),
+                    5 * self.y.len()
+                ));
+            }
+            if a.y.iter().chain(&a.cont).any(|v| !v.is_finite()) || a.y[self.y.len() - 1] < 0.0 {
+                return Err("the integrator's step has a non-finite value or a negative Ψ quadrature: \
+                            every value must be finite, the quadrature >= 0"
+                    .into());
+            }
+            let ordered = a.t_old.is_finite() && a.t.is_finite() && a.t_old <= s.t && s.t < a.t;
+            let length = a.h_done.is_finite()
+                && a.h_done > 0.0
+                && (a.t_old + a.h_done - a.t).abs() <= 1e-9 * a.t.abs().max(1.0);
+            if !(ordered && length) {
+                return Err(format!(
+                    "the integrator's step [{}, {}] of length {} is not allowed: it must cover the \
+                     time {} s and end after it, its length > 0 the difference of its ends",
+                    a.t_old, a.t, a.h_done, s.t
+                ));
+            }
+        }
         match (&self.drive, s.hold) {
+            (Drive::Hold { .. }, Some(_)) if s.ahead.is_some() => {
+                return Err("the state of an external input has the integrator ahead of the input's \
+                            time: only a designed command drive steps ahead"
+                    .into());
+            }
             (Drive::Hold { .. }, Some(_)) | (Drive::Command(_), None) => {}
             _ => {
                 return Err(
@@ -432,8 +634,19 @@ impl Simulation {
                 );
             }
         }
-        self.t = s.t;
-        self.y.copy_from_slice(&s.y);
+        self.at = s.t;
+        self.y_at.copy_from_slice(&s.y);
+        match &s.ahead {
+            Some(a) => {
+                self.t = a.t;
+                self.y.copy_from_slice(&a.y);
+                self.dopri.set_last_step(a.t_old, a.h_done, &a.cont);
+            }
+            None => {
+                self.t = s.t;
+                self.y.copy_from_slice(&s.y);
+            }
+        }
         self.dopri.h = s.h;
         self.dopri.restart();
         self.piece_end = f64::NAN;
@@ -443,4 +656,13 @@ impl Simulation {
         }
         Ok(())
     }
+}
+
+/// The state `[θ, q.., θ̇, q̇.., ∫δ²]` at `t` inside the integrator's last step, into `out`:
+/// the plant from the dense output, the Ψ quadrature (`weight`: 1 in the Ψ window) from the
+/// dense wave height (see [`Dopri5::dense_square_integral`]).
+fn dense_state(dopri: &Dopri5, n: usize, weight: f64, t: f64, out: &mut [f64]) {
+    dopri.dense(t, out);
+    let quadrature = 2 * n + 2;
+    out[quadrature] = dopri.step_start(quadrature) + weight * dopri.dense_square_integral(t, 1..n + 1);
 }

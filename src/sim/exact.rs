@@ -1,0 +1,246 @@
+//! Exact stepping of the linear model (eqs. 5a, 5b) under a constant jib acceleration `u`:
+//! with `x_p = −F⁻¹G` the equilibrium per unit acceleration and `v = x − u x_p`,
+//! `x(τ) = u x_p + e^{Fτ} v`, and the Ψ quadrature over the step,
+//! `∫₀^τ δ² ds = (u δ_p)² τ + 2 u δ_p rᵀv + vᵀ W v` with `δ = cᵀx` the wall wave height,
+//! `r = ∫₀^τ e^{Fᵀs} c ds` and `W = ∫₀^τ e^{Fᵀs} c cᵀ e^{Fs} ds`.
+//!
+//! All of it comes from the modal decomposition `F = V Λ V⁻¹` ([`Modal`]): per eigenvalue
+//! `μ_k`, `e^{μ_k τ}`, `∫ e^{μ_k s} ds` and per pair `∫ e^{(μ_k + μ_l) s} ds`. A step length
+//! met again (the communication step, the command's step length) gets its real maps
+//! `e^{Fτ}`, `(I − e^{Fτ}) x_p`, `r`, `W` built once and cached, and a step costs one
+//! matrix–vector product (two in the Ψ window); any other length (a piece cut at a switch
+//! time) is stepped through the modal coordinates, O(dim²). Nothing is allocated after
+//! [`ExactLinear::new`].
+
+use crate::model::{Modal, Plant};
+use nalgebra::Complex;
+
+type C64 = Complex<f64>;
+
+/// Step lengths whose maps are kept.
+const CACHED_LENGTHS: usize = 4;
+
+/// `(e^{zτ} − 1)/z`, also for `zτ` near 0 (and z = 0: τ), where the difference cancels.
+fn phi1(z: C64, tau: f64) -> C64 {
+    phi1_with(z, tau, || (z * tau).exp())
+}
+
+/// [`phi1`] with `e^{zτ}` given (a product of exponentials already at hand).
+fn phi1_with(z: C64, tau: f64, exp: impl FnOnce() -> C64) -> C64 {
+    let x = z * tau;
+    if x.norm() < 0.1 {
+        // τ Σ_j x^j/(j+1)!: 14 terms leave under 1e-17 of it at |x| < 0.1
+        let mut term = C64::new(tau, 0.0);
+        let mut sum = term;
+        for j in 1..14 {
+            term *= x / (j as f64 + 1.0);
+            sum += term;
+        }
+        sum
+    } else {
+        (exp() - 1.0) / z
+    }
+}
+
+/// The real maps of one step length.
+#[derive(Clone, Debug)]
+struct Maps {
+    tau_bits: u64,
+    /// `e^{Fτ}`, row-major.
+    phi: Vec<f64>,
+    /// `r = ∫₀^τ e^{Fᵀs} c ds`.
+    r: Vec<f64>,
+    /// `W = ∫₀^τ e^{Fᵀs} c cᵀ e^{Fs} ds`, row-major.
+    w: Vec<f64>,
+}
+
+/// The linear plant's exact stepper (see the module docs).
+#[derive(Clone, Debug)]
+pub struct ExactLinear {
+    dim: usize,
+    mu: Vec<C64>,
+    /// `V` and `V⁻¹`, row-major.
+    v: Vec<C64>,
+    v_inv: Vec<C64>,
+    /// `γ_k = (cᵀV)_k`: the wave height carried by mode k.
+    gamma: Vec<C64>,
+    x_p: Vec<f64>,
+    delta_p: f64,
+    slots: Vec<Maps>,
+    /// Lengths stepped once without maps (a second time builds them), round robin.
+    seen: [u64; CACHED_LENGTHS],
+    next_seen: usize,
+    next_slot: usize,
+    /// Scratch: `v`, the modal coordinates, `e^{μτ}`, `∫e^{μs}`, `γ ⊙ w`, a complex row.
+    dv: Vec<f64>,
+    w: Vec<C64>,
+    e: Vec<C64>,
+    e1: Vec<C64>,
+    beta: Vec<C64>,
+    row: Vec<C64>,
+    /// Scratch: `∫ e^{(μ_k + μ_l)s} ds`, row-major.
+    e2: Vec<C64>,
+}
+
+impl ExactLinear {
+    /// The stepper of `plant`'s linear model (whatever its `kind`); None when the linear
+    /// model has no modal decomposition or no equilibrium (then the integrator steps it).
+    pub fn new(plant: &Plant) -> Option<Self> {
+        let modal = Modal::new(plant).ok()?;
+        let (mu, v, v_inv) = modal.eigensystem();
+        let (f, g) = plant.linear_matrices();
+        let dim = f.nrows();
+        let x_p = f.lu().solve(&(-g))?;
+        if x_p.iter().any(|x| !x.is_finite()) {
+            return None;
+        }
+        let n = plant.n();
+        let is_wave = |i: usize| (1..=n).contains(&i);
+        let gamma: Vec<C64> = (0..dim).map(|k| (1..=n).map(|i| v[(i, k)]).sum()).collect();
+        let delta_p = (0..dim).filter(|&i| is_wave(i)).map(|i| x_p[i]).sum();
+        let row_major = |m: &nalgebra::DMatrix<C64>| (0..dim * dim).map(|k| m[(k / dim, k % dim)]).collect();
+        let empty = Maps {
+            tau_bits: f64::NAN.to_bits(),
+            phi: vec![0.0; dim * dim],
+            r: vec![0.0; dim],
+            w: vec![0.0; dim * dim],
+        };
+        Some(ExactLinear {
+            dim,
+            mu,
+            v: row_major(v),
+            v_inv: row_major(v_inv),
+            gamma,
+            x_p: x_p.as_slice().to_vec(),
+            delta_p,
+            slots: vec![empty; CACHED_LENGTHS],
+            seen: [f64::NAN.to_bits(); CACHED_LENGTHS],
+            next_seen: 0,
+            next_slot: 0,
+            dv: vec![0.0; dim],
+            w: vec![C64::new(0.0, 0.0); dim],
+            e: vec![C64::new(0.0, 0.0); dim],
+            e1: vec![C64::new(0.0, 0.0); dim],
+            beta: vec![C64::new(0.0, 0.0); dim],
+            row: vec![C64::new(0.0, 0.0); dim],
+            e2: vec![C64::new(0.0, 0.0); dim * dim],
+        })
+    }
+
+    /// Steps the plant state `x` (2n + 2 values) over `tau` ≥ 0 under the constant
+    /// acceleration `u`, adding `weight · ∫δ² ds` over the step to `quadrature`.
+    pub fn step(&mut self, x: &mut [f64], quadrature: &mut f64, u: f64, tau: f64, weight: f64) {
+        let dim = self.dim;
+        for i in 0..dim {
+            self.dv[i] = x[i] - u * self.x_p[i];
+        }
+        let bits = tau.to_bits();
+        let slot = match self.slots.iter().position(|m| m.tau_bits == bits) {
+            Some(k) => Some(k),
+            None if self.seen.contains(&bits) => {
+                let k = self.next_slot;
+                self.next_slot = (k + 1) % CACHED_LENGTHS;
+                self.build(k, tau);
+                Some(k)
+            }
+            None => {
+                self.seen[self.next_seen] = bits;
+                self.next_seen = (self.next_seen + 1) % CACHED_LENGTHS;
+                None
+            }
+        };
+        let up = u * self.delta_p;
+        let added = match slot {
+            Some(k) => {
+                let m = &self.slots[k];
+                for i in 0..dim {
+                    let row = &m.phi[i * dim..(i + 1) * dim];
+                    x[i] = u * self.x_p[i] + row.iter().zip(&self.dv).map(|(a, b)| a * b).sum::<f64>();
+                }
+                if weight != 0.0 {
+                    let rv: f64 = m.r.iter().zip(&self.dv).map(|(a, b)| a * b).sum();
+                    let mut vwv = 0.0;
+                    for i in 0..dim {
+                        let row = &m.w[i * dim..(i + 1) * dim];
+                        vwv += self.dv[i] * row.iter().zip(&self.dv).map(|(a, b)| a * b).sum::<f64>();
+                    }
+                    up * up * tau + 2.0 * up * rv + vwv
+                } else {
+                    0.0
+                }
+            }
+            None => {
+                for k in 0..dim {
+                    let row = &self.v_inv[k * dim..(k + 1) * dim];
+                    self.w[k] = row.iter().zip(&self.dv).map(|(a, b)| a * b).sum();
+                    self.e[k] = (self.mu[k] * tau).exp();
+                }
+                for (i, xi) in x.iter_mut().enumerate().take(dim) {
+                    let row = &self.v[i * dim..(i + 1) * dim];
+                    let s: C64 = (0..dim).map(|k| row[k] * self.e[k] * self.w[k]).sum();
+                    *xi = u * self.x_p[i] + s.re;
+                }
+                if weight != 0.0 {
+                    let mut lin = C64::new(0.0, 0.0);
+                    for k in 0..dim {
+                        self.beta[k] = self.gamma[k] * self.w[k];
+                        lin += self.beta[k] * phi1(self.mu[k], tau);
+                    }
+                    let mut quad = C64::new(0.0, 0.0);
+                    for k in 0..dim {
+                        for l in 0..dim {
+                            let (ek, el) = (self.e[k], self.e[l]);
+                            quad += self.beta[k]
+                                * self.beta[l]
+                                * phi1_with(self.mu[k] + self.mu[l], tau, || ek * el);
+                        }
+                    }
+                    up * up * tau + 2.0 * up * lin.re + quad.re
+                } else {
+                    0.0
+                }
+            }
+        };
+        *quadrature += weight * added;
+    }
+
+    /// Fills slot `k` with the maps of length `tau`.
+    fn build(&mut self, slot: usize, tau: f64) {
+        let dim = self.dim;
+        for k in 0..dim {
+            self.e[k] = (self.mu[k] * tau).exp();
+            self.e1[k] = self.gamma[k] * phi1(self.mu[k], tau);
+        }
+        let m = &mut self.slots[slot];
+        m.tau_bits = tau.to_bits();
+        for i in 0..dim {
+            for j in 0..dim {
+                let s: C64 =
+                    (0..dim).map(|k| self.v[i * dim + k] * self.e[k] * self.v_inv[k * dim + j]).sum();
+                m.phi[i * dim + j] = s.re;
+            }
+        }
+        for j in 0..dim {
+            let s: C64 = (0..dim).map(|k| self.e1[k] * self.v_inv[k * dim + j]).sum();
+            m.r[j] = s.re;
+        }
+        // W_ij = Re Σ_kl γ_k V⁻¹_ki E2_kl γ_l V⁻¹_lj, E2_kl = ∫ e^{(μ_k + μ_l)s} ds:
+        // row(l) = Σ_k γ_k V⁻¹_ki E2_kl for each i, then W_ij = Re Σ_l row(l) γ_l V⁻¹_lj
+        for k in 0..dim {
+            for l in 0..dim {
+                let (ek, el) = (self.e[k], self.e[l]);
+                self.e2[k * dim + l] = phi1_with(self.mu[k] + self.mu[l], tau, || ek * el);
+            }
+        }
+        for i in 0..dim {
+            for l in 0..dim {
+                self.row[l] =
+                    (0..dim).map(|k| self.gamma[k] * self.v_inv[k * dim + i] * self.e2[k * dim + l]).sum();
+            }
+            for j in 0..dim {
+                let s: C64 = (0..dim).map(|l| self.row[l] * self.gamma[l] * self.v_inv[l * dim + j]).sum();
+                m.w[i * dim + j] = s.re;
+            }
+        }
+    }
+}

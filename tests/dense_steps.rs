@@ -1,0 +1,206 @@
+//! The two ways a designed command reaches a communication point (SPEC §5): landing the
+//! integrator on it, or taking natural steps (still stopping at every switch time) and
+//! reading the state there from the dense output; and the linear model stepped exactly
+//! through a piecewise-constant command against the adaptive integrator.
+
+mod common;
+use common::*;
+use crane::command::{Command, plan, torb};
+use crane::model::{ModelKind, Params};
+use crane::sim::{Drive, Simulation, Snapshot, Tolerances};
+
+/// Communication step of the comparisons [s].
+const H: f64 = 1e-3;
+
+/// The SPEC §7 rows (n = 1, nonlinear, mirrored deceleration): Table 2 at h/W = 0.1 and
+/// Δτ = 0.24, 0.30, 0.35 s; Table 3 at h/W = 0.1, 0.2, 0.6, 0.8 with the smallest feasible
+/// Δτ; and TORB.
+fn spec_rows() -> Vec<(String, Params, Command)> {
+    let w = Params::default().width;
+    let mut rows = Vec::new();
+    for dtau in [0.24, 0.30, 0.35] {
+        let p = params(0.1 * w, 1);
+        rows.push((format!("Table 2, dtau = {dtau}"), p.clone(), mirrored_msic(&p, dtau).command));
+    }
+    for hw in [0.1, 0.2, 0.6, 0.8] {
+        let p = params(hw * w, 1);
+        rows.push((format!("Table 3, h/W = {hw}"), p.clone(), mirrored_msic(&p, 0.0).command));
+    }
+    let p = params(0.1 * w, 1);
+    rows.push(("TORB".into(), p.clone(), torb(p.distance, p.v_max, p.a_max).unwrap()));
+    rows
+}
+
+fn simulation(p: &Params, kind: ModelKind, command: &Command, tol: Tolerances) -> Simulation {
+    let pl = plant(p, kind);
+    let x0 = vec![0.0; pl.state_len()];
+    Simulation::new(pl, Drive::Command(command.clone()), &x0, tol).unwrap()
+}
+
+/// Every state component and Ψ at `t`, for the comparisons.
+fn outputs(sim: &Simulation) -> Vec<f64> {
+    let mut v = sim.state().to_vec();
+    v.push(sim.psi());
+    v
+}
+
+/// Largest |value| of each column of `rows`.
+fn column_scales(rows: &[Vec<f64>]) -> Vec<f64> {
+    (0..rows[0].len()).map(|j| rows.iter().fold(0.0f64, |m, r| m.max(r[j].abs()))).collect()
+}
+
+#[test]
+fn dense_output_matches_landing_on_every_point_for_every_spec_row() {
+    let tol = Tolerances::default();
+    for (name, p, command) in spec_rows() {
+        let mut landing = simulation(&p, ModelKind::Nonlinear, &command, tol);
+        let mut dense = simulation(&p, ModelKind::Nonlinear, &command, tol);
+        let steps = ((command.duration() + 2.0) / H).round() as usize;
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        for k in 1..=steps {
+            let t = k as f64 * H;
+            landing.advance_to(t).unwrap();
+            dense.advance_dense(t).unwrap();
+            assert_eq!(dense.time(), t);
+            a.push(outputs(&landing));
+            b.push(outputs(&dense));
+        }
+        let scale = column_scales(&a);
+        for (k, (ra, rb)) in a.iter().zip(&b).enumerate() {
+            for (j, (x, y)) in ra.iter().zip(rb).enumerate() {
+                let diff = (x - y).abs() / scale[j];
+                assert!(
+                    diff < 10.0 * tol.rtol,
+                    "{name}: output {j} at t = {} s differs by {diff:e} of its range (landing {x}, dense {y})",
+                    (k + 1) as f64 * H
+                );
+            }
+        }
+        let (landed, natural) = (landing.step_counts().0, dense.step_counts().0);
+        assert!(natural < landed, "{name}: natural steps {natural}, landing on every point {landed}");
+    }
+}
+
+#[test]
+fn a_snapshot_of_an_integrator_ahead_repeats_the_same_future_bit_for_bit() {
+    let p = params(0.1 * Params::default().width, 5);
+    let command =
+        plan(&p, &crane::command::DesignSpec { dtau: 0.10, ..Default::default() }, &[]).unwrap().command;
+    let mut sim = simulation(&p, ModelKind::Nonlinear, &command, Tolerances::default());
+    let mut k = 0;
+    let mut saved: Option<Snapshot> = None;
+    // save at a point where the integrator stands ahead, inside the command
+    while saved.is_none() {
+        k += 1;
+        sim.advance_dense(k as f64 * H).unwrap();
+        let s = sim.snapshot();
+        if s.ahead.is_some() && k as f64 * H > 0.5 {
+            saved = Some(s);
+        }
+    }
+    let saved = saved.unwrap();
+    let bytes = postcard::to_stdvec(&saved).unwrap();
+    let decoded: Snapshot = postcard::from_bytes(&bytes).unwrap();
+    assert_eq!(decoded, saved);
+    let future = |sim: &mut Simulation| -> Vec<u64> {
+        (1..=3000)
+            .flat_map(|j| {
+                sim.advance_dense((k + j) as f64 * H).unwrap();
+                outputs(sim).into_iter().map(f64::to_bits).collect::<Vec<_>>()
+            })
+            .collect()
+    };
+    let first = future(&mut sim);
+    sim.restore(&decoded).unwrap();
+    assert_eq!(sim.time(), k as f64 * H);
+    let again = future(&mut sim);
+    assert_eq!(first, again, "the restored simulation repeats its future bit for bit");
+}
+
+#[test]
+fn a_snapshot_with_an_inconsistent_integrator_step_is_refused() {
+    let p = params(0.1 * Params::default().width, 1);
+    let command = mirrored_msic(&p, 0.0).command;
+    let mut sim = simulation(&p, ModelKind::Nonlinear, &command, Tolerances::default());
+    let mut k = 1;
+    sim.advance_dense(H).unwrap();
+    while sim.snapshot().ahead.is_none() {
+        k += 1;
+        sim.advance_dense(k as f64 * H).unwrap();
+    }
+    let good = sim.snapshot();
+    type Edit = fn(&mut Snapshot);
+    let edits: &[(&str, Edit)] = &[
+        ("short dense coefficients", |s| {
+            s.ahead.as_mut().unwrap().cont.pop();
+        }),
+        ("NaN coefficient", |s| s.ahead.as_mut().unwrap().cont[3] = f64::NAN),
+        ("step before the time", |s| {
+            let a = s.ahead.as_mut().unwrap();
+            a.t = s.t - 1e-3;
+            a.t_old = a.t - a.h_done;
+        }),
+        ("zero length", |s| s.ahead.as_mut().unwrap().h_done = 0.0),
+        ("length not the ends' difference", |s| s.ahead.as_mut().unwrap().h_done *= 2.0),
+        ("negative quadrature", |s| *s.ahead.as_mut().unwrap().y.last_mut().unwrap() = -1.0),
+    ];
+    for (name, edit) in edits {
+        let mut bad = good.clone();
+        edit(&mut bad);
+        let before = sim.snapshot();
+        assert!(sim.restore(&bad).is_err(), "{name}: accepted");
+        assert_eq!(sim.snapshot(), before, "{name}: a refused snapshot changes nothing");
+    }
+    sim.restore(&good).unwrap();
+}
+
+#[test]
+fn exact_linear_stepping_matches_the_adaptive_integrator_to_1e_10() {
+    let tight = Tolerances { rtol: 1e-13, atol: 1e-16 };
+    for n in [1, 3, 5] {
+        let p = params(0.1 * Params::default().width, n);
+        let msic = plan(&p, &crane::command::DesignSpec::default(), &[]).unwrap().command;
+        for (name, command) in [("MSIC", msic), ("TORB", torb(p.distance, p.v_max, p.a_max).unwrap())] {
+            let mut exact = simulation(&p, ModelKind::Linear, &command, Tolerances::default());
+            assert!(exact.step_linear_exactly(), "n = {n}, {name}: a piecewise-constant command");
+            let mut adaptive = simulation(&p, ModelKind::Linear, &command, tight);
+            let mut x0 = vec![0.0; 2 * n + 2];
+            x0[0] = 0.01;
+            x0[1] = 0.002;
+            exact.restore(&Snapshot { y: [x0.clone(), vec![0.0]].concat(), ..exact.snapshot() }).unwrap();
+            adaptive.restore(&Snapshot { y: [x0, vec![0.0]].concat(), ..adaptive.snapshot() }).unwrap();
+            let steps = ((command.duration() + 2.0) / H).round() as usize;
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            for k in 1..=steps {
+                let t = k as f64 * H;
+                exact.advance_dense(t).unwrap();
+                adaptive.advance_to(t).unwrap();
+                a.push(outputs(&exact));
+                b.push(outputs(&adaptive));
+            }
+            let scale = column_scales(&b);
+            for (k, (ra, rb)) in a.iter().zip(&b).enumerate() {
+                for (j, (x, y)) in ra.iter().zip(rb).enumerate() {
+                    let diff = (x - y).abs() / scale[j];
+                    assert!(
+                        diff <= 1e-10,
+                        "n = {n}, {name}: output {j} at t = {} s: exact {x}, adaptive {y} ({diff:e} of its range)",
+                        (k + 1) as f64 * H
+                    );
+                }
+            }
+            assert_eq!(exact.step_counts(), (0, 0), "n = {n}, {name}: no integrator step");
+        }
+    }
+}
+
+#[test]
+fn exact_stepping_is_refused_for_the_nonlinear_model_and_a_smooth_command() {
+    let p = params(0.1 * Params::default().width, 1);
+    let command = mirrored_msic(&p, 0.0).command;
+    assert!(!simulation(&p, ModelKind::Nonlinear, &command, Tolerances::default()).step_linear_exactly());
+    let spec =
+        crane::command::DesignSpec { command: crane::command::CommandKind::Sine, ..Default::default() };
+    let sine = plan(&p, &spec, &[]).unwrap().command;
+    assert!(!simulation(&p, ModelKind::Linear, &sine, Tolerances::default()).step_linear_exactly());
+}
