@@ -307,3 +307,45 @@ fn step_stage_distance_is_exact_for_constant_acceleration() {
     assert_close("x(T)", x, 0.6, 1e-12);
     assert_close("v(T)", v, 0.0, 1e-12);
 }
+
+/// The harmonic oscillator `ẍ = −x` from (1, 0): the exact solution is (cos t, −sin t).
+fn oscillator(_: f64, y: &[f64], dy: &mut [f64]) {
+    dy[0] = y[1];
+    dy[1] = -y[0];
+}
+
+#[test]
+fn dop853_is_eighth_order_on_the_harmonic_oscillator() {
+    use crane::sim::Dop853;
+    let error = |h: f64| {
+        let steps = (2.0 / h).round() as usize;
+        let mut m = Dop853::new(2, 2, Tolerances::default());
+        let mut y = [1.0, 0.0];
+        for k in 0..steps {
+            m.fixed_step(&mut oscillator, k as f64 * h, &mut y, h);
+        }
+        let t = steps as f64 * h;
+        (y[0] - t.cos()).hypot(y[1] + t.sin())
+    };
+    let (coarse, fine) = (error(0.4), error(0.2));
+    let order = (coarse / fine).log2();
+    assert!((7.6..=8.6).contains(&order), "observed order {order} (errors {coarse:e}, {fine:e})");
+}
+
+#[test]
+fn dop853_meets_its_tolerance_and_lands_on_its_stop() {
+    use crane::sim::Dop853;
+    let tol = Tolerances { rtol: 1e-10, atol: 1e-13 };
+    let mut m = Dop853::new(2, 2, tol);
+    let mut y = [1.0, 0.0];
+    let mut t = 0.0;
+    for stop in [0.7, 3.0, 10.0] {
+        while t < stop {
+            t = m.step(&mut oscillator, t, &mut y, stop).unwrap();
+        }
+        assert_eq!(t, stop);
+        let err = (y[0] - t.cos()).hypot(y[1] + t.sin());
+        assert!(err < 1e-8, "t = {t}: error {err:e} at rtol 1e-10");
+    }
+    assert!(m.accepted < 200, "{} steps for 1.6 periods at rtol 1e-10", m.accepted);
+}

@@ -2,6 +2,7 @@
 //! plant driven by a command, and the metrics of SPEC §6 (exact ZOH stepping of
 //! the linear model is re-exported from `command` and `model`).
 
+pub mod dop853;
 pub mod dopri;
 pub mod exact;
 pub mod legs;
@@ -11,6 +12,7 @@ pub mod simulation;
 
 pub use crate::command::linear_state_at;
 pub use crate::model::Zoh;
+pub use dop853::Dop853;
 pub use dopri::{Dopri5, SimError, Tolerances};
 pub use exact::ExactLinear;
 pub use legs::{RunError, leg_residuals, residuals_against_torb, schedule_simulation, torb_legs};
