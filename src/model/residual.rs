@@ -8,7 +8,10 @@
 pub fn residual_amplitude(x: &[f64], omega_n: &[f64], h: f64) -> f64 {
     let n = (x.len() - 2) / 2;
     let w = |k: usize| omega_n[k.min(omega_n.len() - 1)];
-    let swing = x[0].hypot(x[n + 1] / w(0));
-    let slosh: f64 = (0..n).map(|i| x[1 + i].hypot(x[n + 2 + i] / w(i + 1))).sum();
+    // sqrt of the sum of squares, not hypot: the values are far from overflow, and hypot is
+    // several times slower (an FMU reads this at every communication point)
+    let amp = |a: f64, b: f64| (a * a + b * b).sqrt();
+    let swing = amp(x[0], x[n + 1] / w(0));
+    let slosh: f64 = (0..n).map(|i| amp(x[1 + i], x[n + 2 + i] / w(i + 1))).sum();
     swing + slosh / h
 }

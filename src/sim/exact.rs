@@ -45,7 +45,7 @@ fn phi1_with(z: C64, tau: f64, exp: impl FnOnce() -> C64) -> C64 {
 /// The real maps of one step length.
 #[derive(Clone, Debug)]
 struct Maps {
-    tau_bits: u64,
+    tau: f64,
     /// `e^{Fτ}`, row-major.
     phi: Vec<f64>,
     /// `r = ∫₀^τ e^{Fᵀs} c ds`.
@@ -68,7 +68,7 @@ pub struct ExactLinear {
     delta_p: f64,
     slots: Vec<Maps>,
     /// Lengths stepped once without maps (a second time builds them), round robin.
-    seen: [u64; CACHED_LENGTHS],
+    seen: [f64; CACHED_LENGTHS],
     next_seen: usize,
     next_slot: usize,
     /// Scratch: `v`, the modal coordinates, `e^{μτ}`, `∫e^{μs}`, `γ ⊙ w`, a complex row.
@@ -99,12 +99,8 @@ impl ExactLinear {
         let gamma: Vec<C64> = (0..dim).map(|k| (1..=n).map(|i| v[(i, k)]).sum()).collect();
         let delta_p = (0..dim).filter(|&i| is_wave(i)).map(|i| x_p[i]).sum();
         let row_major = |m: &nalgebra::DMatrix<C64>| (0..dim * dim).map(|k| m[(k / dim, k % dim)]).collect();
-        let empty = Maps {
-            tau_bits: f64::NAN.to_bits(),
-            phi: vec![0.0; dim * dim],
-            r: vec![0.0; dim],
-            w: vec![0.0; dim * dim],
-        };
+        let empty =
+            Maps { tau: f64::NAN, phi: vec![0.0; dim * dim], r: vec![0.0; dim], w: vec![0.0; dim * dim] };
         Some(ExactLinear {
             dim,
             mu,
@@ -114,7 +110,7 @@ impl ExactLinear {
             x_p: x_p.as_slice().to_vec(),
             delta_p,
             slots: vec![empty; CACHED_LENGTHS],
-            seen: [f64::NAN.to_bits(); CACHED_LENGTHS],
+            seen: [f64::NAN; CACHED_LENGTHS],
             next_seen: 0,
             next_slot: 0,
             dv: vec![0.0; dim],
@@ -129,26 +125,32 @@ impl ExactLinear {
 
     /// Steps the plant state `x` (2n + 2 values) over `tau` ≥ 0 under the constant
     /// acceleration `u`, adding `weight · ∫δ² ds` over the step to `quadrature`.
-    pub fn step(&mut self, x: &mut [f64], quadrature: &mut f64, u: f64, tau: f64, weight: f64) {
+    ///
+    /// Lengths within `slack` [s] of a cached one use its maps: the difference of two
+    /// communication points `t_k + h − t_k` varies in its last bits with `t_k`, and a length
+    /// off by the rounding of the time itself changes nothing the time's rounding does not.
+    pub fn step(&mut self, x: &mut [f64], quadrature: &mut f64, u: f64, tau: f64, weight: f64, slack: f64) {
         let dim = self.dim;
         for i in 0..dim {
             self.dv[i] = x[i] - u * self.x_p[i];
         }
-        let bits = tau.to_bits();
-        let slot = match self.slots.iter().position(|m| m.tau_bits == bits) {
+        let near = |c: f64| (c - tau).abs() <= slack;
+        let slot = match self.slots.iter().position(|m| near(m.tau)) {
             Some(k) => Some(k),
-            None if self.seen.contains(&bits) => {
+            None if self.seen.iter().any(|&c| near(c)) => {
                 let k = self.next_slot;
                 self.next_slot = (k + 1) % CACHED_LENGTHS;
                 self.build(k, tau);
                 Some(k)
             }
             None => {
-                self.seen[self.next_seen] = bits;
+                self.seen[self.next_seen] = tau;
                 self.next_seen = (self.next_seen + 1) % CACHED_LENGTHS;
                 None
             }
         };
+        // a cached length stands for this one
+        let tau = slot.map_or(tau, |k| self.slots[k].tau);
         let up = u * self.delta_p;
         let added = match slot {
             Some(k) => {
@@ -212,7 +214,7 @@ impl ExactLinear {
             self.e1[k] = self.gamma[k] * phi1(self.mu[k], tau);
         }
         let m = &mut self.slots[slot];
-        m.tau_bits = tau.to_bits();
+        m.tau = tau;
         for i in 0..dim {
             for j in 0..dim {
                 let s: C64 =

@@ -125,6 +125,8 @@ pub struct Simulation {
     /// ahead, when they come from the dense output of its last step).
     at: f64,
     y_at: Vec<f64>,
+    /// The jib's `(ü, u̇, u)` at `at` (an FMU reads three outputs of it per step).
+    jib_at: (f64, f64, f64),
     dopri: Dopri5,
     /// The piece the stored FSAL derivative belongs to (its end time).
     piece_end: f64,
@@ -174,6 +176,7 @@ impl Simulation {
         assert_eq!(x0.len(), dim, "the initial state has 2n + 2 values");
         let mut y = vec![0.0; dim + 1];
         y[..dim].copy_from_slice(x0);
+        let jib_at = drive.kinematics(0.0);
         Ok(Simulation {
             dopri: Dopri5::new(dim + 1, dim, tol),
             plants: vec![(f64::NEG_INFINITY, plant)],
@@ -183,6 +186,7 @@ impl Simulation {
             y,
             t: 0.0,
             at: 0.0,
+            jib_at,
             piece_end: f64::NAN,
             exact: None,
         })
@@ -298,7 +302,13 @@ impl Simulation {
 
     /// Jib acceleration, velocity and position `(ü, u̇, u)` now.
     pub fn jib(&self) -> (f64, f64, f64) {
-        self.drive.kinematics(self.at)
+        self.jib_at
+    }
+
+    /// Sets the reported time and the jib's motion there.
+    fn report_at(&mut self, t: f64) {
+        self.at = t;
+        self.jib_at = self.drive.kinematics(t);
     }
 
     /// Changes a held input from now on (no effect on a command drive).
@@ -314,6 +324,7 @@ impl Simulation {
                 self.dopri.restart();
             }
         }
+        self.jib_at = self.drive.kinematics(self.at);
     }
 
     /// Integrates to `t_target` or to the next switch time, whichever comes first, in at
@@ -349,7 +360,7 @@ impl Simulation {
 
     /// The reported time and state are where the integrator stands.
     fn report_here(&mut self) {
-        self.at = self.t;
+        self.report_at(self.t);
         self.y_at.copy_from_slice(&self.y);
     }
 
@@ -373,7 +384,7 @@ impl Simulation {
                 return Err(e);
             }
         }
-        self.at = t_target;
+        self.report_at(t_target);
         if self.t == t_target {
             self.y_at.copy_from_slice(&self.y);
         } else {
@@ -432,7 +443,9 @@ impl Simulation {
         if let Some(exact) = exact.as_deref_mut() {
             if *t < stop {
                 let (x, quadrature) = y.split_at_mut(dim);
-                exact.step(x, &mut quadrature[0], shape.accel(*t), stop - *t, weight);
+                // the rounding of the time: 4 ulps of the step's end
+                let slack = 4.0 * f64::EPSILON * stop.abs().max(1.0);
+                exact.step(x, &mut quadrature[0], shape.accel(*t), stop - *t, weight, slack);
                 *t = stop;
             }
             return Ok(if stop < t_target { Stop::Switch(stop) } else { Stop::Reached });
@@ -634,7 +647,6 @@ impl Simulation {
                 );
             }
         }
-        self.at = s.t;
         self.y_at.copy_from_slice(&s.y);
         match &s.ahead {
             Some(a) => {
@@ -654,6 +666,7 @@ impl Simulation {
         if let (Drive::Hold { accel, since, x, v }, Some([a, s0, x0, v0])) = (&mut self.drive, s.hold) {
             (*accel, *since, *x, *v) = (a, s0, x0, v0);
         }
+        self.report_at(s.t);
         Ok(())
     }
 }
