@@ -222,12 +222,30 @@ impl Impulses {
             self.times.iter().flat_map(|&tk| edges.iter().map(move |&e| e + tk)).collect();
         times.sort_by(f64::total_cmp);
         times.dedup_by(|b, a| *b - *a <= MERGE);
-        let pieces = times.windows(2).map(|w| {
-            let mid = 0.5 * (w[0] + w[1]);
-            let a: f64 =
-                self.times.iter().zip(&self.amplitudes).map(|(&tk, &ak)| ak * command.accel(mid - tk)).sum();
-            (w[1] - w[0], Shape::Const(a))
-        });
+        // The pieces' midpoints increase, so the segment each delayed copy is in only moves
+        // forward: one cursor per impulse instead of a search per (piece, impulse). The sum is
+        // the same terms in the same order as Σ_k A_k ü(mid − t_k).
+        let segments = command.segments();
+        let mut cursor = vec![0usize; self.times.len()];
+        let pieces: Vec<(f64, Shape)> = times
+            .windows(2)
+            .map(|w| {
+                let mid = 0.5 * (w[0] + w[1]);
+                let mut a = 0.0;
+                for ((&tk, &ak), c) in self.times.iter().zip(&self.amplitudes).zip(cursor.iter_mut()) {
+                    let t = mid - tk;
+                    while *c < segments.len() && segments[*c].end <= t {
+                        *c += 1;
+                    }
+                    let accel = match segments.get(*c) {
+                        Some(seg) if t >= 0.0 => seg.shape.accel(t),
+                        _ => 0.0,
+                    };
+                    a += ak * accel;
+                }
+                (w[1] - w[0], Shape::Const(a))
+            })
+            .collect();
         Ok(Command::from_pieces(pieces, command.accel_end() + self.duration()))
     }
 }

@@ -677,5 +677,10 @@ impl Simulation {
 fn dense_state(dopri: &Dopri5, n: usize, weight: f64, t: f64, out: &mut [f64]) {
     dopri.dense(t, out);
     let quadrature = 2 * n + 2;
-    out[quadrature] = dopri.step_start(quadrature) + weight * dopri.dense_square_integral(t, 1..n + 1);
+    if weight != 0.0 {
+        out[quadrature] = dopri.step_start(quadrature) + dopri.dense_square_integral(t, 1..n + 1);
+    } else {
+        // outside the Ψ window the quadrature is constant over the step
+        out[quadrature] = dopri.step_start(quadrature);
+    }
 }
