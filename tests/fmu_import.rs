@@ -116,7 +116,8 @@ fn table_2_row_through_the_packaged_fmu_matches_the_library() {
     for k in 0..n {
         let t = k as f64 * step;
         u.inst.do_step(t, step, true).expect("do_step");
-        sim.advance_to(t + step).expect("library step");
+        // a designed command: fmi2DoStep reads the state from the dense output
+        sim.advance_dense(t + step).expect("library step");
     }
     let fmu = u.reals(&SIGNALS);
     let (acc, vel, pos) = sim.jib();

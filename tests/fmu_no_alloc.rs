@@ -1,6 +1,7 @@
 //! fmi2DoStep and fmi2GetReal allocate nothing: a counting global allocator watches a whole
 //! 6 s maneuver at a 1 ms step through the C functions, for a designed command (MSIC,
-//! 5 modes, crossing every switch time) and for the external input (changed every step).
+//! 5 modes, crossing every switch time) on the nonlinear and on the linear model, and for
+//! the external input (changed every step).
 //!
 //! The counter is per thread: only what the calling (stepping) thread allocates counts. The
 //! test harness's own threads (its main thread collecting results, a pool started earlier)
@@ -53,8 +54,8 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-fn instance(command: i32) -> fmi2Component {
-    common::fmu::initialized(c"alloc", &[("n_modes", 5), ("command", command)], Some(6.0))
+fn instance(command: i32, model: i32) -> fmi2Component {
+    common::fmu::initialized(c"alloc", &[("n_modes", 5), ("command", command), ("model", model)], Some(6.0))
 }
 
 #[test]
@@ -67,8 +68,10 @@ fn do_step_and_get_real_allocate_nothing() {
     let probe = allocations();
     std::hint::black_box(Vec::<u8>::with_capacity(8));
     assert!(allocations() > probe, "the counter counts this thread's allocations");
-    for command in [2, 3] {
-        let c = instance(command);
+    // MSIC on the nonlinear model (dense output), the external input, MSIC on the linear
+    // model (exact steps)
+    for (command, model) in [(2, 1), (3, 1), (2, 2)] {
+        let c = instance(command, model);
         let before = allocations();
         for k in 0..6000 {
             if command == 3 {
@@ -86,7 +89,12 @@ fn do_step_and_get_real_allocate_nothing() {
             assert_eq!(s, fmi2OK);
         }
         let after = allocations();
-        assert_eq!(after - before, 0, "command {command}: {} allocations in 6000 steps", after - before);
+        assert_eq!(
+            after - before,
+            0,
+            "command {command}, model {model}: {} allocations in 6000 steps",
+            after - before
+        );
         fmi2FreeInstance(c);
     }
 }

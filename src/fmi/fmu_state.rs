@@ -2,7 +2,8 @@
 //!
 //! A state is everything that decides the future of an instance: its mode,
 //! the parameters and input as set, the experiment, the time, and the
-//! integrator's [`Snapshot`] (plant state, Ψ quadrature, proposed step).
+//! integrator's [`Snapshot`] (plant state, Ψ quadrature, proposed step, and the
+//! integrator's last step when it stands ahead of the communication point).
 //! The designed command is not stored: it is a deterministic function of the
 //! parameters, so restoring into an instance whose run was built from other
 //! parameters designs it again, bit for bit the same. A maneuver script is
@@ -23,8 +24,9 @@ use crate::sim::Snapshot;
 use serde::{Deserialize, Serialize};
 
 /// Largest serialized state accepted \[bytes\]. The largest state this unit writes is a
-/// 30-mode run (63 integrator values) with a `maneuver` of [`MAX_STRING_BYTES`]: about
-/// 5 KiB. The bound leaves room for growth and keeps a hostile length small.
+/// 30-mode run (63 values reported, and with the integrator ahead of them its own 63 and
+/// 5 × 63 dense-output coefficients) with a `maneuver` of [`MAX_STRING_BYTES`]: about
+/// 8 KiB. The bound leaves room for growth and keeps a hostile length small.
 pub const MAX_STATE_BYTES: usize = 64 * 1024;
 
 /// Longest simulated time since the start time a run may reach \[s\] (about 32 years).
