@@ -5,6 +5,12 @@
 //! nothing after `new`. It has no dense output: it is here to be measured against
 //! Dormand–Prince 5(4) (see `benches/core.rs`, group `integrators`).
 
+// The coefficients are written as Hairer published them (30 digits), so that they can be
+// checked against the source digit by digit; the compiler rounds them to the nearest f64.
+#![allow(clippy::excessive_precision)]
+// Index loops: each runs over several parallel arrays (stages, scales, maps) at once.
+#![allow(clippy::needless_range_loop)]
+
 use super::dopri::{SimError, Tolerances};
 
 const STAGES: usize = 12;

@@ -12,6 +12,9 @@
 //! time) is stepped through the modal coordinates, O(dim²). Nothing is allocated after
 //! [`ExactLinear::new`].
 
+// Index loops: each runs over several parallel arrays (stages, scales, maps) at once.
+#![allow(clippy::needless_range_loop)]
+
 use crate::model::{Modal, Plant};
 use nalgebra::Complex;
 
