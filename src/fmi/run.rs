@@ -58,7 +58,8 @@ impl Run {
                     "empty when command = external (a script's legs and an external input cannot both drive the jib)",
                 ));
             }
-            let sim = rig.hold(inputs.u_acc_ext, &r.x0)?;
+            let mut sim = rig.hold(inputs.u_acc_ext, &r.x0)?;
+            sim.step_linear_exactly();
             return Ok(Run {
                 settings: settings.clone(),
                 plan: None,
@@ -68,7 +69,7 @@ impl Run {
                 later_omega_n: Vec::new(),
             });
         }
-        let Maneuver { schedule, sim } = if settings.maneuver().is_empty() {
+        let Maneuver { schedule, mut sim } = if settings.maneuver().is_empty() {
             rig.single_move(&r.spec, &r.x0)?
         } else {
             let path = script_path(settings.maneuver(), resources);
@@ -92,6 +93,7 @@ impl Run {
             _ => 0.0,
         };
         plan.command = schedule.command;
+        sim.step_linear_exactly();
         Ok(Run { settings: settings.clone(), plan: Some(plan), robust_worst, sim, omega_n, later_omega_n })
     }
 
@@ -101,12 +103,17 @@ impl Run {
     }
 
     /// Integrates to simulation time `t` (seconds since the start time), with the
-    /// held input `u_acc_ext` for an external command. Allocates nothing.
+    /// held input `u_acc_ext` for an external command (landing on `t`: the input may change
+    /// there); a designed command takes the integrator's natural steps and reads the state
+    /// at `t` from the dense output. Allocates nothing.
     pub fn advance_to(&mut self, t: f64, inputs: &Inputs) -> Result<(), FmuError> {
+        let t = t.max(self.sim.time());
         if self.external() {
             self.sim.set_hold(inputs.u_acc_ext);
+            self.sim.advance_to(t)?;
+        } else {
+            self.sim.advance_dense(t)?;
         }
-        self.sim.advance_to(t.max(self.sim.time()))?;
         Ok(())
     }
 

@@ -3,7 +3,9 @@
 //! designed legs, simulation) and the metrics of SPEC §6 (exact ZOH stepping of
 //! the linear model is re-exported from `command` and `model`).
 
+pub mod dop853;
 pub mod dopri;
+pub mod exact;
 pub mod legs;
 pub mod metrics;
 pub mod response;
@@ -12,9 +14,11 @@ pub mod simulation;
 
 pub use crate::command::linear_state_at;
 pub use crate::model::Zoh;
+pub use dop853::Dop853;
 pub use dopri::{Dopri5, SimError, Tolerances};
+pub use exact::ExactLinear;
 pub use legs::torb_legs;
 pub use metrics::{percent_of, residual_amplitude};
 pub use response::Response;
 pub use runner::{LegOutcome, Maneuver, Rig, RunError, Sampled, Sampling};
-pub use simulation::{Drive, MAX_RESPONSE_VALUES, MAX_STEPS_PER_CALL, Simulation, Snapshot, Stop};
+pub use simulation::{Ahead, Drive, MAX_RESPONSE_VALUES, MAX_STEPS_PER_CALL, Simulation, Snapshot, Stop};
