@@ -197,8 +197,7 @@ impl Instance {
     }
 
     fn variable(vr: u32, requested: &'static str) -> Result<&'static Variable, FmuError> {
-        let v = by_reference(vr)
-            .ok_or_else(|| FmuError::UnknownReference { vr, last: LAST_REFERENCE as usize })?;
+        let v = by_reference(vr).ok_or(FmuError::UnknownReference { vr, last: LAST_REFERENCE as usize })?;
         let ok = matches!(
             (v.ty(), requested),
             (Type::Real(_), "Real")
