@@ -4,10 +4,14 @@
 //! of the outputs an importer records. The maneuver (6 s: command and coast) is replayed from
 //! an fmi2FMUstate saved at t = 0 each time it ends, so the mix of steps is that of a run.
 //!
+//! A second group runs one whole maneuver per iteration: the n = 5 MSIC command with
+//! Δτ = 0.10 s over T + 5 s = 8.3 s, 8300 fmi2DoStep + fmi2GetReal at 1 ms from a state saved
+//! at t = 0, for `model = nonlinear` and `model = linear`.
+//!
 //! `cargo bench --bench fmu_step`; per-step medians are in the report as `time`.
 
-#[path = "../tests/common/fmu.rs"]
-mod fmu;
+#[path = "../tests/common/logged.rs"]
+mod logged;
 
 use crane::fmi::abi::*;
 use crane::fmi::c_types::*;
@@ -19,7 +23,8 @@ const H: f64 = 1e-3;
 const STEPS_PER_RUN: usize = 6000;
 
 struct Unit {
-    c: fmi2Component,
+    /// The instance, freed when the unit is dropped (after its saved state).
+    f: logged::Logged,
     start: fmi2FMUstate,
     k: usize,
     outputs: Vec<fmi2ValueReference>,
@@ -28,25 +33,26 @@ struct Unit {
 
 impl Unit {
     fn new(n_modes: i32) -> Unit {
-        let c = fmu::initialized(c"bench", &[("n_modes", n_modes)], None);
+        let f = logged::Logged::initialized(&[("n_modes", n_modes)], 0.0, None);
+        let c = f.c;
         let vr = |n: &str| reference_of(n).unwrap();
         let mut start = std::ptr::null_mut();
         assert_eq!(unsafe { fmi2GetFMUstate(c, &mut start) }, fmi2OK);
         let outputs: Vec<u32> =
             ["x", "v", "u_acc", "theta", "theta_dot", "delta", "F_wall", "vib_amp", "psi"].map(vr).to_vec();
         let values = vec![0.0; outputs.len()];
-        Unit { c, start, k: 0, outputs, values }
+        Unit { f, start, k: 0, outputs, values }
     }
 
     fn step(&mut self) {
         if self.k == STEPS_PER_RUN {
-            assert_eq!(fmi2SetFMUstate(self.c, self.start), fmi2OK);
+            assert_eq!(fmi2SetFMUstate(self.f.c, self.start), fmi2OK);
             self.k = 0;
         }
         let t = self.k as f64 * H;
-        assert_eq!(fmi2DoStep(self.c, black_box(t), H, fmi2True), fmi2OK);
+        assert_eq!(fmi2DoStep(self.f.c, black_box(t), H, fmi2True), fmi2OK);
         let s = unsafe {
-            fmi2GetReal(self.c, self.outputs.as_ptr(), self.outputs.len(), self.values.as_mut_ptr())
+            fmi2GetReal(self.f.c, self.outputs.as_ptr(), self.outputs.len(), self.values.as_mut_ptr())
         };
         assert_eq!(s, fmi2OK);
         black_box(&self.values);
@@ -56,8 +62,7 @@ impl Unit {
 
 impl Drop for Unit {
     fn drop(&mut self) {
-        unsafe { fmi2FreeFMUstate(self.c, &mut self.start) };
-        fmi2FreeInstance(self.c);
+        unsafe { fmi2FreeFMUstate(self.f.c, &mut self.start) };
     }
 }
 
@@ -70,5 +75,50 @@ fn do_step(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, do_step);
+/// One instance of `n_modes = 5`, `dtau = 0.10` s and the given `model` (1 nonlinear, 2
+/// linear), initialized, with its state at t = 0 saved; the maneuver's `T` [s].
+fn maneuver_unit(model: i32) -> (logged::Logged, fmi2FMUstate, f64) {
+    let f = logged::Logged::new();
+    assert_eq!(f.set_integer("n_modes", 5), fmi2OK);
+    assert_eq!(f.set_integer("model", model), fmi2OK);
+    assert_eq!(f.set_real("dtau", 0.10), fmi2OK);
+    assert_eq!(f.initialize(), fmi2OK, "{}", f.last_error());
+    let c = f.c;
+    let mut start = std::ptr::null_mut();
+    assert_eq!(unsafe { fmi2GetFMUstate(c, &mut start) }, fmi2OK);
+    let t_vr = reference_of("T").unwrap();
+    let mut duration = 0.0;
+    assert_eq!(unsafe { fmi2GetReal(c, &t_vr, 1, &mut duration) }, fmi2OK);
+    (f, start, duration)
+}
+
+fn maneuver(c: &mut Criterion) {
+    let mut g = c.benchmark_group("maneuver_n5_dtau0.10_8.3s_1ms");
+    g.sample_size(30);
+    for (name, model) in [("nonlinear", 1), ("linear", 2)] {
+        let (f, start, duration) = maneuver_unit(model);
+        let unit = f.c;
+        let steps = ((duration + 5.0) / H).round() as usize;
+        assert_eq!(steps, 8300, "T = {duration} s");
+        let vr = |n: &str| reference_of(n).unwrap();
+        let outputs: Vec<u32> =
+            ["x", "v", "u_acc", "theta", "theta_dot", "delta", "F_wall", "vib_amp", "psi"].map(vr).to_vec();
+        let mut values = vec![0.0; outputs.len()];
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                assert_eq!(fmi2SetFMUstate(unit, start), fmi2OK);
+                for k in 0..steps {
+                    assert_eq!(fmi2DoStep(unit, k as f64 * H, H, fmi2True), fmi2OK);
+                    let s =
+                        unsafe { fmi2GetReal(unit, outputs.as_ptr(), outputs.len(), values.as_mut_ptr()) };
+                    assert_eq!(s, fmi2OK);
+                }
+                black_box(values[0])
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, do_step, maneuver);
 criterion_main!(benches);
