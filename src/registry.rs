@@ -447,6 +447,11 @@ impl Setting {
                 of.by_value(v).map_or(v.to_string(), |i| i.name.to_string())
             }
             (_, Value::String(s)) => s,
+            // the shortest text that reads back to the same number: 1e-9, not 0.000000001
+            (_, Value::Real(x)) => {
+                let t = format!("{x:?}");
+                t.strip_suffix(".0").map(str::to_string).unwrap_or(t)
+            }
             (_, v) => v.to_string(),
         }
     }
