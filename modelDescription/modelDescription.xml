@@ -4,13 +4,22 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="crane"
-  guid="{cbe6093d-5ab5-4bc4-f336-0eb8609e2b06}"
+  guid="{57dad1ae-5f0e-9f80-ecc6-7c988cf954ef}"
   description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
   version="0.1.0"
   license="MIT OR Apache-2.0"
   generationTool="crane 0.1.0"
   variableNamingConvention="structured"
   numberOfEventIndicators="0">
+  <ModelExchange
+    modelIdentifier="crane"
+    needsExecutionTool="false"
+    completedIntegratorStepNotNeeded="true"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"
+    providesDirectionalDerivative="false"/>
   <CoSimulation
     modelIdentifier="crane"
     needsExecutionTool="false"
@@ -56,6 +65,15 @@
     </Unit>
     <Unit name="rad/s">
       <BaseUnit s="-1" rad="1"/>
+    </Unit>
+    <Unit name="rad/s2">
+      <BaseUnit s="-2" rad="1"/>
+    </Unit>
+    <Unit name="m2">
+      <BaseUnit m="2"/>
+    </Unit>
+    <Unit name="m2.s">
+      <BaseUnit m="2" s="1"/>
     </Unit>
     <Unit name="N">
       <BaseUnit kg="1" m="1" s="-2"/>
@@ -923,79 +941,410 @@
     <ScalarVariable name="omega_n[31]" valueReference="204" description="Coupled natural frequency 31 (sloshing mode 30) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
+    <!-- index 206 -->
+    <ScalarVariable name="der(theta)" valueReference="205" description="Derivative of theta, the swing rate (Model Exchange)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s" derivative="41"/>
+    </ScalarVariable>
+    <!-- index 207 -->
+    <ScalarVariable name="der(q[1])" valueReference="206" description="Derivative of sloshing mode 1&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="47"/>
+    </ScalarVariable>
+    <!-- index 208 -->
+    <ScalarVariable name="der(q[2])" valueReference="207" description="Derivative of sloshing mode 2&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="48"/>
+    </ScalarVariable>
+    <!-- index 209 -->
+    <ScalarVariable name="der(q[3])" valueReference="208" description="Derivative of sloshing mode 3&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="49"/>
+    </ScalarVariable>
+    <!-- index 210 -->
+    <ScalarVariable name="der(q[4])" valueReference="209" description="Derivative of sloshing mode 4&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="50"/>
+    </ScalarVariable>
+    <!-- index 211 -->
+    <ScalarVariable name="der(q[5])" valueReference="210" description="Derivative of sloshing mode 5&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="51"/>
+    </ScalarVariable>
+    <!-- index 212 -->
+    <ScalarVariable name="der(q[6])" valueReference="211" description="Derivative of sloshing mode 6&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="52"/>
+    </ScalarVariable>
+    <!-- index 213 -->
+    <ScalarVariable name="der(q[7])" valueReference="212" description="Derivative of sloshing mode 7&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="53"/>
+    </ScalarVariable>
+    <!-- index 214 -->
+    <ScalarVariable name="der(q[8])" valueReference="213" description="Derivative of sloshing mode 8&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="54"/>
+    </ScalarVariable>
+    <!-- index 215 -->
+    <ScalarVariable name="der(q[9])" valueReference="214" description="Derivative of sloshing mode 9&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="55"/>
+    </ScalarVariable>
+    <!-- index 216 -->
+    <ScalarVariable name="der(q[10])" valueReference="215" description="Derivative of sloshing mode 10&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="56"/>
+    </ScalarVariable>
+    <!-- index 217 -->
+    <ScalarVariable name="der(q[11])" valueReference="216" description="Derivative of sloshing mode 11&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="57"/>
+    </ScalarVariable>
+    <!-- index 218 -->
+    <ScalarVariable name="der(q[12])" valueReference="217" description="Derivative of sloshing mode 12&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="58"/>
+    </ScalarVariable>
+    <!-- index 219 -->
+    <ScalarVariable name="der(q[13])" valueReference="218" description="Derivative of sloshing mode 13&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="59"/>
+    </ScalarVariable>
+    <!-- index 220 -->
+    <ScalarVariable name="der(q[14])" valueReference="219" description="Derivative of sloshing mode 14&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="60"/>
+    </ScalarVariable>
+    <!-- index 221 -->
+    <ScalarVariable name="der(q[15])" valueReference="220" description="Derivative of sloshing mode 15&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="61"/>
+    </ScalarVariable>
+    <!-- index 222 -->
+    <ScalarVariable name="der(q[16])" valueReference="221" description="Derivative of sloshing mode 16&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="62"/>
+    </ScalarVariable>
+    <!-- index 223 -->
+    <ScalarVariable name="der(q[17])" valueReference="222" description="Derivative of sloshing mode 17&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="63"/>
+    </ScalarVariable>
+    <!-- index 224 -->
+    <ScalarVariable name="der(q[18])" valueReference="223" description="Derivative of sloshing mode 18&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="64"/>
+    </ScalarVariable>
+    <!-- index 225 -->
+    <ScalarVariable name="der(q[19])" valueReference="224" description="Derivative of sloshing mode 19&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="65"/>
+    </ScalarVariable>
+    <!-- index 226 -->
+    <ScalarVariable name="der(q[20])" valueReference="225" description="Derivative of sloshing mode 20&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="66"/>
+    </ScalarVariable>
+    <!-- index 227 -->
+    <ScalarVariable name="der(q[21])" valueReference="226" description="Derivative of sloshing mode 21&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="67"/>
+    </ScalarVariable>
+    <!-- index 228 -->
+    <ScalarVariable name="der(q[22])" valueReference="227" description="Derivative of sloshing mode 22&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="68"/>
+    </ScalarVariable>
+    <!-- index 229 -->
+    <ScalarVariable name="der(q[23])" valueReference="228" description="Derivative of sloshing mode 23&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="69"/>
+    </ScalarVariable>
+    <!-- index 230 -->
+    <ScalarVariable name="der(q[24])" valueReference="229" description="Derivative of sloshing mode 24&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="70"/>
+    </ScalarVariable>
+    <!-- index 231 -->
+    <ScalarVariable name="der(q[25])" valueReference="230" description="Derivative of sloshing mode 25&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="71"/>
+    </ScalarVariable>
+    <!-- index 232 -->
+    <ScalarVariable name="der(q[26])" valueReference="231" description="Derivative of sloshing mode 26&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="72"/>
+    </ScalarVariable>
+    <!-- index 233 -->
+    <ScalarVariable name="der(q[27])" valueReference="232" description="Derivative of sloshing mode 27&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="73"/>
+    </ScalarVariable>
+    <!-- index 234 -->
+    <ScalarVariable name="der(q[28])" valueReference="233" description="Derivative of sloshing mode 28&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="74"/>
+    </ScalarVariable>
+    <!-- index 235 -->
+    <ScalarVariable name="der(q[29])" valueReference="234" description="Derivative of sloshing mode 29&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="75"/>
+    </ScalarVariable>
+    <!-- index 236 -->
+    <ScalarVariable name="der(q[30])" valueReference="235" description="Derivative of sloshing mode 30&apos;s displacement (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="76"/>
+    </ScalarVariable>
+    <!-- index 237 -->
+    <ScalarVariable name="der(theta_dot)" valueReference="236" description="Swing acceleration of the container, eq. (3a) (Model Exchange)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s2" derivative="42"/>
+    </ScalarVariable>
+    <!-- index 238 -->
+    <ScalarVariable name="der(q_dot[1])" valueReference="237" description="Acceleration of sloshing mode 1, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="77"/>
+    </ScalarVariable>
+    <!-- index 239 -->
+    <ScalarVariable name="der(q_dot[2])" valueReference="238" description="Acceleration of sloshing mode 2, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="78"/>
+    </ScalarVariable>
+    <!-- index 240 -->
+    <ScalarVariable name="der(q_dot[3])" valueReference="239" description="Acceleration of sloshing mode 3, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="79"/>
+    </ScalarVariable>
+    <!-- index 241 -->
+    <ScalarVariable name="der(q_dot[4])" valueReference="240" description="Acceleration of sloshing mode 4, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="80"/>
+    </ScalarVariable>
+    <!-- index 242 -->
+    <ScalarVariable name="der(q_dot[5])" valueReference="241" description="Acceleration of sloshing mode 5, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="81"/>
+    </ScalarVariable>
+    <!-- index 243 -->
+    <ScalarVariable name="der(q_dot[6])" valueReference="242" description="Acceleration of sloshing mode 6, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="82"/>
+    </ScalarVariable>
+    <!-- index 244 -->
+    <ScalarVariable name="der(q_dot[7])" valueReference="243" description="Acceleration of sloshing mode 7, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="83"/>
+    </ScalarVariable>
+    <!-- index 245 -->
+    <ScalarVariable name="der(q_dot[8])" valueReference="244" description="Acceleration of sloshing mode 8, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="84"/>
+    </ScalarVariable>
+    <!-- index 246 -->
+    <ScalarVariable name="der(q_dot[9])" valueReference="245" description="Acceleration of sloshing mode 9, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="85"/>
+    </ScalarVariable>
+    <!-- index 247 -->
+    <ScalarVariable name="der(q_dot[10])" valueReference="246" description="Acceleration of sloshing mode 10, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="86"/>
+    </ScalarVariable>
+    <!-- index 248 -->
+    <ScalarVariable name="der(q_dot[11])" valueReference="247" description="Acceleration of sloshing mode 11, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="87"/>
+    </ScalarVariable>
+    <!-- index 249 -->
+    <ScalarVariable name="der(q_dot[12])" valueReference="248" description="Acceleration of sloshing mode 12, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="88"/>
+    </ScalarVariable>
+    <!-- index 250 -->
+    <ScalarVariable name="der(q_dot[13])" valueReference="249" description="Acceleration of sloshing mode 13, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="89"/>
+    </ScalarVariable>
+    <!-- index 251 -->
+    <ScalarVariable name="der(q_dot[14])" valueReference="250" description="Acceleration of sloshing mode 14, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="90"/>
+    </ScalarVariable>
+    <!-- index 252 -->
+    <ScalarVariable name="der(q_dot[15])" valueReference="251" description="Acceleration of sloshing mode 15, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="91"/>
+    </ScalarVariable>
+    <!-- index 253 -->
+    <ScalarVariable name="der(q_dot[16])" valueReference="252" description="Acceleration of sloshing mode 16, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="92"/>
+    </ScalarVariable>
+    <!-- index 254 -->
+    <ScalarVariable name="der(q_dot[17])" valueReference="253" description="Acceleration of sloshing mode 17, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="93"/>
+    </ScalarVariable>
+    <!-- index 255 -->
+    <ScalarVariable name="der(q_dot[18])" valueReference="254" description="Acceleration of sloshing mode 18, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="94"/>
+    </ScalarVariable>
+    <!-- index 256 -->
+    <ScalarVariable name="der(q_dot[19])" valueReference="255" description="Acceleration of sloshing mode 19, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="95"/>
+    </ScalarVariable>
+    <!-- index 257 -->
+    <ScalarVariable name="der(q_dot[20])" valueReference="256" description="Acceleration of sloshing mode 20, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="96"/>
+    </ScalarVariable>
+    <!-- index 258 -->
+    <ScalarVariable name="der(q_dot[21])" valueReference="257" description="Acceleration of sloshing mode 21, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="97"/>
+    </ScalarVariable>
+    <!-- index 259 -->
+    <ScalarVariable name="der(q_dot[22])" valueReference="258" description="Acceleration of sloshing mode 22, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="98"/>
+    </ScalarVariable>
+    <!-- index 260 -->
+    <ScalarVariable name="der(q_dot[23])" valueReference="259" description="Acceleration of sloshing mode 23, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="99"/>
+    </ScalarVariable>
+    <!-- index 261 -->
+    <ScalarVariable name="der(q_dot[24])" valueReference="260" description="Acceleration of sloshing mode 24, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="100"/>
+    </ScalarVariable>
+    <!-- index 262 -->
+    <ScalarVariable name="der(q_dot[25])" valueReference="261" description="Acceleration of sloshing mode 25, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="101"/>
+    </ScalarVariable>
+    <!-- index 263 -->
+    <ScalarVariable name="der(q_dot[26])" valueReference="262" description="Acceleration of sloshing mode 26, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="102"/>
+    </ScalarVariable>
+    <!-- index 264 -->
+    <ScalarVariable name="der(q_dot[27])" valueReference="263" description="Acceleration of sloshing mode 27, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="103"/>
+    </ScalarVariable>
+    <!-- index 265 -->
+    <ScalarVariable name="der(q_dot[28])" valueReference="264" description="Acceleration of sloshing mode 28, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="104"/>
+    </ScalarVariable>
+    <!-- index 266 -->
+    <ScalarVariable name="der(q_dot[29])" valueReference="265" description="Acceleration of sloshing mode 29, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="105"/>
+    </ScalarVariable>
+    <!-- index 267 -->
+    <ScalarVariable name="der(q_dot[30])" valueReference="266" description="Acceleration of sloshing mode 30, eq. (3b) (Model Exchange; 0 beyond n_modes)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="106"/>
+    </ScalarVariable>
+    <!-- index 268 -->
+    <ScalarVariable name="der(x)" valueReference="267" description="Derivative of x, the jib velocity (Model Exchange)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="38"/>
+    </ScalarVariable>
+    <!-- index 269 -->
+    <ScalarVariable name="der(v)" valueReference="268" description="Derivative of v, the jib acceleration: the command&apos;s, or u_acc_ext for command = external (Model Exchange)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="39"/>
+    </ScalarVariable>
+    <!-- index 270 -->
+    <ScalarVariable name="psi_integral" valueReference="269" description="Integral of delta^2 over [0, min(t, t_a)], a continuous state of Model Exchange (psi = sqrt(psi_integral / min(t, t_a)))" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m2.s"/>
+    </ScalarVariable>
+    <!-- index 271 -->
+    <ScalarVariable name="der(psi_integral)" valueReference="270" description="delta^2 before t_a, 0 after it (Model Exchange)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m2" derivative="270"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="38"/>
-      <Unknown index="39"/>
-      <Unknown index="40"/>
-      <Unknown index="41"/>
-      <Unknown index="42"/>
-      <Unknown index="43"/>
-      <Unknown index="44"/>
-      <Unknown index="45"/>
-      <Unknown index="46"/>
-      <Unknown index="47"/>
-      <Unknown index="48"/>
-      <Unknown index="49"/>
-      <Unknown index="50"/>
-      <Unknown index="51"/>
-      <Unknown index="52"/>
-      <Unknown index="53"/>
-      <Unknown index="54"/>
-      <Unknown index="55"/>
-      <Unknown index="56"/>
-      <Unknown index="57"/>
-      <Unknown index="58"/>
-      <Unknown index="59"/>
-      <Unknown index="60"/>
-      <Unknown index="61"/>
-      <Unknown index="62"/>
-      <Unknown index="63"/>
-      <Unknown index="64"/>
-      <Unknown index="65"/>
-      <Unknown index="66"/>
-      <Unknown index="67"/>
-      <Unknown index="68"/>
-      <Unknown index="69"/>
-      <Unknown index="70"/>
-      <Unknown index="71"/>
-      <Unknown index="72"/>
-      <Unknown index="73"/>
-      <Unknown index="74"/>
-      <Unknown index="75"/>
-      <Unknown index="76"/>
-      <Unknown index="77"/>
-      <Unknown index="78"/>
-      <Unknown index="79"/>
-      <Unknown index="80"/>
-      <Unknown index="81"/>
-      <Unknown index="82"/>
-      <Unknown index="83"/>
-      <Unknown index="84"/>
-      <Unknown index="85"/>
-      <Unknown index="86"/>
-      <Unknown index="87"/>
-      <Unknown index="88"/>
-      <Unknown index="89"/>
-      <Unknown index="90"/>
-      <Unknown index="91"/>
-      <Unknown index="92"/>
-      <Unknown index="93"/>
-      <Unknown index="94"/>
-      <Unknown index="95"/>
-      <Unknown index="96"/>
-      <Unknown index="97"/>
-      <Unknown index="98"/>
-      <Unknown index="99"/>
-      <Unknown index="100"/>
-      <Unknown index="101"/>
-      <Unknown index="102"/>
-      <Unknown index="103"/>
-      <Unknown index="104"/>
-      <Unknown index="105"/>
-      <Unknown index="106"/>
+      <Unknown index="38" dependencies=""/>
+      <Unknown index="39" dependencies=""/>
+      <Unknown index="40" dependencies="37"/>
+      <Unknown index="41" dependencies=""/>
+      <Unknown index="42" dependencies=""/>
+      <Unknown index="43" dependencies="47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76"/>
+      <Unknown index="44" dependencies="41 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="45" dependencies="41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="46" dependencies="270"/>
+      <Unknown index="47" dependencies=""/>
+      <Unknown index="48" dependencies=""/>
+      <Unknown index="49" dependencies=""/>
+      <Unknown index="50" dependencies=""/>
+      <Unknown index="51" dependencies=""/>
+      <Unknown index="52" dependencies=""/>
+      <Unknown index="53" dependencies=""/>
+      <Unknown index="54" dependencies=""/>
+      <Unknown index="55" dependencies=""/>
+      <Unknown index="56" dependencies=""/>
+      <Unknown index="57" dependencies=""/>
+      <Unknown index="58" dependencies=""/>
+      <Unknown index="59" dependencies=""/>
+      <Unknown index="60" dependencies=""/>
+      <Unknown index="61" dependencies=""/>
+      <Unknown index="62" dependencies=""/>
+      <Unknown index="63" dependencies=""/>
+      <Unknown index="64" dependencies=""/>
+      <Unknown index="65" dependencies=""/>
+      <Unknown index="66" dependencies=""/>
+      <Unknown index="67" dependencies=""/>
+      <Unknown index="68" dependencies=""/>
+      <Unknown index="69" dependencies=""/>
+      <Unknown index="70" dependencies=""/>
+      <Unknown index="71" dependencies=""/>
+      <Unknown index="72" dependencies=""/>
+      <Unknown index="73" dependencies=""/>
+      <Unknown index="74" dependencies=""/>
+      <Unknown index="75" dependencies=""/>
+      <Unknown index="76" dependencies=""/>
+      <Unknown index="77" dependencies=""/>
+      <Unknown index="78" dependencies=""/>
+      <Unknown index="79" dependencies=""/>
+      <Unknown index="80" dependencies=""/>
+      <Unknown index="81" dependencies=""/>
+      <Unknown index="82" dependencies=""/>
+      <Unknown index="83" dependencies=""/>
+      <Unknown index="84" dependencies=""/>
+      <Unknown index="85" dependencies=""/>
+      <Unknown index="86" dependencies=""/>
+      <Unknown index="87" dependencies=""/>
+      <Unknown index="88" dependencies=""/>
+      <Unknown index="89" dependencies=""/>
+      <Unknown index="90" dependencies=""/>
+      <Unknown index="91" dependencies=""/>
+      <Unknown index="92" dependencies=""/>
+      <Unknown index="93" dependencies=""/>
+      <Unknown index="94" dependencies=""/>
+      <Unknown index="95" dependencies=""/>
+      <Unknown index="96" dependencies=""/>
+      <Unknown index="97" dependencies=""/>
+      <Unknown index="98" dependencies=""/>
+      <Unknown index="99" dependencies=""/>
+      <Unknown index="100" dependencies=""/>
+      <Unknown index="101" dependencies=""/>
+      <Unknown index="102" dependencies=""/>
+      <Unknown index="103" dependencies=""/>
+      <Unknown index="104" dependencies=""/>
+      <Unknown index="105" dependencies=""/>
+      <Unknown index="106" dependencies=""/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="206" dependencies="42"/>
+      <Unknown index="207" dependencies="77"/>
+      <Unknown index="208" dependencies="78"/>
+      <Unknown index="209" dependencies="79"/>
+      <Unknown index="210" dependencies="80"/>
+      <Unknown index="211" dependencies="81"/>
+      <Unknown index="212" dependencies="82"/>
+      <Unknown index="213" dependencies="83"/>
+      <Unknown index="214" dependencies="84"/>
+      <Unknown index="215" dependencies="85"/>
+      <Unknown index="216" dependencies="86"/>
+      <Unknown index="217" dependencies="87"/>
+      <Unknown index="218" dependencies="88"/>
+      <Unknown index="219" dependencies="89"/>
+      <Unknown index="220" dependencies="90"/>
+      <Unknown index="221" dependencies="91"/>
+      <Unknown index="222" dependencies="92"/>
+      <Unknown index="223" dependencies="93"/>
+      <Unknown index="224" dependencies="94"/>
+      <Unknown index="225" dependencies="95"/>
+      <Unknown index="226" dependencies="96"/>
+      <Unknown index="227" dependencies="97"/>
+      <Unknown index="228" dependencies="98"/>
+      <Unknown index="229" dependencies="99"/>
+      <Unknown index="230" dependencies="100"/>
+      <Unknown index="231" dependencies="101"/>
+      <Unknown index="232" dependencies="102"/>
+      <Unknown index="233" dependencies="103"/>
+      <Unknown index="234" dependencies="104"/>
+      <Unknown index="235" dependencies="105"/>
+      <Unknown index="236" dependencies="106"/>
+      <Unknown index="237" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="238" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="239" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="240" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="241" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="242" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="243" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="244" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="245" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="246" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="247" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="248" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="249" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="250" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="251" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="252" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="253" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="254" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="255" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="256" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="257" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="258" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="259" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="260" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="261" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="262" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="263" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="264" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="265" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="266" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="267" dependencies="37 41 42 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106"/>
+      <Unknown index="268" dependencies="39"/>
+      <Unknown index="269" dependencies="37"/>
+      <Unknown index="271" dependencies="47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="38"/>
       <Unknown index="39"/>
@@ -1165,6 +1514,72 @@
       <Unknown index="203"/>
       <Unknown index="204"/>
       <Unknown index="205"/>
+      <Unknown index="206"/>
+      <Unknown index="207"/>
+      <Unknown index="208"/>
+      <Unknown index="209"/>
+      <Unknown index="210"/>
+      <Unknown index="211"/>
+      <Unknown index="212"/>
+      <Unknown index="213"/>
+      <Unknown index="214"/>
+      <Unknown index="215"/>
+      <Unknown index="216"/>
+      <Unknown index="217"/>
+      <Unknown index="218"/>
+      <Unknown index="219"/>
+      <Unknown index="220"/>
+      <Unknown index="221"/>
+      <Unknown index="222"/>
+      <Unknown index="223"/>
+      <Unknown index="224"/>
+      <Unknown index="225"/>
+      <Unknown index="226"/>
+      <Unknown index="227"/>
+      <Unknown index="228"/>
+      <Unknown index="229"/>
+      <Unknown index="230"/>
+      <Unknown index="231"/>
+      <Unknown index="232"/>
+      <Unknown index="233"/>
+      <Unknown index="234"/>
+      <Unknown index="235"/>
+      <Unknown index="236"/>
+      <Unknown index="237"/>
+      <Unknown index="238"/>
+      <Unknown index="239"/>
+      <Unknown index="240"/>
+      <Unknown index="241"/>
+      <Unknown index="242"/>
+      <Unknown index="243"/>
+      <Unknown index="244"/>
+      <Unknown index="245"/>
+      <Unknown index="246"/>
+      <Unknown index="247"/>
+      <Unknown index="248"/>
+      <Unknown index="249"/>
+      <Unknown index="250"/>
+      <Unknown index="251"/>
+      <Unknown index="252"/>
+      <Unknown index="253"/>
+      <Unknown index="254"/>
+      <Unknown index="255"/>
+      <Unknown index="256"/>
+      <Unknown index="257"/>
+      <Unknown index="258"/>
+      <Unknown index="259"/>
+      <Unknown index="260"/>
+      <Unknown index="261"/>
+      <Unknown index="262"/>
+      <Unknown index="263"/>
+      <Unknown index="264"/>
+      <Unknown index="265"/>
+      <Unknown index="266"/>
+      <Unknown index="267"/>
+      <Unknown index="268"/>
+      <Unknown index="269"/>
+      <Unknown index="270"/>
+      <Unknown index="271"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

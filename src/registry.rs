@@ -40,6 +40,9 @@ pub enum Unit {
     MPerS2,
     Rad,
     RadPerS,
+    RadPerS2,
+    M2,
+    M2S,
     N,
     Percent,
 }
@@ -59,6 +62,9 @@ impl Unit {
             Unit::MPerS2 => "m/s2",
             Unit::Rad => "rad",
             Unit::RadPerS => "rad/s",
+            Unit::RadPerS2 => "rad/s2",
+            Unit::M2 => "m2",
+            Unit::M2S => "m2.s",
             Unit::N => "N",
             Unit::Percent => "%",
         }
@@ -78,6 +84,9 @@ impl Unit {
             Unit::MPerS2 => ([0, 1, -2, 0], 1.0),
             Unit::Rad => ([0, 0, 0, 1], 1.0),
             Unit::RadPerS => ([0, 0, -1, 1], 1.0),
+            Unit::RadPerS2 => ([0, 0, -2, 1], 1.0),
+            Unit::M2 => ([0, 2, 0, 0], 1.0),
+            Unit::M2S => ([0, 2, 1, 0], 1.0),
             Unit::N => ([1, 1, -2, 0], 1.0),
             Unit::Percent => ([0, 0, 0, 0], 0.01),
         }

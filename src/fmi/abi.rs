@@ -15,7 +15,7 @@ use super::boundary::{guard, outside, release};
 use super::c_types::*;
 use super::description;
 use super::error::FmuError;
-use super::instance::Instance;
+use super::instance::{Instance, Interface};
 use super::logger::Logger;
 use super::state_machine::Call;
 use std::ffi::{CStr, c_char};
@@ -69,7 +69,6 @@ fn unsupported(call: Call, why: &'static str) -> Result<(), FmuError> {
     Err(FmuError::Unsupported { call, why })
 }
 
-const CS_ONLY: &str = "it belongs to Model Exchange, and this FMU is Co-Simulation only";
 
 // ---------------------------------------------------------------------------------------------
 // Inquire version numbers, instantiate, free, logging
@@ -88,7 +87,7 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
 }
 
 /// Creates an instance. Returns NULL (and logs why through `functions->logger`) when the
-/// GUID is not this binary's, when `fmuType` is not fmi2CoSimulation, or when
+/// GUID is not this binary's, when `fmuType` is neither fmi2ModelExchange nor fmi2CoSimulation, or when
 /// `instanceName` or `functions` is NULL. The callback struct is copied.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Instantiate(
@@ -113,11 +112,10 @@ pub unsafe extern "C" fn fmi2Instantiate(
             if name.is_none() {
                 return Err(FmuError::Instantiate("instanceName is NULL or not UTF-8".into()));
             }
-            if fmuType != fmi2CoSimulation {
+            if fmuType != fmi2CoSimulation && fmuType != fmi2ModelExchange {
                 return Err(FmuError::Instantiate(format!(
-                    "fmuType = {fmuType}{} is not supported: this FMU is Co-Simulation only \
-                     (fmi2CoSimulation = 1)",
-                    if fmuType == fmi2ModelExchange { " (fmi2ModelExchange)" } else { "" }
+                    "fmuType = {fmuType} is not allowed: it must be fmi2ModelExchange (0) or \
+                     fmi2CoSimulation (1)"
                 )));
             }
             let given = unsafe { text(fmuGUID) };
@@ -134,7 +132,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
         match checks() {
             Ok(()) => {
                 let resources = unsafe { text(fmuResourceLocation) }.unwrap_or("");
-                let inst = Instance::new(name.unwrap_or(""), resources, logger);
+                let interface =
+                    if fmuType == fmi2ModelExchange { Interface::ModelExchange } else { Interface::CoSimulation };
+                let inst = Instance::new(name.unwrap_or(""), resources, logger, interface);
                 inst.logger.event(|| format!("instantiated, resources at {resources:?}"));
                 Box::into_raw(Box::new(inst)) as fmi2Component
             }
@@ -476,29 +476,45 @@ pub extern "C" fn fmi2GetDirectionalDerivative(
 }
 
 // ---------------------------------------------------------------------------------------------
-// Model Exchange (not provided: Co-Simulation only)
+// Model Exchange (instances created with fmuType = fmi2ModelExchange)
 // ---------------------------------------------------------------------------------------------
 
-/// Model Exchange only: returns fmi2Error.
+/// Enters event mode (from continuous-time mode, at a time event or a step event).
 #[unsafe(no_mangle)]
 pub extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
-    guard(c, Call::EnterEventMode, |_| unsupported(Call::EnterEventMode, CS_ONLY))
+    guard(c, Call::EnterEventMode, Instance::enter_event_mode)
 }
 
-/// Model Exchange only: returns fmi2Error.
+/// Handles the event at the current time and reports the next time event (a switch time of
+/// the command or a level change of the maneuver). No discrete state or continuous state
+/// jumps, so `newDiscreteStatesNeeded` and `valuesOfContinuousStatesChanged` are false.
 #[unsafe(no_mangle)]
 pub extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, fmi2eventInfo: *mut fmi2EventInfo) -> fmi2Status {
-    let _ = fmi2eventInfo;
-    guard(c, Call::NewDiscreteStates, |_| unsupported(Call::NewDiscreteStates, CS_ONLY))
+    guard(c, Call::NewDiscreteStates, |inst| {
+        if fmi2eventInfo.is_null() {
+            return Err(FmuError::Null("fmi2eventInfo"));
+        }
+        let info = inst.new_discrete_states()?;
+        let event_info = fmi2EventInfo {
+            newDiscreteStatesNeeded: fmi2False,
+            terminateSimulation: fmi2False,
+            nominalsOfContinuousStatesChanged: fmi2False,
+            valuesOfContinuousStatesChanged: fmi2False,
+            nextEventTimeDefined: if info.next_event_time.is_some() { fmi2True } else { fmi2False },
+            nextEventTime: info.next_event_time.unwrap_or(0.0),
+        };
+        unsafe { write(fmi2eventInfo, event_info, "fmi2eventInfo") }
+    })
 }
 
-/// Model Exchange only: returns fmi2Error.
+/// Enters continuous-time mode.
 #[unsafe(no_mangle)]
 pub extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
-    guard(c, Call::EnterContinuousTimeMode, |_| unsupported(Call::EnterContinuousTimeMode, CS_ONLY))
+    guard(c, Call::EnterContinuousTimeMode, Instance::enter_continuous_time_mode)
 }
 
-/// Model Exchange only: returns fmi2Error.
+/// An integrator step is complete: this unit has no state events and no dynamic state
+/// selection, so it never asks for event mode and never terminates.
 #[unsafe(no_mangle)]
 pub extern "C" fn fmi2CompletedIntegratorStep(
     c: fmi2Component,
@@ -506,59 +522,68 @@ pub extern "C" fn fmi2CompletedIntegratorStep(
     enterEventMode: *mut fmi2Boolean,
     terminateSimulation: *mut fmi2Boolean,
 ) -> fmi2Status {
-    let _ = (noSetFMUStatePriorToCurrentPoint, enterEventMode, terminateSimulation);
-    guard(c, Call::CompletedIntegratorStep, |_| unsupported(Call::CompletedIntegratorStep, CS_ONLY))
+    let _ = noSetFMUStatePriorToCurrentPoint;
+    guard(c, Call::CompletedIntegratorStep, |inst| {
+        inst.completed_integrator_step()?;
+        unsafe { write(enterEventMode, fmi2False, "enterEventMode") }?;
+        unsafe { write(terminateSimulation, fmi2False, "terminateSimulation") }
+    })
 }
 
-/// Model Exchange only: returns fmi2Error.
+/// Sets the time of the importer's integrator.
 #[unsafe(no_mangle)]
 pub extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
-    let _ = time;
-    guard(c, Call::SetTime, |_| unsupported(Call::SetTime, CS_ONLY))
+    guard(c, Call::SetTime, |inst| inst.set_time(time))
 }
 
-/// Model Exchange only: returns fmi2Error.
+/// Sets the continuous states (`nx` = 65, in the order of the XML's `<Derivatives>`).
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetContinuousStates(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status {
-    let _ = (x, nx);
-    guard(c, Call::SetContinuousStates, |_| unsupported(Call::SetContinuousStates, CS_ONLY))
+pub unsafe extern "C" fn fmi2SetContinuousStates(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status {
+    guard(c, Call::SetContinuousStates, |inst| {
+        let x = unsafe { slice(x, nx, "x") }?;
+        inst.set_continuous_states(x)
+    })
 }
 
-/// Model Exchange only: returns fmi2Error.
+/// The derivatives of the continuous states (`nx` = 65).
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetDerivatives(c: fmi2Component, derivatives: *mut fmi2Real, nx: usize) -> fmi2Status {
-    let _ = (derivatives, nx);
-    guard(c, Call::GetDerivatives, |_| unsupported(Call::GetDerivatives, CS_ONLY))
+pub unsafe extern "C" fn fmi2GetDerivatives(c: fmi2Component, derivatives: *mut fmi2Real, nx: usize) -> fmi2Status {
+    guard(c, Call::GetDerivatives, |inst| {
+        let out = unsafe { slice_mut(derivatives, nx, "derivatives") }?;
+        inst.get_derivatives(out)
+    })
 }
 
-/// Model Exchange only: returns fmi2Error.
+/// This unit has no event indicators (numberOfEventIndicators = 0): `ni` must be 0.
 #[unsafe(no_mangle)]
 pub extern "C" fn fmi2GetEventIndicators(
     c: fmi2Component,
     eventIndicators: *mut fmi2Real,
     ni: usize,
 ) -> fmi2Status {
-    let _ = (eventIndicators, ni);
-    guard(c, Call::GetEventIndicators, |_| unsupported(Call::GetEventIndicators, CS_ONLY))
+    let _ = eventIndicators;
+    guard(c, Call::GetEventIndicators, |inst| inst.get_event_indicators(ni))
 }
 
-/// Model Exchange only: returns fmi2Error.
+/// The continuous states (`nx` = 65).
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetContinuousStates(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status {
-    let _ = (x, nx);
-    guard(c, Call::GetContinuousStates, |_| unsupported(Call::GetContinuousStates, CS_ONLY))
+pub unsafe extern "C" fn fmi2GetContinuousStates(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status {
+    guard(c, Call::GetContinuousStates, |inst| {
+        let out = unsafe { slice_mut(x, nx, "x") }?;
+        inst.get_continuous_states(out)
+    })
 }
 
-/// Model Exchange only: returns fmi2Error.
+/// The nominal values of the continuous states: 1 each (`nx` = 65).
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetNominalsOfContinuousStates(
+pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
     c: fmi2Component,
     x_nominal: *mut fmi2Real,
     nx: usize,
 ) -> fmi2Status {
-    let _ = (x_nominal, nx);
-    guard(c, Call::GetNominalsOfContinuousStates, |_| {
-        unsupported(Call::GetNominalsOfContinuousStates, CS_ONLY)
+    guard(c, Call::GetNominalsOfContinuousStates, |inst| {
+        let out = unsafe { slice_mut(x_nominal, nx, "x_nominal") }?;
+        inst.get_nominals(out)
     })
 }
 

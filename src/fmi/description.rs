@@ -14,7 +14,8 @@
 //! `cargo run --release --bin crane -- fmu --write-xml`.
 
 use super::logger::Category;
-use super::variables::{Causality, ENUM_TYPES, Initial, Start, Type, Unit, Variability, Variable, table};
+use super::settings::FMU_MAX_MODES;
+use super::variables::{Causality, ENUM_TYPES, Initial, Known, Start, Type, Unit, Variability, Variable, table};
 use std::collections::BTreeSet;
 use std::fmt::Write;
 
@@ -55,6 +56,7 @@ pub fn causality_name(c: Causality) -> &'static str {
         Causality::CalculatedParameter => "calculatedParameter",
         Causality::Input => "input",
         Causality::Output => "output",
+        Causality::Local => "local",
     }
 }
 
@@ -77,6 +79,49 @@ pub fn start_value(v: &Variable) -> Option<String> {
     })
 }
 
+/// The ScalarVariable index (1-based position in the table) of value reference `vr`.
+fn index_of(vr: u32) -> usize {
+    table().iter().position(|v| v.vr == vr).map_or(0, |i| i + 1)
+}
+
+/// The ScalarVariable index of the variable called `name`.
+fn index_named(name: &str) -> usize {
+    table().iter().position(|v| v.name == name).map_or(0, |i| i + 1)
+}
+
+/// The `dependencies` of `v` in `<ModelStructure>`: the indices of the input and the
+/// continuous states its value depends on, ascending.
+pub fn dependencies(v: &Variable) -> Vec<usize> {
+    let modes = |name: &str| (1..=FMU_MAX_MODES).map(|k| index_named(&format!("{name}[{k}]"))).collect::<Vec<_>>();
+    let mut out: Vec<usize> = Vec::new();
+    for known in v.depends {
+        match known {
+            Known::Input => out.push(index_named("u_acc_ext")),
+            Known::Theta => out.push(index_named("theta")),
+            Known::ThetaDot => out.push(index_named("theta_dot")),
+            Known::Q => out.extend(modes("q")),
+            Known::QDot => out.extend(modes("q_dot")),
+            Known::SameQDot => out.push(index_named(&format!("q_dot[{}]", v.element + 1))),
+            Known::V => out.push(index_named("v")),
+            Known::PsiIntegral => out.push(index_named("psi_integral")),
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+/// An `<Unknown>` of `<ModelStructure>` with its dependencies.
+fn unknown(out: &mut String, index: usize, v: &Variable) {
+    let deps: Vec<String> = dependencies(v).iter().map(usize::to_string).collect();
+    let _ = writeln!(out, "      <Unknown index=\"{index}\" dependencies=\"{}\"/>", deps.join(" "));
+}
+
+/// Whether `v` is a continuous state (some variable is its derivative).
+pub fn is_state(v: &Variable) -> bool {
+    table().iter().any(|d| d.derivative_of == Some(v.vr))
+}
+
 fn scalar_variable(out: &mut String, index: usize, v: &Variable) {
     let _ = write!(
         out,
@@ -94,8 +139,9 @@ fn scalar_variable(out: &mut String, index: usize, v: &Variable) {
     }
     out.push_str(">\n      ");
     let start = start_value(v).map_or(String::new(), |text| format!(" start=\"{}\"", escape(&text)));
+    let derivative = v.derivative_of.map_or(String::new(), |of| format!(" derivative=\"{}\"", index_of(of)));
     let _ = match v.ty() {
-        Type::Real(unit) => write!(out, "<Real unit=\"{}\"{start}/>", escape(unit.name())),
+        Type::Real(unit) => write!(out, "<Real unit=\"{}\"{derivative}{start}/>", escape(unit.name())),
         Type::Integer { min, max } => write!(out, "<Integer min=\"{min}\" max=\"{max}\"{start}/>"),
         Type::Boolean => write!(out, "<Boolean{start}/>"),
         Type::String => write!(out, "<String{start}/>"),
@@ -165,6 +211,15 @@ fn generate(guid: &str) -> String {
   generationTool="crane {version}"
   variableNamingConvention="structured"
   numberOfEventIndicators="0">
+  <ModelExchange
+    modelIdentifier="{MODEL_IDENTIFIER}"
+    needsExecutionTool="false"
+    completedIntegratorStepNotNeeded="true"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"
+    providesDirectionalDerivative="false"/>
   <CoSimulation
     modelIdentifier="{MODEL_IDENTIFIER}"
     needsExecutionTool="false"
@@ -206,12 +261,21 @@ fn generate(guid: &str) -> String {
     out.push_str("  </ModelVariables>\n  <ModelStructure>\n    <Outputs>\n");
     for (i, v) in table().iter().enumerate() {
         if v.causality == Causality::Output {
-            let _ = writeln!(out, "      <Unknown index=\"{}\"/>", i + 1);
+            unknown(&mut out, i + 1, v);
         }
     }
-    out.push_str("    </Outputs>\n    <InitialUnknowns>\n");
+    out.push_str("    </Outputs>\n    <Derivatives>\n");
     for (i, v) in table().iter().enumerate() {
-        if matches!(v.causality, Causality::Output | Causality::CalculatedParameter) {
+        if v.derivative_of.is_some() {
+            unknown(&mut out, i + 1, v);
+        }
+    }
+    out.push_str("    </Derivatives>\n    <InitialUnknowns>\n");
+    // outputs, calculated parameters, and the continuous states and derivatives the unit
+    // computes at initialization; they depend on the parameters (no dependencies listed)
+    for (i, v) in table().iter().enumerate() {
+        let computed = v.initial == Initial::Calculated && (is_state(v) || v.derivative_of.is_some());
+        if matches!(v.causality, Causality::Output | Causality::CalculatedParameter) || computed {
             let _ = writeln!(out, "      <Unknown index=\"{}\"/>", i + 1);
         }
     }

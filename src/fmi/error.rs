@@ -39,10 +39,10 @@ pub enum FmuError {
     /// The variable cannot be set now (output, fixed parameter after initialization, …).
     #[error("{name} cannot be set {when}: {why}")]
     NotSettable { name: String, when: &'static str, why: &'static str },
-    /// A pointer argument the call needs is NULL.
     /// The maneuver script failed (its message carries the script's line and position).
     #[error("maneuver: {0}")]
     Script(String),
+    /// A pointer argument the call needs is NULL.
     #[error("argument {0} is NULL")]
     Null(&'static str),
     /// The communication point is not where the instance stands.
@@ -85,6 +85,30 @@ pub enum FmuError {
          and maneuver (such as the one that saved it)"
     )]
     RestoreScript(String),
+    /// A Model Exchange function called on a Co-Simulation instance.
+    #[error(
+        "{0} belongs to Model Exchange, and this instance was created for Co-Simulation \
+         (fmi2Instantiate with fmuType = fmi2ModelExchange creates a Model Exchange instance)"
+    )]
+    NotModelExchange(String),
+    /// A continuous-state array of the wrong length (Model Exchange).
+    #[error(
+        "{what} has {given} values: this FMU has {expected} continuous states (theta, q[1..30], \
+         theta_dot, q_dot[1..30], x, v, psi_integral, whatever n_modes is)"
+    )]
+    StateCount { given: usize, what: &'static str, expected: usize },
+    /// A continuous state that is not a finite number (Model Exchange).
+    #[error("continuous state {index} ({name}) = {value} is not allowed: every state must be a finite number")]
+    StateNotFinite { index: usize, name: String, value: f64 },
+    /// A time given to fmi2SetTime outside the run.
+    #[error(
+        "fmi2SetTime({t} s) is not allowed: the time must be finite, at or after the start time \
+         {start} s and at most {max:e} s after it"
+    )]
+    Time { t: f64, start: f64, max: f64 },
+    /// An event-indicator array of another length than the XML's numberOfEventIndicators.
+    #[error("{given} event indicators were asked for: this FMU has none (numberOfEventIndicators = 0)")]
+    EventIndicators { given: usize },
     /// A step size that is not a finite number > 0.
     #[error("communicationStepSize = {0} s is not allowed: it must be a finite number > 0")]
     StepSize(f64),

@@ -73,6 +73,8 @@ pub struct SavedState {
     pub guid: String,
     /// The mode the instance was in.
     pub mode: Mode,
+    /// Whether a Model Exchange instance saved it (else a Co-Simulation one).
+    pub model_exchange: bool,
     /// The parameters as set.
     pub settings: Settings,
     /// The input as set.
@@ -143,13 +145,32 @@ impl SavedState {
         if !t.is_finite() {
             return Err(bad(format!("its time {t} s is not finite")));
         }
+        let interface = if self.model_exchange { "Model Exchange" } else { "Co-Simulation" };
+        let mode_of_other = match self.mode {
+            Mode::StepComplete => self.model_exchange,
+            Mode::EventMode | Mode::ContinuousTimeMode => !self.model_exchange,
+            _ => false,
+        };
+        if mode_of_other {
+            return Err(bad(format!("it is in {}, which a {interface} instance never enters", self.mode)));
+        }
+        let importer = self.snapshot.as_ref().is_some_and(|s| s.importer.is_some());
+        if importer && !self.model_exchange {
+            return Err(bad("its simulation is integrated by the importer (Model Exchange), but a \
+                            Co-Simulation instance saved it"));
+        }
         let has_run = self.snapshot.is_some();
+        if has_run && matches!(self.mode, Mode::EventMode | Mode::ContinuousTimeMode) && !importer {
+            return Err(bad(format!("it is in {} but its simulation has no Model Exchange state", self.mode)));
+        }
         match self.mode {
             Mode::Instantiated if has_run => {
                 return Err(bad("it is in the instantiated state but holds a simulation, which only \
                                 initialization builds"));
             }
-            Mode::StepComplete | Mode::Terminated if !has_run => {
+            Mode::StepComplete | Mode::EventMode | Mode::ContinuousTimeMode | Mode::Terminated
+                if !has_run =>
+            {
                 return Err(bad(format!("it is in {} but holds no simulation", self.mode)));
             }
             Mode::Instantiated | Mode::InitializationMode if t != start => {
@@ -164,7 +185,8 @@ impl SavedState {
         if t < start - tol(start) {
             return Err(bad(format!("its time {t} s is before the start time {start} s")));
         }
-        if let Some(stop) = stop {
+        // a Model Exchange importer's integrator may stand past the stop time
+        if let Some(stop) = stop.filter(|_| !self.model_exchange) {
             if t > stop + tol(stop) {
                 return Err(bad(format!("its time {t} s is past the stop time {stop} s")));
             }

@@ -10,6 +10,7 @@ use super::description;
 use super::error::FmuError;
 use super::fmu_state::{Experiment, MAX_HORIZON, SavedState, TIME_TOLERANCE};
 use super::logger::{Category, Logger};
+use super::model_exchange;
 use super::run::Run;
 use super::settings::{Inputs, MAX_STRING_BYTES, Settings};
 use super::state_machine::Mode;
@@ -29,10 +30,27 @@ fn resolution(t: f64) -> f64 {
     f64::from_bits(a.to_bits() + 1) - a
 }
 
+/// The interface an instance was created for (fmi2Instantiate's `fmuType`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interface {
+    /// The unit integrates itself: fmi2DoStep.
+    CoSimulation,
+    /// The importer integrates the continuous states: fmi2GetDerivatives and time events.
+    ModelExchange,
+}
+
+/// What fmi2NewDiscreteStates reports (fmi2EventInfo).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EventInfo {
+    /// The time of the next time event (a switch of the command, a level change), if any.
+    pub next_event_time: Option<f64>,
+}
+
 /// An FMU instance (what `fmi2Component` points to).
 pub struct Instance {
     pub(crate) logger: Logger,
     pub(crate) mode: Mode,
+    interface: Interface,
     name: String,
     resource_location: String,
     settings: Settings,
@@ -61,10 +79,11 @@ impl std::fmt::Debug for Instance {
 
 impl Instance {
     /// A new instance in [`Mode::Instantiated`] with every variable at its start value.
-    pub fn new(name: &str, resource_location: &str, logger: Logger) -> Self {
+    pub fn new(name: &str, resource_location: &str, logger: Logger, interface: Interface) -> Self {
         Instance {
             logger,
             mode: Mode::Instantiated,
+            interface,
             name: name.to_string(),
             resource_location: resource_location.to_string(),
             settings: Settings::default(),
@@ -171,11 +190,25 @@ impl Instance {
         });
     }
 
-    /// fmi2ExitInitializationMode: designs the command and starts the simulation.
+    /// fmi2ExitInitializationMode: designs the command and starts the simulation; a Model
+    /// Exchange instance then stands in event mode at the start time, its first event.
     pub fn exit_initialization_mode(&mut self) -> Result<(), FmuError> {
-        self.ensure_run()?;
-        self.enter(Mode::StepComplete);
+        let interface = self.interface;
+        let start = self.experiment.start;
+        let run = self.ensure_run()?;
+        match interface {
+            Interface::CoSimulation => self.enter(Mode::StepComplete),
+            Interface::ModelExchange => {
+                run.event(0.0, TIME_TOLERANCE * start.abs().max(1.0));
+                self.enter(Mode::EventMode);
+            }
+        }
         Ok(())
+    }
+
+    /// The interface this instance was created for.
+    pub fn interface(&self) -> Interface {
+        self.interface
     }
 
     /// fmi2Terminate.
@@ -285,8 +318,12 @@ impl Instance {
             (Causality::CalculatedParameter, ..) => {
                 Some(("at all", "it is a calculated parameter, computed by the FMU at initialization"))
             }
-            (Causality::Parameter, Variability::Fixed, Mode::StepComplete) => Some((
-                "in step mode",
+            (
+                Causality::Parameter,
+                Variability::Fixed,
+                Mode::StepComplete | Mode::EventMode | Mode::ContinuousTimeMode,
+            ) => Some((
+                "after initialization",
                 "it is a fixed parameter, set before fmi2ExitInitializationMode \
                  (call fmi2Reset to change it)",
             )),
@@ -301,7 +338,7 @@ impl Instance {
     /// A parameter changed: before initialization ends the run is designed anew;
     /// in step mode only `rtol` (the one tunable parameter) can change.
     fn parameter_changed(&mut self) -> Result<(), FmuError> {
-        if self.mode == Mode::StepComplete {
+        if matches!(self.mode, Mode::StepComplete | Mode::EventMode | Mode::ContinuousTimeMode) {
             let rtol = self.settings.rtol();
             if let Some(run) = self.run.as_mut() {
                 if run.settings.rtol() != rtol {
@@ -442,12 +479,120 @@ impl Instance {
         self.time
     }
 
+    // ---- Model Exchange ----
+
+    /// The run of a Model Exchange instance (`call` names the function for the message).
+    fn model_exchange(&mut self, what: &str) -> Result<&mut Run, FmuError> {
+        if self.interface != Interface::ModelExchange {
+            return Err(FmuError::NotModelExchange(what.to_string()));
+        }
+        if self.mode == Mode::InitializationMode {
+            self.ensure_run()?;
+        }
+        self.run.as_mut().ok_or_else(|| FmuError::NotInitialized(what.to_string()))
+    }
+
+    /// fmi2SetTime: the importer's integrator stands at `t`.
+    pub fn set_time(&mut self, t: f64) -> Result<(), FmuError> {
+        // an integrator may evaluate the derivatives past the stop time (CVODE steps over its
+        // output time and interpolates back), so only the run's horizon bounds the time
+        let start = self.experiment.start;
+        if !t.is_finite() || t < start || t - start > MAX_HORIZON {
+            return Err(FmuError::Time { t, start, max: MAX_HORIZON });
+        }
+        self.model_exchange("fmi2SetTime")?.place_time(t - start);
+        self.time = t;
+        Ok(())
+    }
+
+    /// fmi2SetContinuousStates ([`STATES`] finite values in the order of the XML's
+    /// `<Derivatives>`).
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), FmuError> {
+        model_exchange::check_len(x.len(), "the continuous-state array")?;
+        if let Some((index, &value)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(FmuError::StateNotFinite { index, name: model_exchange::state_name(index), value });
+        }
+        let t = self.time - self.experiment.start;
+        self.model_exchange("fmi2SetContinuousStates")?.place(t, x);
+        Ok(())
+    }
+
+    /// fmi2GetContinuousStates.
+    pub fn get_continuous_states(&mut self, out: &mut [f64]) -> Result<(), FmuError> {
+        model_exchange::check_len(out.len(), "the continuous-state array")?;
+        self.model_exchange("the continuous states")?.continuous_states(out);
+        Ok(())
+    }
+
+    /// fmi2GetDerivatives.
+    pub fn get_derivatives(&mut self, out: &mut [f64]) -> Result<(), FmuError> {
+        model_exchange::check_len(out.len(), "the derivative array")?;
+        let inputs = self.inputs.clone();
+        self.model_exchange("the derivatives")?.derivatives(&inputs, out);
+        Ok(())
+    }
+
+    /// fmi2GetNominalsOfContinuousStates: 1 for every state (the importer's absolute
+    /// tolerance is then its relative one, in SI units).
+    pub fn get_nominals(&mut self, out: &mut [f64]) -> Result<(), FmuError> {
+        model_exchange::check_len(out.len(), "the nominal array")?;
+        if self.interface != Interface::ModelExchange {
+            return Err(FmuError::NotModelExchange("the nominals of the continuous states".into()));
+        }
+        out.fill(1.0);
+        Ok(())
+    }
+
+    /// fmi2GetEventIndicators: this unit has none; only an empty array is accepted.
+    pub fn get_event_indicators(&mut self, n: usize) -> Result<(), FmuError> {
+        if n != 0 {
+            return Err(FmuError::EventIndicators { given: n });
+        }
+        self.model_exchange("the event indicators").map(|_| ())
+    }
+
+    /// fmi2EnterEventMode.
+    pub fn enter_event_mode(&mut self) -> Result<(), FmuError> {
+        self.model_exchange("fmi2EnterEventMode")?;
+        self.enter(Mode::EventMode);
+        Ok(())
+    }
+
+    /// fmi2NewDiscreteStates: the event at the current time. The piece of the command and
+    /// the plant in force from now on are chosen; no state jumps, so one call settles it.
+    pub fn new_discrete_states(&mut self) -> Result<EventInfo, FmuError> {
+        let start = self.experiment.start;
+        let t = self.time - start;
+        let slack = TIME_TOLERANCE * self.time.abs().max(1.0);
+        let next = self.model_exchange("fmi2NewDiscreteStates")?.event(t, slack);
+        let info = EventInfo { next_event_time: next.map(|n| start + n) };
+        self.logger.event(|| match info.next_event_time {
+            Some(n) => format!("event at t = {} s; next time event at {n} s", self.time),
+            None => format!("event at t = {} s; no further time event", self.time),
+        });
+        Ok(info)
+    }
+
+    /// fmi2EnterContinuousTimeMode.
+    pub fn enter_continuous_time_mode(&mut self) -> Result<(), FmuError> {
+        self.model_exchange("fmi2EnterContinuousTimeMode")?;
+        self.enter(Mode::ContinuousTimeMode);
+        Ok(())
+    }
+
+    /// fmi2CompletedIntegratorStep: nothing to do (no state events, no dynamic state
+    /// selection); never asks for an event and never terminates.
+    pub fn completed_integrator_step(&mut self) -> Result<(), FmuError> {
+        self.model_exchange("fmi2CompletedIntegratorStep").map(|_| ())
+    }
+
     // ---- FMU states ----
 
     fn save(&self) -> SavedState {
         SavedState {
             guid: description::guid().to_string(),
             mode: self.mode,
+            model_exchange: self.interface == Interface::ModelExchange,
             settings: self.settings.clone(),
             inputs: self.inputs.clone(),
             experiment: self.experiment,
@@ -467,6 +612,15 @@ impl Instance {
     /// that same script and parameters (such as the one that saved it).
     fn restore(&mut self, s: &SavedState) -> Result<(), FmuError> {
         s.check()?;
+        if s.model_exchange != (self.interface == Interface::ModelExchange) {
+            let name = |me: bool| if me { "Model Exchange" } else { "Co-Simulation" };
+            return Err(FmuError::Serialization(format!(
+                "the state was saved by a {} instance, and this one is {}: a state restores into \
+                 an instance of the same interface",
+                name(s.model_exchange),
+                name(!s.model_exchange)
+            )));
+        }
         match &s.snapshot {
             None => self.run = None,
             Some(snapshot) => {

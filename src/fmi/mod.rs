@@ -34,6 +34,7 @@ pub mod error;
 pub mod fmu_state;
 pub mod instance;
 pub mod logger;
+pub mod model_exchange;
 pub mod run;
 pub mod settings;
 pub mod state_machine;

@@ -1,5 +1,7 @@
-//! The FMI 2.0 Co-Simulation state machine (FMI 2.0.4 §4.2.4) as a table:
-//! for every call, the states it is allowed in. The boundary checks the table
+//! The FMI 2.0 state machines of Co-Simulation (FMI 2.0.4 §4.2.4) and Model Exchange
+//! (§3.2.3) as one table: for every call, the states it is allowed in. A Co-Simulation
+//! instance goes from initialization to step mode, a Model Exchange instance to event mode
+//! and continuous-time mode; each interface's own calls are allowed only in its states. The boundary checks the table
 //! before any call body runs; a call outside its states returns fmi2Error and
 //! logs which states would have been right.
 //!
@@ -20,6 +22,10 @@ pub enum Mode {
     InitializationMode,
     /// After initialization and after every successful fmi2DoStep (`stepComplete`).
     StepComplete,
+    /// Model Exchange: after initialization and after fmi2EnterEventMode.
+    EventMode,
+    /// Model Exchange: after fmi2EnterContinuousTimeMode.
+    ContinuousTimeMode,
     /// After fmi2Terminate.
     Terminated,
     /// After a call returned fmi2Error.
@@ -27,8 +33,15 @@ pub enum Mode {
 }
 
 impl Mode {
-    const ALL: [Mode; 5] =
-        [Mode::Instantiated, Mode::InitializationMode, Mode::StepComplete, Mode::Terminated, Mode::Error];
+    const ALL: [Mode; 7] = [
+        Mode::Instantiated,
+        Mode::InitializationMode,
+        Mode::StepComplete,
+        Mode::EventMode,
+        Mode::ContinuousTimeMode,
+        Mode::Terminated,
+        Mode::Error,
+    ];
 
     fn bit(self) -> u8 {
         1 << self as u8
@@ -41,6 +54,8 @@ impl fmt::Display for Mode {
             Mode::Instantiated => "the instantiated state",
             Mode::InitializationMode => "initialization mode",
             Mode::StepComplete => "step mode",
+            Mode::EventMode => "event mode",
+            Mode::ContinuousTimeMode => "continuous-time mode",
             Mode::Terminated => "the terminated state",
             Mode::Error => "the error state",
         })
@@ -54,9 +69,11 @@ pub struct Modes(u8);
 const INST: u8 = 1 << Mode::Instantiated as u8;
 const INIT: u8 = 1 << Mode::InitializationMode as u8;
 const STEP: u8 = 1 << Mode::StepComplete as u8;
+const EVENT: u8 = 1 << Mode::EventMode as u8;
+const CONT: u8 = 1 << Mode::ContinuousTimeMode as u8;
 const TERM: u8 = 1 << Mode::Terminated as u8;
 const ERR: u8 = 1 << Mode::Error as u8;
-const ANY: u8 = INST | INIT | STEP | TERM | ERR;
+const ANY: u8 = INST | INIT | STEP | EVENT | CONT | TERM | ERR;
 
 impl Modes {
     /// Whether `mode` is in the set.
@@ -102,24 +119,25 @@ macro_rules! calls {
     };
 }
 
-// The table. Functions that this FMU does not support (Model Exchange, derivatives) are
-// allowed everywhere: they fail with the reason they are unsupported, not with a state error.
+// The table (after the Modelica Association's Reference-FMUs). Functions that this FMU does
+// not support (input and output derivatives, directional derivatives) are allowed everywhere:
+// they fail with the reason they are unsupported, not with a state error.
 calls! {
     SetDebugLogging => ANY,
     FreeInstance => ANY,
     SetupExperiment => INST,
     EnterInitializationMode => INST,
     ExitInitializationMode => INIT,
-    Terminate => STEP,
+    Terminate => STEP | EVENT | CONT,
     Reset => ANY,
-    GetReal => INIT | STEP | TERM | ERR,
-    GetInteger => INIT | STEP | TERM | ERR,
-    GetBoolean => INIT | STEP | TERM | ERR,
-    GetString => INIT | STEP | TERM | ERR,
-    SetReal => INST | INIT | STEP,
-    SetInteger => INST | INIT | STEP,
-    SetBoolean => INST | INIT | STEP,
-    SetString => INST | INIT | STEP,
+    GetReal => INIT | STEP | EVENT | CONT | TERM | ERR,
+    GetInteger => INIT | STEP | EVENT | CONT | TERM | ERR,
+    GetBoolean => INIT | STEP | EVENT | CONT | TERM | ERR,
+    GetString => INIT | STEP | EVENT | CONT | TERM | ERR,
+    SetReal => INST | INIT | STEP | EVENT | CONT,
+    SetInteger => INST | INIT | STEP | EVENT,
+    SetBoolean => INST | INIT | STEP | EVENT,
+    SetString => INST | INIT | STEP | EVENT,
     GetFMUstate => ANY,
     SetFMUstate => ANY,
     FreeFMUstate => ANY,
@@ -127,16 +145,16 @@ calls! {
     SerializeFMUstate => ANY,
     DeSerializeFMUstate => ANY,
     GetDirectionalDerivative => ANY,
-    EnterEventMode => ANY,
-    NewDiscreteStates => ANY,
-    EnterContinuousTimeMode => ANY,
-    CompletedIntegratorStep => ANY,
-    SetTime => ANY,
-    SetContinuousStates => ANY,
-    GetDerivatives => ANY,
-    GetEventIndicators => ANY,
-    GetContinuousStates => ANY,
-    GetNominalsOfContinuousStates => ANY,
+    EnterEventMode => EVENT | CONT,
+    NewDiscreteStates => EVENT,
+    EnterContinuousTimeMode => EVENT,
+    CompletedIntegratorStep => CONT,
+    SetTime => EVENT | CONT,
+    SetContinuousStates => CONT,
+    GetDerivatives => EVENT | CONT | TERM | ERR,
+    GetEventIndicators => INIT | EVENT | CONT | TERM | ERR,
+    GetContinuousStates => INIT | EVENT | CONT | TERM | ERR,
+    GetNominalsOfContinuousStates => INST | EVENT | CONT | TERM | ERR,
     SetRealInputDerivatives => ANY,
     GetRealOutputDerivatives => ANY,
     DoStep => STEP,
@@ -163,8 +181,25 @@ mod tests {
     fn do_step_only_in_step_mode() {
         let a = Call::DoStep.allowed();
         assert!(a.contains(Mode::StepComplete));
-        for m in [Mode::Instantiated, Mode::InitializationMode, Mode::Terminated, Mode::Error] {
+        for m in [
+            Mode::Instantiated,
+            Mode::InitializationMode,
+            Mode::EventMode,
+            Mode::ContinuousTimeMode,
+            Mode::Terminated,
+            Mode::Error,
+        ] {
             assert!(!a.contains(m), "{m}");
+        }
+    }
+
+    #[test]
+    fn model_exchange_calls_only_in_its_modes() {
+        assert!(!Call::SetContinuousStates.allowed().contains(Mode::EventMode));
+        assert!(Call::SetContinuousStates.allowed().contains(Mode::ContinuousTimeMode));
+        assert_eq!(Call::NewDiscreteStates.allowed().describe(), "event mode");
+        for call in [Call::SetTime, Call::GetDerivatives, Call::CompletedIntegratorStep, Call::EnterEventMode] {
+            assert!(!call.allowed().contains(Mode::StepComplete), "{call}");
         }
     }
 
@@ -172,7 +207,7 @@ mod tests {
     fn describe_lists_the_states() {
         assert_eq!(
             Call::SetReal.allowed().describe(),
-            "the instantiated state, initialization mode or step mode"
+            "the instantiated state, initialization mode, step mode, event mode or continuous-time mode"
         );
         assert_eq!(Call::CancelStep.allowed().describe(), "no state of this FMU");
     }

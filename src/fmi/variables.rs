@@ -17,6 +17,7 @@
 //! (`model::eom`): θ > 0 when the container lags behind a jib accelerating
 //! in +x; `q_i` along the container's lateral axis relative to the wall.
 
+use super::model_exchange::{JIB, STATES};
 use super::run::Run;
 use super::settings::{FMU_MAX_MODES, Inputs, Settings, position};
 pub use crate::registry::{ENUMERATIONS as ENUM_TYPES, Enumeration, Item, Unit, Value as Start};
@@ -29,6 +30,8 @@ pub enum Causality {
     CalculatedParameter,
     Input,
     Output,
+    /// Model Exchange's derivative variables and the Ψ quadrature state.
+    Local,
 }
 
 /// FMI variability.
@@ -84,6 +87,27 @@ pub enum Access {
     Integer { min: i32, max: i32, get: fn(&Run, usize) -> i32 },
 }
 
+/// A known an output or a derivative depends on (`<ModelStructure>`): the input or a group
+/// of continuous states.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Known {
+    /// `u_acc_ext`.
+    Input,
+    Theta,
+    ThetaDot,
+    /// Every `q[k]`.
+    Q,
+    /// Every `q_dot[k]`.
+    QDot,
+    /// The `q_dot[k]` of the row's own element.
+    SameQDot,
+    V,
+    PsiIntegral,
+}
+
+/// The plant's states and the input: what the accelerations (eqs. 3a, 3b) depend on.
+const ACCELERATIONS: &[Known] = &[Known::Theta, Known::Q, Known::ThetaDot, Known::QDot, Known::Input];
+
 /// One ScalarVariable.
 #[derive(Clone, Copy)]
 pub struct Variable {
@@ -97,6 +121,12 @@ pub struct Variable {
     /// Element index (0-based) for array elements such as `q[3]` (2), else 0.
     pub element: usize,
     pub access: Access,
+    /// Model Exchange: the value reference of the continuous state this variable is the
+    /// derivative of.
+    pub derivative_of: Option<u32>,
+    /// What an output or a derivative depends on (`dependencies` in `<ModelStructure>`); the
+    /// outputs that are continuous states depend on nothing else.
+    pub depends: &'static [Known],
 }
 
 impl Variable {
@@ -158,6 +188,8 @@ const fn param(name: &'static str, vr: u32, variability: Variability) -> Variabl
         description: SETTINGS[at].description,
         element: 0,
         access: Access::Setting(at),
+        derivative_of: None,
+        depends: &[],
     }
 }
 
@@ -178,6 +210,40 @@ const fn output(
         description,
         element,
         access: Access::Real { unit, get },
+        derivative_of: None,
+        depends: &[],
+    }
+}
+
+/// The output row `v` depending on `depends`.
+const fn depending(v: Variable, depends: &'static [Known]) -> Variable {
+    Variable { depends, ..v }
+}
+
+/// A Model Exchange derivative variable: `der(state)`, the derivative of the continuous state
+/// with value reference `of`.
+#[allow(clippy::too_many_arguments)]
+const fn derivative(
+    name: &'static str,
+    vr: u32,
+    unit: Unit,
+    description: &'static str,
+    element: usize,
+    get: fn(&Run, &Inputs, usize) -> f64,
+    of: u32,
+    depends: &'static [Known],
+) -> Variable {
+    Variable {
+        name,
+        vr,
+        causality: Causality::Local,
+        variability: Variability::Continuous,
+        initial: Initial::Calculated,
+        description,
+        element,
+        access: Access::Real { unit, get },
+        derivative_of: Some(of),
+        depends,
     }
 }
 
@@ -198,6 +264,8 @@ const fn calculated(
         description,
         element,
         access: Access::Real { unit, get },
+        derivative_of: None,
+        depends: &[],
     }
 }
 
@@ -250,6 +318,8 @@ const PARAMETERS: [Variable; 37] = {
             description: "Jib acceleration when command = external, held constant over each communication step",
             element: 0,
             access: Access::Input { unit: Unit::MPerS2, get: |i| i.u_acc_ext, set: |i, v| i.u_acc_ext = v },
+            derivative_of: None,
+            depends: &[],
         },
     ]
 };
@@ -260,35 +330,47 @@ const SIGNALS: [Variable; 9] = {
     [
         output("x", 37, M, "Jib position", 0, |r, i, _| r.jib(i).2),
         output("v", 38, MPerS, "Jib velocity", 0, |r, i, _| r.jib(i).1),
-        output("u_acc", 39, MPerS2, "Jib acceleration", 0, |r, i, _| r.jib(i).0),
+        depending(output("u_acc", 39, MPerS2, "Jib acceleration", 0, |r, i, _| r.jib(i).0), &[Known::Input]),
         output("theta", 40, Rad, "Swing angle of the container", 0, |r, _, _| r.theta()),
         output("theta_dot", 41, RadPerS, "Swing rate of the container", 0, |r, _, _| r.theta_dot()),
-        output("delta", 42, M, "Wave height at the wall, sum of q_i (eq. 2)", 0, |r, _, _| {
-            r.sim.plant().wave_height(r.sim.state())
-        }),
-        output(
-            "F_wall",
-            43,
-            N,
-            "Sloshing force on the wall, m_f g sin(theta) + (1/2) sum(k_i q_i + c_i q_dot_i) (eq. 11)",
-            0,
-            |r, _, _| r.sim.plant().wall_force(r.sim.state()),
+        depending(
+            output("delta", 42, M, "Wave height at the wall, sum of q_i (eq. 2)", 0, |r, _, _| {
+                r.sim.plant().wave_height(r.sim.state())
+            }),
+            &[Known::Q],
         ),
-        output(
-            "vib_amp",
-            44,
-            One,
-            "Residual vibration amplitude of the current state (eq. 15): sqrt(theta^2 + (theta_dot/omega_n1)^2) + (1/h) sum sqrt(q_i^2 + (q_dot_i/omega_n,i+1)^2)",
-            0,
-            |r, _, _| r.vibration_amplitude(),
+        depending(
+            output(
+                "F_wall",
+                43,
+                N,
+                "Sloshing force on the wall, m_f g sin(theta) + (1/2) sum(k_i q_i + c_i q_dot_i) (eq. 11)",
+                0,
+                |r, _, _| r.sim.plant().wall_force(r.sim.state()),
+            ),
+            &[Known::Theta, Known::Q, Known::QDot],
         ),
-        output(
-            "psi",
-            45,
-            Mm,
-            "RMS of delta over [0, min(t, t_a)] (over the whole run so far for command = external)",
-            0,
-            |r, _, _| r.sim.psi(),
+        depending(
+            output(
+                "vib_amp",
+                44,
+                One,
+                "Residual vibration amplitude of the current state (eq. 15): sqrt(theta^2 + (theta_dot/omega_n1)^2) + (1/h) sum sqrt(q_i^2 + (q_dot_i/omega_n,i+1)^2)",
+                0,
+                |r, _, _| r.vibration_amplitude(),
+            ),
+            &[Known::Theta, Known::Q, Known::ThetaDot, Known::QDot],
+        ),
+        depending(
+            output(
+                "psi",
+                45,
+                Mm,
+                "RMS of delta over [0, min(t, t_a)] (over the whole run so far for command = external)",
+                0,
+                |r, _, _| r.sim.psi(),
+            ),
+            &[Known::PsiIntegral],
         ),
     ]
 };
@@ -350,6 +432,8 @@ const DESIGN: [Variable; 5] = {
             description: "Number m of acceleration steps (MSIC: 2 n_design + 3; TORB: 1; sine: the 63 of the fitted 30-mode MSIC; robust: t_a/dtau_grid, the first 63 in A[k]; external, tozv and the shaped commands: 0) [-]",
             element: 0,
             access: Access::Integer { min: 0, max: i32::MAX, get: |r, _| r.amplitudes().len() as i32 },
+            derivative_of: None,
+            depends: &[],
         },
     ]
 };
@@ -386,9 +470,104 @@ const OMEGA_N_SLOSH: [Variable; FMU_MAX_MODES] = {
     slosh_rows!(2 1 3 2 4 3 5 4 6 5 7 6 8 7 9 8 10 9 11 10 12 11 13 12 14 13 15 14 16 15 17 16 18 17 19 18 20 19 21 20 22 21 23 22 24 23 25 24 26 25 27 26 28 27 29 28 30 29 31 30)
 };
 
+/// Rows `der(NAME[k])` of Model Exchange, derivative of the state with value reference
+/// `OF + k - 1`, made like [`array_rows`].
+macro_rules! derivative_rows {
+    ($name:literal, $first:literal, $of:literal, $unit:expr, $head:literal, $tail:literal, $get:expr, $depends:expr; $($k:literal)*) => {
+        [$(derivative(concat!("der(", $name, "[", $k, "])"), $first + $k - 1, $unit, concat!($head, $k, $tail), $k - 1, $get, $of + $k - 1, $depends)),*]
+    };
+}
+
+/// Model Exchange: `der(theta)`; its order with the other derivative rows is the order of the
+/// continuous states ([`super::model_exchange`]).
+const DER_THETA: [Variable; 1] = [derivative(
+    "der(theta)",
+    205,
+    Unit::RadPerS,
+    "Derivative of theta, the swing rate (Model Exchange)",
+    0,
+    |r, i, _| r.derivative(i, 0),
+    40,
+    &[Known::ThetaDot],
+)];
+
+/// `der(q[1..30])`.
+const DER_Q: [Variable; FMU_MAX_MODES] = derivative_rows!("q", 206, 46, Unit::MPerS, "Derivative of sloshing mode ",
+    "'s displacement (Model Exchange; 0 beyond n_modes)", |r, i, k| r.derivative(i, 1 + k), &[Known::SameQDot];
+    1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30);
+
+/// `der(theta_dot)`.
+const DER_THETA_DOT: [Variable; 1] = [derivative(
+    "der(theta_dot)",
+    236,
+    Unit::RadPerS2,
+    "Swing acceleration of the container, eq. (3a) (Model Exchange)",
+    0,
+    |r, i, _| r.derivative(i, FMU_MAX_MODES + 1),
+    41,
+    ACCELERATIONS,
+)];
+
+/// `der(q_dot[1..30])`.
+const DER_Q_DOT: [Variable; FMU_MAX_MODES] = derivative_rows!("q_dot", 237, 76, Unit::MPerS2, "Acceleration of sloshing mode ",
+    ", eq. (3b) (Model Exchange; 0 beyond n_modes)", |r, i, k| r.derivative(i, FMU_MAX_MODES + 2 + k), ACCELERATIONS;
+    1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30);
+
+/// `der(x)`, `der(v)`, the Ψ quadrature and its derivative.
+const DER_JIB_PSI: [Variable; 4] = [
+    derivative("der(x)", 267, Unit::MPerS, "Derivative of x, the jib velocity (Model Exchange)", 0, |r, i, _| {
+        r.derivative(i, JIB)
+    }, 37, &[Known::V]),
+    derivative(
+        "der(v)",
+        268,
+        Unit::MPerS2,
+        "Derivative of v, the jib acceleration: the command's, or u_acc_ext for command = external (Model Exchange)",
+        0,
+        |r, i, _| r.derivative(i, JIB + 1),
+        38,
+        &[Known::Input],
+    ),
+    Variable {
+        name: "psi_integral",
+        vr: 269,
+        causality: Causality::Local,
+        variability: Variability::Continuous,
+        initial: Initial::Calculated,
+        description: "Integral of delta^2 over [0, min(t, t_a)], a continuous state of Model Exchange (psi = sqrt(psi_integral / min(t, t_a)))",
+        element: 0,
+        access: Access::Real { unit: Unit::M2S, get: |r, _, _| r.state(STATES - 1) },
+        derivative_of: None,
+        depends: &[],
+    },
+    derivative(
+        "der(psi_integral)",
+        270,
+        Unit::M2,
+        "delta^2 before t_a, 0 after it (Model Exchange)",
+        0,
+        |r, i, _| r.derivative(i, STATES - 1),
+        269,
+        &[Known::Q],
+    ),
+];
+
 /// The groups of rows, in the order of the XML.
-const GROUPS: [&[Variable]; 8] =
-    [&PARAMETERS, &SIGNALS, &Q, &Q_DOT, &DESIGN, &AMPLITUDES, &OMEGA_N_SWING, &OMEGA_N_SLOSH];
+const GROUPS: [&[Variable]; 13] = [
+    &PARAMETERS,
+    &SIGNALS,
+    &Q,
+    &Q_DOT,
+    &DESIGN,
+    &AMPLITUDES,
+    &OMEGA_N_SWING,
+    &OMEGA_N_SLOSH,
+    &DER_THETA,
+    &DER_Q,
+    &DER_THETA_DOT,
+    &DER_Q_DOT,
+    &DER_JIB_PSI,
+];
 
 const fn row_count(groups: &[&[Variable]]) -> usize {
     let mut n = 0;

@@ -132,6 +132,10 @@ pub struct Simulation {
     piece_end: f64,
     /// The exact stepper that replaces the integrator (see [`Simulation::step_linear_exactly`]).
     exact: Option<Box<ExactLinear>>,
+    /// Model Exchange: the time of the last event, which chose the piece of the drive and the
+    /// plant in force until the next one (see [`Simulation::event`]); NaN when this
+    /// simulation integrates itself.
+    event_at: f64,
 }
 
 /// The step budget of one call: the step count at which it stops, and the interval it was
@@ -154,6 +158,9 @@ pub struct Snapshot {
     pub hold: Option<[f64; 4]>,
     /// The integrator's step when it stands ahead of `t` (see [`Simulation::advance_dense`]).
     pub ahead: Option<Ahead>,
+    /// Model Exchange: `[last event time, jib velocity, jib position]` (the importer
+    /// integrates the jib); None when the simulation integrates itself.
+    pub importer: Option<[f64; 3]>,
 }
 
 /// The last accepted step of an integrator standing ahead of the reported time: where it
@@ -189,6 +196,7 @@ impl Simulation {
             jib_at,
             piece_end: f64::NAN,
             exact: None,
+            event_at: f64::NAN,
         })
     }
 
@@ -446,11 +454,7 @@ impl Simulation {
             }
             return Ok(if stop < t_target { Stop::Switch(stop) } else { Stop::Reached });
         }
-        let mut rhs = |t: f64, y: &[f64], dy: &mut [f64]| {
-            plant.rhs(&y[..dim], shape.accel(t), &mut dy[..dim]);
-            let delta = plant.wave_height(y);
-            dy[dim] = weight * delta * delta;
-        };
+        let mut rhs = |t: f64, y: &[f64], dy: &mut [f64]| integrand(plant, weight, shape.accel(t), y, dy);
         let until = until.min(stop);
         while *t < until {
             if dopri.accepted.saturating_add(dopri.rejected) >= budget.until {
@@ -566,6 +570,7 @@ impl Simulation {
                 Drive::Hold { accel, since, x, v } => Some([accel, since, x, v]),
                 Drive::Command(_) => None,
             },
+            importer: self.event_at.is_finite().then_some([self.event_at, self.jib_at.1, self.jib_at.2]),
         }
     }
 
@@ -630,6 +635,15 @@ impl Simulation {
                 ));
             }
         }
+        if let Some(me) = s.importer {
+            if me.iter().any(|v| !v.is_finite()) || !(0.0..=s.t).contains(&me[0]) || s.ahead.is_some() {
+                return Err(format!(
+                    "the Model Exchange state [event time, v, x] = {me:?} is not allowed: all \
+                     finite, the event between 0 and the time {} s, no integrator step ahead",
+                    s.t
+                ));
+            }
+        }
         match (&self.drive, s.hold) {
             (Drive::Hold { .. }, Some(_)) if s.ahead.is_some() => {
                 return Err("the state of an external input has the integrator ahead of the input's \
@@ -663,8 +677,79 @@ impl Simulation {
             (*accel, *since, *x, *v) = (a, s0, x0, v0);
         }
         self.report_at(s.t);
+        self.event_at = f64::NAN;
+        if let Some([event_at, v, x]) = s.importer {
+            self.event(event_at, 0.0);
+            self.place(s.t, &s.y, v, x);
+        }
         Ok(())
     }
+
+    // ---- Model Exchange: the importer's integrator owns the state ----
+
+    /// An event at `t` (the start, a switch time of the command, a level change): the piece
+    /// of the drive and the plant in force on `[t, next)` are the ones [`Simulation::derivatives`]
+    /// uses from now on, at whatever time is placed, until the next event. The right-hand
+    /// side is smooth between events, so an importer's integrator that stops at each (FMI's
+    /// time events) never steps across a step of the command. A switch within `slack` after
+    /// `t` counts as passed: an importer handles an event at a time that matches the one
+    /// announced to its own tolerance (FMPy: 1e-9 relative), and the piece that ends there
+    /// must not be announced again. Returns the next event's time, None when nothing
+    /// changes any more.
+    pub fn event(&mut self, t: f64, slack: f64) -> Option<f64> {
+        self.event_at = t;
+        let mut from = t;
+        let next = loop {
+            self.current = self.plants.partition_point(|(c, _)| *c <= from).max(1) - 1;
+            let (end, _) = self.drive.piece_at(from);
+            let next_change = self.plants.get(self.current + 1).map_or(f64::INFINITY, |c| c.0);
+            let next = end.min(next_change);
+            if next - t > slack || !next.is_finite() {
+                break next;
+            }
+            from = next;
+        };
+        self.event_at = from;
+        self.dopri.restart();
+        self.piece_end = f64::NAN;
+        next.is_finite().then_some(next)
+    }
+
+    /// Places the simulation at time `t` with the integrated vector `y` (the plant state and
+    /// the Ψ quadrature, `2n + 3` values) and the jib's velocity `v` and position `x`, as an
+    /// importer's integrator has them; every output then reads from there.
+    pub fn place(&mut self, t: f64, y: &[f64], v: f64, x: f64) {
+        self.t = t;
+        self.at = t;
+        self.y.copy_from_slice(y);
+        self.y_at.copy_from_slice(y);
+        let at = if self.event_at.is_finite() { self.event_at } else { t };
+        let (_, piece) = self.drive.piece_at(at);
+        self.jib_at = (piece.accel(t), v, x);
+    }
+
+    /// The integrated vector `[θ, q.., θ̇, q̇.., ∫δ²]` now.
+    pub fn integrated(&self) -> &[f64] {
+        &self.y_at
+    }
+
+    /// The time derivative of the integrated vector where the simulation is placed, under the
+    /// jib acceleration `accel`, with the plant and the Ψ window of the last event: the same
+    /// right-hand side the integrator uses.
+    pub fn derivatives(&self, accel: f64, dy: &mut [f64]) {
+        let at = if self.event_at.is_finite() { self.event_at } else { self.at };
+        let weight = if at < self.accel_end() { 1.0 } else { 0.0 };
+        integrand(self.plant(), weight, accel, &self.y_at, dy);
+    }
+}
+
+/// The integrand: the plant's equations of motion under the jib acceleration `accel`, and the
+/// Ψ quadrature's `weight · δ²` (weight 1 in the Ψ window, else 0).
+fn integrand(plant: &Plant, weight: f64, accel: f64, y: &[f64], dy: &mut [f64]) {
+    let dim = plant.state_len();
+    plant.rhs(&y[..dim], accel, &mut dy[..dim]);
+    let delta = plant.wave_height(y);
+    dy[dim] = weight * delta * delta;
 }
 
 /// The state `[θ, q.., θ̇, q̇.., ∫δ²]` at `t` inside the integrator's last step, into `out`:
