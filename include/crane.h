@@ -23,7 +23,7 @@ const char *fmi2GetVersion(void);
 
 /*
  Creates an instance. Returns NULL (and logs why through `functions->logger`) when the
- GUID is not this binary's, when `fmuType` is not fmi2CoSimulation, or when
+ GUID is not this binary's, when `fmuType` is neither fmi2ModelExchange nor fmi2CoSimulation, or when
  `instanceName` or `functions` is NULL. The callback struct is copied.
  */
 fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID, fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions, fmi2Boolean visible, fmi2Boolean loggingOn);
@@ -146,52 +146,55 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte *serializedSt
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference *vUnknown_ref, size_t nUnknown, const fmi2ValueReference *vKnown_ref, size_t nKnown, const fmi2Real *dvKnown, fmi2Real *dvUnknown);
 
 /*
- Model Exchange only: returns fmi2Error.
+ Enters event mode (from continuous-time mode, at a time event or a step event).
  */
 fmi2Status fmi2EnterEventMode(fmi2Component c);
 
 /*
- Model Exchange only: returns fmi2Error.
+ Handles the event at the current time and reports the next time event (a switch time of
+ the command or a level change of the maneuver). No discrete state or continuous state
+ jumps, so `newDiscreteStatesNeeded` and `valuesOfContinuousStatesChanged` are false.
  */
 fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *fmi2eventInfo);
 
 /*
- Model Exchange only: returns fmi2Error.
+ Enters continuous-time mode.
  */
 fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c);
 
 /*
- Model Exchange only: returns fmi2Error.
+ An integrator step is complete: this unit has no state events and no dynamic state
+ selection, so it never asks for event mode and never terminates.
  */
 fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStatePriorToCurrentPoint, fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation);
 
 /*
- Model Exchange only: returns fmi2Error.
+ Sets the time of the importer's integrator.
  */
 fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time);
 
 /*
- Model Exchange only: returns fmi2Error.
+ Sets the continuous states (`nx` = 65, in the order of the XML's `<Derivatives>`).
  */
 fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real *x, size_t nx);
 
 /*
- Model Exchange only: returns fmi2Error.
+ The derivatives of the continuous states (`nx` = 65).
  */
 fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real *derivatives, size_t nx);
 
 /*
- Model Exchange only: returns fmi2Error.
+ This unit has no event indicators (numberOfEventIndicators = 0): `ni` must be 0.
  */
 fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real *eventIndicators, size_t ni);
 
 /*
- Model Exchange only: returns fmi2Error.
+ The continuous states (`nx` = 65).
  */
 fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real *x, size_t nx);
 
 /*
- Model Exchange only: returns fmi2Error.
+ The nominal values of the continuous states: 1 each (`nx` = 65).
  */
 fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real *x_nominal, size_t nx);
 

@@ -40,7 +40,7 @@ fn version_and_platform() {
 }
 
 #[test]
-fn instantiate_refuses_another_guid_and_model_exchange() {
+fn instantiate_refuses_another_guid_and_an_unknown_type() {
     let log = Log::default();
     let cb = callbacks(&log);
     let wrong = c"{00000000-0000-0000-0000-000000000000}";
@@ -49,14 +49,17 @@ fn instantiate_refuses_another_guid_and_model_exchange() {
     };
     assert!(c.is_null());
     let guid = CString::new(guid()).unwrap();
-    let c = unsafe {
-        fmi2Instantiate(c"x".as_ptr(), fmi2ModelExchange, guid.as_ptr(), std::ptr::null(), &cb, 0, 0)
-    };
+    let c = unsafe { fmi2Instantiate(c"x".as_ptr(), 2, guid.as_ptr(), std::ptr::null(), &cb, 0, 0) };
     assert!(c.is_null());
     let msgs: Vec<String> = log.lock().unwrap().last.iter().map(|m| m.2.clone()).collect();
     assert!(msgs[0].contains("does not match this binary's"), "{msgs:?}");
-    assert!(msgs[1].contains("Co-Simulation only"), "{msgs:?}");
+    assert!(msgs[1].contains("fmuType = 2 is not allowed"), "{msgs:?}");
     assert!(log.lock().unwrap().last.iter().all(|m| m.0 == fmi2Error && m.1 == "logStatusError"));
+    let c = unsafe {
+        fmi2Instantiate(c"x".as_ptr(), fmi2ModelExchange, guid.as_ptr(), std::ptr::null(), &cb, 0, 0)
+    };
+    assert!(!c.is_null(), "the unit offers Model Exchange");
+    fmi2FreeInstance(c);
 }
 
 #[test]
@@ -118,10 +121,19 @@ fn terminate_keeps_the_values_readable() {
 }
 
 #[test]
-fn model_exchange_and_derivative_functions_say_they_are_unsupported() {
+fn model_exchange_functions_refuse_a_co_simulation_instance() {
     let f = Logged::logging(false);
+    let mut nominals = [0.0; 65];
+    assert_eq!(unsafe { fmi2GetNominalsOfContinuousStates(f.c, nominals.as_mut_ptr(), 65) }, fmi2Error);
+    assert!(f.last_error().contains("created for Co-Simulation"), "{}", f.last_error());
+    fmi2Reset(f.c);
+    assert_eq!(f.initialize(), fmi2OK);
     assert_eq!(fmi2SetTime(f.c, 1.0), fmi2Error);
-    assert!(f.last_error().contains("Co-Simulation only"), "{}", f.last_error());
+    assert!(
+        f.last_error().contains("fmi2SetTime is not allowed in step mode: it is allowed in event mode"),
+        "{}",
+        f.last_error()
+    );
     fmi2Reset(f.c);
     let r = 0.0;
     let mut out = 0.0;
@@ -135,7 +147,7 @@ fn fixed_parameters_and_outputs_cannot_be_set_in_step_mode() {
     let f = Logged::logging(false);
     assert_eq!(f.initialize(), fmi2OK);
     assert_eq!(f.set_real("h", 0.05), fmi2Error);
-    assert!(f.last_error().contains("h cannot be set in step mode"), "{}", f.last_error());
+    assert!(f.last_error().contains("h cannot be set after initialization"), "{}", f.last_error());
     fmi2Reset(f.c);
     assert_eq!(f.set_real("x", 1.0), fmi2Error);
     assert!(f.last_error().contains("it is an output"), "{}", f.last_error());

@@ -453,6 +453,7 @@ const CASES: &[(&str, u32, Case)] = &[
     ("row10_non_finite_settings_round_trip", 1, case_row10),
     ("row11_long_strings", 1, case_row11),
     ("row12_step_without_progress", 1, case_row12),
+    ("model_exchange", 4, case_model_exchange),
     ("core_limits_rows_1_2_3_5_7_8", 1, case_core_limits),
 ];
 
@@ -486,7 +487,8 @@ fn case_instantiate(x: &mut Ctx) {
     };
     let n_ptr = if null_name { std::ptr::null() } else { cname.as_ptr() };
     let f_ptr: *const fmi2CallbackFunctions = if null_functions { std::ptr::null() } else { &*cb };
-    let expect_ok = !null_name && !null_functions && fmu_type == fmi2CoSimulation && guid_kind >= 2;
+    let known_type = fmu_type == fmi2CoSimulation || fmu_type == fmi2ModelExchange;
+    let expect_ok = !null_name && !null_functions && known_type && guid_kind >= 2;
     *CURRENT.lock().unwrap() =
         Some((Instant::now(), format!("fmi2Instantiate(name of {} bytes, type {fmu_type})", name.len())));
     let c = unsafe { fmi2Instantiate(n_ptr, fmu_type, g, resources, f_ptr, 0, logging) };
@@ -496,7 +498,10 @@ fn case_instantiate(x: &mut Ctx) {
     let r = log.lock().unwrap();
     assert!(r.longest_message <= MAX_MESSAGE_BYTES && r.longest_name <= MAX_NAME_BYTES);
     drop(r);
-    if !c.is_null() {
+    if !c.is_null() && fmu_type == fmi2ModelExchange {
+        // the pool's expectations are Co-Simulation's; Model Exchange has its own case
+        fmi2FreeInstance(c);
+    } else if !c.is_null() {
         let f = Logged::from_parts(c, log, cb);
         x.pool[i] = Some(Inst { f, mode: Expect::Instantiated, states: Vec::new() });
     }
@@ -1062,6 +1067,199 @@ fn case_status_and_unsupported(x: &mut Ctx) {
     }
     if which == 1 && st == fmi2OK {
         assert!(real.is_finite(), "fmi2LastSuccessfulTime = {real}");
+    }
+}
+
+/// A Model Exchange instance driven by a random sequence of its calls, right and wrong:
+/// state arrays of every length, NaN and huge states and times, NULL pointers, calls out of
+/// order, FMU states taken and restored in any mode, Co-Simulation's fmi2DoStep. It lives
+/// outside the pool (whose expectations are Co-Simulation's) and keeps its own: the calls
+/// FMI 2 allows only in one mode, and arrays of a length other than 65, must be refused.
+fn case_model_exchange(x: &mut Ctx) {
+    const NX: usize = 65;
+    let f = Logged::model_exchange();
+    let c = f.c;
+    let n = [1, 2, 3][x.rng.usize(..3)];
+    let command = [1, 2, 3, 8][x.rng.usize(..4)];
+    let mut ok = [fmi2OK; 4];
+    ok[0] = unsafe { fmi2SetInteger(c, &vr("n_modes"), 1, &n) };
+    ok[1] = unsafe { fmi2SetInteger(c, &vr("command"), 1, &command) };
+    ok[2] = fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0);
+    ok[3] = fmi2EnterInitializationMode(c);
+    assert_eq!(ok, [fmi2OK; 4], "{}", f.last_error());
+    let mut mode = if fmi2ExitInitializationMode(c) == fmi2OK { "event" } else { "error" };
+    let mut t = 0.0;
+    let mut states: Vec<fmi2FMUstate> = Vec::new();
+    for _ in 0..x.rng.usize(5..40) {
+        let nx = [NX, NX, NX, NX, 0, 1, 64, 66, 100_000][x.rng.usize(..9)];
+        let mut buf = vec![0.0; nx.max(1)];
+        for v in buf.iter_mut() {
+            *v = match x.rng.u8(..20) {
+                0 => f64::NAN,
+                1 => f64::INFINITY,
+                2 => 1e300,
+                _ => x.rng.f64() * 1e-3,
+            };
+        }
+        let finite = buf[..nx].iter().all(|v| v.is_finite());
+        let null = x.rng.u8(..12) == 0;
+        let which = x.rng.u8(..11);
+        let (st, must_fail) = match which {
+            0 => {
+                let to = match x.rng.u8(..8) {
+                    0 => f64::NAN,
+                    1 => -1.0,
+                    2 => 1e300,
+                    _ => t + x.rng.f64() * 0.2,
+                };
+                let st = x.call(None, Kind::Any, || format!("fmi2SetTime({to})"), || fmi2SetTime(c, to));
+                if st == fmi2OK {
+                    t = to;
+                }
+                (st, !(to.is_finite() && (0.0..=1e9).contains(&to)) || !matches!(mode, "event" | "cont"))
+            }
+            1 => {
+                let p = if null { std::ptr::null() } else { buf.as_ptr() };
+                let st = x.call(
+                    None,
+                    Kind::Any,
+                    || format!("fmi2SetContinuousStates(nx {nx})"),
+                    || unsafe { fmi2SetContinuousStates(c, p, nx) },
+                );
+                (st, nx != NX || !finite || null || mode != "cont")
+            }
+            2 => {
+                let p = if null { std::ptr::null_mut() } else { buf.as_mut_ptr() };
+                let st = x.call(
+                    None,
+                    Kind::Any,
+                    || format!("fmi2GetDerivatives(nx {nx})"),
+                    || unsafe { fmi2GetDerivatives(c, p, nx) },
+                );
+                // also allowed in the error state (FMI 2.0.4 §3.2.3)
+                (st, nx != NX || null || !matches!(mode, "event" | "cont" | "error"))
+            }
+            3 => {
+                let p = if null { std::ptr::null_mut() } else { buf.as_mut_ptr() };
+                let st = x.call(
+                    None,
+                    Kind::Any,
+                    || format!("fmi2GetContinuousStates(nx {nx})"),
+                    || unsafe { fmi2GetContinuousStates(c, p, nx) },
+                );
+                (st, nx != NX || null || !matches!(mode, "event" | "cont" | "error"))
+            }
+            4 => {
+                let mut info = fmi2EventInfo {
+                    newDiscreteStatesNeeded: 7,
+                    terminateSimulation: 7,
+                    nominalsOfContinuousStatesChanged: 7,
+                    valuesOfContinuousStatesChanged: 7,
+                    nextEventTimeDefined: 7,
+                    nextEventTime: f64::NAN,
+                };
+                let p = if null { std::ptr::null_mut() } else { &mut info as *mut fmi2EventInfo };
+                let st = x.call(
+                    None,
+                    Kind::Any,
+                    || "fmi2NewDiscreteStates".into(),
+                    || fmi2NewDiscreteStates(c, p),
+                );
+                if st == fmi2OK {
+                    assert!(info.nextEventTimeDefined <= 1 && info.newDiscreteStatesNeeded == 0);
+                    assert!(info.nextEventTimeDefined == 0 || info.nextEventTime > t);
+                }
+                (st, null || mode != "event")
+            }
+            5 => {
+                let st = x.call(None, Kind::Any, || "fmi2EnterEventMode".into(), || fmi2EnterEventMode(c));
+                if st == fmi2OK {
+                    mode = "event";
+                }
+                (st, !matches!(mode, "event" | "cont"))
+            }
+            6 => {
+                let st = x.call(
+                    None,
+                    Kind::Any,
+                    || "fmi2EnterContinuousTimeMode".into(),
+                    || fmi2EnterContinuousTimeMode(c),
+                );
+                let fail = mode != "event";
+                if st == fmi2OK {
+                    mode = "cont";
+                }
+                (st, fail)
+            }
+            7 => {
+                let (mut e, mut term) = (7, 7);
+                let (pe, pt) = if null {
+                    (std::ptr::null_mut(), std::ptr::null_mut())
+                } else {
+                    (&mut e as *mut fmi2Boolean, &mut term as *mut fmi2Boolean)
+                };
+                let st = x.call(
+                    None,
+                    Kind::Any,
+                    || "fmi2CompletedIntegratorStep".into(),
+                    || unsafe { fmi2CompletedIntegratorStep(c, 1, pe, pt) },
+                );
+                if st == fmi2OK {
+                    assert_eq!((e, term), (fmi2False, fmi2False));
+                }
+                (st, null || mode != "cont")
+            }
+            8 => {
+                let mut s = std::ptr::null_mut();
+                let st = x.call(
+                    None,
+                    Kind::Any,
+                    || "fmi2GetFMUstate".into(),
+                    || unsafe { fmi2GetFMUstate(c, &mut s) },
+                );
+                if st == fmi2OK {
+                    states.push(s);
+                }
+                (st, false)
+            }
+            9 if !states.is_empty() => {
+                let s = states[x.rng.usize(..states.len())];
+                let st = x.call(None, Kind::Any, || "fmi2SetFMUstate".into(), || fmi2SetFMUstate(c, s));
+                if st == fmi2OK {
+                    // the mode the state holds is not tracked here: no expectation until the next
+                    // event-mode call tells
+                    mode = "unknown";
+                }
+                (st, false)
+            }
+            _ => {
+                let st = x.call(
+                    None,
+                    Kind::Any,
+                    || "fmi2DoStep on Model Exchange".into(),
+                    || fmi2DoStep(c, t, 1e-3, 1),
+                );
+                (st, true)
+            }
+        };
+        if must_fail && mode != "unknown" {
+            assert_eq!(
+                st, fmi2Error,
+                "Model Exchange call #{which} (nx {nx}, null {null}) must be refused in {mode}"
+            );
+        }
+        if st == fmi2Error {
+            assert!(!f.last_error().is_empty(), "an error is logged");
+            mode = "error";
+        } else if which == 2 && nx == NX && finite && st == fmi2OK && !null {
+            // derivatives of finite states, at a finite time, are finite (the plant's equations
+            // have no singular point for |θ| < π/2)
+            assert!(buf.iter().all(|v| v.is_finite()) || mode == "unknown", "{buf:?}");
+        }
+        if mode == "error" && x.rng.bool() {
+            fmi2Reset(c);
+            break;
+        }
     }
 }
 

@@ -69,7 +69,6 @@ fn unsupported(call: Call, why: &'static str) -> Result<(), FmuError> {
     Err(FmuError::Unsupported { call, why })
 }
 
-
 // ---------------------------------------------------------------------------------------------
 // Inquire version numbers, instantiate, free, logging
 // ---------------------------------------------------------------------------------------------
@@ -132,8 +131,11 @@ pub unsafe extern "C" fn fmi2Instantiate(
         match checks() {
             Ok(()) => {
                 let resources = unsafe { text(fmuResourceLocation) }.unwrap_or("");
-                let interface =
-                    if fmuType == fmi2ModelExchange { Interface::ModelExchange } else { Interface::CoSimulation };
+                let interface = if fmuType == fmi2ModelExchange {
+                    Interface::ModelExchange
+                } else {
+                    Interface::CoSimulation
+                };
                 let inst = Instance::new(name.unwrap_or(""), resources, logger, interface);
                 inst.logger.event(|| format!("instantiated, resources at {resources:?}"));
                 Box::into_raw(Box::new(inst)) as fmi2Component
@@ -538,7 +540,11 @@ pub extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
 
 /// Sets the continuous states (`nx` = 65, in the order of the XML's `<Derivatives>`).
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetContinuousStates(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetContinuousStates(
+    c: fmi2Component,
+    x: *const fmi2Real,
+    nx: usize,
+) -> fmi2Status {
     guard(c, Call::SetContinuousStates, |inst| {
         let x = unsafe { slice(x, nx, "x") }?;
         inst.set_continuous_states(x)
@@ -547,7 +553,11 @@ pub unsafe extern "C" fn fmi2SetContinuousStates(c: fmi2Component, x: *const fmi
 
 /// The derivatives of the continuous states (`nx` = 65).
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetDerivatives(c: fmi2Component, derivatives: *mut fmi2Real, nx: usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetDerivatives(
+    c: fmi2Component,
+    derivatives: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
     guard(c, Call::GetDerivatives, |inst| {
         let out = unsafe { slice_mut(derivatives, nx, "derivatives") }?;
         inst.get_derivatives(out)
@@ -567,7 +577,11 @@ pub extern "C" fn fmi2GetEventIndicators(
 
 /// The continuous states (`nx` = 65).
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetContinuousStates(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetContinuousStates(
+    c: fmi2Component,
+    x: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
     guard(c, Call::GetContinuousStates, |inst| {
         let out = unsafe { slice_mut(x, nx, "x") }?;
         inst.get_continuous_states(out)

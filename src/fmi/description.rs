@@ -15,7 +15,9 @@
 
 use super::logger::Category;
 use super::settings::FMU_MAX_MODES;
-use super::variables::{Causality, ENUM_TYPES, Initial, Known, Start, Type, Unit, Variability, Variable, table};
+use super::variables::{
+    Causality, ENUM_TYPES, Initial, Known, Start, Type, Unit, Variability, Variable, table,
+};
 use std::collections::BTreeSet;
 use std::fmt::Write;
 
@@ -92,7 +94,8 @@ fn index_named(name: &str) -> usize {
 /// The `dependencies` of `v` in `<ModelStructure>`: the indices of the input and the
 /// continuous states its value depends on, ascending.
 pub fn dependencies(v: &Variable) -> Vec<usize> {
-    let modes = |name: &str| (1..=FMU_MAX_MODES).map(|k| index_named(&format!("{name}[{k}]"))).collect::<Vec<_>>();
+    let modes =
+        |name: &str| (1..=FMU_MAX_MODES).map(|k| index_named(&format!("{name}[{k}]"))).collect::<Vec<_>>();
     let mut out: Vec<usize> = Vec::new();
     for known in v.depends {
         match known {
@@ -356,17 +359,42 @@ mod tests {
     fn every_output_and_calculated_parameter_is_an_initial_unknown() {
         let xml = model_description();
         let (_, structure) = xml.split_once("<ModelStructure>").expect("structure");
-        let (outputs, initial) = structure.split_once("<InitialUnknowns>").expect("initial unknowns");
+        let (outputs, rest) = structure.split_once("<Derivatives>").expect("derivatives");
+        let (derivatives, initial) = rest.split_once("<InitialUnknowns>").expect("initial unknowns");
         for (i, v) in table().iter().enumerate() {
-            let entry = format!("<Unknown index=\"{}\"/>", i + 1);
-            assert_eq!(outputs.contains(&entry), v.causality == Causality::Output, "{} in <Outputs>", v.name);
+            let entry = format!("<Unknown index=\"{}\"", i + 1);
+            let listed =
+                |part: &str| part.contains(&format!("{entry} ")) || part.contains(&format!("{entry}/>"));
+            assert_eq!(listed(outputs), v.causality == Causality::Output, "{} in <Outputs>", v.name);
+            assert_eq!(listed(derivatives), v.derivative_of.is_some(), "{} in <Derivatives>", v.name);
+            let computed_state = is_state(v) || v.derivative_of.is_some();
             assert_eq!(
-                initial.contains(&entry),
-                matches!(v.causality, Causality::Output | Causality::CalculatedParameter),
+                listed(initial),
+                matches!(v.causality, Causality::Output | Causality::CalculatedParameter) || computed_state,
                 "{} in <InitialUnknowns>",
                 v.name
             );
         }
+    }
+
+    #[test]
+    fn the_derivatives_list_the_states_in_the_model_exchange_order() {
+        use super::super::model_exchange::{STATES, state_name};
+        let states: Vec<&str> = table()
+            .iter()
+            .filter_map(|d| d.derivative_of)
+            .map(|vr| table().iter().find(|v| v.vr == vr).map_or("", |v| v.name))
+            .collect();
+        assert_eq!(states.len(), STATES);
+        for (k, name) in states.iter().enumerate() {
+            assert_eq!(*name, state_name(k), "state {k}");
+        }
+        // a derivative's dependencies: der(q[3]) on q_dot[3] only, der(v) on the input only
+        let named = |n: &str| table().iter().find(|v| v.name == n).expect(n);
+        assert_eq!(dependencies(named("der(q[3])")), vec![index_named("q_dot[3]")]);
+        assert_eq!(dependencies(named("der(v)")), vec![index_named("u_acc_ext")]);
+        assert_eq!(dependencies(named("x")), Vec::<usize>::new());
+        assert_eq!(dependencies(named("der(q_dot[1])")).len(), 2 + 2 * 30 + 1);
     }
 
     #[test]

@@ -98,7 +98,9 @@ pub enum FmuError {
     )]
     StateCount { given: usize, what: &'static str, expected: usize },
     /// A continuous state that is not a finite number (Model Exchange).
-    #[error("continuous state {index} ({name}) = {value} is not allowed: every state must be a finite number")]
+    #[error(
+        "continuous state {index} ({name}) = {value} is not allowed: every state must be a finite number"
+    )]
     StateNotFinite { index: usize, name: String, value: f64 },
     /// A time given to fmi2SetTime outside the run.
     #[error(

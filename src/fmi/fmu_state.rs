@@ -161,7 +161,10 @@ impl SavedState {
         }
         let has_run = self.snapshot.is_some();
         if has_run && matches!(self.mode, Mode::EventMode | Mode::ContinuousTimeMode) && !importer {
-            return Err(bad(format!("it is in {} but its simulation has no Model Exchange state", self.mode)));
+            return Err(bad(format!(
+                "it is in {} but its simulation has no Model Exchange state",
+                self.mode
+            )));
         }
         match self.mode {
             Mode::Instantiated if has_run => {

@@ -58,11 +58,7 @@ pub fn state_name(k: usize) -> String {
 
 /// Checks the length of a state or derivative array given by the importer.
 pub fn check_len(n: usize, what: &'static str) -> Result<(), FmuError> {
-    if n == STATES {
-        Ok(())
-    } else {
-        Err(FmuError::StateCount { given: n, what, expected: STATES })
-    }
+    if n == STATES { Ok(()) } else { Err(FmuError::StateCount { given: n, what, expected: STATES }) }
 }
 
 impl Run {

@@ -198,7 +198,8 @@ mod tests {
         assert!(!Call::SetContinuousStates.allowed().contains(Mode::EventMode));
         assert!(Call::SetContinuousStates.allowed().contains(Mode::ContinuousTimeMode));
         assert_eq!(Call::NewDiscreteStates.allowed().describe(), "event mode");
-        for call in [Call::SetTime, Call::GetDerivatives, Call::CompletedIntegratorStep, Call::EnterEventMode] {
+        for call in [Call::SetTime, Call::GetDerivatives, Call::CompletedIntegratorStep, Call::EnterEventMode]
+        {
             assert!(!call.allowed().contains(Mode::StepComplete), "{call}");
         }
     }

@@ -515,9 +515,16 @@ const DER_Q_DOT: [Variable; FMU_MAX_MODES] = derivative_rows!("q_dot", 237, 76, 
 
 /// `der(x)`, `der(v)`, the Ψ quadrature and its derivative.
 const DER_JIB_PSI: [Variable; 4] = [
-    derivative("der(x)", 267, Unit::MPerS, "Derivative of x, the jib velocity (Model Exchange)", 0, |r, i, _| {
-        r.derivative(i, JIB)
-    }, 37, &[Known::V]),
+    derivative(
+        "der(x)",
+        267,
+        Unit::MPerS,
+        "Derivative of x, the jib velocity (Model Exchange)",
+        0,
+        |r, i, _| r.derivative(i, JIB),
+        37,
+        &[Known::V],
+    ),
     derivative(
         "der(v)",
         268,

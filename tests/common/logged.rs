@@ -97,6 +97,17 @@ pub struct Logged {
 impl Logged {
     /// A co-simulation instance named `name` (None if fmi2Instantiate refused).
     pub fn try_new(name: &str, logging_on: bool) -> Option<Logged> {
+        Logged::try_of(name, fmi2CoSimulation, logging_on)
+    }
+
+    /// A Model Exchange instance (panics if refused).
+    #[allow(dead_code)]
+    pub fn model_exchange() -> Logged {
+        Logged::try_of("me", fmi2ModelExchange, false).expect("fmi2Instantiate")
+    }
+
+    /// An instance of `fmu_type` named `name` (None if fmi2Instantiate refused).
+    pub fn try_of(name: &str, fmu_type: fmi2Type, logging_on: bool) -> Option<Logged> {
         let log = Box::new(Log::default());
         let cb = Box::new(callbacks(&log));
         let guid = CString::new(guid()).unwrap();
@@ -104,7 +115,7 @@ impl Logged {
         let c = unsafe {
             fmi2Instantiate(
                 name.as_ptr(),
-                fmi2CoSimulation,
+                fmu_type,
                 guid.as_ptr(),
                 c"file:///nonexistent/resources".as_ptr(),
                 &*cb,
