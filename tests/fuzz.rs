@@ -1104,6 +1104,7 @@ fn case_model_exchange(x: &mut Ctx) {
         let finite = buf[..nx].iter().all(|v| v.is_finite());
         let null = x.rng.u8(..12) == 0;
         let which = x.rng.u8(..11);
+        let before = mode;
         let (st, must_fail) = match which {
             0 => {
                 let to = match x.rng.u8(..8) {
@@ -1242,10 +1243,10 @@ fn case_model_exchange(x: &mut Ctx) {
                 (st, true)
             }
         };
-        if must_fail && mode != "unknown" {
+        if must_fail && before != "unknown" {
             assert_eq!(
                 st, fmi2Error,
-                "Model Exchange call #{which} (nx {nx}, null {null}) must be refused in {mode}"
+                "Model Exchange call #{which} (nx {nx}, null {null}) must be refused in {before}"
             );
         }
         if st == fmi2Error {
