@@ -1117,7 +1117,7 @@ fn case_model_exchange(x: &mut Ctx) {
                 if st == fmi2OK {
                     t = to;
                 }
-                (st, !(to.is_finite() && (0.0..=1e9).contains(&to)) || !matches!(mode, "event" | "cont"))
+                (st, !(to.is_finite() && (0.0..=1e9).contains(&to) && matches!(mode, "event" | "cont")))
             }
             1 => {
                 let p = if null { std::ptr::null() } else { buf.as_ptr() };
@@ -1164,7 +1164,7 @@ fn case_model_exchange(x: &mut Ctx) {
                     None,
                     Kind::Any,
                     || "fmi2NewDiscreteStates".into(),
-                    || fmi2NewDiscreteStates(c, p),
+                    || unsafe { fmi2NewDiscreteStates(c, p) },
                 );
                 if st == fmi2OK {
                     assert!(info.nextEventTimeDefined <= 1 && info.newDiscreteStatesNeeded == 0);

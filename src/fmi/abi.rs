@@ -491,7 +491,10 @@ pub extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
 /// the command or a level change of the maneuver). No discrete state or continuous state
 /// jumps, so `newDiscreteStatesNeeded` and `valuesOfContinuousStatesChanged` are false.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, fmi2eventInfo: *mut fmi2EventInfo) -> fmi2Status {
+pub unsafe extern "C" fn fmi2NewDiscreteStates(
+    c: fmi2Component,
+    fmi2eventInfo: *mut fmi2EventInfo,
+) -> fmi2Status {
     guard(c, Call::NewDiscreteStates, |inst| {
         if fmi2eventInfo.is_null() {
             return Err(FmuError::Null("fmi2eventInfo"));
@@ -518,7 +521,7 @@ pub extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
 /// An integrator step is complete: this unit has no state events and no dynamic state
 /// selection, so it never asks for event mode and never terminates.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2CompletedIntegratorStep(
+pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
     c: fmi2Component,
     noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
     enterEventMode: *mut fmi2Boolean,
