@@ -1,0 +1,272 @@
+"""crane.fmu through FMI 2.0 Model Exchange: FMPy's CVODE (SUNDIALS) integrates the unit's
+continuous states from its derivatives, stopping at the time events the unit announces. This
+is an independent integrator checking the core's own (Dormand–Prince), on every SPEC §7 row.
+"""
+
+import ctypes
+import subprocess
+
+import numpy as np
+import pytest
+from conftest import COMMAND, DECEL, simulate
+from fmpy import simulate_fmu
+from fmpy.fmi2 import FMU2Model
+from fmpy.fmi1 import FMICallException
+from spec_tables import AMPLITUDE_TOL, PSI_REL_TOL, T_TOL, TABLE2, TABLE3, TORB_T
+from test_package import BIN
+
+NX = 65
+RTOL = 1e-10
+
+
+def simulate_me(fmu_path, start_values=None, stop_time=None, output=None, input=None, output_interval=1e-3):
+    return simulate_fmu(
+        fmu_path,
+        fmi_type="ModelExchange",
+        solver="CVode",
+        relative_tolerance=RTOL,
+        start_values=start_values or {},
+        stop_time=stop_time,
+        output_interval=output_interval,
+        output=output,
+        input=input,
+    )
+
+
+def test_model_exchange_is_declared_with_65_states(model_description):
+    md = model_description
+    assert md.modelExchange is not None and md.coSimulation is not None
+    assert md.modelExchange.modelIdentifier == md.coSimulation.modelIdentifier == "crane"
+    assert md.numberOfEventIndicators == 0
+    states = [d.variable.derivative.name for d in md.derivatives]
+    assert len(states) == NX
+    assert states[:2] == ["theta", "q[1]"] and states[31:33] == ["theta_dot", "q_dot[1]"]
+    assert states[-3:] == ["x", "v", "psi_integral"]
+    for d in md.derivatives:
+        assert d.variable.name == f"der({d.variable.derivative.name})"
+
+
+def test_fmpy_simulate_cli_model_exchange_without_start_values(fmu_path, tmp_path):
+    out = tmp_path / "me.csv"
+    done = subprocess.run(
+        [str(BIN / "fmpy"), "simulate", fmu_path, "--interface-type", "ModelExchange", "--output-file", str(out)],
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 0, done.stderr
+    lines = out.read_text().splitlines()
+    names = [n.strip('"') for n in lines[0].split(",")]
+    last = dict(zip(names, (float(v) for v in lines[-1].split(","))))
+    # the default experiment (6 s) covers the default move: the jib stands at d = 0.6 m (to
+    # CVODE's default relative tolerance, 1e-5)
+    assert last["time"] == pytest.approx(6.0)
+    assert last["x"] == pytest.approx(0.6, abs=1e-4)
+
+
+def test_default_maneuver_through_model_exchange_ends_at_rest(fmu_path):
+    res = simulate_me(fmu_path, stop_time=6.0, output=["x", "v", "T", "vib_amp"])
+    end = res[-1]
+    assert end["x"] == pytest.approx(0.6, abs=1e-7)
+    assert end["v"] == pytest.approx(0.0, abs=1e-7)
+
+
+def row_id(row):
+    h, dtau, smallest, *_ = row
+    return f"hW={h / 0.25:.1f}-dtau={'smallest' if smallest else dtau}"
+
+
+OUTPUTS = ["A[1]", "A[2]", "A[3]", "A[4]", "A[5]", "T", "t_a", "psi", "x", "v", "vib_amp", "theta", "q[1]"]
+
+
+@pytest.mark.parametrize("row", TABLE2 + TABLE3, ids=[row_id(r) for r in TABLE2 + TABLE3])
+def test_spec_row_through_cvode(fmu_path, row):
+    """SPEC §7 through Model Exchange and CVODE (rtol 1e-10); the residual at T within 1e-6
+    of the Co-Simulation value (the core's integrator, rtol 1e-9)."""
+    h, dtau, smallest, amps, psi, t_total = row
+    start = {"h": h, "decel": DECEL["mirrored"], "dtau": 0.0 if smallest else dtau}
+    cs = simulate(fmu_path, start, stop_time=4.0, output=["T"])
+    T = float(cs[-1]["T"])
+    cs = simulate(fmu_path, start, stop_time=T, output=OUTPUTS)[-1]
+    me = simulate_me(fmu_path, start, stop_time=T, output=OUTPUTS)
+    end = me[-1]
+    assert end["time"] == pytest.approx(T, abs=1e-12)
+    for k, want in enumerate(amps, start=1):
+        assert end[f"A[{k}]"] == pytest.approx(want, abs=AMPLITUDE_TOL), f"A[{k}]"
+    assert end["T"] == pytest.approx(t_total, abs=T_TOL)
+    assert end["psi"] == pytest.approx(psi, rel=PSI_REL_TOL)
+    # the importer integrated the jib too: at rest at x = d at T
+    assert end["x"] == pytest.approx(0.6, abs=1e-7)
+    assert end["v"] == pytest.approx(0.0, abs=1e-7)
+    # eq. (15) at T: the two integrators agree
+    assert abs(end["vib_amp"] - cs["vib_amp"]) < 1e-6, (end["vib_amp"], cs["vib_amp"])
+    assert end["psi"] == pytest.approx(cs["psi"], rel=1e-5)
+    assert end["theta"] == pytest.approx(cs["theta"], abs=1e-7)
+
+
+def test_torb_through_model_exchange(fmu_path):
+    res = simulate_me(fmu_path, {"command": COMMAND["torb"]}, stop_time=3.0, output=["T", "x", "v"])
+    end = res[-1]
+    assert end["T"] == pytest.approx(TORB_T, abs=T_TOL)
+    assert end["x"] == pytest.approx(0.6, abs=1e-7)
+    assert end["v"] == pytest.approx(0.0, abs=1e-7)
+
+
+def test_external_input_is_held_between_events(fmu_path):
+    """u_acc_ext as a piecewise-constant input: +0.5 m/s² for 0.4 s, −0.5 for 0.4 s, then 0.
+    FMPy makes each change an input event; the jib then stands at x = 0.5·0.4² = 0.08 m at
+    rest (exact kinematics), and the swing and slosh agree with the Co-Simulation run."""
+    signal = np.array(
+        [(0.0, 0.5), (0.4, 0.5), (0.4, -0.5), (0.8, -0.5), (0.8, 0.0), (3.0, 0.0)],
+        dtype=[("time", np.float64), ("u_acc_ext", np.float64)],
+    )
+    start = {"command": COMMAND["external"]}
+    out = ["x", "v", "u_acc", "theta", "q[1]", "vib_amp"]
+    me = simulate_me(fmu_path, start, stop_time=3.0, output=out, input=signal)
+    cs = simulate_fmu(fmu_path, start_values=start, stop_time=3.0, output_interval=1e-3, output=out, input=signal)
+    end = me[-1]
+    assert end["x"] == pytest.approx(0.08, abs=1e-8)
+    assert end["v"] == pytest.approx(0.0, abs=1e-9)
+    assert end["u_acc"] == 0.0
+    i = np.searchsorted(me["time"], 0.2)
+    assert me[i]["u_acc"] == 0.5 and me[i]["v"] == pytest.approx(0.5 * me[i]["time"], abs=1e-9)
+    assert end["theta"] == pytest.approx(cs[-1]["theta"], abs=1e-7)
+    assert end["q[1]"] == pytest.approx(cs[-1]["q[1]"], abs=1e-7)
+    assert abs(end["vib_amp"] - cs[-1]["vib_amp"]) < 1e-6
+    assert end["vib_amp"] > 1e-3, "the unshaped move leaves a swing"
+
+
+class MeUnit:
+    """One Model Exchange instance driven call by call."""
+
+    def __init__(self, unzipped, model_description, name="me"):
+        md = model_description
+        self.md = md
+        self.variables = {v.name: v for v in md.modelVariables}
+        self.fmu = FMU2Model(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="crane", instanceName=name)
+        self.fmu.instantiate(loggingOn=True)
+        self.t = 0.0
+
+    def init(self, **start):
+        self.fmu.setupExperiment(startTime=0.0)
+        for name, value in start.items():
+            v = self.variables[name]
+            if v.type == "Real":
+                self.fmu.setReal([v.valueReference], [float(value)])
+            else:
+                self.fmu.setInteger([v.valueReference], [int(value)])
+        self.fmu.enterInitializationMode()
+        self.fmu.exitInitializationMode()
+        return self.fmu.newDiscreteStates()
+
+    def real(self, name):
+        return self.fmu.getReal([self.variables[name].valueReference])[0]
+
+    def _states(self):
+        x = (ctypes.c_double * NX)()
+        self.fmu.fmi2GetContinuousStates(self.fmu.component, x, NX)
+        return list(x)
+
+    def derivatives(self):
+        dx = (ctypes.c_double * NX)()
+        self.fmu.fmi2GetDerivatives(self.fmu.component, dx, NX)
+        return list(dx)
+
+    def set_states(self, x):
+        arr = (ctypes.c_double * len(x))(*x)
+        return self.fmu.fmi2SetContinuousStates(self.fmu.component, arr, len(x))
+
+    def euler_to(self, t_end, h=1e-4):
+        """Explicit Euler from the current time to t_end (the test needs a deterministic
+        sequence of calls, not accuracy)."""
+        t = self.t
+        while t < t_end - 1e-12:
+            dt = min(h, t_end - t)
+            x = np.array(self._states()) + dt * np.array(self.derivatives())
+            t += dt
+            self.fmu.setTime(t)
+            self.set_states(list(x))
+        self.t = t
+
+
+@pytest.fixture
+def me_unit(unzipped, model_description):
+    units = []
+
+    def make():
+        u = MeUnit(unzipped, model_description)
+        units.append(u)
+        return u
+
+    yield make
+    for u in units:
+        u.fmu.freeInstance()
+
+
+def test_state_save_and_restore_repeat_the_derivatives_bit_for_bit(me_unit):
+    a = me_unit()
+    info = a.init()
+    assert info[4] and info[5] > 0.0, "the first switch of the command is a time event"
+    a.fmu.enterContinuousTimeMode()
+    a.t = 0.0
+    a.euler_to(0.1)
+    saved = a.fmu.getFMUState()
+    blob = a.fmu.serializeFMUState(saved)
+    a.euler_to(0.2)
+    first = (a._states(), a.derivatives(), a.real("psi"), a.real("vib_amp"))
+    a.fmu.setFMUState(saved)
+    a.t = 0.1
+    a.euler_to(0.2)
+    again = (a._states(), a.derivatives(), a.real("psi"), a.real("vib_amp"))
+    assert again == first
+    # a fresh Model Exchange instance restores the serialized state
+    b = me_unit()
+    b.init()
+    b.fmu.setFMUState(b.fmu.deserializeFMUState(blob))
+    b.t = 0.1
+    b.euler_to(0.2)
+    assert (b._states(), b.derivatives(), b.real("psi"), b.real("vib_amp")) == first
+
+
+def test_time_events_are_the_switch_times(me_unit):
+    """For the MSIC of Table 2 (Δτ = 0.24 s, n = 1), the events are k·Δτ during the
+    acceleration stage, and nothing is announced after T."""
+    u = me_unit()
+    info = u.init(h=0.025, decel=DECEL["mirrored"], dtau=0.24)
+    T = u.real("T")
+    events = []
+    t = 0.0
+    while info[4]:
+        assert info[5] > t
+        t = info[5]
+        events.append(t)
+        u.fmu.enterContinuousTimeMode()
+        u.fmu.setTime(t)
+        u.fmu.enterEventMode()
+        info = u.fmu.newDiscreteStates()
+    assert events[:5] == pytest.approx([0.24 * k for k in range(1, 6)], abs=1e-12)
+    assert events[-1] == pytest.approx(T, abs=1e-12)
+
+
+def test_wrong_calls_are_errors_not_crashes(me_unit):
+    u = me_unit()
+    u.init()
+    # Co-Simulation's fmi2DoStep on a Model Exchange instance
+    do_step = u.fmu.dll.fmi2DoStep
+    do_step.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int]
+    assert do_step(u.fmu.component, 0.0, 1e-3, 1) == 3
+    u.fmu.reset()
+    u.init()
+    u.fmu.enterContinuousTimeMode()
+    with pytest.raises(FMICallException):
+        u.set_states([0.0] * 64)
+    u.fmu.reset()
+    u.init()
+    u.fmu.enterContinuousTimeMode()
+    x = u._states()
+    x[5] = float("nan")
+    with pytest.raises(FMICallException):
+        u.set_states(x)
+    u.fmu.reset()
+    u.init()
+    with pytest.raises(FMICallException):
+        u.fmu.setTime(float("inf"))
