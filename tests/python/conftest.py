@@ -82,6 +82,24 @@ _libc.calloc.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
 _libc.free.argtypes = [ctypes.c_void_p]
 
 
+class Callbacks:
+    """FMI 2 callbacks whose logger appends (status, category, message) to `messages`; the
+    ctypes objects live as long as this object."""
+
+    def __init__(self, messages):
+        def logger(env, instance, status, category, message):
+            messages.append((status, category.decode(), message.decode()))
+
+        self.struct = fmi2CallbackFunctions()
+        self._logger = fmi2CallbackLoggerTYPE(logger)
+        self._alloc = fmi2CallbackAllocateMemoryTYPE(_libc.calloc)
+        self._free = fmi2CallbackFreeMemoryTYPE(_libc.free)
+        self.struct.logger = self._logger
+        self.struct.allocateMemory = self._alloc
+        self.struct.freeMemory = self._free
+        addLoggerProxy(ctypes.byref(self.struct))
+
+
 class Unit:
     """One instance of the FMU driven call by call, with its log captured."""
 
@@ -90,18 +108,8 @@ class Unit:
         self.md = md
         self.variables = {v.name: v for v in md.modelVariables}
         self.messages = []
-
-        def logger(env, instance, status, category, message):
-            self.messages.append((status, category.decode(), message.decode()))
-
-        self.callbacks = fmi2CallbackFunctions()
-        self._logger = fmi2CallbackLoggerTYPE(logger)
-        self._alloc = fmi2CallbackAllocateMemoryTYPE(_libc.calloc)
-        self._free = fmi2CallbackFreeMemoryTYPE(_libc.free)
-        self.callbacks.logger = self._logger
-        self.callbacks.allocateMemory = self._alloc
-        self.callbacks.freeMemory = self._free
-        addLoggerProxy(ctypes.byref(self.callbacks))
+        self._callbacks = Callbacks(self.messages)
+        self.callbacks = self._callbacks.struct
         self.fmu = FMU2Slave(
             guid=md.guid,
             unzipDirectory=unzipped,

@@ -8,7 +8,7 @@ import subprocess
 
 import numpy as np
 import pytest
-from conftest import COMMAND, DECEL, simulate
+from conftest import COMMAND, DECEL, Callbacks, simulate
 from fmpy import simulate_fmu
 from fmpy.fmi2 import FMU2Model
 from fmpy.fmi1 import FMICallException
@@ -142,8 +142,10 @@ class MeUnit:
         md = model_description
         self.md = md
         self.variables = {v.name: v for v in md.modelVariables}
+        self.messages = []
+        self.callbacks = Callbacks(self.messages)
         self.fmu = FMU2Model(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="crane", instanceName=name)
-        self.fmu.instantiate(loggingOn=True)
+        self.fmu.instantiate(callbacks=self.callbacks.struct, loggingOn=True)
         self.t = 0.0
 
     def init(self, **start):
@@ -259,6 +261,7 @@ def test_wrong_calls_are_errors_not_crashes(me_unit):
     u.fmu.enterContinuousTimeMode()
     with pytest.raises(FMICallException):
         u.set_states([0.0] * 64)
+    assert "has 64 values: this FMU has 65 continuous states" in u.messages[-1][2]
     u.fmu.reset()
     u.init()
     u.fmu.enterContinuousTimeMode()
@@ -266,7 +269,9 @@ def test_wrong_calls_are_errors_not_crashes(me_unit):
     x[5] = float("nan")
     with pytest.raises(FMICallException):
         u.set_states(x)
+    assert "continuous state 5 (q[5]) = NaN is not allowed" in u.messages[-1][2]
     u.fmu.reset()
     u.init()
     with pytest.raises(FMICallException):
         u.fmu.setTime(float("inf"))
+    assert "fmi2SetTime(inf s) is not allowed" in u.messages[-1][2]
