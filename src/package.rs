@@ -264,11 +264,15 @@ fn start_text(v: &Variable) -> String {
 }
 
 /// The sections of the documentation: heading and the causality it lists.
-const SECTIONS: [(&str, Causality); 4] = [
+const SECTIONS: [(&str, Causality); 5] = [
     ("Parameters", Causality::Parameter),
     ("Inputs", Causality::Input),
     ("Outputs", Causality::Output),
     ("Calculated parameters (set when initialization ends)", Causality::CalculatedParameter),
+    (
+        "Model Exchange: the Psi quadrature state and the derivatives of the 65 continuous states",
+        Causality::Local,
+    ),
 ];
 
 /// What a maneuver script may call (the unit's engine has nothing else).
@@ -287,7 +291,7 @@ const MANEUVER_FUNCTIONS: [(&str, &str); 5] = [
 /// the log categories, generated from the variable table.
 pub fn resources_readme() -> String {
     let mut out = format!(
-        "crane.fmu (FMI 2.0 Co-Simulation, modelIdentifier \"{MODEL_IDENTIFIER}\", GUID {})\n\n\
+        "crane.fmu (FMI 2.0 Co-Simulation and Model Exchange, modelIdentifier \"{MODEL_IDENTIFIER}\", GUID {})\n\n\
          An overhead crane's jib carrying a rigid container of sloshing liquid on a cable,\n\
          with the liquid replaced by its equivalent mechanical model (Graham & Rodriguez),\n\
          driven by a jib acceleration command designed when initialization ends.\n\n\
@@ -397,7 +401,7 @@ pub fn documentation_html() -> String {
 </head>
 <body>
 <h1>crane.fmu</h1>
-<p>FMI 2.0 Co-Simulation unit (modelIdentifier <code>{MODEL_IDENTIFIER}</code>, GUID <code>{guid}</code>):
+<p>FMI 2.0 Co-Simulation and Model Exchange unit (modelIdentifier <code>{MODEL_IDENTIFIER}</code>, GUID <code>{guid}</code>):
 an overhead crane's jib carrying a suspended container of sloshing liquid, driven by
 one of the commands below (the multistep input command, MSIC, by default), an external
 acceleration input, or the legs of a maneuver script.</p>

@@ -1,4 +1,4 @@
-//! The FMI 2.0 Co-Simulation unit `crane.fmu`: the C ABI and nothing else.
+//! The FMI 2.0 unit `crane.fmu` (Co-Simulation and Model Exchange): the C ABI and nothing else.
 //! The physics is the core's ([`crate::model`], [`crate::command`],
 //! [`crate::sim`]); this module only exposes it to an FMI importer.
 //!
@@ -23,7 +23,8 @@
 //! run), [`instance`] (one instance), [`fmu_state`] (saved and serialized
 //! states), [`state_machine`] (allowed calls per state), [`logger`] (the
 //! importer's logger and log categories), [`error`] (typed errors),
-//! `boundary` (the one FFI boundary), [`abi`] (the 44 exported functions),
+//! `boundary` (the one FFI boundary), [`model_exchange`] (the continuous states and
+//! their derivatives), [`abi`] (the 44 exported functions),
 //! [`c_types`] (the FMI C types).
 
 pub mod abi;
