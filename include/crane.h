@@ -194,7 +194,7 @@ fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real *eventIndicators, si
 fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real *x, size_t nx);
 
 /*
- The nominal values of the continuous states: 1 each (`nx` = 65).
+ The nominal values of the continuous states (`nx` = 65): 1, and 1e-6 for `psi_integral`.
  */
 fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real *x_nominal, size_t nx);
 

@@ -591,7 +591,7 @@ pub unsafe extern "C" fn fmi2GetContinuousStates(
     })
 }
 
-/// The nominal values of the continuous states: 1 each (`nx` = 65).
+/// The nominal values of the continuous states (`nx` = 65): 1, and 1e-6 for `psi_integral`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
     c: fmi2Component,

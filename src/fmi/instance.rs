@@ -532,14 +532,13 @@ impl Instance {
         Ok(())
     }
 
-    /// fmi2GetNominalsOfContinuousStates: 1 for every state (the importer's absolute
-    /// tolerance is then its relative one, in SI units).
+    /// fmi2GetNominalsOfContinuousStates ([`model_exchange::NOMINALS`]).
     pub fn get_nominals(&mut self, out: &mut [f64]) -> Result<(), FmuError> {
         model_exchange::check_len(out.len(), "the nominal array")?;
         if self.interface != Interface::ModelExchange {
             return Err(FmuError::NotModelExchange("the nominals of the continuous states".into()));
         }
-        out.fill(1.0);
+        out.copy_from_slice(&model_exchange::NOMINALS);
         Ok(())
     }
 

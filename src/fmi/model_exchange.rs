@@ -31,6 +31,15 @@ pub const STATES: usize = 2 * FMU_MAX_MODES + 5;
 /// Index of the jib position in the state vector (the velocity follows, then the quadrature).
 pub const JIB: usize = 2 * FMU_MAX_MODES + 2;
 
+/// The nominal values of the states: 1 in SI units (an importer's absolute tolerance is then
+/// its relative one), except `psi_integral`, whose scale is (1 mm)² over 1 s = 1e-6 m²·s:
+/// with 1 it would be resolved to a few parts in 10⁶ only.
+pub const NOMINALS: [f64; STATES] = {
+    let mut n = [1.0; STATES];
+    n[STATES - 1] = 1e-6;
+    n
+};
+
 /// The state vector's index of entry `i` of the core's integrated vector
 /// `[θ, q₁..qₙ, θ̇, q̇₁..q̇ₙ, ∫δ²]` of a plant with `n` modes.
 fn index_of(i: usize, n: usize) -> usize {

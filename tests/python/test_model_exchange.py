@@ -99,7 +99,7 @@ def test_spec_row_through_cvode(fmu_path, row):
     assert end["v"] == pytest.approx(0.0, abs=1e-7)
     # eq. (15) at T: the two integrators agree
     assert abs(end["vib_amp"] - cs["vib_amp"]) < 1e-6, (end["vib_amp"], cs["vib_amp"])
-    assert end["psi"] == pytest.approx(cs["psi"], rel=1e-5)
+    assert end["psi"] == pytest.approx(cs["psi"], rel=1e-6)
     assert end["theta"] == pytest.approx(cs["theta"], abs=1e-7)
 
 
