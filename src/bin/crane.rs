@@ -1,8 +1,9 @@
 //! The `crane` command-line tool. Subcommands:
 //!
 //! - `crane run SCRIPT [--out DIR]`: runs a rhai study script; its files go below DIR.
-//! - `crane design [plant and command options] [--json]`: the designed command
-//!   (step length, amplitudes, T, Ψ) as a table or JSON.
+//! - `crane design [plant and command options] [--json] [--export FILE]`: the designed
+//!   command (step length, amplitudes, impulses, T, Ψ, ω_n, the residual and the robust worst
+//!   case) as a table or JSON; `--export` writes it for a drive (CSV or JSON, by extension).
 //! - `crane simulate [options] [--csv FILE] [--plot FILE]`: one move, its
 //!   metrics, the sampled response as CSV and the four-panel plot.
 //! - `crane fmu [--out PATH] [--platforms linux64,win64] [--linux64-binary PATH]
@@ -18,12 +19,12 @@
 //! `DesignSpec::default()`).
 
 use clap::{Args, Parser, Subcommand};
-use crane::command::{CommandKind, DesignSpec, Leg};
+use crane::command::{CommandKind, CommandTable, DesignSpec, Leg};
 use crane::model::Params;
 use crane::registry::{self, Config, EXTERNAL, Interface, Kind, SETTINGS, Setting};
 use crane::report::{format_table, four_panels};
 use crane::script::{Host, RunOptions, run_file};
-use crane::sim::Tolerances;
+use crane::sim::{RESIDUAL_DEFINITION, Tolerances, residual_amplitude};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -171,6 +172,11 @@ struct DesignArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
+    /// Write the command as a table for a drive or PLC: breakpoints (time, u_acc), the
+    /// velocity reference, the shaper's impulses and the design facts; CSV or JSON by the
+    /// file's extension (.csv, .json).
+    #[arg(long, value_name = "FILE")]
+    export: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -279,35 +285,69 @@ fn outcome(
 fn design(args: DesignArgs) -> Result<(), String> {
     let Config { params: p, spec, .. } = args.settings.config()?;
     let x0 = vec![0.0; 2 * p.n_modes + 2];
-    let plan = crane::command::plan(&p, &spec, &x0).map_err(|e| e.to_string())?;
+    let plan = crane::command::plan_detailed(&p, &spec, &x0).map_err(|e| e.to_string())?;
+    let omega_n = crane::sim::Rig::new(&p, crane::model::ModelKind::Nonlinear, Tolerances::default())
+        .and_then(|rig| rig.natural_frequencies())
+        .map_err(|e| e.to_string())?;
     let r = outcome(&p, &spec, &RunOptions::default())?;
-    let residual = r.last_residual().map(|(s, t)| 100.0 * s / t);
+    let residual = r.residual_percent();
+    let table =
+        CommandTable::from_plan(spec.command, &plan, &omega_n, Some(r.psi())).map_err(|e| e.to_string())?;
+    if let Some(path) = &args.export {
+        let text = table.render_for(&path.to_string_lossy()).map_err(|e| e.to_string())?;
+        std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+        eprintln!("wrote {}", path.display());
+    }
+    let f = &table.facts;
     if args.json {
         let json = serde_json::json!({
-            "dtau": plan.dtau,
-            "steps": plan.amplitudes.len(),
-            "amplitudes": plan.amplitudes,
-            "T": plan.command.duration(),
-            "t_a": plan.command.accel_end(),
+            "command": table.command,
+            "dtau": f.dtau,
+            "steps": f.amplitudes.len(),
+            "amplitudes": f.amplitudes,
+            "T": f.duration,
+            "t_a": f.t_a,
+            "v_f": f.v_f,
+            "omega_n": f.omega_n,
+            "impulses": table.impulses,
+            "robust_worst_percent": f.robust_worst_percent,
             "psi_mm": r.psi(),
             "residual_percent_of_torb": residual,
+            "residual_definition": RESIDUAL_DEFINITION,
         });
         println!("{}", serde_json::to_string_pretty(&json).map_err(|e| e.to_string())?);
         return Ok(());
     }
     let headers: Vec<String> = ["quantity", "value", "unit"].map(String::from).to_vec();
+    // dtau as the shortest text that reads back: the step length the design used, not a rounding
     let mut rows = vec![
-        vec!["dtau".into(), format!("{:.2}", plan.dtau), "s".into()],
-        vec!["steps".into(), plan.amplitudes.len().to_string(), "".into()],
-        vec!["t_a".into(), format!("{:.4}", plan.command.accel_end()), "s".into()],
-        vec!["T".into(), format!("{:.4}", plan.command.duration()), "s".into()],
+        vec!["command".into(), table.command.clone(), "".into()],
+        vec!["dtau".into(), f.dtau.to_string(), "s".into()],
+        vec!["steps".into(), f.amplitudes.len().to_string(), "".into()],
+        vec!["t_a".into(), format!("{:.4}", f.t_a), "s".into()],
+        vec!["T".into(), format!("{:.4}", f.duration), "s".into()],
+        vec!["v_f".into(), format!("{:.4}", f.v_f), "m/s".into()],
         vec!["Psi".into(), format!("{:.4}", r.psi()), "mm".into()],
         vec!["residual".into(), residual.map_or("-".into(), |v| format!("{v:.4}")), "% of TORB".into()],
     ];
-    for (k, a) in plan.amplitudes.iter().enumerate() {
+    if let Some(w) = f.robust_worst_percent {
+        rows.push(vec!["robust worst case".into(), format!("{w:.4}"), "% of TORB (sampled plants)".into()]);
+    }
+    for (k, w) in f.omega_n.iter().enumerate() {
+        rows.push(vec![format!("omega_n[{}]", k + 1), format!("{w:.4}"), "rad/s".into()]);
+    }
+    for (k, a) in f.amplitudes.iter().enumerate() {
         rows.push(vec![format!("A_{}", k + 1), format!("{a:.4}"), "m/s²".into()]);
     }
+    for (k, i) in table.impulses.iter().enumerate() {
+        rows.push(vec![
+            format!("impulse {} at t = {:.4} s", k + 1, i.time),
+            format!("{:.4}", i.amplitude),
+            "".into(),
+        ]);
+    }
     print!("{}", format_table(&headers, &rows));
+    println!("residual: {RESIDUAL_DEFINITION}");
     Ok(())
 }
 
@@ -321,17 +361,40 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
         ..RunOptions::default()
     };
     let r = outcome(&p, &spec, &opts)?;
-    let (shaped, torb) = r.last_residual().unwrap_or((f64::NAN, f64::NAN));
-    println!(
-        "T = {:.4} s, t_a = {:.4} s, Psi = {:.4} mm, max|delta| = {:.3} mm, max|theta| = {:.3} deg, \
-         residual = {shaped:.4e} ({:.3} % of TORB's)",
+    let head = format!(
+        "T = {:.4} s, t_a = {:.4} s, Psi = {:.4} mm, max|delta| = {:.3} mm, max|theta| = {:.3} deg",
         r.duration,
         r.t_a,
         r.psi(),
         1e3 * r.response.max_delta(),
         r.response.max_theta().to_degrees(),
-        100.0 * shaped / torb
     );
+    match args.t_end.filter(|&t_end| t_end < r.duration) {
+        Some(t_end) => {
+            // the move is not over: its residual at T was never reached in this run
+            eprintln!(
+                "crane: warning: --t-end = {t_end} s ends before the move does (T = {:.4} s): the run \
+                 stops mid-move, and its residual is that at t_end, not the move's",
+                r.duration
+            );
+            let omega_n = crane::sim::Rig::new(&p, run.model, Tolerances::default())
+                .and_then(|rig| rig.natural_frequencies())
+                .map_err(|e| e.to_string())?;
+            let k = r.response.len().saturating_sub(1);
+            let at_end = residual_amplitude(r.response.state(k), &omega_n, p.level);
+            println!(
+                "{head}, residual at t_end = {at_end:.4e} at t_end = {} s (the move ends at T = {:.4} s)",
+                r.response.t[k], r.duration
+            );
+        }
+        None => {
+            let (shaped, torb) = r.last_residual().unwrap_or((f64::NAN, f64::NAN));
+            println!(
+                "{head}, residual at T = {shaped:.4e} ({:.3} % of TORB's at its T)",
+                crane::sim::percent_of(shaped, torb)
+            );
+        }
+    }
     if let Some(path) = &args.csv {
         crane::report::csv::write_response(path, &r.response)
             .map_err(|e| format!("{}: {e}", path.display()))?;

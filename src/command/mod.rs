@@ -3,11 +3,12 @@
 //! the paper's comparison commands (smooth sine fit, ZVMM, TO ZV bang–bang,
 //! eqs. 12–14), the standard input shapers, with the impulse sequences
 //! and convolution they share, and the robust spill-limited command designed
-//! by a cone program.
+//! by a cone program; a designed command exported as a table for a drive.
 
 pub mod bang_bang;
 pub mod catalog;
 pub mod error;
+pub mod export;
 pub mod impulses;
 pub mod legs;
 pub mod maneuver;
@@ -24,6 +25,7 @@ pub mod zvmm;
 pub use bang_bang::{BangBang, NewtonStats, ToZv, ToZvError, bang_bang_rest_to_rest, to_zv};
 pub use catalog::{COMMANDS, CommandEntry, CommandKind};
 pub use error::DesignError;
+pub use export::{Breakpoint, CommandTable, DesignFacts, ExportError, Impulse};
 pub use impulses::{Impulses, MAX_IMPULSES, Mode};
 pub use legs::{Leg, LegReport, MAX_LEGS, Schedule, check_leg_count, plan_legs};
 pub use maneuver::{Decel, StepStage, rest_to_rest, rest_to_rest_with, step_distance};

@@ -9,7 +9,7 @@ use super::maneuver::ScriptManeuver;
 use super::values::{RResult, fail, number, opt_string, record};
 use crate::command::Leg;
 use crate::model::{ModelKind, Params};
-use crate::sim::{LegOutcome, Response, Rig, Sampled, Sampling, Tolerances};
+use crate::sim::{LegOutcome, Response, Rig, Sampled, Sampling, Tolerances, percent_of};
 use rhai::{Array, CustomType, Dynamic, Map, TypeBuilder};
 use std::sync::Arc;
 
@@ -144,6 +144,11 @@ impl ScriptResponse {
         self.legs.iter().rev().find_map(|l| l.residual)
     }
 
+    /// The last move's residual in percent of TORB's ([`crate::sim::RESIDUAL_DEFINITION`]).
+    pub fn residual_percent(&self) -> Option<f64> {
+        self.last_residual().map(|(s, t)| percent_of(s, t))
+    }
+
     fn legs_array(&self) -> Array {
         self.legs
             .iter()
@@ -162,7 +167,7 @@ impl ScriptResponse {
                     m.extend(record([
                         ("residual", s.into()),
                         ("residual_torb", t.into()),
-                        ("residual_percent", (100.0 * s / t).into()),
+                        ("residual_percent", percent_of(s, t).into()),
                     ]));
                 }
                 Dynamic::from_map(m)
@@ -253,7 +258,7 @@ impl CustomType for ScriptResponse {
                 r.last_residual().map_or(Dynamic::UNIT, |x| x.1.into())
             })
             .with_get("residual_percent", |r: &mut ScriptResponse| {
-                r.last_residual().map_or(Dynamic::UNIT, |x| (100.0 * x.0 / x.1).into())
+                r.residual_percent().map_or(Dynamic::UNIT, Dynamic::from_float)
             })
             .with_get("legs", |r: &mut ScriptResponse| r.legs_array())
             .with_fn("to_string", |r: &mut ScriptResponse| {

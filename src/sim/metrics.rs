@@ -1,10 +1,16 @@
-//! Metrics of SPEC §6: the residual vibration amplitude (eq. 15) and its
+//! Metrics of MODEL.md §6: the residual vibration amplitude (eq. 15) and its
 //! percentage of TORB's. Ψ and the maxima come with the simulation and the
 //! response ([`super::Simulation::psi`], [`super::Response`]).
 
 pub use crate::model::residual_amplitude;
 
-/// `100 · shaped / reference`: a residual in percent of TORB's.
+/// What "residual, % of TORB's" means in every interface (the command line, rhai, the
+/// studies, the demo through the FMU's `vib_amp`).
+pub const RESIDUAL_DEFINITION: &str = "eq. 15 on the plant state at the end T of the move, over eq. 15 \
+     at the end of the same move made by TORB (its own T), same plant";
+
+/// `100 · shaped / reference`: a residual in percent of TORB's ([`RESIDUAL_DEFINITION`]:
+/// `shaped` read at the end of the move, `reference` at the end of TORB's).
 pub fn percent_of(shaped: f64, reference: f64) -> f64 {
     100.0 * shaped / reference
 }

@@ -18,7 +18,7 @@ pub use dop853::Dop853;
 pub use dopri::{Dopri5, SimError, Tolerances};
 pub use exact::ExactLinear;
 pub use legs::torb_legs;
-pub use metrics::{percent_of, residual_amplitude};
+pub use metrics::{RESIDUAL_DEFINITION, percent_of, residual_amplitude};
 pub use response::Response;
 pub use runner::{LegOutcome, Maneuver, Rig, RunError, Sampled, Sampling};
 pub use simulation::{Ahead, Drive, MAX_RESPONSE_VALUES, MAX_STEPS_PER_CALL, Simulation, Snapshot, Stop};
