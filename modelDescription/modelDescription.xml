@@ -4,7 +4,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="crane"
-  guid="{cbe6093d-5ab5-4bc4-f336-0eb8609e2b06}"
+  guid="{f3e6043f-3cc5-d6a8-ab4a-e7d491301677}"
   description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
   version="0.1.0"
   license="MIT OR Apache-2.0"
@@ -57,8 +57,8 @@
     <Unit name="rad/s">
       <BaseUnit s="-1" rad="1"/>
     </Unit>
-    <Unit name="N">
-      <BaseUnit kg="1" m="1" s="-2"/>
+    <Unit name="N/m">
+      <BaseUnit kg="1" s="-2"/>
     </Unit>
     <Unit name="%">
       <BaseUnit factor="0.01"/>
@@ -100,6 +100,7 @@
     <Category name="logStatusDiscard" description="why a status query returned fmi2Discard"/>
     <Category name="logStatusError" description="why a call returned fmi2Error (always sent, whatever the debug logging settings)"/>
     <Category name="logScript" description="what the maneuver script printed (print, debug)"/>
+    <Category name="logStatusWarning" description="a run that will not show what was asked for, e.g. a stop time before the move ends (always sent, whatever the debug logging settings)"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="6" stepSize="0.001"/>
   <ModelVariables>
@@ -276,8 +277,8 @@
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 44 -->
-    <ScalarVariable name="F_wall" valueReference="43" description="Sloshing force on the wall, m_f g sin(theta) + (1/2) sum(k_i q_i + c_i q_dot_i) (eq. 11)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="N"/>
+    <ScalarVariable name="F_wall" valueReference="43" description="Sloshing force on the wall per metre of container depth (the liquid mass m_f = rho W h is per metre), m_f g sin(theta) + (1/2) sum(k_i q_i + c_i q_dot_i) (eq. 11)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N/m"/>
     </ScalarVariable>
     <!-- index 45 -->
     <ScalarVariable name="vib_amp" valueReference="44" description="Residual vibration amplitude of the current state (eq. 15): sqrt(theta^2 + (theta_dot/omega_n1)^2) + (1/h) sum sqrt(q_i^2 + (q_dot_i/omega_n,i+1)^2)" causality="output" variability="continuous" initial="calculated">

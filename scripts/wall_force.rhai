@@ -12,7 +12,7 @@ for hw in depths {
     for w in runs {
         rows.push(#{ hw: hw, command: w.label, T: w.T, peak: w.peak, residual_peak: w.residual_peak });
     }
-    panels.push(#{ title: `h/W = ${hw}`, x_label: "time [s]", y_label: "wall force F [N]",
+    panels.push(#{ title: `h/W = ${hw}`, x_label: "time [s]", y_label: "wall force F [N/m]",
                    curves: runs.map(|w| #{ label: w.label, x: w.t, y: w.force }) });
 }
 plot_curves(panels, "wall_force.png", #{ title: "Force of the liquid on the wall (Fig. 7)", layout: [depths.len(), 1] });

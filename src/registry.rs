@@ -41,6 +41,8 @@ pub enum Unit {
     Rad,
     RadPerS,
     N,
+    /// Newton per metre: a force per metre of container depth (the 2-D model's `m_f = ρWh`).
+    NPerM,
     Percent,
 }
 
@@ -60,6 +62,7 @@ impl Unit {
             Unit::Rad => "rad",
             Unit::RadPerS => "rad/s",
             Unit::N => "N",
+            Unit::NPerM => "N/m",
             Unit::Percent => "%",
         }
     }
@@ -79,6 +82,7 @@ impl Unit {
             Unit::Rad => ([0, 0, 0, 1], 1.0),
             Unit::RadPerS => ([0, 0, -1, 1], 1.0),
             Unit::N => ([1, 1, -2, 0], 1.0),
+            Unit::NPerM => ([1, 0, -2, 0], 1.0),
             Unit::Percent => ([0, 0, 0, 0], 0.01),
         }
     }

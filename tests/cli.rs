@@ -47,7 +47,7 @@ fn simulate_writes_csv_and_plot() {
     assert!(ok, "{err}");
     assert!(out.contains("T = 2.3333 s"), "TORB: T = d/v_f + v_f/a_max: {out}");
     let text = std::fs::read_to_string(&csv).unwrap();
-    assert!(text.starts_with("t,x,v,u_acc,theta"));
+    assert!(text.starts_with("time,x,v,u_acc,theta"));
     let last: Vec<f64> = text.lines().last().unwrap().split(',').map(|c| c.parse().unwrap()).collect();
     assert!((last[1] - 0.6).abs() < 1e-12, "the jib ends at d");
     assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
@@ -90,4 +90,37 @@ fn design_takes_every_command_and_any_design_option() {
     assert!(!ok && err.contains("robust") && err.contains("tozv"), "{err}");
     let (ok, _, err) = crane(&["design", "--option", "robust_hh=0.2"]);
     assert!(!ok && err.contains("robust_hh") && err.contains("robust_h"), "{err}");
+}
+
+#[test]
+fn simulate_csv_columns_are_the_fmu_s_output_names_in_its_order() {
+    use crane::fmi::variables::{Causality, by_reference, reference_of};
+    let dir = std::env::temp_dir().join(format!("crane-cli-names-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("names.csv");
+    let (ok, _, err) = crane(&["simulate", "--n-modes", "3", "--t-end", "6", "--csv", csv.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    assert_eq!(header[0], "time", "FMPy's first column");
+    let refs: Vec<u32> = header[1..]
+        .iter()
+        .map(|n| reference_of(n).unwrap_or_else(|| panic!("column {n:?} is no FMU variable")))
+        .collect();
+    for (n, vr) in header[1..].iter().zip(&refs) {
+        assert_eq!(by_reference(*vr).unwrap().causality, Causality::Output, "{n} is an FMU output");
+    }
+    assert!(refs.windows(2).all(|w| w[0] < w[1]), "the FMU's order: {header:?}");
+    for want in ["q[1]", "q[3]", "q_dot[3]", "vib_amp", "F_wall"] {
+        assert!(header.contains(&want), "{want} in {header:?}");
+    }
+    // vib_amp is eq. 15 of the state, as the FMU's output: at 6 s, after the move, the MSIC's
+    // residual is small next to its peak during the move
+    let col = |name: &str| -> Vec<f64> {
+        let k = header.iter().position(|h| *h == name).unwrap();
+        text.lines().skip(1).map(|l| l.split(',').nth(k).unwrap().parse().unwrap()).collect()
+    };
+    let vib = col("vib_amp");
+    let peak = vib.iter().cloned().fold(0.0, f64::max);
+    assert!(*vib.last().unwrap() < 0.01 * peak, "{} vs {peak}", vib.last().unwrap());
 }

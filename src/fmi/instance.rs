@@ -169,6 +169,23 @@ impl Instance {
             ),
             None => format!("external command: the jib follows u_acc_ext; omega_n = {:?} rad/s", run.omega_n),
         });
+        // a stop time before the move's end: the run will stop mid-move, and its vib_amp is not
+        // the residual of the move
+        if let (Some(_), Some(stop)) = (&run.plan, self.experiment.stop) {
+            let end = self.experiment.start + run.duration();
+            if stop < end {
+                self.logger.log(
+                    Category::StatusWarning,
+                    &format!(
+                        "stop time {stop} s (fmi2SetupExperiment) ends before the move does: T = {} s \
+                         from start time {} s, so the move ends at {end} s; the outputs at the stop time \
+                         are mid-move (vib_amp is not the move's residual)",
+                        run.duration(),
+                        self.experiment.start
+                    ),
+                );
+            }
+        }
     }
 
     /// fmi2ExitInitializationMode: designs the command and starts the simulation.

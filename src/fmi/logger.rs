@@ -6,7 +6,9 @@
 //!
 //! Which messages go out (FMI 2.0.4 §2.1.5): the message that comes with an
 //! fmi2Error return (category `logStatusError`) always goes out, as the
-//! standard says the logger "was called" whenever fmi2Error is returned.
+//! standard says the logger "was called" whenever fmi2Error is returned, and so does a
+//! warning (`logStatusWarning`, status fmi2Warning: a stop time before the move's end), which
+//! the user needs whether or not they debug.
 //! The debug categories (`logEvents`, `logStatusDiscard`, `logScript`: what a
 //! maneuver script prints, which never goes to the process's own streams) go out only when
 //! debug logging is on (`loggingOn` at fmi2Instantiate, or fmi2SetDebugLogging)
@@ -14,7 +16,7 @@
 
 use super::c_types::{
     fmi2CallbackFunctions, fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Discard, fmi2Error, fmi2OK,
-    fmi2Status,
+    fmi2Status, fmi2Warning,
 };
 use super::error::FmuError;
 use std::ffi::{CStr, CString};
@@ -51,12 +53,19 @@ pub enum Category {
     StatusError,
     /// What a maneuver script printed (`print`, `debug`).
     Script,
+    /// A run that will not show what the user asked for (a stop time before the move's end).
+    StatusWarning,
 }
 
 impl Category {
     /// Every category, in the order of `<LogCategories>`.
-    pub const ALL: [Category; 4] =
-        [Category::Events, Category::StatusDiscard, Category::StatusError, Category::Script];
+    pub const ALL: [Category; 5] = [
+        Category::Events,
+        Category::StatusDiscard,
+        Category::StatusError,
+        Category::Script,
+        Category::StatusWarning,
+    ];
 
     /// The name in the modelDescription.
     pub fn name(self) -> &'static str {
@@ -65,6 +74,7 @@ impl Category {
             Category::StatusDiscard => "logStatusDiscard",
             Category::StatusError => "logStatusError",
             Category::Script => "logScript",
+            Category::StatusWarning => "logStatusWarning",
         }
     }
 
@@ -74,6 +84,7 @@ impl Category {
             Category::StatusDiscard => c"logStatusDiscard",
             Category::StatusError => c"logStatusError",
             Category::Script => c"logScript",
+            Category::StatusWarning => c"logStatusWarning",
         }
     }
 
@@ -88,6 +99,10 @@ impl Category {
                 "why a call returned fmi2Error (always sent, whatever the debug logging settings)"
             }
             Category::Script => "what the maneuver script printed (print, debug)",
+            Category::StatusWarning => {
+                "a run that will not show what was asked for, e.g. a stop time before the move ends \
+                 (always sent, whatever the debug logging settings)"
+            }
         }
     }
 
@@ -97,6 +112,7 @@ impl Category {
             Category::StatusDiscard => fmi2Discard,
             Category::StatusError => fmi2Error,
             Category::Script => fmi2OK,
+            Category::StatusWarning => fmi2Warning,
         }
     }
 
@@ -166,7 +182,8 @@ impl Logger {
     /// Whether a message of `category` would go out (so that callers can skip formatting).
     pub fn enabled(&self, category: Category) -> bool {
         self.callback.is_some()
-            && (category == Category::StatusError || (self.debug && self.enabled & category.bit() != 0))
+            && (matches!(category, Category::StatusError | Category::StatusWarning)
+                || (self.debug && self.enabled & category.bit() != 0))
     }
 
     /// Sends `message` in `category`, if that category goes out.

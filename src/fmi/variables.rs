@@ -269,8 +269,8 @@ const SIGNALS: [Variable; 9] = {
         output(
             "F_wall",
             43,
-            N,
-            "Sloshing force on the wall, m_f g sin(theta) + (1/2) sum(k_i q_i + c_i q_dot_i) (eq. 11)",
+            NPerM,
+            "Sloshing force on the wall per metre of container depth (the liquid mass m_f = rho W h is per metre), m_f g sin(theta) + (1/2) sum(k_i q_i + c_i q_dot_i) (eq. 11)",
             0,
             |r, _, _| r.sim.plant().wall_force(r.sim.state()),
         ),

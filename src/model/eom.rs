@@ -186,7 +186,7 @@ impl Plant {
         x[1..self.n() + 1].iter().sum()
     }
 
-    /// Wall force `F_x = m_f g sin θ + ½ Σ (k_i q_i + c_i q̇_i)` [N] (eq. 11).
+    /// Wall force `F_x = m_f g sin θ + ½ Σ (k_i q_i + c_i q̇_i)` [N/m: per metre of container depth, as m_f = ρWh] (eq. 11).
     pub fn wall_force(&self, x: &[f64]) -> f64 {
         let n = self.n();
         let e = &self.model;

@@ -278,8 +278,9 @@ mod tests {
 
     #[test]
     fn columns_are_indexed_by_name() {
-        let n =
-            float("let r = simulate(crane(#{ n: 2 }), torb(), #{ t_end: 1, dt_out: 0.01 }); r[\"q2\"].len()");
+        let n = float(
+            "let r = simulate(crane(#{ n: 2 }), torb(), #{ t_end: 1, dt_out: 0.01 }); r[\"q[2]\"].len()",
+        );
         assert_eq!(n, 101.0, "samples at 0, 0.01, …, 1 s");
         let x = float("let r = simulate(crane(), torb(), #{ t_end: 3 }); r[\"x\"][r.len - 1]");
         assert!((x - 0.6).abs() < 1e-12, "the jib ends at d");

@@ -2,8 +2,9 @@
 //! and the jib's kinematics; the derived signals (δ, F_x, Ψ) are computed
 //! when asked for, so that sampling stays cheap.
 
+use super::metrics::residual_amplitude;
 use super::simulation::Drive;
-use crate::model::Plant;
+use crate::model::{Modal, Plant};
 
 /// Samples of one run at times `t`.
 #[derive(Clone, Debug, PartialEq)]
@@ -29,6 +30,10 @@ struct Wall {
     weight: f64,
     stiffness: Vec<f64>,
     damping: Vec<f64>,
+    /// The coupled natural frequencies and the level that weigh eq. (15) (NaN if the
+    /// eigen-decomposition failed).
+    omega_n: Vec<f64>,
+    level: f64,
 }
 
 impl Response {
@@ -50,6 +55,8 @@ impl Response {
                 weight: p.model.m_f * p.model.g,
                 stiffness: p.model.modes.iter().map(|m| m.stiffness).collect(),
                 damping: p.model.modes.iter().map(|m| m.damping).collect(),
+                omega_n: Modal::new(p).map_or_else(|_| vec![f64::NAN], |m| m.natural_frequencies()),
+                level: p.model.level,
             })
             .collect();
         Response { n: plants[0].1.n(), t, x, v, u_acc, rows, accel_end, walls }
@@ -104,17 +111,36 @@ impl Response {
         self.map(|r| r[1..=self.n].iter().sum())
     }
 
-    /// Wall force `F_x` (eq. 11) [N], with the coefficients of the plant in force at each sample.
+    /// Wall force `F_x` (eq. 11) [N/m: per metre of container depth], with the coefficients of the plant in force at each sample.
     pub fn wall_force(&self) -> Vec<f64> {
         let n = self.n;
         self.t
             .iter()
             .zip(self.rows.chunks_exact(2 * n + 3))
             .map(|(&t, r)| {
-                let w = &self.walls[self.walls.partition_point(|w| w.from <= t).max(1) - 1];
+                let w = self.wall_at(t);
                 let slosh: f64 =
                     (0..n).map(|i| w.stiffness[i] * r[1 + i] + w.damping[i] * r[n + 2 + i]).sum();
                 w.weight * r[0].sin() + 0.5 * slosh
+            })
+            .collect()
+    }
+
+    /// The plant's data in force at `t`.
+    fn wall_at(&self, t: f64) -> &Wall {
+        &self.walls[self.walls.partition_point(|w| w.from <= t).max(1) - 1]
+    }
+
+    /// Residual vibration amplitude (eq. 15) of the state at each sample [-], with the
+    /// frequencies and the level of the plant in force there (the FMU's `vib_amp`).
+    pub fn vib_amp(&self) -> Vec<f64> {
+        let w = 2 * self.n + 3;
+        self.t
+            .iter()
+            .zip(self.rows.chunks_exact(w))
+            .map(|(&t, r)| {
+                let wall = self.wall_at(t);
+                residual_amplitude(&r[..w - 1], &wall.omega_n, wall.level)
             })
             .collect()
     }
@@ -141,23 +167,27 @@ impl Response {
         self.theta().iter().fold(0.0, |m, d| m.max(d.abs()))
     }
 
-    /// The names [`Response::column`] knows, in a sensible table order.
+    /// The names [`Response::column`] knows: the FMU's output names, in the FMU's order,
+    /// `time` first as FMPy writes it (units: s, m, m/s, m/s², rad, rad/s, m, N/m, 1, mm,
+    /// then m and m/s).
     pub fn column_names(&self) -> Vec<String> {
-        let mut names: Vec<String> = ["t", "x", "v", "u_acc", "theta", "theta_dot", "delta", "F_wall", "psi"]
-            .map(String::from)
-            .to_vec();
-        names.extend((1..=self.n).map(|i| format!("q{i}")));
-        names.extend((1..=self.n).map(|i| format!("q_dot{i}")));
+        let mut names: Vec<String> =
+            ["time", "x", "v", "u_acc", "theta", "theta_dot", "delta", "F_wall", "vib_amp", "psi"]
+                .map(String::from)
+                .to_vec();
+        names.extend((1..=self.n).map(|i| format!("q[{i}]")));
+        names.extend((1..=self.n).map(|i| format!("q_dot[{i}]")));
         names
     }
 
     /// A column by name (see [`Response::column_names`]).
     pub fn column(&self, name: &str) -> Option<Vec<f64>> {
         let mode = |prefix: &str| {
-            name.strip_prefix(prefix)?.parse::<usize>().ok().filter(|i| (1..=self.n).contains(i))
+            let index = name.strip_prefix(prefix)?.strip_prefix('[')?.strip_suffix(']')?;
+            index.parse::<usize>().ok().filter(|i| (1..=self.n).contains(i))
         };
         Some(match name {
-            "t" => self.t.clone(),
+            "time" => self.t.clone(),
             "x" => self.x.clone(),
             "v" => self.v.clone(),
             "u_acc" => self.u_acc.clone(),
@@ -165,6 +195,7 @@ impl Response {
             "theta_dot" => self.theta_dot(),
             "delta" => self.delta(),
             "F_wall" => self.wall_force(),
+            "vib_amp" => self.vib_amp(),
             "psi" => self.psi(),
             _ => {
                 if let Some(i) = mode("q_dot") {
