@@ -1,4 +1,4 @@
-// The paper's Figs. 11–12 (SPEC §8): the MSIC against the multimode ZV shaper
+// The paper's Figs. 11–12 (MODEL.md §8): the MSIC against the multimode ZV shaper
 // (eq. 13) and the time-optimal flexible-body bang–bang command (eq. 14), and
 // the standard shapers on TORB, on the paper's comparison case: h/W = 0.1,
 // n = 5, negligible damping, a_max = 0.3 m/s², v_f = 1 m/s, d = 5 m.

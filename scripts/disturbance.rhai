@@ -1,7 +1,7 @@
 // The paper's Fig. 14: the move starts with the container already swinging
 // (θ_0 from −2° to 2°) or sloshing (q_1(0) up to 10 % of h). The MSIC designed
 // from rest leaves that free oscillation; re-planned from the known initial
-// state (SPEC §4) it cancels it. Residual amplitudes (eq. 15) at the end of the
+// state (MODEL.md §4) it cancels it. Residual amplitudes (eq. 15) at the end of the
 // command, with TORB's from the same state in the table (about 0.9, off the
 // plot's scale).
 // `crane run scripts/disturbance.rhai --quick` runs a reduced grid.

@@ -1,7 +1,7 @@
 // The paper's Figs. 9–10: the MSIC on n = 30 modes (dtau = 0.03 s, 63 steps)
 // and the smooth sine command (eq. 12) of 6 terms fitted to its steps, both
 // run on a plant with 30 modes at h/W = 0.1. The fit reaches v_f at t_a and
-// leaves a residual well under 1 % of TORB's (SPEC §8).
+// leaves a residual well under 1 % of TORB's (MODEL.md §8).
 // `crane run scripts/sine_fit.rhai --quick` runs a smaller plant.
 
 let quick = is_def_var("quick") && quick;

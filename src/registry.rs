@@ -508,7 +508,7 @@ pub static SETTINGS: [Setting; 38] = {
     use Group::*;
     use Unit::*;
     [
-        // Plant (SPEC §1, Table 1)
+        // Plant (MODEL.md §1, Table 1)
         real(
             "W",
             Plant,

@@ -1,4 +1,4 @@
-//! The `crane` command line: design, simulate and run give what the SPEC says.
+//! The `crane` command line: design, simulate and run give what docs/MODEL.md says.
 
 use std::process::Command;
 
@@ -16,9 +16,12 @@ fn design_json_gives_the_table3_row() {
     let (ok, out, err) = crane(&["design", "--h", "0.05", "--decel", "mirrored", "--json"]);
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    assert!((v["dtau"].as_f64().unwrap() - 0.21).abs() < 1e-12, "SPEC Table 3: dtau = 0.21 s at h/W = 0.2");
+    assert!(
+        (v["dtau"].as_f64().unwrap() - 0.21).abs() < 1e-12,
+        "MODEL.md §7 Table 3: dtau = 0.21 s at h/W = 0.2"
+    );
     let a1 = v["amplitudes"][0].as_f64().unwrap();
-    assert!((a1 - 0.7512).abs() < 1e-4, "SPEC Table 3: A_1 = 0.7512, got {a1}");
+    assert!((a1 - 0.7512).abs() < 1e-4, "MODEL.md §7 Table 3: A_1 = 0.7512, got {a1}");
     assert!((v["T"].as_f64().unwrap() - 3.04).abs() < 0.01);
     assert!((v["psi_mm"].as_f64().unwrap() - 1.29).abs() < 0.05 * 1.29);
 }

@@ -1,6 +1,6 @@
-//! The paper's comparison commands (SPEC §8: smooth sine fit, ZVMM, TO ZV)
+//! The paper's comparison commands (MODEL.md §8: smooth sine fit, ZVMM, TO ZV)
 //! and the standard input shapers, checked against exact identities and the
-//! SPEC's requirements: the sine fit reaches v_f within 1 % and leaves under
+//! MODEL.md's requirements: the sine fit reaches v_f within 1 % and leaves under
 //! 1 % of TORB's residual; ZVMM and TO ZV zero every designed mode of the
 //! linear model; the shapers' residual ratios follow |cos(πr/2)|^p and EI's
 //! equals v_tol at the design frequency.
@@ -17,7 +17,7 @@ use crane::sim::{Drive, Simulation, Tolerances, linear_state_at, residual_amplit
 use crane::study::{paper_case, paper_comparison};
 use std::f64::consts::PI;
 
-/// The SPEC §8 comparison case: h/W = 0.1, n = 5, no damping, a_max = 0.3, v_f = 1, d = 5.
+/// The MODEL.md §8 comparison case: h/W = 0.1, n = 5, no damping, a_max = 0.3, v_f = 1, d = 5.
 fn paper_params() -> Params {
     Params { zeta: 0.0, a_max: 0.3, v_max: 1.0, distance: 5.0, ..params(0.025, 5) }
 }
@@ -43,7 +43,7 @@ fn end_state(lin: &Plant, c: &crane::command::Command) -> Vec<f64> {
 
 #[test]
 fn sine_fit_to_30_mode_msic_reaches_v_f_and_leaves_under_1_percent_of_torb() {
-    // SPEC §8: M = 6 sines fitted to the n = 30, Δτ = 0.03 s MSIC (63 steps), Table 1 at h/W = 0.1.
+    // MODEL.md §8: M = 6 sines fitted to the n = 30, Δτ = 0.03 s MSIC (63 steps), Table 1 at h/W = 0.1.
     let p = params(0.025, 30);
     let lin = plant(&p, ModelKind::Linear);
     let designer = MsicDesigner::new(&lin).unwrap();
@@ -148,7 +148,7 @@ fn to_zv_leaves_no_residual_and_is_shorter_than_msic_on_the_paper_case() {
         residual_amplitude(&linear_state_at(&lin, &reference, &x0, reference.accel_end()), &omega, p.level);
     let left = residual_amplitude(&linear_state_at(&lin, &c, &x0, stage.end), &omega, p.level);
     assert!(left <= 1e-6 * unshaped, "TO ZV leaves {left:e} at t_a, TORB {unshaped:e}");
-    // shorter than the MSIC on the same case (SPEC §8, as the paper reports); the MSIC needs
+    // shorter than the MSIC on the same case (MODEL.md §8, as the paper reports); the MSIC needs
     // the 1 ms grid there (no 0.01 s multiple is feasible)
     let designer = MsicDesigner::new(&lin).unwrap();
     let msic = designer.smallest_feasible(0.001, designer.scan_bound(&limits(&p)), &limits(&p)).unwrap();
@@ -169,7 +169,7 @@ fn to_zv_leaves_no_residual_and_is_shorter_than_msic_on_the_paper_case() {
 
 #[test]
 fn to_zv_newton_convergence_over_the_studied_cases() {
-    // Table 1 and the paper's case at the four SPEC depths with n = 1, 3, 5: every design
+    // Table 1 and the paper's case at the four MODEL.md depths with n = 1, 3, 5: every design
     // succeeds, and the multi-start counts say how often Newton failed from a start.
     let mut report = Vec::new();
     let (mut starts, mut failed, mut designs_failed) = (0, 0, 0);
@@ -345,7 +345,7 @@ fn multi_mode_shapers_cancel_every_designed_mode_of_the_plant() {
 
 #[test]
 fn paper_case_reports_t_psi_and_residual_of_msic_zvmm_and_to_zv() {
-    // SPEC §8's case; the library function returns the numbers this prints.
+    // MODEL.md §8's case; the library function returns the numbers this prints.
     let reports = paper_comparison().unwrap();
     let (p, _) = paper_case();
     println!(

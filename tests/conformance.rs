@@ -456,7 +456,7 @@ fn replan_cancels_an_initial_swing() {
         assert_eq!(unsafe { fmi2GetBoolean(f.c, &vr("replan"), 1, &mut got) }, fmi2OK);
         assert_eq!(got, b);
         assert_eq!(f.get_real("theta"), 0.02, "the plant starts from theta_0");
-        // the re-planned acceleration stage brings the plant to rest at t_a (SPEC §4)
+        // the re-planned acceleration stage brings the plant to rest at t_a (MODEL.md §4)
         let t_a = f.get_real("t_a");
         assert_eq!(fmi2DoStep(f.c, 0.0, t_a, fmi2True), fmi2OK);
         f.get_real("vib_amp")

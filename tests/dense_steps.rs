@@ -1,4 +1,4 @@
-//! The two ways a designed command reaches a communication point (SPEC §5): landing the
+//! The two ways a designed command reaches a communication point (MODEL.md §5): landing the
 //! integrator on it, or taking natural steps (still stopping at every switch time) and
 //! reading the state there from the dense output; and the linear model stepped exactly
 //! through a piecewise-constant command against the adaptive integrator.
@@ -12,7 +12,7 @@ use crane::sim::{Drive, Simulation, Snapshot, Tolerances};
 /// Communication step of the comparisons [s].
 const H: f64 = 1e-3;
 
-/// The SPEC §7 rows (n = 1, nonlinear, mirrored deceleration): Table 2 at h/W = 0.1 and
+/// The MODEL.md §7 rows (n = 1, nonlinear, mirrored deceleration): Table 2 at h/W = 0.1 and
 /// Δτ = 0.24, 0.30, 0.35 s; Table 3 at h/W = 0.1, 0.2, 0.6, 0.8 with the smallest feasible
 /// Δτ; and TORB.
 fn spec_rows() -> Vec<(String, Params, Command)> {

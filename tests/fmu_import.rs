@@ -1,5 +1,5 @@
 //! Loads the packaged `crane.fmu` with the `fmi` crate (an importer written by others) and
-//! checks the SPEC's Table 2 row (h = 0.025, dtau = 0.24 s, mirrored deceleration) against
+//! checks MODEL.md's Table 2 row (h = 0.025, dtau = 0.24 s, mirrored deceleration) against
 //! the library called directly: the amplitudes A[k], T, Ψ and the final state.
 //!
 //! The test packages the FMU itself, with `crane::package::write_fmu`, from the cdylib that
@@ -103,7 +103,7 @@ fn table_2_row_through_the_packaged_fmu_matches_the_library() {
     }
     let spec_row = [0.6544, -0.4807, 0.8958, -0.4412, 0.6218];
     for (a, b) in design.amplitudes.iter().zip(spec_row) {
-        assert!((a - b).abs() <= 1e-4, "{a} vs SPEC {b}");
+        assert!((a - b).abs() <= 1e-4, "{a} vs MODEL.md {b}");
     }
     assert_eq!(u.real("T"), design.command.duration());
     assert!((u.real("T") - 3.19).abs() <= 0.01);
@@ -127,7 +127,7 @@ fn table_2_row_through_the_packaged_fmu_matches_the_library() {
         assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "{name}: FMU {a}, library {b}");
     }
     assert!((fmu[0] - 0.6).abs() < 1e-9, "the jib ends at x = d");
-    assert!((fmu[8] - 3.53).abs() <= 0.05 * 3.53, "psi = {} mm, SPEC 3.53", fmu[8]);
+    assert!((fmu[8] - 3.53).abs() <= 0.05 * 3.53, "psi = {} mm, MODEL.md 3.53", fmu[8]);
     Common::terminate(&mut u.inst).expect("terminate");
 }
 

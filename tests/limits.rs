@@ -98,7 +98,7 @@ fn script_file(dir: &Path, name: &str, text: &str) -> String {
 
 // ---------------------------------------------------------------- row 1: shaper impulses
 
-/// Impulses per mode of each shaper (the shaper's definition, SPEC §8 / shapers.rs table).
+/// Impulses per mode of each shaper (the shaper's definition, MODEL.md §8 / shapers.rs table).
 fn per_mode(kind: ShaperKind) -> usize {
     match kind {
         ShaperKind::Zv => 2,
@@ -250,7 +250,7 @@ fn row3_a_grid_too_fine_for_the_scan_is_refused_naming_the_limit() {
 
 #[test]
 fn row3_a_fine_grid_still_finds_the_first_feasible_step() {
-    // SPEC §7: on the 0.01 s grid 0.24 s is the smallest feasible Δτ (0.23 s is not); a grid of
+    // MODEL.md §7: on the 0.01 s grid 0.24 s is the smallest feasible Δτ (0.23 s is not); a grid of
     // 1e-4 s (8000 points up to the scan bound, more than the limit) finds its first feasible
     // point in (0.23, 0.24] within the limit, and the point before it is infeasible.
     let grid = 1e-4;

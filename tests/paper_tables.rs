@@ -1,4 +1,4 @@
-//! SPEC §7: the paper's Tables 2 and 3 (Table 1 data, n = 1, nonlinear
+//! MODEL.md §7: the paper's Tables 2 and 3 (Table 1 data, n = 1, nonlinear
 //! responses, mirrored deceleration), one test per row, and TORB.
 
 mod common;

@@ -1,4 +1,4 @@
-//! Physics and numerics checks against independent references (SPEC §3–§5):
+//! Physics and numerics checks against independent references (MODEL.md §3–§5):
 //! the O(n) solve against a dense solve, ZOH stepping against the adaptive
 //! integrator, the MSIC's rest condition, the swing frequency of the
 //! nonlinear model, the two deceleration forms, and the switch-time stops.
@@ -174,7 +174,7 @@ fn negated_deceleration_is_exact_and_mirrored_is_not_with_damping() {
     let negated = residual(Decel::Negated);
     let mirrored = residual(Decel::Mirrored);
     assert!(negated <= 1e-9, "negated deceleration leaves {negated:e} of TORB's residual");
-    // SPEC §4: the mirrored form leaves about 5 % of TORB's residual at Δτ = 0.24.
+    // MODEL.md §4: the mirrored form leaves about 5 % of TORB's residual at Δτ = 0.24.
     assert!(
         (0.03..=0.08).contains(&mirrored),
         "mirrored deceleration leaves {} % of TORB's",

@@ -1,7 +1,7 @@
 //! The robust, spill-limited command (a cone program over sampled plants)
 //! against the figures of the independent prototype it must meet or beat:
 //! Table 1, n = 1, h_m = 25 mm, linear model, residual at T in percent of
-//! TORB's (SPEC §6). Bands at least as wide, worst cases at most as high; the
+//! TORB's (MODEL.md §6). Bands at least as wide, worst cases at most as high; the
 //! nominal rest exact; the spill limit held on the nonlinear plant.
 
 mod common;

@@ -1,5 +1,5 @@
 //! The scripts in scripts/, run as `crane run` runs them, their outputs
-//! checked against SPEC §7 and against physics.
+//! checked against MODEL.md §7 and against physics.
 
 mod common;
 use common::*;
@@ -60,7 +60,7 @@ fn check_png(path: &Path) {
     assert!(differing > 10_000, "{} is almost blank ({differing} pixels differ)", path.display());
 }
 
-/// Each computed row against its SPEC §7 row: (Δτ, A_1..A_5, Ψ, T) with the SPEC's tolerances.
+/// Each computed row against its MODEL.md §7 row: (Δτ, A_1..A_5, Ψ, T) with MODEL.md's tolerances.
 fn check_rows(rows: &[Map], spec: &[(f64, [f64; 5], f64, f64)]) {
     assert_eq!(rows.len(), spec.len());
     for (row, (dtau, a, psi, t)) in rows.iter().zip(spec) {
@@ -119,7 +119,7 @@ fn modes_script_gives_feasible_shortest_maneuvers() {
 fn step_length_script_draws_fig3() {
     let (rows, dir) = run("step_length.rhai");
     check_png(&dir.join("step_length.png"));
-    // longer steps: longer maneuvers, smaller Ψ (SPEC Table 2 ordering)
+    // longer steps: longer maneuvers, smaller Ψ (MODEL.md §7 Table 2 ordering)
     let t: Vec<f64> = rows.iter().take(3).map(|r| f(r, "T")).collect();
     let psi: Vec<f64> = rows.iter().take(3).map(|r| f(r, "psi")).collect();
     assert!(t[0] < t[1] && t[1] < t[2], "{t:?}");
@@ -131,7 +131,7 @@ fn step_length_script_draws_fig3() {
 fn depths_script_draws_fig4() {
     let (rows, dir) = run("depths.rhai");
     check_png(&dir.join("depths.png"));
-    // SPEC Table 3, mirrored deceleration
+    // MODEL.md §7 Table 3, mirrored deceleration
     for (r, t) in rows.iter().zip([3.19, 3.04, 2.99, 2.99]) {
         assert_close("T", f(r, "T"), t, 0.01);
     }
@@ -244,7 +244,7 @@ fn sine_fit_script_reaches_v_f_and_leaves_under_one_percent() {
 fn comparison_script_to_zv_is_shortest_and_all_cancel_the_residual() {
     let (rows, dir) = run_quick("comparison.rhai");
     let get = |l: &str| rows.iter().find(|r| s(r, "label") == l).unwrap_or_else(|| panic!("no {l}"));
-    // SPEC §8 / the paper: TO ZV is shorter than the MSIC on the same case
+    // MODEL.md §8 / the paper: TO ZV is shorter than the MSIC on the same case
     assert!(f(get("TO ZV"), "T") < f(get("MSIC"), "T"));
     assert_close("TORB T", f(get("TORB"), "T"), 5.0 / 1.0 + 1.0 / 0.3, 1e-9);
     for l in ["MSIC", "ZVMM", "TO ZV"] {

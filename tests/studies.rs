@@ -1,6 +1,6 @@
 //! The study functions (crate::study) against physics: exact identities of
 //! the linear model (superposition, exact cancellation at the design point,
-//! T = m Δτ + d/v_f) and the properties SPEC §8 and the paper state.
+//! T = m Δτ + d/v_f) and the properties MODEL.md §8 and the paper state.
 
 mod common;
 use common::*;

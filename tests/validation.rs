@@ -108,7 +108,7 @@ fn too_short_step_names_amplitude_limit_and_smallest_feasible() {
     match &err {
         DesignError::Amplitude { value, a_max, smallest, .. } => {
             assert!(*value > *a_max);
-            assert_eq!(*smallest, Some(0.24), "SPEC §7: 0.24 s is the smallest feasible Δτ at h/W = 0.1");
+            assert_eq!(*smallest, Some(0.24), "MODEL.md §7: 0.24 s is the smallest feasible Δτ at h/W = 0.1");
         }
         e => panic!("expected an amplitude error, got {e}"),
     }

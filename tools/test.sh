@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The whole test suite: Rust unit and integration tests (the core against the
-# SPEC, the FMU imported by the `fmi` crate, the C header, the fuzz of the C
+# MODEL.md, the FMU imported by the `fmi` crate, the C header, the fuzz of the C
 # functions), a shorter run of the fuzz under valgrind, the benchmarks'
 # build, and the FMPy tests of the packaged unit.
 set -euo pipefail

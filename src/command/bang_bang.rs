@@ -5,7 +5,7 @@
 //! +a_max` over `2N + 1` intervals for `N` modes, ending at `t_a`.
 //!
 //! The `2N + 1` unknowns `τ_2..τ_{2N+1}, t_a` solve the rest-to-rest
-//! conditions of SPEC §4 on the LINEAR model: every mode at rest at `t_a` and
+//! conditions of MODEL.md §4 on the LINEAR model: every mode at rest at `t_a` and
 //! the jib at `v_f`. With `ü` piecewise constant, mode `λ` is at rest at
 //! `t_a` iff `Σ_i c_i e^{λ(t_a − τ_i)} = 0`, where `c_i` are the jumps of
 //! `ü/a_max` (`+1` at 0, `∓2` at the interior switches, `−1` at `t_a`): the

@@ -1,4 +1,4 @@
-//! Rest-to-rest maneuvers (SPEC §4): acceleration stage, cruise at `v_f`,
+//! Rest-to-rest maneuvers (MODEL.md §4): acceleration stage, cruise at `v_f`,
 //! deceleration stage, with the cruise length solved so that the jib travels
 //! exactly `d`.
 

@@ -1,4 +1,4 @@
-//! The multistep input command (MSIC, SPEC §4): `m = 2n + 3` equal steps of
+//! The multistep input command (MSIC, MODEL.md §4): `m = 2n + 3` equal steps of
 //! length `Δτ` whose amplitudes bring the LINEAR model from its initial state
 //! to rest at `t_a = mΔτ` with the jib at `v_f`.
 //!
@@ -19,7 +19,7 @@ use nalgebra::{Complex, DMatrix, DVector};
 /// Most grid points the smallest-Δτ scan tries.
 ///
 /// The scan solves one `m × m` system per point (`m = 2n + 3 ≤ 83`), so 4096 points stay
-/// well under a second at 40 modes. The SPEC's cases find their step within 80 points of the
+/// well under a second at 40 modes. MODEL.md's cases find their step within 80 points of the
 /// default 0.01 s grid; 4096 leaves room for a grid 50 times finer, and a grid so fine that
 /// the first feasible step lies beyond it (`dtau_grid = 1e-9` s: 10⁸ points) would keep the
 /// caller waiting for hours.

@@ -39,7 +39,7 @@ pub struct DesignSpec {
     /// Grid of the step-length scan [s].
     pub dtau_grid: f64,
     pub decel: Decel,
-    /// Cancel the plant's initial state as well (re-planning, SPEC §4; MSIC and sine only).
+    /// Cancel the plant's initial state as well (re-planning, MODEL.md §4; MSIC and sine only).
     pub replan: bool,
     /// Sine command: number of terms `M` (default 6).
     pub sine_terms: usize,

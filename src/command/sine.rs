@@ -23,7 +23,7 @@
 //! parameters are then refined by L-BFGS (`argmin`, at most 3000 iterations)
 //! with the exact gradient, in the form `a_k sin Ω_k t + b_k cos Ω_k t`.
 //!
-//! The paper's own fitted parameters (its Table 4) do not reproduce (SPEC §8).
+//! The paper's own fitted parameters (its Table 4) do not reproduce (MODEL.md §8, §9.4).
 //!
 //! Deceleration stages are again sums of sines (`Shape::Sines` uses absolute
 //! time): starting at `t_0`, the negated stage `−ü(t − t_0)` has phases

@@ -1,5 +1,5 @@
 //! Equations of motion of the swinging container with sloshing liquid
-//! (SPEC §3: the paper's eqs. (3a), (3b) and their linearisation (5a), (5b)).
+//! (MODEL.md §3: the paper's eqs. (3a), (3b) and their linearisation (5a), (5b)).
 //!
 //! State `x = [θ, q_1..q_n, θ̇, q̇_1..q̇_n]`: swing angle θ [rad] positive when
 //! the container lags behind a jib accelerating in +x, slosh displacements

@@ -1,4 +1,4 @@
-//! Graham–Rodriguez equivalent mechanical model of the liquid (SPEC §2,
+//! Graham–Rodriguez equivalent mechanical model of the liquid (MODEL.md §2,
 //! the paper's Appendix A with its printed errors corrected).
 //!
 //! The liquid of level `h` in a container of width `W` is a rigid mass `m_0`

@@ -1,4 +1,4 @@
-//! Modal decomposition of the linearised plant `ẋ = F x + G ü` (SPEC §3).
+//! Modal decomposition of the linearised plant `ẋ = F x + G ü` (MODEL.md §3).
 //!
 //! The eigenvalues come from a real Schur decomposition of `F`; the
 //! eigenvectors follow in closed form from the q rows of (5b): for an

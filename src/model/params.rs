@@ -1,4 +1,4 @@
-//! Plant and maneuver parameters (SPEC §1, Table 1), SI units.
+//! Plant and maneuver parameters (MODEL.md §1, Table 1), SI units.
 //!
 //! One `Default` impl holds Table 1; the FMU's start values, the CLI and the
 //! scripts all read it. Field names on the serde side are the paper's symbols

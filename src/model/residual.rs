@@ -1,4 +1,4 @@
-//! The residual vibration amplitude of SPEC §6 (eq. 15): how much swing and
+//! The residual vibration amplitude of MODEL.md §6 (eq. 15): how much swing and
 //! slosh a state holds, each mode's amplitude from its position and velocity.
 
 /// Residual vibration amplitude (eq. 15) of the state `x = [θ, q.., θ̇, q̇..]`:

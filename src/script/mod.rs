@@ -278,7 +278,7 @@ mod tests {
         let m = eval("design(crane(), msic(#{ dtau: 0.24, decel: \"mirrored\" }))").unwrap().cast::<Map>();
         assert_eq!(m["steps"].as_int().unwrap(), 5);
         let a0 = m["amplitudes"].clone().into_array().unwrap()[0].as_float().unwrap();
-        assert!((a0 - 0.6544).abs() < 1e-4, "SPEC Table 2: A_1 = 0.6544, got {a0}");
+        assert!((a0 - 0.6544).abs() < 1e-4, "MODEL.md §7 Table 2: A_1 = 0.6544, got {a0}");
         assert!((m["T"].as_float().unwrap() - 3.19).abs() < 0.01);
     }
 

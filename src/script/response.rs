@@ -291,10 +291,10 @@ mod tests {
     #[test]
     fn metrics_match_the_spec() {
         let psi = float("simulate(crane(), msic(#{ dtau: 0.24, decel: \"mirrored\" })).psi");
-        assert!((psi - 3.53).abs() <= 0.05 * 3.53, "SPEC Table 2: Ψ = 3.53 mm, got {psi}");
+        assert!((psi - 3.53).abs() <= 0.05 * 3.53, "MODEL.md §7 Table 2: Ψ = 3.53 mm, got {psi}");
         let t = float("simulate(crane(), torb()).T");
         assert!((t - 2.333).abs() < 1e-3);
-        // negated deceleration on the nonlinear plant: about 0.1 % of TORB's residual (SPEC §4)
+        // negated deceleration on the nonlinear plant: about 0.1 % of TORB's residual (MODEL.md §4)
         let pct = float("simulate(crane(), msic()).residual_percent");
         assert!(pct < 1.0, "{pct} %");
         assert!((float("simulate(crane(), torb()).residual_percent") - 100.0).abs() < 1e-9);

@@ -47,7 +47,7 @@ pub struct Tolerances {
 }
 
 impl Default for Tolerances {
-    /// The tolerances the SPEC's reference values were computed with.
+    /// The tolerances MODEL.md's reference values were computed with.
     fn default() -> Self {
         Tolerances { rtol: 1e-9, atol: 1e-12 }
     }

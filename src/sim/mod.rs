@@ -1,6 +1,6 @@
 //! Simulation: the Dormand–Prince integrator with stops at switch times, the
 //! plant driven by a command, the one runner that assembles a run ([`Rig`]: plant,
-//! designed legs, simulation) and the metrics of SPEC §6 (exact ZOH stepping of
+//! designed legs, simulation) and the metrics of MODEL.md §6 (exact ZOH stepping of
 //! the linear model is re-exported from `command` and `model`).
 
 pub mod dop853;

@@ -1,5 +1,5 @@
 //! The plant driven by a command, integrated by [`Dopri5`] with a stop at
-//! every switch time (SPEC §5).
+//! every switch time (MODEL.md §5).
 //!
 //! Two ways to reach a time: [`Simulation::advance_to`] lands the integrator on it exactly
 //! (the held input of an external command may change there), and
@@ -29,7 +29,7 @@ use crate::model::{ModelKind, Plant};
 /// A million steps are seconds of work (O(n) each, microseconds at a few modes), and cover
 /// up to 3.3·10⁶/ω_max seconds of simulated time (over 30 000 s for the 40-mode model of
 /// Table 1, ω_max ≈ 99 rad/s) once the motion has died down; fewer while the slosh modes
-/// are excited and the error control sets the step. The SPEC's maneuvers last seconds. A
+/// are excited and the error control sets the step. MODEL.md's maneuvers last seconds. A
 /// longer run is split into several calls (communication steps, a shorter `t_end`).
 pub const MAX_STEPS_PER_CALL: u64 = 1_000_000;
 

@@ -4,7 +4,7 @@
 //! nonlinear plant and on its linearisation, with the nonlinear residual in
 //! percent of TORB's.
 //!
-//! [`paper_comparison`] runs the paper's case (SPEC §8: h/W = 0.1, n = 5,
+//! [`paper_comparison`] runs the paper's case (MODEL.md §8: h/W = 0.1, n = 5,
 //! negligible damping, `a_max = 0.3` m/s², `v_f = 1` m/s, `d = 5` m) for TORB,
 //! MSIC, ZVMM and TO ZV. There the 0.01 s grid has no feasible MSIC step
 //! length (at `Δτ = 0.34` s the largest step is 0.3002 m/s²), so the MSIC is
@@ -79,7 +79,7 @@ pub fn compare(p: &Params, specs: &[DesignSpec]) -> Result<Vec<CommandReport>, S
     reports.into_iter().collect()
 }
 
-/// The paper's comparison case (SPEC §8): Table 1 at h/W = 0.1 with n = 5, `ζ = 0`,
+/// The paper's comparison case (MODEL.md §8): Table 1 at h/W = 0.1 with n = 5, `ζ = 0`,
 /// `a_max = 0.3` m/s², `v_f = 1` m/s, `d = 5` m; negated deceleration, 1 ms `Δτ` grid.
 pub fn paper_case() -> (Params, DesignSpec) {
     let p = Params {

@@ -1,7 +1,7 @@
-//! Initial disturbance (the paper's Fig. 14, SPEC §8): the container is already
+//! Initial disturbance (the paper's Fig. 14, MODEL.md §8): the container is already
 //! swinging (θ_0 in −2°…2°) or sloshing (q_1(0) up to 10 % of h) when the
 //! move starts. A command designed from rest leaves the free oscillation of
-//! that state; re-planned from the known initial state (SPEC §4), its
+//! that state; re-planned from the known initial state (MODEL.md §4), its
 //! acceleration stage cancels it as well.
 
 use super::sweep::{Progress, sweep};

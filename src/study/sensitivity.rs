@@ -1,4 +1,4 @@
-//! Robustness to modelling errors (the paper's Fig. 13, SPEC §8): commands
+//! Robustness to modelling errors (the paper's Fig. 13, MODEL.md §8): commands
 //! designed for the modelled depth `h_m` (or cable length `a_m`) run on plants
 //! whose actual value is `ratio · h_m`, `ratio` over 0.7…1.3. Each point is the
 //! residual amplitude (eq. 15) at the end of the command in percent of TORB's on
@@ -138,7 +138,7 @@ pub fn band(points: &[(f64, f64)], threshold: f64) -> Option<Band> {
     })
 }
 
-/// The 5 % level of SPEC §6.
+/// The 5 % level of MODEL.md §6.
 pub const BAND_PERCENT: f64 = 5.0;
 
 /// Designs each `(label, spec)` for the modelled plant `base` and runs it, and TORB, on

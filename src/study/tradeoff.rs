@@ -1,4 +1,4 @@
-//! The trade-off of the step length (the paper's Fig. 6, SPEC §8): a longer
+//! The trade-off of the step length (the paper's Fig. 6, MODEL.md §8): a longer
 //! `Δτ` lengthens the maneuver (`T = m Δτ + d/v_f` for the MSIC) and calms the
 //! liquid during it (smaller Ψ). For each depth, every feasible `Δτ` on the
 //! grid from the smallest feasible one up to a bound, with Ψ and its reduction

@@ -6,10 +6,10 @@
  *
  *   importer LIBRARY MODEL_DESCRIPTION_XML RESOURCE_URI OUTPUT_FILE
  *
- * It runs the SPEC §7 rows (Tables 2 and 3), a bad parameter, state get/set and
+ * It runs the MODEL.md §7 rows (Tables 2 and 3), a bad parameter, state get/set and
  * serialization, and a 10^5-step run, and writes every value read as "key value" lines
  * (%.17g) to OUTPUT_FILE. tests/python/test_windows.py checks those values against the
- * SPEC and the Linux file against the Windows one. The importer itself checks only what
+ * MODEL.md and the Linux file against the Windows one. The importer itself checks only what
  * the FMI standard fixes (status codes, bit-exact restores); any call that should succeed
  * and does not ends the program with a message and exit status 1.
  */
@@ -193,7 +193,7 @@ static void put_signals(fmi2Component c, const char *prefix) {
     for (i = 0; i < N_SIGNALS; i++) put(prefix, SIGNALS[i], get(c, SIGNALS[i]));
 }
 
-/* ---- SPEC §7: one row (h, dtau; dtau = 0 asks for the smallest feasible one) ---- */
+/* ---- MODEL.md §7: one row (h, dtau; dtau = 0 asks for the smallest feasible one) ---- */
 static void spec_row(const char *prefix, double level, double dtau) {
     const double h = 1e-3;
     fmi2Component c = instantiate(prefix);
@@ -205,7 +205,7 @@ static void spec_row(const char *prefix, double level, double dtau) {
     ok(fmi.setup_experiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "fmi2SetupExperiment");
     set(c, "h", level);
     set(c, "dtau", dtau);
-    set_int(c, "decel", 2); /* mirrored, as the SPEC's tables */
+    set_int(c, "decel", 2); /* mirrored, as MODEL.md's tables */
     ok(fmi.enter_init(c), "fmi2EnterInitializationMode");
     ok(fmi.exit_init(c), "fmi2ExitInitializationMode");
     steps = get_int(c, "steps");

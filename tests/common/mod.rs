@@ -20,7 +20,7 @@ pub fn plant(p: &Params, kind: ModelKind) -> Plant {
 /// The MSIC with mirrored deceleration (the paper's) at `dtau` (0: smallest feasible).
 pub fn mirrored_msic(p: &Params, dtau: f64) -> Plan {
     let spec = DesignSpec { dtau, decel: Decel::Mirrored, ..DesignSpec::default() };
-    plan(p, &spec, &[]).expect("the SPEC's designs are feasible")
+    plan(p, &spec, &[]).expect("MODEL.md's designs are feasible")
 }
 
 /// Runs the nonlinear plant over the whole command from rest; returns the simulation at T.
@@ -35,19 +35,19 @@ pub fn run_nonlinear(p: &Params, plan: &Plan) -> Simulation {
 
 /// |a − b| ≤ tol, with a message naming what is compared.
 pub fn assert_close(what: &str, got: f64, want: f64, tol: f64) {
-    assert!((got - want).abs() <= tol, "{what}: got {got}, SPEC says {want} (tolerance {tol})");
+    assert!((got - want).abs() <= tol, "{what}: got {got}, MODEL.md says {want} (tolerance {tol})");
 }
 
 /// Relative closeness within `rel` (e.g. 0.05 for 5 %).
 pub fn assert_rel(what: &str, got: f64, want: f64, rel: f64) {
     assert!(
         ((got - want) / want).abs() <= rel,
-        "{what}: got {got}, SPEC says {want} (tolerance {} %)",
+        "{what}: got {got}, MODEL.md says {want} (tolerance {} %)",
         rel * 100.0
     );
 }
 
-/// One row of SPEC §7: level h, step length, amplitudes, Ψ [mm], T [s] (mirrored).
+/// One row of MODEL.md §7: level h, step length, amplitudes, Ψ [mm], T [s] (mirrored).
 pub fn check_row(h: f64, dtau: f64, smallest: bool, amps: [f64; 5], psi: f64, t: f64) {
     let p = params(h, 1);
     let plan = mirrored_msic(&p, if smallest { 0.0 } else { dtau });

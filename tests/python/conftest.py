@@ -76,6 +76,13 @@ def simulate(fmu_path, start_values=None, stop_time=None, output_interval=1e-3, 
     )
 
 
+# FMPy's logger proxy (fmpy.logging.addLoggerProxy) keeps ONE target for the whole process:
+# the logger of the callbacks it was last added to. Once a Unit below has added its own, the
+# runs of `simulate_fmu` without a logger reach that Unit's logger too, after the Unit is gone;
+# the unit sends warnings with debug logging off (a stop time before the move's end), so the
+# loggers are kept alive for the session instead of being freed under the proxy.
+_LOGGERS = []
+
 _libc = ctypes.CDLL(None)
 _libc.calloc.restype = ctypes.c_void_p
 _libc.calloc.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
@@ -96,6 +103,7 @@ class Unit:
 
         self.callbacks = fmi2CallbackFunctions()
         self._logger = fmi2CallbackLoggerTYPE(logger)
+        _LOGGERS.append(self._logger)
         self._alloc = fmi2CallbackAllocateMemoryTYPE(_libc.calloc)
         self._free = fmi2CallbackFreeMemoryTYPE(_libc.free)
         self.callbacks.logger = self._logger

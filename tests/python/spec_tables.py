@@ -1,4 +1,4 @@
-"""SPEC §7 reference values (Table 1 data, n = 1, nonlinear, mirrored deceleration)."""
+"""MODEL.md §7 reference values (Table 1 data, n = 1, nonlinear, mirrored deceleration)."""
 
 # (h, dtau, smallest feasible?, A_1..A_5 [m/s²], Ψ [mm], T [s])
 TABLE2 = [

@@ -1,4 +1,4 @@
-"""Every row of SPEC §7 run through crane.fmu with start values, as a user would."""
+"""Every row of MODEL.md §7 run through crane.fmu with start values, as a user would."""
 
 import pytest
 from conftest import COMMAND, DECEL, simulate
@@ -50,5 +50,5 @@ def test_default_maneuver_ends_at_rest_at_distance(fmu_path):
     assert end["T"] < 4.0
     assert end["x"] == pytest.approx(0.6, abs=1e-9)
     assert end["v"] == pytest.approx(0.0, abs=1e-9)
-    # SPEC §4: the negated deceleration leaves about 0.1 % of TORB's residual on the nonlinear plant
+    # MODEL.md §4: the negated deceleration leaves about 0.1 % of TORB's residual on the nonlinear plant
     assert end["vib_amp"] < 0.01 * torb[-1]["vib_amp"]

@@ -2,7 +2,7 @@
 
 The references are independent of the sweep: the Rust sensitivity study (the
 `crane` binary running a rhai script), a plain serial FMPy loop that instantiates a
-fresh unit per case, and SPEC §4/§6 (the MSIC leaves well under 1 % of TORB's
+fresh unit per case, and MODEL.md §4/§6 (the MSIC leaves well under 1 % of TORB's
 residual on its design plant).
 """
 
@@ -27,7 +27,7 @@ CRANE = ROOT / "target" / "release" / "crane"
 BIN = pathlib.Path(sys.executable).parent
 H_M = 0.025  # the modelled depth of Table 1 (h/W = 0.1)
 RATIOS = [0.7 + 0.6 * k / 24 for k in range(25)]  # as scripts/sensitivity.rhai spells them
-DTAUS = [0.24, 0.27, 0.3, 0.36]  # the smallest feasible step (SPEC Table 2) and longer ones
+DTAUS = [0.24, 0.27, 0.3, 0.36]  # the smallest feasible step (MODEL.md §7 Table 2) and longer ones
 
 
 def toml_value(v):
@@ -157,7 +157,7 @@ def test_200_cases_on_two_workers_equal_the_rust_sensitivity_study(sweep_200, tm
         expected = rust[(label, ratio)]
         assert r["error"] == ""
         assert abs(r["vib_amp"] - expected) <= 1e-9 * abs(expected), (r, expected)
-    # SPEC §4: the MSIC (negated deceleration) cancels on its design plant, leaving
+    # MODEL.md §4: the MSIC (negated deceleration) cancels on its design plant, leaving
     # about 0.1 % of TORB's residual on the nonlinear model
     at_design = {r["dtau"]: r["vib_amp"] for r in rows if r["h"] == H_M and r["command"] == "msic"}
     torb = [r["vib_amp"] for r in rows if r["h"] == H_M and r["command"] == "torb"][0]
@@ -240,7 +240,7 @@ def test_random_samples_are_seeded_within_bounds_and_keys_are_order_free(fmu_pat
 
 
 def test_a_failing_case_is_recorded_with_its_message(tmp_path, fmu_path, unzipped, model_description):
-    # dtau = 0.05 s is infeasible (SPEC Table 2: 0.24 s is the smallest feasible step);
+    # dtau = 0.05 s is infeasible (MODEL.md §7 Table 2: 0.24 s is the smallest feasible step);
     # the next case runs on the same instance after fmi2Reset from its error state.
     start = {"dtau": [0.05, 0.3], "command": ["msic"]}
     run = {"stop_time": "T", "step": 0.01, "outputs": ["vib_amp", "max_abs(delta)"]}
@@ -278,7 +278,7 @@ def test_one_instance_runs_every_case_with_reset(unzipped, model_description, fm
     assert [c["dtau"] for c in cases if c not in ok] == [0.05, 0.05]
     expected = serial(unzipped, model_description, ok, "T", 0.01, ["vib_amp", "max_abs(theta)", "steps"])
     assert [r for r, err in got if not err] == [{**e, "steps": float(e["steps"])} for e in expected]
-    # SPEC §4: the MSIC has 2n + 3 = 5 steps for one mode
+    # MODEL.md §4: the MSIC has 2n + 3 = 5 steps for one mode
     assert all(r["steps"] == 5.0 for r, err in got if not err)
 
 

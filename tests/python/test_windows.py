@@ -4,7 +4,7 @@ x86_64-w64-mingw32-gcc and run under wine64 against the DLL.
 
 - the DLL imports only Windows system DLLs (no MinGW runtime to ship) and exports the same
   fmi2 functions as the .so;
-- each binary reproduces every SPEC §7 row (Tables 2 and 3), fails a bad parameter with
+- each binary reproduces every MODEL.md §7 row (Tables 2 and 3), fails a bad parameter with
   fmi2Error and a logged message without taking the process down, restores a saved or
   serialized state bit for bit, and runs 10^5 steps;
 - every value the importer reads agrees between Linux and Windows to 1e-12 of its quantity's

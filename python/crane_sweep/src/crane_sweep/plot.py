@@ -27,7 +27,7 @@ import numpy as np  # noqa: E402
 from .store import StoreError, read_results  # noqa: E402
 
 REFERENCE = "torb"
-BAND_PERCENT = 5.0  # SPEC §6: the tolerance band
+BAND_PERCENT = 5.0  # MODEL.md §6: the tolerance band
 
 
 class PlotError(ValueError):
