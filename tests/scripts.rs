@@ -275,3 +275,53 @@ fn robust_script_keeps_the_whole_band_where_the_msic_does_not() {
     }
     check_png(&dir.join("robust.png"));
 }
+
+/// The first `rhai` code block of README.md's "## Scripts" section.
+fn readme_example() -> String {
+    let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    let section = &readme[readme.find("## Scripts").expect("README has a Scripts section")..];
+    let start = section.find("```rhai\n").expect("a rhai block") + "```rhai\n".len();
+    let len = section[start..].find("```").unwrap();
+    section[start..start + len].to_string()
+}
+
+#[test]
+fn readme_rhai_example_shows_what_it_claims() {
+    let code = readme_example();
+    let dir = out_dir("readme");
+    let script = dir.join("readme.rhai");
+    std::fs::write(&script, &code).unwrap();
+    let printed = std::sync::Arc::new(std::sync::Mutex::new(Vec::<String>::new()));
+    let sink = printed.clone();
+    let host = Host {
+        out_dir: Some(dir.clone()),
+        on_print: Some(std::sync::Arc::new(move |s: &str| sink.lock().unwrap().push(s.to_string()))),
+        progress: false,
+    };
+    let _value = run_file(&script, &host, &mut Scope::new()).unwrap_or_else(|e| panic!("{e}\n{code}"));
+    let line = printed.lock().unwrap().join("\n");
+    let pct: f64 = line
+        .split("residual after the last move ")
+        .nth(1)
+        .and_then(|s| s.split_whitespace().next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no residual printed: {line}"));
+    // MODEL.md §4, §9.3: the negated deceleration leaves ~0.1 % of TORB's on the nonlinear
+    // plant, the mirrored ~5 %; the README says about 0.07 %
+    assert!(pct < 0.2, "the example shows {pct} % of TORB's, not a residual far below it");
+    let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    assert!(
+        readme.contains(&format!("about {:.2} % of TORB's", pct)),
+        "the README's figure is the run's: {pct}"
+    );
+    // every curve labelled by its command, the reference simulated over the same 12 s
+    for call in code.split("simulate(").skip(1) {
+        let args = &call[..call.find(";\n").unwrap()];
+        assert!(args.contains("label: \"msic\"") || args.contains("label: \"torb\""), "unlabelled: {args}");
+        assert!(args.contains("t_end: 12"), "the reference ends with the shaped run: {args}");
+    }
+    let csv = std::fs::read_to_string(dir.join("pick_place.csv")).unwrap();
+    let last: Vec<f64> = csv.lines().last().unwrap().split(',').map(|c| c.parse().unwrap()).collect();
+    assert!((last[0] - 12.0).abs() < 1e-9 && last[1].abs() < 1e-12, "back at x = 0 by t = 12 s");
+    check_png(&dir.join("pick_place.png"));
+}
