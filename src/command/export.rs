@@ -172,28 +172,28 @@ impl CommandTable {
     /// breakpoints under the header `time,u_acc,v,x`.
     pub fn to_csv(&self) -> String {
         let f = &self.facts;
-        let list = |v: &[f64]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(" ");
-        let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| x.to_string());
+        let list = |v: &[f64]| v.iter().map(|&x| num(x)).collect::<Vec<_>>().join(" ");
+        let opt = |v: Option<f64>| v.map_or("-".to_string(), num);
         let mut out = String::new();
         // writing to a String cannot fail
         let _ = writeln!(out, "# command = {}", self.command);
         let _ = writeln!(out, "# {}", self.note);
         let _ = writeln!(out, "# sampled = {}", self.sampled);
-        let _ = writeln!(out, "# dtau = {} s", f.dtau);
+        let _ = writeln!(out, "# dtau = {} s", num(f.dtau));
         let _ = writeln!(out, "# amplitudes = {} m/s2", list(&f.amplitudes));
-        let _ = writeln!(out, "# v_f = {} m/s", f.v_f);
-        let _ = writeln!(out, "# T = {} s", f.duration);
-        let _ = writeln!(out, "# t_a = {} s", f.t_a);
-        let _ = writeln!(out, "# d = {} m", f.d);
+        let _ = writeln!(out, "# v_f = {} m/s", num(f.v_f));
+        let _ = writeln!(out, "# T = {} s", num(f.duration));
+        let _ = writeln!(out, "# t_a = {} s", num(f.t_a));
+        let _ = writeln!(out, "# d = {} m", num(f.d));
         let _ = writeln!(out, "# omega_n = {} rad/s", list(&f.omega_n));
         let _ = writeln!(out, "# psi = {} mm", opt(f.psi_mm));
         let _ = writeln!(out, "# robust_worst = {} % of TORB's", opt(f.robust_worst_percent));
         for i in &self.impulses {
-            let _ = writeln!(out, "# impulse time = {} s, amplitude = {}", i.time, i.amplitude);
+            let _ = writeln!(out, "# impulse time = {} s, amplitude = {}", num(i.time), num(i.amplitude));
         }
         out.push_str("time,u_acc,v,x\n");
         for b in &self.breakpoints {
-            let _ = writeln!(out, "{},{},{},{}", b.time, b.u_acc, b.v, b.x);
+            let _ = writeln!(out, "{},{},{},{}", num(b.time), num(b.u_acc), num(b.v), num(b.x));
         }
         out
     }
@@ -208,6 +208,13 @@ impl CommandTable {
             _ => Err(ExportError::Extension(path.to_string())),
         }
     }
+}
+
+/// `x` as the shortest text that reads back to the same `f64`: plain decimals in the usual
+/// range, the exponent form for the very small and very large (a rounding residue of
+/// 3.3e-16 m/s, not 33 digits of zeros).
+fn num(x: f64) -> String {
+    if x == 0.0 || (1e-4..1e15).contains(&x.abs()) { x.to_string() } else { format!("{x:e}") }
 }
 
 fn impulse_rows(s: &Impulses) -> Vec<Impulse> {
@@ -276,6 +283,17 @@ mod tests {
         assert!(err.contains("move.txt") && err.contains(".csv") && err.contains(".json"), "{err}");
         assert!(t.render_for("move").is_err());
         assert!(t.render_for("MOVE.CSV").unwrap().contains("time,u_acc,v,x"));
+    }
+
+    #[test]
+    fn numbers_are_written_as_text_that_reads_back_exactly() {
+        for x in
+            [0.0, 0.24, 2.4800000000000004, -3.3306690738754696e-16, 1e300, -5e-5, 1e-4, f64::MIN_POSITIVE]
+        {
+            let text = num(x);
+            assert_eq!(text.parse::<f64>().unwrap(), x, "{text}");
+            assert!(text.len() <= 24, "{text}: shortest form");
+        }
     }
 
     #[test]
