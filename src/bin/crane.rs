@@ -361,8 +361,10 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
         ..RunOptions::default()
     };
     let r = outcome(&p, &spec, &opts)?;
+    // Ψ is over [0, t_a]: a run that stops earlier has only its part so far
+    let psi_name = if args.t_end.is_some_and(|t| t < r.t_a) { "Psi so far (to t_end)" } else { "Psi" };
     let head = format!(
-        "T = {:.4} s, t_a = {:.4} s, Psi = {:.4} mm, max|delta| = {:.3} mm, max|theta| = {:.3} deg",
+        "T = {:.4} s, t_a = {:.4} s, {psi_name} = {:.4} mm, max|delta| = {:.3} mm, max|theta| = {:.3} deg",
         r.duration,
         r.t_a,
         r.psi(),
