@@ -44,6 +44,8 @@ pub enum Unit {
     M2,
     M2S,
     N,
+    /// Newton per metre: a force per metre of container depth (the 2-D model's `m_f = ρWh`).
+    NPerM,
     Percent,
 }
 
@@ -66,6 +68,7 @@ impl Unit {
             Unit::M2 => "m2",
             Unit::M2S => "m2.s",
             Unit::N => "N",
+            Unit::NPerM => "N/m",
             Unit::Percent => "%",
         }
     }
@@ -88,6 +91,7 @@ impl Unit {
             Unit::M2 => ([0, 2, 0, 0], 1.0),
             Unit::M2S => ([0, 2, 1, 0], 1.0),
             Unit::N => ([1, 1, -2, 0], 1.0),
+            Unit::NPerM => ([1, 0, -2, 0], 1.0),
             Unit::Percent => ([0, 0, 0, 0], 0.01),
         }
     }
@@ -513,7 +517,7 @@ pub static SETTINGS: [Setting; 38] = {
     use Group::*;
     use Unit::*;
     [
-        // Plant (SPEC §1, Table 1)
+        // Plant (MODEL.md §1, Table 1)
         real(
             "W",
             Plant,

@@ -1,5 +1,5 @@
 //! The scripts in scripts/, run as `crane run` runs them, their outputs
-//! checked against SPEC §7 and against physics.
+//! checked against MODEL.md §7 and against physics.
 
 mod common;
 use common::*;
@@ -60,7 +60,7 @@ fn check_png(path: &Path) {
     assert!(differing > 10_000, "{} is almost blank ({differing} pixels differ)", path.display());
 }
 
-/// Each computed row against its SPEC §7 row: (Δτ, A_1..A_5, Ψ, T) with the SPEC's tolerances.
+/// Each computed row against its MODEL.md §7 row: (Δτ, A_1..A_5, Ψ, T) with MODEL.md's tolerances.
 fn check_rows(rows: &[Map], spec: &[(f64, [f64; 5], f64, f64)]) {
     assert_eq!(rows.len(), spec.len());
     for (row, (dtau, a, psi, t)) in rows.iter().zip(spec) {
@@ -119,7 +119,7 @@ fn modes_script_gives_feasible_shortest_maneuvers() {
 fn step_length_script_draws_fig3() {
     let (rows, dir) = run("step_length.rhai");
     check_png(&dir.join("step_length.png"));
-    // longer steps: longer maneuvers, smaller Ψ (SPEC Table 2 ordering)
+    // longer steps: longer maneuvers, smaller Ψ (MODEL.md §7 Table 2 ordering)
     let t: Vec<f64> = rows.iter().take(3).map(|r| f(r, "T")).collect();
     let psi: Vec<f64> = rows.iter().take(3).map(|r| f(r, "psi")).collect();
     assert!(t[0] < t[1] && t[1] < t[2], "{t:?}");
@@ -131,7 +131,7 @@ fn step_length_script_draws_fig3() {
 fn depths_script_draws_fig4() {
     let (rows, dir) = run("depths.rhai");
     check_png(&dir.join("depths.png"));
-    // SPEC Table 3, mirrored deceleration
+    // MODEL.md §7 Table 3, mirrored deceleration
     for (r, t) in rows.iter().zip([3.19, 3.04, 2.99, 2.99]) {
         assert_close("T", f(r, "T"), t, 0.01);
     }
@@ -244,7 +244,7 @@ fn sine_fit_script_reaches_v_f_and_leaves_under_one_percent() {
 fn comparison_script_to_zv_is_shortest_and_all_cancel_the_residual() {
     let (rows, dir) = run_quick("comparison.rhai");
     let get = |l: &str| rows.iter().find(|r| s(r, "label") == l).unwrap_or_else(|| panic!("no {l}"));
-    // SPEC §8 / the paper: TO ZV is shorter than the MSIC on the same case
+    // MODEL.md §8 / the paper: TO ZV is shorter than the MSIC on the same case
     assert!(f(get("TO ZV"), "T") < f(get("MSIC"), "T"));
     assert_close("TORB T", f(get("TORB"), "T"), 5.0 / 1.0 + 1.0 / 0.3, 1e-9);
     for l in ["MSIC", "ZVMM", "TO ZV"] {
@@ -274,4 +274,54 @@ fn robust_script_keeps_the_whole_band_where_the_msic_does_not() {
         assert!(f(m, "band_lo") <= 0.7 + 1e-9 && f(m, "band_hi") >= 1.3 - 1e-9, "{m:?}");
     }
     check_png(&dir.join("robust.png"));
+}
+
+/// The first `rhai` code block of README.md's "## Scripts" section.
+fn readme_example() -> String {
+    let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    let section = &readme[readme.find("## Scripts").expect("README has a Scripts section")..];
+    let start = section.find("```rhai\n").expect("a rhai block") + "```rhai\n".len();
+    let len = section[start..].find("```").unwrap();
+    section[start..start + len].to_string()
+}
+
+#[test]
+fn readme_rhai_example_shows_what_it_claims() {
+    let code = readme_example();
+    let dir = out_dir("readme");
+    let script = dir.join("readme.rhai");
+    std::fs::write(&script, &code).unwrap();
+    let printed = std::sync::Arc::new(std::sync::Mutex::new(Vec::<String>::new()));
+    let sink = printed.clone();
+    let host = Host {
+        out_dir: Some(dir.clone()),
+        on_print: Some(std::sync::Arc::new(move |s: &str| sink.lock().unwrap().push(s.to_string()))),
+        progress: false,
+    };
+    let _value = run_file(&script, &host, &mut Scope::new()).unwrap_or_else(|e| panic!("{e}\n{code}"));
+    let line = printed.lock().unwrap().join("\n");
+    let pct: f64 = line
+        .split("residual after the last move ")
+        .nth(1)
+        .and_then(|s| s.split_whitespace().next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no residual printed: {line}"));
+    // MODEL.md §4, §9.3: the negated deceleration leaves ~0.1 % of TORB's on the nonlinear
+    // plant, the mirrored ~5 %; the README says about 0.07 %
+    assert!(pct < 0.2, "the example shows {pct} % of TORB's, not a residual far below it");
+    let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    assert!(
+        readme.contains(&format!("about {:.2} % of TORB's", pct)),
+        "the README's figure is the run's: {pct}"
+    );
+    // every curve labelled by its command, the reference simulated over the same 12 s
+    for call in code.split("simulate(").skip(1) {
+        let args = &call[..call.find(";\n").unwrap()];
+        assert!(args.contains("label: \"msic\"") || args.contains("label: \"torb\""), "unlabelled: {args}");
+        assert!(args.contains("t_end: 12"), "the reference ends with the shaped run: {args}");
+    }
+    let csv = std::fs::read_to_string(dir.join("pick_place.csv")).unwrap();
+    let last: Vec<f64> = csv.lines().last().unwrap().split(',').map(|c| c.parse().unwrap()).collect();
+    assert!((last[0] - 12.0).abs() < 1e-9 && last[1].abs() < 1e-12, "back at x = 0 by t = 12 s");
+    check_png(&dir.join("pick_place.png"));
 }

@@ -1,5 +1,5 @@
 //! Equations of motion of the swinging container with sloshing liquid
-//! (SPEC §3: the paper's eqs. (3a), (3b) and their linearisation (5a), (5b)).
+//! (MODEL.md §3: the paper's eqs. (3a), (3b) and their linearisation (5a), (5b)).
 //!
 //! State `x = [θ, q_1..q_n, θ̇, q̇_1..q̇_n]`: swing angle θ [rad] positive when
 //! the container lags behind a jib accelerating in +x, slosh displacements
@@ -186,7 +186,7 @@ impl Plant {
         x[1..self.n() + 1].iter().sum()
     }
 
-    /// Wall force `F_x = m_f g sin θ + ½ Σ (k_i q_i + c_i q̇_i)` [N] (eq. 11).
+    /// Wall force `F_x = m_f g sin θ + ½ Σ (k_i q_i + c_i q̇_i)` [N/m: per metre of container depth, as m_f = ρWh] (eq. 11).
     pub fn wall_force(&self, x: &[f64]) -> f64 {
         let n = self.n();
         let e = &self.model;

@@ -9,7 +9,7 @@ use super::maneuver::ScriptManeuver;
 use super::values::{RResult, fail, number, opt_string, record};
 use crate::command::Leg;
 use crate::model::{ModelKind, Params};
-use crate::sim::{LegOutcome, Response, Rig, Sampled, Sampling, Tolerances};
+use crate::sim::{LegOutcome, Response, Rig, Sampled, Sampling, Tolerances, percent_of};
 use rhai::{Array, CustomType, Dynamic, Map, TypeBuilder};
 use std::sync::Arc;
 
@@ -144,6 +144,11 @@ impl ScriptResponse {
         self.legs.iter().rev().find_map(|l| l.residual)
     }
 
+    /// The last move's residual in percent of TORB's ([`crate::sim::RESIDUAL_DEFINITION`]).
+    pub fn residual_percent(&self) -> Option<f64> {
+        self.last_residual().map(|(s, t)| percent_of(s, t))
+    }
+
     fn legs_array(&self) -> Array {
         self.legs
             .iter()
@@ -162,7 +167,7 @@ impl ScriptResponse {
                     m.extend(record([
                         ("residual", s.into()),
                         ("residual_torb", t.into()),
-                        ("residual_percent", (100.0 * s / t).into()),
+                        ("residual_percent", percent_of(s, t).into()),
                     ]));
                 }
                 Dynamic::from_map(m)
@@ -253,7 +258,7 @@ impl CustomType for ScriptResponse {
                 r.last_residual().map_or(Dynamic::UNIT, |x| x.1.into())
             })
             .with_get("residual_percent", |r: &mut ScriptResponse| {
-                r.last_residual().map_or(Dynamic::UNIT, |x| (100.0 * x.0 / x.1).into())
+                r.residual_percent().map_or(Dynamic::UNIT, Dynamic::from_float)
             })
             .with_get("legs", |r: &mut ScriptResponse| r.legs_array())
             .with_fn("to_string", |r: &mut ScriptResponse| {
@@ -273,8 +278,9 @@ mod tests {
 
     #[test]
     fn columns_are_indexed_by_name() {
-        let n =
-            float("let r = simulate(crane(#{ n: 2 }), torb(), #{ t_end: 1, dt_out: 0.01 }); r[\"q2\"].len()");
+        let n = float(
+            "let r = simulate(crane(#{ n: 2 }), torb(), #{ t_end: 1, dt_out: 0.01 }); r[\"q[2]\"].len()",
+        );
         assert_eq!(n, 101.0, "samples at 0, 0.01, …, 1 s");
         let x = float("let r = simulate(crane(), torb(), #{ t_end: 3 }); r[\"x\"][r.len - 1]");
         assert!((x - 0.6).abs() < 1e-12, "the jib ends at d");
@@ -285,10 +291,10 @@ mod tests {
     #[test]
     fn metrics_match_the_spec() {
         let psi = float("simulate(crane(), msic(#{ dtau: 0.24, decel: \"mirrored\" })).psi");
-        assert!((psi - 3.53).abs() <= 0.05 * 3.53, "SPEC Table 2: Ψ = 3.53 mm, got {psi}");
+        assert!((psi - 3.53).abs() <= 0.05 * 3.53, "MODEL.md §7 Table 2: Ψ = 3.53 mm, got {psi}");
         let t = float("simulate(crane(), torb()).T");
         assert!((t - 2.333).abs() < 1e-3);
-        // negated deceleration on the nonlinear plant: about 0.1 % of TORB's residual (SPEC §4)
+        // negated deceleration on the nonlinear plant: about 0.1 % of TORB's residual (MODEL.md §4)
         let pct = float("simulate(crane(), msic()).residual_percent");
         assert!(pct < 1.0, "{pct} %");
         assert!((float("simulate(crane(), torb()).residual_percent") - 100.0).abs() < 1e-9);

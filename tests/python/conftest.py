@@ -76,6 +76,13 @@ def simulate(fmu_path, start_values=None, stop_time=None, output_interval=1e-3, 
     )
 
 
+# FMPy's logger proxy (fmpy.logging.addLoggerProxy) keeps ONE target for the whole process:
+# the logger of the callbacks it was last added to. Once a Unit below has added its own, the
+# runs of `simulate_fmu` without a logger reach that Unit's logger too, after the Unit is gone;
+# the unit sends warnings with debug logging off (a stop time before the move's end), so the
+# loggers are kept alive for the session instead of being freed under the proxy.
+_LOGGERS = []
+
 _libc = ctypes.CDLL(None)
 _libc.calloc.restype = ctypes.c_void_p
 _libc.calloc.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
@@ -84,7 +91,7 @@ _libc.free.argtypes = [ctypes.c_void_p]
 
 class Callbacks:
     """FMI 2 callbacks whose logger appends (status, category, message) to `messages`; the
-    ctypes objects live as long as this object."""
+    logger lives for the session (_LOGGERS), the rest as long as this object."""
 
     def __init__(self, messages):
         def logger(env, instance, status, category, message):
@@ -92,6 +99,7 @@ class Callbacks:
 
         self.struct = fmi2CallbackFunctions()
         self._logger = fmi2CallbackLoggerTYPE(logger)
+        _LOGGERS.append(self._logger)
         self._alloc = fmi2CallbackAllocateMemoryTYPE(_libc.calloc)
         self._free = fmi2CallbackFreeMemoryTYPE(_libc.free)
         self.struct.logger = self._logger

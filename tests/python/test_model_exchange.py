@@ -1,6 +1,6 @@
 """crane.fmu through FMI 2.0 Model Exchange: FMPy's CVODE (SUNDIALS) integrates the unit's
 continuous states from its derivatives, stopping at the time events the unit announces. This
-is an independent integrator checking the core's own (Dormand–Prince), on every SPEC §7 row.
+is an independent integrator checking the core's own (Dormand–Prince), on every MODEL.md §7 row.
 """
 
 import ctypes
@@ -80,7 +80,7 @@ OUTPUTS = ["A[1]", "A[2]", "A[3]", "A[4]", "A[5]", "T", "t_a", "psi", "x", "v", 
 
 @pytest.mark.parametrize("row", TABLE2 + TABLE3, ids=[row_id(r) for r in TABLE2 + TABLE3])
 def test_spec_row_through_cvode(fmu_path, row):
-    """SPEC §7 through Model Exchange and CVODE (rtol 1e-10); the residual at T within 1e-6
+    """MODEL.md §7 through Model Exchange and CVODE (rtol 1e-10); the residual at T within 1e-6
     of the Co-Simulation value (the core's integrator, rtol 1e-9)."""
     h, dtau, smallest, amps, psi, t_total = row
     start = {"h": h, "decel": DECEL["mirrored"], "dtau": 0.0 if smallest else dtau}
