@@ -1,15 +1,8 @@
 //! The `crane` command line: design, simulate and run give what docs/MODEL.md says.
 
-use std::process::Command;
+mod common;
 
-fn crane(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_crane")).args(args).output().expect("crane runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
+use common::crane;
 
 #[test]
 fn design_json_gives_the_table3_row() {

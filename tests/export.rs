@@ -2,20 +2,14 @@
 //! through the plant, is the designed command (MODEL.md §4): the same residual at T as the
 //! design's, to 1e-9 relative, and rest at x = d.
 
+mod common;
+
+use common::crane;
+
 use crane::command::{Command, CommandKind, CommandTable, DesignSpec, Leg, Shape, plan_detailed};
 use crane::model::{ModelKind, Params};
 use crane::sim::{Rig, Sampling, Tolerances, residual_amplitude};
 use std::path::PathBuf;
-
-fn crane(args: &[&str]) -> (bool, String, String) {
-    let out =
-        std::process::Command::new(env!("CARGO_BIN_EXE_crane")).args(args).output().expect("crane runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("crane-export-{}", std::process::id()));

@@ -6,6 +6,7 @@
 
 mod common;
 
+use common::crane;
 use common::logged::Logged;
 use crane::fmi::c_types::*;
 
@@ -38,16 +39,6 @@ fn a_stop_time_after_the_move_or_none_or_the_external_input_gives_no_warning() {
         let f = Logged::initialized(integers, start, stop);
         assert!(warnings(&f).is_empty(), "{integers:?} {stop:?}: {:?}", warnings(&f));
     }
-}
-
-fn crane(args: &[&str]) -> (bool, String, String) {
-    let out =
-        std::process::Command::new(env!("CARGO_BIN_EXE_crane")).args(args).output().expect("crane runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
 }
 
 #[test]

@@ -221,7 +221,7 @@ const fn depending(v: Variable, depends: &'static [Known]) -> Variable {
 }
 
 /// A Model Exchange derivative variable: `der(state)`, the derivative of the continuous state
-/// with value reference `of`.
+/// with value reference `of` (a local, otherwise read like an output).
 #[allow(clippy::too_many_arguments)]
 const fn derivative(
     name: &'static str,
@@ -234,16 +234,10 @@ const fn derivative(
     depends: &'static [Known],
 ) -> Variable {
     Variable {
-        name,
-        vr,
         causality: Causality::Local,
-        variability: Variability::Continuous,
-        initial: Initial::Calculated,
-        description,
-        element,
-        access: Access::Real { unit, get },
         derivative_of: Some(of),
         depends,
+        ..output(name, vr, unit, description, element, get)
     }
 }
 

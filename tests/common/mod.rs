@@ -8,6 +8,17 @@ use crane::command::{Decel, DesignSpec, Plan, plan};
 use crane::model::{Equivalent, ModelKind, Params, Plant};
 use crane::sim::{Drive, Simulation, Tolerances};
 
+/// Runs the `crane` command line with `args`: (success, standard output, standard error).
+pub fn crane(args: &[&str]) -> (bool, String, String) {
+    let out =
+        std::process::Command::new(env!("CARGO_BIN_EXE_crane")).args(args).output().expect("crane runs");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
 /// Table 1 with liquid level `h` and `n` modes.
 pub fn params(h: f64, n: usize) -> Params {
     Params { level: h, n_modes: n, ..Params::default() }
