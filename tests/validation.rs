@@ -117,30 +117,46 @@ fn too_short_step_names_amplitude_limit_and_smallest_feasible() {
 }
 
 #[test]
-fn too_long_step_names_distance_limit() {
-    // 5 steps of 0.5 s: both stages last 5 s, the jib would cover 1.5 m > d = 0.6 m.
+fn a_step_too_long_for_d_at_v_max_cruises_slower() {
+    // 5 steps of 0.5 s at v_max would cover 1.5 m > d = 0.6 m: v_f = d/t_a = 0.24 m/s instead
     let spec = DesignSpec { dtau: 0.5, ..DesignSpec::default() };
-    let err = plan(&base(), &spec, &[]).unwrap_err();
-    assert!(matches!(err, DesignError::Distance { .. }), "{err}");
-    let msg = err.to_string();
-    assert!(msg.contains("d = 0.6 m"), "{msg}");
+    let c = plan(&base(), &spec, &[]).unwrap().command;
+    let (v_f, _) = c.kinematics(2.5);
+    assert!((v_f - 0.24).abs() < 1e-12, "v_f = {v_f}");
+    let (v, x) = c.kinematics(c.duration());
+    assert!(v.abs() < 1e-12 && (x - 0.6).abs() < 1e-12 && (c.duration() - 5.0).abs() < 1e-12);
 }
 
 #[test]
-fn no_feasible_step_length_is_reported_with_the_last_reason() {
-    // a_max far below what any short stage needs, and a distance too short for long ones
+fn a_low_a_max_is_met_at_a_lower_cruise_velocity() {
+    // with a_max = 0.05 m/s² no stage reaching v_max = 0.3 m/s fits in d = 0.6 m
+    // (it lasts at least v_max/a_max = 6 s): the cruise velocity is lowered
     let p = Params { a_max: 0.05, ..base() };
-    let err = plan(&p, &DesignSpec::default(), &[]).unwrap_err();
-    assert!(matches!(err, DesignError::NoFeasible { .. }), "{err}");
-    assert!(err.to_string().contains("no feasible dtau"), "{err}");
+    let pl = plan(&p, &DesignSpec::default(), &[]).unwrap();
+    assert!(pl.amplitudes.iter().all(|a| a.abs() <= 0.05 * (1.0 + 1e-12)), "{:?}", pl.amplitudes);
+    let c = pl.command;
+    let (v_f, _) = c.kinematics(c.accel_end());
+    assert!(v_f < 0.3 && v_f * c.accel_end() <= 0.6 * (1.0 + 1e-12));
+    let (v, x) = c.kinematics(c.duration());
+    assert!(v.abs() < 1e-12 && (x - 0.6).abs() < 1e-12);
 }
 
 #[test]
-fn torb_needs_room_to_cruise() {
+fn a_grid_too_fine_for_the_scan_is_refused() {
+    let spec = DesignSpec { dtau_grid: 1e-6, ..DesignSpec::default() };
+    let err = plan(&base(), &spec, &[]).unwrap_err();
+    assert!(matches!(err, DesignError::ScanPoints { .. }), "{err}");
+}
+
+#[test]
+fn torb_below_v_max_squared_over_a_max_is_triangular() {
+    // v_max²/a_max = 0.1 m: a 0.05 m move peaks at sqrt(d a_max) = 0.212 m/s
     let p = Params { distance: 0.05, ..base() };
     let spec = DesignSpec { command: CommandKind::Torb, ..DesignSpec::default() };
-    let msg = plan(&p, &spec, &[]).unwrap_err().to_string();
-    assert!(msg.contains("v_max²/a_max = 0.1000 m"), "{msg}");
+    let c = plan(&p, &spec, &[]).unwrap().command;
+    assert!((c.duration() - 2.0 * (0.05f64 / 0.9).sqrt()).abs() < 1e-12);
+    let (v_peak, _) = c.kinematics(0.5 * c.duration());
+    assert!((v_peak - (0.05f64 * 0.9).sqrt()).abs() < 1e-12);
 }
 
 #[test]

@@ -35,7 +35,7 @@ pub enum ToZvError {
     #[error(
         "no bang–bang stage with {switches} switches brings the {modes} modes to rest at v_max = {v_max} m/s \
          with a_max = {a_max} m/s²: Newton converged from {converged} of {starts} starts \
-         ({overshoot} of those exceed v_max, {too_long} exceed d = {d} m, {unordered} have switch \
+         ({overshoot} of those leave [0, v_max], {too_long} exceed d = {d} m, {unordered} have switch \
          times out of order){last}",
         last = last.as_ref().map(|e| format!("; the last Newton failure: {e}")).unwrap_or_default()
     )]
@@ -90,13 +90,20 @@ impl BangBang {
 
     /// Highest velocity reached during the stage [m/s] (at the end of a positive interval).
     pub fn peak_velocity(&self) -> f64 {
+        self.velocity_range().1
+    }
+
+    /// Lowest and highest velocity during the stage from rest [m/s] (the velocity is
+    /// piecewise linear: its extremes are at the switches).
+    pub fn velocity_range(&self) -> (f64, f64) {
         let mut v: f64 = 0.0;
-        let mut peak: f64 = 0.0;
+        let (mut low, mut high): (f64, f64) = (0.0, 0.0);
         for (dt, a) in self.intervals() {
             v += dt * a;
-            peak = peak.max(v);
+            low = low.min(v);
+            high = high.max(v);
         }
-        peak
+        (low, high)
     }
 
     /// Distance covered by the stage from rest [m].
@@ -138,10 +145,13 @@ pub struct NewtonStats {
     /// Runs that did not converge, and the error of the first of them.
     pub failed: usize,
     pub first_failure: Option<NewtonError>,
-    /// Converged roots rejected: out of order, above `v_f`, or too long for `d`.
+    /// Converged roots rejected: out of order, outside `[0, v_f]` (above the cruise velocity
+    /// or backwards), or too long for `d`.
     pub unordered: usize,
     pub overshoot: usize,
     pub too_long: usize,
+    /// The least distance both stages of a root rejected as too long cover [m].
+    pub shortest_rejected: Option<f64>,
 }
 
 const TOL: f64 = 1e-13;
@@ -149,6 +159,29 @@ const TOL: f64 = 1e-13;
 /// The shortest TO ZV stage found for `modes` (the coupled modes of the design model)
 /// within `limits` (`v_max`, `a_max`, `distance`, `decel`).
 pub fn to_zv(modes: &[Mode], limits: &Limits) -> Result<ToZv, DesignError> {
+    let (best, stats) = search(modes, limits)?;
+    let n = modes.len();
+    match best {
+        Some(stage) => Ok(ToZv { stage, stats }),
+        None => Err(ToZvError::NotFound {
+            modes: n,
+            switches: 2 * n + 1,
+            v_max: limits.v_max,
+            a_max: limits.a_max,
+            d: limits.distance,
+            starts: stats.starts,
+            converged: stats.converged,
+            overshoot: stats.overshoot,
+            too_long: stats.too_long,
+            unordered: stats.unordered,
+            last: stats.first_failure,
+        }
+        .into()),
+    }
+}
+
+/// The multi-start search of [`to_zv`]: the shortest admissible stage, if any, and the counts.
+fn search(modes: &[Mode], limits: &Limits) -> Result<(Option<BangBang>, NewtonStats), DesignError> {
     if modes.is_empty() {
         return Err(DesignError::setting("shaper_modes", 0.0, "at least one mode to bring to rest"));
     }
@@ -211,7 +244,10 @@ pub fn to_zv(modes: &[Mode], limits: &Limits) -> Result<ToZv, DesignError> {
         let mut switches = vec![0.0];
         switches.extend_from_slice(&y[..k - 1]);
         let stage = BangBang { a_max: limits.a_max, switches, end: y[k - 1] };
-        if stage.peak_velocity() > limits.v_max * (1.0 + 1e-9) {
+        // within [0, v_f]: with the negated deceleration (velocity v_f − v_a) either bound
+        // broken would be the other broken there, i.e. the jib above v_f or backwards
+        let (low, high) = stage.velocity_range();
+        if high > limits.v_max * (1.0 + 1e-9) || low < -1e-9 * limits.v_max {
             stats.overshoot += 1;
             return;
         }
@@ -219,6 +255,7 @@ pub fn to_zv(modes: &[Mode], limits: &Limits) -> Result<ToZv, DesignError> {
         let stages = stage.distance() + stage.decel_distance(limits.decel, v);
         if cruise_length(stages, limits.distance, v, String::new).is_err() {
             stats.too_long += 1;
+            stats.shortest_rejected = Some(stats.shortest_rejected.map_or(stages, |s| s.min(stages)));
             return;
         }
         if best.as_ref().is_none_or(|b| stage.end < b.end - 1e-12) {
@@ -280,23 +317,74 @@ pub fn to_zv(modes: &[Mode], limits: &Limits) -> Result<ToZv, DesignError> {
             }
         }
     }
-    match best {
-        Some(stage) => Ok(ToZv { stage, stats }),
-        None => Err(ToZvError::NotFound {
-            modes: n,
-            switches: k,
-            v_max: limits.v_max,
-            a_max: limits.a_max,
-            d: limits.distance,
-            starts: stats.starts,
-            converged: stats.converged,
-            overshoot: stats.overshoot,
-            too_long: stats.too_long,
-            unordered: stats.unordered,
-            last: stats.first_failure,
-        }
-        .into()),
+    Ok((best, stats))
+}
+
+/// Most cruise velocities the short-move search of [`to_zv_any_distance`] designs a stage for.
+const SHORT_TRIALS: usize = 60;
+
+/// [`to_zv`] for any `d > 0`: at `v_f = v_max` when its stages fit in `d`; else at the largest
+/// `v_f < v_max` found whose stages do. `T = t_a(v_f) + d/v_f` with the negated deceleration,
+/// and `t_a` grows more slowly than `v_f` (each interval lasts at most `v_f/a_max`, the swing
+/// sets a floor), so the largest fitting `v_f` is the fastest. It is searched on
+/// `v_max 0.8^k` (k ≤ 30) and refined by bisection (30 steps). Each of the `2N + 1` intervals
+/// at `±a_max` that keep the velocity within `[0, v_f]` lasts at most `v_f/a_max`: below some
+/// distance no stage brings the modes to rest, and the move is refused, naming the shortest
+/// distance a stage found covers. A failure at `v_max` that is not about the distance is
+/// [`to_zv`]'s error.
+pub fn to_zv_any_distance(modes: &[Mode], limits: &Limits) -> Result<ToZv, DesignError> {
+    let (best, stats) = search(modes, limits)?;
+    if let Some(stage) = best {
+        return Ok(ToZv { stage, stats });
     }
+    // only a move too short for the full-speed stages is tried at lower speeds
+    let Some(mut d_min) = stats.shortest_rejected else {
+        return to_zv(modes, limits);
+    };
+    let mut try_v = |v: f64| -> Result<Option<ToZv>, DesignError> {
+        let (best, stats) = search(modes, &Limits { v_max: v, ..*limits })?;
+        if let Some(s) = stats.shortest_rejected {
+            d_min = d_min.min(s);
+        }
+        Ok(best.map(|stage| ToZv { stage, stats }))
+    };
+    let lowest = limits.v_max * 0.8f64.powi((SHORT_TRIALS / 2) as i32);
+    let mut trials = 0;
+    let (mut fail_v, mut found) = (limits.v_max, None);
+    for k in 1..=SHORT_TRIALS / 2 {
+        let v = limits.v_max * 0.8f64.powi(k as i32);
+        trials += 1;
+        if let Some(design) = try_v(v)? {
+            found = Some((v, design));
+            break;
+        }
+        fail_v = v;
+    }
+    let Some((mut ok_v, mut best)) = found else {
+        return Err(DesignError::ShortMove {
+            command: "tozv",
+            d: limits.distance,
+            d_min,
+            reason: format!(
+                "its bang–bang stage at ±a_max = {} m/s² keeps the velocity within [0, v_f] only if each \
+                 of its {} intervals lasts at most v_f/a_max, and no such stage with v_f from {lowest:.3e} \
+                 to {} m/s both brings the {} modes to rest and fits in d",
+                limits.a_max,
+                2 * modes.len() + 1,
+                limits.v_max,
+                modes.len()
+            ),
+        });
+    };
+    while trials < SHORT_TRIALS {
+        trials += 1;
+        let mid = 0.5 * (ok_v + fail_v);
+        match try_v(mid)? {
+            Some(design) => (ok_v, best) = (mid, design),
+            None => fail_v = mid,
+        }
+    }
+    Ok(best)
 }
 
 /// Roots of the undamped, time-symmetric problem (`τ_{2N+3−i} = t_a − τ_i`, modes at their

@@ -58,6 +58,19 @@ pub enum DesignError {
          {limit}: it can cancel at most {max_modes} modes (set shaper_modes to at most {max_modes})"
     )]
     Impulses { shaper: &'static str, modes: usize, count: u128, limit: usize, max_modes: usize },
+    /// A command whose jib velocity would leave `[0, v_f]`: above the cruise velocity, or
+    /// backwards (with the negated deceleration the one means the other).
+    #[error(
+        "{what} would drive the jib at {low:.4} .. {high:.4} m/s: the velocity must stay within \
+         [0, v_f = {v_f:.4} m/s] (never backwards, never above the cruise velocity, which is at most v_max)"
+    )]
+    Velocity { what: String, low: f64, high: f64, v_f: f64 },
+    /// A command that cannot make a move this short within its limits.
+    #[error(
+        "the {command} command cannot make a move of d = {d} m: {reason}; the shortest move it can \
+         make here is d = {d_min:.4} m (torb, msic, robust and the shapers make any d > 0)"
+    )]
+    ShortMove { command: &'static str, d: f64, d_min: f64, reason: String },
     /// A smooth command whose acceleration exceeds the limit.
     #[error("the {command} command peaks at |ü| = {peak:.4} m/s², above a_max = {a_max} m/s²")]
     Peak { command: &'static str, peak: f64, a_max: f64 },

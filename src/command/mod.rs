@@ -21,7 +21,9 @@ pub mod sine;
 pub mod torb;
 pub mod zvmm;
 
-pub use bang_bang::{BangBang, NewtonStats, ToZv, ToZvError, bang_bang_rest_to_rest, to_zv};
+pub use bang_bang::{
+    BangBang, NewtonStats, ToZv, ToZvError, bang_bang_rest_to_rest, to_zv, to_zv_any_distance,
+};
 pub use catalog::{COMMANDS, CommandEntry, CommandKind};
 pub use error::DesignError;
 pub use impulses::{Impulses, MAX_IMPULSES, Mode};
@@ -33,6 +35,6 @@ pub use plan::{DesignSpec, DetailedPlan, Plan, PlanDetail, plan, plan_detailed, 
 pub use profile::{Command, Segment, Shape, Sine, linear_state_at};
 pub use robust::{MAX_ROBUST_SAMPLES, RobustDesign, RobustError, RobustSpec, SampleResidual, robust};
 pub use shapers::{ShaperKind, multi_mode_shaper, shaped_torb, shaper};
-pub use sine::{MAX_SINE_TERMS, SineFit, SineFitError, fit_sines, sine_rest_to_rest};
-pub use torb::{torb, torb_stage};
+pub use sine::{MAX_SINE_TERMS, SineFit, SineFitError, fit_sines, sine_rest_to_rest, speed_limited};
+pub use torb::{torb, torb_stage, torb_stage_for, torb_velocity};
 pub use zvmm::{Zvmm, ZvmmError, zvmm};

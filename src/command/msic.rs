@@ -178,17 +178,141 @@ impl MsicDesigner {
     pub fn scan_bound(&self, limits: &Limits) -> f64 {
         2.0 * limits.distance / limits.v_max / self.steps() as f64
     }
+
+    /// The stage for the given `dtau` over `limits.distance`: at `v_f = limits.v_max`, or, when
+    /// the stages at `v_max` would cover more than `d`, at the lower `v_f` that makes them cover
+    /// `d` exactly (the amplitudes scale with `v_f`; the cruise is then empty).
+    pub fn design_for_distance(&self, dtau: f64, limits: &Limits) -> Result<StepStage, DesignError> {
+        match self.design_feasible(dtau, limits) {
+            Err(DesignError::Distance { .. }) => {
+                let v_f = self.fitting_velocity(dtau, limits)?;
+                self.design_feasible(dtau, &Limits { v_max: v_f, ..*limits })
+            }
+            other => other,
+        }
+    }
+
+    /// `v_max d / D`, with `D` the distance both stages of step `dtau` cover at `v_max`.
+    fn fitting_velocity(&self, dtau: f64, limits: &Limits) -> Result<f64, DesignError> {
+        let unit = self.design(dtau, limits.v_max)?;
+        let down = self.deceleration(&unit, limits.decel, limits.v_max)?;
+        let covered = step_distance(0.0, dtau, &unit.amplitudes) + step_distance(limits.v_max, dtau, &down);
+        Ok(limits.v_max * (limits.distance / covered).min(1.0))
+    }
+
+    /// The design of the smallest feasible step: [`MsicDesigner::smallest_feasible`] at
+    /// `v_f = v_max` up to [`MsicDesigner::scan_bound`] (the long move, as the paper designs
+    /// it), or, when no stage at `v_max` fits in `d`, [`MsicDesigner::fastest_short`].
+    pub fn fastest(&self, grid: f64, limits: &Limits) -> Result<StepStage, DesignError> {
+        match self.smallest_feasible(grid, self.scan_bound(limits), limits) {
+            Ok(stage) => Ok(stage),
+            Err(e @ DesignError::ScanPoints { .. }) => Err(e),
+            Err(_) => self.fastest_short(grid, limits),
+        }
+    }
+
+    /// For a move too short for the stages at `v_max`: `Δτ = k·grid` and the cruise velocity
+    /// `v_f ≤ v_max` chosen together for the shortest `T`.
+    ///
+    /// From rest the amplitudes are linear in `v_f`, so at each `Δτ` the largest `v_f` is
+    /// `min(v_max, a_max v_max / max|A_k(v_max)|, v_max d / D(v_max))` (`D` the stages'
+    /// distance); the velocity profile only scales, so whether it stays within `[0, v_f]` does
+    /// not depend on `v_f`. `T = 2mΔτ + (d − v_f D/v_max)/v_f` is nondecreasing in `d` at each
+    /// `Δτ`, so the shortest `T` is as well. The stages last `2mΔτ`: the scan stops when that
+    /// alone exceeds the best `T` (or at [`MAX_SCAN_POINTS`]). Re-planned stages (initial
+    /// state) are affine in `v_f`: the same `v_f` is tried and a `Δτ` where it breaks a limit
+    /// is skipped.
+    pub fn fastest_short(&self, grid: f64, limits: &Limits) -> Result<StepStage, DesignError> {
+        if !(grid.is_finite() && grid > 0.0) {
+            return Err(DesignError::setting("dtau_grid", grid, "a finite grid step > 0 s"));
+        }
+        let m = self.steps() as f64;
+        let mut best: Option<(f64, StepStage)> = None;
+        let mut last = None;
+        for k in 1..=MAX_SCAN_POINTS {
+            let dtau = k as f64 * grid;
+            if best.as_ref().is_some_and(|(t, _)| 2.0 * m * dtau >= *t) {
+                break;
+            }
+            let tried = (|| {
+                let unit = self.design(dtau, limits.v_max)?;
+                let down = self.deceleration(&unit, limits.decel, limits.v_max)?;
+                check_velocity(&unit, &down)?;
+                let peak = unit.amplitudes.iter().chain(&down).fold(0.0, |p: f64, a| p.max(a.abs()));
+                let covered =
+                    step_distance(0.0, dtau, &unit.amplitudes) + step_distance(limits.v_max, dtau, &down);
+                let v_f = limits.v_max * (limits.a_max / peak).min(limits.distance / covered).min(1.0);
+                let at = Limits { v_max: v_f, ..*limits };
+                let stage = self.design_feasible(dtau, &at)?;
+                let down = self.deceleration(&stage, limits.decel, v_f)?;
+                let covered = step_distance(0.0, dtau, &stage.amplitudes) + step_distance(v_f, dtau, &down);
+                let cruise = ((limits.distance - covered) / v_f).max(0.0);
+                Ok::<_, DesignError>((2.0 * stage.duration() + cruise, stage))
+            })();
+            match tried {
+                Ok((t, stage)) => {
+                    if best.as_ref().is_none_or(|(b, _)| t < *b - 1e-12) {
+                        best = Some((t, stage));
+                    }
+                }
+                Err(e) => last = Some(e),
+            }
+        }
+        best.map(|(_, stage)| stage).ok_or_else(|| DesignError::NoFeasible {
+            grid,
+            max_dtau: MAX_SCAN_POINTS as f64 * grid,
+            last: Box::new(last.unwrap_or(DesignError::setting(
+                "dtau_grid",
+                grid,
+                "a grid with a feasible step",
+            ))),
+        })
+    }
 }
 
-/// Checks `|A_k| ≤ a_max` and that the stages, with the deceleration steps `down`, leave a
-/// cruise of length ≥ 0.
+/// Checks `|A_k| ≤ a_max`, that the jib velocity stays within `[0, v_f]` over both stages
+/// (`v_f` the stage's final velocity), and that the stages, with the deceleration steps
+/// `down`, leave a cruise of length ≥ 0.
 fn check_with(stage: &StepStage, down: &[f64], limits: &Limits) -> Result<(), DesignError> {
     check_amplitudes(stage, limits)?;
     let v = stage.final_velocity();
+    check_velocity(stage, down)?;
     let stages = step_distance(0.0, stage.dtau, &stage.amplitudes) + step_distance(v, stage.dtau, down);
     cruise_length(stages, limits.distance, v, || {
         format!("; dtau = {} s is too long for this distance", stage.dtau)
     })?;
+    Ok(())
+}
+
+/// The lowest and highest velocity of the steps `amps` of length `dtau` from `v0`, `v0`
+/// included (the velocity is piecewise linear: its extremes are at the step ends).
+pub fn velocity_range(v0: f64, dtau: f64, amps: &[f64]) -> (f64, f64) {
+    let mut v = v0;
+    let (mut low, mut high) = (v0, v0);
+    for a in amps {
+        v += a * dtau;
+        low = low.min(v);
+        high = high.max(v);
+    }
+    (low, high)
+}
+
+/// Fails when the velocity of the stage (from rest) or of the deceleration `down` (from the
+/// stage's final velocity `v_f`) leaves `[0, v_f]` by more than rounding.
+fn check_velocity(stage: &StepStage, down: &[f64]) -> Result<(), DesignError> {
+    let v_f = stage.final_velocity();
+    let (l1, h1) = velocity_range(0.0, stage.dtau, &stage.amplitudes);
+    let (l2, h2) = velocity_range(v_f, stage.dtau, down);
+    let (low, high) = (l1.min(l2), h1.max(h2));
+    let tol = 1e-9 * v_f.abs();
+    if low < -tol || high > v_f + tol {
+        return Err(DesignError::Velocity {
+            what: format!("the MSIC of dtau = {} s", stage.dtau),
+            low,
+            high,
+            v_f,
+        });
+    }
     Ok(())
 }
 

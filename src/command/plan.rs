@@ -8,7 +8,7 @@
 //! coupled modes of the linear design model (`ω = |λ|`, `ζ = −Re λ/|λ|`, swing
 //! mode first): all `n_design + 1` of them, or the `shaper_modes` lowest.
 
-use super::bang_bang::{ToZv, bang_bang_rest_to_rest, to_zv};
+use super::bang_bang::{ToZv, bang_bang_rest_to_rest, to_zv_any_distance};
 use super::catalog::CommandKind;
 use super::error::DesignError;
 use super::impulses::{Impulses, Mode};
@@ -17,8 +17,8 @@ use super::msic::{Limits, MsicDesigner};
 use super::profile::Command;
 use super::robust::{RobustDesign, RobustSpec, robust};
 use super::shapers::{multi_mode_shaper, shaped_torb};
-use super::sine::{MAX_SINE_TERMS, SineFit, fit_sines, sine_rest_to_rest};
-use super::torb::{torb, torb_stage};
+use super::sine::{MAX_SINE_TERMS, SineFit, fit_sines, sine_rest_to_rest, speed_limited};
+use super::torb::{torb, torb_stage_for};
 use super::zvmm::zvmm;
 use crate::model::{Equivalent, MAX_MODES, Modal, ModelKind, Params, Plant};
 use serde::{Deserialize, Serialize};
@@ -244,7 +244,7 @@ pub(crate) mod design {
 
     /// TORB.
     pub fn torb(p: &Params, _spec: &DesignSpec, _x0: &[f64]) -> Result<DetailedPlan, DesignError> {
-        let stage = torb_stage(p.v_max, p.a_max);
+        let stage = torb_stage_for(p.distance, p.v_max, p.a_max);
         let plan = Plan {
             command: super::torb(p.distance, p.v_max, p.a_max)?,
             dtau: stage.dtau,
@@ -262,22 +262,24 @@ pub(crate) mod design {
             designer = designer.with_initial_state(&project_state(x0, p.n_modes, dp.n_modes));
         }
         let limits = limits(p, spec);
-        let bound = designer.scan_bound(&limits);
         let stage = if spec.dtau == 0.0 {
-            designer.smallest_feasible(spec.dtau_grid, bound, &limits)?
+            designer.fastest(spec.dtau_grid, &limits)?
         } else {
-            designer.design_feasible(spec.dtau, &limits).map_err(|e| match e {
+            designer.design_for_distance(spec.dtau, &limits).map_err(|e| match e {
                 DesignError::Amplitude { dtau, index, value, a_max, .. } => DesignError::Amplitude {
                     dtau,
                     index,
                     value,
                     a_max,
-                    smallest: designer.smallest_feasible(spec.dtau_grid, bound, &limits).ok().map(|s| s.dtau),
+                    smallest: designer.fastest(spec.dtau_grid, &limits).ok().map(|s| s.dtau),
                 },
                 e => e,
             })?
         };
-        let down = designer.deceleration(&stage, spec.decel, p.v_max)?;
+        // the cruise velocity: v_max (exactly, as designed), or lower for a short move
+        let v = stage.final_velocity();
+        let v_f = if (v - p.v_max).abs() <= 1e-9 * p.v_max { p.v_max } else { v };
+        let down = designer.deceleration(&stage, spec.decel, v_f)?;
         let command = rest_to_rest_with(&stage, down, p.distance)?;
         let plan = Plan { command, dtau: stage.dtau, amplitudes: stage.amplitudes };
         Ok(DetailedPlan { plan, detail: PlanDetail::Steps })
@@ -308,8 +310,11 @@ pub(crate) mod design {
         if spec.replan {
             designer = designer.with_initial_state(&project_state(x0, p.n_modes, dp.n_modes));
         }
-        let stage: StepStage = designer.design_feasible(spec.sine_dtau, &limits(p, spec))?;
+        // the steps at v_max, whatever d: the fit is scaled to the move by `speed_limited`
+        let full = Limits { distance: f64::INFINITY, ..limits(p, spec) };
+        let stage: StepStage = designer.design_feasible(spec.sine_dtau, &full)?;
         let fit = fit_sines(&stage, spec.sine_terms)?;
+        let fit = speed_limited(&fit, stage.amplitudes.len(), spec.decel, p.v_max, p.distance)?;
         let command = sine_rest_to_rest(&fit, spec.decel, p.distance)?;
         check_peak(&command, "sine", p.a_max)?;
         let plan = Plan { command, dtau: stage.dtau, amplitudes: stage.amplitudes };
@@ -329,7 +334,7 @@ pub(crate) mod design {
     pub fn to_zv(p: &Params, spec: &DesignSpec, _x0: &[f64]) -> Result<DetailedPlan, DesignError> {
         let dp = checked_design(spec.design_params(p))?;
         let modes = spec.modes(&Plant::new(Equivalent::new(&dp), ModelKind::Linear))?;
-        let design = super::to_zv(&modes, &limits(p, spec))?;
+        let design = to_zv_any_distance(&modes, &limits(p, spec))?;
         let command = bang_bang_rest_to_rest(&design.stage, spec.decel, p.distance)?;
         let plan = Plan { command, dtau: 0.0, amplitudes: Vec::new() };
         Ok(DetailedPlan { plan, detail: PlanDetail::BangBang { design, modes } })

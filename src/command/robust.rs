@@ -13,17 +13,23 @@
 //! minimise  w
 //! s.t.      residual_j(x_j(T)) ≤ w · residual_j(TORB)   every sampled plant j (eq. 15, a sum of 2-norms)
 //!           x_nom(t_a) = 0   (x_nom(T) = 0 with the mirrored deceleration)   exact nominal rest
-//!           Δ Σ A_k = v_f,   |A_k| ≤ a_max,   |δ_nom(t_l)| ≤ δ_max       (spill limit, optional)
+//!           Δ Σ A_k = v_f,   |A_k| ≤ a_max,   0 ≤ Δ Σ_{k≤l} A_k ≤ v_f   (every l)
+//!           |δ_nom(t_l)| ≤ δ_max                                           (spill limit, optional)
 //! ```
 //!
 //! over plants sampled at `h_a ∈ h_m [1 − ε_h, 1 + ε_h]` × `a_a ∈ a_m [1 − ε_a, 1 + ε_a]`.
 //! The distance budget is `v_f t_a ≤ d` (both stages together cover `v_f t_a`; with the
-//! mirrored deceleration an equality on the stage's distance makes it so).
+//! mirrored deceleration an equality on the stage's distance makes it so): a short move
+//! cruises at `v_f = min(v_max, d/t_a)`, and the TORB it is measured against is that of
+//! the same move (triangular below `v_max²/a_max`). The jib's velocity stays within
+//! `[0, v_f]` at every grid instant (linear constraints; it is piecewise linear, so
+//! everywhere), which keeps the deceleration from running backwards.
 //! With `t_a_target = 0` the shortest `t_a` on the grid whose worst case is within
-//! the tolerance is found by bisection.
+//! the tolerance is found by bisection; an explicit `t_a_target` is designed as given.
 
 use super::error::DesignError;
 use super::maneuver::{Decel, StepStage};
+use super::msic::velocity_range;
 use super::profile::linear_state_at;
 use super::torb::torb;
 use crate::model::{Equivalent, Modal, ModelKind, Params, Plant, Zoh, residual_amplitude};
@@ -93,15 +99,10 @@ pub struct RobustDesign {
 #[derive(Clone, Debug, PartialEq, Error)]
 pub enum RobustError {
     #[error(
-        "t_a_target = {t_a} s is too short: reaching v_f = {v_f} m/s with |A_k| <= a_max = {a_max} m/s² \
+        "t_a_target = {t_a} s is too short: reaching v_f = {v_f:.4} m/s with |A_k| <= a_max = {a_max} m/s² \
          takes at least {t_min} s"
     )]
     TooShort { t_a: f64, v_f: f64, a_max: f64, t_min: f64 },
-    #[error(
-        "t_a_target = {t_a} s is too long for d = {d} m: both stages cover v_f t_a = {covered:.4} m, \
-         so t_a may be at most d/v_f = {t_max:.4} s"
-    )]
-    TooLong { t_a: f64, d: f64, covered: f64, t_max: f64 },
     #[error(
         "spill_max = {spill_max} m cannot be met at t_a = {t_a} s: without it the design is feasible, \
          with it no stage reaches v_f with exact nominal rest and |A_k| <= a_max"
@@ -113,8 +114,8 @@ pub enum RobustError {
     )]
     Infeasible { t_a: f64, constraints: usize },
     #[error(
-        "no t_a up to {t_max:.4} s (d/v_f) keeps the worst case within robust_tol = {tol_percent} % of TORB's: \
-         the best, at t_a = {t_max:.4} s, is {best_percent:.3} %{spill}"
+        "no t_a up to {t_max:.4} s (the longer of d/v_max and two swing periods) keeps the worst case \
+         within robust_tol = {tol_percent} % of TORB's: the best tried is {best_percent:.3} %{spill}"
     )]
     NoFastest { t_max: f64, tol_percent: f64, best_percent: f64, spill: String },
     #[error("the cone solver stopped with {status} at t_a = {t_a} s")]
@@ -129,8 +130,14 @@ struct Sample {
     zoh: Zoh,
     /// `Φ^l Γ` for `l = 0..m_max` (the columns of the stage map of any `m <= m_max` steps).
     columns: Vec<DVector<f64>>,
-    /// `e^{F (T − t_a)}`, the free flight of the stage's end state to `T`.
+    /// `e^{F d/v_max}`, the free flight of the stage's end state to `T` at full speed
+    /// (`T − t_a = d/v_f`).
     flight: DMatrix<f64>,
+    /// The linear model's matrices, for the flight of a slower move.
+    f: DMatrix<f64>,
+    g: DVector<f64>,
+    v_max: f64,
+    distance: f64,
     torb_residual: f64,
 }
 
@@ -151,20 +158,38 @@ impl Sample {
             columns.push(std::mem::replace(&mut v, next));
         }
         let flight = Zoh::new(&f, &g, p.distance / p.v_max).phi;
+        // the reference of the same move: triangular when d < v_max²/a_max
         let torb = torb(p.distance, p.v_max, p.a_max)?;
         let torb_end = linear_state_at(&plant, &torb, &vec![0.0; plant.state_len()], torb.duration());
         let torb_residual = residual_amplitude(&torb_end, &omega, p.level);
-        Ok(Sample { level: p.level, cable: p.cable, omega, zoh, columns, flight, torb_residual })
+        Ok(Sample {
+            level: p.level,
+            cable: p.cable,
+            omega,
+            zoh,
+            columns,
+            flight,
+            f,
+            g,
+            v_max: p.v_max,
+            distance: p.distance,
+            torb_residual,
+        })
     }
 
-    /// `x(T)` as a matrix acting on `m` stage amplitudes (dimension × m).
-    fn end_map(&self, m: usize, decel: Decel) -> DMatrix<f64> {
+    /// `x(T)` as a matrix acting on `m` stage amplitudes (dimension × m) for the cruise
+    /// velocity `v_f` (`T − t_a = d/v_f`).
+    fn end_map(&self, m: usize, decel: Decel, v_f: f64) -> DMatrix<f64> {
         let dim = self.columns[0].len();
         let mut stage = DMatrix::zeros(dim, m);
         for k in 0..m {
             stage.set_column(k, &self.columns[m - 1 - k]);
         }
-        let mut end = &self.flight * &stage;
+        let mut end = if v_f == self.v_max {
+            &self.flight * &stage
+        } else {
+            &Zoh::new(&self.f, &self.g, self.distance / v_f).phi * &stage
+        };
         match decel {
             Decel::Negated => end -= &stage,
             Decel::Mirrored => {
@@ -278,7 +303,13 @@ fn weights(omega: &[f64], level: f64, n: usize) -> Vec<[(usize, f64); 2]> {
         .collect()
 }
 
-/// The program for `m` steps; `ends[j]` is sample j's end map (`Sample::end_map`).
+/// Relative margin of the velocity bounds in the program: the interior-point solution meets
+/// its inequalities to ~1e-8 of their scale, so the bounds are drawn this much inside
+/// `[0, v_f]` and the steps it returns keep the jib within them to rounding.
+const VELOCITY_MARGIN: f64 = 1e-6;
+
+/// The program for `m` steps and cruise velocity `v_f`; `ends[j]` is sample j's end map
+/// (`Sample::end_map`).
 fn build(
     nominal: &Sample,
     samples: &[Sample],
@@ -286,6 +317,7 @@ fn build(
     p: &Params,
     spec: &RobustSpec,
     m: usize,
+    v_f: f64,
 ) -> Program {
     let n = p.n_modes;
     let w_col = m;
@@ -297,7 +329,7 @@ fn build(
     // at T. (Rest at t_a and of the mirrored stage together are nearly the same conditions
     // twice for lightly damped modes, and numerically inconsistent.)
     let mut eq_rows: Vec<(Vec<f64>, f64)> = Vec::new();
-    let nominal_end = (spec.decel == Decel::Mirrored).then(|| nominal.end_map(m, Decel::Mirrored));
+    let nominal_end = (spec.decel == Decel::Mirrored).then(|| nominal.end_map(m, Decel::Mirrored, v_f));
     for (r, scale) in weights(&nominal.omega, nominal.level, n).iter().flatten() {
         let row: Vec<f64> = match &nominal_end {
             Some(end) => (0..m).map(|k| scale * end[(*r, k)]).collect(),
@@ -305,23 +337,32 @@ fn build(
         };
         eq_rows.push((row, 0.0));
     }
-    eq_rows.push((vec![spec.grid; m], p.v_max));
+    eq_rows.push((vec![spec.grid; m], v_f));
     if spec.decel == Decel::Mirrored {
         // The mirrored stage covers what the acceleration stage does; fixing that at v_f t_a / 2
         // (as the negated deceleration does by itself) keeps T − t_a = d/v_f, and the flight
         // map a constant.
         let t_a = m as f64 * spec.grid;
         let g2 = spec.grid * spec.grid;
-        eq_rows.push(((0..m).map(|k| g2 * (m as f64 - k as f64 - 0.5) / t_a).collect(), 0.5 * p.v_max));
+        eq_rows.push(((0..m).map(|k| g2 * (m as f64 - k as f64 - 0.5) / t_a).collect(), 0.5 * v_f));
     }
     for (row, b) in &eq_rows {
         t.row(row.iter().copied().enumerate(), *b);
     }
     let zeros = t.b.len();
-    // Nonnegative cone: |A_k| <= a_max, the worst-case epigraph, the spill limit.
+    // Nonnegative cone: |A_k| <= a_max, the velocity bounds, the worst-case epigraph, the
+    // spill limit.
     for k in 0..m {
         t.row([(k, 1.0)], p.a_max);
         t.row([(k, -1.0)], p.a_max);
+    }
+    // 0 <= v_l = Δ Σ_{k<=l} A_k <= v_f at every grid instant (the velocity is piecewise linear,
+    // so nowhere else). The deceleration's velocity is v_f − v_l (negated) or v_l reversed
+    // (mirrored): the same bounds. The last instant is the equality v_m = v_f.
+    let margin = VELOCITY_MARGIN * v_f;
+    for l in 0..m.saturating_sub(1) {
+        t.row((0..=l).map(|k| (k, spec.grid)), v_f - margin);
+        t.row((0..=l).map(|k| (k, -spec.grid)), -margin);
     }
     for (j, s) in samples.iter().enumerate() {
         t.row((0..=n).map(|i| (s_col(j, i), 1.0)).chain([(w_col, -s.torb_residual)]), 0.0);
@@ -397,9 +438,10 @@ impl<'a> Designer<'a> {
         let spec =
             RobustSpec { spill_max: if spill { self.spec.spill_max } else { 0.0 }, ..self.spec.clone() };
         let t_a = m as f64 * spec.grid;
+        let v_f = cruise_velocity(self.p, spec.grid, m);
         let (nominal, samples) = (&self.nominal, &self.samples);
-        let ends: Vec<DMatrix<f64>> = samples.iter().map(|s| s.end_map(m, spec.decel)).collect();
-        let program = build(nominal, samples, &ends, self.p, &spec, m);
+        let ends: Vec<DMatrix<f64>> = samples.iter().map(|s| s.end_map(m, spec.decel, v_f)).collect();
+        let program = build(nominal, samples, &ends, self.p, &spec, m, v_f);
         let mut q = vec![0.0; program.vars];
         q[m] = 1.0;
         let empty = CscMatrix::new_from_triplets(program.vars, program.vars, vec![], vec![], vec![]);
@@ -427,6 +469,17 @@ impl<'a> Designer<'a> {
             a -= fix;
         }
         let amplitudes: Vec<f64> = a.iter().map(|v| v.clamp(-self.p.a_max, self.p.a_max)).collect();
+        // the program keeps the velocity VELOCITY_MARGIN inside [0, v_f]; what the projection
+        // and the clamp move is far less, and a stage that left the bounds all the same is refused
+        let (low, high) = velocity_range(0.0, spec.grid, &amplitudes);
+        if low < -1e-9 * v_f || high > v_f * (1.0 + 1e-9) {
+            return Err(DesignError::Velocity {
+                what: format!("the robust stage of t_a = {t_a} s"),
+                low,
+                high,
+                v_f,
+            });
+        }
         let steps = DVector::from_column_slice(&amplitudes);
         let mut per_sample: Vec<SampleResidual> = samples
             .iter()
@@ -502,50 +555,52 @@ impl<'a> Designer<'a> {
     }
 }
 
+/// The cruise velocity of an `m`-step stage on `grid`: `v_max`, or, when both stages at
+/// `v_max` (`v_max t_a`) would cover more than `d`, the `v_f = d/t_a` at which they cover `d`.
+fn cruise_velocity(p: &Params, grid: f64, m: usize) -> f64 {
+    p.v_max.min(p.distance / (m as f64 * grid))
+}
+
+/// How many swing periods of the nominal plant the fastest search may make the stage of a
+/// short move last: far beyond what the tolerance needs (the worst case falls with `t_a`, and
+/// with `v_f = d/t_a` the residual itself falls), and a bound on the program's size.
+const SHORT_STAGE_PERIODS: f64 = 2.0;
+
 /// Designs the robust acceleration stage for the design model `p` (its `n_modes`, `h`, `a`
 /// are the nominal model; `d`, `v_max`, `a_max` the move).
+///
+/// Any `d > 0`: a stage of `t_a = mΔ` cruises at `v_f = min(v_max, d/t_a)` (the program's
+/// amplitudes scale with `v_f`), so `T = t_a + d/v_f` grows with `m`, and the fastest command
+/// is the fewest steps that meet the tolerance. Those are searched from the fewest that can
+/// reach `v_f` under `a_max` (`t_a ≥ min(v_max/a_max, √(d/a_max))`, TORB's stage) to
+/// `max(d/v_max, SHORT_STAGE_PERIODS` swing periods`)`. An explicit `t_a_target` is honoured
+/// as given (at the lower `v_f` if the move is short), and refused only when no stage that
+/// long can reach its `v_f` under `a_max`.
 pub fn robust(p: &Params, spec: &RobustSpec) -> Result<RobustDesign, DesignError> {
     check(p, spec)?;
     let grid = spec.grid;
-    let m_min = (p.v_max / (p.a_max * grid) - 1e-9).ceil().max(1.0) as usize;
-    let m_max = (p.distance / (p.v_max * grid) + 1e-9).floor() as usize;
+    let t_s = (p.v_max / p.a_max).min((p.distance / p.a_max).sqrt());
+    let m_min = (t_s / grid - 1e-9).ceil().max(1.0) as usize;
+    let m_long = (p.distance / (p.v_max * grid) + 1e-9).floor() as usize;
     if spec.t_a_target > 0.0 {
         let m = (spec.t_a_target / grid).round().max(1.0) as usize;
         let t_a = m as f64 * grid;
         if m < m_min {
             return Err(RobustError::TooShort {
                 t_a,
-                v_f: p.v_max,
+                v_f: cruise_velocity(p, grid, m),
                 a_max: p.a_max,
                 t_min: m_min as f64 * grid,
             }
             .into());
         }
-        if m > m_max {
-            return Err(RobustError::TooLong {
-                t_a,
-                d: p.distance,
-                covered: p.v_max * t_a,
-                t_max: p.distance / p.v_max,
-            }
-            .into());
-        }
         return Designer::new(p, spec, m)?.design(m);
     }
-    let t_max = m_max as f64 * grid;
-    if m_max < m_min {
-        return Err(RobustError::TooLong {
-            t_a: m_min as f64 * grid,
-            d: p.distance,
-            covered: p.v_max * m_min as f64 * grid,
-            t_max,
-        }
-        .into());
-    }
-    // Bisection on the number of steps: `hi` passes (its program kept), `lo` does not.
-    let mut designer = Designer::new(p, spec, m_max)?;
-    let mut best = designer.passes(m_max)?.map_err(|best_percent| RobustError::NoFastest {
-        t_max,
+    let swing = Modal::new(&linear_plant(p))?.natural_frequencies()[0];
+    let t_cap = (p.distance / p.v_max).max(SHORT_STAGE_PERIODS * 2.0 * std::f64::consts::PI / swing);
+    let m_cap = ((t_cap / grid + 1e-9).floor() as usize).max(m_min);
+    let no_fastest = |best_percent: f64| RobustError::NoFastest {
+        t_max: m_cap as f64 * grid,
         tol_percent: 100.0 * spec.tol,
         best_percent,
         spill: if spec.spill_max > 0.0 {
@@ -553,8 +608,34 @@ pub fn robust(p: &Params, spec: &RobustSpec) -> Result<RobustDesign, DesignError
         } else {
             String::new()
         },
-    })?;
-    let (mut lo, mut hi) = (m_min - 1, m_max);
+    };
+    let mut designer = Designer::new(p, spec, m_cap)?;
+    // `lo` fails (or is below m_min), `hi` passes with `best` its program
+    let (mut lo, mut hi, mut best);
+    let full_speed = if m_long >= m_min { Some(designer.passes(m_long)?) } else { None };
+    match full_speed {
+        Some(Ok(solved)) => (lo, hi, best) = (m_min - 1, m_long, solved),
+        _ => {
+            // the stages at v_max do not pass (or do not fit): longer stages at v_f = d/t_a
+            lo = m_long.max(m_min - 1);
+            let mut worst = match full_speed {
+                Some(Err(w)) => w,
+                _ => f64::INFINITY,
+            };
+            loop {
+                let m = (2 * lo.max(1)).min(m_cap);
+                match designer.passes(m)? {
+                    Ok(solved) => {
+                        (hi, best) = (m, solved);
+                        break;
+                    }
+                    Err(w) if m == m_cap => return Err(no_fastest(w.min(worst)).into()),
+                    Err(w) => (lo, worst) = (m, w.min(worst)),
+                }
+            }
+        }
+    }
+    // bisection on the number of steps
     while hi - lo > 1 {
         let mid = lo + (hi - lo) / 2;
         match designer.passes(mid)? {
@@ -592,8 +673,10 @@ mod tests {
         let err =
             robust(&p, &RobustSpec { t_a_target: 0.2, ..RobustSpec::default() }).unwrap_err().to_string();
         assert!(err.contains("too short") && err.contains("0.34"), "{err}");
+        // a short move reaches a lower v_f: 0.1 m needs t_a >= sqrt(d/a_max) = 0.34 s at v_f = d/t_a
+        let short = Params { distance: 0.1, ..Params::default() };
         let err =
-            robust(&p, &RobustSpec { t_a_target: 2.5, ..RobustSpec::default() }).unwrap_err().to_string();
-        assert!(err.contains("too long") && err.contains("d/v_f"), "{err}");
+            robust(&short, &RobustSpec { t_a_target: 0.3, ..RobustSpec::default() }).unwrap_err().to_string();
+        assert!(err.contains("too short") && err.contains("0.34"), "{err}");
     }
 }

@@ -268,6 +268,75 @@ fn optimizer_error(terms: usize, steps: usize, e: argmin::core::Error) -> Design
     SineFitError::Optimizer { terms, steps, reason: e.to_string() }.into()
 }
 
+/// Velocity samples per fitted step when [`speed_limited`] looks for the stage's extremes (the
+/// fitted frequencies stay below half the steps' Nyquist frequency: over 256 samples a period).
+const VELOCITY_SAMPLES_PER_STEP: usize = 64;
+
+/// Most of the stage's velocity change the fit may put after its velocity peak for
+/// [`speed_limited`] to end the stage there.
+const MAX_TAIL: f64 = 1e-3;
+
+/// The fitted stage `fit` (of `steps` steps) made to keep the jib within `[0, v_f]` and to fit
+/// a move of `d` under `v_max` (`decel` its deceleration form).
+///
+/// A sum of sines fitted to steps can overshoot its final velocity slightly before `t_a` (the
+/// SPEC case: by 4e-5 of `v_f`, 18 ms before the end); with the negated deceleration the jib
+/// would then run backwards by as much. The stage is ended at that peak instead, where
+/// `ü = 0` (the acceleration stays continuous; what is cut is under [`MAX_TAIL`] of the
+/// velocity change, and a fit that overshoots by more, or dips below 0, is refused). Then it is
+/// scaled by `k = min(v_max/v_f, d/D)` (`D` the distance both stages cover): `v_f ≤ v_max`, and
+/// a move too short for the stages at full speed cruises slower (the fit is linear in its
+/// amplitudes, and so is every residual on the linear model).
+pub fn speed_limited(
+    fit: &SineFit,
+    steps: usize,
+    decel: Decel,
+    v_max: f64,
+    d: f64,
+) -> Result<SineFit, DesignError> {
+    let t_a = fit.accel_end;
+    let stage = Command::from_pieces([(t_a, fit.shape())], t_a);
+    let n = steps.max(1) * VELOCITY_SAMPLES_PER_STEP;
+    let ts: Vec<f64> = (0..=n).map(|k| t_a * k as f64 / n as f64).collect();
+    let motion = stage.motions(&ts);
+    let low = motion.iter().map(|m| m.1).fold(f64::INFINITY, f64::min);
+    let (peak_at, peak) = motion
+        .iter()
+        .enumerate()
+        .fold((n, motion[n].1), |(i, p), (k, m)| if m.1 > p { (k, m.1) } else { (i, p) });
+    let v_end = motion[n].1;
+    let what = || format!("the {}-term sine stage", fit.terms.len());
+    if low < -1e-9 * v_end.abs() || v_end <= 0.0 || peak - v_end > MAX_TAIL * v_end {
+        return Err(DesignError::Velocity { what: what(), low, high: peak, v_f: v_end });
+    }
+    let mut out = fit.clone();
+    if peak_at < n {
+        // the peak between the neighbouring samples, where ü changes sign
+        let (mut a, mut b) = (ts[peak_at.saturating_sub(1)], ts[peak_at + 1]);
+        for _ in 0..60 {
+            let mid = 0.5 * (a + b);
+            if stage.accel(mid) > 0.0 { a = mid } else { b = mid }
+        }
+        let t_p = 0.5 * (a + b);
+        let (v_p, x_p) = stage.kinematics(t_p);
+        out.accel_end = t_p;
+        out.final_velocity = v_p;
+        out.distance = x_p;
+    }
+    let v = out.final_velocity;
+    let down = match decel {
+        Decel::Negated => v * out.accel_end - out.distance,
+        Decel::Mirrored => out.distance,
+    };
+    let k = (v_max / v).min(d / (out.distance + down)).min(1.0);
+    for s in &mut out.terms {
+        s.amplitude *= k;
+    }
+    out.final_velocity *= k;
+    out.distance *= k;
+    Ok(out)
+}
+
 /// The deceleration stage of `fit` starting at `t0` (see the module doc).
 pub fn decel_sines(fit: &SineFit, decel: Decel, t0: f64) -> Vec<Sine> {
     fit.terms

@@ -83,6 +83,14 @@ pub fn tradeoff(
         let bed: &Testbed = &beds[k];
         let what = format!("dtau = {dtau} s at h = {} m", bed.params().level);
         match plan(bed.params(), &DesignSpec { dtau, ..spec.clone() }, &[]) {
+            // A step length whose stages at v_max outrun d is designed at a lower cruise
+            // velocity: not a point of this curve, which is at v_f = v_max.
+            Ok(design)
+                if design.command.kinematics(design.command.accel_end()).0
+                    < bed.params().v_max * (1.0 - 1e-9) =>
+            {
+                Ok(None)
+            }
             Ok(design) => {
                 let o = bed.run(&design.command, &[]).map_err(StudyError::sim(&what))?;
                 Ok(Some(TradeoffPoint {
@@ -94,8 +102,11 @@ pub fn tradeoff(
                     residual: o.residual,
                 }))
             }
-            // A step length whose steps exceed a_max, or whose stages outrun d, is not on the curve.
-            Err(DesignError::Amplitude { .. } | DesignError::Distance { .. }) => Ok(None),
+            // A step length whose steps exceed a_max, or whose velocity leaves [0, v_f], is not
+            // on the curve.
+            Err(
+                DesignError::Amplitude { .. } | DesignError::Distance { .. } | DesignError::Velocity { .. },
+            ) => Ok(None),
             Err(e) => Err(StudyError::design(what)(e)),
         }
     });
