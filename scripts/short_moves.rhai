@@ -11,7 +11,7 @@ let points = if quick { 7 } else { 25 };
 let distances = [];
 for k in 0..points {
     // 1e-3 .. 2 m, evenly spaced in log10 d
-    let e = -3.0 + (3.0 + 0.30103) * k / (points - 1);
+    let e = -3.0 + (3.0 + log(2.0)) * k / (points - 1);
     distances.push(10.0 ** e);
 }
 let commands = [["MSIC", msic()], ["TORB", torb()], ["ZVD", zvd()], ["robust", robust()]];

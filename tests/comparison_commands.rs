@@ -483,10 +483,11 @@ fn new_design_settings_are_checked_and_named() {
     let spec = DesignSpec { command: CommandKind::Sine, sine_n: 5, sine_dtau: 0.01, ..DesignSpec::default() };
     let err = plan(&p, &spec, &[]).unwrap_err();
     assert!(matches!(err, DesignError::Amplitude { .. }), "{err}");
-    // TO ZV with a distance too short for any bang–bang stage names d and the search counts
+    // TO ZV with a distance too short for any bang–bang stage within [0, v_f] names d, why,
+    // and the shortest move it can make
     let short = Params { distance: 0.12, ..p.clone() };
     let msg = plan(&short, &DesignSpec { command: CommandKind::ToZv, ..DesignSpec::default() }, &[])
         .unwrap_err()
         .to_string();
-    assert!(msg.contains("d = 0.12 m") && msg.contains("starts"), "{msg}");
+    assert!(msg.contains("d = 0.12 m") && msg.contains("[0, v_f]") && msg.contains("shortest move"), "{msg}");
 }

@@ -167,8 +167,8 @@ fn infeasible_requests_say_which_constraint_failed() {
     assert!(err.to_string().contains("spill_max = 0.00001"), "{err}");
     let err = plan(&p, &robust_spec(0.3, 0.0, 0.3), &[]).unwrap_err().to_string();
     assert!(err.contains("t_a_target = 0.3") && err.contains("too short"), "{err}");
-    let err = plan(&p, &DesignSpec { robust_tol: 1e-4, ..robust_spec(0.3, 0.0, 0.0) }, &[])
+    let err = plan(&p, &DesignSpec { robust_tol: 1e-6, ..robust_spec(0.3, 0.0, 0.0) }, &[])
         .unwrap_err()
         .to_string();
-    assert!(err.contains("robust_tol") && err.contains("d/v_f"), "{err}");
+    assert!(err.contains("robust_tol") && err.contains("swing periods"), "{err}");
 }

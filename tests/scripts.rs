@@ -275,3 +275,31 @@ fn robust_script_keeps_the_whole_band_where_the_msic_does_not() {
     }
     check_png(&dir.join("robust.png"));
 }
+
+#[test]
+fn short_moves_script_draws_t_against_d_down_to_1_mm() {
+    let (rows, dir) = run_quick("short_moves.rhai");
+    assert_eq!(rows.len(), 4 * 7, "4 commands at 7 distances");
+    let p = crane::model::Params::default();
+    for label in ["MSIC", "TORB", "ZVD", "robust"] {
+        let curve: Vec<(f64, f64)> =
+            rows.iter().filter(|r| s(r, "command") == label).map(|r| (f(r, "d"), f(r, "T"))).collect();
+        assert_eq!(curve.len(), 7);
+        assert!((curve[0].0 - 1e-3).abs() < 1e-12 && (curve[6].0 - 2.0).abs() < 1e-9, "{curve:?}");
+        assert!(curve.windows(2).all(|w| w[1].1 >= w[0].1 - 1e-9), "{label}: T falls with d: {curve:?}");
+        for &(d, t) in &curve {
+            // no command is faster than the time-optimal rigid-body move
+            let torb = if d < p.v_max * p.v_max / p.a_max {
+                2.0 * (d / p.a_max).sqrt()
+            } else {
+                d / p.v_max + p.v_max / p.a_max
+            };
+            if label == "TORB" {
+                assert_close("TORB's T", t, torb, 1e-9);
+            } else {
+                assert!(t > torb, "{label} at d = {d} m: T = {t} s");
+            }
+        }
+    }
+    check_png(&dir.join("short_moves.png"));
+}

@@ -320,18 +320,20 @@ fn search(modes: &[Mode], limits: &Limits) -> Result<(Option<BangBang>, NewtonSt
     Ok((best, stats))
 }
 
-/// Most cruise velocities the short-move search of [`to_zv_any_distance`] designs a stage for.
-const SHORT_TRIALS: usize = 60;
+/// Most cruise velocities the short-move search of [`to_zv_any_distance`] designs a stage for:
+/// a downward scan in steps of 3 % (down to 0.16 v_max), then the bisection.
+const SHORT_SCAN: usize = 60;
+const SHORT_BISECTION: usize = 30;
 
 /// [`to_zv`] for any `d > 0`: at `v_f = v_max` when its stages fit in `d`; else at the largest
 /// `v_f < v_max` found whose stages do. `T = t_a(v_f) + d/v_f` with the negated deceleration,
 /// and `t_a` grows more slowly than `v_f` (each interval lasts at most `v_f/a_max`, the swing
 /// sets a floor), so the largest fitting `v_f` is the fastest. It is searched on
-/// `v_max 0.8^k` (k ≤ 30) and refined by bisection (30 steps). Each of the `2N + 1` intervals
-/// at `±a_max` that keep the velocity within `[0, v_f]` lasts at most `v_f/a_max`: below some
-/// distance no stage brings the modes to rest, and the move is refused, naming the shortest
-/// distance a stage found covers. A failure at `v_max` that is not about the distance is
-/// [`to_zv`]'s error.
+/// `v_max 0.97^k` and refined by bisection. Each of the `2N + 1` intervals at `±a_max` that
+/// keep the velocity within `[0, v_f]` lasts at most `v_f/a_max`, so below some speed no stage
+/// brings the modes to rest (for Table 1 below about 0.26 m/s): the scan stops at the first
+/// speed with no stage at all, and the move is refused, naming the shortest distance a stage
+/// found covers. A failure at `v_max` that is not about the distance is [`to_zv`]'s error.
 pub fn to_zv_any_distance(modes: &[Mode], limits: &Limits) -> Result<ToZv, DesignError> {
     let (best, stats) = search(modes, limits)?;
     if let Some(stage) = best {
@@ -341,24 +343,26 @@ pub fn to_zv_any_distance(modes: &[Mode], limits: &Limits) -> Result<ToZv, Desig
     let Some(mut d_min) = stats.shortest_rejected else {
         return to_zv(modes, limits);
     };
-    let mut try_v = |v: f64| -> Result<Option<ToZv>, DesignError> {
+    let mut try_v = |v: f64| -> Result<(Option<ToZv>, bool), DesignError> {
         let (best, stats) = search(modes, &Limits { v_max: v, ..*limits })?;
         if let Some(s) = stats.shortest_rejected {
             d_min = d_min.min(s);
         }
-        Ok(best.map(|stage| ToZv { stage, stats }))
+        Ok((best.map(|stage| ToZv { stage, stats: stats.clone() }), stats.too_long > 0))
     };
-    let lowest = limits.v_max * 0.8f64.powi((SHORT_TRIALS / 2) as i32);
-    let mut trials = 0;
-    let (mut fail_v, mut found) = (limits.v_max, None);
-    for k in 1..=SHORT_TRIALS / 2 {
-        let v = limits.v_max * 0.8f64.powi(k as i32);
-        trials += 1;
-        if let Some(design) = try_v(v)? {
-            found = Some((v, design));
-            break;
+    let (mut fail_v, mut found, mut lowest) = (limits.v_max, None, limits.v_max);
+    for k in 1..=SHORT_SCAN {
+        let v = limits.v_max * 0.97f64.powi(k as i32);
+        lowest = v;
+        match try_v(v)? {
+            (Some(design), _) => {
+                found = Some((v, design));
+                break;
+            }
+            (None, true) => fail_v = v,
+            // no stage at all at this speed (nor, the velocity bound says, below it)
+            (None, false) => break,
         }
-        fail_v = v;
     }
     let Some((mut ok_v, mut best)) = found else {
         return Err(DesignError::ShortMove {
@@ -367,7 +371,7 @@ pub fn to_zv_any_distance(modes: &[Mode], limits: &Limits) -> Result<ToZv, Desig
             d_min,
             reason: format!(
                 "its bang–bang stage at ±a_max = {} m/s² keeps the velocity within [0, v_f] only if each \
-                 of its {} intervals lasts at most v_f/a_max, and no such stage with v_f from {lowest:.3e} \
+                 of its {} intervals lasts at most v_f/a_max, and no such stage with v_f from {lowest:.4} \
                  to {} m/s both brings the {} modes to rest and fits in d",
                 limits.a_max,
                 2 * modes.len() + 1,
@@ -376,12 +380,11 @@ pub fn to_zv_any_distance(modes: &[Mode], limits: &Limits) -> Result<ToZv, Desig
             ),
         });
     };
-    while trials < SHORT_TRIALS {
-        trials += 1;
+    for _ in 0..SHORT_BISECTION {
         let mid = 0.5 * (ok_v + fail_v);
         match try_v(mid)? {
-            Some(design) => (ok_v, best) = (mid, design),
-            None => fail_v = mid,
+            (Some(design), _) => (ok_v, best) = (mid, design),
+            (None, _) => fail_v = mid,
         }
     }
     Ok(best)

@@ -67,8 +67,8 @@ pub enum DesignError {
     Velocity { what: String, low: f64, high: f64, v_f: f64 },
     /// A command that cannot make a move this short within its limits.
     #[error(
-        "the {command} command cannot make a move of d = {d} m: {reason}; the shortest move it can \
-         make here is d = {d_min:.4} m (torb, msic, robust and the shapers make any d > 0)"
+        "the {command} command cannot make a move of d = {d} m: {reason}; the shortest move found \
+         for it here is d = {d_min:.4} m (torb, msic, robust and the shapers make any d > 0)"
     )]
     ShortMove { command: &'static str, d: f64, d_min: f64, reason: String },
     /// A smooth command whose acceleration exceeds the limit.

@@ -303,9 +303,10 @@ fn weights(omega: &[f64], level: f64, n: usize) -> Vec<[(usize, f64); 2]> {
         .collect()
 }
 
-/// Relative margin of the velocity bounds in the program: the interior-point solution meets
-/// its inequalities to ~1e-8 of their scale, so the bounds are drawn this much inside
-/// `[0, v_f]` and the steps it returns keep the jib within them to rounding.
+/// Margin of the velocity bounds in the program, relative to `v_max`: the interior-point
+/// solution meets its inequalities to ~1e-8 of the program's scale (`a_max`, `v_max`), so
+/// the bounds are drawn this much inside `[0, v_f]` (at most 1e-3 of `v_f`) and the steps it
+/// returns keep the jib within them.
 const VELOCITY_MARGIN: f64 = 1e-6;
 
 /// The program for `m` steps and cruise velocity `v_f`; `ends[j]` is sample j's end map
@@ -359,7 +360,7 @@ fn build(
     // 0 <= v_l = Δ Σ_{k<=l} A_k <= v_f at every grid instant (the velocity is piecewise linear,
     // so nowhere else). The deceleration's velocity is v_f − v_l (negated) or v_l reversed
     // (mirrored): the same bounds. The last instant is the equality v_m = v_f.
-    let margin = VELOCITY_MARGIN * v_f;
+    let margin = (VELOCITY_MARGIN * p.v_max).min(1e-3 * v_f);
     for l in 0..m.saturating_sub(1) {
         t.row((0..=l).map(|k| (k, spec.grid)), v_f - margin);
         t.row((0..=l).map(|k| (k, -spec.grid)), -margin);
@@ -472,7 +473,7 @@ impl<'a> Designer<'a> {
         // the program keeps the velocity VELOCITY_MARGIN inside [0, v_f]; what the projection
         // and the clamp move is far less, and a stage that left the bounds all the same is refused
         let (low, high) = velocity_range(0.0, spec.grid, &amplitudes);
-        if low < -1e-9 * v_f || high > v_f * (1.0 + 1e-9) {
+        if low < -1e-12 || high > v_f + 1e-12 {
             return Err(DesignError::Velocity {
                 what: format!("the robust stage of t_a = {t_a} s"),
                 low,
