@@ -196,11 +196,12 @@ fn bad_parameters_fail_initialization_with_name_value_and_limit() {
     assert!(e.contains("rtol = 0"), "{e}");
     let e = init_error(|f| assert_eq!(f.set_real("dtau", 0.05), fmi2OK));
     assert!(e.contains("dtau = 0.05 s") && e.contains("smallest feasible dtau is 0.24 s"), "{e}");
+    // TO ZV's bang–bang stage within [0, v_f] cannot make a 1 cm move (TORB can: triangular)
     let e = init_error(|f| {
-        assert_eq!(f.set_integer("command", 1), fmi2OK);
+        assert_eq!(f.set_integer("command", 6), fmi2OK);
         assert_eq!(f.set_real("d", 0.01), fmi2OK);
     });
-    assert!(e.contains("d = 0.01 m") && e.contains("TORB needs d >= v_max²/a_max"), "{e}");
+    assert!(e.contains("cannot make a move of d = 0.01 m") && e.contains("shortest move"), "{e}");
 }
 
 #[test]

@@ -15,7 +15,7 @@ const DISTANCES: [f64; 5] = [0.001, 0.05, 0.3, 0.6, 2.0];
 
 fn design(kind: CommandKind, d: f64) -> Result<DetailedPlan, crane::command::DesignError> {
     let p = Params { distance: d, ..Params::default() };
-    plan_detailed(&p, &DesignSpec { command: kind, ..DesignSpec::default() }, &vec![0.0; 4])
+    plan_detailed(&p, &DesignSpec { command: kind, ..DesignSpec::default() }, &[0.0; 4])
 }
 
 /// Lowest and highest velocity and largest |ü| of `c`: at every breakpoint (both sides) and
@@ -230,7 +230,7 @@ fn a_short_msic_cruises_slower_with_the_same_stage_shape() {
     let p = Params { distance: 0.3, ..Params::default() };
     let dp = design(CommandKind::Msic, 0.3).unwrap();
     let c = &dp.plan.command;
-    let (v_f, _) = c.kinematics(c.accel_end());
+    let v_f = dp.plan.cruise_velocity();
     assert!(v_f < p.v_max && v_f > 0.0, "v_f = {v_f}");
     assert_close("T = t_a + d/v_f", c.duration(), c.accel_end() + p.distance / v_f, 1e-12);
     let peak = dp.plan.amplitudes.iter().fold(0.0f64, |m, a| m.max(a.abs()));

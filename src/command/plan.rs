@@ -107,6 +107,15 @@ pub struct Plan {
     pub amplitudes: Vec<f64>,
 }
 
+impl Plan {
+    /// The cruise velocity `v_f` [m/s]: the jib's velocity at the end of the acceleration
+    /// stage (`v_max`, or lower when the stages at `v_max` would cover more than `d`; a short
+    /// TORB's peak `√(d a_max)`).
+    pub fn cruise_velocity(&self) -> f64 {
+        self.command.kinematics(self.command.accel_end()).0
+    }
+}
+
 /// A plan and what else its design found ([`plan_detailed`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct DetailedPlan {
