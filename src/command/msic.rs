@@ -335,3 +335,44 @@ fn check_amplitudes(stage: &StepStage, limits: &Limits) -> Result<(), DesignErro
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{Equivalent, ModelKind, Params};
+
+    fn designer() -> MsicDesigner {
+        MsicDesigner::new(&Plant::new(Equivalent::new(&Params::default()), ModelKind::Linear)).unwrap()
+    }
+
+    #[test]
+    fn velocity_range_includes_the_start_and_every_step_end() {
+        assert_eq!(velocity_range(0.0, 0.5, &[2.0, -4.0, 2.0]), (-1.0, 1.0));
+        assert_eq!(velocity_range(0.5, 1.0, &[-0.25]), (0.25, 0.5));
+    }
+
+    #[test]
+    fn a_stage_whose_velocity_leaves_0_v_f_is_refused() {
+        // at dtau = 0.05 s the steps alternate by several m/s²: with a_max out of the way,
+        // the velocity bound is what refuses the stage
+        let limits = Limits { distance: 10.0, v_max: 0.3, a_max: 1e6, decel: Decel::Negated };
+        let err = designer().design_feasible(0.05, &limits).unwrap_err();
+        assert!(matches!(err, DesignError::Velocity { .. }), "{err}");
+        assert!(err.to_string().contains("[0, v_f = 0.3000 m/s]"), "{err}");
+    }
+
+    #[test]
+    fn a_short_move_scales_the_full_speed_stage_by_v_f() {
+        let d = designer();
+        let limits = Limits { distance: 0.001, v_max: 0.3, a_max: 0.9, decel: Decel::Negated };
+        let stage = d.fastest(0.01, &limits).unwrap();
+        let v_f = stage.final_velocity();
+        // the equations are linear in v_f: the same stage as at v_max, scaled
+        let full = d.design(stage.dtau, 0.3).unwrap();
+        for (a, b) in stage.amplitudes.iter().zip(&full.amplitudes) {
+            assert!((a - b * v_f / 0.3).abs() < 1e-12 * b.abs().max(1.0), "{a} vs {b}");
+        }
+        // 1 mm is far too short for the amplitudes to bind: both stages cover d, v_f t_a = d
+        assert!((v_f * stage.duration() - 0.001).abs() < 1e-15, "v_f = {v_f}, t_a = {}", stage.duration());
+    }
+}

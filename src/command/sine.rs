@@ -367,3 +367,49 @@ pub fn sine_rest_to_rest(fit: &SineFit, decel: Decel, d: f64) -> Result<Command,
         [(t_a, fit.shape()), (cruise, Shape::Const(0.0)), (t_a, Shape::Sines(decel_sines(fit, decel, t0)))];
     Ok(Command::from_pieces(pieces, t_a))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `ü = a sin(πt/τ)` on `[0, t_a]`: the velocity `aτ/π (1 − cos(πt/τ))` peaks at `τ`.
+    fn half_sine(a: f64, tau: f64, t_a: f64) -> SineFit {
+        let w = PI / tau;
+        SineFit {
+            terms: vec![Sine { amplitude: a, omega: w, phase: 0.0 }],
+            accel_end: t_a,
+            rms_misfit: 0.0,
+            rms_step_misfit: 0.0,
+            initial_misfit: 0.0,
+            final_velocity: a / w * (1.0 - (w * t_a).cos()),
+            distance: a / w * (t_a - (w * t_a).sin() / w),
+            iterations: 0,
+        }
+    }
+
+    #[test]
+    fn a_stage_that_overshoots_its_final_velocity_ends_at_its_peak() {
+        // past the peak by 1 % of tau: the velocity falls by 2.5e-4 of its peak before t_a
+        let (a, tau) = (0.5, 1.0);
+        let fit = half_sine(a, tau, 1.01 * tau);
+        let out = speed_limited(&fit, 10, Decel::Negated, 1.0, 100.0).unwrap();
+        assert!((out.accel_end - tau).abs() < 1e-9, "t_a = {}", out.accel_end);
+        let v_peak = 2.0 * a * tau / PI;
+        assert!((out.final_velocity - v_peak).abs() < 1e-12, "v_f = {}", out.final_velocity);
+        assert!((out.distance - a * tau * tau / PI).abs() < 1e-12);
+        // v_max below the peak, and a short move: the stage scaled to each
+        let slow = speed_limited(&fit, 10, Decel::Negated, 0.5 * v_peak, 100.0).unwrap();
+        assert!((slow.final_velocity - 0.5 * v_peak).abs() < 1e-12);
+        assert!((slow.terms[0].amplitude - 0.5 * a).abs() < 1e-12);
+        let short = speed_limited(&fit, 10, Decel::Negated, 1.0, 0.01).unwrap();
+        // negated deceleration: both stages cover v_f t_a = d
+        assert!((short.final_velocity * short.accel_end - 0.01).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_stage_that_overshoots_by_more_than_the_tail_allowed_is_refused() {
+        let fit = half_sine(0.5, 1.0, 1.2);
+        let err = speed_limited(&fit, 10, Decel::Negated, 1.0, 100.0).unwrap_err();
+        assert!(matches!(err, DesignError::Velocity { .. }), "{err}");
+    }
+}

@@ -117,7 +117,7 @@ BAD = [
     ({"n_modes": 31}, "n_modes"),
     ({"a_max": 0.0}, "a_max"),
     ({"dtau": 0.05}, "a_max"),  # infeasible: an amplitude above a_max
-    ({"dtau": 0.6}, "d = 0.6"),  # infeasible: the stages overrun the distance
+    ({"command": 6, "d": 0.01}, "d = 0.01"),  # TO ZV's stage within [0, v_f] is too long for 1 cm
     ({"rtol": 0.0}, "rtol"),
 ]
 
