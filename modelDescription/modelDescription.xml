@@ -4,7 +4,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="crane"
-  guid="{babdb2b6-2d08-d1f6-0b9a-6c44bec23ee0}"
+  guid="{7e3cf033-1aaa-32bc-690b-d8bf5d78c9e1}"
   description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
   version="0.1.0"
   license="MIT OR Apache-2.0"
@@ -555,7 +555,7 @@
       <Real unit="s"/>
     </ScalarVariable>
     <!-- index 109 -->
-    <ScalarVariable name="dtau_used" valueReference="108" description="Step length of the acceleration stage (TORB: v_max/a_max; sine: the fitted MSIC&apos;s; robust: dtau_grid; 0 for external, tozv and the shaped commands zvmm, zv, zvd, zvdd, ei, ei2, mzv, which have no equal steps)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="dtau_used" valueReference="108" description="Step length of the acceleration stage (TORB: its acceleration time, v_f/a_max: v_max/a_max, or sqrt(d/a_max) for a move shorter than v_max^2/a_max; sine: the fitted MSIC&apos;s; robust: dtau_grid; 0 for external, tozv and the shaped commands zvmm, zv, zvd, zvdd, ei, ei2, mzv, which have no equal steps)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="s"/>
     </ScalarVariable>
     <!-- index 110 -->

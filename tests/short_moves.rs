@@ -155,7 +155,7 @@ fn each_command_leaves_the_residual_its_design_promises_on_the_linear_model() {
             // the stage cancels every mode of the linear model exactly, whatever v_f
             (PlanDetail::Steps, CommandKind::Msic) => assert!(percent < 1e-8, "{what}"),
             (PlanDetail::BangBang { .. }, _) => assert!(percent < 1e-8, "{what}"),
-            // SPEC §8: well under 1 % of TORB's
+            // MODEL.md §8: well under 1 % of TORB's
             (PlanDetail::Sine(_), _) => assert!(percent < 1.0, "{what}"),
             // exact nominal rest; the worst case over the sampled depths is within robust_tol
             (PlanDetail::Robust(rd), _) => {

@@ -280,7 +280,7 @@ const MAX_TAIL: f64 = 1e-3;
 /// a move of `d` under `v_max` (`decel` its deceleration form).
 ///
 /// A sum of sines fitted to steps can overshoot its final velocity slightly before `t_a` (the
-/// SPEC case: by 4e-5 of `v_f`, 18 ms before the end); with the negated deceleration the jib
+/// paper's case: by 4e-5 of `v_f`, 18 ms before the end); with the negated deceleration the jib
 /// would then run backwards by as much. The stage is ended at that peak instead, where
 /// `ü = 0` (the acceleration stays continuous; what is cut is under [`MAX_TAIL`] of the
 /// velocity change, and a fit that overshoots by more, or dips below 0, is refused). Then it is

@@ -405,7 +405,7 @@ const DESIGN: [Variable; 5] = {
             "dtau_used",
             108,
             S,
-            "Step length of the acceleration stage (TORB: v_max/a_max; sine: the fitted MSIC's; robust: dtau_grid; 0 for external, tozv and the shaped commands zvmm, zv, zvd, zvdd, ei, ei2, mzv, which have no equal steps)",
+            "Step length of the acceleration stage (TORB: its acceleration time, v_f/a_max: v_max/a_max, or sqrt(d/a_max) for a move shorter than v_max^2/a_max; sine: the fitted MSIC's; robust: dtau_grid; 0 for external, tozv and the shaped commands zvmm, zv, zvd, zvdd, ei, ei2, mzv, which have no equal steps)",
             0,
             |r, _, _| r.dtau(),
         ),
