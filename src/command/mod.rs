@@ -3,7 +3,8 @@
 //! the paper's comparison commands (smooth sine fit, ZVMM, TO ZV bang–bang,
 //! eqs. 12–14), the standard input shapers, with the impulse sequences
 //! and convolution they share, and the robust spill-limited command designed
-//! by a cone program; a designed command exported as a table for a drive.
+//! by a cone program; the re-plan from any state to a target (a linear
+//! program per length); a designed command exported as a table for a drive.
 
 pub mod bang_bang;
 pub mod catalog;
@@ -16,6 +17,7 @@ pub mod msic;
 pub mod newton;
 pub mod plan;
 pub mod profile;
+pub mod replan;
 pub mod robust;
 pub mod shapers;
 pub mod sine;
@@ -33,6 +35,7 @@ pub use msic::{Limits, MAX_SCAN_POINTS, MsicDesigner};
 pub use newton::NewtonError;
 pub use plan::{DesignSpec, DetailedPlan, Plan, PlanDetail, plan, plan_detailed, project_state};
 pub use profile::{Command, Segment, Shape, Sine, linear_state_at};
+pub use replan::{LIMIT_MARGIN, MAX_REPLAN_STEPS, Replan, ReplanError, StartState, feasible, replan};
 pub use robust::{MAX_ROBUST_SAMPLES, RobustDesign, RobustError, RobustSpec, SampleResidual, robust};
 pub use shapers::{ShaperKind, multi_mode_shaper, shaped_torb, shaper};
 pub use sine::{MAX_SINE_TERMS, SineFit, SineFitError, fit_sines, sine_rest_to_rest};

@@ -1,0 +1,400 @@
+//! Re-planning to a target from any state: the shortest piecewise-constant
+//! acceleration on the sampling grid `Δ` (`dtau_grid`) that brings the linear
+//! design model exactly to rest at `x_target`.
+//!
+//! The design model is the ZOH-discretised linear model (eqs. 5a, 5b) of the swing
+//! and slosh modes, `s_{k+1} = Φ s_k + Γ a_k` (`s = [θ, q.., θ̇, q̇..]`), with the jib
+//! integrated exactly under each step, `v_{k+1} = v_k + Δ a_k`,
+//! `x_{k+1} = x_k + Δ (v_k + v_{k+1})/2`. From the current state `(s_0, x_0, v_0)` a
+//! plan of `N` steps is feasible when there are amplitudes `a_0..a_{N−1}` with
+//!
+//! ```text
+//! Φ^N s_0 + Σ_k Φ^{N−1−k} Γ a_k = 0          every mode at rest (weighted as in eq. 15)
+//! v_N = 0,   x_N = x_target                  the jib at rest at the target
+//! |a_k| ≤ a_max,   |v_k| ≤ v_max (k = 1..N)  the drive's limits at every grid point
+//! ```
+//!
+//! (velocity is linear between grid points, so the bound holds at every instant). Each
+//! length is a feasibility linear program (Clarabel), sparse in `[a, v]`; a plan of
+//! `N` steps followed by a zero step stays at rest, so feasibility is monotone in `N`
+//! and the shortest length is found by bisection between a length that cannot stop the
+//! jib and a bound from the distance, the limits and the modes' periods, checked before
+//! the search starts. The program holds the limits with a relative margin of
+//! [`LIMIT_MARGIN`], so that projecting the interior-point solution exactly onto the
+//! rest conditions (the least-norm correction, as the robust command does) stays
+//! within them.
+
+use super::error::DesignError;
+use super::profile::{Command, Shape};
+use crate::model::{Equivalent, Modal, ModelKind, Params, Plant, Zoh};
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use nalgebra::{DMatrix, DVector};
+use std::f64::consts::PI;
+use thiserror::Error;
+
+/// Most grid steps a re-plan may have (the bound on `N` must be within it).
+pub const MAX_REPLAN_STEPS: usize = 20_000;
+
+/// Relative margin by which the program tightens `a_max` and `v_max`.
+pub const LIMIT_MARGIN: f64 = 1e-6;
+
+/// The state a re-plan starts from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StartState {
+    /// Absolute time [s] at which the new plan starts.
+    pub time: f64,
+    /// Jib position [m] and velocity [m/s].
+    pub x: f64,
+    pub v: f64,
+    /// Swing and slosh state of the linear model `[θ, q.., θ̇, q̇..]` (length `2 n + 2`).
+    pub modes: Vec<f64>,
+}
+
+impl StartState {
+    /// At rest at `x` at time `time`, with `n` slosh modes.
+    pub fn at_rest(time: f64, x: f64, n: usize) -> Self {
+        StartState { time, x, v: 0.0, modes: vec![0.0; 2 * n + 2] }
+    }
+}
+
+/// A re-planned move from a [`StartState`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Replan {
+    /// The start state it was planned from.
+    pub start: StartState,
+    pub x_target: f64,
+    /// Grid steps `N` and their length `Δ` [s].
+    pub steps: usize,
+    pub grid: f64,
+    /// The step amplitudes `a_k` [m/s²].
+    pub amplitudes: Vec<f64>,
+    /// The acceleration as a command, its time from `start.time`. Its own kinematics
+    /// start from rest: the jib moves by `v_0 t` plus the command's position, see
+    /// [`Replan::kinematics`].
+    pub command: Command,
+    /// Linear programs solved and their total interior-point iterations.
+    pub solves: usize,
+    pub iterations: u32,
+}
+
+impl Replan {
+    /// Absolute time [s] at which the jib arrives at rest at the target.
+    pub fn arrival(&self) -> f64 {
+        self.start.time + self.steps as f64 * self.grid
+    }
+
+    /// Jib acceleration, velocity and position at absolute time `t >= start.time`.
+    pub fn kinematics(&self, t: f64) -> (f64, f64, f64) {
+        let tau = t - self.start.time;
+        let (a, dv, dx) = self.command.motion(tau);
+        (a, self.start.v + dv, self.start.x + self.start.v * tau + dx)
+    }
+}
+
+/// Why a re-plan could not be made.
+#[derive(Clone, Debug, PartialEq, Error)]
+pub enum ReplanError {
+    #[error(transparent)]
+    Design(#[from] DesignError),
+    #[error("{name} = {value} is not allowed: it must be {allowed}")]
+    Input { name: &'static str, value: f64, allowed: String },
+    #[error(
+        "the current jib velocity {v} m/s is beyond v_max = {v_max} m/s by more than one grid step \
+         at a_max can remove ({dv} m/s): no plan keeps |v| <= v_max at the next grid point"
+    )]
+    Velocity { v: f64, v_max: f64, dv: f64 },
+    #[error(
+        "a move of {distance:.4} m from v = {v} m/s needs up to {steps} grid steps of {grid} s \
+         by the bound, above the limit of {limit}; choose a coarser dtau_grid"
+    )]
+    Steps { distance: f64, v: f64, steps: usize, grid: f64, limit: usize },
+    #[error(
+        "no plan of up to {steps} grid steps ({t_max:.3} s, the bound from the distance, v_max, \
+         a_max and the modes' periods) brings the design model to rest at x_target = {x_target} m \
+         within |a| <= a_max, |v| <= v_max"
+    )]
+    NoPlan { steps: usize, t_max: f64, x_target: f64 },
+    #[error("the linear program stopped with {status} at N = {steps} grid steps")]
+    Solver { status: String, steps: usize },
+}
+
+/// The linear design model's maps on the grid, long enough for any length tried.
+struct Maps {
+    /// `Φ^l Γ`, `l = 0..n_max`.
+    columns: Vec<DVector<f64>>,
+    /// `Φ^l s_0`, `l = 0..=n_max`.
+    free: Vec<DVector<f64>>,
+    /// eq. (15) weights of each state row.
+    weights: Vec<f64>,
+}
+
+fn check_inputs(p: &Params, grid: f64, start: &StartState, x_target: f64) -> Result<(), ReplanError> {
+    p.validate().map_err(DesignError::from)?;
+    if !(grid.is_finite() && grid >= 1e-3) {
+        return Err(ReplanError::Input {
+            name: "dtau_grid",
+            value: grid,
+            allowed: "a grid >= 0.001 s".into(),
+        });
+    }
+    let finite = |name: &'static str, value: f64| {
+        if value.is_finite() {
+            Ok(())
+        } else {
+            Err(ReplanError::Input { name, value, allowed: "a finite number".into() })
+        }
+    };
+    finite("x_target", x_target)?;
+    finite("start time", start.time)?;
+    finite("jib position", start.x)?;
+    finite("jib velocity", start.v)?;
+    if start.modes.len() != 2 * p.n_modes + 2 {
+        return Err(ReplanError::Input {
+            name: "mode state length",
+            value: start.modes.len() as f64,
+            allowed: format!("2 n_modes + 2 = {}", 2 * p.n_modes + 2),
+        });
+    }
+    for &m in &start.modes {
+        finite("mode state", m)?;
+    }
+    let dv = p.a_max * grid;
+    if start.v.abs() > p.v_max + dv {
+        return Err(ReplanError::Velocity { v: start.v, v_max: p.v_max, dv });
+    }
+    Ok(())
+}
+
+/// The bound on `N`: stop the jib, cover the distance then left like TORB, and two periods
+/// of every mode for the cancellation, plus one step per rest condition.
+fn step_bound(p: &Params, grid: f64, start: &StartState, x_target: f64, omega: &[f64]) -> (usize, f64) {
+    let (a, vm) = (p.a_max, p.v_max);
+    let v0 = start.v.abs().min(vm);
+    let distance = (x_target - start.x).abs() + v0 * v0 / (2.0 * a);
+    let t_move = if distance >= vm * vm / a { distance / vm + vm / a } else { 2.0 * (distance / a).sqrt() };
+    let periods: f64 = omega.iter().map(|w| 2.0 * PI / w).sum();
+    let t_bound = v0 / a + t_move + 2.0 * periods;
+    ((t_bound / grid).ceil() as usize + 2 * p.n_modes + 4, distance)
+}
+
+/// Re-plans to `x_target` from `start` on the grid `grid`: the shortest feasible number of
+/// steps, found by bisection on the feasibility program.
+pub fn replan(p: &Params, grid: f64, start: &StartState, x_target: f64) -> Result<Replan, ReplanError> {
+    check_inputs(p, grid, start, x_target)?;
+    let plant = Plant::new(Equivalent::new(p), ModelKind::Linear);
+    let omega = Modal::new(&plant).map_err(DesignError::from)?.natural_frequencies();
+    let (n_max, distance) = step_bound(p, grid, start, x_target, &omega);
+    if n_max > MAX_REPLAN_STEPS {
+        return Err(ReplanError::Steps { distance, v: start.v, steps: n_max, grid, limit: MAX_REPLAN_STEPS });
+    }
+    let mut planner = Planner::new(p, &plant, &omega, grid, start, x_target, n_max);
+    let scale = start.x.abs().max(x_target.abs()).max(1.0);
+    let at_rest = start.v == 0.0 && start.modes.iter().all(|m| *m == 0.0);
+    if at_rest && (x_target - start.x).abs() <= 1e-12 * scale {
+        return Ok(planner.finish(0, Vec::new()));
+    }
+    // fewer than this many steps cannot bring the velocity to 0
+    let n_stop = (start.v.abs() / (p.a_max * (1.0 - LIMIT_MARGIN) * grid) - 1e-9).ceil().max(1.0) as usize;
+    let mut best = match planner.solve(n_max)? {
+        Some(a) => a,
+        None => return Err(ReplanError::NoPlan { steps: n_max, t_max: n_max as f64 * grid, x_target }),
+    };
+    let (mut lo, mut hi) = (n_stop - 1, n_max);
+    while hi - lo > 1 {
+        let mid = lo + (hi - lo) / 2;
+        match planner.solve(mid)? {
+            Some(a) => (hi, best) = (mid, a),
+            None => lo = mid,
+        }
+    }
+    Ok(planner.finish(hi, best))
+}
+
+/// Whether a plan of exactly `steps` grid steps exists (the program [`replan`] bisects on).
+pub fn feasible(
+    p: &Params,
+    grid: f64,
+    start: &StartState,
+    x_target: f64,
+    steps: usize,
+) -> Result<bool, ReplanError> {
+    check_inputs(p, grid, start, x_target)?;
+    let plant = Plant::new(Equivalent::new(p), ModelKind::Linear);
+    let omega = Modal::new(&plant).map_err(DesignError::from)?.natural_frequencies();
+    if steps > MAX_REPLAN_STEPS {
+        return Err(ReplanError::Input {
+            name: "steps",
+            value: steps as f64,
+            allowed: format!("at most {MAX_REPLAN_STEPS}"),
+        });
+    }
+    if steps == 0 {
+        return Ok(start.v == 0.0 && start.modes.iter().all(|m| *m == 0.0) && start.x == x_target);
+    }
+    let mut planner = Planner::new(p, &plant, &omega, grid, start, x_target, steps);
+    Ok(planner.solve(steps)?.is_some())
+}
+
+struct Planner<'a> {
+    p: &'a Params,
+    grid: f64,
+    start: &'a StartState,
+    x_target: f64,
+    maps: Maps,
+    solves: usize,
+    iterations: u32,
+}
+
+impl<'a> Planner<'a> {
+    fn new(
+        p: &'a Params,
+        plant: &Plant,
+        omega: &[f64],
+        grid: f64,
+        start: &'a StartState,
+        x_target: f64,
+        n_max: usize,
+    ) -> Self {
+        let (f, g) = plant.linear_matrices();
+        let zoh = Zoh::new(&f, &g, grid);
+        let mut columns = Vec::with_capacity(n_max);
+        let mut free = Vec::with_capacity(n_max + 1);
+        let mut c = zoh.gamma.clone();
+        let mut s = DVector::from_column_slice(&start.modes);
+        for _ in 0..n_max {
+            let next_c = &zoh.phi * &c;
+            columns.push(std::mem::replace(&mut c, next_c));
+            let next_s = &zoh.phi * &s;
+            free.push(std::mem::replace(&mut s, next_s));
+        }
+        free.push(s);
+        let n = p.n_modes;
+        let w = |i: usize| omega[i.min(omega.len() - 1)];
+        let mut weights = vec![0.0; 2 * n + 2];
+        for i in 0..=n {
+            let scale = if i == 0 { 1.0 } else { 1.0 / p.level };
+            weights[i] = scale;
+            weights[n + 1 + i] = scale / w(i);
+        }
+        Planner { p, grid, start, x_target, maps: Maps { columns, free, weights }, solves: 0, iterations: 0 }
+    }
+
+    /// The rest conditions on the amplitudes alone, `E a = e`: every mode, `v_N`, `x_N`.
+    fn equalities(&self, m: usize) -> (DMatrix<f64>, DVector<f64>) {
+        let dim = self.maps.weights.len();
+        let (dt, v0) = (self.grid, self.start.v);
+        let mut e = DMatrix::zeros(dim + 2, m);
+        let mut rhs = DVector::zeros(dim + 2);
+        for r in 0..dim {
+            let w = self.maps.weights[r];
+            for k in 0..m {
+                e[(r, k)] = w * self.maps.columns[m - 1 - k][r];
+            }
+            rhs[r] = -w * self.maps.free[m][r];
+        }
+        for k in 0..m {
+            e[(dim, k)] = 1.0;
+            // x_N = x_0 + N Δ v_0 + Σ Δ² (N − k − ½) a_k, divided by Δ²
+            e[(dim + 1, k)] = m as f64 - k as f64 - 0.5;
+        }
+        rhs[dim] = -v0 / dt;
+        rhs[dim + 1] = (self.x_target - self.start.x - m as f64 * dt * v0) / (dt * dt);
+        (e, rhs)
+    }
+
+    /// Solves the feasibility program of `m` steps: the amplitudes, or `None` if infeasible.
+    fn solve(&mut self, m: usize) -> Result<Option<Vec<f64>>, ReplanError> {
+        let (dt, v0) = (self.grid, self.start.v);
+        let a_lim = self.p.a_max * (1.0 - LIMIT_MARGIN);
+        let v_lim = self.p.v_max * (1.0 - LIMIT_MARGIN);
+        let (e, e_rhs) = self.equalities(m);
+        // variables [a_0..a_{m−1}, v_1..v_m]
+        let vars = 2 * m;
+        let (mut rows, mut cols, mut vals, mut b) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut push = |entries: &[(usize, f64)], rhs: f64, b: &mut Vec<f64>| {
+            let r = b.len();
+            for &(c, v) in entries {
+                if v != 0.0 {
+                    rows.push(r);
+                    cols.push(c);
+                    vals.push(v);
+                }
+            }
+            b.push(rhs);
+        };
+        // zero cone: the mode rest conditions and x_N (on a), v_N = 0, the velocity recursion
+        let dim = self.maps.weights.len();
+        for r in (0..dim).chain([dim + 1]) {
+            let entries: Vec<(usize, f64)> = (0..m).map(|k| (k, e[(r, k)])).collect();
+            push(&entries, e_rhs[r], &mut b);
+        }
+        push(&[(2 * m - 1, 1.0)], 0.0, &mut b);
+        for k in 0..m {
+            // v_{k+1} − v_k − Δ a_k = 0, scaled by 1/Δ
+            let mut entries = vec![(m + k, 1.0 / dt), (k, -1.0)];
+            let mut rhs = 0.0;
+            if k == 0 {
+                rhs = v0 / dt;
+            } else {
+                entries.push((m + k - 1, -1.0 / dt));
+            }
+            push(&entries, rhs, &mut b);
+        }
+        let zeros = b.len();
+        for k in 0..m {
+            push(&[(k, 1.0)], a_lim, &mut b);
+            push(&[(k, -1.0)], a_lim, &mut b);
+            push(&[(m + k, 1.0)], v_lim, &mut b);
+            push(&[(m + k, -1.0)], v_lim, &mut b);
+        }
+        let nonneg = b.len() - zeros;
+        let a = CscMatrix::new_from_triplets(b.len(), vars, rows, cols, vals);
+        let q = vec![0.0; vars];
+        let empty = CscMatrix::new_from_triplets(vars, vars, vec![], vec![], vec![]);
+        let cones = [SupportedConeT::ZeroConeT(zeros), SupportedConeT::NonnegativeConeT(nonneg)];
+        let settings = DefaultSettings { verbose: false, max_iter: 200, ..DefaultSettings::default() };
+        let mut solver = DefaultSolver::new(&empty, &q, &a, &b, &cones, settings)
+            .map_err(|e| ReplanError::Solver { status: format!("{e:?}"), steps: m })?;
+        solver.solve();
+        self.solves += 1;
+        self.iterations += solver.solution.iterations;
+        match solver.solution.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => {}
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => return Ok(None),
+            status => return Err(ReplanError::Solver { status: format!("{status:?}"), steps: m }),
+        }
+        // project onto the rest conditions exactly (least-norm correction)
+        let mut x = DVector::from_column_slice(&solver.solution.x[..m]);
+        let defect = &e * &x - &e_rhs;
+        if let Ok(fix) = e.svd(true, true).solve(&defect, 1e-14) {
+            x -= fix;
+        }
+        // the margin absorbs the correction; anything beyond it is not a plan within the limits
+        let mut v = v0;
+        for &ak in x.iter() {
+            v += dt * ak;
+            if ak.abs() > self.p.a_max || v.abs() > self.p.v_max * (1.0 + 1e-12) {
+                return Ok(None);
+            }
+        }
+        Ok(Some(x.as_slice().to_vec()))
+    }
+
+    fn finish(&self, steps: usize, amplitudes: Vec<f64>) -> Replan {
+        let command = Command::from_pieces(
+            amplitudes.iter().map(|&a| (self.grid, Shape::Const(a))),
+            steps as f64 * self.grid,
+        );
+        Replan {
+            start: self.start.clone(),
+            x_target: self.x_target,
+            steps,
+            grid: self.grid,
+            amplitudes,
+            command,
+            solves: self.solves,
+            iterations: self.iterations,
+        }
+    }
+}

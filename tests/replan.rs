@@ -1,0 +1,152 @@
+//! The re-plan to a target from any state, checked on the linear model by exact
+//! continuous-time stepping (a matrix exponential per segment, independent of the
+//! planner's grid recursion) and the jib's closed-form kinematics: rest at the target
+//! (the position to 1e-6 m, the velocity to 1e-9 m/s, the eq. 15 residual a millionth of
+//! TORB's over Table 1's move), the drive's limits at every grid point, and the
+//! length minimal (one step less is infeasible).
+
+use crane::command::{DesignSpec, ReplanError, StartState, feasible, linear_state_at, plan, replan, torb};
+use crane::model::{Equivalent, Modal, ModelKind, Params, Plant, residual_amplitude};
+
+fn linear(p: &Params) -> Plant {
+    Plant::new(Equivalent::new(p), ModelKind::Linear)
+}
+
+/// The state of the linear model at `t` under the designed MSIC of `p` (from rest at 0).
+fn mid_msic(p: &Params, t: f64) -> StartState {
+    let msic = plan(p, &DesignSpec::default(), &[]).unwrap().command;
+    assert!(t > 0.0 && t < msic.duration());
+    let plant = linear(p);
+    let modes = linear_state_at(&plant, &msic, &vec![0.0; plant.state_len()], t);
+    let (v, x) = msic.kinematics(t);
+    StartState { time: t, x, v, modes }
+}
+
+/// eq. (15) residual of TORB's move over Table 1's `d` from rest, on the linear model (the
+/// reference scale of a residual; shorter moves than `v_max²/a_max` have no TORB).
+fn torb_residual(p: &Params) -> f64 {
+    let plant = linear(p);
+    let omega = Modal::new(&plant).unwrap().natural_frequencies();
+    let c = torb(p.distance, p.v_max, p.a_max).unwrap();
+    let end = linear_state_at(&plant, &c, &vec![0.0; plant.state_len()], c.duration());
+    residual_amplitude(&end, &omega, p.level)
+}
+
+/// Re-plans, then checks rest at the target, the limits and minimality; returns N.
+fn check_replan(p: &Params, start: &StartState, target: f64) -> usize {
+    let grid = 0.01;
+    let r = replan(p, grid, start, target).unwrap();
+    let plant = linear(p);
+    let omega = Modal::new(&plant).unwrap().natural_frequencies();
+    // the limits at every grid point (velocity is linear between them)
+    let mut v = start.v;
+    for &a in &r.amplitudes {
+        assert!(a.abs() <= p.a_max, "|a| = {a} above a_max = {}", p.a_max);
+        v += grid * a;
+        assert!(v.abs() <= p.v_max * (1.0 + 1e-12), "|v| = {v} above v_max = {}", p.v_max);
+    }
+    for k in 0..=r.steps {
+        let (_, v, _) = r.kinematics(start.time + k as f64 * grid);
+        assert!(v.abs() <= p.v_max * (1.0 + 1e-12), "|v({k})| = {v}");
+    }
+    // rest at the target, and still there a second later
+    for extra in [0.0, 1.0] {
+        let t_end = r.steps as f64 * grid + extra;
+        let end = linear_state_at(&plant, &r.command, &start.modes, t_end);
+        let (_, v, x) = r.kinematics(start.time + t_end);
+        assert!((x - target).abs() < 1e-6, "x = {x}, target {target}");
+        assert!(v.abs() < 1e-9, "v = {v}");
+        let residual = residual_amplitude(&end, &omega, p.level);
+        let reference = torb_residual(p);
+        assert!(residual < 1e-6 * reference, "residual {residual:e}, TORB's {reference:e}");
+    }
+    assert!((r.arrival() - (start.time + r.steps as f64 * grid)).abs() < 1e-12);
+    // minimal: one step less cannot do it
+    if r.steps > 0 {
+        assert!(
+            !feasible(p, grid, start, target, r.steps - 1).unwrap(),
+            "N − 1 = {} is feasible",
+            r.steps - 1
+        );
+        assert!(feasible(p, grid, start, target, r.steps).unwrap());
+    }
+    r.steps
+}
+
+#[test]
+fn a_1_mm_move_from_rest_ends_at_rest() {
+    let p = Params::default();
+    let n = check_replan(&p, &StartState::at_rest(0.0, 0.0, p.n_modes), 1e-3);
+    // a 1 mm move with a_max = 0.9 m/s² alone takes 2 sqrt(d/a_max) = 0.067 s; the swing
+    // and slosh cancellation makes it longer
+    assert!(n as f64 * 0.01 >= 2.0 * (1e-3 / p.a_max).sqrt(), "N = {n}");
+}
+
+#[test]
+fn a_0_6_m_move_from_rest_is_no_faster_than_torb() {
+    let p = Params::default();
+    let n = check_replan(&p, &StartState::at_rest(0.0, 0.0, p.n_modes), 0.6);
+    // TORB is the time-optimal rigid-body move: d/v_max + v_max/a_max
+    let t_torb = 0.6 / p.v_max + p.v_max / p.a_max;
+    assert!(n as f64 * 0.01 >= t_torb - 1e-9, "N = {n}, TORB {t_torb} s");
+}
+
+#[test]
+fn a_new_target_in_mid_move_of_the_msic_ends_at_rest() {
+    let p = Params::default();
+    check_replan(&p, &mid_msic(&p, 1.0), 1.0);
+}
+
+#[test]
+fn a_reversal_in_mid_move_ends_at_rest() {
+    let p = Params::default();
+    let start = mid_msic(&p, 1.0);
+    assert!(start.v > 0.1, "the jib is moving forward: v = {}", start.v);
+    check_replan(&p, &start, -0.2);
+}
+
+#[test]
+fn a_target_at_the_current_position_at_rest_stays() {
+    let p = Params::default();
+    let start = StartState::at_rest(3.0, 0.4, p.n_modes);
+    let r = replan(&p, 0.01, &start, 0.4).unwrap();
+    assert_eq!(r.steps, 0);
+    assert!(r.amplitudes.is_empty());
+    assert_eq!(r.kinematics(5.0), (0.0, 0.0, 0.4));
+    assert_eq!(r.arrival(), 3.0);
+}
+
+#[test]
+fn three_modes_mid_move_new_target_ends_at_rest() {
+    let p = Params { n_modes: 3, level: 0.1, ..Params::default() };
+    check_replan(&p, &mid_msic(&p, 0.8), 0.9);
+}
+
+#[test]
+fn the_same_position_while_swinging_is_a_move_not_a_stay() {
+    // at the target but not at rest: the plan must cancel the swing and slosh
+    let p = Params::default();
+    let mut start = mid_msic(&p, 1.0);
+    start.v = 0.0;
+    let target = start.x;
+    assert!(check_replan(&p, &start, target) > 0);
+}
+
+#[test]
+fn bad_inputs_are_named() {
+    let p = Params::default();
+    let rest = StartState::at_rest(0.0, 0.0, p.n_modes);
+    let err = replan(&p, 0.01, &rest, f64::NAN).unwrap_err().to_string();
+    assert!(err.contains("x_target"), "{err}");
+    let err = replan(&p, 0.0, &rest, 0.1).unwrap_err().to_string();
+    assert!(err.contains("dtau_grid"), "{err}");
+    let short = StartState { modes: vec![0.0; 3], ..rest.clone() };
+    let err = replan(&p, 0.01, &short, 0.1).unwrap_err().to_string();
+    assert!(err.contains("mode state length") && err.contains('4'), "{err}");
+    let fast = StartState { v: 2.0 * p.v_max, ..rest.clone() };
+    assert!(matches!(replan(&p, 0.01, &fast, 0.1), Err(ReplanError::Velocity { .. })));
+    // a move whose bound exceeds the step limit is refused before any program is solved
+    let err = replan(&p, 0.001, &rest, 100.0).unwrap_err();
+    assert!(matches!(err, ReplanError::Steps { .. }), "{err}");
+    assert!(err.to_string().contains("dtau_grid"), "{err}");
+}
