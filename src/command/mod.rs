@@ -4,13 +4,14 @@
 //! eqs. 12–14), the standard input shapers, with the impulse sequences
 //! and convolution they share, and the robust spill-limited command designed
 //! by a cone program; the re-plan from any state to a target (a linear
-//! program per length); a designed command exported as a table for a drive.
+//! program per length) and an operator's speed demand shaped live; a designed command exported as a table for a drive.
 
 pub mod bang_bang;
 pub mod catalog;
 pub mod error;
 pub mod export;
 pub mod impulses;
+pub mod joystick;
 pub mod legs;
 pub mod maneuver;
 pub mod msic;
@@ -29,6 +30,7 @@ pub use catalog::{COMMANDS, CommandEntry, CommandKind};
 pub use error::DesignError;
 pub use export::{Breakpoint, CommandTable, DesignFacts, ExportError, Impulse};
 pub use impulses::{Impulses, MAX_IMPULSES, Mode};
+pub use joystick::{LiveShaper, MAX_HISTORY};
 pub use legs::{Leg, LegReport, MAX_LEGS, Schedule, check_leg_count, plan_legs};
 pub use maneuver::{Decel, StepStage, rest_to_rest, rest_to_rest_with, step_distance};
 pub use msic::{Limits, MAX_SCAN_POINTS, MsicDesigner};
