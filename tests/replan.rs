@@ -5,7 +5,9 @@
 //! TORB's over Table 1's move), the drive's limits at every grid point, and the
 //! length minimal (one step less is infeasible).
 
-use crane::command::{DesignSpec, ReplanError, StartState, feasible, linear_state_at, plan, replan, torb};
+use crane::command::{
+    DesignSpec, ReplanError, StartState, TargetTracker, feasible, linear_state_at, plan, replan, torb,
+};
 use crane::model::{Equivalent, Modal, ModelKind, Params, Plant, residual_amplitude};
 
 fn linear(p: &Params) -> Plant {
@@ -149,4 +151,55 @@ fn bad_inputs_are_named() {
     let err = replan(&p, 0.001, &rest, 100.0).unwrap_err();
     assert!(matches!(err, ReplanError::Steps { .. }), "{err}");
     assert!(err.to_string().contains("dtau_grid"), "{err}");
+}
+
+/// The linear model's state at absolute time `t` under the plan `r`.
+fn state_under(p: &Params, r: &crane::command::Replan, t: f64) -> StartState {
+    let plant = linear(p);
+    let modes = linear_state_at(&plant, &r.command, &r.start.modes, t - r.start.time);
+    let (_, v, x) = r.kinematics(t);
+    StartState { time: t, x, v, modes }
+}
+
+#[test]
+fn fifty_random_targets_at_random_times_each_end_at_rest() {
+    // each target replaces the plan in force at a random time, in mid-move or after
+    // arrival; every plan, followed to its end, leaves the model at rest at its target
+    let p = Params::default();
+    let mut rng = fastrand::Rng::with_seed(17);
+    let mut tracker = TargetTracker::new(&p, 0.01, 0.0, 0.0).unwrap();
+    let mut mid_moves = 0;
+    for _ in 0..50 {
+        let plan = tracker.plan().clone();
+        let t = plan.start.time + rng.f64() * (plan.arrival() - plan.start.time + 0.3);
+        if tracker.moving(t) {
+            mid_moves += 1;
+        }
+        let start = state_under(&p, &plan, t);
+        let target = -0.5 + 2.0 * rng.f64();
+        check_replan(&p, &start, target);
+        tracker.retarget(&start, target).unwrap();
+        assert_eq!(tracker.x_target_used(), target);
+        assert!(tracker.arrival() >= t);
+    }
+    assert_eq!(tracker.replans(), 50);
+    assert!(mid_moves >= 25, "only {mid_moves} of 50 changes came in mid-move");
+}
+
+#[test]
+fn an_infeasible_target_keeps_the_plan_in_force() {
+    let p = Params::default();
+    let mut tracker = TargetTracker::new(&p, 0.01, 0.0, 0.0).unwrap();
+    tracker.retarget(&StartState::at_rest(0.0, 0.0, p.n_modes), 0.6).unwrap();
+    let before = tracker.plan().clone();
+    let start = state_under(&p, &before, 0.5);
+    let err = tracker.retarget(&start, f64::INFINITY).unwrap_err();
+    assert!(err.to_string().contains("x_target"), "{err}");
+    assert_eq!(tracker.plan(), &before);
+    assert_eq!(tracker.x_target_used(), 0.6);
+    assert_eq!(tracker.replans(), 1);
+    // the plan's acceleration is what the jib does: its integral is the plan's velocity
+    let (_, v, _) = before.kinematics(0.5);
+    let integral: f64 = (0..5000).map(|k| tracker.accel((k as f64 + 0.5) * 1e-4) * 1e-4).sum();
+    assert!((integral - v).abs() < 1e-3 * p.a_max, "∫ü = {integral}, v = {v}");
 }

@@ -37,7 +37,9 @@ pub use msic::{Limits, MAX_SCAN_POINTS, MsicDesigner};
 pub use newton::NewtonError;
 pub use plan::{DesignSpec, DetailedPlan, Plan, PlanDetail, plan, plan_detailed, project_state};
 pub use profile::{Command, Segment, Shape, Sine, linear_state_at};
-pub use replan::{LIMIT_MARGIN, MAX_REPLAN_STEPS, Replan, ReplanError, StartState, feasible, replan};
+pub use replan::{
+    LIMIT_MARGIN, MAX_REPLAN_STEPS, Replan, ReplanError, StartState, TargetTracker, feasible, replan,
+};
 pub use robust::{MAX_ROBUST_SAMPLES, RobustDesign, RobustError, RobustSpec, SampleResidual, robust};
 pub use shapers::{ShaperKind, multi_mode_shaper, shaped_torb, shaper};
 pub use sine::{MAX_SINE_TERMS, SineFit, SineFitError, fit_sines, sine_rest_to_rest};

@@ -92,6 +92,63 @@ impl Replan {
     }
 }
 
+/// The plan a moving target is followed by: each new target re-plans from the state the
+/// caller reports and replaces the plan in force; a target that cannot be re-planned leaves
+/// the previous plan (and its target) in force and returns why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TargetTracker {
+    p: Params,
+    grid: f64,
+    plan: Replan,
+    replans: u64,
+}
+
+impl TargetTracker {
+    /// At rest at `x0` at time `time`, nothing planned yet (the plan in force is to stay).
+    pub fn new(p: &Params, grid: f64, time: f64, x0: f64) -> Result<Self, ReplanError> {
+        let plan = replan(p, grid, &StartState::at_rest(time, x0, p.n_modes), x0)?;
+        Ok(TargetTracker { p: p.clone(), grid, plan, replans: 0 })
+    }
+
+    /// Re-plans to `x_target` from `start`; on failure the plan in force stays.
+    pub fn retarget(&mut self, start: &StartState, x_target: f64) -> Result<&Replan, ReplanError> {
+        self.plan = replan(&self.p, self.grid, start, x_target)?;
+        self.replans += 1;
+        Ok(&self.plan)
+    }
+
+    /// The plan in force.
+    pub fn plan(&self) -> &Replan {
+        &self.plan
+    }
+
+    /// The target of the plan in force [m].
+    pub fn x_target_used(&self) -> f64 {
+        self.plan.x_target
+    }
+
+    /// Successful re-plans so far.
+    pub fn replans(&self) -> u64 {
+        self.replans
+    }
+
+    /// Planned arrival time of the move in force [s].
+    pub fn arrival(&self) -> f64 {
+        self.plan.arrival()
+    }
+
+    /// Whether the plan in force still moves the jib at time `t`.
+    pub fn moving(&self, t: f64) -> bool {
+        t < self.plan.arrival()
+    }
+
+    /// Jib acceleration of the plan in force at time `t` [m/s²] (0 before its start and
+    /// after its arrival).
+    pub fn accel(&self, t: f64) -> f64 {
+        self.plan.command.accel(t - self.plan.start.time)
+    }
+}
+
 /// Why a re-plan could not be made.
 #[derive(Clone, Debug, PartialEq, Error)]
 pub enum ReplanError {
