@@ -17,9 +17,10 @@
 //! (velocity is linear between grid points, so the bound holds at every instant). Each
 //! length is a feasibility linear program (Clarabel), sparse in `[a, v]`; a plan of
 //! `N` steps followed by a zero step stays at rest, so feasibility is monotone in `N`
-//! and the shortest length is found by bisection between a length that cannot stop the
-//! jib and a bound from the distance, the limits and the modes' periods, checked before
-//! the search starts. The program holds the limits with a relative margin of
+//! and the shortest length is found by bisection, from below by the rigid jib's
+//! time-optimal move (no plan is shorter), galloping up to a feasible length, never past
+//! a bound from the distance, the limits and the modes' periods, checked before the search
+//! starts. The program holds the limits with a relative margin of
 //! [`LIMIT_MARGIN`], so that projecting the interior-point solution exactly onto the
 //! rest conditions (the least-norm correction, as the robust command does) stays
 //! within them.
@@ -235,6 +236,28 @@ fn step_bound(p: &Params, grid: f64, start: &StartState, x_target: f64, omega: &
     ((t_bound / grid).ceil() as usize + 2 * p.n_modes + 4, distance)
 }
 
+/// The rigid jib's time-optimal move from `(x, v)` to rest at `x_target` within `|a| <= a_max`,
+/// `|v| <= v_max` [s]: a lower bound on the length of any plan.
+fn rigid_time(p: &Params, start: &StartState, x_target: f64) -> f64 {
+    let (am, vm) = (p.a_max, p.v_max);
+    let v0 = start.v.clamp(-vm, vm);
+    let d = x_target - start.x;
+    let stopping = v0 * v0.abs() / (2.0 * am);
+    if d == stopping {
+        return v0.abs() / am;
+    }
+    // move in the direction s, w the velocity along it (negative: moving away first)
+    let s = (d - stopping).signum();
+    let (d, w) = (s * d, s * v0);
+    let peak = ((2.0 * am * d + w * w) / 2.0).max(0.0).sqrt();
+    if peak <= vm {
+        (peak - w) / am + peak / am
+    } else {
+        let ramps = (2.0 * vm * vm - w * w) / (2.0 * am);
+        (vm - w) / am + vm / am + (d - ramps) / vm
+    }
+}
+
 /// Re-plans to `x_target` from `start` on the grid `grid`: the shortest feasible number of
 /// steps, found by bisection on the feasibility program.
 pub fn replan(p: &Params, grid: f64, start: &StartState, x_target: f64) -> Result<Replan, ReplanError> {
@@ -251,13 +274,26 @@ pub fn replan(p: &Params, grid: f64, start: &StartState, x_target: f64) -> Resul
     if at_rest && (x_target - start.x).abs() <= 1e-12 * scale {
         return Ok(planner.finish(0, Vec::new()));
     }
-    // fewer than this many steps cannot bring the velocity to 0
-    let n_stop = (start.v.abs() / (p.a_max * (1.0 - LIMIT_MARGIN) * grid) - 1e-9).ceil().max(1.0) as usize;
-    let mut best = match planner.solve(n_max)? {
-        Some(a) => a,
-        None => return Err(ReplanError::NoPlan { steps: n_max, t_max: n_max as f64 * grid, x_target }),
+    // No plan is shorter than the rigid jib's time-optimal move (nor than stopping it), so
+    // `lo` is infeasible; the search gallops up from there in steps of a quarter of the
+    // slowest mode's period, doubling, to a feasible length, then bisects. Feasibility is
+    // monotone in N, and n_max bounds the gallop.
+    let n_rigid = (rigid_time(p, start, x_target) / grid - 1e-9).ceil() as usize;
+    let n_stop = (start.v.abs() / (p.a_max * (1.0 - LIMIT_MARGIN) * grid) - 1e-9).ceil() as usize;
+    let mut lo = n_rigid.max(n_stop).max(1) - 1;
+    let slowest = omega.iter().fold(f64::INFINITY, |a, &w| a.min(w));
+    let mut stride = ((0.5 * PI / slowest) / grid).ceil().max(1.0) as usize;
+    let (mut hi, mut best) = loop {
+        let m = (lo + stride).min(n_max);
+        if let Some(a) = planner.solve(m)? {
+            break (m, a);
+        }
+        if m == n_max {
+            return Err(ReplanError::NoPlan { steps: n_max, t_max: n_max as f64 * grid, x_target });
+        }
+        lo = m;
+        stride *= 2;
     };
-    let (mut lo, mut hi) = (n_stop - 1, n_max);
     while hi - lo > 1 {
         let mid = lo + (hi - lo) / 2;
         match planner.solve(mid)? {
