@@ -1,8 +1,11 @@
 //! Speed of one re-plan from a moving state: the linear model's state one second into
 //! Table 1's MSIC move (n = 1, 3, 5 modes), re-planned to a new target 1.0 m away from
-//! the start, on the 0.01 s grid (bisection on the length, one linear program per length).
+//! the start, on the 0.01 s grid (bisection on the length, one linear program per length);
+//! and n = 1 robust over five depths h (1 ± 0.3) (a cone program per length).
 
-use crane::command::{DesignSpec, StartState, linear_state_at, plan, replan};
+use crane::command::{
+    DesignSpec, ReplanSpec, RobustReplan, StartState, linear_state_at, plan, replan, replan_with,
+};
 use crane::model::{Equivalent, ModelKind, Params, Plant};
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -31,6 +34,16 @@ fn replan_moving(c: &mut Criterion) {
         );
         g.bench_function(format!("n={n}"), |b| b.iter(|| replan(&p, 0.01, black_box(&start), 1.0).unwrap()));
     }
+    // robust: 5 depths h (1 ± 0.3), each within 5 % of TORB's residual
+    let p = Params::default();
+    let start = moving_state(&p, 1.0);
+    let spec = ReplanSpec {
+        grid: 0.01,
+        robust: Some(RobustReplan { eps_h: 0.3, eps_a: 0.0, samples: 5, tol: 0.05 }),
+    };
+    let r = replan_with(&p, &spec, &start, 1.0).unwrap();
+    eprintln!("robust n = 1: N = {} steps, {} programs", r.steps, r.solves);
+    g.bench_function("robust n=1", |b| b.iter(|| replan_with(&p, &spec, black_box(&start), 1.0).unwrap()));
     g.finish();
 }
 

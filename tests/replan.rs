@@ -6,9 +6,14 @@
 //! length minimal (one step less is infeasible).
 
 use crane::command::{
-    DesignSpec, ReplanError, StartState, TargetTracker, feasible, linear_state_at, plan, replan, torb,
+    DesignSpec, ReplanError, ReplanSpec, RobustReplan, StartState, TargetTracker, feasible, linear_state_at,
+    plan, replan, replan_with, torb,
 };
 use crane::model::{Equivalent, Modal, ModelKind, Params, Plant, residual_amplitude};
+
+fn plain(grid: f64) -> ReplanSpec {
+    ReplanSpec { grid, robust: None }
+}
 
 fn linear(p: &Params) -> Plant {
     Plant::new(Equivalent::new(p), ModelKind::Linear)
@@ -66,11 +71,11 @@ fn check_replan(p: &Params, start: &StartState, target: f64) -> usize {
     // minimal: one step less cannot do it
     if r.steps > 0 {
         assert!(
-            !feasible(p, grid, start, target, r.steps - 1).unwrap(),
+            !feasible(p, &plain(grid), start, target, r.steps - 1).unwrap(),
             "N − 1 = {} is feasible",
             r.steps - 1
         );
-        assert!(feasible(p, grid, start, target, r.steps).unwrap());
+        assert!(feasible(p, &plain(grid), start, target, r.steps).unwrap());
     }
     r.steps
 }
@@ -202,4 +207,45 @@ fn an_infeasible_target_keeps_the_plan_in_force() {
     let (_, v, _) = before.kinematics(0.5);
     let integral: f64 = (0..5000).map(|k| tracker.accel((k as f64 + 0.5) * 1e-4) * 1e-4).sum();
     assert!((integral - v).abs() < 1e-3 * p.a_max, "∫ü = {integral}, v = {v}");
+}
+
+/// The residual (eq. 15) the plan `r` leaves on the linear plant of depth `h` at its arrival,
+/// and `tol` times TORB's there.
+fn residual_and_bound(p: &Params, r: &crane::command::Replan, h: f64, tol: f64) -> (f64, f64) {
+    let q = Params { level: h, ..p.clone() };
+    let plant = linear(&q);
+    let omega = Modal::new(&plant).unwrap().natural_frequencies();
+    let end = linear_state_at(&plant, &r.command, &r.start.modes, r.steps as f64 * r.grid);
+    (residual_amplitude(&end, &omega, h), tol * torb_residual(&q))
+}
+
+#[test]
+fn a_robust_replan_bounds_the_residual_over_the_sampled_depths() {
+    let p = Params::default();
+    let robust = ReplanSpec {
+        grid: 0.01,
+        robust: Some(RobustReplan { eps_h: 0.3, eps_a: 0.0, samples: 5, tol: 0.05 }),
+    };
+    for (start, target) in [(StartState::at_rest(0.0, 0.0, p.n_modes), 0.6), (mid_msic(&p, 1.0), 1.0)] {
+        let nominal = replan(&p, 0.01, &start, target).unwrap();
+        let r = replan_with(&p, &robust, &start, target).unwrap();
+        assert!(r.steps >= nominal.steps, "robust N = {} < nominal N = {}", r.steps, nominal.steps);
+        assert!(!feasible(&p, &robust, &start, target, r.steps - 1).unwrap());
+        // exact rest of the design model, as without robustness
+        let plant = linear(&p);
+        let end = linear_state_at(&plant, &r.command, &start.modes, r.steps as f64 * r.grid);
+        let (_, v, x) = r.kinematics(r.arrival());
+        assert!((x - target).abs() < 1e-6 && v.abs() < 1e-9, "x = {x}, v = {v}");
+        let omega = Modal::new(&plant).unwrap().natural_frequencies();
+        assert!(residual_amplitude(&end, &omega, p.level) < 1e-6 * torb_residual(&p));
+        // within 5 % of TORB's at every sampled depth, h (1 ± 0.3) in 5 samples
+        for k in 0..5 {
+            let h = p.level * (0.7 + 0.15 * k as f64);
+            let (res, bound) = residual_and_bound(&p, &r, h, 0.05);
+            assert!(res <= bound * (1.0 + 1e-3), "h = {h}: residual {res:e}, bound {bound:e}");
+        }
+        // and the bound is what made the difference: the nominal plan breaks it at 0.7 h
+        let (res, bound) = residual_and_bound(&p, &nominal, 0.7 * p.level, 0.05);
+        assert!(res > bound, "the nominal plan is already robust: {res:e} <= {bound:e}");
+    }
 }

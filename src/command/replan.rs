@@ -185,6 +185,36 @@ struct Maps {
     free: Vec<DVector<f64>>,
     /// eq. (15) weights of each state row.
     weights: Vec<f64>,
+    /// Coupled natural frequencies [rad/s].
+    omega: Vec<f64>,
+}
+
+fn check_robust(r: &RobustReplan) -> Result<(), ReplanError> {
+    for (name, v) in [("robust_h", r.eps_h), ("robust_a", r.eps_a)] {
+        if !(v.is_finite() && (0.0..0.9).contains(&v)) {
+            return Err(
+                DesignError::setting(name, v, "a relative range from 0 to below 0.9 (0.3: ±30 %)").into()
+            );
+        }
+    }
+    let most = super::robust::MAX_ROBUST_SAMPLES;
+    if !(1..=most).contains(&r.samples) {
+        return Err(DesignError::setting(
+            "robust_samples",
+            r.samples as f64,
+            format!("an integer from 1 to {most}"),
+        )
+        .into());
+    }
+    if !(r.tol.is_finite() && r.tol > 0.0 && r.tol <= 1.0) {
+        return Err(DesignError::setting(
+            "robust_tol",
+            r.tol,
+            "a fraction of TORB's residual in (0, 1] (0.05: 5 %)",
+        )
+        .into());
+    }
+    Ok(())
 }
 
 fn check_inputs(p: &Params, grid: f64, start: &StartState, x_target: f64) -> Result<(), ReplanError> {
@@ -258,9 +288,48 @@ fn rigid_time(p: &Params, start: &StartState, x_target: f64) -> f64 {
     }
 }
 
+/// What a re-plan asks for beyond the plant: the grid, and optionally robustness.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReplanSpec {
+    /// The sampling grid `Δ` (`dtau_grid`) [s].
+    pub grid: f64,
+    /// Bound the residual over sampled plants (`robust_h`, `robust_a`), or not.
+    pub robust: Option<RobustReplan>,
+}
+
+/// The sampled plants of a robust re-plan, as the robust command samples them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobustReplan {
+    /// Relative depth and cable-length ranges `ε_h`, `ε_a` (plants at `h (1 ± ε_h)`, …).
+    pub eps_h: f64,
+    pub eps_a: f64,
+    /// Samples per range (1 to [`super::robust::MAX_ROBUST_SAMPLES`]).
+    pub samples: usize,
+    /// The residual (eq. 15) each sampled plant may keep at the arrival, as a fraction of
+    /// TORB's over Table 1's `d` on that plant.
+    pub tol: f64,
+}
+
 /// Re-plans to `x_target` from `start` on the grid `grid`: the shortest feasible number of
 /// steps, found by bisection on the feasibility program.
 pub fn replan(p: &Params, grid: f64, start: &StartState, x_target: f64) -> Result<Replan, ReplanError> {
+    replan_with(p, &ReplanSpec { grid, robust: None }, start, x_target)
+}
+
+/// [`replan`] with the settings of `spec`. With `spec.robust` every sampled plant, started
+/// from the same swing and slosh state, must also end within its residual bound (a second-order
+/// cone per sample and mode); the length is searched as without it (assumed monotone: a
+/// plant's free vibration after the plan does not grow).
+pub fn replan_with(
+    p: &Params,
+    spec: &ReplanSpec,
+    start: &StartState,
+    x_target: f64,
+) -> Result<Replan, ReplanError> {
+    let grid = spec.grid;
+    if let Some(r) = &spec.robust {
+        check_robust(r)?;
+    }
     check_inputs(p, grid, start, x_target)?;
     let plant = Plant::new(Equivalent::new(p), ModelKind::Linear);
     let omega = Modal::new(&plant).map_err(DesignError::from)?.natural_frequencies();
@@ -268,7 +337,7 @@ pub fn replan(p: &Params, grid: f64, start: &StartState, x_target: f64) -> Resul
     if n_max > MAX_REPLAN_STEPS {
         return Err(ReplanError::Steps { distance, v: start.v, steps: n_max, grid, limit: MAX_REPLAN_STEPS });
     }
-    let mut planner = Planner::new(p, &plant, &omega, grid, start, x_target, n_max);
+    let mut planner = Planner::new(p, spec, start, x_target, n_max)?;
     let scale = start.x.abs().max(x_target.abs()).max(1.0);
     let at_rest = start.v == 0.0 && start.modes.iter().all(|m| *m == 0.0);
     if at_rest && (x_target - start.x).abs() <= 1e-12 * scale {
@@ -304,17 +373,19 @@ pub fn replan(p: &Params, grid: f64, start: &StartState, x_target: f64) -> Resul
     Ok(planner.finish(hi, best))
 }
 
-/// Whether a plan of exactly `steps` grid steps exists (the program [`replan`] bisects on).
+/// Whether a plan of exactly `steps` grid steps exists (the program [`replan_with`] bisects on).
 pub fn feasible(
     p: &Params,
-    grid: f64,
+    spec: &ReplanSpec,
     start: &StartState,
     x_target: f64,
     steps: usize,
 ) -> Result<bool, ReplanError> {
+    let grid = spec.grid;
+    if let Some(r) = &spec.robust {
+        check_robust(r)?;
+    }
     check_inputs(p, grid, start, x_target)?;
-    let plant = Plant::new(Equivalent::new(p), ModelKind::Linear);
-    let omega = Modal::new(&plant).map_err(DesignError::from)?.natural_frequencies();
     if steps > MAX_REPLAN_STEPS {
         return Err(ReplanError::Input {
             name: "steps",
@@ -325,7 +396,7 @@ pub fn feasible(
     if steps == 0 {
         return Ok(start.v == 0.0 && start.modes.iter().all(|m| *m == 0.0) && start.x == x_target);
     }
-    let mut planner = Planner::new(p, &plant, &omega, grid, start, x_target, steps);
+    let mut planner = Planner::new(p, spec, start, x_target, steps)?;
     Ok(planner.solve(steps)?.is_some())
 }
 
@@ -335,26 +406,23 @@ struct Planner<'a> {
     start: &'a StartState,
     x_target: f64,
     maps: Maps,
+    /// The sampled plants of a robust re-plan (none otherwise).
+    samples: Vec<RobustSample>,
     solves: usize,
     iterations: u32,
 }
 
-impl<'a> Planner<'a> {
-    fn new(
-        p: &'a Params,
-        plant: &Plant,
-        omega: &[f64],
-        grid: f64,
-        start: &'a StartState,
-        x_target: f64,
-        n_max: usize,
-    ) -> Self {
+impl Maps {
+    /// The maps of the linear model of `p` on the grid, from the mode state `s0`.
+    fn new(p: &Params, grid: f64, s0: &[f64], n_max: usize) -> Result<Self, ReplanError> {
+        let plant = Plant::new(Equivalent::new(p), ModelKind::Linear);
+        let omega = Modal::new(&plant).map_err(DesignError::from)?.natural_frequencies();
         let (f, g) = plant.linear_matrices();
         let zoh = Zoh::new(&f, &g, grid);
         let mut columns = Vec::with_capacity(n_max);
         let mut free = Vec::with_capacity(n_max + 1);
         let mut c = zoh.gamma.clone();
-        let mut s = DVector::from_column_slice(&start.modes);
+        let mut s = DVector::from_column_slice(s0);
         for _ in 0..n_max {
             let next_c = &zoh.phi * &c;
             columns.push(std::mem::replace(&mut c, next_c));
@@ -370,7 +438,46 @@ impl<'a> Planner<'a> {
             weights[i] = scale;
             weights[n + 1 + i] = scale / w(i);
         }
-        Planner { p, grid, start, x_target, maps: Maps { columns, free, weights }, solves: 0, iterations: 0 }
+        Ok(Maps { columns, free, weights, omega })
+    }
+}
+
+/// A sampled plant of the robust re-plan: its maps and the residual its end state may keep.
+struct RobustSample {
+    maps: Maps,
+    /// `robust_tol` times TORB's residual over Table 1's `d` on this plant (eq. 15).
+    bound: f64,
+}
+
+impl<'a> Planner<'a> {
+    fn new(
+        p: &'a Params,
+        spec: &ReplanSpec,
+        start: &'a StartState,
+        x_target: f64,
+        n_max: usize,
+    ) -> Result<Self, ReplanError> {
+        let maps = Maps::new(p, spec.grid, &start.modes, n_max)?;
+        let mut samples = Vec::new();
+        if let Some(r) = &spec.robust {
+            for h in super::robust::range(p.level, r.eps_h, r.samples) {
+                for a in super::robust::range(p.cable, r.eps_a, r.samples) {
+                    let q = Params { level: h, cable: a, ..p.clone() };
+                    let sample = Maps::new(&q, spec.grid, &start.modes, n_max)?;
+                    let plant = Plant::new(Equivalent::new(&q), ModelKind::Linear);
+                    let torb = super::torb::torb(q.distance, q.v_max, q.a_max)?;
+                    let end = super::profile::linear_state_at(
+                        &plant,
+                        &torb,
+                        &vec![0.0; plant.state_len()],
+                        torb.duration(),
+                    );
+                    let bound = r.tol * crate::model::residual_amplitude(&end, &sample.omega, h);
+                    samples.push(RobustSample { maps: sample, bound });
+                }
+            }
+        }
+        Ok(Planner { p, grid: spec.grid, start, x_target, maps, samples, solves: 0, iterations: 0 })
     }
 
     /// The rest conditions on the amplitudes alone, `E a = e`: every mode, `v_N`, `x_N`.
@@ -402,8 +509,10 @@ impl<'a> Planner<'a> {
         let a_lim = self.p.a_max * (1.0 - LIMIT_MARGIN);
         let v_lim = self.p.v_max * (1.0 - LIMIT_MARGIN);
         let (e, e_rhs) = self.equalities(m);
-        // variables [a_0..a_{m−1}, v_1..v_m]
-        let vars = 2 * m;
+        // variables [a_0..a_{m−1}, v_1..v_m, s_{j,i}] (s: mode i's residual on sample j)
+        let modes = self.p.n_modes + 1;
+        let vars = 2 * m + self.samples.len() * modes;
+        let s_col = |j: usize, i: usize| 2 * m + j * modes + i;
         let (mut rows, mut cols, mut vals, mut b) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let mut push = |entries: &[(usize, f64)], rhs: f64, b: &mut Vec<f64>| {
             let r = b.len();
@@ -441,11 +550,31 @@ impl<'a> Planner<'a> {
             push(&[(m + k, 1.0)], v_lim, &mut b);
             push(&[(m + k, -1.0)], v_lim, &mut b);
         }
+        for (j, sample) in self.samples.iter().enumerate() {
+            // Σ_i s_{j,i} <= bound_j: eq. (15) on sample j within robust_tol of TORB's there
+            let entries: Vec<(usize, f64)> = (0..modes).map(|i| (s_col(j, i), 1.0)).collect();
+            push(&entries, sample.bound, &mut b);
+        }
         let nonneg = b.len() - zeros;
+        // second-order cones: s_{j,i} >= ‖(weighted position, weighted velocity)‖ of mode i
+        // at the end of sample j, whose end state is Φ_j^m s_0 + Σ_k Φ_j^{m−1−k} Γ_j a_k
+        let n = self.p.n_modes;
+        for (j, sample) in self.samples.iter().enumerate() {
+            for i in 0..modes {
+                push(&[(s_col(j, i), -1.0)], 0.0, &mut b);
+                for r in [i, n + 1 + i] {
+                    let w = sample.maps.weights[r];
+                    let entries: Vec<(usize, f64)> =
+                        (0..m).map(|k| (k, -w * sample.maps.columns[m - 1 - k][r])).collect();
+                    push(&entries, w * sample.maps.free[m][r], &mut b);
+                }
+            }
+        }
         let a = CscMatrix::new_from_triplets(b.len(), vars, rows, cols, vals);
         let q = vec![0.0; vars];
         let empty = CscMatrix::new_from_triplets(vars, vars, vec![], vec![], vec![]);
-        let cones = [SupportedConeT::ZeroConeT(zeros), SupportedConeT::NonnegativeConeT(nonneg)];
+        let mut cones = vec![SupportedConeT::ZeroConeT(zeros), SupportedConeT::NonnegativeConeT(nonneg)];
+        cones.extend(std::iter::repeat_n(SupportedConeT::SecondOrderConeT(3), self.samples.len() * modes));
         let settings = DefaultSettings { verbose: false, max_iter: 200, ..DefaultSettings::default() };
         let mut solver = DefaultSolver::new(&empty, &q, &a, &b, &cones, settings)
             .map_err(|e| ReplanError::Solver { status: format!("{e:?}"), steps: m })?;

@@ -185,7 +185,7 @@ impl Sample {
 }
 
 /// The sampled values of `centre (1 ± eps)`.
-fn range(centre: f64, eps: f64, samples: usize) -> Vec<f64> {
+pub(crate) fn range(centre: f64, eps: f64, samples: usize) -> Vec<f64> {
     if eps == 0.0 || samples == 1 {
         return vec![centre];
     }
