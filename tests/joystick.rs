@@ -119,3 +119,42 @@ fn a_non_finite_demand_is_a_stop_and_bad_settings_are_named() {
     let err = LiveShaper::new(negative, 0.01, 0.3, 0.9).unwrap_err().to_string();
     assert!(err.contains("positive shaper"), "{err}");
 }
+
+#[test]
+fn a_random_demand_released_leaves_the_shapers_fraction() {
+    // an operator's random demand, changed every 0.1 to 0.5 s, then released: the identity
+    // of the convolution holds for any ramp, not only a pulse
+    let p = Params::default();
+    let plant = Plant::new(Equivalent::new(&p), ModelKind::Linear);
+    let modal = Modal::new(&plant).unwrap();
+    let mut rng = fastrand::Rng::with_seed(15);
+    let mut changes = Vec::new();
+    let mut t = 0.0;
+    while t < 4.0 {
+        changes.push((t, -0.4 + 0.8 * rng.f64()));
+        t += 0.1 + 0.4 * rng.f64();
+    }
+    let demand = |t: f64| {
+        if t >= 4.0 { 0.0 } else { changes.iter().rev().find(|(from, _)| *from <= t).map_or(0.0, |c| c.1) }
+    };
+    for kind in [ShaperKind::Zvd, ShaperKind::Ei] {
+        let dt = 0.01;
+        let mut shaped = LiveShaper::for_plant(&p, kind, 0.05, dt).unwrap();
+        let mut plain = LiveShaper::new(Impulses::identity(), dt, p.v_max, p.a_max).unwrap();
+        let t_m = shaped.shaper().duration();
+        let samples = ((4.0 + 2.0 * p.v_max / p.a_max + t_m + 0.5) / dt).ceil() as usize;
+        let (c_s, a_peak, v_peak) = drive(&mut shaped, samples, demand);
+        let (c_u, _, _) = drive(&mut plain, samples, demand);
+        assert!(a_peak <= p.a_max * (1.0 + 1e-12) && v_peak <= p.v_max * (1.0 + 1e-12));
+        assert!(!shaped.moving() && shaped.velocity().abs() < 1e-12);
+        let t_end = samples as f64 * dt;
+        let zeros = vec![0.0; plant.state_len()];
+        let z_s = modal.coordinates(&linear_state_at(&plant, &c_s, &zeros, t_end));
+        let z_u = modal.coordinates(&linear_state_at(&plant, &c_u, &zeros, t_end - t_m));
+        for (i, mode) in Mode::coupled(&modal).into_iter().enumerate() {
+            let v = shaped.shaper().vibration(mode);
+            let ratio = z_s[i].norm() / z_u[i].norm();
+            assert!((ratio - v).abs() < 1e-7, "{kind:?} mode {i}: kept {ratio}, theory V = {v}");
+        }
+    }
+}
