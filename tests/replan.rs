@@ -52,7 +52,7 @@ fn check_replan(p: &Params, start: &StartState, target: f64) -> usize {
         v += grid * a;
         assert!(v.abs() <= p.v_max * (1.0 + 1e-12), "|v| = {v} above v_max = {}", p.v_max);
     }
-    for k in 0..=r.steps {
+    for k in 1..=r.steps {
         let (_, v, _) = r.kinematics(start.time + k as f64 * grid);
         assert!(v.abs() <= p.v_max * (1.0 + 1e-12), "|v({k})| = {v}");
     }
@@ -248,4 +248,12 @@ fn a_robust_replan_bounds_the_residual_over_the_sampled_depths() {
         let (res, bound) = residual_and_bound(&p, &nominal, 0.7 * p.level, 0.05);
         assert!(res > bound, "the nominal plan is already robust: {res:e} <= {bound:e}");
     }
+}
+
+#[test]
+fn a_start_just_above_v_max_is_brought_within_it() {
+    // up to one grid step of a_max above v_max is allowed (the next grid point can be within)
+    let p = Params::default();
+    let start = StartState { v: p.v_max + 0.5 * p.a_max * 0.01, ..StartState::at_rest(0.0, 0.0, p.n_modes) };
+    check_replan(&p, &start, 0.8);
 }

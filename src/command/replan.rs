@@ -254,7 +254,7 @@ fn check_inputs(p: &Params, grid: f64, start: &StartState, x_target: f64) -> Res
     Ok(())
 }
 
-/// The bound on `N`: stop the jib, cover the distance then left like TORB, and two periods
+/// The bound on `N`: stop the jib, cover the distance left like TORB, and two periods
 /// of every mode for the cancellation, plus one step per rest condition.
 fn step_bound(p: &Params, grid: f64, start: &StartState, x_target: f64, omega: &[f64]) -> (usize, f64) {
     let (a, vm) = (p.a_max, p.v_max);
@@ -267,10 +267,10 @@ fn step_bound(p: &Params, grid: f64, start: &StartState, x_target: f64, omega: &
 }
 
 /// The rigid jib's time-optimal move from `(x, v)` to rest at `x_target` within `|a| <= a_max`,
-/// `|v| <= v_max` [s]: a lower bound on the length of any plan.
+/// `|v| <= v_max` [s], for `|v| <= v_max`: a lower bound on the length of any plan.
 fn rigid_time(p: &Params, start: &StartState, x_target: f64) -> f64 {
     let (am, vm) = (p.a_max, p.v_max);
-    let v0 = start.v.clamp(-vm, vm);
+    let v0 = start.v;
     let d = x_target - start.x;
     let stopping = v0 * v0.abs() / (2.0 * am);
     if d == stopping {
@@ -347,7 +347,12 @@ pub fn replan_with(
     // `lo` is infeasible; the search gallops up from there in steps of a quarter of the
     // slowest mode's period, doubling, to a feasible length, then bisects. Feasibility is
     // monotone in N, and n_max bounds the gallop.
-    let n_rigid = (rigid_time(p, start, x_target) / grid - 1e-9).ceil() as usize;
+    // (a start above v_max, allowed by up to one step's a_max Δ, has no rigid bound here)
+    let n_rigid = if start.v.abs() <= p.v_max {
+        (rigid_time(p, start, x_target) / grid - 1e-9).ceil() as usize
+    } else {
+        0
+    };
     let n_stop = (start.v.abs() / (p.a_max * (1.0 - LIMIT_MARGIN) * grid) - 1e-9).ceil() as usize;
     let mut lo = n_rigid.max(n_stop).max(1) - 1;
     let slowest = omega.iter().fold(f64::INFINITY, |a, &w| a.min(w));
