@@ -172,7 +172,7 @@ fn fifty_random_targets_at_random_times_each_end_at_rest() {
     // arrival; every plan, followed to its end, leaves the model at rest at its target
     let p = Params::default();
     let mut rng = fastrand::Rng::with_seed(17);
-    let mut tracker = TargetTracker::new(&p, 0.01, 0.0, 0.0).unwrap();
+    let mut tracker = TargetTracker::new(&p, &plain(0.01), 0.0, 0.0).unwrap();
     let mut mid_moves = 0;
     for _ in 0..50 {
         let plan = tracker.plan().clone();
@@ -194,7 +194,7 @@ fn fifty_random_targets_at_random_times_each_end_at_rest() {
 #[test]
 fn an_infeasible_target_keeps_the_plan_in_force() {
     let p = Params::default();
-    let mut tracker = TargetTracker::new(&p, 0.01, 0.0, 0.0).unwrap();
+    let mut tracker = TargetTracker::new(&p, &plain(0.01), 0.0, 0.0).unwrap();
     tracker.retarget(&StartState::at_rest(0.0, 0.0, p.n_modes), 0.6).unwrap();
     let before = tracker.plan().clone();
     let start = state_under(&p, &before, 0.5);

@@ -99,21 +99,21 @@ impl Replan {
 #[derive(Clone, Debug, PartialEq)]
 pub struct TargetTracker {
     p: Params,
-    grid: f64,
+    spec: ReplanSpec,
     plan: Replan,
     replans: u64,
 }
 
 impl TargetTracker {
     /// At rest at `x0` at time `time`, nothing planned yet (the plan in force is to stay).
-    pub fn new(p: &Params, grid: f64, time: f64, x0: f64) -> Result<Self, ReplanError> {
-        let plan = replan(p, grid, &StartState::at_rest(time, x0, p.n_modes), x0)?;
-        Ok(TargetTracker { p: p.clone(), grid, plan, replans: 0 })
+    pub fn new(p: &Params, spec: &ReplanSpec, time: f64, x0: f64) -> Result<Self, ReplanError> {
+        let plan = replan_with(p, spec, &StartState::at_rest(time, x0, p.n_modes), x0)?;
+        Ok(TargetTracker { p: p.clone(), spec: spec.clone(), plan, replans: 0 })
     }
 
     /// Re-plans to `x_target` from `start`; on failure the plan in force stays.
     pub fn retarget(&mut self, start: &StartState, x_target: f64) -> Result<&Replan, ReplanError> {
-        self.plan = replan(&self.p, self.grid, start, x_target)?;
+        self.plan = replan_with(&self.p, &self.spec, start, x_target)?;
         self.replans += 1;
         Ok(&self.plan)
     }
@@ -170,9 +170,9 @@ pub enum ReplanError {
     #[error(
         "no plan of up to {steps} grid steps ({t_max:.3} s, the bound from the distance, v_max, \
          a_max and the modes' periods) brings the design model to rest at x_target = {x_target} m \
-         within |a| <= a_max, |v| <= v_max"
+         within |a| <= a_max, |v| <= v_max{robust}"
     )]
-    NoPlan { steps: usize, t_max: f64, x_target: f64 },
+    NoPlan { steps: usize, t_max: f64, x_target: f64, robust: String },
     #[error("the linear program stopped with {status} at N = {steps} grid steps")]
     Solver { status: String, steps: usize },
 }
@@ -363,7 +363,16 @@ pub fn replan_with(
             break (m, a);
         }
         if m == n_max {
-            return Err(ReplanError::NoPlan { steps: n_max, t_max: n_max as f64 * grid, x_target });
+            let mut robust = spec.robust.as_ref().map_or(String::new(), |r| {
+                format!(
+                    " and every sampled plant (robust_h = {}, robust_a = {}) within robust_tol = {} % of TORB's residual",
+                    r.eps_h,
+                    r.eps_a,
+                    100.0 * r.tol
+                )
+            });
+            robust.push_str(planner.undecided.as_deref().unwrap_or(""));
+            return Err(ReplanError::NoPlan { steps: n_max, t_max: n_max as f64 * grid, x_target, robust });
         }
         lo = m;
         stride *= 2;
@@ -413,6 +422,8 @@ struct Planner<'a> {
     maps: Maps,
     /// The sampled plants of a robust re-plan (none otherwise).
     samples: Vec<RobustSample>,
+    /// The last length the solver could not decide, as the error's note.
+    undecided: Option<String>,
     solves: usize,
     iterations: u32,
 }
@@ -482,7 +493,17 @@ impl<'a> Planner<'a> {
                 }
             }
         }
-        Ok(Planner { p, grid: spec.grid, start, x_target, maps, samples, solves: 0, iterations: 0 })
+        Ok(Planner {
+            p,
+            grid: spec.grid,
+            start,
+            x_target,
+            maps,
+            samples,
+            undecided: None,
+            solves: 0,
+            iterations: 0,
+        })
     }
 
     /// The rest conditions on the amplitudes alone, `E a = e`: every mode, `v_N`, `x_N`.
@@ -589,7 +610,12 @@ impl<'a> Planner<'a> {
         match solver.solution.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {}
             SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => return Ok(None),
-            status => return Err(ReplanError::Solver { status: format!("{status:?}"), steps: m }),
+            // a length the solver cannot decide (near infeasible, badly scaled) is taken as
+            // infeasible: the search goes on to longer plans, and the error names it if none is found
+            status => {
+                self.undecided = Some(format!(" (the solver stopped with {status:?} at N = {m})"));
+                return Ok(None);
+            }
         }
         // project onto the rest conditions exactly (least-norm correction)
         let mut x = DVector::from_column_slice(&solver.solution.x[..m]);
