@@ -29,8 +29,8 @@ fn mid_msic(p: &Params, t: f64) -> StartState {
     StartState { time: t, x, v, modes }
 }
 
-/// eq. (15) residual of TORB's move over Table 1's `d` from rest, on the linear model (the
-/// reference scale of a residual; shorter moves than `v_max²/a_max` have no TORB).
+/// eq. (15) residual of TORB's move over Table 1's `d` from rest, on the linear model: the
+/// one reference scale of a residual, for moves of any length.
 fn torb_residual(p: &Params) -> f64 {
     let plant = linear(p);
     let omega = Modal::new(&plant).unwrap().natural_frequencies();
