@@ -4,7 +4,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="crane"
-  guid="{cbe6093d-5ab5-4bc4-f336-0eb8609e2b06}"
+  guid="{bb277c02-0e57-43c2-17da-ddda234c56cc}"
   description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
   version="0.1.0"
   license="MIT OR Apache-2.0"
@@ -922,6 +922,10 @@
     <!-- index 205 -->
     <ScalarVariable name="omega_n[31]" valueReference="204" description="Coupled natural frequency 31 (sloshing mode 30) of the plant (0 beyond n_modes + 1)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- index 206 -->
+    <ScalarVariable name="time" valueReference="271" description="Simulation time" causality="independent" variability="continuous">
+      <Real unit="s"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

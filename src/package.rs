@@ -264,11 +264,12 @@ fn start_text(v: &Variable) -> String {
 }
 
 /// The sections of the documentation: heading and the causality it lists.
-const SECTIONS: [(&str, Causality); 4] = [
+const SECTIONS: [(&str, Causality); 5] = [
     ("Parameters", Causality::Parameter),
     ("Inputs", Causality::Input),
     ("Outputs", Causality::Output),
     ("Calculated parameters (set when initialization ends)", Causality::CalculatedParameter),
+    ("Independent variable", Causality::Independent),
 ];
 
 /// What a maneuver script may call (the unit's engine has nothing else).

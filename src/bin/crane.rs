@@ -215,14 +215,31 @@ struct FmuArgs {
 
 fn fmu(args: FmuArgs) -> Result<(), String> {
     if args.write_xml {
-        let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("modelDescription/modelDescription.xml");
-        let xml = crane::fmi::description::generated();
-        if xml != crane::fmi::description::model_description() {
-            std::fs::write(&path, &xml).map_err(|e| format!("{}: {e}", path.display()))?;
+        let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("modelDescription");
+        let mut written = Vec::new();
+        for (file, xml, committed) in [
+            (
+                "modelDescription.xml",
+                crane::fmi::description::generated(),
+                crane::fmi::description::model_description(),
+            ),
+            (
+                "modelDescription3.xml",
+                crane::fmi::description::generated3(),
+                crane::fmi::description::model_description3(),
+            ),
+        ] {
+            if xml != committed {
+                let path = dir.join(file);
+                std::fs::write(&path, &xml).map_err(|e| format!("{}: {e}", path.display()))?;
+                written.push(path.display().to_string());
+            }
+        }
+        if !written.is_empty() {
             // the libraries carry the XML they were built with: they must be built again
             return Err(format!(
                 "wrote {}: the variable table changed it; rebuild (bash tools/setup.sh) and package again",
-                path.display()
+                written.join(" and ")
             ));
         }
     }

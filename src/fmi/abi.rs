@@ -22,7 +22,7 @@ use std::ffi::{CStr, c_char};
 use std::ptr;
 
 /// A slice over a C array of `n` values (empty when `n` is 0, whatever `p` is).
-unsafe fn slice<'a, T>(p: *const T, n: usize, name: &'static str) -> Result<&'a [T], FmuError> {
+pub(super) unsafe fn slice<'a, T>(p: *const T, n: usize, name: &'static str) -> Result<&'a [T], FmuError> {
     if n == 0 {
         Ok(&[])
     } else if p.is_null() {
@@ -34,7 +34,11 @@ unsafe fn slice<'a, T>(p: *const T, n: usize, name: &'static str) -> Result<&'a 
 }
 
 /// A mutable slice over a C array of `n` values.
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, name: &'static str) -> Result<&'a mut [T], FmuError> {
+pub(super) unsafe fn slice_mut<'a, T>(
+    p: *mut T,
+    n: usize,
+    name: &'static str,
+) -> Result<&'a mut [T], FmuError> {
     if n == 0 {
         Ok(&mut [])
     } else if p.is_null() {
@@ -46,7 +50,7 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, name: &'static str) -> Result<&'
 }
 
 /// A C string as `&str` (None for NULL or invalid UTF-8).
-unsafe fn text<'a>(s: *const c_char) -> Option<&'a str> {
+pub(super) unsafe fn text<'a>(s: *const c_char) -> Option<&'a str> {
     if s.is_null() {
         None
     } else {
@@ -56,7 +60,7 @@ unsafe fn text<'a>(s: *const c_char) -> Option<&'a str> {
 }
 
 /// Writes `value` through `out`.
-unsafe fn write<T>(out: *mut T, value: T, name: &'static str) -> Result<(), FmuError> {
+pub(super) unsafe fn write<T>(out: *mut T, value: T, name: &'static str) -> Result<(), FmuError> {
     if out.is_null() {
         return Err(FmuError::Null(name));
     }

@@ -90,3 +90,88 @@ pub struct fmi2EventInfo {
     pub nextEventTimeDefined: fmi2Boolean,
     pub nextEventTime: fmi2Real,
 }
+
+// ---------------------------------------------------------------------------------------------
+// FMI 3.0 (`fmi3PlatformTypes.h`, `fmi3FunctionTypes.h`)
+// ---------------------------------------------------------------------------------------------
+
+/// `fmi3Instance`: the instance pointer handed to the importer (the same `Instance` as FMI 2's).
+pub type fmi3Instance = *mut c_void;
+/// `fmi3InstanceEnvironment`: the importer's own pointer, passed back to its logger.
+pub type fmi3InstanceEnvironment = *mut c_void;
+/// `fmi3FMUState`: a saved FMU state.
+pub type fmi3FMUState = *mut c_void;
+/// `fmi3ValueReference` (`uint32_t`).
+pub type fmi3ValueReference = u32;
+/// `fmi3Float32`.
+pub type fmi3Float32 = f32;
+/// `fmi3Float64`.
+pub type fmi3Float64 = f64;
+/// `fmi3Int8`.
+pub type fmi3Int8 = i8;
+/// `fmi3UInt8`.
+pub type fmi3UInt8 = u8;
+/// `fmi3Int16`.
+pub type fmi3Int16 = i16;
+/// `fmi3UInt16`.
+pub type fmi3UInt16 = u16;
+/// `fmi3Int32`.
+pub type fmi3Int32 = i32;
+/// `fmi3UInt32`.
+pub type fmi3UInt32 = u32;
+/// `fmi3Int64`.
+pub type fmi3Int64 = i64;
+/// `fmi3UInt64`.
+pub type fmi3UInt64 = u64;
+/// `fmi3Boolean`: C `bool` in the header. Taken as its one byte, not as a Rust `bool`, so that
+/// a byte other than 0 or 1 from the importer is an error the FMU reports, not undefined
+/// behaviour.
+pub type fmi3Boolean = u8;
+/// `fmi3Char`.
+pub type fmi3Char = c_char;
+/// `fmi3String`.
+pub type fmi3String = *const fmi3Char;
+/// `fmi3Byte` (`uint8_t`).
+pub type fmi3Byte = u8;
+/// `fmi3Binary`.
+pub type fmi3Binary = *const fmi3Byte;
+/// `fmi3Clock`: C `bool`, taken as its byte like [`fmi3Boolean`].
+pub type fmi3Clock = u8;
+/// `fmi3Status` (a C enum; the same numbers as `fmi2Status` up to fmi3Fatal).
+pub type fmi3Status = c_uint;
+/// `fmi3DependencyKind` (a C enum).
+pub type fmi3DependencyKind = c_uint;
+/// `fmi3IntervalQualifier` (a C enum).
+pub type fmi3IntervalQualifier = c_uint;
+
+pub const fmi3True: fmi3Boolean = 1;
+pub const fmi3False: fmi3Boolean = 0;
+
+pub const fmi3OK: fmi3Status = 0;
+pub const fmi3Warning: fmi3Status = 1;
+pub const fmi3Discard: fmi3Status = 2;
+pub const fmi3Error: fmi3Status = 3;
+pub const fmi3Fatal: fmi3Status = 4;
+
+/// `fmi3LogMessageCallback`: not variadic, and without the instance name FMI 2 passes.
+pub type fmi3LogMessageCallback =
+    Option<unsafe extern "C" fn(fmi3InstanceEnvironment, fmi3Status, fmi3String, fmi3String)>;
+/// `fmi3ClockUpdateCallback` (never called: no clocks).
+pub type fmi3ClockUpdateCallback = Option<unsafe extern "C" fn(fmi3InstanceEnvironment)>;
+/// `fmi3IntermediateUpdateCallback` (never called: providesIntermediateUpdate = false).
+pub type fmi3IntermediateUpdateCallback = Option<
+    unsafe extern "C" fn(
+        fmi3InstanceEnvironment,
+        fmi3Float64,
+        fmi3Boolean,
+        fmi3Boolean,
+        fmi3Boolean,
+        fmi3Boolean,
+        *mut fmi3Boolean,
+        *mut fmi3Float64,
+    ),
+>;
+/// `fmi3LockPreemptionCallback` (never called: no Scheduled Execution).
+pub type fmi3LockPreemptionCallback = Option<unsafe extern "C" fn()>;
+/// `fmi3UnlockPreemptionCallback` (never called).
+pub type fmi3UnlockPreemptionCallback = Option<unsafe extern "C" fn()>;

@@ -39,6 +39,12 @@ pub enum FmuError {
     /// The variable cannot be set now (output, fixed parameter after initialization, …).
     #[error("{name} cannot be set {when}: {why}")]
     NotSettable { name: String, when: &'static str, why: &'static str },
+    /// An FMI 3 array of values whose length is not the number of value references.
+    #[error(
+        "nValues = {values} is not allowed with nValueReferences = {references}: every variable of \
+         this FMU is a scalar, so nValues must equal nValueReferences"
+    )]
+    ValueCount { references: usize, values: usize },
     /// A pointer argument the call needs is NULL.
     /// The maneuver script failed (its message carries the script's line and position).
     #[error("maneuver: {0}")]

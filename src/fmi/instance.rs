@@ -245,6 +245,7 @@ impl Instance {
                     }
                 }
                 Access::Integer { .. } => return Err(Self::wrong_type(v, "Real")),
+                Access::Time => self.time,
             };
         }
         Ok(())
@@ -260,7 +261,9 @@ impl Instance {
                     _ => return Err(Self::wrong_type(v, "Integer")),
                 },
                 Access::Integer { get, .. } => get(self.run_for(v)?, v.element),
-                Access::Input { .. } | Access::Real { .. } => return Err(Self::wrong_type(v, "Integer")),
+                Access::Input { .. } | Access::Real { .. } | Access::Time => {
+                    return Err(Self::wrong_type(v, "Integer"));
+                }
             };
         }
         Ok(())
@@ -282,6 +285,9 @@ impl Instance {
     fn check_settable(&self, v: &Variable) -> Result<(), FmuError> {
         let why = match (v.causality, v.variability, self.mode) {
             (Causality::Output, ..) => Some(("at all", "it is an output, computed by the FMU")),
+            (Causality::Independent, ..) => {
+                Some(("at all", "it is the independent variable, the time, which the steps advance"))
+            }
             (Causality::CalculatedParameter, ..) => {
                 Some(("at all", "it is a calculated parameter, computed by the FMU at initialization"))
             }

@@ -1,8 +1,11 @@
-//! Messages to the importer through its `fmi2CallbackLogger`.
+//! Messages to the importer through its `fmi2CallbackLogger` or, for an
+//! instance made by fmi3InstantiateCoSimulation, its `fmi3LogMessageCallback`
+//! ([`Callback`]: everything else logs the same way whichever it is).
 //!
-//! The callback is variadic and printf-like: it is always called with the
+//! The FMI 2 callback is variadic and printf-like: it is always called with the
 //! format `"%s"` and the message as its one argument, so a `%` in a message
 //! is never interpreted. The callback struct is copied at instantiation.
+//! The FMI 3 callback takes the message as it is and no instance name.
 //!
 //! Which messages go out (FMI 2.0.4 §2.1.5): the message that comes with an
 //! fmi2Error return (category `logStatusError`) always goes out, as the
@@ -14,7 +17,7 @@
 
 use super::c_types::{
     fmi2CallbackFunctions, fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Discard, fmi2Error, fmi2OK,
-    fmi2Status,
+    fmi2Status, fmi3LogMessageCallback,
 };
 use super::error::FmuError;
 use std::ffi::{CStr, CString};
@@ -110,10 +113,28 @@ impl Category {
     }
 }
 
+/// The importer's logging callback, of the FMI version the instance was made by.
+#[derive(Clone, Copy, Debug)]
+pub enum Callback {
+    /// FMI 2.0's `fmi2CallbackLogger` (variadic, with the instance name).
+    Fmi2(fmi2CallbackLogger),
+    /// FMI 3.0's `fmi3LogMessageCallback` (the message as it is, no instance name).
+    Fmi3(fmi3LogMessageCallback),
+}
+
+impl Callback {
+    fn is_some(self) -> bool {
+        match self {
+            Callback::Fmi2(cb) => cb.is_some(),
+            Callback::Fmi3(cb) => cb.is_some(),
+        }
+    }
+}
+
 /// The importer's logger and the debug logging settings of one instance.
 #[derive(Debug)]
 pub struct Logger {
-    callback: fmi2CallbackLogger,
+    callback: Callback,
     environment: fmi2ComponentEnvironment,
     instance_name: CString,
     /// Debug logging on (`loggingOn`)?
@@ -128,8 +149,25 @@ impl Logger {
     /// A logger over the importer's callbacks (copied), `None` for no logging at all.
     pub fn new(functions: Option<&fmi2CallbackFunctions>, instance_name: &str, logging_on: bool) -> Self {
         Logger {
-            callback: functions.and_then(|f| f.logger),
+            callback: Callback::Fmi2(functions.and_then(|f| f.logger)),
             environment: functions.map_or(std::ptr::null_mut(), |f| f.componentEnvironment),
+            instance_name: c_string(&abbreviate(instance_name, MAX_NAME_BYTES)),
+            debug: logging_on,
+            enabled: ALL_BITS,
+        }
+    }
+
+    /// A logger over an FMI 3 importer's `logMessage` (NULL: no logging at all) and its
+    /// instance environment.
+    pub fn new_fmi3(
+        log_message: fmi3LogMessageCallback,
+        environment: fmi2ComponentEnvironment,
+        instance_name: &str,
+        logging_on: bool,
+    ) -> Self {
+        Logger {
+            callback: Callback::Fmi3(log_message),
+            environment,
             instance_name: c_string(&abbreviate(instance_name, MAX_NAME_BYTES)),
             debug: logging_on,
             enabled: ALL_BITS,
@@ -174,11 +212,11 @@ impl Logger {
         if !self.enabled(category) {
             return;
         }
-        if let Some(cb) = self.callback {
-            let msg = c_string(&abbreviate(message, MAX_MESSAGE_BYTES));
+        let msg = c_string(&abbreviate(message, MAX_MESSAGE_BYTES));
+        match self.callback {
             // SAFETY: the importer gave this callback for this purpose; every pointer passed is a
             // valid NUL-terminated string that outlives the call, and "%s" consumes exactly one.
-            unsafe {
+            Callback::Fmi2(Some(cb)) => unsafe {
                 cb(
                     self.environment,
                     self.instance_name.as_ptr(),
@@ -187,7 +225,13 @@ impl Logger {
                     c"%s".as_ptr(),
                     msg.as_ptr(),
                 )
-            }
+            },
+            // SAFETY: as above; the FMI 3 callback takes the message itself (fmi3Status has
+            // fmi2Status's numbers for every status sent here).
+            Callback::Fmi3(Some(cb)) => unsafe {
+                cb(self.environment, category.status(), category.c_name().as_ptr(), msg.as_ptr())
+            },
+            Callback::Fmi2(None) | Callback::Fmi3(None) => {}
         }
     }
 

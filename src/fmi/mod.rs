@@ -1,4 +1,7 @@
-//! The FMI 2.0 Co-Simulation unit `crane.fmu`: the C ABI and nothing else.
+//! The FMI 2.0 Co-Simulation unit `crane.fmu` and the FMI 3.0 Co-Simulation unit
+//! `crane-fmi3.fmu`: the C ABI and nothing else. One library exports both the `fmi2*`
+//! ([`abi`]) and the `fmi3*` ([`abi3`]) functions over the same instance, boundary, state
+//! table and errors.
 //! The physics is the core's ([`crate::model`], [`crate::command`],
 //! [`crate::sim`]); this module only exposes it to an FMI importer.
 //!
@@ -23,10 +26,11 @@
 //! run), [`instance`] (one instance), [`fmu_state`] (saved and serialized
 //! states), [`state_machine`] (allowed calls per state), [`logger`] (the
 //! importer's logger and log categories), [`error`] (typed errors),
-//! `boundary` (the one FFI boundary), [`abi`] (the 44 exported functions),
-//! [`c_types`] (the FMI C types).
+//! `boundary` (the one FFI boundary), [`abi`] (the 44 FMI 2.0 functions),
+//! [`abi3`] (the 75 FMI 3.0 functions), [`c_types`] (the FMI 2.0 and 3.0 C types).
 
 pub mod abi;
+pub mod abi3;
 pub(crate) mod boundary;
 pub mod c_types;
 pub mod description;

@@ -77,11 +77,16 @@ impl Modes {
 }
 
 macro_rules! calls {
-    ($($name:ident => $modes:expr),* $(,)?) => {
-        /// Every FMI 2.0 function that takes an instance.
+    (
+        $($name:ident => $modes:expr),* $(,)?
+        ; fmi3: $($name3:ident $cname3:literal => $modes3:expr),* $(,)?
+    ) => {
+        /// Every FMI 2.0 and FMI 3.0 function that takes an instance (the FMI 3 ones are
+        /// the variants `Fmi3…`).
         #[derive(Clone, Copy, Debug, PartialEq, Eq)]
         pub enum Call {
             $($name,)*
+            $($name3,)*
         }
 
         impl Call {
@@ -89,13 +94,15 @@ macro_rules! calls {
             pub fn allowed(self) -> Modes {
                 match self {
                     $(Call::$name => Modes($modes),)*
+                    $(Call::$name3 => Modes($modes3),)*
                 }
             }
 
-            /// The C function's name (`fmi2DoStep`, …).
+            /// The C function's name (`fmi2DoStep`, `fmi3DoStep`, …).
             pub fn name(self) -> &'static str {
                 match self {
                     $(Call::$name => concat!("fmi2", stringify!($name)),)*
+                    $(Call::$name3 => $cname3,)*
                 }
             }
         }
@@ -147,6 +154,83 @@ calls! {
     GetIntegerStatus => STEP | TERM,
     GetBooleanStatus => STEP | TERM,
     GetStringStatus => STEP | TERM,
+    // FMI 3.0 Co-Simulation (FMI 3.0 §4.2): with eventModeUsed = false, initialization mode
+    // leads to step mode (the same StepComplete as FMI 2's), and event mode is never entered.
+    // fmi3EnterInitializationMode carries the experiment that fmi2SetupExperiment sets.
+    // Functions this FMU does not provide are allowed everywhere, as above.
+    ; fmi3:
+    Fmi3SetDebugLogging "fmi3SetDebugLogging" => ANY,
+    Fmi3FreeInstance "fmi3FreeInstance" => ANY,
+    Fmi3EnterInitializationMode "fmi3EnterInitializationMode" => INST,
+    Fmi3ExitInitializationMode "fmi3ExitInitializationMode" => INIT,
+    Fmi3Terminate "fmi3Terminate" => STEP,
+    Fmi3Reset "fmi3Reset" => ANY,
+    Fmi3GetFloat64 "fmi3GetFloat64" => INIT | STEP | TERM | ERR,
+    Fmi3GetInt32 "fmi3GetInt32" => INIT | STEP | TERM | ERR,
+    Fmi3GetInt64 "fmi3GetInt64" => INIT | STEP | TERM | ERR,
+    Fmi3GetBoolean "fmi3GetBoolean" => INIT | STEP | TERM | ERR,
+    Fmi3GetString "fmi3GetString" => INIT | STEP | TERM | ERR,
+    Fmi3SetFloat64 "fmi3SetFloat64" => INST | INIT | STEP,
+    Fmi3SetInt32 "fmi3SetInt32" => INST | INIT | STEP,
+    Fmi3SetInt64 "fmi3SetInt64" => INST | INIT | STEP,
+    Fmi3SetBoolean "fmi3SetBoolean" => INST | INIT | STEP,
+    Fmi3SetString "fmi3SetString" => INST | INIT | STEP,
+    // the types no variable of this FMU has: they fail naming the variable's type
+    Fmi3GetFloat32 "fmi3GetFloat32" => ANY,
+    Fmi3GetInt8 "fmi3GetInt8" => ANY,
+    Fmi3GetUInt8 "fmi3GetUInt8" => ANY,
+    Fmi3GetInt16 "fmi3GetInt16" => ANY,
+    Fmi3GetUInt16 "fmi3GetUInt16" => ANY,
+    Fmi3GetUInt32 "fmi3GetUInt32" => ANY,
+    Fmi3GetUInt64 "fmi3GetUInt64" => ANY,
+    Fmi3GetBinary "fmi3GetBinary" => ANY,
+    Fmi3GetClock "fmi3GetClock" => ANY,
+    Fmi3SetFloat32 "fmi3SetFloat32" => ANY,
+    Fmi3SetInt8 "fmi3SetInt8" => ANY,
+    Fmi3SetUInt8 "fmi3SetUInt8" => ANY,
+    Fmi3SetInt16 "fmi3SetInt16" => ANY,
+    Fmi3SetUInt16 "fmi3SetUInt16" => ANY,
+    Fmi3SetUInt32 "fmi3SetUInt32" => ANY,
+    Fmi3SetUInt64 "fmi3SetUInt64" => ANY,
+    Fmi3SetBinary "fmi3SetBinary" => ANY,
+    Fmi3SetClock "fmi3SetClock" => ANY,
+    Fmi3GetNumberOfVariableDependencies "fmi3GetNumberOfVariableDependencies" => ANY,
+    Fmi3GetVariableDependencies "fmi3GetVariableDependencies" => ANY,
+    Fmi3GetFMUState "fmi3GetFMUState" => ANY,
+    Fmi3SetFMUState "fmi3SetFMUState" => ANY,
+    Fmi3FreeFMUState "fmi3FreeFMUState" => ANY,
+    Fmi3SerializedFMUStateSize "fmi3SerializedFMUStateSize" => ANY,
+    Fmi3SerializeFMUState "fmi3SerializeFMUState" => ANY,
+    Fmi3DeserializeFMUState "fmi3DeserializeFMUState" => ANY,
+    Fmi3GetDirectionalDerivative "fmi3GetDirectionalDerivative" => ANY,
+    Fmi3GetAdjointDerivative "fmi3GetAdjointDerivative" => ANY,
+    Fmi3EnterConfigurationMode "fmi3EnterConfigurationMode" => ANY,
+    Fmi3ExitConfigurationMode "fmi3ExitConfigurationMode" => ANY,
+    Fmi3GetIntervalDecimal "fmi3GetIntervalDecimal" => ANY,
+    Fmi3GetIntervalFraction "fmi3GetIntervalFraction" => ANY,
+    Fmi3GetShiftDecimal "fmi3GetShiftDecimal" => ANY,
+    Fmi3GetShiftFraction "fmi3GetShiftFraction" => ANY,
+    Fmi3SetIntervalDecimal "fmi3SetIntervalDecimal" => ANY,
+    Fmi3SetIntervalFraction "fmi3SetIntervalFraction" => ANY,
+    Fmi3SetShiftDecimal "fmi3SetShiftDecimal" => ANY,
+    Fmi3SetShiftFraction "fmi3SetShiftFraction" => ANY,
+    Fmi3EvaluateDiscreteStates "fmi3EvaluateDiscreteStates" => ANY,
+    Fmi3UpdateDiscreteStates "fmi3UpdateDiscreteStates" => ANY,
+    Fmi3EnterEventMode "fmi3EnterEventMode" => ANY,
+    Fmi3EnterContinuousTimeMode "fmi3EnterContinuousTimeMode" => ANY,
+    Fmi3CompletedIntegratorStep "fmi3CompletedIntegratorStep" => ANY,
+    Fmi3SetTime "fmi3SetTime" => ANY,
+    Fmi3SetContinuousStates "fmi3SetContinuousStates" => ANY,
+    Fmi3GetContinuousStateDerivatives "fmi3GetContinuousStateDerivatives" => ANY,
+    Fmi3GetEventIndicators "fmi3GetEventIndicators" => ANY,
+    Fmi3GetContinuousStates "fmi3GetContinuousStates" => ANY,
+    Fmi3GetNominalsOfContinuousStates "fmi3GetNominalsOfContinuousStates" => ANY,
+    Fmi3GetNumberOfEventIndicators "fmi3GetNumberOfEventIndicators" => ANY,
+    Fmi3GetNumberOfContinuousStates "fmi3GetNumberOfContinuousStates" => ANY,
+    Fmi3EnterStepMode "fmi3EnterStepMode" => ANY,
+    Fmi3GetOutputDerivatives "fmi3GetOutputDerivatives" => ANY,
+    Fmi3DoStep "fmi3DoStep" => STEP,
+    Fmi3ActivateModelPartition "fmi3ActivateModelPartition" => ANY,
 }
 
 impl fmt::Display for Call {
@@ -181,5 +265,23 @@ mod tests {
     fn names_are_the_c_names() {
         assert_eq!(Call::DeSerializeFMUstate.name(), "fmi2DeSerializeFMUstate");
         assert_eq!(Call::GetReal.to_string(), "fmi2GetReal");
+        assert_eq!(Call::Fmi3DeserializeFMUState.name(), "fmi3DeserializeFMUState");
+        assert_eq!(Call::Fmi3DoStep.to_string(), "fmi3DoStep");
+    }
+
+    #[test]
+    fn fmi3_co_simulation_follows_the_fmi2_states() {
+        // the same instance serves both: a call and its FMI 3 counterpart share their states
+        for (two, three) in [
+            (Call::DoStep, Call::Fmi3DoStep),
+            (Call::EnterInitializationMode, Call::Fmi3EnterInitializationMode),
+            (Call::ExitInitializationMode, Call::Fmi3ExitInitializationMode),
+            (Call::Terminate, Call::Fmi3Terminate),
+            (Call::GetReal, Call::Fmi3GetFloat64),
+            (Call::SetInteger, Call::Fmi3SetInt64),
+            (Call::GetFMUstate, Call::Fmi3GetFMUState),
+        ] {
+            assert_eq!(two.allowed(), three.allowed(), "{two} and {three}");
+        }
     }
 }

@@ -29,6 +29,8 @@ pub enum Causality {
     CalculatedParameter,
     Input,
     Output,
+    /// The independent variable `time` (FMI 3.0 requires one; FMI 2.0 allows it).
+    Independent,
 }
 
 /// FMI variability.
@@ -68,6 +70,17 @@ impl Type {
             Type::String => "String",
         }
     }
+
+    /// The FMI 3.0 type name (the element in the XML and the `fmi3Get…` that reads it).
+    pub fn fmi3_name(self) -> &'static str {
+        match self {
+            Type::Real(_) => "Float64",
+            Type::Integer { .. } => "Int32",
+            Type::Boolean => "Boolean",
+            Type::Enumeration(_) => "Enumeration (get and set as Int64)",
+            Type::String => "String",
+        }
+    }
 }
 
 /// A variable's type and how its value is read and written, in one.
@@ -82,6 +95,8 @@ pub enum Access {
     Real { unit: Unit, get: fn(&Run, &Inputs, usize) -> f64 },
     /// An Integer calculated parameter.
     Integer { min: i32, max: i32, get: fn(&Run, usize) -> i32 },
+    /// The independent variable: the instance's time \[s\].
+    Time,
 }
 
 /// One ScalarVariable.
@@ -112,6 +127,7 @@ impl Variable {
             },
             Access::Input { unit, .. } | Access::Real { unit, .. } => Type::Real(unit),
             Access::Integer { min, max, .. } => Type::Integer { min, max },
+            Access::Time => Type::Real(Unit::S),
         }
     }
 
@@ -120,7 +136,7 @@ impl Variable {
         match self.access {
             Access::Setting(at) => Settings::default().get(at).cloned(),
             Access::Input { get, .. } => Some(Start::Real(get(&Inputs::default()))),
-            Access::Real { .. } | Access::Integer { .. } => None,
+            Access::Real { .. } | Access::Integer { .. } | Access::Time => None,
         }
     }
 
@@ -386,9 +402,23 @@ const OMEGA_N_SLOSH: [Variable; FMU_MAX_MODES] = {
     slosh_rows!(2 1 3 2 4 3 5 4 6 5 7 6 8 7 9 8 10 9 11 10 12 11 13 12 14 13 15 14 16 15 17 16 18 17 19 18 20 19 21 20 22 21 23 22 24 23 25 24 26 25 27 26 28 27 29 28 30 29 31 30)
 };
 
+/// The independent variable. FMI 3.0 requires one (`causality="independent"`); FMI 2.0
+/// allows it too, so both descriptions carry the same row. Read-only: the time moves with
+/// the steps (and starts at the experiment's start time).
+const TIME: [Variable; 1] = [Variable {
+    name: "time",
+    vr: 271,
+    causality: Causality::Independent,
+    variability: Variability::Continuous,
+    initial: Initial::None,
+    description: "Simulation time",
+    element: 0,
+    access: Access::Time,
+}];
+
 /// The groups of rows, in the order of the XML.
-const GROUPS: [&[Variable]; 8] =
-    [&PARAMETERS, &SIGNALS, &Q, &Q_DOT, &DESIGN, &AMPLITUDES, &OMEGA_N_SWING, &OMEGA_N_SLOSH];
+const GROUPS: [&[Variable]; 9] =
+    [&PARAMETERS, &SIGNALS, &Q, &Q_DOT, &DESIGN, &AMPLITUDES, &OMEGA_N_SWING, &OMEGA_N_SLOSH, &TIME];
 
 const fn row_count(groups: &[&[Variable]]) -> usize {
     let mut n = 0;
@@ -655,7 +685,7 @@ mod tests {
                     set(&mut i, 0.25);
                     assert_eq!(get(&i), 0.25, "{}", v.name);
                 }
-                Access::Real { .. } | Access::Integer { .. } => {}
+                Access::Real { .. } | Access::Integer { .. } | Access::Time => {}
             }
         }
     }

@@ -1,0 +1,1326 @@
+//! The FMI 3.0 C functions, all 75 of `fmi3Functions.h`, exported from the same library as
+//! the FMI 2.0 ones ([`super::abi`]): FMPy resolves every symbol it knows when it loads
+//! `binaries/x86_64-linux/crane.so`. Every body is the same thin translation as in FMI 2.0,
+//! through the same boundary (`super::boundary`), state table
+//! ([`super::state_machine::Call`]'s `Fmi3…` calls) and [`super::instance::Instance`]
+//! methods, with the same error messages ([`FmuError`]).
+//!
+//! Types: Float64 is FMI 2.0's Real, Int32 its Integer, an Enumeration is read and written
+//! as Int64 (as FMI 3.0 says), Boolean and String as in FMI 2.0. A call of a type no variable
+//! has (Float32, Int8, …, Binary, Clock) fails naming the variable's type. Every variable is
+//! a scalar, so `nValues` must equal `nValueReferences`.
+//!
+//! Co-Simulation without event mode and without early return (`hasEventMode="false"`,
+//! `canReturnEarlyAfterIntermediateUpdate="false"`): fmi3InstantiateCoSimulation refuses
+//! `eventModeUsed` or `earlyReturnAllowed`, and initialization mode leads straight to step
+//! mode. fmi3EnterInitializationMode carries the experiment FMI 2.0 sets in
+//! fmi2SetupExperiment. Model Exchange and Scheduled Execution instances are refused; the
+//! Model Exchange functions are in one block below and fail on a Co-Simulation instance.
+//!
+//! `fmi3Boolean` is C `bool`: it is taken as its byte ([`fmi3Boolean`] = `u8`) and a byte
+//! other than 0 or 1 is refused where it is a value (fmi3SetBoolean), so that no argument is
+//! undefined behaviour on the Rust side. C enums are `c_uint`, as in FMI 2.0.
+
+#![allow(non_snake_case, non_upper_case_globals, clippy::missing_safety_doc, clippy::too_many_arguments)]
+
+use super::abi::{slice, slice_mut, text, write};
+use super::boundary::{guard, outside, release};
+use super::c_types::*;
+use super::description;
+use super::error::FmuError;
+use super::instance::Instance;
+use super::logger::{Category, Logger};
+use super::state_machine::Call;
+use super::variables::{LAST_REFERENCE, Type, by_reference};
+use std::ffi::c_char;
+use std::ptr;
+
+fn unsupported(call: Call, why: &'static str) -> Result<(), FmuError> {
+    Err(FmuError::Unsupported { call, why })
+}
+
+/// Every variable is a scalar: one value per value reference.
+fn counts(references: usize, values: usize) -> Result<(), FmuError> {
+    if references == values { Ok(()) } else { Err(FmuError::ValueCount { references, values }) }
+}
+
+/// Checks that every value reference exists and is of a type `accepts`, naming the variable's
+/// FMI 3.0 type when it is not.
+fn check_types(vrs: &[u32], accepts: fn(Type) -> bool, requested: &'static str) -> Result<(), FmuError> {
+    for &vr in vrs {
+        let v = by_reference(vr).ok_or(FmuError::UnknownReference { vr, last: LAST_REFERENCE as usize })?;
+        if !accepts(v.ty()) {
+            return Err(FmuError::WrongType {
+                vr,
+                name: v.name.into(),
+                actual: v.ty().fmi3_name(),
+                requested,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The body of a Get or Set of a type no variable of this FMU has.
+unsafe fn no_variable_of_type(
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    n_values: usize,
+    requested: &'static str,
+) -> Result<(), FmuError> {
+    let vr = unsafe { slice(vr, nvr, "valueReferences") }?;
+    counts(nvr, n_values)?;
+    check_types(vr, |_| false, requested)
+}
+
+/// The body of a clock, interval or shift function: no variable is a clock.
+unsafe fn no_clock(vr: *const fmi3ValueReference, nvr: usize) -> Result<(), FmuError> {
+    let vr = unsafe { slice(vr, nvr, "valueReferences") }?;
+    check_types(vr, |_| false, "Clock")
+}
+
+const NO_CLOCKS: &str = "this FMU has no clocks";
+
+fn flag(b: fmi3Boolean) -> bool {
+    b != fmi3False
+}
+
+fn refused(logger: &Logger, call: &str, e: &FmuError) -> fmi3Instance {
+    logger.log(Category::StatusError, &format!("{call}: {e}"));
+    ptr::null_mut()
+}
+
+// ---------------------------------------------------------------------------------------------
+// Inquire version numbers, instantiate, free, logging
+// ---------------------------------------------------------------------------------------------
+
+/// Returns "3.0", the FMI version of these functions.
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi3GetVersion() -> *const c_char {
+    outside(c"3.0".as_ptr(), || c"3.0".as_ptr())
+}
+
+/// Switches debug logging: with `nCategories` = 0 for every category, else for the ones named
+/// (logEvents, logStatusDiscard, logStatusError, logScript). Error messages are always sent.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetDebugLogging(
+    instance: fmi3Instance,
+    loggingOn: fmi3Boolean,
+    nCategories: usize,
+    categories: *const fmi3String,
+) -> fmi3Status {
+    guard(instance, Call::Fmi3SetDebugLogging, |inst| {
+        let raw = unsafe { slice(categories, nCategories, "categories") }?;
+        let mut names = Vec::with_capacity(raw.len());
+        for &p in raw {
+            names.push(unsafe { text(p) }.ok_or(FmuError::Null("categories[i]"))?);
+        }
+        inst.logger.set_debug_logging(flag(loggingOn), &names)
+    })
+}
+
+/// Refused: the FMI 3.0 unit offers Co-Simulation only. Returns NULL and logs why.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3InstantiateModelExchange(
+    instanceName: fmi3String,
+    instantiationToken: fmi3String,
+    resourcePath: fmi3String,
+    visible: fmi3Boolean,
+    loggingOn: fmi3Boolean,
+    instanceEnvironment: fmi3InstanceEnvironment,
+    logMessage: fmi3LogMessageCallback,
+) -> fmi3Instance {
+    let _ = (instantiationToken, resourcePath, visible);
+    outside(ptr::null_mut(), || {
+        let name = unsafe { text(instanceName) }.unwrap_or("");
+        let logger = Logger::new_fmi3(logMessage, instanceEnvironment, name, flag(loggingOn));
+        let e = FmuError::Instantiate(
+            "Model Exchange is not offered by crane-fmi3.fmu (its modelDescription.xml declares \
+             <CoSimulation> only): use fmi3InstantiateCoSimulation"
+                .into(),
+        );
+        refused(&logger, "fmi3InstantiateModelExchange", &e)
+    })
+}
+
+/// Creates a Co-Simulation instance. Returns NULL (and logs why through `logMessage`) when the
+/// instantiation token is not this binary's, when `eventModeUsed` or `earlyReturnAllowed` is
+/// true (the unit declares hasEventMode and canReturnEarlyAfterIntermediateUpdate false), or
+/// when `instanceName` is NULL. `intermediateUpdate` is never called.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
+    instanceName: fmi3String,
+    instantiationToken: fmi3String,
+    resourcePath: fmi3String,
+    visible: fmi3Boolean,
+    loggingOn: fmi3Boolean,
+    eventModeUsed: fmi3Boolean,
+    earlyReturnAllowed: fmi3Boolean,
+    requiredIntermediateVariables: *const fmi3ValueReference,
+    nRequiredIntermediateVariables: usize,
+    instanceEnvironment: fmi3InstanceEnvironment,
+    logMessage: fmi3LogMessageCallback,
+    intermediateUpdate: fmi3IntermediateUpdateCallback,
+) -> fmi3Instance {
+    let _ = (visible, requiredIntermediateVariables, intermediateUpdate);
+    outside(ptr::null_mut(), || {
+        // SAFETY: the importer passes valid NUL-terminated strings or NULL, per the FMI contract.
+        let name = unsafe { text(instanceName) };
+        let logger = Logger::new_fmi3(logMessage, instanceEnvironment, name.unwrap_or(""), flag(loggingOn));
+        let checks = || -> Result<(), FmuError> {
+            if name.is_none() {
+                return Err(FmuError::Instantiate("instanceName is NULL or not UTF-8".into()));
+            }
+            let given = unsafe { text(instantiationToken) };
+            if given != Some(description::instantiation_token()) {
+                return Err(FmuError::Instantiate(format!(
+                    "instantiationToken {} does not match this binary's {}: modelDescription.xml and \
+                     binaries/x86_64-linux/crane.so come from different builds",
+                    given.unwrap_or("(NULL)"),
+                    description::instantiation_token()
+                )));
+            }
+            if flag(eventModeUsed) {
+                return Err(FmuError::Instantiate(
+                    "eventModeUsed = true is not supported: this FMU declares hasEventMode=\"false\" \
+                     (pass eventModeUsed = false; the instance then goes from initialization mode to \
+                     step mode)"
+                        .into(),
+                ));
+            }
+            if flag(earlyReturnAllowed) {
+                return Err(FmuError::Instantiate(
+                    "earlyReturnAllowed = true is not supported: this FMU declares \
+                     canReturnEarlyAfterIntermediateUpdate=\"false\" (pass earlyReturnAllowed = false)"
+                        .into(),
+                ));
+            }
+            if nRequiredIntermediateVariables > 0 {
+                return Err(FmuError::Instantiate(format!(
+                    "nRequiredIntermediateVariables = {nRequiredIntermediateVariables} is not supported: \
+                     this FMU declares providesIntermediateUpdate=\"false\" (pass 0)"
+                )));
+            }
+            Ok(())
+        };
+        match checks() {
+            Ok(()) => {
+                let resources = unsafe { text(resourcePath) }.unwrap_or("");
+                let inst = Instance::new(name.unwrap_or(""), resources, logger);
+                inst.logger
+                    .event(|| format!("instantiated (FMI 3.0 Co-Simulation), resources at {resources:?}"));
+                Box::into_raw(Box::new(inst)) as fmi3Instance
+            }
+            Err(e) => refused(&logger, "fmi3InstantiateCoSimulation", &e),
+        }
+    })
+}
+
+/// Refused: Scheduled Execution is not offered. Returns NULL and logs why.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
+    instanceName: fmi3String,
+    instantiationToken: fmi3String,
+    resourcePath: fmi3String,
+    visible: fmi3Boolean,
+    loggingOn: fmi3Boolean,
+    instanceEnvironment: fmi3InstanceEnvironment,
+    logMessage: fmi3LogMessageCallback,
+    clockUpdate: fmi3ClockUpdateCallback,
+    lockPreemption: fmi3LockPreemptionCallback,
+    unlockPreemption: fmi3UnlockPreemptionCallback,
+) -> fmi3Instance {
+    let _ = (instantiationToken, resourcePath, visible, clockUpdate, lockPreemption, unlockPreemption);
+    outside(ptr::null_mut(), || {
+        let name = unsafe { text(instanceName) }.unwrap_or("");
+        let logger = Logger::new_fmi3(logMessage, instanceEnvironment, name, flag(loggingOn));
+        let e = FmuError::Instantiate(
+            "Scheduled Execution is not offered by crane-fmi3.fmu (its modelDescription.xml declares \
+             <CoSimulation> only): use fmi3InstantiateCoSimulation"
+                .into(),
+        );
+        refused(&logger, "fmi3InstantiateScheduledExecution", &e)
+    })
+}
+
+/// Frees the instance and every FMU state it still holds. `instance` may be NULL.
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi3FreeInstance(instance: fmi3Instance) {
+    release(instance)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Enter and exit initialization mode, terminate and reset
+// ---------------------------------------------------------------------------------------------
+
+/// Sets the experiment (as fmi2SetupExperiment does: the start time, where the command
+/// starts, and the stop time, which no step may pass; the tolerance is checked, not used) and
+/// enters initialization mode.
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi3EnterInitializationMode(
+    instance: fmi3Instance,
+    toleranceDefined: fmi3Boolean,
+    tolerance: fmi3Float64,
+    startTime: fmi3Float64,
+    stopTimeDefined: fmi3Boolean,
+    stopTime: fmi3Float64,
+) -> fmi3Status {
+    guard(instance, Call::Fmi3EnterInitializationMode, |inst| {
+        inst.setup_experiment(
+            flag(toleranceDefined).then_some(tolerance),
+            startTime,
+            flag(stopTimeDefined).then_some(stopTime),
+        )?;
+        inst.enter_initialization_mode()
+    })
+}
+
+/// Validates the parameters, designs the command and starts the simulation; the instance is
+/// then in step mode (no event mode).
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi3ExitInitializationMode(instance: fmi3Instance) -> fmi3Status {
+    guard(instance, Call::Fmi3ExitInitializationMode, Instance::exit_initialization_mode)
+}
+
+/// Ends the run; the final values stay readable.
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi3Terminate(instance: fmi3Instance) -> fmi3Status {
+    guard(instance, Call::Fmi3Terminate, Instance::terminate)
+}
+
+/// Back to the instantiated state with every variable at its start value.
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi3Reset(instance: fmi3Instance) -> fmi3Status {
+    guard(instance, Call::Fmi3Reset, Instance::reset)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Getting and setting variable values: the types this FMU has
+// ---------------------------------------------------------------------------------------------
+
+/// Reads Float64 variables (parameters, the input, outputs, calculated parameters, time).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetFloat64(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Float64,
+    nValues: usize,
+) -> fmi3Status {
+    guard(instance, Call::Fmi3GetFloat64, |inst| {
+        let vr = unsafe { slice(valueReferences, nValueReferences, "valueReferences") }?;
+        counts(nValueReferences, nValues)?;
+        let values = unsafe { slice_mut(values, nValues, "values") }?;
+        check_types(vr, |t| matches!(t, Type::Real(_)), "Float64")?;
+        inst.get_real(vr, values)
+    })
+}
+
+/// Reads Int32 variables.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetInt32(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Int32,
+    nValues: usize,
+) -> fmi3Status {
+    guard(instance, Call::Fmi3GetInt32, |inst| {
+        let vr = unsafe { slice(valueReferences, nValueReferences, "valueReferences") }?;
+        counts(nValueReferences, nValues)?;
+        let values = unsafe { slice_mut(values, nValues, "values") }?;
+        check_types(vr, |t| matches!(t, Type::Integer { .. }), "Int32")?;
+        inst.get_integer(vr, values)
+    })
+}
+
+/// Reads Enumeration variables (FMI 3.0 reads enumerations as Int64); no variable is an Int64.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetInt64(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Int64,
+    nValues: usize,
+) -> fmi3Status {
+    guard(instance, Call::Fmi3GetInt64, |inst| {
+        let vr = unsafe { slice(valueReferences, nValueReferences, "valueReferences") }?;
+        counts(nValueReferences, nValues)?;
+        let values = unsafe { slice_mut(values, nValues, "values") }?;
+        check_types(vr, |t| matches!(t, Type::Enumeration(_)), "Int64 (an Enumeration)")?;
+        for (r, v) in vr.iter().zip(values.iter_mut()) {
+            let mut x = [0];
+            inst.get_integer(std::slice::from_ref(r), &mut x)?;
+            *v = i64::from(x[0]);
+        }
+        Ok(())
+    })
+}
+
+/// Reads Boolean variables.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetBoolean(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Boolean,
+    nValues: usize,
+) -> fmi3Status {
+    guard(instance, Call::Fmi3GetBoolean, |inst| {
+        let vr = unsafe { slice(valueReferences, nValueReferences, "valueReferences") }?;
+        counts(nValueReferences, nValues)?;
+        let values = unsafe { slice_mut(values, nValues, "values") }?;
+        check_types(vr, |t| matches!(t, Type::Boolean), "Boolean")?;
+        for (r, v) in vr.iter().zip(values.iter_mut()) {
+            let mut b = [false];
+            inst.get_boolean(std::slice::from_ref(r), &mut b)?;
+            *v = if b[0] { fmi3True } else { fmi3False };
+        }
+        Ok(())
+    })
+}
+
+/// Reads String parameters (`maneuver`); the strings stay valid until the next call of the instance.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetString(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3String,
+    nValues: usize,
+) -> fmi3Status {
+    guard(instance, Call::Fmi3GetString, |inst| {
+        let vr = unsafe { slice(valueReferences, nValueReferences, "valueReferences") }?;
+        counts(nValueReferences, nValues)?;
+        let values = unsafe { slice_mut(values, nValues, "values") }?;
+        check_types(vr, |t| matches!(t, Type::String), "String")?;
+        let strings = inst.get_string(vr)?;
+        for (v, s) in values.iter_mut().zip(strings) {
+            *v = s.as_ptr();
+        }
+        Ok(())
+    })
+}
+
+/// Sets Float64 parameters (before the end of initialization; `rtol` also in step mode) and
+/// the input `u_acc_ext`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetFloat64(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Float64,
+    nValues: usize,
+) -> fmi3Status {
+    guard(instance, Call::Fmi3SetFloat64, |inst| {
+        let vr = unsafe { slice(valueReferences, nValueReferences, "valueReferences") }?;
+        counts(nValueReferences, nValues)?;
+        let values = unsafe { slice(values, nValues, "values") }?;
+        check_types(vr, |t| matches!(t, Type::Real(_)), "Float64")?;
+        inst.set_real(vr, values)
+    })
+}
+
+/// Sets Int32 parameters (before the end of initialization).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetInt32(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Int32,
+    nValues: usize,
+) -> fmi3Status {
+    guard(instance, Call::Fmi3SetInt32, |inst| {
+        let vr = unsafe { slice(valueReferences, nValueReferences, "valueReferences") }?;
+        counts(nValueReferences, nValues)?;
+        let values = unsafe { slice(values, nValues, "values") }?;
+        check_types(vr, |t| matches!(t, Type::Integer { .. }), "Int32")?;
+        inst.set_integer(vr, values)
+    })
+}
+
+/// Sets Enumeration parameters (as Int64, before the end of initialization).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetInt64(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Int64,
+    nValues: usize,
+) -> fmi3Status {
+    guard(instance, Call::Fmi3SetInt64, |inst| {
+        let vr = unsafe { slice(valueReferences, nValueReferences, "valueReferences") }?;
+        counts(nValueReferences, nValues)?;
+        let values = unsafe { slice(values, nValues, "values") }?;
+        check_types(vr, |t| matches!(t, Type::Enumeration(_)), "Int64 (an Enumeration)")?;
+        for (r, &x) in vr.iter().zip(values) {
+            // an item value outside 32 bits is no item; the setter names the items otherwise
+            let item = i32::try_from(x).unwrap_or(i32::MIN);
+            inst.set_integer(std::slice::from_ref(r), &[item])?;
+        }
+        Ok(())
+    })
+}
+
+/// Sets Boolean parameters (before the end of initialization); a byte other than 0 or 1 is refused.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetBoolean(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Boolean,
+    nValues: usize,
+) -> fmi3Status {
+    guard(instance, Call::Fmi3SetBoolean, |inst| {
+        let vr = unsafe { slice(valueReferences, nValueReferences, "valueReferences") }?;
+        counts(nValueReferences, nValues)?;
+        let values = unsafe { slice(values, nValues, "values") }?;
+        check_types(vr, |t| matches!(t, Type::Boolean), "Boolean")?;
+        for (r, &b) in vr.iter().zip(values) {
+            if b > fmi3True {
+                let name = by_reference(*r).map_or("?", |v| v.name);
+                return Err(FmuError::setting(name, b, "fmi3False (0) or fmi3True (1), a C bool"));
+            }
+            inst.set_boolean(std::slice::from_ref(r), &[b == fmi3True])?;
+        }
+        Ok(())
+    })
+}
+
+/// Sets String parameters (`maneuver`) before the end of initialization.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetString(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3String,
+    nValues: usize,
+) -> fmi3Status {
+    guard(instance, Call::Fmi3SetString, |inst| {
+        let vr = unsafe { slice(valueReferences, nValueReferences, "valueReferences") }?;
+        counts(nValueReferences, nValues)?;
+        let values = unsafe { slice(values, nValues, "values") }?;
+        check_types(vr, |t| matches!(t, Type::String), "String")?;
+        let texts = values
+            .iter()
+            .map(|&p| unsafe { text(p) }.ok_or(FmuError::Null("values (a NULL or non-UTF-8 string)")))
+            .collect::<Result<Vec<&str>, FmuError>>()?;
+        inst.set_string(vr, &texts)
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Getting and setting variable values: the types no variable of this FMU has
+// ---------------------------------------------------------------------------------------------
+/// Reads Float32 variables: this FMU has none, so a value reference fails naming its variable's type.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetFloat32(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Float32,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = values;
+    guard(instance, Call::Fmi3GetFloat32, |_| unsafe {
+        no_variable_of_type(valueReferences, nValueReferences, nValues, "Float32")
+    })
+}
+
+/// Sets Float32 variables: this FMU has none, so a value reference fails naming its variable's type.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetFloat32(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Float32,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = values;
+    guard(instance, Call::Fmi3SetFloat32, |_| unsafe {
+        no_variable_of_type(valueReferences, nValueReferences, nValues, "Float32")
+    })
+}
+
+/// Reads Int8 variables: this FMU has none, so a value reference fails naming its variable's type.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetInt8(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Int8,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = values;
+    guard(instance, Call::Fmi3GetInt8, |_| unsafe {
+        no_variable_of_type(valueReferences, nValueReferences, nValues, "Int8")
+    })
+}
+
+/// Sets Int8 variables: this FMU has none, so a value reference fails naming its variable's type.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetInt8(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Int8,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = values;
+    guard(instance, Call::Fmi3SetInt8, |_| unsafe {
+        no_variable_of_type(valueReferences, nValueReferences, nValues, "Int8")
+    })
+}
+
+/// Reads UInt8 variables: this FMU has none, so a value reference fails naming its variable's type.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetUInt8(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3UInt8,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = values;
+    guard(instance, Call::Fmi3GetUInt8, |_| unsafe {
+        no_variable_of_type(valueReferences, nValueReferences, nValues, "UInt8")
+    })
+}
+
+/// Sets UInt8 variables: this FMU has none, so a value reference fails naming its variable's type.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetUInt8(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3UInt8,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = values;
+    guard(instance, Call::Fmi3SetUInt8, |_| unsafe {
+        no_variable_of_type(valueReferences, nValueReferences, nValues, "UInt8")
+    })
+}
+
+/// Reads Int16 variables: this FMU has none, so a value reference fails naming its variable's type.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetInt16(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Int16,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = values;
+    guard(instance, Call::Fmi3GetInt16, |_| unsafe {
+        no_variable_of_type(valueReferences, nValueReferences, nValues, "Int16")
+    })
+}
+
+/// Sets Int16 variables: this FMU has none, so a value reference fails naming its variable's type.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetInt16(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Int16,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = values;
+    guard(instance, Call::Fmi3SetInt16, |_| unsafe {
+        no_variable_of_type(valueReferences, nValueReferences, nValues, "Int16")
+    })
+}
+
+/// Reads UInt16 variables: this FMU has none, so a value reference fails naming its variable's type.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetUInt16(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3UInt16,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = values;
+    guard(instance, Call::Fmi3GetUInt16, |_| unsafe {
+        no_variable_of_type(valueReferences, nValueReferences, nValues, "UInt16")
+    })
+}
+
+/// Sets UInt16 variables: this FMU has none, so a value reference fails naming its variable's type.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetUInt16(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3UInt16,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = values;
+    guard(instance, Call::Fmi3SetUInt16, |_| unsafe {
+        no_variable_of_type(valueReferences, nValueReferences, nValues, "UInt16")
+    })
+}
+
+/// Reads UInt32 variables: this FMU has none, so a value reference fails naming its variable's type.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetUInt32(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3UInt32,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = values;
+    guard(instance, Call::Fmi3GetUInt32, |_| unsafe {
+        no_variable_of_type(valueReferences, nValueReferences, nValues, "UInt32")
+    })
+}
+
+/// Sets UInt32 variables: this FMU has none, so a value reference fails naming its variable's type.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetUInt32(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3UInt32,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = values;
+    guard(instance, Call::Fmi3SetUInt32, |_| unsafe {
+        no_variable_of_type(valueReferences, nValueReferences, nValues, "UInt32")
+    })
+}
+
+/// Reads UInt64 variables: this FMU has none, so a value reference fails naming its variable's type.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetUInt64(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3UInt64,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = values;
+    guard(instance, Call::Fmi3GetUInt64, |_| unsafe {
+        no_variable_of_type(valueReferences, nValueReferences, nValues, "UInt64")
+    })
+}
+
+/// Sets UInt64 variables: this FMU has none, so a value reference fails naming its variable's type.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetUInt64(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3UInt64,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = values;
+    guard(instance, Call::Fmi3SetUInt64, |_| unsafe {
+        no_variable_of_type(valueReferences, nValueReferences, nValues, "UInt64")
+    })
+}
+
+/// Reads Binary variables: this FMU has none.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetBinary(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    valueSizes: *mut usize,
+    values: *mut fmi3Binary,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = (valueSizes, values);
+    guard(instance, Call::Fmi3GetBinary, |_| unsafe {
+        no_variable_of_type(valueReferences, nValueReferences, nValues, "Binary")
+    })
+}
+
+/// Sets Binary variables: this FMU has none.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetBinary(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    valueSizes: *const usize,
+    values: *const fmi3Binary,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = (valueSizes, values);
+    guard(instance, Call::Fmi3SetBinary, |_| unsafe {
+        no_variable_of_type(valueReferences, nValueReferences, nValues, "Binary")
+    })
+}
+
+/// Reads clocks: this FMU has none.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetClock(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Clock,
+) -> fmi3Status {
+    let _ = values;
+    guard(instance, Call::Fmi3GetClock, |_| unsafe { no_clock(valueReferences, nValueReferences) })
+}
+
+/// Sets clocks: this FMU has none.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetClock(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Clock,
+) -> fmi3Status {
+    let _ = values;
+    guard(instance, Call::Fmi3SetClock, |_| unsafe { no_clock(valueReferences, nValueReferences) })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Variable dependencies (the modelDescription's ModelStructure only)
+// ---------------------------------------------------------------------------------------------
+
+const NO_DEPENDENCY_FUNCTIONS: &str = "the dependencies are given by the modelDescription's <ModelStructure> only \
+     (providesPerElementDependencies=\"false\")";
+
+/// Not provided: returns fmi3Error.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
+    instance: fmi3Instance,
+    valueReference: fmi3ValueReference,
+    nDependencies: *mut usize,
+) -> fmi3Status {
+    let _ = (valueReference, nDependencies);
+    guard(instance, Call::Fmi3GetNumberOfVariableDependencies, |_| {
+        unsupported(Call::Fmi3GetNumberOfVariableDependencies, NO_DEPENDENCY_FUNCTIONS)
+    })
+}
+
+/// Not provided: returns fmi3Error.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetVariableDependencies(
+    instance: fmi3Instance,
+    dependent: fmi3ValueReference,
+    elementIndicesOfDependent: *mut usize,
+    independents: *mut fmi3ValueReference,
+    elementIndicesOfIndependents: *mut usize,
+    dependencyKinds: *mut fmi3DependencyKind,
+    nDependencies: usize,
+) -> fmi3Status {
+    let _ = (dependent, elementIndicesOfDependent, independents, elementIndicesOfIndependents);
+    let _ = (dependencyKinds, nDependencies);
+    guard(instance, Call::Fmi3GetVariableDependencies, |_| {
+        unsupported(Call::Fmi3GetVariableDependencies, NO_DEPENDENCY_FUNCTIONS)
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// FMU states: the same code as FMI 2.0's (restoring reproduces the outputs bit for bit)
+// ---------------------------------------------------------------------------------------------
+
+/// Saves the complete state into a new FMU state (`*FMUState` NULL) or overwrites the one
+/// `*FMUState` points to.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
+    guard(instance, Call::Fmi3GetFMUState, |inst| {
+        if FMUState.is_null() {
+            return Err(FmuError::Null("FMUState"));
+        }
+        // SAFETY: non-null pointer to the importer's fmi3FMUState variable.
+        let existing = unsafe { *FMUState };
+        let state = inst.get_fmu_state(existing)?;
+        unsafe { write(FMUState, state, "FMUState") }
+    })
+}
+
+/// Restores a state saved by fmi3GetFMUState or read by fmi3DeserializeFMUState.
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi3SetFMUState(instance: fmi3Instance, FMUState: fmi3FMUState) -> fmi3Status {
+    guard(instance, Call::Fmi3SetFMUState, |inst| inst.set_fmu_state(FMUState))
+}
+
+/// Frees an FMU state and sets `*FMUState` to NULL.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3FreeFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
+    guard(instance, Call::Fmi3FreeFMUState, |inst| {
+        if FMUState.is_null() {
+            return Ok(());
+        }
+        // SAFETY: non-null pointer to the importer's fmi3FMUState variable.
+        let state = unsafe { *FMUState };
+        inst.free_fmu_state(state)?;
+        unsafe { write(FMUState, ptr::null_mut(), "FMUState") }
+    })
+}
+
+/// Size in bytes of the serialized form of an FMU state.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
+    instance: fmi3Instance,
+    FMUState: fmi3FMUState,
+    size: *mut usize,
+) -> fmi3Status {
+    guard(instance, Call::Fmi3SerializedFMUStateSize, |inst| {
+        let n = inst.serialize_fmu_state(FMUState)?.len();
+        unsafe { write(size, n, "size") }
+    })
+}
+
+/// Serializes an FMU state into `serializedState` (`size` bytes, at least
+/// fmi3SerializedFMUStateSize's).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SerializeFMUState(
+    instance: fmi3Instance,
+    FMUState: fmi3FMUState,
+    serializedState: *mut fmi3Byte,
+    size: usize,
+) -> fmi3Status {
+    guard(instance, Call::Fmi3SerializeFMUState, |inst| {
+        let bytes = inst.serialize_fmu_state(FMUState)?;
+        if size < bytes.len() {
+            return Err(FmuError::Serialization(format!(
+                "the buffer has {size} bytes, the state needs {} (fmi3SerializedFMUStateSize)",
+                bytes.len()
+            )));
+        }
+        let out = unsafe { slice_mut(serializedState, bytes.len(), "serializedState") }?;
+        out.copy_from_slice(&bytes);
+        Ok(())
+    })
+}
+
+/// Reads a serialized FMU state (from this FMU, any instance, FMI 2.0 or 3.0) into a new FMU state.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3DeserializeFMUState(
+    instance: fmi3Instance,
+    serializedState: *const fmi3Byte,
+    size: usize,
+    FMUState: *mut fmi3FMUState,
+) -> fmi3Status {
+    guard(instance, Call::Fmi3DeserializeFMUState, |inst| {
+        if FMUState.is_null() {
+            return Err(FmuError::Null("FMUState"));
+        }
+        let bytes = unsafe { slice(serializedState, size, "serializedState") }?;
+        let state = inst.deserialize_fmu_state(bytes)?;
+        unsafe { write(FMUState, state, "FMUState") }
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Partial derivatives (not provided)
+// ---------------------------------------------------------------------------------------------
+
+/// Not provided (providesDirectionalDerivatives = false): returns fmi3Error.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
+    instance: fmi3Instance,
+    unknowns: *const fmi3ValueReference,
+    nUnknowns: usize,
+    knowns: *const fmi3ValueReference,
+    nKnowns: usize,
+    seed: *const fmi3Float64,
+    nSeed: usize,
+    sensitivity: *mut fmi3Float64,
+    nSensitivity: usize,
+) -> fmi3Status {
+    let _ = (unknowns, nUnknowns, knowns, nKnowns, seed, nSeed, sensitivity, nSensitivity);
+    guard(instance, Call::Fmi3GetDirectionalDerivative, |_| {
+        unsupported(
+            Call::Fmi3GetDirectionalDerivative,
+            "providesDirectionalDerivatives is false in the modelDescription",
+        )
+    })
+}
+
+/// Not provided (providesAdjointDerivatives = false): returns fmi3Error.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetAdjointDerivative(
+    instance: fmi3Instance,
+    unknowns: *const fmi3ValueReference,
+    nUnknowns: usize,
+    knowns: *const fmi3ValueReference,
+    nKnowns: usize,
+    seed: *const fmi3Float64,
+    nSeed: usize,
+    sensitivity: *mut fmi3Float64,
+    nSensitivity: usize,
+) -> fmi3Status {
+    let _ = (unknowns, nUnknowns, knowns, nKnowns, seed, nSeed, sensitivity, nSensitivity);
+    guard(instance, Call::Fmi3GetAdjointDerivative, |_| {
+        unsupported(
+            Call::Fmi3GetAdjointDerivative,
+            "providesAdjointDerivatives is false in the modelDescription",
+        )
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Configuration mode, clocks, intervals and shifts (none: no structural parameters, no clocks)
+// ---------------------------------------------------------------------------------------------
+
+const NO_STRUCTURAL_PARAMETERS: &str = "this FMU has no structural parameters";
+
+/// Not provided: returns fmi3Error.
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi3EnterConfigurationMode(instance: fmi3Instance) -> fmi3Status {
+    guard(instance, Call::Fmi3EnterConfigurationMode, |_| {
+        unsupported(Call::Fmi3EnterConfigurationMode, NO_STRUCTURAL_PARAMETERS)
+    })
+}
+
+/// Not provided: returns fmi3Error.
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi3ExitConfigurationMode(instance: fmi3Instance) -> fmi3Status {
+    guard(instance, Call::Fmi3ExitConfigurationMode, |_| {
+        unsupported(Call::Fmi3ExitConfigurationMode, NO_STRUCTURAL_PARAMETERS)
+    })
+}
+
+/// No clocks: returns fmi3Error.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetIntervalDecimal(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    intervals: *mut fmi3Float64,
+    qualifiers: *mut fmi3IntervalQualifier,
+) -> fmi3Status {
+    let _ = (valueReferences, nValueReferences, intervals, qualifiers);
+    guard(instance, Call::Fmi3GetIntervalDecimal, |_| unsupported(Call::Fmi3GetIntervalDecimal, NO_CLOCKS))
+}
+
+/// No clocks: returns fmi3Error.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetIntervalFraction(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    counters: *mut fmi3UInt64,
+    resolutions: *mut fmi3UInt64,
+    qualifiers: *mut fmi3IntervalQualifier,
+) -> fmi3Status {
+    let _ = (valueReferences, nValueReferences, counters, resolutions, qualifiers);
+    guard(instance, Call::Fmi3GetIntervalFraction, |_| unsupported(Call::Fmi3GetIntervalFraction, NO_CLOCKS))
+}
+
+/// No clocks: returns fmi3Error.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetShiftDecimal(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    shifts: *mut fmi3Float64,
+) -> fmi3Status {
+    let _ = (valueReferences, nValueReferences, shifts);
+    guard(instance, Call::Fmi3GetShiftDecimal, |_| unsupported(Call::Fmi3GetShiftDecimal, NO_CLOCKS))
+}
+
+/// No clocks: returns fmi3Error.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetShiftFraction(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    counters: *mut fmi3UInt64,
+    resolutions: *mut fmi3UInt64,
+) -> fmi3Status {
+    let _ = (valueReferences, nValueReferences, counters, resolutions);
+    guard(instance, Call::Fmi3GetShiftFraction, |_| unsupported(Call::Fmi3GetShiftFraction, NO_CLOCKS))
+}
+
+/// No clocks: returns fmi3Error.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetIntervalDecimal(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    intervals: *const fmi3Float64,
+) -> fmi3Status {
+    let _ = (valueReferences, nValueReferences, intervals);
+    guard(instance, Call::Fmi3SetIntervalDecimal, |_| unsupported(Call::Fmi3SetIntervalDecimal, NO_CLOCKS))
+}
+
+/// No clocks: returns fmi3Error.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetIntervalFraction(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    counters: *const fmi3UInt64,
+    resolutions: *const fmi3UInt64,
+) -> fmi3Status {
+    let _ = (valueReferences, nValueReferences, counters, resolutions);
+    guard(instance, Call::Fmi3SetIntervalFraction, |_| unsupported(Call::Fmi3SetIntervalFraction, NO_CLOCKS))
+}
+
+/// No clocks: returns fmi3Error.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetShiftDecimal(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    shifts: *const fmi3Float64,
+) -> fmi3Status {
+    let _ = (valueReferences, nValueReferences, shifts);
+    guard(instance, Call::Fmi3SetShiftDecimal, |_| unsupported(Call::Fmi3SetShiftDecimal, NO_CLOCKS))
+}
+
+/// No clocks: returns fmi3Error.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetShiftFraction(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    counters: *const fmi3UInt64,
+    resolutions: *const fmi3UInt64,
+) -> fmi3Status {
+    let _ = (valueReferences, nValueReferences, counters, resolutions);
+    guard(instance, Call::Fmi3SetShiftFraction, |_| unsupported(Call::Fmi3SetShiftFraction, NO_CLOCKS))
+}
+
+/// Not provided (providesEvaluateDiscreteStates = false): returns fmi3Error.
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi3EvaluateDiscreteStates(instance: fmi3Instance) -> fmi3Status {
+    guard(instance, Call::Fmi3EvaluateDiscreteStates, |_| {
+        unsupported(
+            Call::Fmi3EvaluateDiscreteStates,
+            "providesEvaluateDiscreteStates is false in the modelDescription",
+        )
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Model Exchange and event mode. fmi3InstantiateModelExchange refuses to make an instance, so
+// these meet only Co-Simulation instances, which have no event mode (hasEventMode = false):
+// each returns fmi3Error and logs why. Wiring FMI 3.0 Model Exchange means giving these
+// bodies the Instance's Model Exchange methods (the FMI 2.0 ones, same states and errors),
+// letting fmi3InstantiateModelExchange create an instance, and adding <ModelExchange> to
+// modelDescription3.xml.
+// ---------------------------------------------------------------------------------------------
+
+const CS_ONLY: &str = "it belongs to Model Exchange or event mode, and crane-fmi3.fmu offers Co-Simulation \
+                       without event mode only (hasEventMode=\"false\")";
+
+/// Model Exchange or event mode only: returns fmi3Error.
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status {
+    guard(instance, Call::Fmi3EnterEventMode, |_| unsupported(Call::Fmi3EnterEventMode, CS_ONLY))
+}
+
+/// Model Exchange or event mode only: returns fmi3Error.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
+    instance: fmi3Instance,
+    discreteStatesNeedUpdate: *mut fmi3Boolean,
+    terminateSimulation: *mut fmi3Boolean,
+    nominalsOfContinuousStatesChanged: *mut fmi3Boolean,
+    valuesOfContinuousStatesChanged: *mut fmi3Boolean,
+    nextEventTimeDefined: *mut fmi3Boolean,
+    nextEventTime: *mut fmi3Float64,
+) -> fmi3Status {
+    let _ = (discreteStatesNeedUpdate, terminateSimulation, nominalsOfContinuousStatesChanged);
+    let _ = (valuesOfContinuousStatesChanged, nextEventTimeDefined, nextEventTime);
+    guard(instance, Call::Fmi3UpdateDiscreteStates, |_| unsupported(Call::Fmi3UpdateDiscreteStates, CS_ONLY))
+}
+
+/// Model Exchange only: returns fmi3Error.
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status {
+    guard(instance, Call::Fmi3EnterContinuousTimeMode, |_| {
+        unsupported(Call::Fmi3EnterContinuousTimeMode, CS_ONLY)
+    })
+}
+
+/// Model Exchange only: returns fmi3Error.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
+    instance: fmi3Instance,
+    noSetFMUStatePriorToCurrentPoint: fmi3Boolean,
+    enterEventMode: *mut fmi3Boolean,
+    terminateSimulation: *mut fmi3Boolean,
+) -> fmi3Status {
+    let _ = (noSetFMUStatePriorToCurrentPoint, enterEventMode, terminateSimulation);
+    guard(instance, Call::Fmi3CompletedIntegratorStep, |_| {
+        unsupported(Call::Fmi3CompletedIntegratorStep, CS_ONLY)
+    })
+}
+
+/// Model Exchange only: returns fmi3Error.
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi3SetTime(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status {
+    let _ = time;
+    guard(instance, Call::Fmi3SetTime, |_| unsupported(Call::Fmi3SetTime, CS_ONLY))
+}
+
+/// Model Exchange only: returns fmi3Error.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetContinuousStates(
+    instance: fmi3Instance,
+    continuousStates: *const fmi3Float64,
+    nContinuousStates: usize,
+) -> fmi3Status {
+    let _ = (continuousStates, nContinuousStates);
+    guard(instance, Call::Fmi3SetContinuousStates, |_| unsupported(Call::Fmi3SetContinuousStates, CS_ONLY))
+}
+
+/// Model Exchange only: returns fmi3Error.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
+    instance: fmi3Instance,
+    derivatives: *mut fmi3Float64,
+    nContinuousStates: usize,
+) -> fmi3Status {
+    let _ = (derivatives, nContinuousStates);
+    guard(instance, Call::Fmi3GetContinuousStateDerivatives, |_| {
+        unsupported(Call::Fmi3GetContinuousStateDerivatives, CS_ONLY)
+    })
+}
+
+/// Model Exchange only: returns fmi3Error.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetEventIndicators(
+    instance: fmi3Instance,
+    eventIndicators: *mut fmi3Float64,
+    nEventIndicators: usize,
+) -> fmi3Status {
+    let _ = (eventIndicators, nEventIndicators);
+    guard(instance, Call::Fmi3GetEventIndicators, |_| unsupported(Call::Fmi3GetEventIndicators, CS_ONLY))
+}
+
+/// Model Exchange only: returns fmi3Error.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetContinuousStates(
+    instance: fmi3Instance,
+    continuousStates: *mut fmi3Float64,
+    nContinuousStates: usize,
+) -> fmi3Status {
+    let _ = (continuousStates, nContinuousStates);
+    guard(instance, Call::Fmi3GetContinuousStates, |_| unsupported(Call::Fmi3GetContinuousStates, CS_ONLY))
+}
+
+/// Model Exchange only: returns fmi3Error.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
+    instance: fmi3Instance,
+    nominals: *mut fmi3Float64,
+    nContinuousStates: usize,
+) -> fmi3Status {
+    let _ = (nominals, nContinuousStates);
+    guard(instance, Call::Fmi3GetNominalsOfContinuousStates, |_| {
+        unsupported(Call::Fmi3GetNominalsOfContinuousStates, CS_ONLY)
+    })
+}
+
+/// Model Exchange only: returns fmi3Error.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
+    instance: fmi3Instance,
+    nEventIndicators: *mut usize,
+) -> fmi3Status {
+    let _ = nEventIndicators;
+    guard(instance, Call::Fmi3GetNumberOfEventIndicators, |_| {
+        unsupported(Call::Fmi3GetNumberOfEventIndicators, CS_ONLY)
+    })
+}
+
+/// Model Exchange only: returns fmi3Error.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(
+    instance: fmi3Instance,
+    nContinuousStates: *mut usize,
+) -> fmi3Status {
+    let _ = nContinuousStates;
+    guard(instance, Call::Fmi3GetNumberOfContinuousStates, |_| {
+        unsupported(Call::Fmi3GetNumberOfContinuousStates, CS_ONLY)
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Co-Simulation
+// ---------------------------------------------------------------------------------------------
+
+/// Not provided: without event mode the instance enters step mode by itself, at
+/// fmi3ExitInitializationMode. Returns fmi3Error.
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi3EnterStepMode(instance: fmi3Instance) -> fmi3Status {
+    guard(instance, Call::Fmi3EnterStepMode, |_| {
+        unsupported(
+            Call::Fmi3EnterStepMode,
+            "hasEventMode is false: the instance is in step mode from fmi3ExitInitializationMode on",
+        )
+    })
+}
+
+/// Not provided (maxOutputDerivativeOrder = 0).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetOutputDerivatives(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    orders: *const fmi3Int32,
+    values: *mut fmi3Float64,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = (valueReferences, nValueReferences, orders, values, nValues);
+    guard(instance, Call::Fmi3GetOutputDerivatives, |_| {
+        unsupported(Call::Fmi3GetOutputDerivatives, "maxOutputDerivativeOrder is 0 in the modelDescription")
+    })
+}
+
+/// Integrates from `currentCommunicationPoint` (the end of the previous step) to
+/// `currentCommunicationPoint + communicationStepSize`, as fmi2DoStep does, and writes the
+/// out-arguments: no event handling is needed, the FMU never asks to terminate, it never
+/// returns early, and `*lastSuccessfulTime` is the end of the step. Allocates nothing.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3DoStep(
+    instance: fmi3Instance,
+    currentCommunicationPoint: fmi3Float64,
+    communicationStepSize: fmi3Float64,
+    noSetFMUStatePriorToCurrentPoint: fmi3Boolean,
+    eventHandlingNeeded: *mut fmi3Boolean,
+    terminateSimulation: *mut fmi3Boolean,
+    earlyReturn: *mut fmi3Boolean,
+    lastSuccessfulTime: *mut fmi3Float64,
+) -> fmi3Status {
+    let _ = noSetFMUStatePriorToCurrentPoint;
+    guard(instance, Call::Fmi3DoStep, |inst| {
+        // every out-argument is checked before the step, so that a refused call changes nothing
+        for (p, name) in [
+            (eventHandlingNeeded.is_null(), "eventHandlingNeeded"),
+            (terminateSimulation.is_null(), "terminateSimulation"),
+            (earlyReturn.is_null(), "earlyReturn"),
+            (lastSuccessfulTime.is_null(), "lastSuccessfulTime"),
+        ] {
+            if p {
+                return Err(FmuError::Null(name));
+            }
+        }
+        inst.do_step(currentCommunicationPoint, communicationStepSize)?;
+        unsafe {
+            write(eventHandlingNeeded, fmi3False, "eventHandlingNeeded")?;
+            write(terminateSimulation, fmi3False, "terminateSimulation")?;
+            write(earlyReturn, fmi3False, "earlyReturn")?;
+            write(lastSuccessfulTime, inst.last_successful_time(), "lastSuccessfulTime")
+        }
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scheduled Execution (not provided)
+// ---------------------------------------------------------------------------------------------
+
+/// Not provided: no instance of Scheduled Execution exists. Returns fmi3Error.
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi3ActivateModelPartition(
+    instance: fmi3Instance,
+    clockReference: fmi3ValueReference,
+    activationTime: fmi3Float64,
+) -> fmi3Status {
+    let _ = (clockReference, activationTime);
+    guard(instance, Call::Fmi3ActivateModelPartition, |_| {
+        unsupported(Call::Fmi3ActivateModelPartition, "Scheduled Execution is not offered by this FMU")
+    })
+}
