@@ -1,4 +1,4 @@
-//! Packaging of `crane.fmu`: a zip with
+//! Packaging of `crane.fmu` (FMI 2.0) and `crane-fmi3.fmu` (FMI 3.0). `crane.fmu` is a zip with
 //!
 //! ```text
 //! modelDescription.xml            generated from src/fmi/variables.rs
@@ -17,6 +17,12 @@
 //! Both are built from the same sources, so one `modelDescription.xml` describes
 //! both; packaging refuses a binary that does not carry the GUID of this
 //! modelDescription (a stale build).
+//!
+//! `crane-fmi3.fmu` ([`write_fmu3`], written beside it: [`fmi3_output`]) holds the same
+//! library, which exports the `fmi3*` functions too, under the FMI 3.0 platform folders
+//! (`binaries/x86_64-linux/crane.so`, `binaries/x86_64-windows/crane.dll`), the FMI 3.0
+//! `modelDescription.xml` (`modelDescription/modelDescription3.xml`) and the same resources
+//! and documentation; packaging refuses a binary without its instantiation token.
 
 use crate::fmi::description::{self, MODEL_IDENTIFIER, escape};
 use crate::fmi::logger::Category;
@@ -95,6 +101,19 @@ impl Platform {
     /// The binary's path in the archive.
     pub fn archive_path(self) -> String {
         format!("binaries/{}/{MODEL_IDENTIFIER}.{}", self.name(), self.extension())
+    }
+
+    /// The platform's folder under `binaries/` in an FMI 3.0 unit (FMI 3.0 §2.5.1.1).
+    pub fn fmi3_name(self) -> &'static str {
+        match self {
+            Platform::Linux64 => "x86_64-linux",
+            Platform::Win64 => "x86_64-windows",
+        }
+    }
+
+    /// The binary's path in an FMI 3.0 unit.
+    pub fn fmi3_archive_path(self) -> String {
+        format!("binaries/{}/{MODEL_IDENTIFIER}.{}", self.fmi3_name(), self.extension())
     }
 
     /// Where the build leaves this platform's binary (see the module docs).
@@ -424,6 +443,37 @@ pub const MANEUVERS: &[(&str, &str)] = &[("pick_place.rhai", include_str!("../sc
 
 /// Writes `crane.fmu` to `out` with one binary per platform.
 pub fn write_fmu(out: &Path, binaries: &[Binary]) -> Result<(), PackageError> {
+    write_unit(out, binaries, description::model_description(), description::guid(), Platform::archive_path)
+}
+
+/// Writes `crane-fmi3.fmu` to `out` with one binary per platform (the same libraries as
+/// [`write_fmu`]'s).
+pub fn write_fmu3(out: &Path, binaries: &[Binary]) -> Result<(), PackageError> {
+    write_unit(
+        out,
+        binaries,
+        description::model_description3(),
+        description::instantiation_token(),
+        Platform::fmi3_archive_path,
+    )
+}
+
+/// Where the FMI 3.0 unit goes beside the FMI 2.0 unit `out`: `crane.fmu` → `crane-fmi3.fmu`
+/// in the same folder.
+pub fn fmi3_output(out: &Path) -> PathBuf {
+    let stem = out.file_stem().map_or_else(|| "crane".into(), |s| s.to_string_lossy().into_owned());
+    out.with_file_name(format!("{stem}-fmi3.fmu"))
+}
+
+/// Writes a unit: `xml` as its modelDescription.xml, whose GUID or instantiation token is
+/// `token` (every binary must carry it), each binary at `archive_path(platform)`.
+fn write_unit(
+    out: &Path,
+    binaries: &[Binary],
+    xml: &str,
+    token: &str,
+    archive_path: fn(Platform) -> String,
+) -> Result<(), PackageError> {
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |source| PackageError::Io { path, source }
@@ -431,7 +481,7 @@ pub fn write_fmu(out: &Path, binaries: &[Binary]) -> Result<(), PackageError> {
     if binaries.is_empty() {
         return Err(PackageError::NoPlatform);
     }
-    let guid = description::guid();
+    let guid = token;
     let mut libraries = Vec::with_capacity(binaries.len());
     for (i, b) in binaries.iter().enumerate() {
         if binaries[..i].iter().any(|o| o.platform == b.platform) {
@@ -447,7 +497,7 @@ pub fn write_fmu(out: &Path, binaries: &[Binary]) -> Result<(), PackageError> {
         if !bytes.windows(guid.len()).any(|w| w == guid.as_bytes()) {
             return Err(PackageError::StaleLibrary { path: b.path.clone(), guid: guid.to_string() });
         }
-        libraries.push((b.platform.archive_path(), bytes));
+        libraries.push((archive_path(b.platform), bytes));
     }
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(io(dir))?;
@@ -461,7 +511,7 @@ pub fn write_fmu(out: &Path, binaries: &[Binary]) -> Result<(), PackageError> {
     let readme = resources_readme();
     let doc = documentation_html();
     let mut entries: Vec<(String, &[u8], SimpleFileOptions)> = vec![
-        ("modelDescription.xml".into(), description::model_description().as_bytes(), text),
+        ("modelDescription.xml".into(), xml.as_bytes(), text),
         ("resources/README.txt".into(), readme.as_bytes(), text),
         ("documentation/index.html".into(), doc.as_bytes(), text),
     ];
@@ -566,6 +616,41 @@ mod tests {
     fn archive_paths_follow_fmi2_platform_folders() {
         assert_eq!(Platform::Linux64.archive_path(), "binaries/linux64/crane.so");
         assert_eq!(Platform::Win64.archive_path(), "binaries/win64/crane.dll");
+    }
+
+    #[test]
+    fn fmi3_archive_paths_follow_fmi3_platform_folders_and_the_unit_sits_beside() {
+        assert_eq!(Platform::Linux64.fmi3_archive_path(), "binaries/x86_64-linux/crane.so");
+        assert_eq!(Platform::Win64.fmi3_archive_path(), "binaries/x86_64-windows/crane.dll");
+        assert_eq!(fmi3_output(Path::new("target/fmu/crane.fmu")), Path::new("target/fmu/crane-fmi3.fmu"));
+        assert_eq!(fmi3_output(Path::new("out/unit.fmu")), Path::new("out/unit-fmi3.fmu"));
+    }
+
+    #[test]
+    fn the_fmi3_unit_carries_the_fmi3_description_and_refuses_a_library_without_its_token() {
+        let dir = std::env::temp_dir().join(format!("crane-package-fmi3-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let token = description::instantiation_token();
+        let so = dir.join("libcrane.so");
+        let out = dir.join("crane-fmi3.fmu");
+        // a library with the FMI 2.0 GUID only is not this unit's
+        std::fs::write(&so, description::guid()).unwrap();
+        let linux = [Binary { platform: Platform::Linux64, path: so.clone() }];
+        assert!(matches!(write_fmu3(&out, &linux), Err(PackageError::StaleLibrary { .. })));
+        std::fs::write(&so, format!("\x7fELF {} {token}", description::guid())).unwrap();
+        write_fmu3(&out, &linux).unwrap();
+        let mut zip = zip::ZipArchive::new(File::open(&out).unwrap()).unwrap();
+        let mut read = |name: &str| {
+            let mut data = Vec::new();
+            std::io::Read::read_to_end(&mut zip.by_name(name).unwrap(), &mut data).unwrap();
+            data
+        };
+        assert_eq!(read("modelDescription.xml"), description::model_description3().as_bytes());
+        assert!(!read("binaries/x86_64-linux/crane.so").is_empty());
+        assert!(!read("resources/README.txt").is_empty());
+        assert!(!read("documentation/index.html").is_empty());
+        assert!(zip.by_name("binaries/linux64/crane.so").is_err());
+        std::fs::remove_dir_all(&dir).ok();
     }
 
     #[test]

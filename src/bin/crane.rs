@@ -10,9 +10,10 @@
 //!   `target/fmu/crane.fmu`) from the portable Linux library (default
 //!   `target/x86_64-unknown-linux-gnu/release/libcrane.so`, built by tools/setup.sh
 //!   without the `cli` feature for glibc 2.28) and, when built, the Windows DLL
-//!   (`target/x86_64-pc-windows-gnu/release/crane.dll`, tools/build-windows.sh);
+//!   (`target/x86_64-pc-windows-gnu/release/crane.dll`, tools/build-windows.sh), and the
+//!   FMI 3.0 unit `crane-fmi3.fmu` beside it with the same binaries;
 //!   `--write-xml` first rewrites the committed `modelDescription/modelDescription.xml`
-//!   from the variable table.
+//!   and `modelDescription/modelDescription3.xml` from the variable table.
 //!
 //! Plant and command options default to the paper's Table 1 (`Params::default()`,
 //! `DesignSpec::default()`).
@@ -46,7 +47,8 @@ enum Command {
     Design(DesignArgs),
     /// Simulate one move; print its metrics, write CSV and a plot.
     Simulate(SimulateArgs),
-    /// Package the FMI 2.0 co-simulation unit crane.fmu.
+    /// Package the FMI 2.0 co-simulation unit crane.fmu and, beside it, the FMI 3.0 one
+    /// crane-fmi3.fmu.
     Fmu(FmuArgs),
 }
 
@@ -193,7 +195,8 @@ struct SimulateArgs {
 
 #[derive(Args)]
 struct FmuArgs {
-    /// Where to write the FMU [default: target/fmu/crane.fmu].
+    /// Where to write the FMU [default: target/fmu/crane.fmu]; the FMI 3.0 unit goes beside it
+    /// (crane.fmu → crane-fmi3.fmu).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Also rewrite modelDescription/modelDescription.xml (the committed copy) from the table.
@@ -268,9 +271,12 @@ fn fmu(args: FmuArgs) -> Result<(), String> {
         .collect::<Result<Vec<_>, String>>()?;
     let out = args.out.unwrap_or_else(crane::package::default_output);
     crane::package::write_fmu(&out, &binaries).map_err(|e| e.to_string())?;
+    let out3 = crane::package::fmi3_output(&out);
+    crane::package::write_fmu3(&out3, &binaries).map_err(|e| e.to_string())?;
     let names: Vec<&str> = platforms.iter().map(|p| p.name()).collect();
-    eprintln!("packaged binaries for {}", names.join(", "));
+    eprintln!("packaged binaries for {} (FMI 2.0 and FMI 3.0 units)", names.join(", "));
     println!("{}", out.display());
+    println!("{}", out3.display());
     Ok(())
 }
 

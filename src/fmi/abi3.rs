@@ -85,6 +85,13 @@ fn flag(b: fmi3Boolean) -> bool {
     b != fmi3False
 }
 
+/// FMI 3.0 passes the resources folder as a native path (with a trailing separator), FMI 2.0
+/// as a `file://` URI: an absolute path becomes the URI the instance reads FMI 2.0's from (a
+/// `%` in it escaped, so that decoding the URI gives the path back).
+fn resource_uri(path: &str) -> String {
+    if path.starts_with('/') { format!("file://{}", path.replace('%', "%25")) } else { path.to_string() }
+}
+
 fn refused(logger: &Logger, call: &str, e: &FmuError) -> fmi3Instance {
     logger.log(Category::StatusError, &format!("{call}: {e}"));
     ptr::null_mut()
@@ -206,7 +213,7 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
         match checks() {
             Ok(()) => {
                 let resources = unsafe { text(resourcePath) }.unwrap_or("");
-                let inst = Instance::new(name.unwrap_or(""), resources, logger);
+                let inst = Instance::new(name.unwrap_or(""), &resource_uri(resources), logger);
                 inst.logger
                     .event(|| format!("instantiated (FMI 3.0 Co-Simulation), resources at {resources:?}"));
                 Box::into_raw(Box::new(inst)) as fmi3Instance
@@ -1323,4 +1330,16 @@ pub extern "C" fn fmi3ActivateModelPartition(
     guard(instance, Call::Fmi3ActivateModelPartition, |_| {
         unsupported(Call::Fmi3ActivateModelPartition, "Scheduled Execution is not offered by this FMU")
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_native_resource_path_becomes_the_file_uri_that_decodes_to_it() {
+        assert_eq!(resource_uri("/tmp/x/resources/"), "file:///tmp/x/resources/");
+        assert_eq!(resource_uri("/tmp/100%20/resources/"), "file:///tmp/100%2520/resources/");
+        assert_eq!(resource_uri(""), "");
+    }
 }
