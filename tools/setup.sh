@@ -8,7 +8,8 @@
 #     matplotlib, and the sweep package python/crane_sweep (command crane-sweep), editable
 #   - the portable unit library target/x86_64-unknown-linux-gnu/release/libcrane.so
 #     (`--lib --no-default-features`: no plots, studies or threads in the unit)
-#   - target/fmu/crane.fmu, carrying the binaries of the platforms in CRANE_PLATFORMS
+#   - target/fmu/crane.fmu (FMI 2.0) and beside it target/fmu/crane-fmi3.fmu (FMI 3.0, the
+#     same library), carrying the binaries of the platforms in CRANE_PLATFORMS
 #     (default linux64,win64; CRANE_PLATFORMS=linux64 builds no Windows part and needs
 #     neither MinGW nor wine)
 # Safe to run again: each step is skipped when already done.
@@ -51,6 +52,6 @@ case ",$CRANE_PLATFORMS," in
 esac
 # ---- end win64 ----
 
-echo "==> packaging target/fmu/crane.fmu ($CRANE_PLATFORMS)"
+echo "==> packaging target/fmu/crane.fmu and target/fmu/crane-fmi3.fmu ($CRANE_PLATFORMS)"
 cargo run --release --locked --quiet --bin crane -- fmu --platforms "$CRANE_PLATFORMS" \
   --out target/fmu/crane.fmu --linux64-binary target/x86_64-unknown-linux-gnu/release/libcrane.so

@@ -461,8 +461,11 @@ pub unsafe extern "C" fn fmi3SetInt64(
         let values = unsafe { slice(values, nValues, "values") }?;
         check_types(vr, |t| matches!(t, Type::Enumeration(_)), "Int64 (an Enumeration)")?;
         for (r, &x) in vr.iter().zip(values) {
-            // an item value outside 32 bits is no item; the setter names the items otherwise
-            let item = i32::try_from(x).unwrap_or(i32::MIN);
+            // no item value lies outside 32 bits; within them, initialization checks the items
+            let item = i32::try_from(x).map_err(|_| {
+                let name = by_reference(*r).map_or("?", |v| v.name);
+                FmuError::setting(name, x, "an item value of its enumeration (items are 32-bit integers)")
+            })?;
             inst.set_integer(std::slice::from_ref(r), &[item])?;
         }
         Ok(())

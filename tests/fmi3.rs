@@ -1,0 +1,496 @@
+//! The FMI 3.0 C functions called directly, as an FMI 3.0 importer calls them: instantiation
+//! and its refusals, a Co-Simulation run held against SPEC §7 and against the FMI 2.0
+//! functions of the same library (the same code: the outputs agree bit for bit), FMU states,
+//! and wrong calls, each of which must return fmi3Error with a logged message naming what was
+//! wrong, and never crash.
+#![allow(non_upper_case_globals)]
+
+use crane::fmi::abi::*;
+use crane::fmi::abi3::*;
+use crane::fmi::c_types::*;
+use crane::fmi::description::{guid, instantiation_token};
+use crane::fmi::variables::reference_of;
+use std::ffi::{CStr, CString, c_void};
+use std::ptr;
+use std::sync::Mutex;
+
+/// What the FMI 3.0 logger received: (status, category, message).
+type Log = Mutex<Vec<(fmi3Status, String, String)>>;
+
+unsafe extern "C" fn record(
+    env: fmi3InstanceEnvironment,
+    status: fmi3Status,
+    category: fmi3String,
+    message: fmi3String,
+) {
+    let log = unsafe { &*(env as *const Log) };
+    let (category, message) = unsafe {
+        (
+            CStr::from_ptr(category).to_string_lossy().into_owned(),
+            CStr::from_ptr(message).to_string_lossy().into_owned(),
+        )
+    };
+    log.lock().unwrap_or_else(|e| e.into_inner()).push((status, category, message));
+}
+
+fn vr(name: &str) -> fmi3ValueReference {
+    reference_of(name).unwrap_or_else(|| panic!("no variable {name}"))
+}
+
+/// An FMI 3.0 Co-Simulation instance with its log, freed on drop.
+struct Unit {
+    c: fmi3Instance,
+    log: Box<Log>,
+}
+
+/// fmi3InstantiateCoSimulation with these flags and token; the instance (maybe NULL) and its log.
+fn instantiate(token: &str, event_mode: bool, early_return: bool) -> (fmi3Instance, Box<Log>) {
+    let log = Box::new(Log::default());
+    let token = CString::new(token).unwrap();
+    let c = unsafe {
+        fmi3InstantiateCoSimulation(
+            c"fmi3".as_ptr(),
+            token.as_ptr(),
+            c"/nonexistent/resources/".as_ptr(),
+            fmi3False,
+            fmi3True,
+            event_mode as fmi3Boolean,
+            early_return as fmi3Boolean,
+            ptr::null(),
+            0,
+            &*log as *const Log as *mut c_void,
+            Some(record),
+            None,
+        )
+    };
+    (c, log)
+}
+
+impl Unit {
+    fn new() -> Unit {
+        let (c, log) = instantiate(instantiation_token(), false, false);
+        assert!(!c.is_null(), "fmi3InstantiateCoSimulation: {:?}", log.lock().unwrap());
+        Unit { c, log }
+    }
+
+    fn errors(&self) -> Vec<String> {
+        let log = self.log.lock().unwrap();
+        log.iter().filter(|(s, ..)| *s == fmi3Error).map(|(.., m)| m.clone()).collect()
+    }
+
+    fn last_error(&self) -> String {
+        self.errors().pop().unwrap_or_default()
+    }
+
+    fn enter_init(&self) {
+        assert_eq!(fmi3EnterInitializationMode(self.c, fmi3False, 0.0, 0.0, fmi3False, 0.0), fmi3OK);
+    }
+
+    fn initialize(&self) {
+        self.enter_init();
+        assert_eq!(fmi3ExitInitializationMode(self.c), fmi3OK, "{}", self.last_error());
+    }
+
+    fn set_f64(&self, name: &str, x: f64) -> fmi3Status {
+        unsafe { fmi3SetFloat64(self.c, &vr(name), 1, &x, 1) }
+    }
+
+    fn set_enum(&self, name: &str, x: i64) -> fmi3Status {
+        unsafe { fmi3SetInt64(self.c, &vr(name), 1, &x, 1) }
+    }
+
+    fn f64(&self, name: &str) -> f64 {
+        let mut x = f64::NAN;
+        let st = unsafe { fmi3GetFloat64(self.c, &vr(name), 1, &mut x, 1) };
+        assert_eq!(st, fmi3OK, "{name}: {}", self.last_error());
+        x
+    }
+
+    fn i32(&self, name: &str) -> i32 {
+        let mut x = -1;
+        let st = unsafe { fmi3GetInt32(self.c, &vr(name), 1, &mut x, 1) };
+        assert_eq!(st, fmi3OK, "{name}: {}", self.last_error());
+        x
+    }
+
+    /// fmi3DoStep from `t` by `h`; the status and the four out-arguments.
+    fn step(&self, t: f64, h: f64) -> (fmi3Status, [fmi3Boolean; 3], f64) {
+        let (mut event, mut terminate, mut early, mut last) = (7u8, 7u8, 7u8, f64::NAN);
+        let st =
+            unsafe { fmi3DoStep(self.c, t, h, fmi3True, &mut event, &mut terminate, &mut early, &mut last) };
+        (st, [event, terminate, early], last)
+    }
+}
+
+impl Drop for Unit {
+    fn drop(&mut self) {
+        fmi3FreeInstance(self.c);
+    }
+}
+
+const D: f64 = 0.6; // m, Table 1
+const H: f64 = 1e-3; // s, the communication step
+
+#[test]
+fn version_and_instantiation_token() {
+    assert_eq!(unsafe { CStr::from_ptr(fmi3GetVersion()) }.to_str(), Ok("3.0"));
+    assert_ne!(instantiation_token(), guid(), "the FMI 3.0 document has its own token");
+    let u = Unit::new();
+    assert!(u.errors().is_empty());
+}
+
+#[test]
+fn a_wrong_token_event_mode_or_early_return_is_refused_with_a_message() {
+    for (token, event, early, named) in [
+        ("{00000000-0000-0000-0000-000000000000}", false, false, "instantiationToken"),
+        (guid(), false, false, "instantiationToken"),
+        (instantiation_token(), true, false, "eventModeUsed"),
+        (instantiation_token(), false, true, "earlyReturnAllowed"),
+    ] {
+        let (c, log) = instantiate(token, event, early);
+        assert!(c.is_null(), "{named}");
+        let log = log.lock().unwrap();
+        assert!(
+            log.iter().any(|(s, cat, m)| *s == fmi3Error && cat == "logStatusError" && m.contains(named)),
+            "{named}: {log:?}"
+        );
+    }
+    // no logger and no name: still NULL, no crash
+    let token = CString::new(instantiation_token()).unwrap();
+    let c = unsafe {
+        fmi3InstantiateCoSimulation(
+            ptr::null(),
+            token.as_ptr(),
+            ptr::null(),
+            0,
+            0,
+            0,
+            0,
+            ptr::null(),
+            0,
+            ptr::null_mut(),
+            None,
+            None,
+        )
+    };
+    assert!(c.is_null());
+}
+
+#[test]
+fn model_exchange_and_scheduled_execution_are_refused_with_a_message() {
+    let log = Box::new(Log::default());
+    let env = &*log as *const Log as *mut c_void;
+    let token = CString::new(instantiation_token()).unwrap();
+    let me = unsafe {
+        fmi3InstantiateModelExchange(c"me".as_ptr(), token.as_ptr(), ptr::null(), 0, 1, env, Some(record))
+    };
+    assert!(me.is_null());
+    let se = unsafe {
+        fmi3InstantiateScheduledExecution(
+            c"se".as_ptr(),
+            token.as_ptr(),
+            ptr::null(),
+            0,
+            1,
+            env,
+            Some(record),
+            None,
+            None,
+            None,
+        )
+    };
+    assert!(se.is_null());
+    let log = log.lock().unwrap();
+    assert!(
+        log.iter().any(|(s, _, m)| *s == fmi3Error && m.contains("Model Exchange is not offered")),
+        "{log:?}"
+    );
+    assert!(log.iter().any(|(s, _, m)| *s == fmi3Error && m.contains("Scheduled Execution")), "{log:?}");
+}
+
+/// SPEC §7, Table 3, h/W = 0.1 (h = 0.025 m) with the smallest feasible Δτ = 0.24 s and the
+/// mirrored deceleration: A_1..A_5, T, Ψ, and the jib at rest at x = d after T.
+#[test]
+fn table3_first_row_through_fmi3_co_simulation() {
+    let u = Unit::new();
+    assert_eq!(u.set_f64("h", 0.025), fmi3OK);
+    assert_eq!(u.set_f64("dtau", 0.0), fmi3OK);
+    assert_eq!(u.set_enum("decel", 2), fmi3OK, "{}", u.last_error());
+    u.initialize();
+    assert_eq!(u.i32("steps"), 5);
+    assert!((u.f64("dtau_used") - 0.24).abs() < 1e-12);
+    for (k, want) in [0.6544, -0.4807, 0.8958, -0.4412, 0.6218].into_iter().enumerate() {
+        let a = u.f64(&format!("A[{}]", k + 1));
+        assert!((a - want).abs() < 1e-4, "A[{}] = {a}, SPEC {want}", k + 1);
+    }
+    let t_total = u.f64("T");
+    assert!((t_total - 3.19).abs() < 0.01, "T = {t_total}");
+    let n = (4.0 / H).round() as usize;
+    for k in 0..n {
+        let (st, flags, last) = u.step(k as f64 * H, H);
+        assert_eq!(st, fmi3OK, "step {k}: {}", u.last_error());
+        assert_eq!(flags, [fmi3False; 3], "no event handling, no termination, no early return");
+        assert_eq!(last, k as f64 * H + H, "lastSuccessfulTime is the end of the step");
+    }
+    assert_eq!(u.f64("time"), (n - 1) as f64 * H + H);
+    let psi = u.f64("psi");
+    assert!((psi - 3.53).abs() <= 0.05 * 3.53, "psi = {psi} mm");
+    assert!((u.f64("x") - D).abs() < 1e-9, "x = {}", u.f64("x"));
+    assert!(u.f64("v").abs() < 1e-9);
+    assert_eq!(u.f64("u_acc"), 0.0);
+    assert_eq!(fmi3Terminate(u.c), fmi3OK);
+}
+
+/// The FMI 3.0 and the FMI 2.0 functions drive the same code: stepped alike, every output
+/// agrees bit for bit.
+#[test]
+fn fmi3_and_fmi2_runs_agree_bit_for_bit() {
+    let three = Unit::new();
+    assert_eq!(three.set_f64("h", 0.05), fmi3OK);
+    let n_modes: i32 = 3;
+    assert_eq!(unsafe { fmi3SetInt32(three.c, &vr("n_modes"), 1, &n_modes, 1) }, fmi3OK);
+    three.initialize();
+
+    let callbacks = fmi2CallbackFunctions {
+        logger: None,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: ptr::null_mut(),
+    };
+    let g = CString::new(guid()).unwrap();
+    let two = unsafe {
+        fmi2Instantiate(c"fmi2".as_ptr(), fmi2CoSimulation, g.as_ptr(), ptr::null(), &callbacks, 0, 0)
+    };
+    assert!(!two.is_null());
+    let h = 0.05;
+    unsafe {
+        assert_eq!(fmi2SetReal(two, &vr("h"), 1, &h), fmi2OK);
+        assert_eq!(fmi2SetInteger(two, &vr("n_modes"), 1, &n_modes), fmi2OK);
+    }
+    assert_eq!(fmi2SetupExperiment(two, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
+    assert_eq!(fmi2EnterInitializationMode(two), fmi2OK);
+    assert_eq!(fmi2ExitInitializationMode(two), fmi2OK);
+    let names =
+        ["x", "v", "theta", "theta_dot", "q[1]", "q[3]", "q_dot[2]", "delta", "F_wall", "psi", "vib_amp"];
+    let refs: Vec<u32> = names.iter().map(|n| vr(n)).collect();
+    for k in 0..3000 {
+        let t = k as f64 * H;
+        assert_eq!(three.step(t, H).0, fmi3OK);
+        assert_eq!(fmi2DoStep(two, t, H, fmi2True), fmi2OK);
+        if k % 100 == 99 {
+            let (mut a, mut b) = (vec![0.0; refs.len()], vec![0.0; refs.len()]);
+            unsafe {
+                assert_eq!(
+                    fmi3GetFloat64(three.c, refs.as_ptr(), refs.len(), a.as_mut_ptr(), a.len()),
+                    fmi3OK
+                );
+                assert_eq!(fmi2GetReal(two, refs.as_ptr(), refs.len(), b.as_mut_ptr()), fmi2OK);
+            }
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&a), bits(&b), "t = {}", t + H);
+        }
+    }
+    fmi2FreeInstance(two);
+}
+
+#[test]
+fn a_serialized_state_restores_bit_for_bit_in_a_fresh_instance_and_across_versions() {
+    let a = Unit::new();
+    assert_eq!(a.set_f64("h", 0.05), fmi3OK);
+    a.initialize();
+    for k in 0..1200 {
+        assert_eq!(a.step(k as f64 * H, H).0, fmi3OK);
+    }
+    let mut state: fmi3FMUState = ptr::null_mut();
+    assert_eq!(unsafe { fmi3GetFMUState(a.c, &mut state) }, fmi3OK);
+    let mut size = 0usize;
+    assert_eq!(unsafe { fmi3SerializedFMUStateSize(a.c, state, &mut size) }, fmi3OK);
+    let mut blob = vec![0u8; size];
+    assert_eq!(unsafe { fmi3SerializeFMUState(a.c, state, blob.as_mut_ptr(), size) }, fmi3OK);
+    // a buffer one byte short is refused, naming both sizes
+    assert_eq!(unsafe { fmi3SerializeFMUState(a.c, state, blob.as_mut_ptr(), size - 1) }, fmi3Error);
+    assert!(a.last_error().contains(&format!("needs {size}")), "{}", a.last_error());
+    assert_eq!(fmi3SetFMUState(a.c, state), fmi3OK, "the error state is left by restoring");
+    let run = |u: &Unit| -> Vec<u64> {
+        (1200..2500)
+            .flat_map(|k| {
+                assert_eq!(u.step(k as f64 * H, H).0, fmi3OK, "{}", u.last_error());
+                [u.f64("theta").to_bits(), u.f64("q[1]").to_bits(), u.f64("x").to_bits()]
+            })
+            .collect()
+    };
+    let first = run(&a);
+    // the same instance, restored
+    assert_eq!(fmi3SetFMUState(a.c, state), fmi3OK);
+    assert_eq!(run(&a), first);
+    assert_eq!(unsafe { fmi3FreeFMUState(a.c, &mut state) }, fmi3OK);
+    assert!(state.is_null());
+    // a fresh instance: neither parameters nor initialization, the state carries them
+    let b = Unit::new();
+    let mut restored: fmi3FMUState = ptr::null_mut();
+    assert_eq!(unsafe { fmi3DeserializeFMUState(b.c, blob.as_ptr(), blob.len(), &mut restored) }, fmi3OK);
+    assert_eq!(fmi3SetFMUState(b.c, restored), fmi3OK, "{}", b.last_error());
+    assert_eq!(b.f64("h"), 0.05);
+    assert_eq!(run(&b), first);
+    // the FMI 2.0 functions read the same blob (one FMU state format for both)
+    let callbacks = fmi2CallbackFunctions {
+        logger: None,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: ptr::null_mut(),
+    };
+    let g = CString::new(guid()).unwrap();
+    let two = unsafe {
+        fmi2Instantiate(c"two".as_ptr(), fmi2CoSimulation, g.as_ptr(), ptr::null(), &callbacks, 0, 0)
+    };
+    let mut s2: fmi2FMUstate = ptr::null_mut();
+    assert_eq!(
+        unsafe { fmi2DeSerializeFMUstate(two, blob.as_ptr() as *const i8, blob.len(), &mut s2) },
+        fmi2OK
+    );
+    assert_eq!(fmi2SetFMUstate(two, s2), fmi2OK);
+    let mut theta = 0.0;
+    assert_eq!(fmi2DoStep(two, 1200.0 * H, H, fmi2True), fmi2OK);
+    assert_eq!(unsafe { fmi2GetReal(two, &vr("theta"), 1, &mut theta) }, fmi2OK);
+    assert_eq!(theta.to_bits(), first[0]);
+    fmi2FreeInstance(two);
+}
+
+#[test]
+fn wrong_counts_types_and_values_are_errors_naming_them() {
+    let u = Unit::new();
+    u.enter_init();
+    let refs = [vr("n_modes"), vr("n_design")];
+    let mut ints = [0i32; 3];
+    // nValues != nValueReferences
+    assert_eq!(unsafe { fmi3GetInt32(u.c, refs.as_ptr(), 2, ints.as_mut_ptr(), 3) }, fmi3Error);
+    assert!(u.last_error().contains("nValues = 3") && u.last_error().contains("nValueReferences = 2"));
+    // a Float64 call on an Int32 variable names both types
+    let mut x = 0.0;
+    assert_eq!(unsafe { fmi3GetFloat64(u.c, &vr("n_modes"), 1, &mut x, 1) }, fmi3Error);
+    let e = u.last_error();
+    assert!(
+        e.starts_with("fmi3GetFloat64:")
+            && e.contains("n_modes")
+            && e.contains("an Int32")
+            && e.contains("Float64"),
+        "{e}"
+    );
+    // a type no variable has (Float32) names the variable's own type
+    let mut f = 0f32;
+    assert_eq!(unsafe { fmi3GetFloat32(u.c, &vr("h"), 1, &mut f, 1) }, fmi3Error);
+    assert!(u.last_error().contains("h, a Float64, not a Float32"), "{}", u.last_error());
+    // an enumeration is an Int64, not an Int32
+    assert_eq!(unsafe { fmi3GetInt32(u.c, &vr("command"), 1, ints.as_mut_ptr(), 1) }, fmi3Error);
+    assert!(u.last_error().contains("Enumeration"), "{}", u.last_error());
+    // an unknown value reference
+    assert_eq!(unsafe { fmi3GetFloat64(u.c, &100_000, 1, &mut x, 1) }, fmi3Error);
+    assert!(u.last_error().contains("100000 does not exist"), "{}", u.last_error());
+    // leave the error state (every fmi3Error puts the instance there)
+    assert_eq!(fmi3Reset(u.c), fmi3OK);
+    // a C bool that is neither 0 nor 1
+    let b: fmi3Boolean = 2;
+    assert_eq!(unsafe { fmi3SetBoolean(u.c, &vr("replan"), 1, &b, 1) }, fmi3Error);
+    assert!(
+        u.last_error().contains("replan = 2") && u.last_error().contains("fmi3True (1)"),
+        "{}",
+        u.last_error()
+    );
+    assert_eq!(fmi3Reset(u.c), fmi3OK);
+    // an enumeration value beyond 32 bits is no item
+    assert_eq!(u.set_enum("command", 1 << 40), fmi3Error);
+    assert!(u.last_error().contains("command = 1099511627776"), "{}", u.last_error());
+    assert_eq!(fmi3Reset(u.c), fmi3OK);
+    // within 32 bits, a value that is no item fails initialization naming the items
+    assert_eq!(u.set_enum("command", 99), fmi3OK);
+    u.enter_init();
+    assert_eq!(fmi3ExitInitializationMode(u.c), fmi3Error);
+    assert!(u.last_error().contains("torb"), "{}", u.last_error());
+    assert_eq!(fmi3Reset(u.c), fmi3OK);
+    // the time is read-only
+    assert_eq!(u.set_f64("time", 1.0), fmi3Error);
+    assert!(u.last_error().contains("independent variable"), "{}", u.last_error());
+}
+
+#[test]
+fn null_pointers_are_errors_and_change_nothing() {
+    // no instance: the status is all there is
+    assert_eq!(do_step_without_instance(), fmi3Error);
+    assert_eq!(fmi3EnterInitializationMode(ptr::null_mut(), 0, 0.0, 0.0, 0, 0.0), fmi3Error);
+    fmi3FreeInstance(ptr::null_mut());
+    let u = Unit::new();
+    u.enter_init();
+    let mut x = 0.0;
+    assert_eq!(unsafe { fmi3GetFloat64(u.c, ptr::null(), 1, &mut x, 1) }, fmi3Error);
+    assert!(u.last_error().contains("argument valueReferences is NULL"), "{}", u.last_error());
+    assert_eq!(unsafe { fmi3GetFloat64(u.c, &vr("h"), 1, ptr::null_mut(), 1) }, fmi3Error);
+    assert!(u.last_error().contains("argument values is NULL"), "{}", u.last_error());
+    assert_eq!(unsafe { fmi3GetFMUState(u.c, ptr::null_mut()) }, fmi3Error);
+    assert_eq!(fmi3Reset(u.c), fmi3OK);
+    u.initialize();
+    // fmi3DoStep without lastSuccessfulTime: refused before stepping, the time stays
+    let (mut e, mut t, mut r) = (0u8, 0u8, 0u8);
+    assert_eq!(unsafe { fmi3DoStep(u.c, 0.0, H, 1, &mut e, &mut t, &mut r, ptr::null_mut()) }, fmi3Error);
+    assert!(u.last_error().contains("lastSuccessfulTime is NULL"), "{}", u.last_error());
+    assert_eq!(u.f64("time"), 0.0);
+}
+
+fn do_step_without_instance() -> fmi3Status {
+    let (mut e, mut t, mut r, mut l) = (0u8, 0u8, 0u8, 0.0);
+    unsafe { fmi3DoStep(ptr::null_mut(), 0.0, H, 1, &mut e, &mut t, &mut r, &mut l) }
+}
+
+#[test]
+fn calls_outside_co_simulation_without_event_mode_are_errors_with_a_reason() {
+    let u = Unit::new();
+    u.initialize();
+    let c = u.c;
+    let calls: [(&str, &dyn Fn() -> fmi3Status); 8] = [
+        ("fmi3EnterEventMode", &|| fmi3EnterEventMode(c)),
+        ("fmi3EnterContinuousTimeMode", &|| fmi3EnterContinuousTimeMode(c)),
+        ("fmi3EnterStepMode", &|| fmi3EnterStepMode(c)),
+        ("fmi3EnterConfigurationMode", &|| fmi3EnterConfigurationMode(c)),
+        ("fmi3SetTime", &|| fmi3SetTime(c, 1.0)),
+        ("fmi3EvaluateDiscreteStates", &|| fmi3EvaluateDiscreteStates(c)),
+        ("fmi3ActivateModelPartition", &|| fmi3ActivateModelPartition(c, 0, 0.0)),
+        ("fmi3GetDirectionalDerivative", &|| unsafe {
+            fmi3GetDirectionalDerivative(
+                c,
+                ptr::null(),
+                0,
+                ptr::null(),
+                0,
+                ptr::null(),
+                0,
+                ptr::null_mut(),
+                0,
+            )
+        }),
+    ];
+    for (call, f) in calls {
+        assert_eq!(f(), fmi3Error, "{call}");
+        let e = u.last_error();
+        assert!(e.starts_with(&format!("{call}: {call} is not supported: ")), "{e}");
+        assert_eq!(fmi3Reset(u.c), fmi3OK);
+        u.initialize();
+    }
+    // a call in the wrong state names the states it is allowed in
+    assert_eq!(fmi3ExitInitializationMode(u.c), fmi3Error);
+    assert!(
+        u.last_error().contains("fmi3ExitInitializationMode is not allowed in step mode"),
+        "{}",
+        u.last_error()
+    );
+}
+
+#[test]
+fn a_fixed_parameter_cannot_change_in_step_mode_but_rtol_can() {
+    let u = Unit::new();
+    u.initialize();
+    assert_eq!(u.set_f64("rtol", 1e-8), fmi3OK, "{}", u.last_error());
+    assert_eq!(u.f64("rtol"), 1e-8);
+    assert_eq!(u.set_f64("h", 0.05), fmi3Error);
+    assert!(u.last_error().starts_with("fmi3SetFloat64: h cannot be set in step mode"), "{}", u.last_error());
+}
