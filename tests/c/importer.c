@@ -1,10 +1,18 @@
 /*
- * A small FMI 2.0 co-simulation importer for crane's binary, the same source for both
- * platforms: compiled with gcc it dlopen()s binaries/linux64/crane.so, compiled with
- * x86_64-w64-mingw32-gcc (run under wine64) it LoadLibrary()s binaries/win64/crane.dll.
- * It includes the official FMI 2.0 headers (fmi2FunctionTypes.h from FMPy's c-code/).
+ * A small FMI 2.0 and FMI 3.0 co-simulation importer for crane's binary, the same source for
+ * both platforms: compiled with gcc it dlopen()s binaries/linux64/crane.so (or the FMI 3.0
+ * unit's binaries/x86_64-linux/crane.so), compiled with x86_64-w64-mingw32-gcc (run under
+ * wine64) it LoadLibrary()s binaries/win64/crane.dll. It includes the official FMI 2.0 and
+ * FMI 3.0 headers (fmi2FunctionTypes.h, fmi3FunctionTypes.h from FMPy's c-code/), so every
+ * function it calls has the standard's type.
  *
- *   importer LIBRARY MODEL_DESCRIPTION_XML RESOURCE_URI OUTPUT_FILE
+ *   importer LIBRARY MODEL_DESCRIPTION_XML RESOURCES OUTPUT_FILE
+ *
+ * The modelDescription's fmiVersion picks the interface: "2.0" calls the fmi2* functions
+ * (RESOURCES is the resource URI, file:///…/resources), "3.0" the fmi3* ones (RESOURCES is
+ * the resources folder's path, ending in a separator; the experiment is given to
+ * fmi3EnterInitializationMode, enumerations are set as Int64). The scenarios and the keys
+ * written are the same for both, so one set of checks holds for both units.
  *
  * It runs the SPEC §7 rows (Tables 2 and 3), a bad parameter, state get/set and
  * serialization, and a 10^5-step run, and writes every value read as "key value" lines
@@ -20,6 +28,7 @@
 #include <math.h>
 
 #include "fmi2FunctionTypes.h"
+#include "fmi3FunctionTypes.h"
 
 #ifdef _WIN32
 #include <windows.h>
@@ -62,6 +71,30 @@ static struct {
     fmi2DeSerializeFMUstateTYPE *deserialize;
 } fmi;
 
+/* The FMI 3.0 functions it calls, when the modelDescription is FMI 3.0's. */
+static struct {
+    fmi3InstantiateCoSimulationTYPE *instantiate;
+    fmi3FreeInstanceTYPE *free_instance;
+    fmi3EnterInitializationModeTYPE *enter_init;
+    fmi3ExitInitializationModeTYPE *exit_init;
+    fmi3TerminateTYPE *terminate;
+    fmi3SetFloat64TYPE *set_float64;
+    fmi3GetFloat64TYPE *get_float64;
+    fmi3SetInt32TYPE *set_int32;
+    fmi3GetInt32TYPE *get_int32;
+    fmi3SetInt64TYPE *set_int64;
+    fmi3DoStepTYPE *do_step;
+    fmi3GetFMUStateTYPE *get_state;
+    fmi3SetFMUStateTYPE *set_state;
+    fmi3FreeFMUStateTYPE *free_state;
+    fmi3SerializedFMUStateSizeTYPE *serialized_size;
+    fmi3SerializeFMUStateTYPE *serialize;
+    fmi3DeserializeFMUStateTYPE *deserialize;
+} fmi3;
+
+/* 1 when the modelDescription is FMI 3.0's */
+static int v3;
+
 static FILE *out;
 static char *model_description;
 static char guid[128];
@@ -101,6 +134,19 @@ static void clear_log(void) {
 
 static const fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
 
+/* FMI 3.0's logger: not variadic, no instance name */
+static void log_message(fmi3InstanceEnvironment env, fmi3Status status, fmi3String category,
+                        fmi3String message) {
+    (void)env;
+    (void)status;
+    (void)category;
+    log_count++;
+    if (strlen(log_text) + strlen(message) + 2 < sizeof log_text) {
+        strcat(log_text, message);
+        strcat(log_text, "\n");
+    }
+}
+
 /* ---- modelDescription.xml: the GUID and value references by name ---- */
 static char *read_file(const char *path) {
     FILE *f = fopen(path, "rb");
@@ -126,11 +172,20 @@ static fmi2ValueReference vr(const char *name) {
     return (fmi2ValueReference)strtoul(at + strlen(pattern), NULL, 10);
 }
 
+/* Whether the FMI 3.0 variable `name` is an Enumeration (set as Int64, not Int32). */
+static int is_enumeration(const char *name) {
+    char pattern[160];
+    snprintf(pattern, sizeof pattern, "<Enumeration name=\"%s\"", name);
+    return strstr(model_description, pattern) != NULL;
+}
+
+/* The GUID (FMI 2.0) or instantiation token (FMI 3.0). */
 static void read_guid(void) {
-    const char *at = strstr(model_description, "guid=\"");
+    const char *key = v3 ? "instantiationToken=\"" : "guid=\"";
+    const char *at = strstr(model_description, key);
     size_t n;
-    if (!at) die("modelDescription.xml has no guid", NULL);
-    at += 6;
+    if (!at) die("modelDescription.xml has no guid or instantiationToken", NULL);
+    at += strlen(key);
     n = strcspn(at, "\"");
     if (n >= sizeof guid) die("guid too long", NULL);
     memcpy(guid, at, n);
@@ -145,28 +200,78 @@ static void ok(fmi2Status s, const char *call) {
     }
 }
 
+/* ---- the calls of either version (fmi2Component and fmi3Instance are both void *) ---- */
 static fmi2Component instantiate(const char *name) {
-    fmi2Component c = fmi.instantiate(name, fmi2CoSimulation, guid, resources, &callbacks, fmi2False,
-                                      fmi2True);
-    if (!c) die("fmi2Instantiate returned NULL for", name);
+    fmi2Component c;
+    if (v3)
+        c = fmi3.instantiate(name, guid, resources, fmi3False, fmi3True, fmi3False, fmi3False, NULL, 0,
+                             NULL, log_message, NULL);
+    else
+        c = fmi.instantiate(name, fmi2CoSimulation, guid, resources, &callbacks, fmi2False, fmi2True);
+    if (!c) die(v3 ? "fmi3InstantiateCoSimulation returned NULL for" : "fmi2Instantiate returned NULL for",
+                name);
     return c;
+}
+
+/* the experiment: fmi2SetupExperiment now, or with fmi3EnterInitializationMode later */
+static void setup(fmi2Component c) {
+    if (!v3) ok(fmi.setup_experiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "fmi2SetupExperiment");
+}
+
+static void enter_init(fmi2Component c) {
+    if (v3)
+        ok((fmi2Status)fmi3.enter_init(c, fmi3False, 0.0, 0.0, fmi3False, 0.0), "fmi3EnterInitializationMode");
+    else
+        ok(fmi.enter_init(c), "fmi2EnterInitializationMode");
+}
+
+/* fmi3Status has fmi2Status's numbers (fmi3OK = 0 … fmi3Fatal = 4) */
+static int exit_init(fmi2Component c) { return v3 ? (int)fmi3.exit_init(c) : (int)fmi.exit_init(c); }
+
+static int do_step(fmi2Component c, double t, double h) {
+    if (v3) {
+        fmi3Boolean event = fmi3True, terminate = fmi3True, early = fmi3True;
+        fmi3Float64 last = -1;
+        fmi3Status s = fmi3.do_step(c, t, h, fmi3True, &event, &terminate, &early, &last);
+        /* the FMU has no event mode and never returns early or asks to stop */
+        if (s == fmi3OK && (event || terminate || early || last != t + h))
+            die("fmi3DoStep's out-arguments are wrong", NULL);
+        return (int)s;
+    }
+    return (int)fmi.do_step(c, t, h, fmi2True);
+}
+
+static void terminate(fmi2Component c) {
+    ok(v3 ? (fmi2Status)fmi3.terminate(c) : fmi.terminate(c), "Terminate");
+}
+
+static void free_instance(fmi2Component c) {
+    if (v3)
+        fmi3.free_instance(c);
+    else
+        fmi.free_instance(c);
 }
 
 static double get(fmi2Component c, const char *name) {
     fmi2ValueReference r = vr(name);
     fmi2Real v = 0;
-    ok(fmi.get_real(c, &r, 1, &v), name);
+    ok(v3 ? (fmi2Status)fmi3.get_float64(c, &r, 1, &v, 1) : fmi.get_real(c, &r, 1, &v), name);
     return v;
 }
 
 static void set(fmi2Component c, const char *name, double value) {
     fmi2ValueReference r = vr(name);
-    ok(fmi.set_real(c, &r, 1, &value), name);
+    ok(v3 ? (fmi2Status)fmi3.set_float64(c, &r, 1, &value, 1) : fmi.set_real(c, &r, 1, &value), name);
 }
 
 static int get_int(fmi2Component c, const char *name) {
     fmi2ValueReference r = vr(name);
     fmi2Integer v = 0;
+    fmi3Int32 v32 = 0;
+    if (v3) {
+        ok((fmi2Status)fmi3.get_int32(c, &r, 1, &v32, 1), name);
+        return v32;
+    }
     ok(fmi.get_integer(c, &r, 1, &v), name);
     return v;
 }
@@ -174,7 +279,43 @@ static int get_int(fmi2Component c, const char *name) {
 static void set_int(fmi2Component c, const char *name, int value) {
     fmi2ValueReference r = vr(name);
     fmi2Integer v = value;
-    ok(fmi.set_integer(c, &r, 1, &v), name);
+    fmi3Int32 v32 = value;
+    fmi3Int64 v64 = value;
+    if (v3 && is_enumeration(name))
+        ok((fmi2Status)fmi3.set_int64(c, &r, 1, &v64, 1), name);
+    else if (v3)
+        ok((fmi2Status)fmi3.set_int32(c, &r, 1, &v32, 1), name);
+    else
+        ok(fmi.set_integer(c, &r, 1, &v), name);
+}
+
+/* FMU states: fmi2FMUstate and fmi3FMUState are both void * */
+static void get_state(fmi2Component c, void **s) {
+    ok(v3 ? (fmi2Status)fmi3.get_state(c, s) : fmi.get_state(c, s), "GetFMUState");
+}
+
+static void set_state(fmi2Component c, void *s, const char *what) {
+    ok(v3 ? (fmi2Status)fmi3.set_state(c, s) : fmi.set_state(c, s), what);
+}
+
+static void free_state(fmi2Component c, void **s) {
+    ok(v3 ? (fmi2Status)fmi3.free_state(c, s) : fmi.free_state(c, s), "FreeFMUState");
+}
+
+static void serialized_size(fmi2Component c, void *s, size_t *size) {
+    ok(v3 ? (fmi2Status)fmi3.serialized_size(c, s, size) : fmi.serialized_size(c, s, size),
+       "SerializedFMUStateSize");
+}
+
+static void serialize(fmi2Component c, void *s, unsigned char *bytes, size_t size) {
+    ok(v3 ? (fmi2Status)fmi3.serialize(c, s, bytes, size) : fmi.serialize(c, s, (fmi2Byte *)bytes, size),
+       "SerializeFMUState");
+}
+
+static void deserialize(fmi2Component c, const unsigned char *bytes, size_t size, void **s) {
+    ok(v3 ? (fmi2Status)fmi3.deserialize(c, bytes, size, s)
+          : fmi.deserialize(c, (const fmi2Byte *)bytes, size, s),
+       "DeserializeFMUState");
 }
 
 static void put(const char *prefix, const char *key, double value) {
@@ -182,7 +323,7 @@ static void put(const char *prefix, const char *key, double value) {
 }
 
 /* Communication points are k·h (never t += h). */
-static void step(fmi2Component c, long k, double h) { ok(fmi.do_step(c, k * h, h, fmi2True), "fmi2DoStep"); }
+static void step(fmi2Component c, long k, double h) { ok((fmi2Status)do_step(c, k * h, h), "DoStep"); }
 
 static const char *const SIGNALS[] = {"x", "v", "u_acc", "theta", "theta_dot", "q[1]", "q_dot[1]",
                                       "delta", "F_wall", "psi", "vib_amp"};
@@ -202,12 +343,12 @@ static void spec_row(const char *prefix, double level, double dtau) {
     int i, steps;
     char name[16];
     clear_log();
-    ok(fmi.setup_experiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "fmi2SetupExperiment");
+    setup(c);
     set(c, "h", level);
     set(c, "dtau", dtau);
     set_int(c, "decel", 2); /* mirrored, as the SPEC's tables */
-    ok(fmi.enter_init(c), "fmi2EnterInitializationMode");
-    ok(fmi.exit_init(c), "fmi2ExitInitializationMode");
+    enter_init(c);
+    ok((fmi2Status)exit_init(c), "ExitInitializationMode");
     steps = get_int(c, "steps");
     put(prefix, "steps", steps);
     for (i = 1; i <= steps; i++) {
@@ -224,25 +365,25 @@ static void spec_row(const char *prefix, double level, double dtau) {
     n = (long)ceil(T / h - 1e-9);
     for (k = 0; k < n; k++) step(c, k, h);
     put_signals(c, prefix);
-    ok(fmi.terminate(c), "fmi2Terminate");
-    fmi.free_instance(c);
+    terminate(c);
+    free_instance(c);
 }
 
 /* ---- a bad parameter: fmi2Error, a logged message, and the process goes on ---- */
 static void bad_parameter(void) {
     fmi2Component c = instantiate("bad");
-    fmi2Status s;
+    int s;
     clear_log();
-    ok(fmi.setup_experiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "fmi2SetupExperiment");
+    setup(c);
     set(c, "h", 0.6); /* above H = 0.5 */
-    ok(fmi.enter_init(c), "fmi2EnterInitializationMode");
-    s = fmi.exit_init(c);
+    enter_init(c);
+    s = exit_init(c);
     fprintf(out, "bad.exit_status %d\n", (int)s);
     fprintf(out, "bad.log_count %d\n", log_count);
     fprintf(out, "bad.log_names_h %d\n", strstr(log_text, "h = 0.6") != NULL);
-    s = fmi.do_step(c, 0.0, 1e-3, fmi2True);
+    s = do_step(c, 0.0, 1e-3);
     fprintf(out, "bad.step_status %d\n", (int)s);
-    fmi.free_instance(c);
+    free_instance(c);
     fprintf(out, "bad.alive 1\n");
 }
 
@@ -272,38 +413,38 @@ static void state(void) {
     const double h = 1e-3;
     const long k0 = 800;
     fmi2Component c = instantiate("state");
-    fmi2FMUstate saved = NULL;
+    void *saved = NULL;
     size_t size = 0;
-    fmi2Byte *bytes;
+    unsigned char *bytes;
     long k;
     clear_log();
-    ok(fmi.setup_experiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "fmi2SetupExperiment");
+    setup(c);
     set_int(c, "n_modes", 2);
-    ok(fmi.enter_init(c), "fmi2EnterInitializationMode");
-    ok(fmi.exit_init(c), "fmi2ExitInitializationMode");
+    enter_init(c);
+    ok((fmi2Status)exit_init(c), "ExitInitializationMode");
     for (k = 0; k < k0; k++) step(c, k, h);
-    ok(fmi.get_state(c, &saved), "fmi2GetFMUstate");
-    ok(fmi.serialized_size(c, saved, &size), "fmi2SerializedFMUstateSize");
+    get_state(c, &saved);
+    serialized_size(c, saved, &size);
     bytes = malloc(size ? size : 1);
     if (!bytes) die("out of memory", NULL);
-    ok(fmi.serialize(c, saved, bytes, size), "fmi2SerializeFMUstate");
+    serialize(c, saved, bytes, size);
     record(c, k0, h, first);
     put_signals(c, "state.end");
 
-    ok(fmi.set_state(c, saved), "fmi2SetFMUstate");
+    set_state(c, saved, "SetFMUState");
     record(c, k0, h, again);
     fprintf(out, "state.set_mismatches %d\n", mismatches());
 
-    ok(fmi.free_state(c, &saved), "fmi2FreeFMUstate");
+    free_state(c, &saved);
     saved = NULL;
-    ok(fmi.deserialize(c, bytes, size, &saved), "fmi2DeSerializeFMUstate");
-    ok(fmi.set_state(c, saved), "fmi2SetFMUstate (deserialized)");
+    deserialize(c, bytes, size, &saved);
+    set_state(c, saved, "SetFMUState (deserialized)");
     record(c, k0, h, again);
     fprintf(out, "state.deserialized_mismatches %d\n", mismatches());
-    ok(fmi.free_state(c, &saved), "fmi2FreeFMUstate");
+    free_state(c, &saved);
     free(bytes);
-    ok(fmi.terminate(c), "fmi2Terminate");
-    fmi.free_instance(c);
+    terminate(c);
+    free_instance(c);
 }
 
 /* ---- 10^5 steps of 1 ms with the default parameters ---- */
@@ -314,9 +455,9 @@ static void long_run(void) {
     char prefix[32];
     long k;
     clear_log();
-    ok(fmi.setup_experiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "fmi2SetupExperiment");
-    ok(fmi.enter_init(c), "fmi2EnterInitializationMode");
-    ok(fmi.exit_init(c), "fmi2ExitInitializationMode");
+    setup(c);
+    enter_init(c);
+    ok((fmi2Status)exit_init(c), "ExitInitializationMode");
     for (k = 0; k < n; k++) {
         step(c, k, h);
         if ((k + 1) % 500 == 0 && k < 5000) { /* samples through the move */
@@ -326,8 +467,8 @@ static void long_run(void) {
     }
     put("long", "steps", (double)n);
     put_signals(c, "long.end");
-    ok(fmi.terminate(c), "fmi2Terminate");
-    fmi.free_instance(c);
+    terminate(c);
+    free_instance(c);
 }
 
 #define LOAD(field, name)                                            \
@@ -336,34 +477,61 @@ static void long_run(void) {
         if (!fmi.field) die("the library does not export", name);   \
     } while (0)
 
+#define LOAD3(field, name)                                           \
+    do {                                                             \
+        *(void **)&fmi3.field = symbol(lib, name);                   \
+        if (!fmi3.field) die("the library does not export", name);  \
+    } while (0)
+
 int main(int argc, char **argv) {
     Library lib;
     if (argc != 5) {
-        fprintf(stderr, "usage: importer LIBRARY MODEL_DESCRIPTION_XML RESOURCE_URI OUTPUT_FILE\n");
+        fprintf(stderr, "usage: importer LIBRARY MODEL_DESCRIPTION_XML RESOURCES OUTPUT_FILE\n");
         return 2;
     }
     model_description = read_file(argv[2]);
+    v3 = strstr(model_description, "fmiVersion=\"3.0\"") != NULL;
     read_guid();
     resources = argv[3];
     lib = open_library(argv[1]);
     if (!lib) die("cannot load", argv[1]);
-    LOAD(instantiate, "fmi2Instantiate");
-    LOAD(free_instance, "fmi2FreeInstance");
-    LOAD(setup_experiment, "fmi2SetupExperiment");
-    LOAD(enter_init, "fmi2EnterInitializationMode");
-    LOAD(exit_init, "fmi2ExitInitializationMode");
-    LOAD(terminate, "fmi2Terminate");
-    LOAD(set_real, "fmi2SetReal");
-    LOAD(get_real, "fmi2GetReal");
-    LOAD(set_integer, "fmi2SetInteger");
-    LOAD(get_integer, "fmi2GetInteger");
-    LOAD(do_step, "fmi2DoStep");
-    LOAD(get_state, "fmi2GetFMUstate");
-    LOAD(set_state, "fmi2SetFMUstate");
-    LOAD(free_state, "fmi2FreeFMUstate");
-    LOAD(serialized_size, "fmi2SerializedFMUstateSize");
-    LOAD(serialize, "fmi2SerializeFMUstate");
-    LOAD(deserialize, "fmi2DeSerializeFMUstate");
+    if (v3) {
+        LOAD3(instantiate, "fmi3InstantiateCoSimulation");
+        LOAD3(free_instance, "fmi3FreeInstance");
+        LOAD3(enter_init, "fmi3EnterInitializationMode");
+        LOAD3(exit_init, "fmi3ExitInitializationMode");
+        LOAD3(terminate, "fmi3Terminate");
+        LOAD3(set_float64, "fmi3SetFloat64");
+        LOAD3(get_float64, "fmi3GetFloat64");
+        LOAD3(set_int32, "fmi3SetInt32");
+        LOAD3(get_int32, "fmi3GetInt32");
+        LOAD3(set_int64, "fmi3SetInt64");
+        LOAD3(do_step, "fmi3DoStep");
+        LOAD3(get_state, "fmi3GetFMUState");
+        LOAD3(set_state, "fmi3SetFMUState");
+        LOAD3(free_state, "fmi3FreeFMUState");
+        LOAD3(serialized_size, "fmi3SerializedFMUStateSize");
+        LOAD3(serialize, "fmi3SerializeFMUState");
+        LOAD3(deserialize, "fmi3DeserializeFMUState");
+    } else {
+        LOAD(instantiate, "fmi2Instantiate");
+        LOAD(free_instance, "fmi2FreeInstance");
+        LOAD(setup_experiment, "fmi2SetupExperiment");
+        LOAD(enter_init, "fmi2EnterInitializationMode");
+        LOAD(exit_init, "fmi2ExitInitializationMode");
+        LOAD(terminate, "fmi2Terminate");
+        LOAD(set_real, "fmi2SetReal");
+        LOAD(get_real, "fmi2GetReal");
+        LOAD(set_integer, "fmi2SetInteger");
+        LOAD(get_integer, "fmi2GetInteger");
+        LOAD(do_step, "fmi2DoStep");
+        LOAD(get_state, "fmi2GetFMUstate");
+        LOAD(set_state, "fmi2SetFMUstate");
+        LOAD(free_state, "fmi2FreeFMUstate");
+        LOAD(serialized_size, "fmi2SerializedFMUstateSize");
+        LOAD(serialize, "fmi2SerializeFMUstate");
+        LOAD(deserialize, "fmi2DeSerializeFMUstate");
+    }
     out = fopen(argv[4], "w");
     if (!out) die("cannot write", argv[4]);
 

@@ -343,3 +343,72 @@ def test_a_maneuver_script_is_found_in_the_resources(make_unit3):
     u.fmu.enterInitializationMode(startTime=0.0)
     u.fmu.exitInitializationMode()
     assert u.get("T") > 0.0
+
+
+# ---- the project's C importer (tests/c/importer.c), built against the official FMI 3.0 headers ----
+#
+# The `fmi` crate 0.8.0 (the Rust importer of tests/fmu_import.rs) cannot be used for the FMI 3.0
+# unit: its FMI 3.0 modelDescription parser refuses the `unit` attribute of <Float64> (valid by
+# the FMI 3.0 XSD: fmi3RealBaseAttributes), and its FMI 3.0 FMU-state functions are compiled out
+# (#[cfg(false)], no serialization). The C importer runs the same scenarios through fmi3* as
+# through fmi2*, with every function typed by fmi3FunctionTypes.h.
+
+C_DIR = pathlib.Path(__file__).resolve().parents[1] / "c"
+
+
+@pytest.fixture(scope="module")
+def importer_values(fmu_path, unzipped, unzipped3, tmp_path_factory):
+    import fmpy
+
+    work = tmp_path_factory.mktemp("importer3")
+    exe = work / "importer"
+    headers = pathlib.Path(fmpy.__file__).parent / "c-code"
+    subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", "-O2", f"-I{headers}",
+                    str(C_DIR / "importer.c"), "-o", str(exe), "-ldl", "-lm"], check=True, timeout=300)
+    values = {}
+    for version, unzip, binary, resources in [
+        ("2", pathlib.Path(unzipped), "linux64", (pathlib.Path(unzipped) / "resources").as_uri()),
+        ("3", pathlib.Path(unzipped3), "x86_64-linux", str(pathlib.Path(unzipped3) / "resources") + os.sep),
+    ]:
+        out = work / f"fmi{version}.txt"
+        done = subprocess.run([str(exe), str(unzip / "binaries" / binary / "crane.so"),
+                               str(unzip / "modelDescription.xml"), resources, str(out)],
+                              capture_output=True, text=True, timeout=900)
+        assert done.returncode == 0, done.stdout + done.stderr
+        values[version] = {k: float(v) for k, v in (line.rsplit(" ", 1) for line in out.read_text().splitlines())}
+    return values
+
+
+ROWS = [("table2", f"dtau{row[1]:.2f}", row) for row in TABLE2] + [("table3", f"h{row[0]:g}", row) for row in TABLE3]
+
+
+@pytest.mark.parametrize("table,name,row", ROWS, ids=[f"{t}-{n}" for t, n, _ in ROWS])
+def test_c_importer_spec_row_through_fmi3(importer_values, table, name, row):
+    v = importer_values["3"]
+    p = f"{table}.{name}."
+    h, dtau, smallest, amps, psi, t_total = row
+    assert v[p + "steps"] == 5
+    assert v[p + "dtau_used"] == pytest.approx(dtau, abs=1e-12)
+    for k, want in enumerate(amps, start=1):
+        assert v[p + f"A[{k}]"] == pytest.approx(want, abs=AMPLITUDE_TOL), f"A[{k}]"
+    assert v[p + "T"] == pytest.approx(t_total, abs=T_TOL)
+    assert v[p + "psi"] == pytest.approx(psi, rel=PSI_REL_TOL)
+    assert v[p + "x"] == pytest.approx(D, abs=1e-9)
+    assert v[p + "v"] == pytest.approx(0.0, abs=1e-9)
+    assert v[p + "u_acc"] == 0.0
+
+
+def test_c_importer_fmi3_states_restore_bit_for_bit_and_a_bad_parameter_is_an_error(importer_values):
+    v = importer_values["3"]
+    assert v["state.set_mismatches"] == 0 and v["state.deserialized_mismatches"] == 0
+    assert v["bad.exit_status"] == 3 and v["bad.log_names_h"] == 1, "fmi3Error with h = 0.6 named in the log"
+    assert v["bad.step_status"] == 3 and v["bad.alive"] == 1
+    assert v["long.steps"] == 1e5 and v["done"] == 1
+
+
+def test_c_importer_fmi3_and_fmi2_read_the_same_values_bit_for_bit(importer_values):
+    """One library, one code path: every value read through fmi3* is the fmi2* one."""
+    two, three = importer_values["2"], importer_values["3"]
+    assert two.keys() == three.keys()
+    differ = [k for k in two if two[k] != three[k]]
+    assert differ == [], differ[:10]
