@@ -4,7 +4,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="crane"
-  guid="{bb277c02-0e57-43c2-17da-ddda234c56cc}"
+  guid="{d1b004ce-1709-99ef-9f4f-d12117a66240}"
   description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
   version="0.1.0"
   license="MIT OR Apache-2.0"
@@ -97,8 +97,8 @@
   </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="state changes, the designed command (T, dtau, steps), settings that are ignored"/>
-    <Category name="logStatusDiscard" description="why a status query returned fmi2Discard"/>
-    <Category name="logStatusError" description="why a call returned fmi2Error (always sent, whatever the debug logging settings)"/>
+    <Category name="logStatusDiscard" description="why a status query returned fmi2Discard or fmi3Discard"/>
+    <Category name="logStatusError" description="why a call returned fmi2Error or fmi3Error (always sent, whatever the debug logging settings)"/>
     <Category name="logScript" description="what the maneuver script printed (print, debug)"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="6" stepSize="0.001"/>

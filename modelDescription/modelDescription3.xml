@@ -4,7 +4,7 @@
 <fmiModelDescription
   fmiVersion="3.0"
   modelName="crane"
-  instantiationToken="{8034ffa2-f094-3d54-76e9-fb0d11a3a125}"
+  instantiationToken="{08af535e-d708-943a-5b89-95f4bd04dc0d}"
   description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
   version="0.1.0"
   license="MIT OR Apache-2.0"
@@ -94,8 +94,8 @@
   </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="state changes, the designed command (T, dtau, steps), settings that are ignored"/>
-    <Category name="logStatusDiscard" description="why a status query returned fmi2Discard"/>
-    <Category name="logStatusError" description="why a call returned fmi2Error (always sent, whatever the debug logging settings)"/>
+    <Category name="logStatusDiscard" description="why a status query returned fmi2Discard or fmi3Discard"/>
+    <Category name="logStatusError" description="why a call returned fmi2Error or fmi3Error (always sent, whatever the debug logging settings)"/>
     <Category name="logScript" description="what the maneuver script printed (print, debug)"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="6" stepSize="0.001"/>

@@ -257,11 +257,13 @@ pub fn default_output() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from("target/fmu/crane.fmu"))
 }
 
-/// Text of a variable's type: `Real [unit]`, `Integer min..max`, an enumeration with its items.
-fn type_text(v: &Variable) -> String {
+/// Text of a variable's type: `Real [unit]`, `Integer min..max` (FMI 3.0: `Float64 [unit]`,
+/// `Int32 min..max`), an enumeration with its items.
+fn type_text(v: &Variable, fmi3: bool) -> String {
+    let (real, integer) = if fmi3 { ("Float64", "Int32") } else { ("Real", "Integer") };
     match v.ty() {
-        Type::Real(u) => format!("Real [{}]", u.name()),
-        Type::Integer { min, max } => format!("Integer {min}..{max}"),
+        Type::Real(u) => format!("{real} [{}]", u.name()),
+        Type::Integer { min, max } => format!("{integer} {min}..{max}"),
         Type::Boolean => "Boolean".to_string(),
         Type::String => "String".to_string(),
         Type::Enumeration(e) => {
@@ -306,18 +308,40 @@ const MANEUVER_FUNCTIONS: [(&str, &str); 5] = [
 /// `resources/README.txt`: the unit, its commands, every variable, the maneuver scripts and
 /// the log categories, generated from the variable table.
 pub fn resources_readme() -> String {
+    readme(false)
+}
+
+/// The unit's name, interface and identity, as the README and the documentation open with.
+fn unit_title(fmi3: bool) -> String {
+    if fmi3 {
+        format!(
+            "crane-fmi3.fmu (FMI 3.0 Co-Simulation, modelIdentifier \"{MODEL_IDENTIFIER}\", \
+             instantiationToken {})",
+            description::instantiation_token()
+        )
+    } else {
+        format!(
+            "crane.fmu (FMI 2.0 Co-Simulation, modelIdentifier \"{MODEL_IDENTIFIER}\", GUID {})",
+            description::guid()
+        )
+    }
+}
+
+/// `resources/README.txt` of the FMI 2.0 unit, or of the FMI 3.0 one (`fmi3`).
+fn readme(fmi3: bool) -> String {
+    let title = unit_title(fmi3);
+    let set_as = if fmi3 { "Int64" } else { "Integer" };
     let mut out = format!(
-        "crane.fmu (FMI 2.0 Co-Simulation, modelIdentifier \"{MODEL_IDENTIFIER}\", GUID {})\n\n\
+        "{title}\n\n\
          An overhead crane's jib carrying a rigid container of sloshing liquid on a cable,\n\
          with the liquid replaced by its equivalent mechanical model (Graham & Rodriguez),\n\
          driven by a jib acceleration command designed when initialization ends.\n\n\
          Reference: A. Alshaya, K. Alghanim, \"Command Shaping for Sloshing Suppression of a\n\
          Suspended Liquid Container\", ASME J. Dyn. Sys., Meas., Control 142(12), 121003\n\
          (2020), DOI 10.1115/1.4047957.\n",
-        description::guid()
     );
     for e in ENUM_TYPES {
-        let _ = writeln!(out, "\n{} ({}), set as Integer:", e.name, e.description);
+        let _ = writeln!(out, "\n{} ({}), set as {set_as}:", e.name, e.description);
         for i in e.items {
             let _ = writeln!(out, "  {:>2} {:<9} {}", i.value, i.name, i.description);
         }
@@ -327,7 +351,8 @@ pub fn resources_readme() -> String {
         for v in table().iter().filter(|v| v.causality == causality) {
             let start = start_text(v);
             let start = if start.is_empty() { String::new() } else { format!(", start {start}") };
-            let _ = writeln!(out, "  {} (vr {}, {}{start}): {}", v.name, v.vr, type_text(v), v.description);
+            let _ =
+                writeln!(out, "  {} (vr {}, {}{start}): {}", v.name, v.vr, type_text(v, fmi3), v.description);
         }
     }
     out.push_str(
@@ -351,11 +376,22 @@ pub fn resources_readme() -> String {
 /// `documentation/index.html`: the commands and every variable, rendered from the same table
 /// as the XML.
 pub fn documentation_html() -> String {
+    documentation(false)
+}
+
+/// `documentation/index.html` of the FMI 2.0 unit, or of the FMI 3.0 one (`fmi3`).
+fn documentation(fmi3: bool) -> String {
+    let (unit, interface, id_name, id, prefix) = if fmi3 {
+        ("crane-fmi3.fmu", "FMI 3.0", "instantiationToken", description::instantiation_token(), "fmi3")
+    } else {
+        ("crane.fmu", "FMI 2.0", "GUID", description::guid(), "fmi2")
+    };
+    let set_as = if fmi3 { "Int64" } else { "Integer" };
     let mut sections = String::new();
     for e in ENUM_TYPES {
         let _ = writeln!(
             sections,
-            "<h2>{} <small>({}, set as Integer)</small></h2>\n<table>\n<tr><th>value</th><th>name</th><th>description</th></tr>",
+            "<h2>{} <small>({}, set as {set_as})</small></h2>\n<table>\n<tr><th>value</th><th>name</th><th>description</th></tr>",
             escape(e.name),
             escape(e.description)
         );
@@ -386,7 +422,7 @@ pub fn documentation_html() -> String {
                 escape(v.name),
                 description::causality_name(v.causality),
                 description::variability_name(v.variability),
-                escape(&type_text(v)),
+                escape(&type_text(v, fmi3)),
                 v.unit().map(|u| escape(u.name())).unwrap_or_default(),
                 escape(&start_text(v)),
                 escape(v.description)
@@ -412,12 +448,12 @@ pub fn documentation_html() -> String {
     format!(
         r#"<!DOCTYPE html>
 <html lang="en">
-<head><meta charset="utf-8"><title>crane.fmu</title>
+<head><meta charset="utf-8"><title>{unit}</title>
 <style>body{{font-family:sans-serif;max-width:70em;margin:2em auto}}table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:2px 6px;vertical-align:top}}</style>
 </head>
 <body>
-<h1>crane.fmu</h1>
-<p>FMI 2.0 Co-Simulation unit (modelIdentifier <code>{MODEL_IDENTIFIER}</code>, GUID <code>{guid}</code>):
+<h1>{unit}</h1>
+<p>{interface} Co-Simulation unit (modelIdentifier <code>{MODEL_IDENTIFIER}</code>, {id_name} <code>{id}</code>):
 an overhead crane's jib carrying a suspended container of sloshing liquid, driven by
 one of the commands below (the multistep input command, MSIC, by default), an external
 acceleration input, or the legs of a maneuver script.</p>
@@ -425,14 +461,13 @@ acceleration input, or the legs of a maneuver script.</p>
 Suspended Liquid Container", <i>ASME J. Dyn. Sys., Meas., Control</i> 142(12), 121003 (2020),
 <a href="https://doi.org/10.1115/1.4047957">DOI 10.1115/1.4047957</a>.</p>
 <p>The command is designed when initialization ends; the plant (eqs. 3a, 3b, or 5a, 5b) is
-integrated inside fmi2DoStep by a Dormand&ndash;Prince 5(4) integrator that stops at every
-switch time of the command. Bad parameters make fmi2ExitInitializationMode fail with a
+integrated inside {prefix}DoStep by a Dormand&ndash;Prince 5(4) integrator that stops at every
+switch time of the command. Bad parameters make {prefix}ExitInitializationMode fail with a
 message naming the parameter, its value and the allowed range.</p>
 {sections}
 </body>
 </html>
-"#,
-        guid = description::guid()
+"#
     )
 }
 
@@ -443,19 +478,15 @@ pub const MANEUVERS: &[(&str, &str)] = &[("pick_place.rhai", include_str!("../sc
 
 /// Writes `crane.fmu` to `out` with one binary per platform.
 pub fn write_fmu(out: &Path, binaries: &[Binary]) -> Result<(), PackageError> {
-    write_unit(out, binaries, description::model_description(), description::guid(), Platform::archive_path)
+    let texts = [description::model_description().to_string(), resources_readme(), documentation_html()];
+    write_unit(out, binaries, &texts, description::guid(), Platform::archive_path)
 }
 
 /// Writes `crane-fmi3.fmu` to `out` with one binary per platform (the same libraries as
 /// [`write_fmu`]'s).
 pub fn write_fmu3(out: &Path, binaries: &[Binary]) -> Result<(), PackageError> {
-    write_unit(
-        out,
-        binaries,
-        description::model_description3(),
-        description::instantiation_token(),
-        Platform::fmi3_archive_path,
-    )
+    let texts = [description::model_description3().to_string(), readme(true), documentation(true)];
+    write_unit(out, binaries, &texts, description::instantiation_token(), Platform::fmi3_archive_path)
 }
 
 /// Where the FMI 3.0 unit goes beside the FMI 2.0 unit `out`: `crane.fmu` → `crane-fmi3.fmu`
@@ -465,12 +496,13 @@ pub fn fmi3_output(out: &Path) -> PathBuf {
     out.with_file_name(format!("{stem}-fmi3.fmu"))
 }
 
-/// Writes a unit: `xml` as its modelDescription.xml, whose GUID or instantiation token is
-/// `token` (every binary must carry it), each binary at `archive_path(platform)`.
+/// Writes a unit: `texts` are its modelDescription.xml (whose GUID or instantiation token is
+/// `token`: every binary must carry it), resources/README.txt and documentation/index.html;
+/// each binary goes to `archive_path(platform)`.
 fn write_unit(
     out: &Path,
     binaries: &[Binary],
-    xml: &str,
+    texts: &[String; 3],
     token: &str,
     archive_path: fn(Platform) -> String,
 ) -> Result<(), PackageError> {
@@ -508,8 +540,7 @@ fn write_unit(
     let text =
         SimpleFileOptions::default().compression_method(CompressionMethod::Deflated).unix_permissions(0o644);
     let exec = text.unix_permissions(0o755);
-    let readme = resources_readme();
-    let doc = documentation_html();
+    let [xml, readme, doc] = texts;
     let mut entries: Vec<(String, &[u8], SimpleFileOptions)> = vec![
         ("modelDescription.xml".into(), xml.as_bytes(), text),
         ("resources/README.txt".into(), readme.as_bytes(), text),
@@ -647,8 +678,16 @@ mod tests {
         };
         assert_eq!(read("modelDescription.xml"), description::model_description3().as_bytes());
         assert!(!read("binaries/x86_64-linux/crane.so").is_empty());
-        assert!(!read("resources/README.txt").is_empty());
-        assert!(!read("documentation/index.html").is_empty());
+        let readme = String::from_utf8(read("resources/README.txt")).unwrap();
+        assert!(
+            readme.starts_with("crane-fmi3.fmu (FMI 3.0 Co-Simulation") && readme.contains(token),
+            "{readme}"
+        );
+        let html = String::from_utf8(read("documentation/index.html")).unwrap();
+        assert!(html.contains("<h1>crane-fmi3.fmu</h1>") && html.contains("fmi3DoStep"), "{html}");
+        for fmi2_only in ["fmi2DoStep", "fmi2ExitInitializationMode", "set as Integer", "Real ["] {
+            assert!(!html.contains(fmi2_only) && !readme.contains(fmi2_only), "{fmi2_only}");
+        }
         assert!(zip.by_name("binaries/linux64/crane.so").is_err());
         std::fs::remove_dir_all(&dir).ok();
     }

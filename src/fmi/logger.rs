@@ -86,9 +86,9 @@ impl Category {
             Category::Events => {
                 "state changes, the designed command (T, dtau, steps), settings that are ignored"
             }
-            Category::StatusDiscard => "why a status query returned fmi2Discard",
+            Category::StatusDiscard => "why a status query returned fmi2Discard or fmi3Discard",
             Category::StatusError => {
-                "why a call returned fmi2Error (always sent, whatever the debug logging settings)"
+                "why a call returned fmi2Error or fmi3Error (always sent, whatever the debug logging settings)"
             }
             Category::Script => "what the maneuver script printed (print, debug)",
         }
