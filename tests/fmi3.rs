@@ -494,3 +494,239 @@ fn a_fixed_parameter_cannot_change_in_step_mode_but_rtol_can() {
     assert_eq!(u.set_f64("h", 0.05), fmi3Error);
     assert!(u.last_error().starts_with("fmi3SetFloat64: h cannot be set in step mode"), "{}", u.last_error());
 }
+
+/// Seeded random FMI 3.0 calls on two instances, as a careless importer makes them: every
+/// type's Get and Set with real and made-up value references, counts that agree or not, NULL
+/// arrays, C bools outside 0/1, experiments and steps with NaN, ±inf and huge values, the
+/// state functions with random blobs, and the calls this FMU does not provide. Checked after
+/// every call: the status is fmi3OK, fmi3Discard or fmi3Error (never a crash, a panic
+/// reaching the importer, a warning or fmi3Fatal), and every fmi3Error was logged with a
+/// message that starts with the function's name. Settings are drawn so that designs stay
+/// cheap (the start value of a Float64 parameter or a value initialization must refuse; the
+/// commands torb, msic, external; small counts); `tests/fuzz.rs` covers the FMI 2.0 side.
+#[test]
+fn random_fmi3_calls_are_answered_and_every_error_is_logged() {
+    use crane::fmi::variables::{Type, table};
+    let calls: usize = std::env::var("FUZZ3_CALLS").ok().and_then(|v| v.parse().ok()).unwrap_or(20_000);
+    let mut rng = fastrand::Rng::with_seed(0xf3_f3_0003);
+    let mut units = [Unit::new(), Unit::new()];
+    let vars = table();
+    let floats: Vec<&_> = vars.iter().filter(|v| matches!(v.ty(), Type::Real(_))).collect();
+    let mut time = [0.0f64; 2];
+    // the state each instance should be in: i(nstantiated), (i)n(itialization), s(tep),
+    // t(erminated), e(rror), x (not known: after a restore)
+    let mut mode = ['i'; 2];
+    // the last serialized state and the time of the instance that saved it
+    let (mut blob, mut blob_time): (Vec<u8>, f64) = (Vec::new(), 0.0);
+    let (mut steps_taken, mut errors, mut restored) = (0usize, 0usize, 0usize);
+    for n in 0..calls {
+        let which = rng.usize(..2);
+        if rng.u16(..500) == 0 {
+            // now and then a fresh instance
+            units[which] = Unit::new();
+            time[which] = 0.0;
+            mode[which] = 'i';
+        }
+        let u = &units[which];
+        let c = u.c;
+        let before = u.log.lock().unwrap().len();
+        // mostly a call that fits the state the instance is in (as the harness reads the
+        // statuses), so that runs get to step mode; sometimes any call
+        let case = match (rng.u8(..4), mode[which]) {
+            (0, _) | (_, 'x') => rng.u8(..24),
+            (_, 'i') => [1, 2, 4, 6, 8, 10, 12, 12, 12][rng.usize(..9)],
+            (_, 'n') => [0, 1, 3, 5, 7, 9, 14, 14, 14][rng.usize(..9)],
+            (_, 's') => [0, 16, 16, 17, 18, 19, 19, 22, 23, 21][rng.usize(..10)],
+            (_, _) => [20, 20, 23][rng.usize(..3)],
+        };
+        // a value reference: mostly a variable of the type the case reads or writes, else any
+        // variable's, one in the hole 205..=270, or any number
+        let of_type = |t: fn(Type) -> bool, rng: &mut fastrand::Rng| {
+            let fitting: Vec<u32> = vars.iter().filter(|v| t(v.ty())).map(|v| v.vr).collect();
+            fitting[rng.usize(..fitting.len())]
+        };
+        let vr = match (rng.u8(..16), case) {
+            (0, _) => rng.u32(..),
+            (1, _) => 205 + rng.u32(..66),
+            (2, _) => vars[rng.usize(..vars.len())].vr,
+            (_, 0) => of_type(|t| matches!(t, Type::Real(_)), &mut rng),
+            (_, 3 | 4) => of_type(|t| matches!(t, Type::Integer { .. }), &mut rng),
+            (_, 5 | 6) => of_type(|t| matches!(t, Type::Enumeration(_)), &mut rng),
+            (_, 7 | 8) => of_type(|t| matches!(t, Type::Boolean), &mut rng),
+            (_, 9 | 10) => of_type(|t| matches!(t, Type::String), &mut rng),
+            _ => vars[rng.usize(..vars.len())].vr,
+        };
+        let nvr = if rng.u8(..16) == 0 { rng.usize(..3) } else { 1 };
+        let nval = if rng.u8(..16) == 0 { rng.usize(..3) } else { nvr };
+        let vrs = [vr, vr, vr];
+        let vrp = if rng.u8(..30) == 0 { ptr::null() } else { vrs.as_ptr() };
+        let mut f = [0.0f64; 3];
+        let mut i32s = [0i32; 3];
+        let mut i64s = [0i64; 3];
+        let mut bools = [0u8; 3];
+        let mut other = [0u8; 24];
+        let mut strings: [fmi3String; 3] = [ptr::null(); 3];
+        let null_values = rng.u8(..30) == 0;
+        let weird = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -1.0, 0.0, 1e300, -1e-300];
+        let (name, status) = match case {
+            0 => ("fmi3GetFloat64", unsafe {
+                fmi3GetFloat64(
+                    c,
+                    vrp,
+                    nvr.min(3),
+                    if null_values { ptr::null_mut() } else { f.as_mut_ptr() },
+                    nval.min(3),
+                )
+            }),
+            1 | 2 => {
+                // a parameter's own start value (cheap to design) or one initialization refuses
+                let v = floats[rng.usize(..floats.len())];
+                let x = match (rng.bool(), v.start()) {
+                    (true, Some(crane::fmi::variables::Start::Real(x))) => x,
+                    _ => weird[rng.usize(..weird.len())],
+                };
+                f = [x; 3];
+                let r = [v.vr; 3];
+                ("fmi3SetFloat64", unsafe {
+                    fmi3SetFloat64(c, r.as_ptr(), nvr.min(3), f.as_ptr(), nval.min(3))
+                })
+            }
+            3 => ("fmi3GetInt32", unsafe { fmi3GetInt32(c, vrp, nvr, i32s.as_mut_ptr(), nval) }),
+            4 => {
+                i32s = [rng.i32(-2..4); 3];
+                ("fmi3SetInt32", unsafe { fmi3SetInt32(c, vrp, nvr, i32s.as_ptr(), nval) })
+            }
+            5 => ("fmi3GetInt64", unsafe { fmi3GetInt64(c, vrp, nvr, i64s.as_mut_ptr(), nval) }),
+            6 => {
+                i64s = [[1, 2, 3, 0, 99, 1 << 40, i64::MIN][rng.usize(..7)]; 3];
+                ("fmi3SetInt64", unsafe { fmi3SetInt64(c, vrp, nvr, i64s.as_ptr(), nval) })
+            }
+            7 => ("fmi3GetBoolean", unsafe { fmi3GetBoolean(c, vrp, nvr, bools.as_mut_ptr(), nval) }),
+            8 => {
+                bools = [rng.u8(..4); 3];
+                ("fmi3SetBoolean", unsafe { fmi3SetBoolean(c, vrp, nvr, bools.as_ptr(), nval) })
+            }
+            9 => ("fmi3GetString", unsafe { fmi3GetString(c, vrp, nvr, strings.as_mut_ptr(), nval) }),
+            10 => {
+                let texts = [c"".as_ptr(), c"nowhere.rhai".as_ptr(), ptr::null()];
+                strings = [texts[rng.usize(..3)]; 3];
+                ("fmi3SetString", unsafe { fmi3SetString(c, vrp, nvr, strings.as_ptr(), nval) })
+            }
+            11 => match rng.u8(..4) {
+                0 => ("fmi3GetFloat32", unsafe {
+                    fmi3GetFloat32(c, vrp, nvr, other.as_mut_ptr() as *mut f32, nval)
+                }),
+                1 => ("fmi3SetUInt16", unsafe {
+                    fmi3SetUInt16(c, vrp, nvr, other.as_ptr() as *const u16, nval)
+                }),
+                2 => ("fmi3GetUInt64", unsafe {
+                    fmi3GetUInt64(c, vrp, nvr, other.as_mut_ptr() as *mut u64, nval)
+                }),
+                _ => ("fmi3GetClock", unsafe { fmi3GetClock(c, vrp, nvr, other.as_mut_ptr()) }),
+            },
+            12 | 13 => {
+                let start = if rng.u8(..6) == 0 { weird[rng.usize(..weird.len())] } else { 0.0 };
+                let stop = [0.5, 10.0, f64::NAN, -1.0][rng.usize(..4)];
+                time[which] = start;
+                (
+                    "fmi3EnterInitializationMode",
+                    fmi3EnterInitializationMode(c, rng.u8(..3), 1e-6, start, rng.u8(..3), stop),
+                )
+            }
+            14 | 15 => ("fmi3ExitInitializationMode", fmi3ExitInitializationMode(c)),
+            16..=19 => {
+                let h = if rng.u8(..8) == 0 {
+                    weird[rng.usize(..weird.len())]
+                } else {
+                    [1e-3, 0.01, 0.1][rng.usize(..3)]
+                };
+                let t = if rng.u8(..8) == 0 { rng.f64() } else { time[which] };
+                let (st, _, last) = u.step(t, h);
+                if st == fmi3OK {
+                    assert!(last.is_finite() && last > time[which], "the time moves forward: {last}");
+                    time[which] = last;
+                    steps_taken += 1;
+                }
+                ("fmi3DoStep", st)
+            }
+            20 => ("fmi3Reset", fmi3Reset(c)),
+            21 => ("fmi3Terminate", fmi3Terminate(c)),
+            22 => {
+                let mut s: fmi3FMUState = ptr::null_mut();
+                let st = unsafe { fmi3GetFMUState(c, &mut s) };
+                if st == fmi3OK {
+                    let mut size = 0;
+                    assert_eq!(unsafe { fmi3SerializedFMUStateSize(c, s, &mut size) }, fmi3OK);
+                    blob = vec![0; size];
+                    assert_eq!(unsafe { fmi3SerializeFMUState(c, s, blob.as_mut_ptr(), size) }, fmi3OK);
+                    assert_eq!(unsafe { fmi3FreeFMUState(c, &mut s) }, fmi3OK);
+                    blob_time = time[which];
+                }
+                ("fmi3GetFMUState", st)
+            }
+            _ => {
+                // a serialized state, kept, cut or edited, restored
+                let mut bytes = blob.clone();
+                match rng.u8(..3) {
+                    0 if !bytes.is_empty() => bytes.truncate(rng.usize(..bytes.len())),
+                    1 if !bytes.is_empty() => {
+                        let at = rng.usize(..bytes.len());
+                        bytes[at] ^= 1 << rng.u8(..8);
+                    }
+                    _ => {}
+                }
+                let mut s: fmi3FMUState = ptr::null_mut();
+                let st = unsafe { fmi3DeserializeFMUState(c, bytes.as_ptr(), bytes.len(), &mut s) };
+                if st == fmi3OK {
+                    let set = fmi3SetFMUState(c, s);
+                    if set == fmi3OK {
+                        time[which] = blob_time;
+                        restored += 1;
+                    }
+                    assert_eq!(unsafe { fmi3FreeFMUState(c, &mut s) }, fmi3OK);
+                    ("fmi3SetFMUState", set)
+                } else {
+                    ("fmi3DeserializeFMUState", st)
+                }
+            }
+        };
+        assert!(matches!(status, fmi3OK | fmi3Discard | fmi3Error), "call {n}: {name} returned {status}");
+        mode[which] = match (status, name) {
+            (fmi3Error, _) => 'e',
+            (fmi3OK, "fmi3EnterInitializationMode") => 'n',
+            (fmi3OK, "fmi3ExitInitializationMode") => 's',
+            (fmi3OK, "fmi3Reset") => 'i',
+            (fmi3OK, "fmi3Terminate") => 't',
+            (fmi3OK, "fmi3SetFMUState") => 'x',
+            _ => mode[which],
+        };
+        if status == fmi3Error {
+            errors += 1;
+            if std::env::var_os("FUZZ3_DEBUG").is_some() {
+                eprintln!(
+                    "E {name} {}",
+                    u.log.lock().unwrap().last().map(|x| x.2.clone()).unwrap_or_default()
+                );
+            }
+            let log = u.log.lock().unwrap();
+            assert!(log.len() > before, "call {n}: {name} returned fmi3Error and logged nothing");
+            let (s, cat, m) = log.last().expect("a message");
+            assert!(*s == fmi3Error && cat == "logStatusError", "call {n}: {name}: {m}");
+            assert!(m.starts_with(name) || m.starts_with("fmi3"), "call {n}: {name} logged {m:?}");
+        }
+        if status == fmi3Error && rng.bool() {
+            // the importer recovers: back to the instantiated state
+            assert_eq!(fmi3Reset(c), fmi3OK);
+            time[which] = 0.0;
+            mode[which] = 'i';
+        }
+        // keep the logs short
+        let mut log = u.log.lock().unwrap();
+        if log.len() > 64 {
+            log.clear();
+        }
+    }
+    // the run reached the stepping and the restoring, and the refusals
+    println!("{calls} calls: {steps_taken} steps taken, {restored} states restored, {errors} errors");
+    assert!(steps_taken > calls / 50 && restored > calls / 1000 && errors > calls / 20);
+}
