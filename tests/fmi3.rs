@@ -508,7 +508,7 @@ fn a_fixed_parameter_cannot_change_in_step_mode_but_rtol_can() {
 fn random_fmi3_calls_are_answered_and_every_error_is_logged() {
     use crane::fmi::variables::{Type, table};
     let calls: usize = std::env::var("FUZZ3_CALLS").ok().and_then(|v| v.parse().ok()).unwrap_or(20_000);
-    let mut rng = fastrand::Rng::with_seed(0xf3_f3_0003);
+    let mut rng = fastrand::Rng::with_seed(0xf3f3_0003);
     let mut units = [Unit::new(), Unit::new()];
     let vars = table();
     let floats: Vec<&_> = vars.iter().filter(|v| matches!(v.ty(), Type::Real(_))).collect();
