@@ -143,6 +143,21 @@ def test_archive_layout(fmu3_path):
     assert "resources/README.txt" in names and "documentation/index.html" in names
 
 
+def test_the_binaries_are_the_fmi2_units_byte_for_byte(fmu_path, fmu3_path):
+    """One library serves both units: each platform's binary is the FMI 2.0 unit's."""
+    import zipfile
+
+    two, three = zipfile.ZipFile(fmu_path), zipfile.ZipFile(fmu3_path)
+    pairs = [("binaries/linux64/crane.so", "binaries/x86_64-linux/crane.so"),
+             ("binaries/win64/crane.dll", "binaries/x86_64-windows/crane.dll")]
+    for old, new in pairs:
+        assert (old in two.namelist()) == (new in three.namelist()), f"{old} and {new} go together"
+        if old in two.namelist():
+            assert two.read(old) == three.read(new), f"{new} is not {old}"
+    assert "binaries/x86_64-linux/crane.so" in three.namelist()
+    assert two.read("resources/pick_place.rhai") == three.read("resources/pick_place.rhai")
+
+
 def test_description_declares_co_simulation_without_event_mode_or_early_return(md3):
     assert md3.fmiVersion == "3.0"
     cs = md3.coSimulation
