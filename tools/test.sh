@@ -17,5 +17,5 @@ fuzz_bin=$(cargo test --release --locked --test fuzz --no-run 2>&1 | grep -o 'ta
 FUZZ_CALLS=20000 FUZZ_BUDGET_S=600 valgrind -q --error-exitcode=1 --leak-check=no "$fuzz_bin" --test-threads=1
 echo "==> benchmarks build"
 cargo bench --locked --no-run
-echo "==> FMPy tests of target/fmu/crane.fmu"
+echo "==> FMPy tests of target/fmu/crane.fmu and target/fmu/crane-fmi3.fmu"
 CRANE_FMU="$PWD/target/fmu/crane.fmu" .venv/bin/python -m pytest tests/python -q
