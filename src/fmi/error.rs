@@ -94,8 +94,11 @@ pub enum FmuError {
     /// A step size that is not a finite number > 0.
     #[error("communicationStepSize = {0} s is not allowed: it must be a finite number > 0")]
     StepSize(f64),
-    /// A step past the stop time given in fmi2SetupExperiment.
-    #[error("the step to {end} s goes past the stop time {stop} s given in fmi2SetupExperiment")]
+    /// A step past the stop time given in fmi2SetupExperiment or fmi3EnterInitializationMode.
+    #[error(
+        "the step to {end} s goes past the stop time {stop} s given in fmi2SetupExperiment \
+         (fmi3EnterInitializationMode)"
+    )]
     PastStop { end: f64, stop: f64 },
     /// An experiment setting out of range.
     #[error("{name} = {value} is not allowed: it must be {allowed}")]
@@ -104,7 +107,10 @@ pub enum FmuError {
     #[error("log category {0:?} is not declared by this FMU: the categories are {1}")]
     Category(String, String),
     /// Values that need the designed command and the simulation before they exist.
-    #[error("{0} has no value yet: initialization did not succeed (call fmi2Reset and initialize again)")]
+    #[error(
+        "{0} has no value yet: initialization did not succeed (call fmi2Reset or fmi3Reset and \
+         initialize again)"
+    )]
     NotInitialized(String),
     /// A function this FMU does not provide (Model Exchange, directional derivatives, …).
     #[error("{call} is not supported: {why}")]

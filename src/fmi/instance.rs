@@ -105,7 +105,7 @@ impl Instance {
         }
     }
 
-    /// fmi2SetupExperiment.
+    /// fmi2SetupExperiment (and the experiment of fmi3EnterInitializationMode).
     pub fn setup_experiment(
         &mut self,
         tolerance: Option<f64>,
@@ -119,13 +119,13 @@ impl Instance {
                 return Err(FmuError::Experiment {
                     name: "tolerance",
                     value: tol,
-                    allowed: "a finite relative tolerance > 0 (or toleranceDefined = fmi2False)",
+                    allowed: "a finite relative tolerance > 0 (or toleranceDefined = false)",
                 });
             }
             let rtol = self.settings.rtol();
             self.logger.event(|| {
                 format!(
-                    "tolerance = {tol} from fmi2SetupExperiment is not used: the integrator's \
+                    "tolerance = {tol} of the experiment is not used: the integrator's \
                      relative tolerance is the parameter rtol = {rtol}"
                 )
             });
@@ -293,8 +293,8 @@ impl Instance {
             }
             (Causality::Parameter, Variability::Fixed, Mode::StepComplete) => Some((
                 "in step mode",
-                "it is a fixed parameter, set before fmi2ExitInitializationMode \
-                 (call fmi2Reset to change it)",
+                "it is a fixed parameter, set before fmi2ExitInitializationMode or \
+                 fmi3ExitInitializationMode (call fmi2Reset or fmi3Reset to change it)",
             )),
             _ => None,
         };
