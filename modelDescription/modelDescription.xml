@@ -4,7 +4,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="crane"
-  guid="{7e3cf033-1aaa-32bc-690b-d8bf5d78c9e1}"
+  guid="{b35d937d-0a9c-96b3-90cd-a8164b5485ee}"
   description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
   version="0.1.0"
   license="MIT OR Apache-2.0"
@@ -115,8 +115,8 @@
   </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="state changes, the designed command (T, dtau, steps), settings that are ignored"/>
-    <Category name="logStatusDiscard" description="why a status query returned fmi2Discard"/>
-    <Category name="logStatusError" description="why a call returned fmi2Error (always sent, whatever the debug logging settings)"/>
+    <Category name="logStatusDiscard" description="why a status query returned fmi2Discard or fmi3Discard"/>
+    <Category name="logStatusError" description="why a call returned fmi2Error or fmi3Error (always sent, whatever the debug logging settings)"/>
     <Category name="logScript" description="what the maneuver script printed (print, debug)"/>
     <Category name="logStatusWarning" description="a run that will not show what was asked for, e.g. a stop time before the move ends (always sent, whatever the debug logging settings)"/>
   </LogCategories>
@@ -1205,6 +1205,10 @@
     <!-- index 271 -->
     <ScalarVariable name="der(psi_integral)" valueReference="270" description="delta^2 before t_a, 0 after it (Model Exchange)" causality="local" variability="continuous" initial="calculated">
       <Real unit="m2" derivative="270"/>
+    </ScalarVariable>
+    <!-- index 272 -->
+    <ScalarVariable name="time" valueReference="271" description="Simulation time" causality="independent" variability="continuous">
+      <Real unit="s"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

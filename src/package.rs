@@ -1,4 +1,4 @@
-//! Packaging of `crane.fmu`: a zip with
+//! Packaging of `crane.fmu` (FMI 2.0) and `crane-fmi3.fmu` (FMI 3.0). `crane.fmu` is a zip with
 //!
 //! ```text
 //! modelDescription.xml            generated from src/fmi/variables.rs
@@ -17,6 +17,12 @@
 //! Both are built from the same sources, so one `modelDescription.xml` describes
 //! both; packaging refuses a binary that does not carry the GUID of this
 //! modelDescription (a stale build).
+//!
+//! `crane-fmi3.fmu` ([`write_fmu3`], written beside it: [`fmi3_output`]) holds the same
+//! library, which exports the `fmi3*` functions too, under the FMI 3.0 platform folders
+//! (`binaries/x86_64-linux/crane.so`, `binaries/x86_64-windows/crane.dll`), the FMI 3.0
+//! `modelDescription.xml` (`modelDescription/modelDescription3.xml`) and the same resources
+//! and documentation; packaging refuses a binary without its instantiation token.
 
 use crate::fmi::description::{self, MODEL_IDENTIFIER, escape};
 use crate::fmi::logger::Category;
@@ -95,6 +101,19 @@ impl Platform {
     /// The binary's path in the archive.
     pub fn archive_path(self) -> String {
         format!("binaries/{}/{MODEL_IDENTIFIER}.{}", self.name(), self.extension())
+    }
+
+    /// The platform's folder under `binaries/` in an FMI 3.0 unit (FMI 3.0 §2.5.1.1).
+    pub fn fmi3_name(self) -> &'static str {
+        match self {
+            Platform::Linux64 => "x86_64-linux",
+            Platform::Win64 => "x86_64-windows",
+        }
+    }
+
+    /// The binary's path in an FMI 3.0 unit.
+    pub fn fmi3_archive_path(self) -> String {
+        format!("binaries/{}/{MODEL_IDENTIFIER}.{}", self.fmi3_name(), self.extension())
     }
 
     /// Where the build leaves this platform's binary (see the module docs).
@@ -238,11 +257,13 @@ pub fn default_output() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from("target/fmu/crane.fmu"))
 }
 
-/// Text of a variable's type: `Real [unit]`, `Integer min..max`, an enumeration with its items.
-fn type_text(v: &Variable) -> String {
+/// Text of a variable's type: `Real [unit]`, `Integer min..max` (FMI 3.0: `Float64 [unit]`,
+/// `Int32 min..max`), an enumeration with its items.
+fn type_text(v: &Variable, fmi3: bool) -> String {
+    let (real, integer) = if fmi3 { ("Float64", "Int32") } else { ("Real", "Integer") };
     match v.ty() {
-        Type::Real(u) => format!("Real [{}]", u.name()),
-        Type::Integer { min, max } => format!("Integer {min}..{max}"),
+        Type::Real(u) => format!("{real} [{}]", u.name()),
+        Type::Integer { min, max } => format!("{integer} {min}..{max}"),
         Type::Boolean => "Boolean".to_string(),
         Type::String => "String".to_string(),
         Type::Enumeration(e) => {
@@ -264,7 +285,7 @@ fn start_text(v: &Variable) -> String {
 }
 
 /// The sections of the documentation: heading and the causality it lists.
-const SECTIONS: [(&str, Causality); 5] = [
+const SECTIONS: [(&str, Causality); 6] = [
     ("Parameters", Causality::Parameter),
     ("Inputs", Causality::Input),
     ("Outputs", Causality::Output),
@@ -273,6 +294,7 @@ const SECTIONS: [(&str, Causality); 5] = [
         "Model Exchange: the Psi quadrature state and the derivatives of the 65 continuous states",
         Causality::Local,
     ),
+    ("Independent variable", Causality::Independent),
 ];
 
 /// What a maneuver script may call (the unit's engine has nothing else).
@@ -290,18 +312,40 @@ const MANEUVER_FUNCTIONS: [(&str, &str); 5] = [
 /// `resources/README.txt`: the unit, its commands, every variable, the maneuver scripts and
 /// the log categories, generated from the variable table.
 pub fn resources_readme() -> String {
+    readme(false)
+}
+
+/// The unit's name, interface and identity, as the README and the documentation open with.
+fn unit_title(fmi3: bool) -> String {
+    if fmi3 {
+        format!(
+            "crane-fmi3.fmu (FMI 3.0 Co-Simulation and Model Exchange, modelIdentifier \"{MODEL_IDENTIFIER}\", \
+             instantiationToken {})",
+            description::instantiation_token()
+        )
+    } else {
+        format!(
+            "crane.fmu (FMI 2.0 Co-Simulation and Model Exchange, modelIdentifier \"{MODEL_IDENTIFIER}\", GUID {})",
+            description::guid()
+        )
+    }
+}
+
+/// `resources/README.txt` of the FMI 2.0 unit, or of the FMI 3.0 one (`fmi3`).
+fn readme(fmi3: bool) -> String {
+    let title = unit_title(fmi3);
+    let set_as = if fmi3 { "Int64" } else { "Integer" };
     let mut out = format!(
-        "crane.fmu (FMI 2.0 Co-Simulation and Model Exchange, modelIdentifier \"{MODEL_IDENTIFIER}\", GUID {})\n\n\
+        "{title}\n\n\
          An overhead crane's jib carrying a rigid container of sloshing liquid on a cable,\n\
          with the liquid replaced by its equivalent mechanical model (Graham & Rodriguez),\n\
          driven by a jib acceleration command designed when initialization ends.\n\n\
          Reference: A. Alshaya, K. Alghanim, \"Command Shaping for Sloshing Suppression of a\n\
          Suspended Liquid Container\", ASME J. Dyn. Sys., Meas., Control 142(12), 121003\n\
          (2020), DOI 10.1115/1.4047957.\n",
-        description::guid()
     );
     for e in ENUM_TYPES {
-        let _ = writeln!(out, "\n{} ({}), set as Integer:", e.name, e.description);
+        let _ = writeln!(out, "\n{} ({}), set as {set_as}:", e.name, e.description);
         for i in e.items {
             let _ = writeln!(out, "  {:>2} {:<9} {}", i.value, i.name, i.description);
         }
@@ -311,7 +355,8 @@ pub fn resources_readme() -> String {
         for v in table().iter().filter(|v| v.causality == causality) {
             let start = start_text(v);
             let start = if start.is_empty() { String::new() } else { format!(", start {start}") };
-            let _ = writeln!(out, "  {} (vr {}, {}{start}): {}", v.name, v.vr, type_text(v), v.description);
+            let _ =
+                writeln!(out, "  {} (vr {}, {}{start}): {}", v.name, v.vr, type_text(v, fmi3), v.description);
         }
     }
     out.push_str(
@@ -335,11 +380,22 @@ pub fn resources_readme() -> String {
 /// `documentation/index.html`: the commands and every variable, rendered from the same table
 /// as the XML.
 pub fn documentation_html() -> String {
+    documentation(false)
+}
+
+/// `documentation/index.html` of the FMI 2.0 unit, or of the FMI 3.0 one (`fmi3`).
+fn documentation(fmi3: bool) -> String {
+    let (unit, interface, id_name, id, prefix) = if fmi3 {
+        ("crane-fmi3.fmu", "FMI 3.0", "instantiationToken", description::instantiation_token(), "fmi3")
+    } else {
+        ("crane.fmu", "FMI 2.0", "GUID", description::guid(), "fmi2")
+    };
+    let set_as = if fmi3 { "Int64" } else { "Integer" };
     let mut sections = String::new();
     for e in ENUM_TYPES {
         let _ = writeln!(
             sections,
-            "<h2>{} <small>({}, set as Integer)</small></h2>\n<table>\n<tr><th>value</th><th>name</th><th>description</th></tr>",
+            "<h2>{} <small>({}, set as {set_as})</small></h2>\n<table>\n<tr><th>value</th><th>name</th><th>description</th></tr>",
             escape(e.name),
             escape(e.description)
         );
@@ -370,7 +426,7 @@ pub fn documentation_html() -> String {
                 escape(v.name),
                 description::causality_name(v.causality),
                 description::variability_name(v.variability),
-                escape(&type_text(v)),
+                escape(&type_text(v, fmi3)),
                 v.unit().map(|u| escape(u.name())).unwrap_or_default(),
                 escape(&start_text(v)),
                 escape(v.description)
@@ -396,12 +452,12 @@ pub fn documentation_html() -> String {
     format!(
         r#"<!DOCTYPE html>
 <html lang="en">
-<head><meta charset="utf-8"><title>crane.fmu</title>
+<head><meta charset="utf-8"><title>{unit}</title>
 <style>body{{font-family:sans-serif;max-width:70em;margin:2em auto}}table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:2px 6px;vertical-align:top}}</style>
 </head>
 <body>
-<h1>crane.fmu</h1>
-<p>FMI 2.0 Co-Simulation and Model Exchange unit (modelIdentifier <code>{MODEL_IDENTIFIER}</code>, GUID <code>{guid}</code>):
+<h1>{unit}</h1>
+<p>{interface} Co-Simulation and Model Exchange unit (modelIdentifier <code>{MODEL_IDENTIFIER}</code>, {id_name} <code>{id}</code>):
 an overhead crane's jib carrying a suspended container of sloshing liquid, driven by
 one of the commands below (the multistep input command, MSIC, by default), an external
 acceleration input, or the legs of a maneuver script.</p>
@@ -409,14 +465,13 @@ acceleration input, or the legs of a maneuver script.</p>
 Suspended Liquid Container", <i>ASME J. Dyn. Sys., Meas., Control</i> 142(12), 121003 (2020),
 <a href="https://doi.org/10.1115/1.4047957">DOI 10.1115/1.4047957</a>.</p>
 <p>The command is designed when initialization ends; the plant (eqs. 3a, 3b, or 5a, 5b) is
-integrated inside fmi2DoStep by a Dormand&ndash;Prince 5(4) integrator that stops at every
-switch time of the command. Bad parameters make fmi2ExitInitializationMode fail with a
+integrated inside {prefix}DoStep by a Dormand&ndash;Prince 5(4) integrator that stops at every
+switch time of the command. Bad parameters make {prefix}ExitInitializationMode fail with a
 message naming the parameter, its value and the allowed range.</p>
 {sections}
 </body>
 </html>
-"#,
-        guid = description::guid()
+"#
     )
 }
 
@@ -427,6 +482,34 @@ pub const MANEUVERS: &[(&str, &str)] = &[("pick_place.rhai", include_str!("../sc
 
 /// Writes `crane.fmu` to `out` with one binary per platform.
 pub fn write_fmu(out: &Path, binaries: &[Binary]) -> Result<(), PackageError> {
+    let texts = [description::model_description().to_string(), resources_readme(), documentation_html()];
+    write_unit(out, binaries, &texts, description::guid(), Platform::archive_path)
+}
+
+/// Writes `crane-fmi3.fmu` to `out` with one binary per platform (the same libraries as
+/// [`write_fmu`]'s).
+pub fn write_fmu3(out: &Path, binaries: &[Binary]) -> Result<(), PackageError> {
+    let texts = [description::model_description3().to_string(), readme(true), documentation(true)];
+    write_unit(out, binaries, &texts, description::instantiation_token(), Platform::fmi3_archive_path)
+}
+
+/// Where the FMI 3.0 unit goes beside the FMI 2.0 unit `out`: `crane.fmu` → `crane-fmi3.fmu`
+/// in the same folder.
+pub fn fmi3_output(out: &Path) -> PathBuf {
+    let stem = out.file_stem().map_or_else(|| "crane".into(), |s| s.to_string_lossy().into_owned());
+    out.with_file_name(format!("{stem}-fmi3.fmu"))
+}
+
+/// Writes a unit: `texts` are its modelDescription.xml (whose GUID or instantiation token is
+/// `token`: every binary must carry it), resources/README.txt and documentation/index.html;
+/// each binary goes to `archive_path(platform)`.
+fn write_unit(
+    out: &Path,
+    binaries: &[Binary],
+    texts: &[String; 3],
+    token: &str,
+    archive_path: fn(Platform) -> String,
+) -> Result<(), PackageError> {
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |source| PackageError::Io { path, source }
@@ -434,7 +517,7 @@ pub fn write_fmu(out: &Path, binaries: &[Binary]) -> Result<(), PackageError> {
     if binaries.is_empty() {
         return Err(PackageError::NoPlatform);
     }
-    let guid = description::guid();
+    let guid = token;
     let mut libraries = Vec::with_capacity(binaries.len());
     for (i, b) in binaries.iter().enumerate() {
         if binaries[..i].iter().any(|o| o.platform == b.platform) {
@@ -450,7 +533,7 @@ pub fn write_fmu(out: &Path, binaries: &[Binary]) -> Result<(), PackageError> {
         if !bytes.windows(guid.len()).any(|w| w == guid.as_bytes()) {
             return Err(PackageError::StaleLibrary { path: b.path.clone(), guid: guid.to_string() });
         }
-        libraries.push((b.platform.archive_path(), bytes));
+        libraries.push((archive_path(b.platform), bytes));
     }
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(io(dir))?;
@@ -461,10 +544,9 @@ pub fn write_fmu(out: &Path, binaries: &[Binary]) -> Result<(), PackageError> {
     let text =
         SimpleFileOptions::default().compression_method(CompressionMethod::Deflated).unix_permissions(0o644);
     let exec = text.unix_permissions(0o755);
-    let readme = resources_readme();
-    let doc = documentation_html();
+    let [xml, readme, doc] = texts;
     let mut entries: Vec<(String, &[u8], SimpleFileOptions)> = vec![
-        ("modelDescription.xml".into(), description::model_description().as_bytes(), text),
+        ("modelDescription.xml".into(), xml.as_bytes(), text),
         ("resources/README.txt".into(), readme.as_bytes(), text),
         ("documentation/index.html".into(), doc.as_bytes(), text),
     ];
@@ -569,6 +651,49 @@ mod tests {
     fn archive_paths_follow_fmi2_platform_folders() {
         assert_eq!(Platform::Linux64.archive_path(), "binaries/linux64/crane.so");
         assert_eq!(Platform::Win64.archive_path(), "binaries/win64/crane.dll");
+    }
+
+    #[test]
+    fn fmi3_archive_paths_follow_fmi3_platform_folders_and_the_unit_sits_beside() {
+        assert_eq!(Platform::Linux64.fmi3_archive_path(), "binaries/x86_64-linux/crane.so");
+        assert_eq!(Platform::Win64.fmi3_archive_path(), "binaries/x86_64-windows/crane.dll");
+        assert_eq!(fmi3_output(Path::new("target/fmu/crane.fmu")), Path::new("target/fmu/crane-fmi3.fmu"));
+        assert_eq!(fmi3_output(Path::new("out/unit.fmu")), Path::new("out/unit-fmi3.fmu"));
+    }
+
+    #[test]
+    fn the_fmi3_unit_carries_the_fmi3_description_and_refuses_a_library_without_its_token() {
+        let dir = std::env::temp_dir().join(format!("crane-package-fmi3-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let token = description::instantiation_token();
+        let so = dir.join("libcrane.so");
+        let out = dir.join("crane-fmi3.fmu");
+        // a library with the FMI 2.0 GUID only is not this unit's
+        std::fs::write(&so, description::guid()).unwrap();
+        let linux = [Binary { platform: Platform::Linux64, path: so.clone() }];
+        assert!(matches!(write_fmu3(&out, &linux), Err(PackageError::StaleLibrary { .. })));
+        std::fs::write(&so, format!("\x7fELF {} {token}", description::guid())).unwrap();
+        write_fmu3(&out, &linux).unwrap();
+        let mut zip = zip::ZipArchive::new(File::open(&out).unwrap()).unwrap();
+        let mut read = |name: &str| {
+            let mut data = Vec::new();
+            std::io::Read::read_to_end(&mut zip.by_name(name).unwrap(), &mut data).unwrap();
+            data
+        };
+        assert_eq!(read("modelDescription.xml"), description::model_description3().as_bytes());
+        assert!(!read("binaries/x86_64-linux/crane.so").is_empty());
+        let readme = String::from_utf8(read("resources/README.txt")).unwrap();
+        assert!(
+            readme.starts_with("crane-fmi3.fmu (FMI 3.0 Co-Simulation") && readme.contains(token),
+            "{readme}"
+        );
+        let html = String::from_utf8(read("documentation/index.html")).unwrap();
+        assert!(html.contains("<h1>crane-fmi3.fmu</h1>") && html.contains("fmi3DoStep"), "{html}");
+        for fmi2_only in ["fmi2DoStep", "fmi2ExitInitializationMode", "set as Integer", "Real ["] {
+            assert!(!html.contains(fmi2_only) && !readme.contains(fmi2_only), "{fmi2_only}");
+        }
+        assert!(zip.by_name("binaries/linux64/crane.so").is_err());
+        std::fs::remove_dir_all(&dir).ok();
     }
 
     #[test]

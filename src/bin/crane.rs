@@ -11,9 +11,10 @@
 //!   `target/fmu/crane.fmu`) from the portable Linux library (default
 //!   `target/x86_64-unknown-linux-gnu/release/libcrane.so`, built by tools/setup.sh
 //!   without the `cli` feature for glibc 2.28) and, when built, the Windows DLL
-//!   (`target/x86_64-pc-windows-gnu/release/crane.dll`, tools/build-windows.sh);
+//!   (`target/x86_64-pc-windows-gnu/release/crane.dll`, tools/build-windows.sh), and the
+//!   FMI 3.0 unit `crane-fmi3.fmu` beside it with the same binaries;
 //!   `--write-xml` first rewrites the committed `modelDescription/modelDescription.xml`
-//!   from the variable table.
+//!   and `modelDescription/modelDescription3.xml` from the variable table.
 //!
 //! Plant and command options default to the paper's Table 1 (`Params::default()`,
 //! `DesignSpec::default()`).
@@ -47,7 +48,8 @@ enum Command {
     Design(DesignArgs),
     /// Simulate one move; print its metrics, write CSV and a plot.
     Simulate(SimulateArgs),
-    /// Package the FMI 2.0 co-simulation unit crane.fmu.
+    /// Package the FMI 2.0 co-simulation unit crane.fmu and, beside it, the FMI 3.0 one
+    /// crane-fmi3.fmu.
     Fmu(FmuArgs),
 }
 
@@ -199,7 +201,8 @@ struct SimulateArgs {
 
 #[derive(Args)]
 struct FmuArgs {
-    /// Where to write the FMU [default: target/fmu/crane.fmu].
+    /// Where to write the FMU [default: target/fmu/crane.fmu]; the FMI 3.0 unit goes beside it
+    /// (crane.fmu → crane-fmi3.fmu).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Also rewrite modelDescription/modelDescription.xml (the committed copy) from the table.
@@ -221,14 +224,31 @@ struct FmuArgs {
 
 fn fmu(args: FmuArgs) -> Result<(), String> {
     if args.write_xml {
-        let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("modelDescription/modelDescription.xml");
-        let xml = crane::fmi::description::generated();
-        if xml != crane::fmi::description::model_description() {
-            std::fs::write(&path, &xml).map_err(|e| format!("{}: {e}", path.display()))?;
+        let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("modelDescription");
+        let mut written = Vec::new();
+        for (file, xml, committed) in [
+            (
+                "modelDescription.xml",
+                crane::fmi::description::generated(),
+                crane::fmi::description::model_description(),
+            ),
+            (
+                "modelDescription3.xml",
+                crane::fmi::description::generated3(),
+                crane::fmi::description::model_description3(),
+            ),
+        ] {
+            if xml != committed {
+                let path = dir.join(file);
+                std::fs::write(&path, &xml).map_err(|e| format!("{}: {e}", path.display()))?;
+                written.push(path.display().to_string());
+            }
+        }
+        if !written.is_empty() {
             // the libraries carry the XML they were built with: they must be built again
             return Err(format!(
                 "wrote {}: the variable table changed it; rebuild (bash tools/setup.sh) and package again",
-                path.display()
+                written.join(" and ")
             ));
         }
     }
@@ -257,9 +277,12 @@ fn fmu(args: FmuArgs) -> Result<(), String> {
         .collect::<Result<Vec<_>, String>>()?;
     let out = args.out.unwrap_or_else(crane::package::default_output);
     crane::package::write_fmu(&out, &binaries).map_err(|e| e.to_string())?;
+    let out3 = crane::package::fmi3_output(&out);
+    crane::package::write_fmu3(&out3, &binaries).map_err(|e| e.to_string())?;
     let names: Vec<&str> = platforms.iter().map(|p| p.name()).collect();
-    eprintln!("packaged binaries for {}", names.join(", "));
+    eprintln!("packaged binaries for {} (FMI 2.0 and FMI 3.0 units)", names.join(", "));
     println!("{}", out.display());
+    println!("{}", out3.display());
     Ok(())
 }
 

@@ -16,7 +16,7 @@
 use super::logger::Category;
 use super::settings::FMU_MAX_MODES;
 use super::variables::{
-    Causality, ENUM_TYPES, Initial, Known, Start, Type, Unit, Variability, Variable, table,
+    Causality, ENUM_TYPES, Initial, Known, Start, Type, Unit, Variability, Variable, reference_of, table,
 };
 use std::collections::BTreeSet;
 use std::fmt::Write;
@@ -59,6 +59,7 @@ pub fn causality_name(c: Causality) -> &'static str {
         Causality::Input => "input",
         Causality::Output => "output",
         Causality::Local => "local",
+        Causality::Independent => "independent",
     }
 }
 
@@ -87,31 +88,46 @@ fn index_of(vr: u32) -> usize {
 }
 
 /// The ScalarVariable index of the variable called `name`.
+#[cfg(test)]
 fn index_named(name: &str) -> usize {
     table().iter().position(|v| v.name == name).map_or(0, |i| i + 1)
 }
 
-/// The `dependencies` of `v` in `<ModelStructure>`: the indices of the input and the
-/// continuous states its value depends on, ascending.
-pub fn dependencies(v: &Variable) -> Vec<usize> {
-    let modes =
-        |name: &str| (1..=FMU_MAX_MODES).map(|k| index_named(&format!("{name}[{k}]"))).collect::<Vec<_>>();
-    let mut out: Vec<usize> = Vec::new();
+/// The value references of the input and the continuous states the value of `v` depends on
+/// (`dependencies` in `<ModelStructure>`), ascending.
+pub fn dependency_references(v: &Variable) -> Vec<u32> {
+    let vr = |name: &str| reference_of(name).unwrap_or(u32::MAX);
+    let modes = |name: &str| (1..=FMU_MAX_MODES).map(|k| vr(&format!("{name}[{k}]"))).collect::<Vec<_>>();
+    let mut out: Vec<u32> = Vec::new();
     for known in v.depends {
         match known {
-            Known::Input => out.push(index_named("u_acc_ext")),
-            Known::Theta => out.push(index_named("theta")),
-            Known::ThetaDot => out.push(index_named("theta_dot")),
+            Known::Input => out.push(vr("u_acc_ext")),
+            Known::Theta => out.push(vr("theta")),
+            Known::ThetaDot => out.push(vr("theta_dot")),
             Known::Q => out.extend(modes("q")),
             Known::QDot => out.extend(modes("q_dot")),
-            Known::SameQDot => out.push(index_named(&format!("q_dot[{}]", v.element + 1))),
-            Known::V => out.push(index_named("v")),
-            Known::PsiIntegral => out.push(index_named("psi_integral")),
+            Known::SameQDot => out.push(vr(&format!("q_dot[{}]", v.element + 1))),
+            Known::V => out.push(vr("v")),
+            Known::PsiIntegral => out.push(vr("psi_integral")),
         }
     }
     out.sort_unstable();
     out.dedup();
     out
+}
+
+/// The `dependencies` of `v` in FMI 2.0's `<ModelStructure>`: ScalarVariable indices, ascending.
+pub fn dependencies(v: &Variable) -> Vec<usize> {
+    let mut out: Vec<usize> = dependency_references(v).into_iter().map(index_of).collect();
+    out.sort_unstable();
+    out
+}
+
+/// Whether `v` is listed among the initial unknowns: outputs, calculated parameters, and the
+/// continuous states and derivatives the unit computes at initialization.
+fn initial_unknown(v: &Variable) -> bool {
+    let computed = v.initial == Initial::Calculated && (is_state(v) || v.derivative_of.is_some());
+    matches!(v.causality, Causality::Output | Causality::CalculatedParameter) || computed
 }
 
 /// An `<Unknown>` of `<ModelStructure>` with its dependencies.
@@ -274,11 +290,9 @@ fn generate(guid: &str) -> String {
         }
     }
     out.push_str("    </Derivatives>\n    <InitialUnknowns>\n");
-    // outputs, calculated parameters, and the continuous states and derivatives the unit
-    // computes at initialization; they depend on the parameters (no dependencies listed)
+    // they depend on the parameters (no dependencies listed)
     for (i, v) in table().iter().enumerate() {
-        let computed = v.initial == Initial::Calculated && (is_state(v) || v.derivative_of.is_some());
-        if matches!(v.causality, Causality::Output | Causality::CalculatedParameter) || computed {
+        if initial_unknown(v) {
             let _ = writeln!(out, "      <Unknown index=\"{}\"/>", i + 1);
         }
     }
@@ -318,6 +332,220 @@ pub fn guid() -> &'static str {
 /// The complete `modelDescription.xml`.
 pub fn model_description() -> &'static str {
     XML
+}
+
+// ---------------------------------------------------------------------------------------------
+// FMI 3.0: modelDescription3.xml (crane-fmi3.fmu), from the same table and helpers
+// ---------------------------------------------------------------------------------------------
+//
+// The FMI 3.0 document describes the same variables with the same value references, units,
+// ranges, descriptions and start values; only the spelling differs (`<Float64>`, `<Int32>`,
+// `<Boolean>`, `<String>` with a `<Start value>` child, `<Enumeration declaredType>`,
+// `<EnumerationType>`, ModelStructure entries by value reference instead of by index).
+//
+// `q`, `q_dot`, `A` and `omega_n` stay scalars `q[1]` … `q[30]` as in FMI 2.0: an FMI 3.0 array
+// variable has ONE value reference for all its elements, so declaring `q` as an array of 30
+// would take the 30 value references 46..=75 that FMI 2.0 importers use for `q[k]` away from
+// them (or give the array a new number and leave its elements unreachable by the FMI 2
+// numbers). As scalars, every FMI 2.0 value reference means the same variable in FMI 3.0.
+//
+// The instantiation token plays the FMI 2.0 GUID's role with the same scheme: the FNV-1a hash
+// of this document with the token left out. fmi3Instantiate* refuses any other token.
+//
+// A row with a `derivative` relation becomes `<Float64 … derivative="VR">` (the state named by
+// its value reference) and a `<ContinuousStateDerivative valueReference=…/>` entry; rows with
+// causality `local` are written like outputs without an `<Output>` entry.
+
+/// The FMI 3.0 element of a variable's type.
+fn fmi3_element(t: Type) -> &'static str {
+    match t {
+        Type::Real(_) => "Float64",
+        Type::Integer { .. } => "Int32",
+        Type::Boolean => "Boolean",
+        Type::String => "String",
+        Type::Enumeration(_) => "Enumeration",
+    }
+}
+
+fn fmi3_variable(out: &mut String, v: &Variable) {
+    let t = v.ty();
+    let _ = write!(
+        out,
+        "    <{} name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"",
+        fmi3_element(t),
+        escape(v.name),
+        v.vr,
+        escape(v.description),
+        causality_name(v.causality),
+        variability_name(v.variability),
+    );
+    match v.initial {
+        Initial::Exact => out.push_str(" initial=\"exact\""),
+        Initial::Calculated => out.push_str(" initial=\"calculated\""),
+        Initial::None => {}
+    }
+    let _ = match t {
+        Type::Real(unit) => {
+            let derivative = v.derivative_of.map_or(String::new(), |of| format!(" derivative=\"{of}\""));
+            write!(out, " unit=\"{}\"{derivative}", escape(unit.name()))
+        }
+        Type::Integer { min, max } => write!(out, " min=\"{min}\" max=\"{max}\""),
+        Type::Enumeration(e) => write!(out, " declaredType=\"{}\"", e.name),
+        Type::Boolean | Type::String => Ok(()),
+    };
+    match (t, start_value(v)) {
+        (Type::String, Some(text)) => {
+            let _ = write!(out, ">\n      <Start value=\"{}\"/>\n    </String>\n", escape(&text));
+        }
+        (_, Some(text)) => {
+            let _ = writeln!(out, " start=\"{}\"/>", escape(&text));
+        }
+        (_, None) => out.push_str("/>\n"),
+    }
+}
+
+fn fmi3_type_definitions(out: &mut String) {
+    out.push_str("  <TypeDefinitions>\n");
+    for e in ENUM_TYPES {
+        let _ = writeln!(
+            out,
+            "    <EnumerationType name=\"{}\" description=\"{}\">",
+            e.name,
+            escape(e.description)
+        );
+        for item in e.items {
+            let _ = writeln!(
+                out,
+                "      <Item name=\"{}\" value=\"{}\" description=\"{}\"/>",
+                item.name,
+                item.value,
+                escape(item.description)
+            );
+        }
+        out.push_str("    </EnumerationType>\n");
+    }
+    out.push_str("  </TypeDefinitions>\n");
+}
+
+fn generate3(token: &str) -> String {
+    let mut out = String::new();
+    let version = env!("CARGO_PKG_VERSION");
+    let _ = write!(
+        out,
+        r#"<?xml version="1.0" encoding="UTF-8"?>
+<!-- Generated by src/fmi/description.rs from the variable table in src/fmi/variables.rs:
+     do not edit. The module docs of src/fmi/description.rs say how to regenerate it. -->
+<fmiModelDescription
+  fmiVersion="3.0"
+  modelName="crane"
+  instantiationToken="{token}"
+  description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
+  version="{version}"
+  license="MIT OR Apache-2.0"
+  generationTool="crane {version}"
+  variableNamingConvention="structured">
+  <ModelExchange
+    modelIdentifier="{MODEL_IDENTIFIER}"
+    needsExecutionTool="false"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canGetAndSetFMUState="true"
+    canSerializeFMUState="true"
+    providesDirectionalDerivatives="false"
+    providesAdjointDerivatives="false"
+    providesPerElementDependencies="false"
+    needsCompletedIntegratorStep="false"
+    providesEvaluateDiscreteStates="false"/>
+  <CoSimulation
+    modelIdentifier="{MODEL_IDENTIFIER}"
+    needsExecutionTool="false"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canGetAndSetFMUState="true"
+    canSerializeFMUState="true"
+    providesDirectionalDerivatives="false"
+    providesAdjointDerivatives="false"
+    providesPerElementDependencies="false"
+    canHandleVariableCommunicationStepSize="true"
+    maxOutputDerivativeOrder="0"
+    providesIntermediateUpdate="false"
+    mightReturnEarlyFromDoStep="false"
+    canReturnEarlyAfterIntermediateUpdate="false"
+    hasEventMode="false"
+    providesEvaluateDiscreteStates="false"/>
+"#
+    );
+    unit_definitions(&mut out);
+    fmi3_type_definitions(&mut out);
+    out.push_str("  <LogCategories>\n");
+    for c in Category::ALL {
+        let _ = writeln!(
+            out,
+            "    <Category name=\"{}\" description=\"{}\"/>",
+            c.name(),
+            escape(c.description())
+        );
+    }
+    out.push_str("  </LogCategories>\n");
+    let (start, stop, step) = DEFAULT_EXPERIMENT;
+    let _ = writeln!(
+        out,
+        "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" stepSize=\"{}\"/>",
+        real_text(start),
+        real_text(stop),
+        real_text(step)
+    );
+    out.push_str("  <ModelVariables>\n");
+    // FMI 3.0 wants the independent variable first (§2.4.7: the first variable may be it;
+    // FMPy and the Reference-FMUs put it there); the others follow in the table's order.
+    for v in table().iter().filter(|v| v.causality == Causality::Independent) {
+        fmi3_variable(&mut out, v);
+    }
+    for v in table().iter().filter(|v| v.causality != Causality::Independent) {
+        fmi3_variable(&mut out, v);
+    }
+    out.push_str("  </ModelVariables>\n  <ModelStructure>\n");
+    let listed = |v: &Variable| {
+        let deps: Vec<String> = dependency_references(v).iter().map(u32::to_string).collect();
+        format!("valueReference=\"{}\" dependencies=\"{}\"", v.vr, deps.join(" "))
+    };
+    for v in table().iter().filter(|v| v.causality == Causality::Output) {
+        let _ = writeln!(out, "    <Output {}/>", listed(v));
+    }
+    for v in table().iter().filter(|v| v.derivative_of.is_some()) {
+        let _ = writeln!(out, "    <ContinuousStateDerivative {}/>", listed(v));
+    }
+    for v in table().iter().filter(|v| initial_unknown(v)) {
+        let _ = writeln!(out, "    <InitialUnknown valueReference=\"{}\"/>", v.vr);
+    }
+    out.push_str("  </ModelStructure>\n</fmiModelDescription>\n");
+    out
+}
+
+/// The instantiation token the variable table gives: the hash of the FMI 3.0 document
+/// without it, written like the FMI 2.0 GUID.
+pub fn generated_token() -> String {
+    let h = fnv1a_128(generate3(GUID_PLACEHOLDER).as_bytes());
+    let hex = format!("{h:032x}");
+    format!("{{{}-{}-{}-{}-{}}}", &hex[0..8], &hex[8..12], &hex[12..16], &hex[16..20], &hex[20..32])
+}
+
+/// The FMI 3.0 `modelDescription.xml` as the variable table gives it now (what
+/// `crane fmu --write-xml` commits as `modelDescription/modelDescription3.xml`).
+pub fn generated3() -> String {
+    generate3(&generated_token())
+}
+
+/// The committed FMI 3.0 `modelDescription3.xml`, which the library carries.
+const XML3: &str = include_str!("../../modelDescription/modelDescription3.xml");
+
+/// The instantiation token of the FMI 3.0 unit: the one in the committed XML.
+pub fn instantiation_token() -> &'static str {
+    XML3.split_once("instantiationToken=\"").and_then(|(_, rest)| rest.split_once('"')).map_or("", |(g, _)| g)
+}
+
+/// The complete FMI 3.0 `modelDescription.xml` (the file is `modelDescription.xml` in
+/// `crane-fmi3.fmu`).
+pub fn model_description3() -> &'static str {
+    XML3
 }
 
 #[cfg(test)]
@@ -419,5 +647,53 @@ mod tests {
         }
         assert_eq!(real_text(6.0), "6");
         assert_eq!(real_text(0.001), "0.001");
+    }
+
+    #[test]
+    fn committed_fmi3_model_description_matches_the_table() {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("modelDescription/modelDescription3.xml");
+        let committed = std::fs::read_to_string(&path).unwrap_or_default();
+        assert_eq!(committed, model_description3(), "the library carries the committed copy");
+        assert!(
+            committed == generated3(),
+            "{} differs from what src/fmi/variables.rs generates; regenerate it with\n    \
+             cargo run --release --bin crane -- fmu --write-xml\nand commit it",
+            path.display()
+        );
+        let token = instantiation_token();
+        assert_eq!(token, generated_token(), "the committed token is the hash of the committed content");
+        assert_eq!(token.len(), 38);
+        assert_ne!(token, guid(), "the FMI 3.0 document is another document");
+    }
+
+    #[test]
+    fn fmi3_lists_every_variable_once_by_its_value_reference() {
+        let xml = model_description3();
+        for v in table() {
+            let tag = format!("name=\"{}\" valueReference=\"{}\"", escape(v.name), v.vr);
+            assert_eq!(xml.matches(&tag).count(), 1, "{}", v.name);
+            let output = format!("<Output valueReference=\"{}\"/>", v.vr);
+            assert_eq!(xml.contains(&output), v.causality == Causality::Output, "{} in <Output>", v.name);
+            let initial = format!("<InitialUnknown valueReference=\"{}\"/>", v.vr);
+            assert_eq!(
+                xml.contains(&initial),
+                matches!(v.causality, Causality::Output | Causality::CalculatedParameter),
+                "{} in <InitialUnknown>",
+                v.name
+            );
+        }
+        for flag in [
+            "fmiVersion=\"3.0\"",
+            "hasEventMode=\"false\"",
+            "canReturnEarlyAfterIntermediateUpdate=\"false\"",
+            "providesIntermediateUpdate=\"false\"",
+            "canGetAndSetFMUState=\"true\"",
+            "canSerializeFMUState=\"true\"",
+            "canHandleVariableCommunicationStepSize=\"true\"",
+            "<Float64 name=\"time\" valueReference=\"271\"",
+        ] {
+            assert!(xml.contains(flag), "{flag}");
+        }
     }
 }

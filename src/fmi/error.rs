@@ -39,6 +39,12 @@ pub enum FmuError {
     /// The variable cannot be set now (output, fixed parameter after initialization, …).
     #[error("{name} cannot be set {when}: {why}")]
     NotSettable { name: String, when: &'static str, why: &'static str },
+    /// An FMI 3 array of values whose length is not the number of value references.
+    #[error(
+        "nValues = {values} is not allowed with nValueReferences = {references}: every variable of \
+         this FMU is a scalar, so nValues must equal nValueReferences"
+    )]
+    ValueCount { references: usize, values: usize },
     /// The maneuver script failed (its message carries the script's line and position).
     #[error("maneuver: {0}")]
     Script(String),
@@ -114,8 +120,11 @@ pub enum FmuError {
     /// A step size that is not a finite number > 0.
     #[error("communicationStepSize = {0} s is not allowed: it must be a finite number > 0")]
     StepSize(f64),
-    /// A step past the stop time given in fmi2SetupExperiment.
-    #[error("the step to {end} s goes past the stop time {stop} s given in fmi2SetupExperiment")]
+    /// A step past the stop time given in fmi2SetupExperiment or fmi3EnterInitializationMode.
+    #[error(
+        "the step to {end} s goes past the stop time {stop} s given in fmi2SetupExperiment \
+         (fmi3EnterInitializationMode)"
+    )]
     PastStop { end: f64, stop: f64 },
     /// An experiment setting out of range.
     #[error("{name} = {value} is not allowed: it must be {allowed}")]
@@ -124,7 +133,10 @@ pub enum FmuError {
     #[error("log category {0:?} is not declared by this FMU: the categories are {1}")]
     Category(String, String),
     /// Values that need the designed command and the simulation before they exist.
-    #[error("{0} has no value yet: initialization did not succeed (call fmi2Reset and initialize again)")]
+    #[error(
+        "{0} has no value yet: initialization did not succeed (call fmi2Reset or fmi3Reset and \
+         initialize again)"
+    )]
     NotInitialized(String),
     /// A function this FMU does not provide (Model Exchange, directional derivatives, …).
     #[error("{call} is not supported: {why}")]

@@ -124,7 +124,7 @@ impl Instance {
         }
     }
 
-    /// fmi2SetupExperiment.
+    /// fmi2SetupExperiment (and the experiment of fmi3EnterInitializationMode).
     pub fn setup_experiment(
         &mut self,
         tolerance: Option<f64>,
@@ -138,13 +138,13 @@ impl Instance {
                 return Err(FmuError::Experiment {
                     name: "tolerance",
                     value: tol,
-                    allowed: "a finite relative tolerance > 0 (or toleranceDefined = fmi2False)",
+                    allowed: "a finite relative tolerance > 0 (or toleranceDefined = false)",
                 });
             }
             let rtol = self.settings.rtol();
             self.logger.event(|| {
                 format!(
-                    "tolerance = {tol} from fmi2SetupExperiment is not used: the integrator's \
+                    "tolerance = {tol} of the experiment is not used: the integrator's \
                      relative tolerance is the parameter rtol = {rtol}"
                 )
             });
@@ -295,6 +295,7 @@ impl Instance {
                     }
                 }
                 Access::Integer { .. } => return Err(Self::wrong_type(v, "Real")),
+                Access::Time => self.time,
             };
         }
         Ok(())
@@ -310,7 +311,9 @@ impl Instance {
                     _ => return Err(Self::wrong_type(v, "Integer")),
                 },
                 Access::Integer { get, .. } => get(self.run_for(v)?, v.element),
-                Access::Input { .. } | Access::Real { .. } => return Err(Self::wrong_type(v, "Integer")),
+                Access::Input { .. } | Access::Real { .. } | Access::Time => {
+                    return Err(Self::wrong_type(v, "Integer"));
+                }
             };
         }
         Ok(())
@@ -332,6 +335,9 @@ impl Instance {
     fn check_settable(&self, v: &Variable) -> Result<(), FmuError> {
         let why = match (v.causality, v.variability, self.mode) {
             (Causality::Output, ..) => Some(("at all", "it is an output, computed by the FMU")),
+            (Causality::Independent, ..) => {
+                Some(("at all", "it is the independent variable, the time, which the steps advance"))
+            }
             (Causality::CalculatedParameter, ..) => {
                 Some(("at all", "it is a calculated parameter, computed by the FMU at initialization"))
             }
@@ -341,8 +347,8 @@ impl Instance {
                 Mode::StepComplete | Mode::EventMode | Mode::ContinuousTimeMode,
             ) => Some((
                 "after initialization",
-                "it is a fixed parameter, set before fmi2ExitInitializationMode \
-                 (call fmi2Reset to change it)",
+                "it is a fixed parameter, set before fmi2ExitInitializationMode or \
+                 fmi3ExitInitializationMode (call fmi2Reset or fmi3Reset to change it)",
             )),
             _ => None,
         };

@@ -32,6 +32,8 @@ pub enum Causality {
     Output,
     /// Model Exchange's derivative variables and the Ψ quadrature state.
     Local,
+    /// The independent variable `time` (FMI 3.0 requires one; FMI 2.0 allows it).
+    Independent,
 }
 
 /// FMI variability.
@@ -71,6 +73,17 @@ impl Type {
             Type::String => "String",
         }
     }
+
+    /// The FMI 3.0 type name (the element in the XML and the `fmi3Get…` that reads it).
+    pub fn fmi3_name(self) -> &'static str {
+        match self {
+            Type::Real(_) => "Float64",
+            Type::Integer { .. } => "Int32",
+            Type::Boolean => "Boolean",
+            Type::Enumeration(_) => "Enumeration (get and set as Int64)",
+            Type::String => "String",
+        }
+    }
 }
 
 /// A variable's type and how its value is read and written, in one.
@@ -85,6 +98,8 @@ pub enum Access {
     Real { unit: Unit, get: fn(&Run, &Inputs, usize) -> f64 },
     /// An Integer calculated parameter.
     Integer { min: i32, max: i32, get: fn(&Run, usize) -> i32 },
+    /// The independent variable: the instance's time \[s\].
+    Time,
 }
 
 /// A known an output or a derivative depends on (`<ModelStructure>`): the input or a group
@@ -142,6 +157,7 @@ impl Variable {
             },
             Access::Input { unit, .. } | Access::Real { unit, .. } => Type::Real(unit),
             Access::Integer { min, max, .. } => Type::Integer { min, max },
+            Access::Time => Type::Real(Unit::S),
         }
     }
 
@@ -150,7 +166,7 @@ impl Variable {
         match self.access {
             Access::Setting(at) => Settings::default().get(at).cloned(),
             Access::Input { get, .. } => Some(Start::Real(get(&Inputs::default()))),
-            Access::Real { .. } | Access::Integer { .. } => None,
+            Access::Real { .. } | Access::Integer { .. } | Access::Time => None,
         }
     }
 
@@ -553,8 +569,24 @@ const DER_JIB_PSI: [Variable; 4] = [
     ),
 ];
 
+/// The independent variable. FMI 3.0 requires one (`causality="independent"`); FMI 2.0
+/// allows it too, so both descriptions carry the same row. Read-only: the time moves with
+/// the steps (and starts at the experiment's start time).
+const TIME: [Variable; 1] = [Variable {
+    name: "time",
+    vr: 271,
+    causality: Causality::Independent,
+    variability: Variability::Continuous,
+    initial: Initial::None,
+    description: "Simulation time",
+    element: 0,
+    access: Access::Time,
+    derivative_of: None,
+    depends: &[],
+}];
+
 /// The groups of rows, in the order of the XML.
-const GROUPS: [&[Variable]; 13] = [
+const GROUPS: [&[Variable]; 14] = [
     &PARAMETERS,
     &SIGNALS,
     &Q,
@@ -568,6 +600,7 @@ const GROUPS: [&[Variable]; 13] = [
     &DER_THETA_DOT,
     &DER_Q_DOT,
     &DER_JIB_PSI,
+    &TIME,
 ];
 
 const fn row_count(groups: &[&[Variable]]) -> usize {
@@ -835,7 +868,7 @@ mod tests {
                     set(&mut i, 0.25);
                     assert_eq!(get(&i), 0.25, "{}", v.name);
                 }
-                Access::Real { .. } | Access::Integer { .. } => {}
+                Access::Real { .. } | Access::Integer { .. } | Access::Time => {}
             }
         }
     }
