@@ -1,5 +1,5 @@
 //! The FMI 3.0 C functions called directly, as an FMI 3.0 importer calls them: instantiation
-//! and its refusals, a Co-Simulation run held against SPEC §7 and against the FMI 2.0
+//! and its refusals, a Co-Simulation run held against MODEL.md §7 and against the FMI 2.0
 //! functions of the same library (the same code: the outputs agree bit for bit), FMU states,
 //! and wrong calls, each of which must return fmi3Error with a logged message naming what was
 //! wrong, and never crash.
@@ -220,7 +220,7 @@ fn model_exchange_is_made_and_scheduled_execution_refused_with_a_message() {
     assert!(log.iter().any(|(s, _, m)| *s == fmi3Error && m.contains("Scheduled Execution")), "{log:?}");
 }
 
-/// SPEC §7, Table 3, h/W = 0.1 (h = 0.025 m) with the smallest feasible Δτ = 0.24 s and the
+/// MODEL.md §7, Table 3, h/W = 0.1 (h = 0.025 m) with the smallest feasible Δτ = 0.24 s and the
 /// mirrored deceleration: A_1..A_5, T, Ψ, and the jib at rest at x = d after T.
 #[test]
 fn table3_first_row_through_fmi3_co_simulation() {
@@ -233,7 +233,7 @@ fn table3_first_row_through_fmi3_co_simulation() {
     assert!((u.f64("dtau_used") - 0.24).abs() < 1e-12);
     for (k, want) in [0.6544, -0.4807, 0.8958, -0.4412, 0.6218].into_iter().enumerate() {
         let a = u.f64(&format!("A[{}]", k + 1));
-        assert!((a - want).abs() < 1e-4, "A[{}] = {a}, SPEC {want}", k + 1);
+        assert!((a - want).abs() < 1e-4, "A[{}] = {a}, MODEL.md {want}", k + 1);
     }
     let t_total = u.f64("T");
     assert!((t_total - 3.19).abs() < 0.01, "T = {t_total}");

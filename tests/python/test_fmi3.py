@@ -1,7 +1,7 @@
 """The FMI 3.0 unit crane-fmi3.fmu (Co-Simulation) through FMPy, as a user would load it.
 
 The unit is packaged by `crane fmu` beside crane.fmu (`crane.fmu` -> `crane-fmi3.fmu`, or the
-path in CRANE_FMU3). Its numbers are held against SPEC §7 (spec_tables.py), as the FMI 2.0
+path in CRANE_FMU3). Its numbers are held against MODEL.md §7 (spec_tables.py), as the FMI 2.0
 unit's are in test_paper_tables.py, and its variables against the FMI 2.0 description.
 """
 
