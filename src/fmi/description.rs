@@ -673,15 +673,17 @@ mod tests {
         for v in table() {
             let tag = format!("name=\"{}\" valueReference=\"{}\"", escape(v.name), v.vr);
             assert_eq!(xml.matches(&tag).count(), 1, "{}", v.name);
-            let output = format!("<Output valueReference=\"{}\"/>", v.vr);
+            let output = format!("<Output valueReference=\"{}\" ", v.vr);
             assert_eq!(xml.contains(&output), v.causality == Causality::Output, "{} in <Output>", v.name);
-            let initial = format!("<InitialUnknown valueReference=\"{}\"/>", v.vr);
+            let derivative = format!("<ContinuousStateDerivative valueReference=\"{}\" ", v.vr);
             assert_eq!(
-                xml.contains(&initial),
-                matches!(v.causality, Causality::Output | Causality::CalculatedParameter),
-                "{} in <InitialUnknown>",
+                xml.contains(&derivative),
+                v.derivative_of.is_some(),
+                "{} in <ContinuousStateDerivative>",
                 v.name
             );
+            let initial = format!("<InitialUnknown valueReference=\"{}\"/>", v.vr);
+            assert_eq!(xml.contains(&initial), initial_unknown(v), "{} in <InitialUnknown>", v.name);
         }
         for flag in [
             "fmiVersion=\"3.0\"",
