@@ -212,6 +212,28 @@ fn type_definitions(out: &mut String) {
     out.push_str("  </TypeDefinitions>\n");
 }
 
+/// `<LogCategories>` and `<DefaultExperiment>`, the same in both versions' descriptions.
+fn log_categories_and_experiment(out: &mut String) {
+    out.push_str("  <LogCategories>\n");
+    for c in Category::ALL {
+        let _ = writeln!(
+            out,
+            "    <Category name=\"{}\" description=\"{}\"/>",
+            c.name(),
+            escape(c.description())
+        );
+    }
+    out.push_str("  </LogCategories>\n");
+    let (start, stop, step) = DEFAULT_EXPERIMENT;
+    let _ = writeln!(
+        out,
+        "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" stepSize=\"{}\"/>",
+        real_text(start),
+        real_text(stop),
+        real_text(step)
+    );
+}
+
 fn generate(guid: &str) -> String {
     let mut out = String::new();
     let version = env!("CARGO_PKG_VERSION");
@@ -255,24 +277,7 @@ fn generate(guid: &str) -> String {
     );
     unit_definitions(&mut out);
     type_definitions(&mut out);
-    out.push_str("  <LogCategories>\n");
-    for c in Category::ALL {
-        let _ = writeln!(
-            out,
-            "    <Category name=\"{}\" description=\"{}\"/>",
-            c.name(),
-            escape(c.description())
-        );
-    }
-    out.push_str("  </LogCategories>\n");
-    let (start, stop, step) = DEFAULT_EXPERIMENT;
-    let _ = writeln!(
-        out,
-        "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" stepSize=\"{}\"/>",
-        real_text(start),
-        real_text(stop),
-        real_text(step)
-    );
+    log_categories_and_experiment(&mut out);
     out.push_str("  <ModelVariables>\n");
     for (i, v) in table().iter().enumerate() {
         scalar_variable(&mut out, i + 1, v);
@@ -475,24 +480,7 @@ fn generate3(token: &str) -> String {
     );
     unit_definitions(&mut out);
     fmi3_type_definitions(&mut out);
-    out.push_str("  <LogCategories>\n");
-    for c in Category::ALL {
-        let _ = writeln!(
-            out,
-            "    <Category name=\"{}\" description=\"{}\"/>",
-            c.name(),
-            escape(c.description())
-        );
-    }
-    out.push_str("  </LogCategories>\n");
-    let (start, stop, step) = DEFAULT_EXPERIMENT;
-    let _ = writeln!(
-        out,
-        "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" stepSize=\"{}\"/>",
-        real_text(start),
-        real_text(stop),
-        real_text(step)
-    );
+    log_categories_and_experiment(&mut out);
     out.push_str("  <ModelVariables>\n");
     // FMI 3.0 wants the independent variable first (§2.4.7: the first variable may be it;
     // FMPy and the Reference-FMUs put it there); the others follow in the table's order.

@@ -266,16 +266,9 @@ const fn calculated(
     get: fn(&Run, &Inputs, usize) -> f64,
 ) -> Variable {
     Variable {
-        name,
-        vr,
         causality: Causality::CalculatedParameter,
         variability: Variability::Fixed,
-        initial: Initial::Calculated,
-        description,
-        element,
-        access: Access::Real { unit, get },
-        derivative_of: None,
-        depends: &[],
+        ..output(name, vr, unit, description, element, get)
     }
 }
 

@@ -25,6 +25,8 @@ from fmpy.logging import addLoggerProxy
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 FMU = pathlib.Path(os.environ.get("CRANE_FMU", ROOT / "target" / "fmu" / "crane.fmu"))
+# the FMI 3.0 unit `crane fmu` writes beside it (or the path in CRANE_FMU3)
+FMU3 = pathlib.Path(os.environ.get("CRANE_FMU3", FMU.with_name(FMU.stem + "-fmi3.fmu")))
 
 # Enumeration items of the unit (FMI 2.0 sets enumerations as Integers).
 COMMAND = {
@@ -51,6 +53,19 @@ def fmu_path():
     if not FMU.is_file():
         pytest.fail(f"{FMU} does not exist: package it with `cargo run --release --bin crane -- fmu`")
     return str(FMU)
+
+
+@pytest.fixture(scope="session")
+def fmu3_path():
+    if not FMU3.is_file():
+        pytest.fail(f"{FMU3} does not exist: package it with `cargo run --release --bin crane -- fmu`")
+    return str(FMU3)
+
+
+@pytest.fixture(params=["fmi2", "fmi3"])
+def unit_path(request, fmu_path, fmu3_path):
+    """crane.fmu (FMI 2.0) and crane-fmi3.fmu (FMI 3.0), for the tests both must pass."""
+    return fmu_path if request.param == "fmi2" else fmu3_path
 
 
 @pytest.fixture(scope="session")

@@ -16,3 +16,14 @@ AMPLITUDE_TOL = 1e-4  # m/s²
 PSI_REL_TOL = 0.05
 T_TOL = 0.01  # s
 TORB_T = 2.33  # s (d/v_f + v_f/a_max = 2.333 s)
+
+
+ROWS = TABLE2 + TABLE3
+
+
+def row_id(row):
+    h, dtau, smallest, *_ = row
+    return f"hW={h / 0.25:.1f}-dtau={'smallest' if smallest else dtau}"
+
+
+ROW_IDS = [row_id(r) for r in ROWS]

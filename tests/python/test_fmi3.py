@@ -15,22 +15,12 @@ import tempfile
 
 import numpy as np
 import pytest
-from conftest import DECEL, FMU, simulate
 from fmpy import extract, read_model_description
 from fmpy.fmi3 import FMU3Slave, fmi3Boolean, fmi3Float64, fmi3Int32, fmi3ValueReference
 from spec_tables import AMPLITUDE_TOL, PSI_REL_TOL, T_TOL, TABLE2, TABLE3
 
 BIN_DIR = pathlib.Path(sys.executable).parent
-FMU3 = pathlib.Path(os.environ.get("CRANE_FMU3", FMU.with_name(FMU.stem + "-fmi3.fmu")))
 D = 0.6  # m, the distance of Table 1
-OUTPUTS = ["A[1]", "A[2]", "A[3]", "A[4]", "A[5]", "steps", "dtau_used", "T", "t_a", "psi", "x", "v", "u_acc"]
-
-
-@pytest.fixture(scope="module")
-def fmu3_path():
-    if not FMU3.is_file():
-        pytest.fail(f"{FMU3} does not exist: package it with `cargo run --release --bin crane -- fmu`")
-    return str(FMU3)
 
 
 @pytest.fixture(scope="module")
@@ -212,28 +202,7 @@ def test_fmpy_simulate_cli_without_start_values(fmu3_path, tmp_path):
     assert np.all(np.isfinite(data["theta"]))
 
 
-def row_id(row):
-    h, dtau, smallest, *_ = row
-    return f"hW={h / 0.25:.1f}-dtau={'smallest' if smallest else dtau}"
-
-
-@pytest.mark.parametrize("row", TABLE2 + TABLE3, ids=[row_id(r) for r in TABLE2 + TABLE3])
-def test_spec_row_through_fmi3(fmu3_path, row):
-    h, dtau, smallest, amps, psi, t_total = row
-    start = {"h": h, "decel": DECEL["mirrored"], "dtau": 0.0 if smallest else dtau}
-    res = simulate(fmu3_path, start, stop_time=4.0, output=OUTPUTS)
-    end = res[-1]
-    assert end["steps"] == 5, "m = 2n + 3 steps for n = 1"
-    assert end["dtau_used"] == pytest.approx(dtau, abs=1e-12)
-    for k, want in enumerate(amps, start=1):
-        assert end[f"A[{k}]"] == pytest.approx(want, abs=AMPLITUDE_TOL), f"A[{k}]"
-    assert end["T"] == pytest.approx(t_total, abs=T_TOL)
-    assert end["t_a"] == pytest.approx(5 * dtau, abs=1e-12)
-    assert end["psi"] == pytest.approx(psi, rel=PSI_REL_TOL)
-    # rest-to-rest: the jib stands at x = d after T
-    assert end["x"] == pytest.approx(D, abs=1e-9)
-    assert end["v"] == pytest.approx(0.0, abs=1e-9)
-    assert end["u_acc"] == 0.0
+# every MODEL.md §7 row through FMI 3.0 Co-Simulation: test_paper_tables.py::test_spec_row[fmi3-…]
 
 
 # ---- call by call ----

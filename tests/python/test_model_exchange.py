@@ -12,24 +12,11 @@ from conftest import COMMAND, DECEL, Callbacks, simulate
 from fmpy import simulate_fmu
 from fmpy.fmi2 import FMU2Model
 from fmpy.fmi1 import FMICallException
-from spec_tables import AMPLITUDE_TOL, PSI_REL_TOL, T_TOL, TABLE2, TABLE3, TORB_T
+from spec_tables import AMPLITUDE_TOL, PSI_REL_TOL, ROW_IDS, ROWS, T_TOL, TORB_T
 from test_package import BIN
 
 NX = 65
 RTOL = 1e-10
-
-
-@pytest.fixture(params=["fmi2", "fmi3"])
-def me_fmu(request, fmu_path):
-    """crane.fmu (FMI 2.0) and crane-fmi3.fmu (FMI 3.0): the same Model Exchange, from the same
-    variable table and the same Instance methods."""
-    if request.param == "fmi2":
-        return fmu_path
-    from test_fmi3 import FMU3
-
-    if not FMU3.is_file():
-        pytest.fail(f"{FMU3} does not exist: package it with `cargo run --release --bin crane -- fmu`")
-    return str(FMU3)
 
 
 def simulate_me(fmu_path, start_values=None, stop_time=None, output=None, input=None, output_interval=1e-3):
@@ -59,10 +46,10 @@ def test_model_exchange_is_declared_with_65_states(model_description):
         assert d.variable.name == f"der({d.variable.derivative.name})"
 
 
-def test_fmpy_simulate_cli_model_exchange_without_start_values(me_fmu, tmp_path):
+def test_fmpy_simulate_cli_model_exchange_without_start_values(unit_path, tmp_path):
     out = tmp_path / "me.csv"
     done = subprocess.run(
-        [str(BIN / "fmpy"), "simulate", me_fmu, "--interface-type", "ModelExchange", "--output-file", str(out)],
+        [str(BIN / "fmpy"), "simulate", unit_path, "--interface-type", "ModelExchange", "--output-file", str(out)],
         capture_output=True,
         text=True,
     )
@@ -76,23 +63,18 @@ def test_fmpy_simulate_cli_model_exchange_without_start_values(me_fmu, tmp_path)
     assert last["x"] == pytest.approx(0.6, abs=1e-4)
 
 
-def test_default_maneuver_through_model_exchange_ends_at_rest(me_fmu):
-    res = simulate_me(me_fmu, stop_time=6.0, output=["x", "v", "T", "vib_amp"])
+def test_default_maneuver_through_model_exchange_ends_at_rest(unit_path):
+    res = simulate_me(unit_path, stop_time=6.0, output=["x", "v", "T", "vib_amp"])
     end = res[-1]
     assert end["x"] == pytest.approx(0.6, abs=1e-7)
     assert end["v"] == pytest.approx(0.0, abs=1e-7)
 
 
-def row_id(row):
-    h, dtau, smallest, *_ = row
-    return f"hW={h / 0.25:.1f}-dtau={'smallest' if smallest else dtau}"
-
-
 OUTPUTS = ["A[1]", "A[2]", "A[3]", "A[4]", "A[5]", "T", "t_a", "psi", "x", "v", "vib_amp", "theta", "q[1]"]
 
 
-@pytest.mark.parametrize("row", TABLE2 + TABLE3, ids=[row_id(r) for r in TABLE2 + TABLE3])
-def test_spec_row_through_cvode(fmu_path, me_fmu, row):
+@pytest.mark.parametrize("row", ROWS, ids=ROW_IDS)
+def test_spec_row_through_cvode(fmu_path, unit_path, row):
     """MODEL.md §7 through Model Exchange and CVODE (rtol 1e-10); the residual at T within 1e-6
     of the Co-Simulation value (the core's integrator, rtol 1e-9)."""
     h, dtau, smallest, amps, psi, t_total = row
@@ -100,7 +82,7 @@ def test_spec_row_through_cvode(fmu_path, me_fmu, row):
     cs = simulate(fmu_path, start, stop_time=4.0, output=["T"])
     T = float(cs[-1]["T"])
     cs = simulate(fmu_path, start, stop_time=T, output=OUTPUTS)[-1]
-    me = simulate_me(me_fmu, start, stop_time=T, output=OUTPUTS)
+    me = simulate_me(unit_path, start, stop_time=T, output=OUTPUTS)
     end = me[-1]
     assert end["time"] == pytest.approx(T, abs=1e-12)
     for k, want in enumerate(amps, start=1):
@@ -116,15 +98,15 @@ def test_spec_row_through_cvode(fmu_path, me_fmu, row):
     assert end["theta"] == pytest.approx(cs["theta"], abs=1e-7)
 
 
-def test_torb_through_model_exchange(me_fmu):
-    res = simulate_me(me_fmu, {"command": COMMAND["torb"]}, stop_time=3.0, output=["T", "x", "v"])
+def test_torb_through_model_exchange(unit_path):
+    res = simulate_me(unit_path, {"command": COMMAND["torb"]}, stop_time=3.0, output=["T", "x", "v"])
     end = res[-1]
     assert end["T"] == pytest.approx(TORB_T, abs=T_TOL)
     assert end["x"] == pytest.approx(0.6, abs=1e-7)
     assert end["v"] == pytest.approx(0.0, abs=1e-7)
 
 
-def test_external_input_is_held_between_events(fmu_path, me_fmu):
+def test_external_input_is_held_between_events(fmu_path, unit_path):
     """u_acc_ext as a piecewise-constant input: +0.5 m/s² for 0.4 s, −0.5 for 0.4 s, then 0.
     FMPy makes each change an input event; the jib then stands at x = 0.5·0.4² = 0.08 m at
     rest (exact kinematics), and the swing and slosh agree with the Co-Simulation run."""
@@ -134,7 +116,7 @@ def test_external_input_is_held_between_events(fmu_path, me_fmu):
     )
     start = {"command": COMMAND["external"]}
     out = ["x", "v", "u_acc", "theta", "q[1]", "vib_amp"]
-    me = simulate_me(me_fmu, start, stop_time=3.0, output=out, input=signal)
+    me = simulate_me(unit_path, start, stop_time=3.0, output=out, input=signal)
     cs = simulate_fmu(fmu_path, start_values=start, stop_time=3.0, output_interval=1e-3, output=out, input=signal)
     end = me[-1]
     assert end["x"] == pytest.approx(0.08, abs=1e-8)

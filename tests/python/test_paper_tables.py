@@ -2,21 +2,17 @@
 
 import pytest
 from conftest import COMMAND, DECEL, simulate
-from spec_tables import AMPLITUDE_TOL, PSI_REL_TOL, T_TOL, TABLE2, TABLE3, TORB_T
+from spec_tables import AMPLITUDE_TOL, PSI_REL_TOL, ROW_IDS, ROWS, T_TOL, TORB_T
 
 OUTPUTS = ["A[1]", "A[2]", "A[3]", "A[4]", "A[5]", "steps", "dtau_used", "T", "t_a", "psi", "x", "v", "u_acc"]
 
 
-def row_id(row):
-    h, dtau, smallest, *_ = row
-    return f"hW={h / 0.25:.1f}-dtau={'smallest' if smallest else dtau}"
-
-
-@pytest.mark.parametrize("row", TABLE2 + TABLE3, ids=[row_id(r) for r in TABLE2 + TABLE3])
-def test_spec_row(fmu_path, row):
+@pytest.mark.parametrize("row", ROWS, ids=ROW_IDS)
+def test_spec_row(unit_path, row):
+    """Co-Simulation through FMI 2.0 (crane.fmu) and FMI 3.0 (crane-fmi3.fmu)."""
     h, dtau, smallest, amps, psi, t_total = row
     start = {"h": h, "decel": DECEL["mirrored"], "dtau": 0.0 if smallest else dtau}
-    res = simulate(fmu_path, start, stop_time=4.0, output=OUTPUTS)
+    res = simulate(unit_path, start, stop_time=4.0, output=OUTPUTS)
     end = res[-1]
     assert end["steps"] == 5, "m = 2n + 3 steps for n = 1"
     assert end["dtau_used"] == pytest.approx(dtau, abs=1e-12)
