@@ -1,0 +1,151 @@
+//! Live runs on the nonlinear plant: a target schedule followed by re-plans from the
+//! simulated state, and a speed demand shaped sample by sample. Each run must end at rest
+//! at its last target (the jib to 1e-6 m and 1e-9 m/s by its exact kinematics, the eq. 15
+//! residual of the integrated plant under 1 % of TORB's for the same displacement on the
+//! same plant), within |ü| <= a_max and |u̇| <= v_max at every sample.
+
+use crane::command::{Impulses, LiveShaper, ReplanSpec, ShaperKind, torb};
+use crane::model::{ModelKind, Params, residual_amplitude};
+use crane::sim::{LiveError, LiveRun, Rig, Tolerances};
+
+fn rig() -> Rig {
+    Rig::new(&Params::default(), ModelKind::Nonlinear, Tolerances::default()).unwrap()
+}
+
+fn spec() -> ReplanSpec {
+    ReplanSpec { grid: 0.01, robust: None }
+}
+
+/// eq. (15) residual TORB leaves on the rig's plant after a move of `d` from rest.
+fn torb_residual(rig: &Rig, d: f64) -> f64 {
+    let p = &rig.params;
+    let c = torb(d.abs(), p.v_max, p.a_max).unwrap();
+    let mut sim = rig.command(&c, &[]).unwrap();
+    sim.advance_to(c.duration()).unwrap();
+    residual_amplitude(sim.state(), &rig.natural_frequencies().unwrap(), p.level)
+}
+
+fn check_limits(rig: &Rig, run: &LiveRun) {
+    let p = &rig.params;
+    for (k, (&a, &v)) in run.response.u_acc.iter().zip(&run.response.v).enumerate() {
+        assert!(a.abs() <= p.a_max * (1.0 + 1e-12), "|ü| = {a} at sample {k}");
+        assert!(v.abs() <= p.v_max * (1.0 + 1e-12), "|u̇| = {v} at sample {k}");
+    }
+}
+
+/// At rest at `target` at the run's end, residual under 1 % of TORB's over `target`.
+fn check_rest(rig: &Rig, run: &LiveRun, target: f64) {
+    let r = &run.response;
+    let last = r.len() - 1;
+    let (x, v) = (r.x[last], r.v[last]);
+    assert!((x - target).abs() < 1e-6, "x = {x}, target {target}");
+    assert!(v.abs() < 1e-9, "v = {v}");
+    assert_eq!(r.u_acc[last], 0.0);
+    let residual = r.vib_amp()[last];
+    let reference = torb_residual(rig, target);
+    assert!(residual < 0.01 * reference, "residual {residual:e}, TORB's {reference:e}");
+    check_limits(rig, run);
+}
+
+#[test]
+fn a_target_changed_twice_in_mid_move_ends_at_rest_at_the_last() {
+    let rig = rig();
+    let schedule = [(0.0, 0.6), (1.0, 0.3), (2.0, 1.2)];
+    let run = rig.track(&spec(), &schedule, 14.0, 0.01).unwrap();
+    assert_eq!(run.replans, 3, "{:?}", run.kept);
+    assert!(run.kept.is_empty());
+    // each change came before the plan in force arrived: mid-move
+    for w in run.arrivals.windows(2) {
+        assert!(
+            w[0].1 > w[1].0,
+            "plan from {} arrives at {}, before the change at {}",
+            w[0].0,
+            w[0].1,
+            w[1].0
+        );
+    }
+    let arrival = run.arrivals.last().unwrap().1;
+    assert!(arrival < 12.0, "arrival {arrival}");
+    check_rest(&rig, &run, 1.2);
+}
+
+#[test]
+fn a_reversal_in_mid_move_ends_at_rest() {
+    let rig = rig();
+    let schedule = [(0.0, 0.8), (1.2, -0.2)];
+    let run = rig.track(&spec(), &schedule, 12.0, 0.01).unwrap();
+    assert_eq!(run.replans, 2);
+    // moving forward when reversed
+    let k = (1.2f64 / 0.01).round() as usize;
+    assert!(run.response.v[k] > 0.1, "v = {}", run.response.v[k]);
+    assert!(run.arrivals[0].1 > 1.2);
+    check_rest(&rig, &run, -0.2);
+}
+
+#[test]
+fn an_infeasible_re_plan_keeps_the_plan_in_force_and_is_reported() {
+    // a target 1e6 m away needs more grid steps than a re-plan may have: the first plan stays
+    let rig = rig();
+    let schedule = [(0.0, 0.6), (1.0, 1e6)];
+    let run = rig.track(&spec(), &schedule, 10.0, 0.01).unwrap();
+    assert_eq!(run.replans, 1);
+    assert_eq!(run.kept.len(), 1);
+    assert_eq!(run.kept[0].0, 1.0);
+    assert!(run.kept[0].1.contains("grid steps"), "{}", run.kept[0].1);
+    check_rest(&rig, &run, 0.6);
+}
+
+#[test]
+fn bad_schedules_are_named() {
+    let rig = rig();
+    let err = |schedule: &[(f64, f64)], t_end: f64| -> String {
+        match rig.track(&spec(), schedule, t_end, 0.01) {
+            Err(e @ LiveError::Schedule { .. }) => e.to_string(),
+            other => panic!("{:?}", other.map(|r| r.replans)),
+        }
+    };
+    assert!(err(&[], 5.0).contains("1 to 500 pairs"));
+    assert!(err(&[(0.5, 0.1)], 5.0).contains("first pair at t = 0"));
+    assert!(err(&[(0.0, 0.1), (0.0, 0.2)], 5.0).contains("strictly ascending"));
+    assert!(err(&[(0.0, f64::NAN)], 5.0).contains("finite"));
+    assert!(err(&[(0.0, 0.1), (6.0, 0.2)], 5.0).contains("up to t_end"));
+    assert!(err(&[(0.0, 0.1)], 1e9).contains("at most 3600"));
+    let shaper = LiveShaper::for_plant(&rig.params, ShaperKind::Zvd, 0.05, 0.01).unwrap();
+    let e = rig.joystick(shaper, &[(0.0, 0.1), (-1.0, 0.0)], 5.0, 0.01).unwrap_err().to_string();
+    assert!(e.contains("v_demand") && e.contains("ascending"), "{e}");
+}
+
+/// Demand above v_max (so limited) forward, released, then backward, released.
+const SESSION: [(f64, f64); 4] = [(0.0, 0.5), (4.0, 0.0), (5.0, -0.2), (8.0, 0.0)];
+
+/// The session to `t_end` = the release + the ramp down + the shaper's duration `t_m` + 2 s.
+fn session(rig: &Rig, shaper: LiveShaper, t_m: f64) -> LiveRun {
+    let t_end = 8.0 + rig.params.v_max / rig.params.a_max + t_m + 2.0;
+    rig.joystick(shaper, &SESSION, t_end, 0.01).unwrap()
+}
+
+#[test]
+fn a_joystick_session_ends_at_rest_after_release_within_the_limits() {
+    let rig = rig();
+    let p = &rig.params;
+    let zvd = LiveShaper::for_plant(p, ShaperKind::Zvd, 0.05, 0.01).unwrap();
+    let t_m = zvd.shaper().duration();
+    let run = session(&rig, zvd, t_m);
+    let plain = session(&rig, LiveShaper::new(Impulses::identity(), 0.01, p.v_max, p.a_max).unwrap(), t_m);
+    assert!(!run.moving && !plain.moving);
+    check_limits(&rig, &run);
+    let r = &run.response;
+    let last = r.len() - 1;
+    // the demand of 0.5 m/s was limited to v_max
+    assert!(r.v.iter().any(|v| (v - p.v_max).abs() < 1e-12));
+    assert!(r.v[last].abs() < 1e-9, "v = {}", r.v[last]);
+    assert_eq!(r.u_acc[last], 0.0);
+    // the shaper keeps the ramp's distance: 0.3 m/s for 4 s less 0.2 m/s for 3 s, with
+    // the ramps adding nothing (each ramp down mirrors its ramp up)
+    assert!((r.x[last] - plain.response.x[last]).abs() < 1e-9);
+    assert!((r.x[last] - (0.3 * 4.0 - 0.2 * 3.0)).abs() < 1e-9, "x = {}", r.x[last]);
+    // ZVD leaves at most 1 % of the unshaped ramp's residual on the nonlinear plant
+    let shaped = r.vib_amp()[last];
+    let unshaped = plain.response.vib_amp()[last];
+    assert!(shaped < 0.01 * unshaped, "residual {shaped:e}, the unshaped ramp's {unshaped:e}");
+}
