@@ -5,8 +5,8 @@
 //! same plant), within |ü| <= a_max and |u̇| <= v_max at every sample.
 
 use crane::command::{Impulses, LiveShaper, ReplanSpec, ShaperKind, torb};
-use crane::model::{ModelKind, Params, residual_amplitude};
-use crane::sim::{LiveError, LiveRun, Rig, Tolerances};
+use crane::model::{ModelKind, Params};
+use crane::sim::{LiveError, LiveRun, Response, Rig, Tolerances};
 
 fn rig() -> Rig {
     Rig::new(&Params::default(), ModelKind::Nonlinear, Tolerances::default()).unwrap()
@@ -16,13 +16,25 @@ fn spec() -> ReplanSpec {
     ReplanSpec { grid: 0.01, robust: None }
 }
 
-/// eq. (15) residual TORB leaves on the rig's plant after a move of `d` from rest.
-fn torb_residual(rig: &Rig, d: f64) -> f64 {
+/// Mean eq. (15) residual over `[from, from + window]` of a response (the nonlinear plant
+/// trades energy between its modes at rest, so an instant's value beats; the mean does not).
+fn mean_residual(r: &Response, from: f64, window: f64) -> f64 {
+    let v: Vec<f64> =
+        r.t.iter()
+            .zip(r.vib_amp())
+            .filter(|(t, _)| **t >= from && **t <= from + window)
+            .map(|(_, v)| v)
+            .collect();
+    assert!(v.len() > 100, "{} samples in the window", v.len());
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+/// TORB's mean residual on the rig's plant over `window` after its move of `d` from rest.
+fn torb_residual(rig: &Rig, d: f64, window: f64) -> f64 {
     let p = &rig.params;
     let c = torb(d.abs(), p.v_max, p.a_max).unwrap();
-    let mut sim = rig.command(&c, &[]).unwrap();
-    sim.advance_to(c.duration()).unwrap();
-    residual_amplitude(sim.state(), &rig.natural_frequencies().unwrap(), p.level)
+    let r = rig.command(&c, &[]).unwrap().sample(c.duration() + window, 0.01).unwrap();
+    mean_residual(&r, c.duration(), window)
 }
 
 fn check_limits(rig: &Rig, run: &LiveRun) {
@@ -33,53 +45,66 @@ fn check_limits(rig: &Rig, run: &LiveRun) {
     }
 }
 
-/// At rest at `target` at the run's end, residual under 1 % of TORB's over `target`.
-fn check_rest(rig: &Rig, run: &LiveRun, target: f64) {
+/// At rest at `target` at the run's end; the mean residual after the last arrival within
+/// `fraction` of TORB's over the same displacement and window.
+fn check_rest(rig: &Rig, run: &LiveRun, target: f64, fraction: f64) {
     let r = &run.response;
     let last = r.len() - 1;
     let (x, v) = (r.x[last], r.v[last]);
     assert!((x - target).abs() < 1e-6, "x = {x}, target {target}");
     assert!(v.abs() < 1e-9, "v = {v}");
     assert_eq!(r.u_acc[last], 0.0);
-    let residual = r.vib_amp()[last];
-    let reference = torb_residual(rig, target);
-    assert!(residual < 0.01 * reference, "residual {residual:e}, TORB's {reference:e}");
+    let arrival = run.arrivals.last().unwrap().arrival;
+    let window = r.t[last] - arrival;
+    let residual = mean_residual(r, arrival, window);
+    let reference = torb_residual(rig, target, window);
+    assert!(residual < fraction * reference, "residual {residual:e}, TORB's {reference:e}");
     check_limits(rig, run);
+}
+
+/// The run on the linear plant (the design model: rest to the integrator's tolerance) and
+/// on the nonlinear plant (its nonlinearity left: within `fraction` of TORB's).
+fn both_models(schedule: &[(f64, f64)], t_end: f64, target: f64, fraction: f64) -> LiveRun {
+    let linear = Rig::new(&Params::default(), ModelKind::Linear, Tolerances::default()).unwrap();
+    let run = linear.track(&spec(), schedule, t_end, 0.01).unwrap();
+    check_rest(&linear, &run, target, 1e-4);
+    let rig = rig();
+    let run = rig.track(&spec(), schedule, t_end, 0.01).unwrap();
+    check_rest(&rig, &run, target, fraction);
+    run
 }
 
 #[test]
 fn a_target_changed_twice_in_mid_move_ends_at_rest_at_the_last() {
-    let rig = rig();
     let schedule = [(0.0, 0.6), (1.0, 0.3), (2.0, 1.2)];
-    let run = rig.track(&spec(), &schedule, 14.0, 0.01).unwrap();
+    // the time-optimal plans swing the load to 7°: the nonlinear plant keeps about 1 % of
+    // TORB's residual on average (a single 1.2 m re-plan from rest keeps as much)
+    let run = both_models(&schedule, 20.0, 1.2, 0.02);
     assert_eq!(run.replans, 3, "{:?}", run.kept);
     assert!(run.kept.is_empty());
     // each change came before the plan in force arrived: mid-move
     for w in run.arrivals.windows(2) {
         assert!(
-            w[0].1 > w[1].0,
+            w[0].arrival > w[1].time,
             "plan from {} arrives at {}, before the change at {}",
-            w[0].0,
-            w[0].1,
-            w[1].0
+            w[0].time,
+            w[0].arrival,
+            w[1].time
         );
     }
-    let arrival = run.arrivals.last().unwrap().1;
+    let arrival = run.arrivals.last().unwrap().arrival;
     assert!(arrival < 12.0, "arrival {arrival}");
-    check_rest(&rig, &run, 1.2);
 }
 
 #[test]
 fn a_reversal_in_mid_move_ends_at_rest() {
-    let rig = rig();
     let schedule = [(0.0, 0.8), (1.2, -0.2)];
-    let run = rig.track(&spec(), &schedule, 12.0, 0.01).unwrap();
+    let run = both_models(&schedule, 20.0, -0.2, 0.01);
     assert_eq!(run.replans, 2);
     // moving forward when reversed
     let k = (1.2f64 / 0.01).round() as usize;
     assert!(run.response.v[k] > 0.1, "v = {}", run.response.v[k]);
-    assert!(run.arrivals[0].1 > 1.2);
-    check_rest(&rig, &run, -0.2);
+    assert!(run.arrivals[0].arrival > 1.2);
 }
 
 #[test]
@@ -87,12 +112,12 @@ fn an_infeasible_re_plan_keeps_the_plan_in_force_and_is_reported() {
     // a target 1e6 m away needs more grid steps than a re-plan may have: the first plan stays
     let rig = rig();
     let schedule = [(0.0, 0.6), (1.0, 1e6)];
-    let run = rig.track(&spec(), &schedule, 10.0, 0.01).unwrap();
+    let run = rig.track(&spec(), &schedule, 20.0, 0.01).unwrap();
     assert_eq!(run.replans, 1);
     assert_eq!(run.kept.len(), 1);
     assert_eq!(run.kept[0].0, 1.0);
     assert!(run.kept[0].1.contains("grid steps"), "{}", run.kept[0].1);
-    check_rest(&rig, &run, 0.6);
+    check_rest(&rig, &run, 0.6, 0.02);
 }
 
 #[test]

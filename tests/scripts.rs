@@ -353,3 +353,25 @@ fn short_moves_script_draws_t_against_d_down_to_1_mm() {
     }
     check_png(&dir.join("short_moves.png"));
 }
+
+#[test]
+fn live_script_ends_each_run_at_rest_at_its_target() {
+    let (rows, dir) = run("live.rhai");
+    assert_eq!(rows.len(), 2);
+    for row in &rows {
+        let run = s(row, "run");
+        // at rest at the last target: 1.2 m, and the joystick's 0.3 m/s for 4 s less 0.2 m/s for 3 s
+        assert_close(&format!("{run}: x_end"), f(row, "x_end"), f(row, "target"), 1e-6);
+        assert!(f(row, "v_end").abs() < 1e-9, "{run}: v_end = {}", f(row, "v_end"));
+        // the design model's rest leaves only the nonlinearity: the time-optimal re-plans
+        // swing the load to 7° and keep under 2 % of TORB's residual, ZVD's gentler
+        // session under 1 %
+        let bound = if run == "target" { 2.0 } else { 1.0 };
+        assert!(f(row, "residual_percent") < bound, "{run}: {} % of TORB's", f(row, "residual_percent"));
+    }
+    assert_eq!(f(&rows[0], "target"), 1.2);
+    assert_eq!(f(&rows[0], "replans"), 3.0);
+    assert_close("joystick target", f(&rows[1], "target"), 0.3 * 4.0 - 0.2 * 3.0, 1e-12);
+    check_png(&dir.join("live_target.png"));
+    check_png(&dir.join("live_joystick.png"));
+}

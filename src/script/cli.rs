@@ -13,7 +13,7 @@ use rhai::{Array, Dynamic, Engine, Map};
 
 /// Registers the command line's bindings on a maneuver engine.
 pub(super) fn register(engine: &mut Engine, host: &Host) {
-    engine.build_type::<ScriptResponse>();
+    engine.build_type::<ScriptResponse>().build_type::<super::command::ScriptLive>();
     let out = OutputDir(host.out_dir.clone());
     register_simulation(engine, host.progress);
     study::register(engine, out.clone(), host.progress);

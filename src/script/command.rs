@@ -7,8 +7,10 @@
 //! A command value is a design recipe (the core's `DesignSpec`); it is
 //! designed for each move's distance and the level in force when used.
 
-use super::values::{RResult, from_map};
-use crate::command::{COMMANDS, CommandKind, DesignSpec};
+use super::values::{RResult, fail, from_map, number};
+use crate::command::{
+    COMMANDS, CommandKind, DesignSpec, MAX_ROBUST_SAMPLES, ReplanSpec, RobustReplan, ShaperKind,
+};
 use crate::registry::{self, Config, Kind, Value};
 use rhai::{CustomType, Map, TypeBuilder};
 
@@ -80,6 +82,113 @@ impl CustomType for ScriptCommand {
         .with_get("kind", |c: &mut ScriptCommand| c.0.command.name().to_string())
         .with_get("dtau", |c: &mut ScriptCommand| c.0.dtau)
         .with_fn("to_string", |c: &mut ScriptCommand| c.describe());
+    }
+}
+
+/// A live command for `simulate(crane, live, #{ x_target: [[t, x], ..] })` or
+/// `#{ v_demand: [[t, v], ..] }`: `target(#{ dtau_grid, robust_h, robust_a, robust_samples,
+/// robust_tol })` re-plans from the simulated state to each new target;
+/// `joystick(#{ live_shaper: "zvd", v_tol, live_dt })` shapes a speed demand sample by sample.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ScriptLive {
+    Target(ReplanSpec),
+    Joystick { shaper: ShaperKind, v_tol: f64, dt: f64 },
+}
+
+const TARGET_KEYS: &str = "dtau_grid, robust_h, robust_a, robust_samples, robust_tol";
+const JOYSTICK_KEYS: &str = "live_shaper, v_tol, live_dt";
+
+impl ScriptLive {
+    /// `target(map)`: the grid and the robustness of each re-plan (defaults: the MSIC's).
+    fn target(map: &Map) -> RResult<ScriptLive> {
+        let d = DesignSpec::default();
+        let (mut grid, mut eps_h, mut eps_a, mut samples, mut tol) =
+            (d.dtau_grid, 0.0, 0.0, d.robust_samples as f64, d.robust_tol);
+        for (k, v) in map {
+            let k = k.as_str();
+            let slot = match k {
+                "dtau_grid" => &mut grid,
+                "robust_h" => &mut eps_h,
+                "robust_a" => &mut eps_a,
+                "robust_samples" => &mut samples,
+                "robust_tol" => &mut tol,
+                _ => return fail(format!("target: unknown option {k:?}; the options are {TARGET_KEYS}")),
+            };
+            *slot = number(v, k)?;
+        }
+        if !(samples.fract() == 0.0 && (1.0..=MAX_ROBUST_SAMPLES as f64).contains(&samples)) {
+            return fail(format!(
+                "target: robust_samples = {samples} is not allowed: it must be an integer from 1 to {MAX_ROBUST_SAMPLES}"
+            ));
+        }
+        let robust = (eps_h != 0.0 || eps_a != 0.0).then_some(RobustReplan {
+            eps_h,
+            eps_a,
+            samples: samples as usize,
+            tol,
+        });
+        Ok(ScriptLive::Target(ReplanSpec { grid, robust }))
+    }
+
+    /// `joystick(map)`: the shaper (default ZVD), its `v_tol` and the sample step (0.01 s).
+    fn joystick(map: &Map) -> RResult<ScriptLive> {
+        let (mut shaper, mut v_tol, mut dt) = (ShaperKind::Zvd, DesignSpec::default().v_tol, 0.01);
+        for (k, v) in map {
+            let k = k.as_str();
+            match k {
+                "live_shaper" => {
+                    let name = v.clone().into_string().unwrap_or_else(|_| v.to_string());
+                    shaper = match ShaperKind::ALL.into_iter().find(|s| s.name() == name) {
+                        Some(s) => s,
+                        None => {
+                            let names: Vec<&str> = ShaperKind::ALL.iter().map(|s| s.name()).collect();
+                            return fail(format!(
+                                "joystick: live_shaper = {name:?} is not allowed: use one of {}",
+                                names.join(", ")
+                            ));
+                        }
+                    }
+                }
+                "v_tol" => v_tol = number(v, k)?,
+                "live_dt" => dt = number(v, k)?,
+                _ => return fail(format!("joystick: unknown option {k:?}; the options are {JOYSTICK_KEYS}")),
+            }
+        }
+        Ok(ScriptLive::Joystick { shaper, v_tol, dt })
+    }
+
+    /// `target(…)` or `joystick(…)` with its options.
+    pub fn describe(&self) -> String {
+        match self {
+            ScriptLive::Target(s) => match &s.robust {
+                None => format!("target(dtau_grid = {})", s.grid),
+                Some(r) => format!(
+                    "target(dtau_grid = {}, robust_h = {}, robust_a = {}, robust_samples = {}, robust_tol = {})",
+                    s.grid, r.eps_h, r.eps_a, r.samples, r.tol
+                ),
+            },
+            ScriptLive::Joystick { shaper, v_tol, dt } => {
+                format!("joystick(live_shaper = {}, v_tol = {v_tol}, live_dt = {dt})", shaper.name())
+            }
+        }
+    }
+}
+
+impl CustomType for ScriptLive {
+    fn build(mut b: TypeBuilder<Self>) {
+        b.with_name("LiveCommand")
+            .with_fn("target", || ScriptLive::target(&Map::new()))
+            .with_fn("target", |map: Map| ScriptLive::target(&map))
+            .with_fn("joystick", || ScriptLive::joystick(&Map::new()))
+            .with_fn("joystick", |map: Map| ScriptLive::joystick(&map))
+            .with_get("kind", |c: &mut ScriptLive| {
+                match c {
+                    ScriptLive::Target(_) => "target",
+                    ScriptLive::Joystick { .. } => "joystick",
+                }
+                .to_string()
+            })
+            .with_fn("to_string", |c: &mut ScriptLive| c.describe());
     }
 }
 

@@ -3,11 +3,11 @@
 //! `psi`, `T`, `residual`, `residual_torb`, `residual_percent`, `max_delta`,
 //! `max_theta` and one map per leg (`r.legs`).
 
-use super::command::ScriptCommand;
+use super::command::{ScriptCommand, ScriptLive};
 use super::crane::Crane;
 use super::maneuver::ScriptManeuver;
 use super::values::{RResult, fail, number, opt_string, record};
-use crate::command::Leg;
+use crate::command::{Leg, LiveShaper, torb};
 use crate::model::{ModelKind, Params};
 use crate::sim::{LegOutcome, Response, Rig, Sampled, Sampling, Tolerances, percent_of};
 use rhai::{Array, CustomType, Dynamic, Map, TypeBuilder};
@@ -107,6 +107,8 @@ pub struct ScriptResponse {
     pub duration: f64,
     pub t_a: f64,
     pub legs: Vec<LegOutcome>,
+    /// What a run kept going through (a live run's re-plans that failed, with why).
+    pub warnings: Vec<String>,
 }
 
 /// Runs `legs` on the plant `p` as `opts` says.
@@ -128,6 +130,7 @@ pub fn run_native(p: &Params, legs: &[Leg], opts: &RunOptions) -> Result<ScriptR
         duration,
         t_a,
         legs,
+        warnings: Vec::new(),
     })
 }
 
@@ -187,10 +190,168 @@ fn as_legs(what: &Dynamic, crane: &Crane) -> RResult<Vec<Leg>> {
     }
 }
 
-/// `simulate(crane, maneuver_or_command[, options])`.
+/// `simulate(crane, maneuver_or_command[, options])`; a live command (`target(…)`,
+/// `joystick(…)`) takes its schedule from the options (`x_target`, `v_demand`).
 pub fn simulate(crane: &Crane, what: &Dynamic, opts: &Map) -> RResult<ScriptResponse> {
+    if let Some(live) = what.clone().try_cast::<ScriptLive>() {
+        return simulate_live(crane, &live, opts);
+    }
+    for key in LIVE_KEYS {
+        if opts.contains_key(key) {
+            return fail(format!(
+                "the option {key} is for live commands: simulate(c, target(#{{..}}), #{{ x_target: [[0, 0.6], [1, 0.3]] }}) \
+                 or simulate(c, joystick(#{{..}}), #{{ v_demand: [[0, 0.3], [2, 0]] }}), not for a {}",
+                what.type_name()
+            ));
+        }
+    }
     let legs = as_legs(what, crane)?;
     run(&crane.0, &legs, &RunOptions::from_map(opts)?)
+}
+
+/// The schedule options of live commands.
+const LIVE_KEYS: [&str; 2] = ["x_target", "v_demand"];
+
+/// A schedule `[[t, value], ..]` of option `key`.
+fn schedule(value: &Dynamic, key: &str) -> RResult<Vec<(f64, f64)>> {
+    let example = if key == "x_target" { "[[0, 0.6], [1.0, 0.3]]" } else { "[[0, 0.3], [2, 0]]" };
+    let pairs = value.clone().into_array().or_else(|t| {
+        fail(format!("{key} must be an array of [t, {key}] pairs such as {example}, not a {t}"))
+    })?;
+    pairs
+        .iter()
+        .enumerate()
+        .map(|(i, pair)| {
+            let entries = pair.clone().into_array().unwrap_or_default();
+            if entries.len() != 2 {
+                return fail(format!(
+                    "{key} entry {i} ({pair}) is not allowed: each entry is a pair [t, {key}] such as {example}"
+                ));
+            }
+            Ok((number(&entries[0], &format!("{key} entry {i}: t"))?, number(&entries[1], &format!("{key} entry {i}: {key}"))?))
+        })
+        .collect()
+}
+
+/// A live run: `target(…)` over the `x_target` schedule or `joystick(…)` over `v_demand`,
+/// from rest at x = 0. Without `t_end` a target run ends 10 s after its last target's
+/// time, a joystick run its ramp, shaper and 2 s after the last demand. Each successful
+/// re-plan is a leg `retarget`, a joystick session one leg `joystick`; the last leg has the
+/// mean residual from its arrival to the end and TORB's, over the same displacement and
+/// time after its move.
+fn simulate_live(crane: &Crane, live: &ScriptLive, opts: &Map) -> RResult<ScriptResponse> {
+    let (key, other) = match live {
+        ScriptLive::Target(_) => ("x_target", "v_demand"),
+        ScriptLive::Joystick { .. } => ("v_demand", "x_target"),
+    };
+    if opts.contains_key(other) {
+        return fail(format!("{} follows the option {key}, not {other}", live.describe()));
+    }
+    let Some(sched) = opts.get(key) else {
+        return fail(format!(
+            "{} needs the option {key}: an array of [t, {key}] pairs, the first at t = 0",
+            live.describe()
+        ));
+    };
+    let sched = schedule(sched, key)?;
+    let rest: Map =
+        opts.iter().filter(|(k, _)| k.as_str() != key).map(|(k, v)| (k.clone(), v.clone())).collect();
+    let o = RunOptions::from_map(&rest)?;
+    if o.start != 0.0 || o.theta_0 != 0.0 || o.theta_dot_0 != 0.0 || o.q1_0 != 0.0 {
+        return fail("a live run starts at rest at x = 0: start, theta_0, theta_dot_0 and q1_0 must be 0");
+    }
+    let p = &crane.0;
+    let rig = Rig::new(p, o.model, o.tolerances).or_else(|e| fail(e.to_string()))?;
+    let last = sched.last().map_or(0.0, |s| s.0);
+    let (run, kind) = match live {
+        ScriptLive::Target(spec) => {
+            let t_end = o.t_end.unwrap_or(last + 10.0);
+            (rig.track(spec, &sched, t_end, o.dt_out).or_else(|e| fail(e.to_string()))?, "retarget")
+        }
+        ScriptLive::Joystick { shaper, v_tol, dt } => {
+            let s = LiveShaper::for_plant(p, *shaper, *v_tol, *dt).or_else(|e| fail(e.to_string()))?;
+            let t_end = o.t_end.unwrap_or(last + p.v_max / p.a_max + s.shaper().duration() + 2.0);
+            (rig.joystick(s, &sched, t_end, o.dt_out).or_else(|e| fail(e.to_string()))?, "joystick")
+        }
+    };
+    let r = &run.response;
+    let end = r.len() - 1;
+    let t_end = r.t[end];
+    // the residual after the last move, next to TORB's over the same displacement on the same
+    // plant: means over the time from the arrival to the end (the nonlinear plant trades
+    // energy between its modes at rest, so an instant's value beats)
+    let arrival = match live {
+        ScriptLive::Target(_) => run.arrivals.last().map_or(0.0, |a| a.arrival),
+        // the shaped command's last acceleration
+        ScriptLive::Joystick { .. } => {
+            run.command.segments().iter().rev().find(|s| s.shape.accel(s.start) != 0.0).map_or(0.0, |s| s.end)
+        }
+    };
+    let mean_after = |resp: &Response, from: f64| {
+        let vib = resp.vib_amp();
+        let k = resp.t.partition_point(|&t| t < from).min(vib.len() - 1);
+        vib[k..].iter().sum::<f64>() / (vib.len() - k) as f64
+    };
+    let torb_residual = || -> RResult<f64> {
+        let d = r.x[end].abs();
+        if d == 0.0 {
+            return Ok(0.0);
+        }
+        let c = torb(d, p.v_max, p.a_max).or_else(|e| fail(e.to_string()))?;
+        let window = (t_end - arrival).max(0.0);
+        let resp = rig
+            .command(&c, &[])
+            .and_then(|mut sim| Ok(sim.sample(c.duration() + window, o.dt_out)?))
+            .or_else(|e| fail(e.to_string()))?;
+        Ok(mean_after(&resp, c.duration()))
+    };
+    let residual = Some((mean_after(r, arrival), torb_residual()?));
+    let at = |t: f64| r.x[r.t.partition_point(|&s| s < t).min(end)];
+    let mut legs: Vec<LegOutcome> = match live {
+        ScriptLive::Target(spec) => run
+            .arrivals
+            .iter()
+            .map(|a| LegOutcome {
+                kind,
+                start: a.time,
+                end: a.arrival,
+                from: at(a.time),
+                to: a.x_target,
+                level: p.level,
+                dtau: spec.grid,
+                steps: ((a.arrival - a.time) / spec.grid).round() as usize,
+                residual: None,
+            })
+            .collect(),
+        ScriptLive::Joystick { .. } => vec![LegOutcome {
+            kind,
+            start: 0.0,
+            end: t_end,
+            from: 0.0,
+            to: r.x[end],
+            level: p.level,
+            dtau: 0.0,
+            steps: 0,
+            residual: None,
+        }],
+    };
+    if let Some(l) = legs.last_mut() {
+        l.residual = residual;
+    }
+    let warnings = run
+        .kept
+        .iter()
+        .map(|(t, why)| format!("the re-plan at t = {t} s kept the plan in force: {why}"))
+        .collect();
+    let duration = legs.last().map_or(0.0, |l| l.end);
+    Ok(ScriptResponse {
+        response: Arc::new(run.response),
+        label: o.label.unwrap_or_default(),
+        duration,
+        t_a: t_end,
+        legs,
+        warnings,
+    })
 }
 
 /// The cases of `simulate_all`: `[crane, maneuver]` pairs or maps `#{ crane, maneuver, label }`.
@@ -261,6 +422,9 @@ impl CustomType for ScriptResponse {
                 r.residual_percent().map_or(Dynamic::UNIT, Dynamic::from_float)
             })
             .with_get("legs", |r: &mut ScriptResponse| r.legs_array())
+            .with_get("warnings", |r: &mut ScriptResponse| -> Array {
+                r.warnings.iter().cloned().map(Dynamic::from).collect()
+            })
             .with_fn("to_string", |r: &mut ScriptResponse| {
                 format!(
                     "response({} samples, T = {:.3} s, Ψ = {:.3} mm)",
@@ -313,5 +477,45 @@ mod tests {
     fn unknown_option_lists_the_options() {
         let err = eval("simulate(crane(), torb(), #{ tend: 3 })").unwrap_err();
         assert!(err.contains("\"tend\"") && err.contains("t_end"), "{err}");
+    }
+
+    #[test]
+    fn a_live_target_run_ends_at_rest_at_the_last_target() {
+        let src = "let r = simulate(crane(), target(), #{ x_target: [[0, 0.6], [1.0, 0.3], [2, 1.2]], t_end: 12, dt_out: 0.01 }); ";
+        let x = float(&format!("{src} r[\"x\"][r.len - 1]"));
+        assert!((x - 1.2).abs() < 1e-6, "x = {x}");
+        assert_eq!(float(&format!("{src} r.legs.len()")), 3.0);
+        // the linear design model's rest leaves the nonlinear plant's own beat: 1 to 1.6 % of
+        // TORB's residual averaged over the seconds after the arrival
+        assert!(float(&format!("{src} r.residual_percent")) < 2.0);
+        let v = float(
+            "let r = simulate(crane(), joystick(#{ live_shaper: \"zv\" }), #{ v_demand: [[0, 0.2], [2, 0]], dt_out: 0.01 }); r[\"v\"][r.len - 1]",
+        );
+        assert!(v.abs() < 1e-9, "v = {v}");
+    }
+
+    #[test]
+    fn bad_live_schedules_and_options_name_what_is_allowed() {
+        let err = |src: &str| eval(src).unwrap_err();
+        let e = err("simulate(crane(), target(), #{ x_target: [[0.5, 0.6]] })");
+        assert!(e.contains("first pair at t = 0"), "{e}");
+        let e = err("simulate(crane(), target(), #{ x_target: [[0, 0.6], [0, 0.3]] })");
+        assert!(e.contains("strictly ascending"), "{e}");
+        let e = err("simulate(crane(), target(), #{ x_target: [0, 0.6] })");
+        assert!(e.contains("pair [t, x_target]"), "{e}");
+        let e = err("simulate(crane(), target(), #{ x_target: 0.6 })");
+        assert!(e.contains("array of [t, x_target] pairs"), "{e}");
+        let e = err("simulate(crane(), target())");
+        assert!(e.contains("needs the option x_target"), "{e}");
+        let e = err("simulate(crane(), target(), #{ v_demand: [[0, 0.1]] })");
+        assert!(e.contains("x_target, not v_demand"), "{e}");
+        let e = err("simulate(crane(), torb(), #{ x_target: [[0, 0.1]] })");
+        assert!(e.contains("for live commands"), "{e}");
+        let e = err("joystick(#{ live_shaper: \"zz\" })");
+        assert!(e.contains("zv, zvd"), "{e}");
+        let e = err("target(#{ grid: 0.01 })");
+        assert!(e.contains("dtau_grid"), "{e}");
+        let e = err("simulate(crane(), target(), #{ x_target: [[0, 0.1]], theta_0: 0.1 })");
+        assert!(e.contains("starts at rest"), "{e}");
     }
 }

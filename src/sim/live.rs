@@ -42,15 +42,24 @@ pub enum LiveError {
     Schedule { what: String, allowed: String },
 }
 
+/// A successful re-plan of a live run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Retarget {
+    /// When it was made [s], to which target [m], and its planned arrival at rest there [s].
+    pub time: f64,
+    pub x_target: f64,
+    pub arrival: f64,
+}
+
 /// A sampled live run.
 #[derive(Clone, Debug)]
 pub struct LiveRun {
     pub response: Response,
     /// The jib command the run was driven by, from t = 0 to `t_end`.
     pub command: Command,
-    /// Successful re-plans, and each one's time and planned arrival [s] (target mode).
+    /// Successful re-plans, and each one (target mode).
     pub replans: u64,
-    pub arrivals: Vec<(f64, f64)>,
+    pub arrivals: Vec<Retarget>,
     /// The re-plans that failed: their time and why (the plan in force was kept).
     pub kept: Vec<(f64, String)>,
     /// Whether the shaper still moved the jib at `t_end` (joystick mode).
@@ -167,7 +176,7 @@ impl Rig {
             let result = tracker.retarget(&start, x_target).map(|r| r.arrival());
             match result {
                 Ok(arrival) => {
-                    arrivals.push((t, arrival));
+                    arrivals.push(Retarget { time: t, x_target, arrival });
                     // the past is the command in force up to t, the new plan follows it
                     let mut pieces = truncated(&command, t);
                     let grid = tracker.plan().grid;

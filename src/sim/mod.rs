@@ -19,7 +19,7 @@ pub use dop853::Dop853;
 pub use dopri::{Dopri5, SimError, Tolerances};
 pub use exact::ExactLinear;
 pub use legs::torb_legs;
-pub use live::{LiveError, LiveRun, MAX_LIVE_SAMPLES, MAX_LIVE_SECONDS, MAX_SCHEDULE};
+pub use live::{LiveError, LiveRun, MAX_LIVE_SAMPLES, MAX_LIVE_SECONDS, MAX_SCHEDULE, Retarget};
 pub use metrics::{RESIDUAL_DEFINITION, percent_of, residual_amplitude};
 pub use response::Response;
 pub use runner::{LegOutcome, Maneuver, Rig, RunError, Sampled, Sampling};
