@@ -174,3 +174,35 @@ fn a_joystick_session_ends_at_rest_after_release_within_the_limits() {
     let unshaped = plain.response.vib_amp()[last];
     assert!(shaped < 0.01 * unshaped, "residual {shaped:e}, the unshaped ramp's {unshaped:e}");
 }
+
+#[test]
+fn a_1_mm_change_and_a_target_at_the_position_at_rest() {
+    // 0.6 m, then 1 mm further in mid-move
+    both_models(&[(0.0, 0.6), (1.0, 0.601)], 20.0, 0.601, 0.02);
+    // at rest at the target: the plan is to stay, the jib never moves
+    let run = rig().track(&spec(), &[(0.0, 0.0), (1.0, 0.0)], 3.0, 0.01).unwrap();
+    assert_eq!(run.replans, 2);
+    assert!(run.response.x.iter().chain(&run.response.v).chain(&run.response.u_acc).all(|v| *v == 0.0));
+    assert!(run.response.theta().iter().all(|v| *v == 0.0));
+}
+
+#[test]
+fn twenty_random_targets_at_random_times_end_at_rest_at_the_last() {
+    // a fixed linear congruential sequence: targets in [-1, 1] m, 0.1 to 1.5 s apart
+    let mut state: u64 = 0x2545_F491_4F6C_DD1D;
+    let mut uniform = || {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut schedule = vec![(0.0, 2.0 * uniform() - 1.0)];
+    for _ in 1..20 {
+        let t = schedule.last().unwrap().0 + 0.1 + 1.4 * uniform();
+        schedule.push((t, 2.0 * uniform() - 1.0));
+    }
+    let target = schedule.last().unwrap().1;
+    let t_end = schedule.last().unwrap().0 + 15.0;
+    let linear = Rig::new(&Params::default(), ModelKind::Linear, Tolerances::default()).unwrap();
+    let run = linear.track(&spec(), &schedule, t_end, 0.01).unwrap();
+    assert_eq!(run.replans, 20, "{:?}", run.kept);
+    check_rest(&linear, &run, target, 1e-4);
+}
