@@ -312,11 +312,22 @@ fn fnv1a_128(bytes: &[u8]) -> u128 {
     bytes.iter().fold(OFFSET, |h, &b| (h ^ b as u128).wrapping_mul(PRIME))
 }
 
+/// The identity of a document generated with [`GUID_PLACEHOLDER`] in place of it: its
+/// 128-bit FNV-1a hash, written like a UUID (the FMI 2.0 GUID, the FMI 3.0 token).
+fn identity(document: &str) -> String {
+    let hex = format!("{:032x}", fnv1a_128(document.as_bytes()));
+    format!("{{{}-{}-{}-{}-{}}}", &hex[0..8], &hex[8..12], &hex[12..16], &hex[16..20], &hex[20..32])
+}
+
+/// The value of attribute `name` (the first one) in a committed document, "" if it has none.
+fn attribute<'a>(xml: &'a str, name: &str) -> &'a str {
+    // a malformed copy cannot pass the tests; an empty identity then only makes instantiation fail
+    xml.split_once(&format!("{name}=\"")).and_then(|(_, rest)| rest.split_once('"')).map_or("", |(g, _)| g)
+}
+
 /// The GUID the variable table gives: the hash of the document without it.
 pub fn generated_guid() -> String {
-    let h = fnv1a_128(generate(GUID_PLACEHOLDER).as_bytes());
-    let hex = format!("{h:032x}");
-    format!("{{{}-{}-{}-{}-{}}}", &hex[0..8], &hex[8..12], &hex[12..16], &hex[16..20], &hex[20..32])
+    identity(&generate(GUID_PLACEHOLDER))
 }
 
 /// `modelDescription.xml` as the variable table gives it now (what `crane fmu --write-xml`
@@ -330,8 +341,7 @@ const XML: &str = include_str!("../../modelDescription/modelDescription.xml");
 
 /// The GUID of this FMU: the one in the committed XML (a test checks it is the table's).
 pub fn guid() -> &'static str {
-    // a malformed copy cannot pass the tests; an empty GUID then only makes instantiation fail
-    XML.split_once("guid=\"").and_then(|(_, rest)| rest.split_once('"')).map_or("", |(g, _)| g)
+    attribute(XML, "guid")
 }
 
 /// The complete `modelDescription.xml`.
@@ -511,9 +521,7 @@ fn generate3(token: &str) -> String {
 /// The instantiation token the variable table gives: the hash of the FMI 3.0 document
 /// without it, written like the FMI 2.0 GUID.
 pub fn generated_token() -> String {
-    let h = fnv1a_128(generate3(GUID_PLACEHOLDER).as_bytes());
-    let hex = format!("{h:032x}");
-    format!("{{{}-{}-{}-{}-{}}}", &hex[0..8], &hex[8..12], &hex[12..16], &hex[16..20], &hex[20..32])
+    identity(&generate3(GUID_PLACEHOLDER))
 }
 
 /// The FMI 3.0 `modelDescription.xml` as the variable table gives it now (what
@@ -527,7 +535,7 @@ const XML3: &str = include_str!("../../modelDescription/modelDescription3.xml");
 
 /// The instantiation token of the FMI 3.0 unit: the one in the committed XML.
 pub fn instantiation_token() -> &'static str {
-    XML3.split_once("instantiationToken=\"").and_then(|(_, rest)| rest.split_once('"')).map_or("", |(g, _)| g)
+    attribute(XML3, "instantiationToken")
 }
 
 /// The complete FMI 3.0 `modelDescription.xml` (the file is `modelDescription.xml` in
