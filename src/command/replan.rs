@@ -15,7 +15,8 @@
 //! ```
 //!
 //! (velocity is linear between grid points, so the bound holds at every instant). Each
-//! length is a feasibility linear program (Clarabel), sparse in `[a, v]`; a plan of
+//! length is a feasibility linear program (Clarabel) in the grid velocities `v_1..v_N`
+//! alone, each amplitude the difference `a_k = (v_{k+1} − v_k)/Δ`; a plan of
 //! `N` steps followed by a zero step stays at rest, so feasibility is monotone in `N`
 //! and the shortest length is found by bisection, from below by the rigid jib's
 //! time-optimal move (no plan is shorter), galloping up to a feasible length, never past
@@ -535,10 +536,22 @@ impl<'a> Planner<'a> {
         let a_lim = self.p.a_max * (1.0 - LIMIT_MARGIN);
         let v_lim = self.p.v_max * (1.0 - LIMIT_MARGIN);
         let (e, e_rhs) = self.equalities(m);
-        // variables [a_0..a_{m−1}, v_1..v_m, s_{j,i}] (s: mode i's residual on sample j)
+        // variables [v_1..v_m, s_{j,i}]: the grid velocities (s: mode i's residual on sample j);
+        // each amplitude is a difference, a_k = (v_{k+1} − v_k)/Δ with v_0 the start's
         let modes = self.p.n_modes + 1;
-        let vars = 2 * m + self.samples.len() * modes;
-        let s_col = |j: usize, i: usize| 2 * m + j * modes + i;
+        let vars = m + self.samples.len() * modes;
+        let s_col = |j: usize, i: usize| m + j * modes + i;
+        // a row Σ_k c_k a_k = Σ_j (c_{j−1} − c_j)/Δ v_j − c_0 v_0/Δ (c_m = 0): the entries on
+        // v, and the constant, which moves to the right-hand side
+        let on_v = |c: &dyn Fn(usize) -> f64| {
+            let entries: Vec<(usize, f64)> = (1..=m)
+                .map(|j| {
+                    let next = if j < m { c(j) } else { 0.0 };
+                    (j - 1, (c(j - 1) - next) / dt)
+                })
+                .collect();
+            (entries, -c(0) * v0 / dt)
+        };
         let (mut rows, mut cols, mut vals, mut b) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let mut push = |entries: &[(usize, f64)], rhs: f64, b: &mut Vec<f64>| {
             let r = b.len();
@@ -551,30 +564,25 @@ impl<'a> Planner<'a> {
             }
             b.push(rhs);
         };
-        // zero cone: the mode rest conditions and x_N (on a), v_N = 0, the velocity recursion
+        // zero cone: the mode rest conditions and x_N, then v_N = 0
         let dim = self.maps.weights.len();
         for r in (0..dim).chain([dim + 1]) {
-            let entries: Vec<(usize, f64)> = (0..m).map(|k| (k, e[(r, k)])).collect();
-            push(&entries, e_rhs[r], &mut b);
+            let (entries, constant) = on_v(&|k| e[(r, k)]);
+            push(&entries, e_rhs[r] - constant, &mut b);
         }
-        push(&[(2 * m - 1, 1.0)], 0.0, &mut b);
-        for k in 0..m {
-            // v_{k+1} − v_k − Δ a_k = 0, scaled by 1/Δ
-            let mut entries = vec![(m + k, 1.0 / dt), (k, -1.0)];
-            let mut rhs = 0.0;
-            if k == 0 {
-                rhs = v0 / dt;
-            } else {
-                entries.push((m + k - 1, -1.0 / dt));
-            }
-            push(&entries, rhs, &mut b);
-        }
+        push(&[(m - 1, 1.0)], 0.0, &mut b);
         let zeros = b.len();
         for k in 0..m {
-            push(&[(k, 1.0)], a_lim, &mut b);
-            push(&[(k, -1.0)], a_lim, &mut b);
-            push(&[(m + k, 1.0)], v_lim, &mut b);
-            push(&[(m + k, -1.0)], v_lim, &mut b);
+            // ±(v_{k+1} − v_k)/Δ <= a_max, the start's v_0 on the right for k = 0
+            for sign in [1.0, -1.0] {
+                if k == 0 {
+                    push(&[(0, sign / dt)], a_lim + sign * v0 / dt, &mut b);
+                } else {
+                    push(&[(k, sign / dt), (k - 1, -sign / dt)], a_lim, &mut b);
+                }
+            }
+            push(&[(k, 1.0)], v_lim, &mut b);
+            push(&[(k, -1.0)], v_lim, &mut b);
         }
         for (j, sample) in self.samples.iter().enumerate() {
             // Σ_i s_{j,i} <= bound_j: eq. (15) on sample j within robust_tol of TORB's there
@@ -590,9 +598,8 @@ impl<'a> Planner<'a> {
                 push(&[(s_col(j, i), -1.0)], 0.0, &mut b);
                 for r in [i, n + 1 + i] {
                     let w = sample.maps.weights[r];
-                    let entries: Vec<(usize, f64)> =
-                        (0..m).map(|k| (k, -w * sample.maps.columns[m - 1 - k][r])).collect();
-                    push(&entries, w * sample.maps.free[m][r], &mut b);
+                    let (entries, constant) = on_v(&|k| -w * sample.maps.columns[m - 1 - k][r]);
+                    push(&entries, w * sample.maps.free[m][r] - constant, &mut b);
                 }
             }
         }
@@ -601,7 +608,15 @@ impl<'a> Planner<'a> {
         let empty = CscMatrix::new_from_triplets(vars, vars, vec![], vec![], vec![]);
         let mut cones = vec![SupportedConeT::ZeroConeT(zeros), SupportedConeT::NonnegativeConeT(nonneg)];
         cones.extend(std::iter::repeat_n(SupportedConeT::SecondOrderConeT(3), self.samples.len() * modes));
-        let settings = DefaultSettings { verbose: false, max_iter: 200, ..DefaultSettings::default() };
+        // No iterative refinement of the KKT solves: the solution is projected exactly onto
+        // the rest conditions below and checked against the limits, so the interior point's
+        // own accuracy only has to decide feasibility (it halves the time of a re-plan).
+        let settings = DefaultSettings {
+            verbose: false,
+            max_iter: 200,
+            iterative_refinement_enable: false,
+            ..DefaultSettings::default()
+        };
         let mut solver = DefaultSolver::new(&empty, &q, &a, &b, &cones, settings)
             .map_err(|e| ReplanError::Solver { status: format!("{e:?}"), steps: m })?;
         solver.solve();
@@ -618,7 +633,8 @@ impl<'a> Planner<'a> {
             }
         }
         // project onto the rest conditions exactly (least-norm correction)
-        let mut x = DVector::from_column_slice(&solver.solution.x[..m]);
+        let v = &solver.solution.x[..m];
+        let mut x = DVector::from_fn(m, |k, _| (v[k] - if k == 0 { v0 } else { v[k - 1] }) / dt);
         let defect = &e * &x - &e_rhs;
         if let Ok(fix) = e.svd(true, true).solve(&defect, 1e-14) {
             x -= fix;
