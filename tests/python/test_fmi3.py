@@ -329,8 +329,15 @@ def test_model_exchange_instance_gives_65_states_their_derivatives_and_time_even
         x, dx = np.array(x), np.array(dx)
         assert np.all(x == 0.0)
         assert dx[63] == pytest.approx(0.6543, abs=1e-4), "der(v) is A_1 of Table 2"
-        assert dx[0] == x[31] and dx[62] == x[63]
         assert dx[31] > 0.0, "theta > 0: the container lags behind the jib accelerating in +x"
+        # the kinematic rows are identities: der(theta) = theta_dot, der(q[1]) = q_dot[1],
+        # der(x) = v, for any state the importer sets
+        moved = np.zeros(65)
+        moved[31], moved[32], moved[63] = 0.02, -0.005, 0.1
+        fmu.setContinuousStates((ctypes.c_double * 65)(*moved), 65)
+        dx = (ctypes.c_double * 65)()
+        fmu.getContinuousStateDerivatives(dx, 65)
+        assert (dx[0], dx[1], dx[62]) == (0.02, -0.005, 0.1)
     finally:
         fmu.terminate()
         fmu.freeInstance()
