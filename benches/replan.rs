@@ -38,8 +38,8 @@ fn replan_moving(c: &mut Criterion) {
     let p = Params::default();
     let start = moving_state(&p, 1.0);
     let spec = ReplanSpec {
-        grid: 0.01,
         robust: Some(RobustReplan { eps_h: 0.3, eps_a: 0.0, samples: 5, tol: 0.05 }),
+        ..ReplanSpec::on_grid(0.01)
     };
     let r = replan_with(&p, &spec, &start, 1.0).unwrap();
     eprintln!("robust n = 1: N = {} steps, {} programs", r.steps, r.solves);

@@ -4,7 +4,9 @@
 //
 // target(): at each new target the move is re-planned from the simulated state (jib
 // position and velocity, swing and slosh) to rest at the target: the shortest plan on
-// the dtau_grid grid within a_max and v_max that brings the linear design model to rest.
+// the dtau_grid grid within a_max and v_max that brings the linear design model to rest;
+// while it moves, every replan_interval (1 s) it is re-planned from the simulated state
+// to the same target, which corrects the nonlinear plant's drift from that model.
 // joystick(): the demand is limited to v_max, ramped at a_max and convolved with ZVD on
 // the coupled frequencies, sample by sample.
 

@@ -13,7 +13,7 @@ fn rig() -> Rig {
 }
 
 fn spec() -> ReplanSpec {
-    ReplanSpec { grid: 0.01, robust: None }
+    ReplanSpec::on_grid(0.01)
 }
 
 /// Mean eq. (15) residual over `[from, from + window]` of a response (the nonlinear plant
@@ -77,9 +77,7 @@ fn both_models(schedule: &[(f64, f64)], t_end: f64, target: f64, fraction: f64) 
 #[test]
 fn a_target_changed_twice_in_mid_move_ends_at_rest_at_the_last() {
     let schedule = [(0.0, 0.6), (1.0, 0.3), (2.0, 1.2)];
-    // the time-optimal plans swing the load to 7°: the nonlinear plant keeps about 1 % of
-    // TORB's residual on average (a single 1.2 m re-plan from rest keeps as much)
-    let run = both_models(&schedule, 20.0, 1.2, 0.02);
+    let run = both_models(&schedule, 20.0, 1.2, 0.01);
     assert_eq!(run.replans, 3, "{:?}", run.kept);
     assert!(run.kept.is_empty());
     // each change came before the plan in force arrived: mid-move
@@ -117,7 +115,7 @@ fn an_infeasible_re_plan_keeps_the_plan_in_force_and_is_reported() {
     assert_eq!(run.kept.len(), 1);
     assert_eq!(run.kept[0].0, 1.0);
     assert!(run.kept[0].1.contains("grid steps"), "{}", run.kept[0].1);
-    check_rest(&rig, &run, 0.6, 0.02);
+    check_rest(&rig, &run, 0.6, 0.01);
 }
 
 #[test]
@@ -178,7 +176,7 @@ fn a_joystick_session_ends_at_rest_after_release_within_the_limits() {
 #[test]
 fn a_1_mm_change_and_a_target_at_the_position_at_rest() {
     // 0.6 m, then 1 mm further in mid-move
-    both_models(&[(0.0, 0.6), (1.0, 0.601)], 20.0, 0.601, 0.02);
+    both_models(&[(0.0, 0.6), (1.0, 0.601)], 20.0, 0.601, 0.01);
     // at rest at the target: the plan is to stay, the jib never moves
     let run = rig().track(&spec(), &[(0.0, 0.0), (1.0, 0.0)], 3.0, 0.01).unwrap();
     assert_eq!(run.replans, 2);
@@ -205,4 +203,31 @@ fn twenty_random_targets_at_random_times_end_at_rest_at_the_last() {
     let run = linear.track(&spec(), &schedule, t_end, 0.01).unwrap();
     assert_eq!(run.replans, 20, "{:?}", run.kept);
     check_rest(&linear, &run, target, 1e-4);
+}
+
+#[test]
+fn corrections_from_the_plant_state_remove_the_nonlinear_drift() {
+    // a time-optimal 1.2 m plan swings the load to about 7°, where the nonlinear plant leaves
+    // the linear design model; re-planned only once, it keeps the drift, corrected every
+    // second from the simulated state it ends far closer to rest, at nearly the same time
+    let rig = rig();
+    let once = ReplanSpec { correction: 0.0, ..spec() };
+    let plain = rig.track(&once, &[(0.0, 1.2)], 20.0, 0.01).unwrap();
+    let corrected = rig.track(&spec(), &[(0.0, 1.2)], 20.0, 0.01).unwrap();
+    assert_eq!((plain.corrections, plain.replans), (0, 1));
+    assert!(corrected.corrections >= 3, "{} corrections", corrected.corrections);
+    let (t0, t1) = (plain.arrivals[0].arrival, corrected.arrivals[0].arrival);
+    assert!(t1 >= t0 - 1e-9 && t1 < t0 + 0.2, "arrival {t0} s uncorrected, {t1} s corrected");
+    let after = |run: &LiveRun| {
+        let a = run.arrivals[0].arrival;
+        mean_residual(&run.response, a, 20.0 - a)
+    };
+    let (kept, left) = (after(&plain), after(&corrected));
+    assert!(left < 0.25 * kept, "residual {left:e} corrected, {kept:e} uncorrected");
+    check_rest(&rig, &corrected, 1.2, 0.01);
+    // the interval is checked before any work
+    for bad in [-1.0, 0.001, f64::NAN, 1e5] {
+        let e = rig.track(&ReplanSpec { correction: bad, ..spec() }, &[(0.0, 1.2)], 5.0, 0.01).unwrap_err();
+        assert!(e.to_string().contains("replan_interval"), "{e}");
+    }
 }

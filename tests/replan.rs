@@ -12,7 +12,7 @@ use crane::command::{
 use crane::model::{Equivalent, Modal, ModelKind, Params, Plant, residual_amplitude};
 
 fn plain(grid: f64) -> ReplanSpec {
-    ReplanSpec { grid, robust: None }
+    ReplanSpec::on_grid(grid)
 }
 
 fn linear(p: &Params) -> Plant {
@@ -223,8 +223,8 @@ fn residual_and_bound(p: &Params, r: &crane::command::Replan, h: f64, tol: f64) 
 fn a_robust_replan_bounds_the_residual_over_the_sampled_depths() {
     let p = Params::default();
     let robust = ReplanSpec {
-        grid: 0.01,
         robust: Some(RobustReplan { eps_h: 0.3, eps_a: 0.0, samples: 5, tol: 0.05 }),
+        ..ReplanSpec::on_grid(0.01)
     };
     for (start, target) in [(StartState::at_rest(0.0, 0.0, p.n_modes), 0.6), (mid_msic(&p, 1.0), 1.0)] {
         let nominal = replan(&p, 0.01, &start, target).unwrap();

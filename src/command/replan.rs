@@ -97,26 +97,85 @@ impl Replan {
 /// The plan a moving target is followed by: each new target re-plans from the state the
 /// caller reports and replaces the plan in force; a target that cannot be re-planned leaves
 /// the previous plan (and its target) in force and returns why.
+///
+/// While a plan moves the jib it is also corrected every `spec.correction` seconds: re-planned
+/// to the same target from the state the caller reports. The plan is exact for the linear
+/// design model; the plant it drives (the nonlinear equations, swinging several degrees under
+/// a time-optimal plan) drifts from it, and each correction starts again from where the
+/// plant is, so the drift left at the arrival is only what builds up after the last one.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TargetTracker {
     p: Params,
     spec: ReplanSpec,
     plan: Replan,
     replans: u64,
+    corrections: u64,
+    /// When the next correction is due [s] (infinite: none).
+    next_correction: f64,
 }
 
 impl TargetTracker {
     /// At rest at `x0` at time `time`, nothing planned yet (the plan in force is to stay).
     pub fn new(p: &Params, spec: &ReplanSpec, time: f64, x0: f64) -> Result<Self, ReplanError> {
+        check_correction(spec)?;
         let plan = replan_with(p, spec, &StartState::at_rest(time, x0, p.n_modes), x0)?;
-        Ok(TargetTracker { p: p.clone(), spec: spec.clone(), plan, replans: 0 })
+        let mut tracker = TargetTracker {
+            p: p.clone(),
+            spec: spec.clone(),
+            plan,
+            replans: 0,
+            corrections: 0,
+            next_correction: f64::INFINITY,
+        };
+        tracker.schedule_correction(time);
+        Ok(tracker)
     }
 
     /// Re-plans to `x_target` from `start`; on failure the plan in force stays.
     pub fn retarget(&mut self, start: &StartState, x_target: f64) -> Result<&Replan, ReplanError> {
         self.plan = replan_with(&self.p, &self.spec, start, x_target)?;
         self.replans += 1;
+        self.schedule_correction(start.time);
         Ok(&self.plan)
+    }
+
+    /// When the next correction is due [s]: `spec.correction` after the last plan (or the last
+    /// attempt), while the plan in force still has a grid step left; infinite otherwise.
+    pub fn next_correction(&self) -> f64 {
+        self.next_correction
+    }
+
+    /// Corrects the plan in force from `start` if a correction is due at `start.time`: a
+    /// re-plan to the same target. `None` when none is due; a correction that fails keeps
+    /// the plan in force, and the next one is due an interval later.
+    pub fn correct(&mut self, start: &StartState) -> Option<Result<&Replan, ReplanError>> {
+        if start.time < self.next_correction {
+            return None;
+        }
+        match replan_with(&self.p, &self.spec, start, self.plan.x_target) {
+            Ok(plan) => {
+                self.plan = plan;
+                self.corrections += 1;
+                self.schedule_correction(start.time);
+                Some(Ok(&self.plan))
+            }
+            Err(e) => {
+                self.schedule_correction(start.time);
+                Some(Err(e))
+            }
+        }
+    }
+
+    /// Successful corrections so far (re-plans to the same target, not counted in `replans`).
+    pub fn corrections(&self) -> u64 {
+        self.corrections
+    }
+
+    fn schedule_correction(&mut self, now: f64) {
+        let next = now + self.spec.correction;
+        let last_step = self.plan.arrival() - self.plan.grid;
+        self.next_correction =
+            if self.spec.correction > 0.0 && next <= last_step { next } else { f64::INFINITY };
     }
 
     /// The plan in force.
@@ -129,7 +188,7 @@ impl TargetTracker {
         self.plan.x_target
     }
 
-    /// Successful re-plans so far.
+    /// Successful re-plans to a new target so far.
     pub fn replans(&self) -> u64 {
         self.replans
     }
@@ -289,13 +348,46 @@ fn rigid_time(p: &Params, start: &StartState, x_target: f64) -> f64 {
     }
 }
 
-/// What a re-plan asks for beyond the plant: the grid, and optionally robustness.
+/// What a re-plan asks for beyond the plant: the grid, optionally robustness, and how often
+/// a [`TargetTracker`] corrects a moving plan.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ReplanSpec {
     /// The sampling grid `Δ` (`dtau_grid`) [s].
     pub grid: f64,
     /// Bound the residual over sampled plants (`robust_h`, `robust_a`), or not.
     pub robust: Option<RobustReplan>,
+    /// Interval of the tracker's corrections while a plan moves [s] (`replan_interval`;
+    /// 0: none, only new targets re-plan).
+    pub correction: f64,
+}
+
+/// Default interval of a tracker's corrections [s]. On Table 1's nonlinear plant a 1.2 m
+/// time-optimal move keeps about 1.1 % of TORB's residual uncorrected, 0.14 % corrected
+/// every 2 s and 0.11 % every 1 s; shorter intervals gain nothing more (the drift left is
+/// then the model's, after the last correction).
+pub const DEFAULT_CORRECTION: f64 = 1.0;
+
+/// Longest correction interval [s].
+pub const MAX_CORRECTION: f64 = 3600.0;
+
+impl ReplanSpec {
+    /// The grid `grid`, not robust, corrected every [`DEFAULT_CORRECTION`].
+    pub fn on_grid(grid: f64) -> Self {
+        ReplanSpec { grid, robust: None, correction: DEFAULT_CORRECTION }
+    }
+}
+
+fn check_correction(spec: &ReplanSpec) -> Result<(), ReplanError> {
+    let c = spec.correction;
+    if c == 0.0 || (c.is_finite() && c >= spec.grid && c <= MAX_CORRECTION) {
+        Ok(())
+    } else {
+        Err(ReplanError::Input {
+            name: "replan_interval",
+            value: c,
+            allowed: format!("0 (no corrections) or from dtau_grid = {} s to {MAX_CORRECTION} s", spec.grid),
+        })
+    }
 }
 
 /// The sampled plants of a robust re-plan, as the robust command samples them.
@@ -314,7 +406,7 @@ pub struct RobustReplan {
 /// Re-plans to `x_target` from `start` on the grid `grid`: the shortest feasible number of
 /// steps, found by bisection on the feasibility program.
 pub fn replan(p: &Params, grid: f64, start: &StartState, x_target: f64) -> Result<Replan, ReplanError> {
-    replan_with(p, &ReplanSpec { grid, robust: None }, start, x_target)
+    replan_with(p, &ReplanSpec::on_grid(grid), start, x_target)
 }
 
 /// [`replan`] with the settings of `spec`. With `spec.robust` every sampled plant, started

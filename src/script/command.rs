@@ -9,7 +9,8 @@
 
 use super::values::{RResult, fail, from_map, number};
 use crate::command::{
-    COMMANDS, CommandKind, DesignSpec, MAX_ROBUST_SAMPLES, ReplanSpec, RobustReplan, ShaperKind,
+    COMMANDS, CommandKind, DEFAULT_CORRECTION, DesignSpec, MAX_ROBUST_SAMPLES, ReplanSpec, RobustReplan,
+    ShaperKind,
 };
 use crate::registry::{self, Config, Kind, Value};
 use rhai::{CustomType, Map, TypeBuilder};
@@ -95,15 +96,17 @@ pub enum ScriptLive {
     Joystick { shaper: ShaperKind, v_tol: f64, dt: f64 },
 }
 
-const TARGET_KEYS: &str = "dtau_grid, robust_h, robust_a, robust_samples, robust_tol";
+const TARGET_KEYS: &str = "dtau_grid, robust_h, robust_a, robust_samples, robust_tol, replan_interval";
 const JOYSTICK_KEYS: &str = "live_shaper, v_tol, live_dt";
 
 impl ScriptLive {
-    /// `target(map)`: the grid and the robustness of each re-plan (defaults: the MSIC's).
+    /// `target(map)`: the grid and the robustness of each re-plan (defaults: the MSIC's), and
+    /// the interval of the corrections of a moving plan.
     fn target(map: &Map) -> RResult<ScriptLive> {
         let d = DesignSpec::default();
         let (mut grid, mut eps_h, mut eps_a, mut samples, mut tol) =
             (d.dtau_grid, 0.0, 0.0, d.robust_samples as f64, d.robust_tol);
+        let mut correction = DEFAULT_CORRECTION;
         for (k, v) in map {
             let k = k.as_str();
             let slot = match k {
@@ -112,6 +115,7 @@ impl ScriptLive {
                 "robust_a" => &mut eps_a,
                 "robust_samples" => &mut samples,
                 "robust_tol" => &mut tol,
+                "replan_interval" => &mut correction,
                 _ => return fail(format!("target: unknown option {k:?}; the options are {TARGET_KEYS}")),
             };
             *slot = number(v, k)?;
@@ -127,7 +131,7 @@ impl ScriptLive {
             samples: samples as usize,
             tol,
         });
-        Ok(ScriptLive::Target(ReplanSpec { grid, robust }))
+        Ok(ScriptLive::Target(ReplanSpec { grid, robust, correction }))
     }
 
     /// `joystick(map)`: the shaper (default ZVD), its `v_tol` and the sample step (0.01 s).

@@ -3,8 +3,10 @@
 //! A target schedule `[(t_i, x_i)]` is followed by a [`TargetTracker`]: at each `t_i` the
 //! simulation stands at `t_i`, the jib's position and velocity come from the command in
 //! force and the swing and slosh state from the simulation, and the tracker re-plans from
-//! there to rest at `x_i`; the new plan replaces the rest of the old one. A re-plan that
-//! fails leaves the plan in force and is reported with its reason (the run goes on).
+//! there to rest at `x_i`; the new plan replaces the rest of the old one. Between them the
+//! tracker corrects a moving plan from the simulated state every `ReplanSpec::correction`
+//! seconds. A re-plan or correction that fails leaves the plan in force and is reported with
+//! its reason (the run goes on).
 //!
 //! A speed demand schedule `[(t_i, v_i)]` (held piecewise constant) is fed to a
 //! [`LiveShaper`] one sample at a time; the shaped acceleration pieces drive the plant.
@@ -57,10 +59,14 @@ pub struct LiveRun {
     pub response: Response,
     /// The jib command the run was driven by, from t = 0 to `t_end`.
     pub command: Command,
-    /// Successful re-plans, and each one (target mode).
+    /// Successful re-plans to a new target, and each one with its arrival as last corrected
+    /// (target mode).
     pub replans: u64,
     pub arrivals: Vec<Retarget>,
-    /// The re-plans that failed: their time and why (the plan in force was kept).
+    /// Successful corrections of a moving plan (re-plans to the same target, every
+    /// `ReplanSpec::correction`).
+    pub corrections: u64,
+    /// The re-plans and corrections that failed: their time and why (the plan in force was kept).
     pub kept: Vec<(f64, String)>,
     /// Whether the shaper still moved the jib at `t_end` (joystick mode).
     pub moving: bool,
@@ -168,20 +174,44 @@ impl Rig {
         let mut tracker = TargetTracker::new(&self.params, spec, 0.0, 0.0)?;
         let mut command = command_to(&[], t_end);
         let mut sim = self.command(&command, &[])?;
-        let (mut arrivals, mut kept) = (Vec::new(), Vec::new());
-        for &(t, x_target) in schedule {
+        let (mut arrivals, mut kept) = (Vec::<Retarget>::new(), Vec::new());
+        let mut next = 0;
+        loop {
+            // the next schedule entry or the tracker's next correction, whichever is first
+            let t_schedule = schedule.get(next).map_or(f64::INFINITY, |e| e.0);
+            let t = t_schedule.min(tracker.next_correction());
+            if t > t_end {
+                break;
+            }
             sim.advance_to(t)?;
             let (_, v, x) = command.motion(t);
             let start = StartState { time: t, x, v, modes: sim.state().to_vec() };
-            let result = tracker.retarget(&start, x_target).map(|r| r.arrival());
+            let result = if t == t_schedule {
+                let x_target = schedule[next].1;
+                next += 1;
+                tracker.retarget(&start, x_target).map(|r| {
+                    arrivals.push(Retarget { time: t, x_target, arrival: r.arrival() });
+                })
+            } else {
+                match tracker.correct(&start) {
+                    Some(Ok(r)) => {
+                        // a correction moves the arrival of the move in force
+                        if let Some(last) = arrivals.last_mut() {
+                            last.arrival = r.arrival();
+                        }
+                        Ok(())
+                    }
+                    Some(Err(e)) => Err(e),
+                    None => Ok(()),
+                }
+            };
             match result {
-                Ok(arrival) => {
-                    arrivals.push(Retarget { time: t, x_target, arrival });
+                Ok(()) if tracker.plan().start.time == t => {
                     // the past is the command in force up to t, the new plan follows it
                     let mut pieces = truncated(&command, t);
-                    let grid = tracker.plan().grid;
-                    for &a in &tracker.plan().amplitudes {
-                        push_piece(&mut pieces, grid, a);
+                    let plan = tracker.plan();
+                    for &a in &plan.amplitudes {
+                        push_piece(&mut pieces, plan.grid, a);
                     }
                     command = command_to(&pieces, t_end);
                     let snapshot = sim.snapshot();
@@ -189,12 +219,13 @@ impl Rig {
                     sim.restore(&snapshot)
                         .map_err(|reason| schedule_error("the live run's state", reason))?;
                 }
+                Ok(()) => {}
                 Err(e) => kept.push((t, e.to_string())),
             }
         }
-        let replans = tracker.replans();
+        let (replans, corrections) = (tracker.replans(), tracker.corrections());
         let response = self.command(&command, &[])?.sample(t_end, dt_out)?;
-        Ok(LiveRun { response, command, replans, arrivals, kept, moving: false })
+        Ok(LiveRun { response, command, replans, corrections, arrivals, kept, moving: false })
     }
 
     /// Feeds the speed demand schedule `[(t_i, v_i)]` (held between its times, the first at
@@ -233,6 +264,7 @@ impl Rig {
             response,
             command,
             replans: 0,
+            corrections: 0,
             arrivals: Vec::new(),
             kept: Vec::new(),
             moving: shaper.moving(),
