@@ -257,3 +257,30 @@ fn a_start_just_above_v_max_is_brought_within_it() {
     let start = StartState { v: p.v_max + 0.5 * p.a_max * 0.01, ..StartState::at_rest(0.0, 0.0, p.n_modes) };
     check_replan(&p, &start, 0.8);
 }
+
+#[test]
+fn a_correction_on_the_plan_keeps_its_arrival_from_two_or_three_programs() {
+    // the tail of a shortest plan is a shortest plan from any of its states (a shorter one
+    // would shorten the whole), so a correction from the model's state on the plan arrives
+    // when the plan does (one step later at most, the limits' margin), and the search from
+    // the steps left decides it in two or three programs (that length, and one less or more)
+    let p = Params::default();
+    let spec = ReplanSpec { correction: 0.5, ..plain(0.01) };
+    let mut tracker = TargetTracker::new(&p, &spec, 0.0, 0.0).unwrap();
+    let first = tracker.retarget(&StartState::at_rest(0.0, 0.0, p.n_modes), 1.0).unwrap().clone();
+    assert_eq!(tracker.next_correction(), 0.5);
+    // not due before its time
+    assert!(tracker.correct(&state_under(&p, &first, 0.4)).is_none());
+    let start = state_under(&p, &first, 0.5);
+    let corrected = tracker.correct(&start).unwrap().unwrap().clone();
+    let late = corrected.arrival() - first.arrival();
+    assert!((-1e-9..0.01 + 1e-9).contains(&late), "the correction arrives {late} s after the plan");
+    assert!(corrected.solves <= 3, "{} programs for the correction", corrected.solves);
+    assert_eq!(tracker.replans(), 1);
+    assert_eq!(tracker.corrections(), 1);
+    assert_eq!(tracker.next_correction(), 1.0);
+    // and it is a shortest plan: the same length as a search from below finds
+    let searched = replan_with(&p, &spec, &start, 1.0).unwrap();
+    assert_eq!(corrected.steps, searched.steps);
+    check_replan(&p, &start, 1.0);
+}

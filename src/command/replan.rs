@@ -152,7 +152,9 @@ impl TargetTracker {
         if start.time < self.next_correction {
             return None;
         }
-        match replan_with(&self.p, &self.spec, start, self.plan.x_target) {
+        // the steps the plan in force has left: the correction's length is near them
+        let left = ((self.plan.arrival() - start.time) / self.plan.grid - 1e-9).ceil().max(1.0) as usize;
+        match replan_near(&self.p, &self.spec, start, self.plan.x_target, Some(left)) {
             Ok(plan) => {
                 self.plan = plan;
                 self.corrections += 1;
@@ -419,6 +421,20 @@ pub fn replan_with(
     start: &StartState,
     x_target: f64,
 ) -> Result<Replan, ReplanError> {
+    replan_near(p, spec, start, x_target, None)
+}
+
+/// [`replan_with`], the search started at `hint` steps when given (a correction's hint is
+/// the steps left of the plan it corrects, which is feasible or nearly so): from there it
+/// gallops down (or up) in steps of 1, 2, 4… to the other side and bisects, so an exact
+/// hint costs two programs. The result is the same shortest length as without a hint.
+fn replan_near(
+    p: &Params,
+    spec: &ReplanSpec,
+    start: &StartState,
+    x_target: f64,
+    hint: Option<usize>,
+) -> Result<Replan, ReplanError> {
     let grid = spec.grid;
     if let Some(r) = &spec.robust {
         check_robust(r)?;
@@ -450,7 +466,27 @@ pub fn replan_with(
     let mut lo = n_rigid.max(n_stop).max(1) - 1;
     let slowest = omega.iter().fold(f64::INFINITY, |a, &w| a.min(w));
     let mut stride = ((0.5 * PI / slowest) / grid).ceil().max(1.0) as usize;
-    let (mut hi, mut best) = loop {
+    if let Some(h) = hint.filter(|&h| h > lo).map(|h| h.min(n_max)) {
+        match planner.solve(h)? {
+            Some(mut best) => {
+                // down from a feasible hint to an infeasible length (or the lower bound)
+                let (mut hi, mut step) = (h, 1);
+                while hi - lo > 1 {
+                    let m = hi.saturating_sub(step).max(lo + 1);
+                    match planner.solve(m)? {
+                        Some(a) => (hi, best, step) = (m, a, 2 * step),
+                        None => {
+                            lo = m;
+                            break;
+                        }
+                    }
+                }
+                return bisect(&mut planner, lo, hi, best);
+            }
+            None => (lo, stride) = (h, 1),
+        }
+    }
+    let (hi, best) = loop {
         let m = (lo + stride).min(n_max);
         if let Some(a) = planner.solve(m)? {
             break (m, a);
@@ -470,6 +506,16 @@ pub fn replan_with(
         lo = m;
         stride *= 2;
     };
+    bisect(&mut planner, lo, hi, best)
+}
+
+/// The shortest feasible length between `lo` (infeasible) and `hi` (feasible, its plan `best`).
+fn bisect(
+    planner: &mut Planner,
+    mut lo: usize,
+    mut hi: usize,
+    mut best: Vec<f64>,
+) -> Result<Replan, ReplanError> {
     while hi - lo > 1 {
         let mid = lo + (hi - lo) / 2;
         match planner.solve(mid)? {
