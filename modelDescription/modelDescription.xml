@@ -4,7 +4,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="crane"
-  guid="{b35d937d-0a9c-96b3-90cd-a8164b5485ee}"
+  guid="{e0b9fa4a-4e5f-bb11-1c9a-56b0c94db80c}"
   description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
   version="0.1.0"
   license="MIT OR Apache-2.0"
@@ -98,6 +98,8 @@
         <Item name="ei2" value="11" description="two-hump EI shaper (v_tol) per coupled mode, convolved, applied to TORB"/>
         <Item name="mzv" value="12" description="modified ZV shaper per coupled mode (shaper_modes), convolved, applied to TORB"/>
         <Item name="robust" value="13" description="robust spill-limited stage on the dtau_grid sampling grid: worst residual over depths h(1 +- robust_h) and cable lengths a(1 +- robust_a) minimised by a cone program"/>
+        <Item name="target" value="14" description="re-plans from the current state to rest at the input x_target whenever it changes (Co-Simulation only)"/>
+        <Item name="joystick" value="15" description="the input v_demand limited to v_max, ramped at a_max and shaped by live_shaper (Co-Simulation only)"/>
       </Enumeration>
     </SimpleType>
     <SimpleType name="DecelKind" description="Deceleration stage of the MSIC">
@@ -110,6 +112,16 @@
       <Enumeration>
         <Item name="nonlinear" value="1" description="the paper&apos;s eqs. (3a), (3b)"/>
         <Item name="linear" value="2" description="the linearised eqs. (5a), (5b)"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="ShaperKind" description="Positive input shaper of a live speed demand">
+      <Enumeration>
+        <Item name="zv" value="1" description="zero vibration: 2 impulses over half a period per mode"/>
+        <Item name="zvd" value="2" description="zero vibration and derivative: 3 impulses over a period"/>
+        <Item name="zvdd" value="3" description="ZVD and second derivative: 4 impulses over 1.5 periods"/>
+        <Item name="ei" value="4" description="extra-insensitive: v_tol at the design frequency, 3 impulses"/>
+        <Item name="ei2" value="5" description="two-hump extra-insensitive: 4 impulses over 1.5 periods"/>
+        <Item name="mzv" value="6" description="modified ZV: 3 impulses over 0.75 periods"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -279,7 +291,7 @@
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 40 -->
-    <ScalarVariable name="u_acc" valueReference="39" description="Jib acceleration" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="u_acc" valueReference="39" description="Jib acceleration (target, joystick: the piece in force over the coming communication step)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 41 -->
@@ -1210,12 +1222,40 @@
     <ScalarVariable name="time" valueReference="271" description="Simulation time" causality="independent" variability="continuous">
       <Real unit="s"/>
     </ScalarVariable>
+    <!-- index 273 -->
+    <ScalarVariable name="live_shaper" valueReference="272" description="command = joystick: the positive shaper of the speed demand, on the coupled frequencies of the plant (ei, ei2: v_tol), sampled every dtau_grid" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="ShaperKind" start="2"/>
+    </ScalarVariable>
+    <!-- index 274 -->
+    <ScalarVariable name="x_target" valueReference="273" description="command = target: the target position. Whenever it differs at a communication point from the last target tried (and at initialization), the unit re-plans from its own state (jib x and v, swing and slosh as simulated) the shortest move on dtau_grid to rest at x_target on the linear design model, |u_acc| &lt;= a_max, |v| &lt;= v_max (robust over robust_h, robust_a when either is &gt; 0); at most MAX_REPLAN_STEPS = 20000 grid steps, a feasibility LP per length tried by galloping and bisection. A re-plan may allocate and take milliseconds to seconds; steps without a change allocate nothing. A target that cannot be re-planned keeps the plan in force: fmi2Warning and a logStatusWarning message with the reason; it is not tried again until x_target changes" causality="input" variability="continuous">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <!-- index 275 -->
+    <ScalarVariable name="v_demand" valueReference="274" description="command = joystick: the operator&apos;s speed demand, limited to v_max, ramped at a_max and convolved with the positive shaper live_shaper on the plant&apos;s coupled frequencies; sampled every dtau_grid, each sample taking the value held over the communication step that reaches it (a delay of at most one communication step)" causality="input" variability="continuous">
+      <Real unit="m/s" start="0"/>
+    </ScalarVariable>
+    <!-- index 276 -->
+    <ScalarVariable name="x_target_used" valueReference="275" description="command = target: the target of the plan in force (the last x_target re-planned successfully); 0 for the other commands" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 277 -->
+    <ScalarVariable name="moving" valueReference="276" description="Whether the jib still moves: target: before the planned arrival; joystick: while the ramp or the shaper&apos;s delayed accelerations are nonzero; a designed command: before its end; external: while u_acc_ext or v is nonzero" causality="output" variability="discrete" initial="calculated">
+      <Boolean/>
+    </ScalarVariable>
+    <!-- index 278 -->
+    <ScalarVariable name="t_arrival" valueReference="277" description="command = target: the planned arrival at rest of the plan in force; a designed command: its end (start time + T); 0 for external and joystick" causality="output" variability="discrete" initial="calculated">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <!-- index 279 -->
+    <ScalarVariable name="replans" valueReference="278" description="command = target: successful re-plans so far, the one at initialization included; 0 for the other commands [-]" causality="output" variability="discrete" initial="calculated">
+      <Integer min="0" max="2147483647"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
       <Unknown index="38" dependencies=""/>
       <Unknown index="39" dependencies=""/>
-      <Unknown index="40" dependencies="37"/>
+      <Unknown index="40" dependencies="37 274"/>
       <Unknown index="41" dependencies=""/>
       <Unknown index="42" dependencies=""/>
       <Unknown index="43" dependencies="47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76"/>
@@ -1282,6 +1322,10 @@
       <Unknown index="104" dependencies=""/>
       <Unknown index="105" dependencies=""/>
       <Unknown index="106" dependencies=""/>
+      <Unknown index="276" dependencies="274"/>
+      <Unknown index="277" dependencies="274"/>
+      <Unknown index="278" dependencies="274"/>
+      <Unknown index="279" dependencies="274"/>
     </Outputs>
     <Derivatives>
       <Unknown index="206" dependencies="42"/>
@@ -1585,6 +1629,10 @@
       <Unknown index="269"/>
       <Unknown index="270"/>
       <Unknown index="271"/>
+      <Unknown index="276"/>
+      <Unknown index="277"/>
+      <Unknown index="278"/>
+      <Unknown index="279"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

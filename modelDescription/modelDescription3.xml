@@ -4,7 +4,7 @@
 <fmiModelDescription
   fmiVersion="3.0"
   modelName="crane"
-  instantiationToken="{795e80f3-d5ad-2499-6d14-f2bb753b3439}"
+  instantiationToken="{b4f9191a-7b18-cfc9-9e94-9f4b1ac4c9b6}"
   description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
   version="0.1.0"
   license="MIT OR Apache-2.0"
@@ -102,6 +102,8 @@
       <Item name="ei2" value="11" description="two-hump EI shaper (v_tol) per coupled mode, convolved, applied to TORB"/>
       <Item name="mzv" value="12" description="modified ZV shaper per coupled mode (shaper_modes), convolved, applied to TORB"/>
       <Item name="robust" value="13" description="robust spill-limited stage on the dtau_grid sampling grid: worst residual over depths h(1 +- robust_h) and cable lengths a(1 +- robust_a) minimised by a cone program"/>
+      <Item name="target" value="14" description="re-plans from the current state to rest at the input x_target whenever it changes (Co-Simulation only)"/>
+      <Item name="joystick" value="15" description="the input v_demand limited to v_max, ramped at a_max and shaped by live_shaper (Co-Simulation only)"/>
     </EnumerationType>
     <EnumerationType name="DecelKind" description="Deceleration stage of the MSIC">
       <Item name="negated" value="1" description="-A_1..-A_m: cancels the acceleration stage on the linear model"/>
@@ -110,6 +112,14 @@
     <EnumerationType name="ModelKind" description="Equations of motion of the plant">
       <Item name="nonlinear" value="1" description="the paper&apos;s eqs. (3a), (3b)"/>
       <Item name="linear" value="2" description="the linearised eqs. (5a), (5b)"/>
+    </EnumerationType>
+    <EnumerationType name="ShaperKind" description="Positive input shaper of a live speed demand">
+      <Item name="zv" value="1" description="zero vibration: 2 impulses over half a period per mode"/>
+      <Item name="zvd" value="2" description="zero vibration and derivative: 3 impulses over a period"/>
+      <Item name="zvdd" value="3" description="ZVD and second derivative: 4 impulses over 1.5 periods"/>
+      <Item name="ei" value="4" description="extra-insensitive: v_tol at the design frequency, 3 impulses"/>
+      <Item name="ei2" value="5" description="two-hump extra-insensitive: 4 impulses over 1.5 periods"/>
+      <Item name="mzv" value="6" description="modified ZV: 3 impulses over 0.75 periods"/>
     </EnumerationType>
   </TypeDefinitions>
   <LogCategories>
@@ -163,7 +173,7 @@
     <Float64 name="u_acc_ext" valueReference="36" description="Jib acceleration when command = external, held constant over each communication step" causality="input" variability="continuous" unit="m/s2" start="0"/>
     <Float64 name="x" valueReference="37" description="Jib position" causality="output" variability="continuous" initial="calculated" unit="m"/>
     <Float64 name="v" valueReference="38" description="Jib velocity" causality="output" variability="continuous" initial="calculated" unit="m/s"/>
-    <Float64 name="u_acc" valueReference="39" description="Jib acceleration" causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
+    <Float64 name="u_acc" valueReference="39" description="Jib acceleration (target, joystick: the piece in force over the coming communication step)" causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
     <Float64 name="theta" valueReference="40" description="Swing angle of the container" causality="output" variability="continuous" initial="calculated" unit="rad"/>
     <Float64 name="theta_dot" valueReference="41" description="Swing rate of the container" causality="output" variability="continuous" initial="calculated" unit="rad/s"/>
     <Float64 name="delta" valueReference="42" description="Wave height at the wall, sum of q_i (eq. 2)" causality="output" variability="continuous" initial="calculated" unit="m"/>
@@ -395,11 +405,18 @@
     <Float64 name="der(v)" valueReference="268" description="Derivative of v, the jib acceleration: the command&apos;s, or u_acc_ext for command = external (Model Exchange)" causality="local" variability="continuous" initial="calculated" unit="m/s2" derivative="38"/>
     <Float64 name="psi_integral" valueReference="269" description="Integral of delta^2 over [0, min(t, t_a)], a continuous state of Model Exchange (psi = sqrt(psi_integral / min(t, t_a)))" causality="local" variability="continuous" initial="calculated" unit="m2.s"/>
     <Float64 name="der(psi_integral)" valueReference="270" description="delta^2 before t_a, 0 after it (Model Exchange)" causality="local" variability="continuous" initial="calculated" unit="m2" derivative="269"/>
+    <Enumeration name="live_shaper" valueReference="272" description="command = joystick: the positive shaper of the speed demand, on the coupled frequencies of the plant (ei, ei2: v_tol), sampled every dtau_grid" causality="parameter" variability="fixed" initial="exact" declaredType="ShaperKind" start="2"/>
+    <Float64 name="x_target" valueReference="273" description="command = target: the target position. Whenever it differs at a communication point from the last target tried (and at initialization), the unit re-plans from its own state (jib x and v, swing and slosh as simulated) the shortest move on dtau_grid to rest at x_target on the linear design model, |u_acc| &lt;= a_max, |v| &lt;= v_max (robust over robust_h, robust_a when either is &gt; 0); at most MAX_REPLAN_STEPS = 20000 grid steps, a feasibility LP per length tried by galloping and bisection. A re-plan may allocate and take milliseconds to seconds; steps without a change allocate nothing. A target that cannot be re-planned keeps the plan in force: fmi2Warning and a logStatusWarning message with the reason; it is not tried again until x_target changes" causality="input" variability="continuous" unit="m" start="0"/>
+    <Float64 name="v_demand" valueReference="274" description="command = joystick: the operator&apos;s speed demand, limited to v_max, ramped at a_max and convolved with the positive shaper live_shaper on the plant&apos;s coupled frequencies; sampled every dtau_grid, each sample taking the value held over the communication step that reaches it (a delay of at most one communication step)" causality="input" variability="continuous" unit="m/s" start="0"/>
+    <Float64 name="x_target_used" valueReference="275" description="command = target: the target of the plan in force (the last x_target re-planned successfully); 0 for the other commands" causality="output" variability="continuous" initial="calculated" unit="m"/>
+    <Boolean name="moving" valueReference="276" description="Whether the jib still moves: target: before the planned arrival; joystick: while the ramp or the shaper&apos;s delayed accelerations are nonzero; a designed command: before its end; external: while u_acc_ext or v is nonzero" causality="output" variability="discrete" initial="calculated"/>
+    <Float64 name="t_arrival" valueReference="277" description="command = target: the planned arrival at rest of the plan in force; a designed command: its end (start time + T); 0 for external and joystick" causality="output" variability="discrete" initial="calculated" unit="s"/>
+    <Int32 name="replans" valueReference="278" description="command = target: successful re-plans so far, the one at initialization included; 0 for the other commands [-]" causality="output" variability="discrete" initial="calculated" min="0" max="2147483647"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="37" dependencies=""/>
     <Output valueReference="38" dependencies=""/>
-    <Output valueReference="39" dependencies="36"/>
+    <Output valueReference="39" dependencies="36 273"/>
     <Output valueReference="40" dependencies=""/>
     <Output valueReference="41" dependencies=""/>
     <Output valueReference="42" dependencies="46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75"/>
@@ -466,6 +483,10 @@
     <Output valueReference="103" dependencies=""/>
     <Output valueReference="104" dependencies=""/>
     <Output valueReference="105" dependencies=""/>
+    <Output valueReference="275" dependencies="273"/>
+    <Output valueReference="276" dependencies="273"/>
+    <Output valueReference="277" dependencies="273"/>
+    <Output valueReference="278" dependencies="273"/>
     <ContinuousStateDerivative valueReference="205" dependencies="41"/>
     <ContinuousStateDerivative valueReference="206" dependencies="76"/>
     <ContinuousStateDerivative valueReference="207" dependencies="77"/>
@@ -765,5 +786,9 @@
     <InitialUnknown valueReference="268"/>
     <InitialUnknown valueReference="269"/>
     <InitialUnknown valueReference="270"/>
+    <InitialUnknown valueReference="275"/>
+    <InitialUnknown valueReference="276"/>
+    <InitialUnknown valueReference="277"/>
+    <InitialUnknown valueReference="278"/>
   </ModelStructure>
 </fmiModelDescription>

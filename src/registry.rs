@@ -16,8 +16,10 @@
 //! [`SETTINGS`], and (if the FMU carries it) one row in `fmi/variables.rs`
 //! with a new value reference.
 
-pub use crate::command::catalog::{COMMANDS, CommandEntry, CommandKind, EXTERNAL};
-use crate::command::{Decel, DesignSpec, MAX_ROBUST_SAMPLES, MAX_SINE_TERMS};
+pub use crate::command::catalog::{
+    COMMANDS, CommandEntry, CommandKind, EXTERNAL, INPUT_COMMANDS, JOYSTICK, TARGET,
+};
+use crate::command::{Decel, DesignSpec, MAX_ROBUST_SAMPLES, MAX_SINE_TERMS, ShaperKind};
 use crate::model::{MAX_MODES, ModelKind, Params};
 use crate::sim::Tolerances;
 use serde::{Deserialize, Serialize};
@@ -139,14 +141,15 @@ impl Enumeration {
     }
 }
 
-/// The FMU's `CommandKind`: the catalogue's commands and `external`, by value.
+/// The FMU's `CommandKind`: the catalogue's commands and the input-driven `external`,
+/// `target` and `joystick`, by value.
 pub static COMMAND_ENUM: Enumeration =
     Enumeration { name: "CommandKind", description: "Jib acceleration command", items: &COMMAND_ITEMS };
 
-static COMMAND_ITEMS: [Item; COMMANDS.len() + 1] = {
-    let mut items =
-        [Item { name: EXTERNAL.0, value: EXTERNAL.1, description: EXTERNAL.2 }; COMMANDS.len() + 1];
-    // in the order of the values, `external` at its own
+static COMMAND_ITEMS: [Item; COMMANDS.len() + INPUT_COMMANDS.len()] = {
+    let mut items = [Item { name: EXTERNAL.0, value: EXTERNAL.1, description: EXTERNAL.2 };
+        COMMANDS.len() + INPUT_COMMANDS.len()];
+    // in the order of the values, the input-driven ones at their own
     let mut value = 1;
     while value <= items.len() as i32 {
         let mut i = 0;
@@ -157,9 +160,47 @@ static COMMAND_ITEMS: [Item; COMMANDS.len() + 1] = {
             }
             i += 1;
         }
+        let mut i = 0;
+        while i < INPUT_COMMANDS.len() {
+            let (name, v, description) = INPUT_COMMANDS[i];
+            if v == value {
+                items[value as usize - 1] = Item { name, value: v, description };
+            }
+            i += 1;
+        }
         value += 1;
     }
     items
+};
+
+/// `ShaperKind`: the positive shaper of `command = joystick` (`live_shaper`).
+pub static SHAPER_ENUM: Enumeration = Enumeration {
+    name: "ShaperKind",
+    description: "Positive input shaper of a live speed demand",
+    items: &[
+        Item { name: "zv", value: 1, description: "zero vibration: 2 impulses over half a period per mode" },
+        Item {
+            name: "zvd",
+            value: 2,
+            description: "zero vibration and derivative: 3 impulses over a period",
+        },
+        Item {
+            name: "zvdd",
+            value: 3,
+            description: "ZVD and second derivative: 4 impulses over 1.5 periods",
+        },
+        Item {
+            name: "ei",
+            value: 4,
+            description: "extra-insensitive: v_tol at the design frequency, 3 impulses",
+        },
+        Item {
+            name: "ei2",
+            value: 5,
+            description: "two-hump extra-insensitive: 4 impulses over 1.5 periods",
+        },
+        Item { name: "mzv", value: 6, description: "modified ZV: 3 impulses over 0.75 periods" },
+    ],
 };
 
 /// `DecelKind`: how the deceleration stage is built from the acceleration steps.
@@ -187,7 +228,7 @@ pub static MODEL_ENUM: Enumeration = Enumeration {
 };
 
 /// The enumerations, in the order of the FMU's `<TypeDefinitions>`.
-pub static ENUMERATIONS: [&Enumeration; 3] = [&COMMAND_ENUM, &DECEL_ENUM, &MODEL_ENUM];
+pub static ENUMERATIONS: [&Enumeration; 4] = [&COMMAND_ENUM, &DECEL_ENUM, &MODEL_ENUM, &SHAPER_ENUM];
 
 /// A core enumeration and its registry items (item `k` is variant `ALL[k]`).
 pub trait Choice: Copy + PartialEq + 'static {
@@ -223,6 +264,54 @@ impl Choice for ModelKind {
     const ALL: &'static [Self] = &[ModelKind::Nonlinear, ModelKind::Linear];
 }
 
+impl Choice for ShaperKind {
+    const ENUM: &'static Enumeration = &SHAPER_ENUM;
+    const ALL: &'static [Self] = &[
+        ShaperKind::Zv,
+        ShaperKind::Zvd,
+        ShaperKind::Zvdd,
+        ShaperKind::Ei,
+        ShaperKind::Ei2,
+        ShaperKind::Mzv,
+    ];
+}
+
+/// What drives the FMU's jib when no command is designed at initialization.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum InputDrive {
+    /// A command designed at initialization (`command` is a catalogue command).
+    #[default]
+    Designed,
+    /// `command = external`: the jib follows the input `u_acc_ext`.
+    External,
+    /// `command = target`: re-plans to rest at the input `x_target` whenever it changes.
+    Target,
+    /// `command = joystick`: the input `v_demand` shaped live by `live_shaper`.
+    Joystick,
+}
+
+impl InputDrive {
+    /// The drive of the FMU value `v` of `CommandKind`.
+    pub fn of_value(v: i32) -> InputDrive {
+        match v {
+            _ if v == EXTERNAL.1 => InputDrive::External,
+            _ if v == TARGET.1 => InputDrive::Target,
+            _ if v == JOYSTICK.1 => InputDrive::Joystick,
+            _ => InputDrive::Designed,
+        }
+    }
+
+    /// Its FMU value, None for a designed command.
+    pub fn value(self) -> Option<i32> {
+        match self {
+            InputDrive::Designed => None,
+            InputDrive::External => Some(EXTERNAL.1),
+            InputDrive::Target => Some(TARGET.1),
+            InputDrive::Joystick => Some(JOYSTICK.1),
+        }
+    }
+}
+
 /// The run settings beside the plant (`Params`) and the design (`DesignSpec`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunSettings {
@@ -235,8 +324,11 @@ pub struct RunSettings {
     pub q1_0: f64,
     /// Maneuver script (the FMU's `maneuver`; empty: one move over `d`).
     pub maneuver: String,
-    /// The FMU's `command = external`: the jib follows the input, nothing is designed.
-    pub external: bool,
+    /// The FMU's input-driven commands (`external`, `target`, `joystick`): nothing is designed
+    /// at initialization.
+    pub input: InputDrive,
+    /// The positive shaper of `command = joystick`.
+    pub live_shaper: ShaperKind,
 }
 
 impl Default for RunSettings {
@@ -248,7 +340,8 @@ impl Default for RunSettings {
             theta_dot_0: 0.0,
             q1_0: 0.0,
             maneuver: String::new(),
-            external: false,
+            input: InputDrive::Designed,
+            live_shaper: ShaperKind::Zvd,
         }
     }
 }
@@ -503,17 +596,17 @@ const fn count(
 }
 
 fn command_value(c: &Config) -> i32 {
-    if c.run.external { EXTERNAL.1 } else { c.spec.command.entry().value }
+    c.run.input.value().unwrap_or(c.spec.command.entry().value)
 }
 
 fn set_command(c: &mut Config, v: i32) {
-    c.run.external = v == EXTERNAL.1;
-    // external designs nothing; the spec keeps the default kind
+    c.run.input = InputDrive::of_value(v);
+    // an input-driven command designs nothing at initialization; the spec keeps the default kind
     c.spec.command = COMMANDS.iter().find(|e| e.value == v).map_or(DesignSpec::default().command, |e| e.kind);
 }
 
 /// Every setting, in the order of the FMU's parameters.
-pub static SETTINGS: [Setting; 38] = {
+pub static SETTINGS: [Setting; 39] = {
     use Group::*;
     use Unit::*;
     [
@@ -844,6 +937,18 @@ pub static SETTINGS: [Setting; 38] = {
             |c| c.run.rtol,
             |c, v| c.run.rtol = v,
         ),
+        // Live commands
+        Setting {
+            name: "live_shaper",
+            group: Design,
+            kind: Kind::Choice {
+                of: &SHAPER_ENUM,
+                get: |c| c.run.live_shaper.item().value,
+                set: |c, v| c.run.live_shaper = ShaperKind::from_value(v).unwrap_or(ShaperKind::Zvd),
+            },
+            description: "command = joystick: the positive shaper of the speed demand, on the coupled frequencies of the plant (ei, ei2: v_tol), sampled every dtau_grid",
+            on: FMU_ONLY,
+        },
     ]
 };
 
@@ -923,7 +1028,11 @@ mod tests {
         }
         assert_eq!(COMMAND_ENUM.by_value(3).map(|i| i.name), Some("external"));
         let values: Vec<i32> = COMMAND_ENUM.items.iter().map(|i| i.value).collect();
-        assert_eq!(values, (1..=13).collect::<Vec<_>>());
+        assert_eq!(values, (1..=15).collect::<Vec<_>>());
+        for k in <ShaperKind as Choice>::ALL {
+            assert_eq!(serde_json::to_string(k).unwrap(), format!("\"{}\"", k.item().name));
+            assert_eq!(k.item().name, k.name());
+        }
     }
 
     #[test]
@@ -936,8 +1045,8 @@ mod tests {
         let e =
             setting("shaper_modes").unwrap().write(&mut c, &Value::Integer(-1), Interface::Fmu).unwrap_err();
         assert!(e.to_string().contains("0 (all coupled modes) to 31"), "{e}");
-        let e = setting("command").unwrap().write(&mut c, &Value::Integer(14), Interface::Fmu).unwrap_err();
-        assert!(e.to_string().contains("3 (external)") && e.to_string().contains("13 (robust)"), "{e}");
+        let e = setting("command").unwrap().write(&mut c, &Value::Integer(16), Interface::Fmu).unwrap_err();
+        assert!(e.to_string().contains("3 (external)") && e.to_string().contains("15 (joystick)"), "{e}");
         assert_eq!(setting("decel").unwrap().parse("mirrored"), Ok(Value::Integer(2)));
     }
 }

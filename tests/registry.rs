@@ -1,9 +1,10 @@
 //! The registry drives every interface: the README's settings table is the registry's,
 //! and the FMU's enumerations (committed XML), rhai's constructors and `crane design
-//! --command` accept exactly the catalogue's names (the FMU adds `external`, its input).
+//! --command` accept exactly the catalogue's names (the FMU adds `external`, `target` and
+//! `joystick`, driven by its inputs).
 
 use crane::command::{COMMANDS, CommandKind};
-use crane::registry::{COMMAND_ENUM, ENUMERATIONS, EXTERNAL, SETTINGS, markdown_table};
+use crane::registry::{COMMAND_ENUM, ENUMERATIONS, INPUT_COMMANDS, SETTINGS, markdown_table};
 use std::collections::BTreeSet;
 use std::path::Path;
 
@@ -57,7 +58,7 @@ fn the_xml_enumerations_are_the_registry() {
     }
     let fmu: BTreeSet<String> = xml_items(COMMAND_ENUM.name).into_iter().map(|(n, _)| n).collect();
     let mut catalogue: BTreeSet<String> = COMMANDS.iter().map(|e| e.name.to_string()).collect();
-    catalogue.insert(EXTERNAL.0.to_string());
+    catalogue.extend(INPUT_COMMANDS.iter().map(|c| c.0.to_string()));
     assert_eq!(fmu, catalogue);
 }
 

@@ -22,7 +22,7 @@
 use clap::{Args, Parser, Subcommand};
 use crane::command::{CommandKind, CommandTable, DesignSpec, Leg};
 use crane::model::Params;
-use crane::registry::{self, Config, EXTERNAL, Interface, Kind, SETTINGS, Setting};
+use crane::registry::{self, Config, Interface, Kind, SETTINGS, Setting};
 use crane::report::{format_table, four_panels};
 use crane::script::{Host, RunOptions, run_file};
 use crane::sim::{RESIDUAL_DEFINITION, Tolerances, residual_amplitude};
@@ -85,7 +85,12 @@ fn help(s: &Setting) -> String {
     let items = match s.kind {
         Kind::Choice { of, .. } => format!(
             " ({})",
-            of.items.iter().filter(|i| i.name != EXTERNAL.0).map(|i| i.name).collect::<Vec<_>>().join(", ")
+            of.items
+                .iter()
+                .filter(|i| !registry::INPUT_COMMANDS.iter().any(|c| c.0 == i.name))
+                .map(|i| i.name)
+                .collect::<Vec<_>>()
+                .join(", ")
         ),
         _ => String::new(),
     };
@@ -157,9 +162,10 @@ impl SettingArgs {
             let value = s.parse(&text).map_err(|e| e.to_string())?;
             s.write(&mut c, &value, Interface::Core).map_err(|e| e.to_string())?;
         }
-        if c.run.external {
+        if let Some(v) = c.run.input.value() {
+            let name = registry::COMMAND_ENUM.by_value(v).map_or("external", |i| i.name);
             return Err(format!(
-                "--command external is the FMU's own (its input drives the jib); the commands are {}",
+                "--command {name} is the FMU's own (its input drives the jib); the commands are {}",
                 CommandKind::names()
             ));
         }

@@ -61,6 +61,25 @@ pub struct CommandEntry {
 pub const EXTERNAL: (&str, i32, &str) =
     ("external", 3, "the input u_acc_ext, held constant over each communication step");
 
+/// The FMU's live command driven by the input `x_target`: a re-plan from the unit's own state
+/// to rest at each new target (Co-Simulation only).
+pub const TARGET: (&str, i32, &str) = (
+    "target",
+    14,
+    "re-plans from the current state to rest at the input x_target whenever it changes (Co-Simulation only)",
+);
+
+/// The FMU's live command driven by the input `v_demand`: an operator's speed demand shaped
+/// sample by sample (Co-Simulation only).
+pub const JOYSTICK: (&str, i32, &str) = (
+    "joystick",
+    15,
+    "the input v_demand limited to v_max, ramped at a_max and shaped by live_shaper (Co-Simulation only)",
+);
+
+/// The FMU's own items of `CommandKind`, driven by its inputs, in the order of their values.
+pub const INPUT_COMMANDS: [(&str, i32, &str); 3] = [EXTERNAL, TARGET, JOYSTICK];
+
 use super::plan::design as d;
 
 const SHAPER_OPTIONS: &[&str] = &["shaper_modes", "n_design"];
@@ -278,9 +297,10 @@ mod tests {
             assert_eq!(COMMANDS[i].kind, kind);
             assert_eq!(CommandKind::from_name(kind.name()), Some(kind));
         }
-        let mut values: Vec<i32> = COMMANDS.iter().map(|e| e.value).chain([EXTERNAL.1]).collect();
+        let mut values: Vec<i32> =
+            COMMANDS.iter().map(|e| e.value).chain(INPUT_COMMANDS.iter().map(|c| c.1)).collect();
         values.sort();
-        assert_eq!(values, (1..=13).collect::<Vec<_>>(), "the FMU values are 1..=13, each once");
+        assert_eq!(values, (1..=15).collect::<Vec<_>>(), "the FMU values are 1..=15, each once");
     }
 
     #[test]

@@ -192,3 +192,89 @@ impl LiveShaper {
         &self.pieces
     }
 }
+
+/// What a [`LiveShaper`] carries from one sample to the next (its shaper, sample length and
+/// limits are rebuilt from the parameters): the ramp history, the sample count, the ramped and
+/// the jib velocity, and the pieces of the last sample. Every `f64` as its bits.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LiveShaperState {
+    pub history: Vec<f64>,
+    pub samples: u64,
+    pub v_ramp: f64,
+    pub v_jib: f64,
+    pub pieces: Vec<(f64, f64)>,
+}
+
+impl LiveShaper {
+    /// The pieces `(duration, ü)` of the last sample pushed (empty before the first).
+    pub fn pieces(&self) -> &[(f64, f64)] {
+        &self.pieces
+    }
+
+    /// Samples of ramp history this shaper keeps.
+    pub fn history_len(&self) -> usize {
+        self.history.len()
+    }
+
+    /// The state that decides its future (see [`LiveShaperState`]).
+    pub fn state(&self) -> LiveShaperState {
+        LiveShaperState {
+            history: self.history.clone(),
+            samples: self.samples,
+            v_ramp: self.v_ramp,
+            v_jib: self.v_jib,
+            pieces: self.pieces.clone(),
+        }
+    }
+
+    /// Puts the shaper into state `s`, which may come from outside (a serialized FMU state):
+    /// it must be one this shaper could have reached (its history length, every value finite,
+    /// ramp accelerations within `a_max`, velocities within `v_max`, at most one piece per
+    /// switch offset covering one sample). On an error nothing changes.
+    pub fn restore(&mut self, s: &LiveShaperState) -> Result<(), String> {
+        if s.history.len() != self.history.len() {
+            return Err(format!(
+                "the shaper's history has {} samples, this shaper keeps {}",
+                s.history.len(),
+                self.history.len()
+            ));
+        }
+        let slack = 1.0 + 1e-9;
+        if s.history.iter().any(|a| !(a.is_finite() && a.abs() <= self.a_max * slack)) {
+            return Err(format!(
+                "a ramp acceleration of the history is not finite or beyond a_max = {}",
+                self.a_max
+            ));
+        }
+        if !(s.v_ramp.is_finite() && s.v_ramp.abs() <= self.v_max * slack)
+            || !(s.v_jib.is_finite() && s.v_jib.abs() <= self.v_max * slack)
+        {
+            return Err(format!(
+                "the ramped velocity {} m/s or the jib velocity {} m/s is not within v_max = {} m/s",
+                s.v_ramp, s.v_jib, self.v_max
+            ));
+        }
+        let covered: f64 = s.pieces.iter().map(|p| p.0).sum();
+        let pieces_ok = s.pieces.len() <= self.cuts.len()
+            && s.pieces
+                .iter()
+                .all(|&(d, a)| d.is_finite() && d >= 0.0 && a.is_finite() && a.abs() <= self.a_max * slack)
+            && (s.pieces.is_empty() == (s.samples == 0))
+            && (s.pieces.is_empty() || (covered - self.dt).abs() <= 1e-9 * self.dt);
+        if !pieces_ok {
+            return Err(format!(
+                "the last sample's {} pieces are not a cover of one sample of {} s by at most {} pieces within a_max",
+                s.pieces.len(),
+                self.dt,
+                self.cuts.len()
+            ));
+        }
+        self.history.copy_from_slice(&s.history);
+        self.samples = s.samples;
+        self.v_ramp = s.v_ramp;
+        self.v_jib = s.v_jib;
+        self.pieces.clear();
+        self.pieces.extend_from_slice(&s.pieces);
+        Ok(())
+    }
+}

@@ -32,7 +32,7 @@ pub use catalog::{COMMANDS, CommandEntry, CommandKind};
 pub use error::DesignError;
 pub use export::{Breakpoint, CommandTable, DesignFacts, ExportError, Impulse};
 pub use impulses::{Impulses, MAX_IMPULSES, Mode};
-pub use joystick::{LiveShaper, MAX_HISTORY};
+pub use joystick::{LiveShaper, LiveShaperState, MAX_HISTORY};
 pub use legs::{Leg, LegReport, MAX_LEGS, Schedule, check_leg_count, plan_legs};
 pub use maneuver::{Decel, StepStage, rest_to_rest, rest_to_rest_with, step_distance};
 pub use msic::{Limits, MAX_SCAN_POINTS, MsicDesigner};

@@ -34,7 +34,8 @@ use super::torb::torb;
 use std::f64::consts::SQRT_2;
 
 /// Which standard shaper.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum ShaperKind {
     /// Zero vibration: 2 impulses over `T_d/2`.
     Zv,

@@ -9,7 +9,7 @@
 //! The release profile keeps `panic = "unwind"` so that it can be caught.
 //! On the success path nothing here allocates (fmi2DoStep relies on it).
 
-use super::c_types::{fmi2Component, fmi2Discard, fmi2Error, fmi2OK, fmi2Status};
+use super::c_types::{fmi2Component, fmi2Discard, fmi2Error, fmi2OK, fmi2Status, fmi2Warning};
 use super::error::FmuError;
 use super::instance::Instance;
 use super::logger::Category;
@@ -55,6 +55,7 @@ pub(crate) fn guard(
     // SAFETY: a non-null fmi2Component is, per the FMI contract, a pointer this FMU returned from
     // fmi2Instantiate and has not freed; the importer calls one instance from one thread at a time.
     let inst = unsafe { &mut *(c as *mut Instance) };
+    inst.warned = false;
     let result = catch_unwind(AssertUnwindSafe(|| {
         let allowed = call.allowed();
         if !allowed.contains(inst.mode) {
@@ -63,6 +64,8 @@ pub(crate) fn guard(
         body(inst)
     }));
     match result {
+        // a call that logged a warning (a re-plan that failed) succeeded with it
+        Ok(Ok(())) if inst.warned => fmi2Warning,
         Ok(Ok(())) => fmi2OK,
         Ok(Err(e)) => fail(inst, call, &e),
         Err(payload) => fail(inst, call, &FmuError::Panic(panic_message(&*payload))),

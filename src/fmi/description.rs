@@ -68,6 +68,7 @@ pub fn variability_name(v: Variability) -> &'static str {
     match v {
         Variability::Fixed => "fixed",
         Variability::Tunable => "tunable",
+        Variability::Discrete => "discrete",
         Variability::Continuous => "continuous",
     }
 }
@@ -102,6 +103,7 @@ pub fn dependency_references(v: &Variable) -> Vec<u32> {
     for known in v.depends {
         match known {
             Known::Input => out.push(vr("u_acc_ext")),
+            Known::XTarget => out.push(vr("x_target")),
             Known::Theta => out.push(vr("theta")),
             Known::ThetaDot => out.push(vr("theta_dot")),
             Known::Q => out.extend(modes("q")),

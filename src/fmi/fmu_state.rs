@@ -18,6 +18,7 @@
 //! produced it.
 
 use super::error::FmuError;
+use super::live::{LiveState, MAX_LIVE_VALUES};
 use super::settings::{Inputs, Settings};
 use super::state_machine::Mode;
 use crate::sim::Snapshot;
@@ -26,8 +27,10 @@ use serde::{Deserialize, Serialize};
 /// Largest serialized state accepted \[bytes\]. The largest state this unit writes is a
 /// 30-mode run (63 values reported, and with the integrator ahead of them its own 63 and
 /// 5 × 63 dense-output coefficients) with a `maneuver` of [`MAX_STRING_BYTES`]: about
-/// 8 KiB. The bound leaves room for growth and keeps a hostile length small.
-pub const MAX_STATE_BYTES: usize = 64 * 1024;
+/// 8 KiB. A live command adds at most [`MAX_LIVE_VALUES`] values (a re-plan's amplitudes or
+/// a live shaper's ramp history, 8 bytes each, and the shaper's last pieces). The bound
+/// leaves room for growth and keeps a hostile length small.
+pub const MAX_STATE_BYTES: usize = 64 * 1024 + 8 * MAX_LIVE_VALUES;
 
 /// Longest simulated time since the start time a run may reach \[s\] (about 32 years).
 /// At 1e9 s the resolution of an f64 time is 1.2e-7 s, still far below the integrator's
@@ -85,6 +88,8 @@ pub struct SavedState {
     pub time: f64,
     /// The integrator's state, once a run exists.
     pub snapshot: Option<Snapshot>,
+    /// The live command's state (`command = target`, `joystick`), once a run exists.
+    pub live: Option<LiveState>,
 }
 
 fn bad(what: impl Into<String>) -> FmuError {
@@ -132,11 +137,14 @@ impl SavedState {
     pub fn check(&self) -> Result<(), FmuError> {
         Experiment::check(self.experiment.start, self.experiment.stop)
             .map_err(|e| bad(format!("its experiment is not one fmi2SetupExperiment accepts: {e}")))?;
-        if !self.inputs.u_acc_ext.is_finite() {
-            return Err(bad(format!(
-                "its input u_acc_ext = {} is not a finite number",
-                self.inputs.u_acc_ext
-            )));
+        for (name, value) in [
+            ("u_acc_ext", self.inputs.u_acc_ext),
+            ("x_target", self.inputs.x_target),
+            ("v_demand", self.inputs.v_demand),
+        ] {
+            if !value.is_finite() {
+                return Err(bad(format!("its input {name} = {value} is not a finite number")));
+            }
         }
         self.settings.check().map_err(bad)?;
         let Experiment { start, stop } = self.experiment;
@@ -160,6 +168,9 @@ impl SavedState {
                             Co-Simulation instance saved it"));
         }
         let has_run = self.snapshot.is_some();
+        if self.live.is_some() && !has_run {
+            return Err(bad("it holds a live command's state but no simulation"));
+        }
         if has_run && matches!(self.mode, Mode::EventMode | Mode::ContinuousTimeMode) && !importer {
             return Err(bad(format!(
                 "it is in {} but its simulation has no Model Exchange state",

@@ -15,7 +15,7 @@ use super::run::Run;
 use super::settings::{Inputs, MAX_STRING_BYTES, Settings};
 use super::state_machine::Mode;
 use super::variables::{Access, Causality, LAST_REFERENCE, Type, Variability, Variable, by_reference};
-use crate::registry::Value;
+use crate::registry::{InputDrive, Value};
 use std::ffi::c_void;
 
 /// Longest communication step fmi2DoStep accepts \[s\]. A step's work grows with its length
@@ -65,6 +65,8 @@ pub struct Instance {
     states: Vec<Box<SavedState>>,
     /// The strings the last fmi2GetString handed out (valid until the next call).
     strings: Vec<std::ffi::CString>,
+    /// Whether the current call logged a warning (it then returns fmi2Warning).
+    pub(crate) warned: bool,
 }
 
 impl std::fmt::Debug for Instance {
@@ -93,6 +95,7 @@ impl Instance {
             run: None,
             states: Vec::new(),
             strings: Vec::new(),
+            warned: false,
         }
     }
 
@@ -165,13 +168,55 @@ impl Instance {
         let run = match self.run.take() {
             Some(run) => run,
             None => {
+                self.check_interface(&self.settings)?;
                 let script_log = |m: &str| self.logger.log(Category::Script, m);
-                let run = Run::prepare(&self.settings, &self.inputs, &self.resource_location, &script_log)?;
+                let mut run =
+                    Run::prepare(&self.settings, &self.inputs, &self.resource_location, &script_log)?;
+                run.t_start = self.experiment.start;
                 self.log_design(&run);
                 run
             }
         };
-        Ok(self.run.insert(run))
+        self.run = Some(run);
+        self.log_warning();
+        self.run.as_mut().ok_or_else(|| FmuError::NotInitialized("the simulation".into()))
+    }
+
+    /// The live commands re-plan and shape at communication points: Model Exchange has none
+    /// (the importer integrates), so they need Co-Simulation.
+    fn check_interface(&self, settings: &Settings) -> Result<(), FmuError> {
+        let input = settings.resolve().map(|r| r.input).unwrap_or(InputDrive::Designed);
+        if self.interface == Interface::ModelExchange
+            && matches!(input, InputDrive::Target | InputDrive::Joystick)
+        {
+            let name = if input == InputDrive::Target { "target" } else { "joystick" };
+            return Err(FmuError::setting(
+                "command",
+                name,
+                "a command that Model Exchange can run: target and joystick re-plan and shape at \
+                 communication points, so they need Co-Simulation (fmuType fmi2CoSimulation)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Logs the run's pending warning (a re-plan that failed) and marks the call as warned.
+    fn log_warning(&mut self) {
+        if let Some(w) = self.run.as_mut().and_then(|r| r.warning.take()) {
+            self.logger.log(Category::StatusWarning, &w);
+            self.warned = true;
+        }
+    }
+
+    /// `command = target` after initialization: a changed `x_target` re-plans at the
+    /// communication point before any output is read or the step is taken.
+    fn settle(&mut self) {
+        if matches!(self.mode, Mode::StepComplete) {
+            if let Some(run) = self.run.as_mut() {
+                run.settle(&self.inputs);
+            }
+            self.log_warning();
+        }
     }
 
     fn log_design(&self, run: &Run) {
@@ -267,6 +312,7 @@ impl Instance {
         if self.mode == Mode::InitializationMode {
             self.ensure_run()?;
         }
+        self.settle();
         self.run.as_ref().ok_or_else(|| FmuError::NotInitialized(v.name.into()))
     }
 
@@ -294,7 +340,7 @@ impl Instance {
                         None => return Err(FmuError::NotInitialized(v.name.into())),
                     }
                 }
-                Access::Integer { .. } => return Err(Self::wrong_type(v, "Real")),
+                Access::Integer { .. } | Access::Boolean { .. } => return Err(Self::wrong_type(v, "Real")),
                 Access::Time => self.time,
             };
         }
@@ -311,7 +357,7 @@ impl Instance {
                     _ => return Err(Self::wrong_type(v, "Integer")),
                 },
                 Access::Integer { get, .. } => get(self.run_for(v)?, v.element),
-                Access::Input { .. } | Access::Real { .. } | Access::Time => {
+                Access::Input { .. } | Access::Real { .. } | Access::Boolean { .. } | Access::Time => {
                     return Err(Self::wrong_type(v, "Integer"));
                 }
             };
@@ -323,6 +369,14 @@ impl Instance {
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Result<(), FmuError> {
         for (vr, o) in vrs.iter().zip(out.iter_mut()) {
             let v = Self::variable(*vr, "Boolean")?;
+            if let Access::Boolean { get } = v.access {
+                self.run_for(v)?;
+                *o = match &self.run {
+                    Some(run) => get(run, &self.inputs),
+                    None => return Err(FmuError::NotInitialized(v.name.into())),
+                };
+                continue;
+            }
             *o = match (v.access, v.access_setting().and_then(|at| self.settings.get(at))) {
                 (Access::Setting(_), Some(Value::Boolean(b))) => *b,
                 _ => return Err(Self::wrong_type(v, "Boolean")),
@@ -491,6 +545,7 @@ impl Instance {
         if end - start > MAX_HORIZON {
             return Err(FmuError::Horizon { end, start, max: MAX_HORIZON });
         }
+        self.settle();
         let run = self.run.as_mut().ok_or_else(|| FmuError::NotInitialized("the simulation".into()))?;
         run.advance_to(end - start, &self.inputs)?;
         self.time = end;
@@ -620,6 +675,7 @@ impl Instance {
             experiment: self.experiment,
             time: self.time,
             snapshot: self.run.as_ref().map(|r| r.sim.snapshot()),
+            live: self.run.as_ref().and_then(Run::live_state),
         }
     }
 
@@ -649,7 +705,7 @@ impl Instance {
                 let reuse = self.run.as_ref().is_some_and(|r| same_settings(&r.settings, &s.settings));
                 if reuse {
                     if let Some(run) = self.run.as_mut() {
-                        run.restore(snapshot)?;
+                        run.restore(snapshot, s.live.as_ref())?;
                     }
                 } else {
                     if !s.settings.maneuver().is_empty() {
@@ -659,8 +715,10 @@ impl Instance {
                     }
                     // no script runs here (refused above), so nothing can print
                     let script_log = |m: &str| self.logger.log(Category::Script, m);
+                    self.check_interface(&s.settings)?;
                     let mut run = Run::prepare(&s.settings, &s.inputs, &self.resource_location, &script_log)?;
-                    run.restore(snapshot)?;
+                    run.t_start = s.experiment.start;
+                    run.restore(snapshot, s.live.as_ref())?;
                     self.log_design(&run);
                     self.run = Some(run);
                 }

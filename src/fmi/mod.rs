@@ -38,6 +38,7 @@ pub mod description;
 pub mod error;
 pub mod fmu_state;
 pub mod instance;
+pub mod live;
 pub mod logger;
 pub mod model_exchange;
 pub mod run;

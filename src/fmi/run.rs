@@ -7,14 +7,19 @@
 //! (`sim::Rig`): it validates the parameters, builds the plant and its frequencies, designs
 //! the command as the one-leg maneuver `move_to(d)` (or the maneuver script's legs) and sets
 //! up the `sim::Simulation` from the initial state; for `command = external` it sets up the
-//! simulation of the held input `u_acc_ext`. [`Run::advance_to`] is what fmi2DoStep calls:
-//! `Simulation::advance_to`, which stops at every switch time and allocates nothing.
+//! simulation of the held input `u_acc_ext`; for the live commands `target` and `joystick`
+//! the same held input, stepped by `super::live` through the re-planned or shaped pieces.
+//! [`Run::advance_to`] is what fmi2DoStep calls: `Simulation::advance_to`, which stops at
+//! every switch time and allocates nothing.
 
 use super::error::FmuError;
+use super::live::{Joystick, Live, LiveState, Target};
 use super::settings::{Inputs, Settings};
 use crate::command::Leg;
+use crate::command::RobustReplan;
 use crate::command::{Plan, PlanDetail};
 use crate::model::Params;
+use crate::registry::InputDrive;
 use crate::sim::{Maneuver, Rig, Simulation, Snapshot, Tolerances, residual_amplitude};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -35,6 +40,12 @@ pub struct Run {
     /// For a maneuver script with level changes: from each change time, the frequencies of the
     /// plant in force (for `vib_amp`).
     later_omega_n: Vec<(f64, Vec<f64>)>,
+    /// The live command (`command = target`, `joystick`), None otherwise.
+    pub live: Option<Live>,
+    /// Why the last re-plan failed, until the instance has logged it.
+    pub warning: Option<String>,
+    /// The experiment's start time \[s\] (the run's clock counts from it).
+    pub t_start: f64,
 }
 
 impl Run {
@@ -50,16 +61,45 @@ impl Run {
         let r = settings.resolve()?;
         let rig = Rig::new(&r.params, r.model, r.tolerances)?;
         let omega_n = rig.natural_frequencies()?;
-        if r.external {
+        if r.input != InputDrive::Designed {
             if !settings.maneuver().is_empty() {
                 return Err(FmuError::setting(
                     "maneuver",
                     settings.maneuver(),
-                    "empty when command = external (a script's legs and an external input cannot both drive the jib)",
+                    "empty when command = external, target or joystick (a script's legs and an input \
+                     cannot both drive the jib)",
                 ));
             }
             let mut sim = rig.hold(inputs.u_acc_ext, &r.x0)?;
             sim.step_linear_exactly();
+            let (live, warning) = match r.input {
+                InputDrive::Target => {
+                    let s = &r.spec;
+                    let robust = (s.robust_h != 0.0 || s.robust_a != 0.0).then_some(RobustReplan {
+                        eps_h: s.robust_h,
+                        eps_a: s.robust_a,
+                        samples: s.robust_samples,
+                        tol: s.robust_tol,
+                    });
+                    let mut target = Target::new(&r.params, s.dtau_grid, robust);
+                    let warning = target.first_plan(&sim, inputs.x_target)?;
+                    (Some(Live::Target(target)), warning)
+                }
+                InputDrive::Joystick => {
+                    let j = Joystick::new(
+                        &r.params,
+                        r.live_shaper,
+                        r.spec.v_tol,
+                        r.spec.dtau_grid,
+                        inputs.v_demand,
+                    )?;
+                    (Some(Live::Joystick(j)), None)
+                }
+                _ => (None, None),
+            };
+            if let Some(live) = &live {
+                sim.set_hold(live.accel(0.0));
+            }
             return Ok(Run {
                 settings: settings.clone(),
                 plan: None,
@@ -67,6 +107,9 @@ impl Run {
                 sim,
                 omega_n,
                 later_omega_n: Vec::new(),
+                live,
+                warning,
+                t_start: 0.0,
             });
         }
         let Maneuver { schedule, mut sim } = if settings.maneuver().is_empty() {
@@ -94,12 +137,77 @@ impl Run {
         };
         plan.command = schedule.command;
         sim.step_linear_exactly();
-        Ok(Run { settings: settings.clone(), plan: Some(plan), robust_worst, sim, omega_n, later_omega_n })
+        Ok(Run {
+            settings: settings.clone(),
+            plan: Some(plan),
+            robust_worst,
+            sim,
+            omega_n,
+            later_omega_n,
+            live: None,
+            warning: None,
+            t_start: 0.0,
+        })
     }
 
     /// Whether the jib follows the input `u_acc_ext`.
     pub fn external(&self) -> bool {
-        self.plan.is_none()
+        self.plan.is_none() && self.live.is_none()
+    }
+
+    /// `command = target` at a communication point: re-plans when `x_target` differs from the
+    /// last target tried (a failure is kept in [`Run::warning`]). Allocates nothing otherwise.
+    pub fn settle(&mut self, inputs: &Inputs) {
+        if let Some(Live::Target(target)) = &mut self.live {
+            if let Some(w) = target.retarget(&self.sim, inputs.x_target, false) {
+                self.warning = Some(w);
+            }
+            let a = target.plan_accel(self.sim.time());
+            self.sim.set_hold(a);
+        }
+    }
+
+    /// The live command's state, for an FMU state.
+    pub fn live_state(&self) -> Option<LiveState> {
+        self.live.as_ref().map(Live::state)
+    }
+
+    /// Whether the jib moves now: a live command before its arrival or while its shaper
+    /// moves, a designed command before its end, an external input while it or v is nonzero.
+    pub fn moving(&self, inputs: &Inputs) -> bool {
+        let t = self.sim.time();
+        match &self.live {
+            Some(live) => live.moving(t),
+            None if self.external() => inputs.u_acc_ext != 0.0 || self.sim.jib().1 != 0.0,
+            None => t < self.duration() - super::live::slack(t),
+        }
+    }
+
+    /// `command = target`: the target of the plan in force \[m\]; 0 for the other commands.
+    pub fn x_target_used(&self) -> f64 {
+        match &self.live {
+            Some(Live::Target(t)) => t.plan.x_target,
+            _ => 0.0,
+        }
+    }
+
+    /// `command = target`: the planned arrival at rest of the plan in force \[s\]; a designed
+    /// command's end; 0 for external and joystick.
+    pub fn arrival(&self) -> f64 {
+        match &self.live {
+            Some(Live::Target(t)) => self.t_start + t.plan.arrival(),
+            Some(Live::Joystick(_)) => 0.0,
+            None if self.external() => 0.0,
+            None => self.t_start + self.duration(),
+        }
+    }
+
+    /// `command = target`: successful re-plans so far (the one at initialization included).
+    pub fn replans(&self) -> i32 {
+        match &self.live {
+            Some(Live::Target(t)) => i32::try_from(t.replans).unwrap_or(i32::MAX),
+            _ => 0,
+        }
     }
 
     /// Integrates to simulation time `t` (seconds since the start time), with the
@@ -108,7 +216,9 @@ impl Run {
     /// at `t` from the dense output. Allocates nothing.
     pub fn advance_to(&mut self, t: f64, inputs: &Inputs) -> Result<(), FmuError> {
         let t = t.max(self.sim.time());
-        if self.external() {
+        if let Some(live) = &mut self.live {
+            live.advance(&mut self.sim, t, inputs.v_demand)?;
+        } else if self.external() {
             self.sim.set_hold(inputs.u_acc_ext);
             self.sim.advance_to(t)?;
         } else {
@@ -124,9 +234,28 @@ impl Run {
         Ok(())
     }
 
-    /// Restores the integration state saved by [`Simulation::snapshot`].
-    pub fn restore(&mut self, s: &Snapshot) -> Result<(), FmuError> {
-        self.sim.restore(s).map_err(FmuError::Serialization)
+    /// Restores the integration state saved by [`Simulation::snapshot`] and the live
+    /// command's (which a run has exactly when it has a live command); on an error the run
+    /// is unchanged.
+    pub fn restore(&mut self, s: &Snapshot, live: Option<&LiveState>) -> Result<(), FmuError> {
+        let restored = match (&self.live, live) {
+            (Some(current), Some(state)) => {
+                let mut l = current.clone();
+                l.restore(state, s.t).map_err(FmuError::Serialization)?;
+                Some(l)
+            }
+            (None, None) => None,
+            _ => {
+                return Err(FmuError::Serialization(
+                    "the state's live command (target or joystick) does not match the parameters' command"
+                        .into(),
+                ));
+            }
+        };
+        self.sim.restore(s).map_err(FmuError::Serialization)?;
+        self.live = restored;
+        self.warning = None;
+        Ok(())
     }
 
     /// Command duration `T` \[s\] (0 for an external command).
@@ -152,7 +281,12 @@ impl Run {
     /// Jib acceleration `(ü, u̇, u)` now; an external command reports the input as it is now.
     pub fn jib(&self, inputs: &Inputs) -> (f64, f64, f64) {
         let (a, v, x) = self.sim.jib();
-        (if self.external() { inputs.u_acc_ext } else { a }, v, x)
+        match &self.live {
+            // the piece in force over the coming step (its right limit at a switch)
+            Some(live) => (live.accel(self.sim.time()), v, x),
+            None if self.external() => (inputs.u_acc_ext, v, x),
+            None => (a, v, x),
+        }
     }
 
     /// Residual vibration amplitude (eq. 15) of the current plant state, with the

@@ -10,9 +10,9 @@
 //! range. Defaults are the registry's, i.e. the core's `Default` impls.
 
 use super::error::FmuError;
-use crate::command::DesignSpec;
+use crate::command::{DesignSpec, ShaperKind};
 use crate::model::{ModelKind, Params};
-use crate::registry::{Config, Interface, SETTINGS, Setting, SettingError, Value};
+use crate::registry::{Config, InputDrive, Interface, SETTINGS, Setting, SettingError, Value};
 use crate::sim::Tolerances;
 use serde::{Deserialize, Serialize};
 
@@ -71,11 +71,15 @@ impl From<SettingError> for FmuError {
     }
 }
 
-/// The input of the FMU.
+/// The inputs of the FMU.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Inputs {
     /// Jib acceleration when `command = external` \[m/s²\].
     pub u_acc_ext: f64,
+    /// Target position when `command = target` \[m\] (start: the jib's start position, 0).
+    pub x_target: f64,
+    /// Speed demand when `command = joystick` \[m/s\].
+    pub v_demand: f64,
 }
 
 /// The settings in the core's types, checked.
@@ -83,8 +87,11 @@ pub struct Inputs {
 pub struct Resolved {
     pub params: Params,
     pub spec: DesignSpec,
-    /// `command = external`: the jib follows `u_acc_ext`, nothing is designed.
-    pub external: bool,
+    /// `command = external`, `target`, `joystick`: an input drives the jib, nothing is designed
+    /// at initialization.
+    pub input: InputDrive,
+    /// The shaper of `command = joystick`.
+    pub live_shaper: ShaperKind,
     pub model: ModelKind,
     /// Initial plant state `[θ, q.., θ̇, q̇..]`.
     pub x0: Vec<f64>,
@@ -173,7 +180,8 @@ impl Settings {
         }
         let x0 = crate::model::initial_state(c.params.n_modes, run.theta_0, run.theta_dot_0, run.q1_0);
         Ok(Resolved {
-            external: run.external,
+            input: run.input,
+            live_shaper: run.live_shaper,
             model: run.model,
             x0,
             tolerances: Tolerances { rtol: run.rtol, ..Tolerances::default() },
@@ -187,7 +195,7 @@ impl Settings {
 mod tests {
     use super::*;
     use crate::command::CommandKind;
-    use crate::registry::{COMMAND_ENUM, EXTERNAL};
+    use crate::registry::{COMMAND_ENUM, EXTERNAL, JOYSTICK, TARGET};
 
     fn with(name: &str, v: Value) -> Settings {
         let mut s = Settings::default();
@@ -202,7 +210,8 @@ mod tests {
         assert_eq!(r.spec, DesignSpec::default());
         assert_eq!(r.model, ModelKind::default());
         assert_eq!(r.tolerances, Tolerances::default());
-        assert!(!r.external);
+        assert_eq!(r.input, InputDrive::Designed);
+        assert_eq!(r.live_shaper, ShaperKind::Zvd);
         assert_eq!(r.spec.command, CommandKind::Msic);
     }
 
@@ -215,9 +224,9 @@ mod tests {
 
     #[test]
     fn unknown_enumeration_value_lists_the_items() {
-        let msg = with("command", Value::Integer(14)).resolve().unwrap_err().to_string();
-        assert!(msg.contains("command = 14") && msg.contains("3 (external)"), "{msg}");
-        assert!(msg.contains("13 (robust)"), "{msg}");
+        let msg = with("command", Value::Integer(16)).resolve().unwrap_err().to_string();
+        assert!(msg.contains("command = 16") && msg.contains("3 (external)"), "{msg}");
+        assert!(msg.contains("13 (robust)") && msg.contains("15 (joystick)"), "{msg}");
     }
 
     #[test]
@@ -225,10 +234,16 @@ mod tests {
         for kind in CommandKind::ALL {
             let r = with("command", Value::Integer(kind.entry().value)).resolve().expect("valid");
             assert_eq!(r.spec.command, kind, "{kind:?}");
-            assert!(!r.external);
+            assert_eq!(r.input, InputDrive::Designed);
         }
-        assert!(with("command", Value::Integer(EXTERNAL.1)).resolve().expect("valid").external);
-        assert_eq!(COMMAND_ENUM.items.len(), CommandKind::ALL.len() + 1);
+        for (value, drive) in [
+            (EXTERNAL.1, InputDrive::External),
+            (TARGET.1, InputDrive::Target),
+            (JOYSTICK.1, InputDrive::Joystick),
+        ] {
+            assert_eq!(with("command", Value::Integer(value)).resolve().expect("valid").input, drive);
+        }
+        assert_eq!(COMMAND_ENUM.items.len(), CommandKind::ALL.len() + 3);
     }
 
     #[test]

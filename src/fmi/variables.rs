@@ -41,6 +41,8 @@ pub enum Causality {
 pub enum Variability {
     Fixed,
     Tunable,
+    /// Changes at communication points only (Integer and Boolean outputs).
+    Discrete,
     Continuous,
 }
 
@@ -96,8 +98,10 @@ pub enum Access {
     Input { unit: Unit, get: fn(&Inputs) -> f64, set: fn(&mut Inputs, f64) },
     /// A Real output or calculated parameter; the `usize` is the element index of an array.
     Real { unit: Unit, get: fn(&Run, &Inputs, usize) -> f64 },
-    /// An Integer calculated parameter.
+    /// An Integer calculated parameter or output.
     Integer { min: i32, max: i32, get: fn(&Run, usize) -> i32 },
+    /// A Boolean output.
+    Boolean { get: fn(&Run, &Inputs) -> bool },
     /// The independent variable: the instance's time \[s\].
     Time,
 }
@@ -108,6 +112,8 @@ pub enum Access {
 pub enum Known {
     /// `u_acc_ext`.
     Input,
+    /// `x_target` (a change re-plans `command = target` at the communication point).
+    XTarget,
     Theta,
     ThetaDot,
     /// Every `q[k]`.
@@ -157,6 +163,7 @@ impl Variable {
             },
             Access::Input { unit, .. } | Access::Real { unit, .. } => Type::Real(unit),
             Access::Integer { min, max, .. } => Type::Integer { min, max },
+            Access::Boolean { .. } => Type::Boolean,
             Access::Time => Type::Real(Unit::S),
         }
     }
@@ -166,7 +173,7 @@ impl Variable {
         match self.access {
             Access::Setting(at) => Settings::default().get(at).cloned(),
             Access::Input { get, .. } => Some(Start::Real(get(&Inputs::default()))),
-            Access::Real { .. } | Access::Integer { .. } | Access::Time => None,
+            Access::Real { .. } | Access::Integer { .. } | Access::Boolean { .. } | Access::Time => None,
         }
     }
 
@@ -333,7 +340,17 @@ const SIGNALS: [Variable; 9] = {
     [
         output("x", 37, M, "Jib position", 0, |r, i, _| r.jib(i).2),
         output("v", 38, MPerS, "Jib velocity", 0, |r, i, _| r.jib(i).1),
-        depending(output("u_acc", 39, MPerS2, "Jib acceleration", 0, |r, i, _| r.jib(i).0), &[Known::Input]),
+        depending(
+            output(
+                "u_acc",
+                39,
+                MPerS2,
+                "Jib acceleration (target, joystick: the piece in force over the coming communication step)",
+                0,
+                |r, i, _| r.jib(i).0,
+            ),
+            &[Known::Input, Known::XTarget],
+        ),
         output("theta", 40, Rad, "Swing angle of the container", 0, |r, _, _| r.theta()),
         output("theta_dot", 41, RadPerS, "Swing rate of the container", 0, |r, _, _| r.theta_dot()),
         depending(
@@ -578,8 +595,99 @@ const TIME: [Variable; 1] = [Variable {
     depends: &[],
 }];
 
+/// The live commands `target` and `joystick`: their parameter, inputs and outputs.
+const LIVE: [Variable; 7] = {
+    use Unit::*;
+    const fn input(
+        name: &'static str,
+        vr: u32,
+        unit: Unit,
+        description: &'static str,
+        get: fn(&Inputs) -> f64,
+        set: fn(&mut Inputs, f64),
+    ) -> Variable {
+        Variable {
+            name,
+            vr,
+            causality: Causality::Input,
+            variability: Variability::Continuous,
+            initial: Initial::None,
+            description,
+            element: 0,
+            access: Access::Input { unit, get, set },
+            derivative_of: None,
+            depends: &[],
+        }
+    }
+    const fn discrete(v: Variable) -> Variable {
+        Variable { variability: Variability::Discrete, depends: &[Known::XTarget], ..v }
+    }
+    [
+        param("live_shaper", 272, Variability::Fixed),
+        input(
+            "x_target",
+            273,
+            M,
+            "command = target: the target position. Whenever it differs at a communication point from the last target tried (and at initialization), the unit re-plans from its own state (jib x and v, swing and slosh as simulated) the shortest move on dtau_grid to rest at x_target on the linear design model, |u_acc| <= a_max, |v| <= v_max (robust over robust_h, robust_a when either is > 0); at most MAX_REPLAN_STEPS = 20000 grid steps, a feasibility LP per length tried by galloping and bisection. A re-plan may allocate and take milliseconds to seconds; steps without a change allocate nothing. A target that cannot be re-planned keeps the plan in force: fmi2Warning and a logStatusWarning message with the reason; it is not tried again until x_target changes",
+            |i| i.x_target,
+            |i, v| i.x_target = v,
+        ),
+        input(
+            "v_demand",
+            274,
+            MPerS,
+            "command = joystick: the operator's speed demand, limited to v_max, ramped at a_max and convolved with the positive shaper live_shaper on the plant's coupled frequencies; sampled every dtau_grid, each sample taking the value held over the communication step that reaches it (a delay of at most one communication step)",
+            |i| i.v_demand,
+            |i, v| i.v_demand = v,
+        ),
+        depending(
+            output(
+                "x_target_used",
+                275,
+                M,
+                "command = target: the target of the plan in force (the last x_target re-planned successfully); 0 for the other commands",
+                0,
+                |r, _, _| r.x_target_used(),
+            ),
+            &[Known::XTarget],
+        ),
+        Variable {
+            name: "moving",
+            vr: 276,
+            causality: Causality::Output,
+            variability: Variability::Discrete,
+            initial: Initial::Calculated,
+            description: "Whether the jib still moves: target: before the planned arrival; joystick: while the ramp or the shaper's delayed accelerations are nonzero; a designed command: before its end; external: while u_acc_ext or v is nonzero",
+            element: 0,
+            access: Access::Boolean { get: |r, i| r.moving(i) },
+            derivative_of: None,
+            depends: &[Known::XTarget],
+        },
+        discrete(output(
+            "t_arrival",
+            277,
+            S,
+            "command = target: the planned arrival at rest of the plan in force; a designed command: its end (start time + T); 0 for external and joystick",
+            0,
+            |r, _, _| r.arrival(),
+        )),
+        Variable {
+            name: "replans",
+            vr: 278,
+            causality: Causality::Output,
+            variability: Variability::Discrete,
+            initial: Initial::Calculated,
+            description: "command = target: successful re-plans so far, the one at initialization included; 0 for the other commands [-]",
+            element: 0,
+            access: Access::Integer { min: 0, max: i32::MAX, get: |r, _| r.replans() },
+            derivative_of: None,
+            depends: &[Known::XTarget],
+        },
+    ]
+};
+
 /// The groups of rows, in the order of the XML.
-const GROUPS: [&[Variable]; 14] = [
+const GROUPS: [&[Variable]; 15] = [
     &PARAMETERS,
     &SIGNALS,
     &Q,
@@ -594,6 +702,7 @@ const GROUPS: [&[Variable]; 14] = [
     &DER_Q_DOT,
     &DER_JIB_PSI,
     &TIME,
+    &LIVE,
 ];
 
 const fn row_count(groups: &[&[Variable]]) -> usize {
@@ -861,7 +970,7 @@ mod tests {
                     set(&mut i, 0.25);
                     assert_eq!(get(&i), 0.25, "{}", v.name);
                 }
-                Access::Real { .. } | Access::Integer { .. } | Access::Time => {}
+                Access::Real { .. } | Access::Integer { .. } | Access::Boolean { .. } | Access::Time => {}
             }
         }
     }

@@ -1,0 +1,307 @@
+//! The FMU's live commands, driven by an input that changes while the load moves:
+//! `command = target` (re-plan to rest at `x_target` whenever it changes) and
+//! `command = joystick` (the speed demand `v_demand` shaped sample by sample). The planning
+//! and the shaping are the core's (`command::replan`, `command::joystick`); this file steps
+//! the simulation's held input through their piecewise-constant accelerations.
+//!
+//! Both drive the jib through the simulation's held input (as `command = external` does):
+//! within a communication step the input is set to each constant piece in turn and the plant
+//! integrated to its end, so a second unit that holds the reported `u_acc` over the same
+//! steps (its `u_acc_ext`) integrates the same pieces. Switch times that fall within
+//! [`slack`] of a communication point (`k h` against a plan's grid `t_0 + j Δ` differ by
+//! rounding) are taken at that point, and `u_acc` reports the piece that starts there.
+//!
+//! Target: a re-plan starts from the instance's own state at the communication point (jib
+//! position and velocity from the command in force, swing and slosh from the simulated plant)
+//! and replaces the plan in force. A target that cannot be re-planned leaves the plan in force
+//! and is not tried again until `x_target` changes once more (a warning says why).
+//!
+//! Joystick: the shaper's sample `k` covers `[k Δ, (k + 1) Δ)` with `Δ = dtau_grid` (the
+//! grid of the re-plans, and the library's live sample step by default). Its demand is the
+//! `v_demand` held over the communication step that reaches `k Δ` (sample 0: the value at
+//! initialization), so the sample is pushed as soon as the step lands on its start and the
+//! acceleration over the coming step is known when the step returns.
+
+use super::error::FmuError;
+use crate::command::{
+    LiveShaper, LiveShaperState, MAX_REPLAN_STEPS, ReplanError, ReplanSpec, RobustReplan, ShaperKind,
+    StartState, replan_with,
+};
+use crate::model::Params;
+use crate::sim::Simulation;
+use serde::{Deserialize, Serialize};
+
+/// Most values a live command keeps between steps: the amplitudes of a re-plan (at most
+/// [`MAX_REPLAN_STEPS`]), or the ramp history of a live shaper (refused above it).
+pub const MAX_LIVE_VALUES: usize = MAX_REPLAN_STEPS;
+
+/// Time within which a switch counts as at a communication point \[s\], at time `t`.
+pub fn slack(t: f64) -> f64 {
+    1e-9 * t.abs().max(1.0)
+}
+
+/// The plan in force of `command = target`: `amplitudes[k]` over
+/// `[start + k grid, start + (k + 1) grid)` (times since the start time), at rest at `x_target` after.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TargetPlan {
+    pub start: f64,
+    pub grid: f64,
+    pub amplitudes: Vec<f64>,
+    pub x_target: f64,
+}
+
+impl TargetPlan {
+    /// The planned arrival at rest \[s since the start time\].
+    pub fn arrival(&self) -> f64 {
+        self.start + self.amplitudes.len() as f64 * self.grid
+    }
+
+    /// The piece in force from `t` on (its right limit): its acceleration and its end
+    /// (infinite after the arrival).
+    fn piece_at(&self, t: f64) -> (f64, f64) {
+        let k = ((t - self.start + slack(t)) / self.grid).floor().max(0.0);
+        match self.amplitudes.get(k as usize) {
+            Some(&a) if k < self.amplitudes.len() as f64 => (a, self.start + (k + 1.0) * self.grid),
+            _ => (0.0, f64::INFINITY),
+        }
+    }
+}
+
+/// `command = target`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Target {
+    params: Params,
+    spec: ReplanSpec,
+    pub plan: TargetPlan,
+    /// Successful re-plans.
+    pub replans: u64,
+    /// The last `x_target` a re-plan was tried for (successful or not).
+    pub tried: f64,
+}
+
+/// `command = joystick`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Joystick {
+    pub shaper: LiveShaper,
+}
+
+/// A live command.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Live {
+    Target(Target),
+    Joystick(Joystick),
+}
+
+/// What a live command carries from step to step, for an FMU state.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum LiveState {
+    Target { plan: TargetPlan, replans: u64, tried: f64 },
+    Joystick(LiveShaperState),
+}
+
+impl Target {
+    /// The tracker of `p` on `grid` (robust over `robust` when given), at rest at the start,
+    /// with nothing planned yet.
+    pub fn new(params: &Params, grid: f64, robust: Option<RobustReplan>) -> Target {
+        Target {
+            params: params.clone(),
+            spec: ReplanSpec { grid, robust },
+            plan: TargetPlan { start: 0.0, grid, amplitudes: Vec::new(), x_target: 0.0 },
+            replans: 0,
+            tried: 0.0,
+        }
+    }
+
+    /// Re-plans to `x_target` from the simulation's state now if it differs from the last
+    /// target tried; returns why not when the re-plan failed (the plan in force stays).
+    pub fn retarget(&mut self, sim: &Simulation, x_target: f64, first: bool) -> Option<String> {
+        if !first && x_target.to_bits() == self.tried.to_bits() {
+            return None;
+        }
+        self.tried = x_target;
+        self.plan_from(sim, x_target).err().map(|e| self.refused(sim.time(), x_target, &e))
+    }
+
+    /// The plan at initialization: a parameter the re-plan refuses (a robust range, the grid)
+    /// is an error of the parameters; any other failure keeps the jib at rest and is a warning.
+    pub fn first_plan(&mut self, sim: &Simulation, x_target: f64) -> Result<Option<String>, FmuError> {
+        self.tried = x_target;
+        match self.plan_from(sim, x_target) {
+            Ok(()) => Ok(None),
+            Err(ReplanError::Design(e)) => Err(e.into()),
+            Err(ReplanError::Input { name: "dtau_grid", value, allowed }) => {
+                Err(FmuError::setting("dtau_grid", value, allowed))
+            }
+            Err(e) => Ok(Some(self.refused(sim.time(), x_target, &e))),
+        }
+    }
+
+    fn plan_from(&mut self, sim: &Simulation, x_target: f64) -> Result<(), ReplanError> {
+        let t = sim.time();
+        let (_, v, x) = sim.jib();
+        let start = StartState { time: t, x, v, modes: sim.state().to_vec() };
+        let r = replan_with(&self.params, &self.spec, &start, x_target)?;
+        self.plan = TargetPlan { start: t, grid: r.grid, amplitudes: r.amplitudes, x_target };
+        self.replans += 1;
+        Ok(())
+    }
+
+    fn refused(&self, t: f64, x_target: f64, e: &ReplanError) -> String {
+        format!(
+            "x_target = {x_target} m at t = {t} s (since the start time) was not re-planned: {e}; \
+             the plan to x_target_used = {} m stays in force",
+            self.plan.x_target
+        )
+    }
+
+    /// The acceleration of the plan in force from `t` on.
+    pub fn plan_accel(&self, t: f64) -> f64 {
+        self.plan.piece_at(t).0
+    }
+}
+
+impl Joystick {
+    /// The live shaper `kind` on the coupled modes of `p`, on samples of `dt`, its first
+    /// sample pushed with `v_demand`.
+    pub fn new(
+        p: &Params,
+        kind: ShaperKind,
+        v_tol: f64,
+        dt: f64,
+        v_demand: f64,
+    ) -> Result<Joystick, FmuError> {
+        let mut shaper = LiveShaper::for_plant(p, kind, v_tol, dt)?;
+        if shaper.history_len() > MAX_LIVE_VALUES {
+            return Err(FmuError::setting(
+                "dtau_grid",
+                dt,
+                format!(
+                    "a sample step of at least {:.3e} s: live_shaper lasts {} s, and a live shaper keeps \
+                     at most {MAX_LIVE_VALUES} samples of history",
+                    shaper.shaper().duration() / (MAX_LIVE_VALUES - 3) as f64,
+                    shaper.shaper().duration()
+                ),
+            ));
+        }
+        shaper.push(v_demand);
+        Ok(Joystick { shaper })
+    }
+
+    /// The piece in force from `t` on within the last sample pushed: its acceleration and end.
+    fn piece_at(&self, t: f64) -> (f64, f64) {
+        let dt = self.shaper.dt();
+        let k = self.shaper.samples().saturating_sub(1) as f64;
+        let pieces = self.shaper.pieces();
+        let mut end = k * dt;
+        for (i, &(d, a)) in pieces.iter().enumerate() {
+            end = if i + 1 == pieces.len() { (k + 1.0) * dt } else { end + d };
+            if end > t + slack(t) {
+                return (a, end);
+            }
+        }
+        (0.0, (k + 1.0) * dt)
+    }
+
+    /// Pushes the next sample with `v_demand` when `t` is at the end of the last one.
+    fn sample_at(&mut self, t: f64, v_demand: f64) {
+        let end = self.shaper.samples() as f64 * self.shaper.dt();
+        if t >= end - slack(t) {
+            self.shaper.push(v_demand);
+        }
+    }
+}
+
+impl Live {
+    /// The acceleration in force from `t` on (the right limit at a switch).
+    pub fn accel(&self, t: f64) -> f64 {
+        match self {
+            Live::Target(g) => g.plan.piece_at(t).0,
+            Live::Joystick(j) => j.piece_at(t).0,
+        }
+    }
+
+    /// Whether the jib still moves at `t`: before the planned arrival, or while the shaper's
+    /// ramp or delayed accelerations are not all zero.
+    pub fn moving(&self, t: f64) -> bool {
+        match self {
+            Live::Target(g) => t < g.plan.arrival() - slack(t),
+            Live::Joystick(j) => j.shaper.moving(),
+        }
+    }
+
+    /// Integrates `sim` to `t_end` through the pieces of the live command, `v_demand` the
+    /// joystick's demand held over the step. Allocates nothing.
+    pub fn advance(&mut self, sim: &mut Simulation, t_end: f64, v_demand: f64) -> Result<(), FmuError> {
+        loop {
+            let t = sim.time();
+            if t >= t_end - slack(t_end) {
+                return Ok(());
+            }
+            let (a, end) = match self {
+                Live::Target(g) => g.plan.piece_at(t),
+                Live::Joystick(j) => j.piece_at(t),
+            };
+            let stop = if end < t_end - slack(t_end) { end } else { t_end };
+            sim.set_hold(a);
+            sim.advance_to(stop)?;
+            if let Live::Joystick(j) = self {
+                j.sample_at(stop, v_demand);
+            }
+        }
+    }
+
+    /// The state to save.
+    pub fn state(&self) -> LiveState {
+        match self {
+            Live::Target(g) => LiveState::Target { plan: g.plan.clone(), replans: g.replans, tried: g.tried },
+            Live::Joystick(j) => LiveState::Joystick(j.shaper.state()),
+        }
+    }
+
+    /// Restores a saved state at simulation time `t` (since the start time), checked as a
+    /// step could have produced it; on an error nothing changes.
+    pub fn restore(&mut self, s: &LiveState, t: f64) -> Result<(), String> {
+        match (self, s) {
+            (Live::Target(g), LiveState::Target { plan, replans, tried }) => {
+                let a_max = g.params.a_max * (1.0 + 1e-9);
+                let ok = plan.amplitudes.len() <= MAX_REPLAN_STEPS
+                    && plan.amplitudes.iter().all(|a| a.is_finite() && a.abs() <= a_max)
+                    && plan.grid.to_bits() == g.spec.grid.to_bits()
+                    && plan.start.is_finite()
+                    && (0.0..=t + slack(t)).contains(&plan.start)
+                    && plan.x_target.is_finite()
+                    && tried.is_finite();
+                if !ok {
+                    return Err(format!(
+                        "the target plan (start {} s, grid {} s, {} steps, x_target {} m, last tried {} m) \
+                         is not one a re-plan makes: at most {MAX_REPLAN_STEPS} steps within a_max on \
+                         dtau_grid = {} s, started by now, all finite",
+                        plan.start,
+                        plan.grid,
+                        plan.amplitudes.len(),
+                        plan.x_target,
+                        tried,
+                        g.spec.grid
+                    ));
+                }
+                g.plan = plan.clone();
+                g.replans = *replans;
+                g.tried = *tried;
+                Ok(())
+            }
+            (Live::Joystick(j), LiveState::Joystick(state)) => {
+                // sample k is pushed when the run reaches k Δ: at t, samples ⌊t/Δ⌋ + 1
+                let dt = j.shaper.dt();
+                let expected = ((t + slack(t)) / dt).floor() + 1.0;
+                if state.samples as f64 != expected {
+                    return Err(format!(
+                        "the live shaper has pushed {} samples, at t = {t} s on samples of {dt} s it has {expected}",
+                        state.samples
+                    ));
+                }
+                j.shaper.restore(state)
+            }
+            _ => Err("the state was saved with another live command (target or joystick)".into()),
+        }
+    }
+}
