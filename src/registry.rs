@@ -739,7 +739,7 @@ pub static SETTINGS: [Setting; 39] = {
             name: "command",
             group: Design,
             kind: Kind::Choice { of: &COMMAND_ENUM, get: command_value, set: set_command },
-            description: "Jib command, an item of CommandKind (external, the input u_acc_ext, in the FMU only)",
+            description: "Jib command, an item of CommandKind (in the FMU only: external, target and joystick, driven by the inputs u_acc_ext, x_target and v_demand; target and joystick in Co-Simulation)",
             on: ALL,
         },
         count(

@@ -100,3 +100,50 @@ fn do_step_and_get_real_allocate_nothing() {
         drop(f);
     }
 }
+
+/// The live commands: a step that re-plans (x_target changed) may allocate (the linear
+/// program); the steps after it, and every joystick step with its demand set, allocate
+/// nothing, nor does reading the live outputs.
+#[test]
+fn live_steps_without_a_new_target_allocate_nothing() {
+    let reals: Vec<u32> = ["x", "v", "u_acc", "vib_amp", "x_target_used", "t_arrival"]
+        .iter()
+        .map(|n| reference_of(n).unwrap())
+        .collect();
+    let mut values = vec![0.0; reals.len()];
+    let (moving, replans) = (reference_of("moving").unwrap(), reference_of("replans").unwrap());
+    let (x_target, v_demand) = (reference_of("x_target").unwrap(), reference_of("v_demand").unwrap());
+    for command in [14, 15] {
+        let f = instance(command, 1);
+        let c = f.c;
+        let mut first = 0;
+        if command == 14 {
+            // the step that re-plans to 0.6 m
+            let before = allocations();
+            assert_eq!(unsafe { fmi2SetReal(c, &x_target, 1, &0.6) }, fmi2OK);
+            assert_eq!(fmi2DoStep(c, 0.0, 1e-3, fmi2True), fmi2OK);
+            assert!(allocations() > before, "a re-plan builds its linear programs");
+            first = 1;
+        }
+        let before = allocations();
+        let (mut b, mut n) = (0 as fmi2Boolean, 0 as fmi2Integer);
+        for k in first..6000 {
+            if command == 15 {
+                let demand = if k < 2000 { 0.25 } else { 0.0 };
+                assert_eq!(unsafe { fmi2SetReal(c, &v_demand, 1, &demand) }, fmi2OK);
+            }
+            assert_eq!(fmi2DoStep(c, k as f64 * 1e-3, 1e-3, fmi2True), fmi2OK);
+            let s = unsafe { fmi2GetReal(c, reals.as_ptr(), reals.len(), values.as_mut_ptr()) };
+            assert_eq!(s, fmi2OK);
+            assert_eq!(unsafe { fmi2GetBoolean(c, &moving, 1, &mut b) }, fmi2OK);
+            assert_eq!(unsafe { fmi2GetInteger(c, &replans, 1, &mut n) }, fmi2OK);
+        }
+        let after = allocations();
+        assert_eq!(after - before, 0, "command {command}: {} allocations", after - before);
+        // both moved and came to rest
+        assert_eq!(b, fmi2False, "command {command} still moving at 6 s");
+        assert!(values[0].abs() > 0.1, "command {command}: x = {}", values[0]);
+        assert_eq!(n, if command == 14 { 2 } else { 0 });
+        drop(f);
+    }
+}

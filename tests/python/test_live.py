@@ -1,0 +1,255 @@
+"""The live commands through the packaged unit, driven call by call (FMPy's FMU2Slave).
+
+`command = target`: x_target changes at communication points, the unit re-plans from its
+own state; every move must end at rest at its target (|x - target| < 1e-6 m, |v| < 1e-9 m/s)
+with a residual (eq. 15, mean over a window after the arrival: the nonlinear plant trades
+energy between its modes at rest, so an instant's value beats) under 1 % of TORB's for the
+same displacement on the same plant (TORB run through the unit, command = torb), within
+|u_acc| <= a_max and |v| <= v_max at every communication point.
+
+`command = joystick`: after the demand is released the residual is the shaper's own at the
+design frequency (0 for ZV, ZVD: the linear plant ends at rest to the integrator).
+
+Two instances in one master loop: A (target) is the controller, B (external) the plant,
+B.u_acc_ext <- A.u_acc before each of B's steps.
+"""
+
+import math
+import random
+
+import pytest
+from conftest import COMMAND, MODEL
+
+TARGET, JOYSTICK = 14, 15
+H = 1e-3
+A_MAX, V_MAX = 0.9, 0.3  # Table 1 (SPEC.md)
+SHAPER = {"zv": 1, "zvd": 2, "zvdd": 3, "ei": 4, "ei2": 5, "mzv": 6}
+
+
+def mean(xs):
+    return sum(xs) / len(xs)
+
+
+def do_step(unit, t, h):
+    """fmi2DoStep, returning its status (FMU2Slave.doStep raises on an error, returns nothing)."""
+    return unit.fmu.fmi2DoStep(unit.fmu.component, t, h, 1)
+
+
+class Run:
+    """A stepped instance: its x_target / v_demand schedule applied at the communication
+    points, every point's outputs recorded."""
+
+    def __init__(self, unit, **start_values):
+        self.u = unit
+        unit.initialize(**start_values)
+        self.rows = []
+        self.statuses = []
+        self.record()
+
+    def record(self):
+        g = self.u.get
+        self.rows.append((self.u.time, g("x"), g("v"), g("u_acc"), g("vib_amp")))
+
+    def run(self, schedule, t_end, name="x_target"):
+        """`schedule`: [(t, value)], each value set at the first point at or after t."""
+        pending = list(schedule)
+        k = round(self.u.time / H)
+        while self.u.time < t_end - 1e-12:
+            while pending and pending[0][0] <= self.u.time + 1e-12:
+                self.u.set(**{name: pending.pop(0)[1]})
+            t = self.u.time
+            self.statuses.append(do_step(self.u, t, H))
+            k += 1
+            self.u.time = k * H
+            self.record()
+
+    def window(self, t_from, t_to):
+        return [r for r in self.rows if t_from - 1e-9 <= r[0] <= t_to + 1e-9]
+
+    def check_limits(self):
+        for t, _, v, a, _ in self.rows:
+            assert abs(a) <= A_MAX * (1 + 1e-9), f"|u_acc| = {a} at t = {t}"
+            assert abs(v) <= V_MAX * (1 + 1e-9), f"|v| = {v} at t = {t}"
+
+
+def torb_residual(make_unit, d, window, **plant):
+    """TORB's mean residual over `window` after its move of |d| from rest, on the plant `plant`."""
+    u = make_unit("torb")
+    r = Run(u, command=COMMAND["torb"], d=abs(d), **plant)
+    T = u.get("T")
+    r.run([], T + window)
+    return mean([row[4] for row in r.window(T, T + window)])
+
+
+def check_rest(make_unit, r, target, arrival, fraction, window=8.0, **plant):
+    t, x, v, a, _ = r.rows[-1]
+    assert abs(x - target) < 1e-6, f"x = {x}, target {target}"
+    assert abs(v) < 1e-9, f"v = {v}"
+    assert a == 0.0
+    assert t >= arrival + window - 1e-9
+    residual = mean([row[4] for row in r.window(arrival, arrival + window)])
+    reference = torb_residual(make_unit, target - 0.0, window, **plant)
+    assert residual < fraction * reference, f"residual {residual:e}, TORB's {reference:e}"
+    r.check_limits()
+    return residual / reference
+
+
+def target_run(make_unit, schedule, t_end, **start_values):
+    u = make_unit("target")
+    sv = {"command": TARGET, "robust_h": 0.0, "x_target": schedule[0][1]}
+    sv.update(start_values)
+    r = Run(u, **sv)
+    r.run(schedule[1:], t_end)
+    return u, r
+
+
+@pytest.mark.parametrize("model", ["linear", "nonlinear"])
+def test_a_reversal_in_mid_move_ends_at_rest(make_unit, model):
+    schedule = [(0.0, 0.8), (1.2, -0.2)]
+    u, r = target_run(make_unit, schedule, 16.0, model=MODEL[model])
+    assert u.get("replans") == 2
+    assert r.window(1.2, 1.2)[0][2] > 0.1, "moving forward when reversed"
+    arrival = u.get("t_arrival")
+    assert 1.2 < arrival < 8.0
+    assert not u.get("moving") and u.get("x_target_used") == -0.2
+    fraction = 1e-4 if model == "linear" else 0.01
+    check_rest(make_unit, r, -0.2, arrival, fraction, model=MODEL[model])
+
+
+@pytest.mark.parametrize("model", ["linear", "nonlinear"])
+def test_a_target_changed_in_mid_move_ends_at_rest(make_unit, model):
+    schedule = [(0.0, 0.3), (0.8, 0.6)]
+    u, r = target_run(make_unit, schedule, 16.0, model=MODEL[model])
+    assert u.get("replans") == 2
+    arrival = u.get("t_arrival")
+    fraction = 1e-4 if model == "linear" else 0.01
+    check_rest(make_unit, r, 0.6, arrival, fraction, model=MODEL[model])
+
+
+def test_a_1_mm_move_and_a_target_at_the_position_at_rest(make_unit):
+    # the jib at rest at 0: x_target = 0 keeps it there; then a move of 1 mm
+    u, r = target_run(make_unit, [(0.0, 0.0), (0.5, 0.001)], 12.0)
+    assert u.get("replans") == 2
+    assert all(row[3] == 0.0 and row[1] == 0.0 for row in r.window(0.0, 0.5)), "stays at rest"
+    check_rest(make_unit, r, 0.001, u.get("t_arrival"), 0.01)
+    # setting the target it is at, at rest, plans nothing more (the plan of 0 steps)
+    u.set(x_target=0.001 + 0.0)
+    assert u.get("replans") == 2
+
+
+def test_fifty_random_targets_at_random_times(make_unit):
+    rng = random.Random(17)
+    t, schedule = 0.0, [(0.0, 0.4)]
+    for _ in range(49):
+        t += rng.uniform(0.05, 0.6)
+        schedule.append((round(t / H) * H, rng.uniform(-1.0, 1.0)))
+    t_last = schedule[-1][0]
+    u, r = target_run(make_unit, schedule, t_last + 16.0, model=MODEL["linear"])
+    assert u.get("replans") == 50
+    assert [s for s in r.statuses if s != 0] == []
+    target = schedule[-1][1]
+    check_rest(make_unit, r, target, u.get("t_arrival"), 1e-4, model=MODEL["linear"])
+
+
+def test_an_infeasible_target_keeps_the_plan_warns_and_goes_on(make_unit):
+    u, r = target_run(make_unit, [(0.0, 0.6), (1.0, 1e6)], 14.0)
+    # the step at t = 1 re-planned and failed: fmi2Warning (1), the others OK
+    assert r.statuses[1000] == 1 and sum(r.statuses) == 1, [i for i, s in enumerate(r.statuses) if s]
+    warnings = [m for s, c, m in u.messages if c == "logStatusWarning"]
+    assert len(warnings) == 1 and "x_target = 1000000" in warnings[0] and "grid steps" in warnings[0], warnings
+    assert "x_target_used = 0.6" in warnings[0]
+    assert u.get("replans") == 1 and u.get("x_target_used") == 0.6
+    check_rest(make_unit, r, 0.6, u.get("t_arrival"), 0.01)
+
+
+def test_a_non_finite_target_is_an_error_naming_what_is_allowed(make_unit):
+    u = make_unit()
+    Run(u, command=TARGET, robust_h=0.0)
+    with pytest.raises(Exception):
+        u.set(x_target=math.nan)
+    assert any("x_target" in m and "finite" in m for _, _, m in u.messages), u.log_text()
+
+
+def test_model_exchange_refuses_the_live_commands(fmu_path):
+    from fmpy import simulate_fmu
+
+    for command in (TARGET, JOYSTICK):
+        with pytest.raises(Exception):
+            simulate_fmu(fmu_path, fmi_type="ModelExchange", start_values={"command": command}, stop_time=0.1)
+
+
+def test_fmu_states_carry_the_plan_bit_for_bit(make_unit):
+    u, r = target_run(make_unit, [(0.0, 0.6)], 0.7)
+    u.set(x_target=0.2)
+    state = u.fmu.getFMUstate()
+    blob = u.fmu.serializeFMUstate(state)
+    r.run([], 3.0)
+    after = r.rows[-1]
+    restored = u.fmu.deSerializeFMUstate(blob)
+    u.fmu.setFMUstate(restored)
+    u.time = 0.7
+    r2 = Run.__new__(Run)
+    r2.u, r2.rows, r2.statuses = u, [], []
+    r2.run([], 3.0)
+    assert r2.rows[-1] == after
+    assert u.get("replans") == 2
+
+
+def test_joystick_after_release_keeps_the_shapers_residual(make_unit):
+    # linear plant: ZVD cancels every coupled mode exactly, so after the release and the
+    # shaper's delay the residual is the integrator's, far below TORB's
+    u = make_unit("joystick")
+    r = Run(u, command=JOYSTICK, live_shaper=SHAPER["zvd"], model=MODEL["linear"], v_demand=0.25)
+    r.run([(1.5, 0.0)], 8.0, name="v_demand")
+    assert not u.get("moving")
+    r.check_limits()
+    t, x, v, a, _ = r.rows[-1]
+    assert abs(v) < 1e-9 and a == 0.0
+    moving = [row for row in r.rows if row[3] != 0.0]
+    stop = moving[-1][0] + H
+    residual = mean([row[4] for row in r.window(stop, 8.0)])
+    reference = torb_residual(make_unit, x, 8.0 - stop, model=MODEL["linear"])
+    assert residual < 1e-4 * reference, f"residual {residual:e}, TORB's {reference:e}"
+
+
+def two_instances(make_unit, schedule, t_end, a_values, b_values):
+    """A (target) drives B (external): B.u_acc_ext <- A.u_acc before each of B's steps."""
+    a, b = make_unit("A"), make_unit("B")
+    a.initialize(command=TARGET, x_target=schedule[0][1], **a_values)
+    b.initialize(command=COMMAND["external"], **b_values)
+    pending = list(schedule[1:])
+    k, t = 0, 0.0
+    rows = []
+    while t < t_end - 1e-12:
+        while pending and pending[0][0] <= t + 1e-12:
+            a.set(x_target=pending.pop(0)[1])
+        u_acc = a.get("u_acc")
+        b.set(u_acc_ext=u_acc)
+        assert do_step(b, t, H) == 0
+        assert do_step(a, t, H) == 0
+        k += 1
+        t = k * H
+        rows.append((t, b.get("x"), b.get("v"), u_acc, b.get("vib_amp"), a.get("x")))
+    return a, b, rows
+
+
+@pytest.mark.parametrize("case", ["same_depth", "depth_20_percent_off"])
+def test_two_instances_a_controls_b(make_unit, case):
+    schedule = [(0.0, 0.3), (0.8, 0.6)]
+    target, window = 0.6, 8.0
+    if case == "same_depth":
+        a_values, b_values, fraction = {"robust_h": 0.0}, {}, 0.01
+    else:
+        a_values, b_values, fraction = {"robust_h": 0.3}, {"h": 0.025 * 1.2}, 0.05
+    a, b, rows = two_instances(make_unit, schedule, 20.0, a_values, b_values)
+    arrival = a.get("t_arrival")
+    t, x, v, _, _, xa = rows[-1]
+    assert abs(x - target) < 1e-6 and abs(v) < 1e-9, (x, v)
+    # B follows A's jib to rounding: the same pieces held over the same steps
+    assert max(abs(r[1] - r[5]) for r in rows) < 1e-9
+    for r in rows:
+        assert abs(r[3]) <= A_MAX * (1 + 1e-9) and abs(r[2]) <= V_MAX * (1 + 1e-9)
+    residual = mean([r[4] for r in rows if arrival <= r[0] <= arrival + window])
+    reference = torb_residual(make_unit, target, window, **b_values)
+    print(f"two instances, {case}: residual {residual:.3e}, TORB's {reference:.3e}, {100 * residual / reference:.2f} %")
+    assert residual < fraction * reference, f"residual {residual:e}, TORB's {reference:e}"
