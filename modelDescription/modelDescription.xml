@@ -4,7 +4,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="crane"
-  guid="{e0b9fa4a-4e5f-bb11-1c9a-56b0c94db80c}"
+  guid="{88b01982-7d08-c8f4-bb14-43bcbf89967e}"
   description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
   version="0.1.0"
   license="MIT OR Apache-2.0"
@@ -199,7 +199,7 @@
       <Real unit="m" start="0"/>
     </ScalarVariable>
     <!-- index 17 -->
-    <ScalarVariable name="command" valueReference="16" description="Jib command, an item of CommandKind (external, the input u_acc_ext, in the FMU only)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="command" valueReference="16" description="Jib command, an item of CommandKind (in the FMU only: external, target and joystick, driven by the inputs u_acc_ext, x_target and v_demand; target and joystick in Co-Simulation)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="CommandKind" start="2"/>
     </ScalarVariable>
     <!-- index 18 -->
@@ -1227,7 +1227,7 @@
       <Enumeration declaredType="ShaperKind" start="2"/>
     </ScalarVariable>
     <!-- index 274 -->
-    <ScalarVariable name="x_target" valueReference="273" description="command = target: the target position. Whenever it differs at a communication point from the last target tried (and at initialization), the unit re-plans from its own state (jib x and v, swing and slosh as simulated) the shortest move on dtau_grid to rest at x_target on the linear design model, |u_acc| &lt;= a_max, |v| &lt;= v_max (robust over robust_h, robust_a when either is &gt; 0); at most MAX_REPLAN_STEPS = 20000 grid steps, a feasibility LP per length tried by galloping and bisection. A re-plan may allocate and take milliseconds to seconds; steps without a change allocate nothing. A target that cannot be re-planned keeps the plan in force: fmi2Warning and a logStatusWarning message with the reason; it is not tried again until x_target changes" causality="input" variability="continuous">
+    <ScalarVariable name="x_target" valueReference="273" description="command = target: the target position. Whenever it differs at a communication point from the last target tried by more than 1e-12 max(1, |x_target|) (and at initialization), the unit re-plans from its own state (jib x and v, swing and slosh as simulated) the shortest move on dtau_grid to rest at x_target on the linear design model, |u_acc| &lt;= a_max, |v| &lt;= v_max (robust over robust_h, robust_a when either is &gt; 0); at most MAX_REPLAN_STEPS = 20000 grid steps, a feasibility LP per length tried by galloping and bisection. A re-plan may allocate and take milliseconds to seconds; steps without a change allocate nothing. A target that cannot be re-planned keeps the plan in force: fmi2Warning and a logStatusWarning message with the reason; it is not tried again until x_target changes" causality="input" variability="continuous">
       <Real unit="m" start="0"/>
     </ScalarVariable>
     <!-- index 275 -->

@@ -246,9 +246,8 @@ impl LiveShaper {
                 self.a_max
             ));
         }
-        if !(s.v_ramp.is_finite() && s.v_ramp.abs() <= self.v_max * slack)
-            || !(s.v_jib.is_finite() && s.v_jib.abs() <= self.v_max * slack)
-        {
+        let within = |v: f64| v.is_finite() && v.abs() <= self.v_max * slack;
+        if !(within(s.v_ramp) && within(s.v_jib)) {
             return Err(format!(
                 "the ramped velocity {} m/s or the jib velocity {} m/s is not within v_max = {} m/s",
                 s.v_ramp, s.v_jib, self.v_max

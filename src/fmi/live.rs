@@ -14,7 +14,8 @@
 //! Target: a re-plan starts from the instance's own state at the communication point (jib
 //! position and velocity from the command in force, swing and slosh from the simulated plant)
 //! and replaces the plan in force. A target that cannot be re-planned leaves the plan in force
-//! and is not tried again until `x_target` changes once more (a warning says why).
+//! and is not tried again until `x_target` changes once more (a warning says why). A change
+//! within [`TARGET_RESOLUTION`] (relative) of the last target tried is none.
 //!
 //! Joystick: the shaper's sample `k` covers `[k Δ, (k + 1) Δ)` with `Δ = dtau_grid` (the
 //! grid of the re-plans, and the library's live sample step by default). Its demand is the
@@ -34,6 +35,11 @@ use serde::{Deserialize, Serialize};
 /// Most values a live command keeps between steps: the amplitudes of a re-plan (at most
 /// [`MAX_REPLAN_STEPS`]), or the ramp history of a live shaper (refused above it).
 pub const MAX_LIVE_VALUES: usize = MAX_REPLAN_STEPS;
+
+/// A change of `x_target` by at most this, relative to `max(1, |x_target|)`, is no change:
+/// an importer that interpolates a piecewise-constant input (FMPy's `--input-file`) hands
+/// over the same target a few rounding errors apart, and each would re-plan.
+pub const TARGET_RESOLUTION: f64 = 1e-12;
 
 /// Time within which a switch counts as at a communication point \[s\], at time `t`.
 pub fn slack(t: f64) -> f64 {
@@ -115,7 +121,7 @@ impl Target {
     /// Re-plans to `x_target` from the simulation's state now if it differs from the last
     /// target tried; returns why not when the re-plan failed (the plan in force stays).
     pub fn retarget(&mut self, sim: &Simulation, x_target: f64, first: bool) -> Option<String> {
-        if !first && x_target.to_bits() == self.tried.to_bits() {
+        if !first && (x_target - self.tried).abs() <= TARGET_RESOLUTION * x_target.abs().max(1.0) {
             return None;
         }
         self.tried = x_target;

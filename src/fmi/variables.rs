@@ -628,7 +628,7 @@ const LIVE: [Variable; 7] = {
             "x_target",
             273,
             M,
-            "command = target: the target position. Whenever it differs at a communication point from the last target tried (and at initialization), the unit re-plans from its own state (jib x and v, swing and slosh as simulated) the shortest move on dtau_grid to rest at x_target on the linear design model, |u_acc| <= a_max, |v| <= v_max (robust over robust_h, robust_a when either is > 0); at most MAX_REPLAN_STEPS = 20000 grid steps, a feasibility LP per length tried by galloping and bisection. A re-plan may allocate and take milliseconds to seconds; steps without a change allocate nothing. A target that cannot be re-planned keeps the plan in force: fmi2Warning and a logStatusWarning message with the reason; it is not tried again until x_target changes",
+            "command = target: the target position. Whenever it differs at a communication point from the last target tried by more than 1e-12 max(1, |x_target|) (and at initialization), the unit re-plans from its own state (jib x and v, swing and slosh as simulated) the shortest move on dtau_grid to rest at x_target on the linear design model, |u_acc| <= a_max, |v| <= v_max (robust over robust_h, robust_a when either is > 0); at most MAX_REPLAN_STEPS = 20000 grid steps, a feasibility LP per length tried by galloping and bisection. A re-plan may allocate and take milliseconds to seconds; steps without a change allocate nothing. A target that cannot be re-planned keeps the plan in force: fmi2Warning and a logStatusWarning message with the reason; it is not tried again until x_target changes",
             |i| i.x_target,
             |i, v| i.x_target = v,
         ),

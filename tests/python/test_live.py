@@ -18,7 +18,7 @@ import math
 import random
 
 import pytest
-from conftest import COMMAND, MODEL
+from conftest import COMMAND, MODEL, ROOT
 
 TARGET, JOYSTICK = 14, 15
 H = 1e-3
@@ -89,6 +89,7 @@ def check_rest(make_unit, r, target, arrival, fraction, window=8.0, **plant):
     assert t >= arrival + window - 1e-9
     residual = mean([row[4] for row in r.window(arrival, arrival + window)])
     reference = torb_residual(make_unit, target - 0.0, window, **plant)
+    print(f"residual {residual:.3e}, TORB's {reference:.3e}: {100 * residual / reference:.3f} %")
     assert residual < fraction * reference, f"residual {residual:e}, TORB's {reference:e}"
     r.check_limits()
     return residual / reference
@@ -116,14 +117,44 @@ def test_a_reversal_in_mid_move_ends_at_rest(make_unit, model):
     check_rest(make_unit, r, -0.2, arrival, fraction, model=MODEL[model])
 
 
+def arrivals(u, r, schedule, t_end):
+    """Runs `schedule` (its first entry set at initialization), returning the planned
+    arrival in force just before each change."""
+    out = [u.get("t_arrival")]
+    for t, x in schedule[1:]:
+        r.run([], t)
+        out.append(u.get("t_arrival"))
+        u.set(x_target=x)
+    r.run([], t_end)
+    return out
+
+
 @pytest.mark.parametrize("model", ["linear", "nonlinear"])
 def test_a_target_changed_in_mid_move_ends_at_rest(make_unit, model):
     schedule = [(0.0, 0.3), (0.8, 0.6)]
-    u, r = target_run(make_unit, schedule, 16.0, model=MODEL[model])
+    u = make_unit("target")
+    r = Run(u, command=TARGET, robust_h=0.0, x_target=0.3, model=MODEL[model])
+    before = arrivals(u, r, schedule, 16.0)
+    assert before[1] > 0.8, f"the first plan arrives at {before[1]} s: the change is mid-move"
     assert u.get("replans") == 2
-    arrival = u.get("t_arrival")
     fraction = 1e-4 if model == "linear" else 0.01
-    check_rest(make_unit, r, 0.6, arrival, fraction, model=MODEL[model])
+    check_rest(make_unit, r, 0.6, u.get("t_arrival"), fraction, model=MODEL[model])
+
+
+@pytest.mark.parametrize("model", ["linear", "nonlinear"])
+def test_the_issues_target_changed_twice_in_mid_move(make_unit, model):
+    # 0.6 m, then 0.3 m at 1 s, then 1.2 m at 2 s: the time-optimal plans swing the load to
+    # 7 degrees, and the nonlinear plant keeps about 1.1 % of TORB's residual after it (the
+    # library's live run measures the same, tests/live.rs; a single 1.2 m re-plan from rest
+    # keeps as much): 1 % holds on the linear design model, the nonlinear plant is held to 2 %
+    schedule = [(0.0, 0.6), (1.0, 0.3), (2.0, 1.2)]
+    u = make_unit("target")
+    r = Run(u, command=TARGET, robust_h=0.0, x_target=0.6, model=MODEL[model])
+    before = arrivals(u, r, schedule, 18.0)
+    assert before[1] > 1.0 and before[2] > 2.0, before
+    assert u.get("replans") == 3
+    fraction = 1e-4 if model == "linear" else 0.02
+    check_rest(make_unit, r, 1.2, u.get("t_arrival"), fraction, model=MODEL[model])
 
 
 def test_a_1_mm_move_and_a_target_at_the_position_at_rest(make_unit):
@@ -195,11 +226,14 @@ def test_fmu_states_carry_the_plan_bit_for_bit(make_unit):
     assert u.get("replans") == 2
 
 
-def test_joystick_after_release_keeps_the_shapers_residual(make_unit):
-    # linear plant: ZVD cancels every coupled mode exactly, so after the release and the
-    # shaper's delay the residual is the integrator's, far below TORB's
+@pytest.mark.parametrize("shaper", ["zv", "zvd", "zvdd", "mzv"])
+def test_joystick_after_release_keeps_the_shapers_residual(make_unit, shaper):
+    # linear plant, the shaper designed on its coupled frequencies: the theoretical residual
+    # V(omega, zeta) of these shapers is 0 at the design frequencies, so after the release and
+    # the shaper's delay the residual is the integrator's, far below TORB's (EI's v_tol is
+    # held mode by mode on the library, tests/joystick.rs)
     u = make_unit("joystick")
-    r = Run(u, command=JOYSTICK, live_shaper=SHAPER["zvd"], model=MODEL["linear"], v_demand=0.25)
+    r = Run(u, command=JOYSTICK, live_shaper=SHAPER[shaper], model=MODEL["linear"], v_demand=0.25)
     r.run([(1.5, 0.0)], 8.0, name="v_demand")
     assert not u.get("moving")
     r.check_limits()
@@ -229,27 +263,83 @@ def two_instances(make_unit, schedule, t_end, a_values, b_values):
         assert do_step(a, t, H) == 0
         k += 1
         t = k * H
-        rows.append((t, b.get("x"), b.get("v"), u_acc, b.get("vib_amp"), a.get("x")))
+        rows.append((t, b.get("x"), b.get("v"), u_acc, b.get("vib_amp"), a.get("x"), a.get("t_arrival")))
     return a, b, rows
 
 
-@pytest.mark.parametrize("case", ["same_depth", "depth_20_percent_off"])
-def test_two_instances_a_controls_b(make_unit, case):
-    schedule = [(0.0, 0.3), (0.8, 0.6)]
-    target, window = 0.6, 8.0
-    if case == "same_depth":
-        a_values, b_values, fraction = {"robust_h": 0.0}, {}, 0.01
-    else:
-        a_values, b_values, fraction = {"robust_h": 0.3}, {"h": 0.025 * 1.2}, 0.05
-    a, b, rows = two_instances(make_unit, schedule, 20.0, a_values, b_values)
-    arrival = a.get("t_arrival")
-    t, x, v, _, _, xa = rows[-1]
-    assert abs(x - target) < 1e-6 and abs(v) < 1e-9, (x, v)
+MID_MOVE_THEN_AT_REST = [(0.0, 0.3), (0.8, 0.6), (10.0, 1.2)]
+ISSUE = [(0.0, 0.6), (1.0, 0.3), (2.0, 1.2)]
+
+
+@pytest.mark.parametrize(
+    "case, schedule, a_values, b_values, fraction",
+    [
+        # 0.3 m, changed to 0.6 m at 0.8 s (mid-move); at rest there, then on to 1.2 m at 10 s
+        ("same_depth", MID_MOVE_THEN_AT_REST, {"robust_h": 0.0}, {}, 0.01),
+        ("depth_20_percent_off", MID_MOVE_THEN_AT_REST, {"robust_h": 0.3}, {"h": 0.025 * 1.2}, 0.05),
+        # the issue's two changes in mid-move: B keeps what A's own nonlinear plant keeps
+        # (about 1.4 %, see test_the_issues_target_changed_twice_in_mid_move), held to 2 %
+        ("issue_schedule_same_depth", ISSUE, {"robust_h": 0.0}, {}, 0.02),
+        # robust_tol bounds each sampled plant's residual at the arrival by a fraction of
+        # TORB's over Table 1's d = 0.6 m; this move is 1.2 m, and at the default 0.05 B keeps
+        # 5.4 % of TORB's for 1.2 m (5.2 % with both plants linear: the bound's reference, not
+        # the nonlinearity); robust_tol = 0.03 brings it to 2.7 %
+        (
+            "issue_schedule_depth_20_percent_off",
+            ISSUE,
+            {"robust_h": 0.3, "robust_tol": 0.03},
+            {"h": 0.025 * 1.2},
+            0.05,
+        ),
+    ],
+)
+def test_two_instances_a_controls_b(make_unit, case, schedule, a_values, b_values, fraction):
+    window = 8.0
+    t_end = schedule[-1][0] + 12.0
+    a, b, rows = two_instances(make_unit, schedule, t_end, a_values, b_values)
+    assert a.get("replans") == len(schedule)
     # B follows A's jib to rounding: the same pieces held over the same steps
     assert max(abs(r[1] - r[5]) for r in rows) < 1e-9
     for r in rows:
         assert abs(r[3]) <= A_MAX * (1 + 1e-9) and abs(r[2]) <= V_MAX * (1 + 1e-9)
-    residual = mean([r[4] for r in rows if arrival <= r[0] <= arrival + window])
-    reference = torb_residual(make_unit, target, window, **b_values)
-    print(f"two instances, {case}: residual {residual:.3e}, TORB's {reference:.3e}, {100 * residual / reference:.2f} %")
-    assert residual < fraction * reference, f"residual {residual:e}, TORB's {reference:e}"
+    # every move that ends (the plan in force arrives before the next change) ends at rest at
+    # its target, its residual over what TORB keeps after the same displacement on B's plant
+    ends = []
+    for i, (t_i, x_i) in enumerate(schedule):
+        t_next = schedule[i + 1][0] if i + 1 < len(schedule) else t_end
+        arrival = [r for r in rows if abs(r[0] - t_next) < 1e-9][0][6]
+        if arrival > t_next:
+            continue
+        at = [r for r in rows if abs(r[0] - t_next) < 1e-9][0]
+        assert abs(at[1] - x_i) < 1e-6 and abs(at[2]) < 1e-9, (case, x_i, at)
+        ends.append((arrival, min(arrival + window, t_next), x_i))
+    assert ends and ends[-1][2] == schedule[-1][1], ends
+    previous = 0.0
+    for k, (arrival, until, x_i) in enumerate(ends):
+        residual = mean([r[4] for r in rows if arrival <= r[0] <= until])
+        reference = torb_residual(make_unit, x_i - previous, until - arrival, **b_values)
+        previous = x_i
+        print(f"two instances, {case}, move {k + 1} to {x_i} m: residual {residual:.3e}, TORB's {reference:.3e}, {100 * residual / reference:.2f} %")
+        assert residual < fraction * reference, f"{case} to {x_i}: residual {residual:e}, TORB's {reference:e}"
+
+
+def test_the_readme_input_file_example(fmu_path):
+    # README: fmpy simulate crane.fmu --start-values command 14 robust_h 0 --input-file
+    # docs/targets.csv; FMPy interpolates the input, so the same target arrives a rounding
+    # error apart, which is no change (no re-plan)
+    from fmpy import simulate_fmu
+    from fmpy.util import read_csv
+
+    csv = ROOT / "docs" / "targets.csv"
+    out = simulate_fmu(
+        fmu_path,
+        start_values={"command": TARGET, "robust_h": 0.0},
+        input=read_csv(str(csv)),
+        stop_time=14.0,
+        output_interval=0.01,
+        output=["x", "v", "u_acc", "replans", "moving", "x_target_used"],
+    )
+    last = out[-1]
+    assert last["replans"] == 3 and not last["moving"]
+    assert abs(last["x"] - 1.2) < 1e-6 and abs(last["v"]) < 1e-9 and last["x_target_used"] == 1.2
+    assert max(abs(out["u_acc"])) <= A_MAX * (1 + 1e-9)

@@ -1,0 +1,99 @@
+//! The unit's `command = target` against the library's live run (`Rig::track`) on the same
+//! schedule and plant: the same re-plans from the same state (the jib's exact kinematics, the
+//! integrated swing and slosh), so the jib agrees to rounding and the swing to the
+//! integrator's tolerance; and `command = joystick` against `Rig::joystick` with the same
+//! shaper and samples (the demand of each sample, the value held over the step reaching it).
+
+mod common;
+
+use common::logged::Logged;
+use crane::command::{LiveShaper, ReplanSpec, ShaperKind};
+use crane::fmi::c_types::*;
+use crane::model::{ModelKind, Params};
+use crane::sim::{Rig, Tolerances};
+
+const H: f64 = 1e-3;
+
+fn unit(command: i32) -> Logged {
+    let f = Logged::new();
+    assert_eq!(f.set_integer("command", command), fmi2OK);
+    assert_eq!(f.set_real("robust_h", 0.0), fmi2OK);
+    f
+}
+
+/// Steps `f` to `t_end` at 1 ms, setting `input` from `schedule` at the first point at or
+/// after each time; the (t, x, v, θ) of every point.
+fn stepped(f: &Logged, input: &str, schedule: &[(f64, f64)], t_end: f64) -> Vec<[f64; 4]> {
+    assert_eq!(f.set_real(input, schedule[0].1), fmi2OK);
+    assert_eq!(f.initialize(), fmi2OK, "{}", f.last_error());
+    let mut rows = Vec::new();
+    let steps = (t_end / H).round() as usize;
+    let mut next = 1;
+    for k in 0..steps {
+        let t = k as f64 * H;
+        if next < schedule.len() && schedule[next].0 <= t + 1e-12 {
+            assert_eq!(f.set_real(input, schedule[next].1), fmi2OK);
+            next += 1;
+        }
+        assert_eq!(f.step(t, H), fmi2OK, "{}", f.last_error());
+        rows.push([(k + 1) as f64 * H, f.get_real("x"), f.get_real("v"), f.get_real("theta")]);
+    }
+    rows
+}
+
+fn rig() -> Rig {
+    Rig::new(&Params::default(), ModelKind::Nonlinear, Tolerances::default()).unwrap()
+}
+
+#[test]
+fn the_unit_re_plans_as_the_library_does() {
+    let schedule = [(0.0, 0.6), (1.0, 0.3), (2.0, 1.2)];
+    let rows = stepped(&unit(14), "x_target", &schedule, 14.0);
+    let run = rig().track(&ReplanSpec { grid: 0.01, robust: None }, &schedule, 14.0, H).unwrap();
+    assert_eq!(run.replans, 3);
+    let r = &run.response;
+    let theta = r.theta();
+    let (mut dx, mut dtheta, mut theta_peak) = (0.0f64, 0.0f64, 0.0f64);
+    for row in &rows {
+        let k = (row[0] / H).round() as usize;
+        assert!((r.t[k] - row[0]).abs() < 1e-9);
+        dx = dx.max((row[1] - r.x[k]).abs());
+        dtheta = dtheta.max((row[3] - theta[k]).abs());
+        theta_peak = theta_peak.max(theta[k].abs());
+    }
+    println!(
+        "target: max |x_unit - x_library| = {dx:e} m, max |θ diff| = {dtheta:e} rad of {theta_peak} rad"
+    );
+    // the re-plans start from states that differ by the integrator's error (its steps land
+    // on other times): the plans, and so the jib, differ by as little
+    assert!(dx < 1e-8, "jib {dx}");
+    assert!(dtheta < 1e-6 * theta_peak, "swing {dtheta} of {theta_peak}");
+}
+
+#[test]
+fn the_unit_shapes_a_demand_as_the_library_does() {
+    // the unit's sample k takes the demand held over the step that reaches k Δ: a demand set
+    // at t_i (a multiple of Δ) reaches the sample after it
+    let schedule = [(0.0, 0.25), (1.5, -0.1), (3.0, 0.0)];
+    let f = unit(15);
+    assert_eq!(f.set_integer("live_shaper", 2), fmi2OK);
+    let rows = stepped(&f, "v_demand", &schedule, 8.0);
+    let lib_schedule: Vec<(f64, f64)> =
+        schedule.iter().map(|&(t, v)| (if t == 0.0 { 0.0 } else { t + 0.01 }, v)).collect();
+    let rig = rig();
+    let shaper = LiveShaper::for_plant(&rig.params, ShaperKind::Zvd, 0.05, 0.01).unwrap();
+    let run = rig.joystick(shaper, &lib_schedule, 8.0, H).unwrap();
+    let r = &run.response;
+    let theta = r.theta();
+    let (mut dx, mut dv, mut dtheta) = (0.0f64, 0.0f64, 0.0f64);
+    for row in &rows {
+        let k = (row[0] / H).round() as usize;
+        dx = dx.max((row[1] - r.x[k]).abs());
+        dv = dv.max((row[2] - r.v[k]).abs());
+        dtheta = dtheta.max((row[3] - theta[k]).abs());
+    }
+    println!("joystick: max |x diff| = {dx:e} m, |v diff| = {dv:e} m/s, |θ diff| = {dtheta:e} rad");
+    assert!(dx < 1e-9 && dv < 1e-9, "jib {dx}, {dv}");
+    assert!(dtheta < 1e-6, "swing {dtheta}");
+    assert!(f.get_real("v").abs() < 1e-12, "v = {}", f.get_real("v"));
+}
