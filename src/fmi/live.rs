@@ -311,3 +311,67 @@ impl Live {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan() -> TargetPlan {
+        TargetPlan { start: 0.25, grid: 0.01, amplitudes: vec![0.9, -0.3, 0.0, -0.9], x_target: 0.0 }
+    }
+
+    #[test]
+    fn the_piece_in_force_is_the_right_limit_within_rounding_of_a_switch() {
+        let p = plan();
+        for (k, &a) in p.amplitudes.iter().enumerate() {
+            let switch = p.start + k as f64 * p.grid;
+            // a communication point k h a rounding error before or after the grid point
+            for t in [switch - 1e-12, switch, switch + 1e-12, switch + 0.5 * p.grid] {
+                let (got, end) = p.piece_at(t);
+                assert_eq!(got, a, "k = {k}, t = {t}");
+                assert!((end - (switch + p.grid)).abs() < 1e-15, "k = {k}: end {end}");
+            }
+        }
+        assert_eq!(p.piece_at(p.arrival() - 1e-12), (0.0, f64::INFINITY));
+        assert_eq!(p.arrival(), 0.25 + 4.0 * 0.01);
+    }
+
+    #[test]
+    fn a_saved_target_plan_is_checked_before_it_is_used() {
+        let p = Params::default();
+        let mut live = Live::Target(Target::new(&p, 0.01, None));
+        let good = LiveState::Target { plan: plan(), replans: 3, tried: 0.0 };
+        assert!(live.restore(&good, 1.0).is_ok());
+        let mut too_fast = plan();
+        too_fast.amplitudes[1] = 2.0 * p.a_max;
+        let later = plan();
+        let mut grid = plan();
+        grid.grid = 0.02;
+        for bad in [too_fast, TargetPlan { start: 2.0, ..later }, grid] {
+            let state = LiveState::Target { plan: bad, replans: 1, tried: 0.0 };
+            let e = live.restore(&state, 1.0).unwrap_err();
+            assert!(e.contains("not one a re-plan makes"), "{e}");
+        }
+        assert_eq!(live.state(), good);
+        let e = live.restore(&LiveState::Joystick(LiveShaperState {
+            history: vec![],
+            samples: 0,
+            v_ramp: 0.0,
+            v_jib: 0.0,
+            pieces: vec![],
+        }), 1.0);
+        assert!(e.unwrap_err().contains("another live command"));
+    }
+
+    #[test]
+    fn a_saved_shaper_must_have_pushed_the_samples_of_its_time() {
+        let p = Params::default();
+        let j = Joystick::new(&p, ShaperKind::Zvd, 0.05, 0.01, 0.2).unwrap();
+        let mut live = Live::Joystick(j);
+        let state = live.state();
+        // one sample pushed: the state of t in [0, 0.01)
+        assert!(live.restore(&state, 0.005).is_ok());
+        let e = live.restore(&state, 0.5).unwrap_err();
+        assert!(e.contains("pushed 1 samples") && e.contains("51"), "{e}");
+    }
+}

@@ -43,6 +43,8 @@ COMMAND = {
     "ei2": 11,
     "mzv": 12,
     "robust": 13,
+    "target": 14,
+    "joystick": 15,
 }
 DECEL = {"negated": 1, "mirrored": 2}
 MODEL = {"nonlinear": 1, "linear": 2}

@@ -343,3 +343,36 @@ def test_the_readme_input_file_example(fmu_path):
     assert last["replans"] == 3 and not last["moving"]
     assert abs(last["x"] - 1.2) < 1e-6 and abs(last["v"]) < 1e-9 and last["x_target_used"] == 1.2
     assert max(abs(out["u_acc"])) <= A_MAX * (1 + 1e-9)
+
+
+def test_both_descriptions_run_a_target_from_its_start_value(unit_path):
+    # FMI 2.0 and FMI 3.0 take the same Instance methods: x_target = 0.6 at initialization
+    from fmpy import simulate_fmu
+
+    out = simulate_fmu(
+        unit_path,
+        start_values={"command": TARGET, "robust_h": 0.0, "x_target": 0.6},
+        stop_time=6.0,
+        output_interval=0.01,
+        output=["x", "v", "replans", "t_arrival"],
+    )
+    last = out[-1]
+    assert last["replans"] == 1 and last["t_arrival"] < 6.0
+    assert abs(last["x"] - 0.6) < 1e-6 and abs(last["v"]) < 1e-9
+
+
+def test_fmu_states_carry_the_shaper_bit_for_bit(make_unit):
+    u = make_unit("joystick")
+    r = Run(u, command=JOYSTICK, live_shaper=SHAPER["ei"], v_demand=0.3)
+    r.run([], 0.737, name="v_demand")
+    u.set(v_demand=-0.1)
+    blob = u.fmu.serializeFMUstate(u.fmu.getFMUstate())
+    r.run([(1.2, 0.0)], 4.0, name="v_demand")
+    after = r.rows[-1]
+    u.fmu.setFMUstate(u.fmu.deSerializeFMUstate(blob))
+    u.time = 0.737
+    u.set(v_demand=-0.1)
+    r2 = Run.__new__(Run)
+    r2.u, r2.rows, r2.statuses = u, [], []
+    r2.run([(1.2, 0.0)], 4.0, name="v_demand")
+    assert r2.rows[-1] == after
