@@ -56,7 +56,8 @@ def test_fmpy_simulate_cli_model_exchange_without_start_values(unit_path, tmp_pa
     assert done.returncode == 0, done.stderr
     lines = out.read_text().splitlines()
     names = [n.strip('"') for n in lines[0].split(",")]
-    last = dict(zip(names, (float(v) for v in lines[-1].split(","))))
+    # Booleans (the output `moving`) are written True / False
+    last = dict(zip(names, (float(v == "True") if v in ("True", "False") else float(v) for v in lines[-1].split(","))))
     # the default experiment (6 s) covers the default move: the jib stands at d = 0.6 m (to
     # CVODE's default relative tolerance, 1e-5)
     assert last["time"] == pytest.approx(6.0)
