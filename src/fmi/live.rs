@@ -353,13 +353,16 @@ mod tests {
             assert!(e.contains("not one a re-plan makes"), "{e}");
         }
         assert_eq!(live.state(), good);
-        let e = live.restore(&LiveState::Joystick(LiveShaperState {
-            history: vec![],
-            samples: 0,
-            v_ramp: 0.0,
-            v_jib: 0.0,
-            pieces: vec![],
-        }), 1.0);
+        let e = live.restore(
+            &LiveState::Joystick(LiveShaperState {
+                history: vec![],
+                samples: 0,
+                v_ramp: 0.0,
+                v_jib: 0.0,
+                pieces: vec![],
+            }),
+            1.0,
+        );
         assert!(e.unwrap_err().contains("another live command"));
     }
 
