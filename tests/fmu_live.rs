@@ -97,3 +97,34 @@ fn the_unit_shapes_a_demand_as_the_library_does() {
     assert!(dtheta < 1e-6, "swing {dtheta}");
     assert!(f.get_real("v").abs() < 1e-12, "v = {}", f.get_real("v"));
 }
+
+#[test]
+fn the_state_of_a_long_plan_round_trips_within_the_size_bound() {
+    // 20 m: about 7000 grid steps, 56 kB of amplitudes, more than a state without a live
+    // command may have; the bound leaves room for MAX_REPLAN_STEPS of them
+    let f = unit(14);
+    assert_eq!(f.initialize(), fmi2OK);
+    assert_eq!(f.set_real("x_target", 20.0), fmi2OK);
+    assert_eq!(f.step(0.0, H), fmi2OK, "{}", f.last_error());
+    let steps = ((f.get_real("t_arrival") - 0.0) / 0.01).round() as usize;
+    assert!(steps > 6000, "{steps} steps");
+    let bytes = f.serialize(f.get_state());
+    assert!(
+        bytes.len() > 8 * steps && bytes.len() <= crane::fmi::fmu_state::MAX_STATE_BYTES,
+        "{} bytes",
+        bytes.len()
+    );
+    for k in 1..500 {
+        assert_eq!(f.step(k as f64 * H, H), fmi2OK);
+    }
+    let (x, theta) = (f.get_real("x"), f.get_real("theta"));
+    let g = unit(14);
+    assert_eq!(g.initialize(), fmi2OK);
+    let state = g.deserialize(&bytes).expect("a state of this unit");
+    assert_eq!(crane::fmi::abi::fmi2SetFMUstate(g.c, state), fmi2OK, "{}", g.last_error());
+    for k in 1..500 {
+        assert_eq!(g.step(k as f64 * H, H), fmi2OK);
+    }
+    assert_eq!((g.get_real("x"), g.get_real("theta")), (x, theta));
+    assert_eq!(g.get_integer("replans"), 2);
+}

@@ -354,9 +354,10 @@ def test_both_descriptions_run_a_target_from_its_start_value(unit_path):
         start_values={"command": TARGET, "robust_h": 0.0, "x_target": 0.6},
         stop_time=6.0,
         output_interval=0.01,
-        output=["x", "v", "replans", "t_arrival"],
+        output=["x", "v", "replans", "t_arrival", "moving"],
     )
     last = out[-1]
+    assert out[0]["moving"] and not last["moving"]
     assert last["replans"] == 1 and last["t_arrival"] < 6.0
     assert abs(last["x"] - 0.6) < 1e-6 and abs(last["v"]) < 1e-9
 
