@@ -204,9 +204,21 @@ def test_a_non_finite_target_is_an_error_naming_what_is_allowed(make_unit):
 def test_model_exchange_refuses_the_live_commands(fmu_path):
     from fmpy import simulate_fmu
 
-    for command in (TARGET, JOYSTICK):
-        with pytest.raises(Exception):
-            simulate_fmu(fmu_path, fmi_type="ModelExchange", start_values={"command": command}, stop_time=0.1)
+    for command, name in ((TARGET, "target"), (JOYSTICK, "joystick")):
+        messages = []
+
+        def logger(component, instance, status, category, message):
+            messages.append(message.decode())
+
+        with pytest.raises(Exception, match="fmi2ExitInitializationMode"):
+            simulate_fmu(
+                fmu_path,
+                fmi_type="ModelExchange",
+                start_values={"command": command},
+                stop_time=0.1,
+                logger=logger,
+            )
+        assert any(f"command = {name}" in m and "need Co-Simulation" in m for m in messages), messages
 
 
 def test_fmu_states_carry_the_plan_bit_for_bit(make_unit):
