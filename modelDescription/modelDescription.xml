@@ -4,7 +4,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="crane"
-  guid="{8d9d850b-f167-97c9-fb84-867c3661f0f1}"
+  guid="{3372102d-a765-e0ab-d6c1-1c0ef78698d7}"
   description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
   version="0.1.0"
   license="MIT OR Apache-2.0"
@@ -1227,7 +1227,7 @@
       <Enumeration declaredType="ShaperKind" start="2"/>
     </ScalarVariable>
     <!-- index 274 -->
-    <ScalarVariable name="x_target" valueReference="273" description="command = target: the target position. Whenever it differs at a communication point from the last target tried by more than 1e-12 max(1, |x_target|) (and at initialization), the unit re-plans from its own state (jib x and v, swing and slosh as simulated) the shortest move on dtau_grid to rest at x_target on the linear design model, |u_acc| &lt;= a_max, |v| &lt;= v_max (robust over robust_h, robust_a when either is &gt; 0); at most MAX_REPLAN_STEPS = 20000 grid steps, a feasibility LP per length tried by galloping and bisection. A step that re-plans may allocate and takes about 0.1 s for a move of 1 m (robust: 0.4 s), growing with the plan&apos;s length to about 12 s near the bound (a 57 m move; robust, 30 m: 19 s); steps without a change allocate nothing. A target that cannot be re-planned keeps the plan in force: fmi2Warning and a logStatusWarning message with the reason; it is not tried again until x_target changes" causality="input" variability="continuous">
+    <ScalarVariable name="x_target" valueReference="273" description="command = target: the target position. Whenever it differs at a communication point from the last target tried by more than 1e-12 max(1, |x_target|) (and at initialization), the unit re-plans from its own state (jib x and v, swing and slosh as simulated) the shortest move on dtau_grid to rest at x_target on the linear design model, |u_acc| &lt;= a_max, |v| &lt;= v_max (robust over robust_h, robust_a when either is &gt; 0); at most MAX_REPLAN_STEPS = 20000 grid steps, a feasibility LP per length tried by galloping and bisection. Corrections of the moving plan every replan_interval are re-plans to the same target. A step that re-plans may allocate and takes about 0.1 s for a move of 1 m (robust: 0.4 s), growing with the plan&apos;s length to about 12 s near the bound (a 57 m move; robust, 30 m: 19 s); steps without a change allocate nothing. A target that cannot be re-planned keeps the plan in force: fmi2Warning and a logStatusWarning message with the reason; it is not tried again until x_target changes" causality="input" variability="continuous">
       <Real unit="m" start="0"/>
     </ScalarVariable>
     <!-- index 275 -->
@@ -1247,8 +1247,12 @@
       <Real unit="s"/>
     </ScalarVariable>
     <!-- index 279 -->
-    <ScalarVariable name="replans" valueReference="278" description="command = target: successful re-plans so far, the one at initialization included; 0 for the other commands [-]" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="replans" valueReference="278" description="command = target: successful re-plans to a new target so far, the one at initialization included (corrections every replan_interval not counted); 0 for the other commands [-]" causality="output" variability="discrete" initial="calculated">
       <Integer min="0" max="2147483647"/>
+    </ScalarVariable>
+    <!-- index 280 -->
+    <ScalarVariable name="replan_interval" valueReference="279" description="command = target: while a plan moves the jib it is corrected every replan_interval: re-planned to the same target from the simulated state, which the nonlinear plant drifts from the design model&apos;s (0: no corrections; at most 3600 s)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -329,6 +329,8 @@ pub struct RunSettings {
     pub input: InputDrive,
     /// The positive shaper of `command = joystick`.
     pub live_shaper: ShaperKind,
+    /// `command = target`: interval of the corrections of a moving plan [s] (0: none).
+    pub replan_interval: f64,
 }
 
 impl Default for RunSettings {
@@ -342,6 +344,7 @@ impl Default for RunSettings {
             maneuver: String::new(),
             input: InputDrive::Designed,
             live_shaper: ShaperKind::Zvd,
+            replan_interval: 1.0,
         }
     }
 }
@@ -606,7 +609,7 @@ fn set_command(c: &mut Config, v: i32) {
 }
 
 /// Every setting, in the order of the FMU's parameters.
-pub static SETTINGS: [Setting; 39] = {
+pub static SETTINGS: [Setting; 40] = {
     use Group::*;
     use Unit::*;
     [
@@ -949,6 +952,15 @@ pub static SETTINGS: [Setting; 39] = {
             description: "command = joystick: the positive shaper of the speed demand, on the coupled frequencies of the plant (ei, ei2: v_tol), sampled every dtau_grid",
             on: FMU_ONLY,
         },
+        real(
+            "replan_interval",
+            Design,
+            S,
+            "command = target: while a plan moves the jib it is corrected every replan_interval: re-planned to the same target from the simulated state, which the nonlinear plant drifts from the design model's (0: no corrections; at most 3600 s)",
+            FMU_ONLY,
+            |c| c.run.replan_interval,
+            |c, v| c.run.replan_interval = v,
+        ),
     ]
 };
 

@@ -48,7 +48,10 @@ fn rig() -> Rig {
 #[test]
 fn the_unit_re_plans_as_the_library_does() {
     let schedule = [(0.0, 0.6), (1.0, 0.3), (2.0, 1.2)];
-    let rows = stepped(&unit(14), "x_target", &schedule, 14.0);
+    // re-plans at the schedule's changes only, as the library's tracker makes them
+    let f = unit(14);
+    assert_eq!(f.set_real("replan_interval", 0.0), fmi2OK);
+    let rows = stepped(&f, "x_target", &schedule, 14.0);
     let run = rig().track(&ReplanSpec { grid: 0.01, robust: None }, &schedule, 14.0, H).unwrap();
     assert_eq!(run.replans, 3);
     let r = &run.response;

@@ -101,9 +101,9 @@ fn do_step_and_get_real_allocate_nothing() {
     }
 }
 
-/// The live commands: a step that re-plans (x_target changed) may allocate (the linear
-/// program); the steps after it, and every joystick step with its demand set, allocate
-/// nothing, nor does reading the live outputs.
+/// The live commands: a step that re-plans (x_target changed, or a correction due every
+/// replan_interval, here 0: none) may allocate (the linear program); the steps after it, and
+/// every joystick step with its demand set, allocate nothing, nor does reading the live outputs.
 #[test]
 fn live_steps_without_a_new_target_allocate_nothing() {
     let reals: Vec<u32> = ["x", "v", "u_acc", "vib_amp", "x_target_used", "t_arrival"]
@@ -114,7 +114,11 @@ fn live_steps_without_a_new_target_allocate_nothing() {
     let (moving, replans) = (reference_of("moving").unwrap(), reference_of("replans").unwrap());
     let (x_target, v_demand) = (reference_of("x_target").unwrap(), reference_of("v_demand").unwrap());
     for command in [14, 15] {
-        let f = instance(command, 1);
+        // no corrections of the moving plan (each is a re-plan)
+        let f = Logged::new();
+        assert_eq!(f.set_integer("command", command), fmi2OK);
+        assert_eq!(f.set_real("replan_interval", 0.0), fmi2OK);
+        assert_eq!(f.initialize(), fmi2OK, "{}", f.last_error());
         let c = f.c;
         let mut first = 0;
         if command == 14 {

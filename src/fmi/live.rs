@@ -73,16 +73,25 @@ impl TargetPlan {
     }
 }
 
+/// Longest interval between corrections of a moving plan \[s\].
+pub const MAX_REPLAN_INTERVAL: f64 = 3600.0;
+
 /// `command = target`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Target {
     params: Params,
     spec: ReplanSpec,
     pub plan: TargetPlan,
-    /// Successful re-plans.
+    /// Successful re-plans to a new target.
     pub replans: u64,
     /// The last `x_target` a re-plan was tried for (successful or not).
     pub tried: f64,
+    /// Interval of the corrections of a moving plan \[s\] (0: none).
+    interval: f64,
+    /// When the next correction is due \[s since the start time\] (infinite: none).
+    pub next_correction: f64,
+    /// Successful corrections (re-plans to the same target).
+    pub corrections: u64,
 }
 
 /// `command = joystick`.
@@ -101,20 +110,70 @@ pub enum Live {
 /// What a live command carries from step to step, for an FMU state.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum LiveState {
-    Target { plan: TargetPlan, replans: u64, tried: f64 },
+    Target { plan: TargetPlan, replans: u64, tried: f64, next_correction: f64, corrections: u64 },
     Joystick(LiveShaperState),
 }
 
 impl Target {
-    /// The tracker of `p` on `grid` (robust over `robust` when given), at rest at the start,
-    /// with nothing planned yet.
-    pub fn new(params: &Params, grid: f64, robust: Option<RobustReplan>) -> Target {
-        Target {
+    /// The tracker of `p` on `grid` (robust over `robust` when given), corrected every
+    /// `interval` while it moves (0: never), at rest at the start, with nothing planned yet.
+    pub fn new(
+        params: &Params,
+        grid: f64,
+        robust: Option<RobustReplan>,
+        interval: f64,
+    ) -> Result<Target, FmuError> {
+        if !(interval.is_finite() && (0.0..=MAX_REPLAN_INTERVAL).contains(&interval)) {
+            return Err(FmuError::setting(
+                "replan_interval",
+                interval,
+                format!("an interval from 0 (no corrections) to {MAX_REPLAN_INTERVAL} s"),
+            ));
+        }
+        Ok(Target {
             params: params.clone(),
             spec: ReplanSpec { grid, robust },
             plan: TargetPlan { start: 0.0, grid, amplitudes: Vec::new(), x_target: 0.0 },
             replans: 0,
             tried: 0.0,
+            interval,
+            next_correction: f64::INFINITY,
+            corrections: 0,
+        })
+    }
+
+    /// The next correction: `interval` after `now`, while the plan in force still has a grid
+    /// step left after it; none otherwise.
+    fn schedule(&mut self, now: f64) {
+        let next = now + self.interval;
+        let last_step = self.plan.arrival() - self.plan.grid;
+        self.next_correction = if self.interval > 0.0 && next <= last_step { next } else { f64::INFINITY };
+    }
+
+    /// Corrects the moving plan if a correction is due at the simulation's time: a re-plan to
+    /// the same target from the state now, which the plant (nonlinear, or not the design
+    /// model) has drifted to. A failure keeps the plan in force and is returned; the next
+    /// correction is due an interval later either way.
+    pub fn correct(&mut self, sim: &Simulation) -> Option<String> {
+        let t = sim.time();
+        if t < self.next_correction - slack(t) {
+            return None;
+        }
+        let x_target = self.plan.x_target;
+        let (replans, result) = (self.replans, self.plan_from(sim, x_target));
+        self.replans = replans;
+        match result {
+            Ok(()) => {
+                self.corrections += 1;
+                None
+            }
+            Err(e) => {
+                self.schedule(t);
+                Some(format!(
+                    "the correction of the plan to x_target_used = {x_target} m at t = {t} s (since the \
+                     start time) failed: {e}; the plan in force stays"
+                ))
+            }
         }
     }
 
@@ -125,7 +184,11 @@ impl Target {
             return None;
         }
         self.tried = x_target;
-        self.plan_from(sim, x_target).err().map(|e| self.refused(sim.time(), x_target, &e))
+        let result = self.plan_from(sim, x_target);
+        result.err().map(|e| {
+            self.schedule(sim.time());
+            self.refused(sim.time(), x_target, &e)
+        })
     }
 
     /// The plan at initialization: a parameter the re-plan refuses (a robust range, the grid)
@@ -149,6 +212,7 @@ impl Target {
         let r = replan_with(&self.params, &self.spec, &start, x_target)?;
         self.plan = TargetPlan { start: t, grid: r.grid, amplitudes: r.amplitudes, x_target };
         self.replans += 1;
+        self.schedule(t);
         Ok(())
     }
 
@@ -259,7 +323,13 @@ impl Live {
     /// The state to save.
     pub fn state(&self) -> LiveState {
         match self {
-            Live::Target(g) => LiveState::Target { plan: g.plan.clone(), replans: g.replans, tried: g.tried },
+            Live::Target(g) => LiveState::Target {
+                plan: g.plan.clone(),
+                replans: g.replans,
+                tried: g.tried,
+                next_correction: g.next_correction,
+                corrections: g.corrections,
+            },
             Live::Joystick(j) => LiveState::Joystick(j.shaper.state()),
         }
     }
@@ -268,7 +338,7 @@ impl Live {
     /// step could have produced it; on an error nothing changes.
     pub fn restore(&mut self, s: &LiveState, t: f64) -> Result<(), String> {
         match (self, s) {
-            (Live::Target(g), LiveState::Target { plan, replans, tried }) => {
+            (Live::Target(g), LiveState::Target { plan, replans, tried, next_correction, corrections }) => {
                 let a_max = g.params.a_max * (1.0 + 1e-9);
                 let ok = plan.amplitudes.len() <= MAX_REPLAN_STEPS
                     && plan.amplitudes.iter().all(|a| a.is_finite() && a.abs() <= a_max)
@@ -276,12 +346,14 @@ impl Live {
                     && plan.start.is_finite()
                     && (0.0..=t + slack(t)).contains(&plan.start)
                     && plan.x_target.is_finite()
-                    && tried.is_finite();
+                    && tried.is_finite()
+                    && (*next_correction == f64::INFINITY
+                        || (next_correction.is_finite() && *next_correction <= plan.arrival()));
                 if !ok {
                     return Err(format!(
                         "the target plan (start {} s, grid {} s, {} steps, x_target {} m, last tried {} m) \
                          is not one a re-plan makes: at most {MAX_REPLAN_STEPS} steps within a_max on \
-                         dtau_grid = {} s, started by now, all finite",
+                         dtau_grid = {} s, started by now, all finite, its next correction before its arrival",
                         plan.start,
                         plan.grid,
                         plan.amplitudes.len(),
@@ -293,6 +365,8 @@ impl Live {
                 g.plan = plan.clone();
                 g.replans = *replans;
                 g.tried = *tried;
+                g.next_correction = *next_correction;
+                g.corrections = *corrections;
                 Ok(())
             }
             (Live::Joystick(j), LiveState::Joystick(state)) => {
@@ -339,8 +413,9 @@ mod tests {
     #[test]
     fn a_saved_target_plan_is_checked_before_it_is_used() {
         let p = Params::default();
-        let mut live = Live::Target(Target::new(&p, 0.01, None));
-        let good = LiveState::Target { plan: plan(), replans: 3, tried: 0.0 };
+        let mut live = Live::Target(Target::new(&p, 0.01, None, 1.0).unwrap());
+        let good =
+            LiveState::Target { plan: plan(), replans: 3, tried: 0.0, next_correction: 0.26, corrections: 1 };
         assert!(live.restore(&good, 1.0).is_ok());
         let mut too_fast = plan();
         too_fast.amplitudes[1] = 2.0 * p.a_max;
@@ -348,11 +423,21 @@ mod tests {
         let mut grid = plan();
         grid.grid = 0.02;
         for bad in [too_fast, TargetPlan { start: 2.0, ..later }, grid] {
-            let state = LiveState::Target { plan: bad, replans: 1, tried: 0.0 };
+            let state = LiveState::Target {
+                plan: bad,
+                replans: 1,
+                tried: 0.0,
+                next_correction: f64::INFINITY,
+                corrections: 0,
+            };
             let e = live.restore(&state, 1.0).unwrap_err();
             assert!(e.contains("not one a re-plan makes"), "{e}");
         }
         assert_eq!(live.state(), good);
+        let late =
+            LiveState::Target { plan: plan(), replans: 3, tried: 0.0, next_correction: 1.0, corrections: 1 };
+        assert!(live.restore(&late, 1.0).is_err(), "a correction due after the arrival");
+        assert!(Target::new(&p, 0.01, None, -1.0).unwrap_err().to_string().contains("replan_interval"));
         let e = live.restore(
             &LiveState::Joystick(LiveShaperState {
                 history: vec![],

@@ -81,7 +81,7 @@ impl Run {
                         samples: s.robust_samples,
                         tol: s.robust_tol,
                     });
-                    let mut target = Target::new(&r.params, s.dtau_grid, robust);
+                    let mut target = Target::new(&r.params, s.dtau_grid, robust, r.replan_interval)?;
                     let warning = target.first_plan(&sim, inputs.x_target)?;
                     (Some(Live::Target(target)), warning)
                 }
@@ -156,10 +156,17 @@ impl Run {
     }
 
     /// `command = target` at a communication point: re-plans when `x_target` differs from the
-    /// last target tried (a failure is kept in [`Run::warning`]). Allocates nothing otherwise.
+    /// last target tried, else corrects the moving plan when a correction is due
+    /// (`replan_interval`); a failure is kept in [`Run::warning`]. Allocates nothing otherwise.
     pub fn settle(&mut self, inputs: &Inputs) {
         if let Some(Live::Target(target)) = &mut self.live {
-            if let Some(w) = target.retarget(&self.sim, inputs.x_target, false) {
+            let replans = target.replans;
+            let mut warning = target.retarget(&self.sim, inputs.x_target, false);
+            if warning.is_none() && target.replans == replans {
+                // no new target: a correction of the moving plan, when one is due
+                warning = target.correct(&self.sim);
+            }
+            if let Some(w) = warning {
                 self.warning = Some(w);
             }
             let a = target.plan_accel(self.sim.time());

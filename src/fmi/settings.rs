@@ -92,6 +92,8 @@ pub struct Resolved {
     pub input: InputDrive,
     /// The shaper of `command = joystick`.
     pub live_shaper: ShaperKind,
+    /// `command = target`: interval of the corrections of a moving plan \[s\] (0: none).
+    pub replan_interval: f64,
     pub model: ModelKind,
     /// Initial plant state `[θ, q.., θ̇, q̇..]`.
     pub x0: Vec<f64>,
@@ -182,6 +184,7 @@ impl Settings {
         Ok(Resolved {
             input: run.input,
             live_shaper: run.live_shaper,
+            replan_interval: run.replan_interval,
             model: run.model,
             x0,
             tolerances: Tolerances { rtol: run.rtol, ..Tolerances::default() },

@@ -596,7 +596,7 @@ const TIME: [Variable; 1] = [Variable {
 }];
 
 /// The live commands `target` and `joystick`: their parameter, inputs and outputs.
-const LIVE: [Variable; 7] = {
+const LIVE: [Variable; 8] = {
     use Unit::*;
     const fn input(
         name: &'static str,
@@ -628,7 +628,7 @@ const LIVE: [Variable; 7] = {
             "x_target",
             273,
             M,
-            "command = target: the target position. Whenever it differs at a communication point from the last target tried by more than 1e-12 max(1, |x_target|) (and at initialization), the unit re-plans from its own state (jib x and v, swing and slosh as simulated) the shortest move on dtau_grid to rest at x_target on the linear design model, |u_acc| <= a_max, |v| <= v_max (robust over robust_h, robust_a when either is > 0); at most MAX_REPLAN_STEPS = 20000 grid steps, a feasibility LP per length tried by galloping and bisection. A step that re-plans may allocate and takes about 0.1 s for a move of 1 m (robust: 0.4 s), growing with the plan's length to about 12 s near the bound (a 57 m move; robust, 30 m: 19 s); steps without a change allocate nothing. A target that cannot be re-planned keeps the plan in force: fmi2Warning and a logStatusWarning message with the reason; it is not tried again until x_target changes",
+            "command = target: the target position. Whenever it differs at a communication point from the last target tried by more than 1e-12 max(1, |x_target|) (and at initialization), the unit re-plans from its own state (jib x and v, swing and slosh as simulated) the shortest move on dtau_grid to rest at x_target on the linear design model, |u_acc| <= a_max, |v| <= v_max (robust over robust_h, robust_a when either is > 0); at most MAX_REPLAN_STEPS = 20000 grid steps, a feasibility LP per length tried by galloping and bisection. Corrections of the moving plan every replan_interval are re-plans to the same target. A step that re-plans may allocate and takes about 0.1 s for a move of 1 m (robust: 0.4 s), growing with the plan's length to about 12 s near the bound (a 57 m move; robust, 30 m: 19 s); steps without a change allocate nothing. A target that cannot be re-planned keeps the plan in force: fmi2Warning and a logStatusWarning message with the reason; it is not tried again until x_target changes",
             |i| i.x_target,
             |i, v| i.x_target = v,
         ),
@@ -677,12 +677,13 @@ const LIVE: [Variable; 7] = {
             causality: Causality::Output,
             variability: Variability::Discrete,
             initial: Initial::Calculated,
-            description: "command = target: successful re-plans so far, the one at initialization included; 0 for the other commands [-]",
+            description: "command = target: successful re-plans to a new target so far, the one at initialization included (corrections every replan_interval not counted); 0 for the other commands [-]",
             element: 0,
             access: Access::Integer { min: 0, max: i32::MAX, get: |r, _| r.replans() },
             derivative_of: None,
             depends: &[Known::XTarget],
         },
+        param("replan_interval", 279, Variability::Fixed),
     ]
 };
 
