@@ -141,19 +141,26 @@ def test_a_target_changed_in_mid_move_ends_at_rest(make_unit, model):
     check_rest(make_unit, r, 0.6, u.get("t_arrival"), fraction, model=MODEL[model])
 
 
-@pytest.mark.parametrize("model", ["linear", "nonlinear"])
-def test_the_issues_target_changed_twice_in_mid_move(make_unit, model):
-    # 0.6 m, then 0.3 m at 1 s, then 1.2 m at 2 s: the time-optimal plans swing the load to
-    # 7 degrees, and the nonlinear plant keeps about 1.1 % of TORB's residual after it (the
-    # library's live run measures the same, tests/live.rs; a single 1.2 m re-plan from rest
-    # keeps as much): 1 % holds on the linear design model, the nonlinear plant is held to 2 %
+@pytest.mark.parametrize(
+    "model, interval, fraction",
+    [
+        ("linear", 0.0, 1e-4),
+        ("nonlinear", 1.0, 0.01),
+        # without corrections the time-optimal plans swing the load to 7 degrees and the
+        # nonlinear plant, drifting from the linear design model, keeps 1.4 % of TORB's (a
+        # single 1.2 m plan from rest keeps 1.1 %, the linear plant 1e-13 %): the corrections
+        # every replan_interval (default 1 s) re-plan from the drifted state, to 0.2 %
+        ("nonlinear", 0.0, 0.02),
+    ],
+)
+def test_the_issues_target_changed_twice_in_mid_move(make_unit, model, interval, fraction):
+    # 0.6 m, then 0.3 m at 1 s, then 1.2 m at 2 s
     schedule = [(0.0, 0.6), (1.0, 0.3), (2.0, 1.2)]
     u = make_unit("target")
-    r = Run(u, command=TARGET, robust_h=0.0, x_target=0.6, model=MODEL[model])
+    r = Run(u, command=TARGET, robust_h=0.0, x_target=0.6, model=MODEL[model], replan_interval=interval)
     before = arrivals(u, r, schedule, 18.0)
     assert before[1] > 1.0 and before[2] > 2.0, before
     assert u.get("replans") == 3
-    fraction = 1e-4 if model == "linear" else 0.02
     check_rest(make_unit, r, 1.2, u.get("t_arrival"), fraction, model=MODEL[model])
 
 
@@ -289,20 +296,12 @@ ISSUE = [(0.0, 0.6), (1.0, 0.3), (2.0, 1.2)]
         # 0.3 m, changed to 0.6 m at 0.8 s (mid-move); at rest there, then on to 1.2 m at 10 s
         ("same_depth", MID_MOVE_THEN_AT_REST, {"robust_h": 0.0}, {}, 0.01),
         ("depth_20_percent_off", MID_MOVE_THEN_AT_REST, {"robust_h": 0.3}, {"h": 0.025 * 1.2}, 0.05),
-        # the issue's two changes in mid-move: B keeps what A's own nonlinear plant keeps
-        # (about 1.4 %, see test_the_issues_target_changed_twice_in_mid_move), held to 2 %
-        ("issue_schedule_same_depth", ISSUE, {"robust_h": 0.0}, {}, 0.02),
-        # robust_tol bounds each sampled plant's residual at the arrival by a fraction of
-        # TORB's over Table 1's d = 0.6 m; this move is 1.2 m, and at the default 0.05 B keeps
-        # 5.4 % of TORB's for 1.2 m (5.2 % with both plants linear: the bound's reference, not
-        # the nonlinearity); robust_tol = 0.03 brings it to 2.7 %
-        (
-            "issue_schedule_depth_20_percent_off",
-            ISSUE,
-            {"robust_h": 0.3, "robust_tol": 0.03},
-            {"h": 0.025 * 1.2},
-            0.05,
-        ),
+        # the issue's two changes in mid-move (see test_the_issues_target_changed_twice_in_mid_move)
+        ("issue_schedule_same_depth", ISSUE, {"robust_h": 0.0}, {}, 0.01),
+        # without A's corrections (replan_interval = 0) B keeps 5.4 % here: robust_tol bounds
+        # each sampled plant's residual at the arrival by a fraction of TORB's over Table 1's
+        # d = 0.6 m, and this move is 1.2 m (5.2 % with both plants linear); with them, 3.2 %
+        ("issue_schedule_depth_20_percent_off", ISSUE, {"robust_h": 0.3}, {"h": 0.025 * 1.2}, 0.05),
     ],
 )
 def test_two_instances_a_controls_b(make_unit, case, schedule, a_values, b_values, fraction):
