@@ -388,3 +388,16 @@ def test_fmu_states_carry_the_shaper_bit_for_bit(make_unit):
     r2.u, r2.rows, r2.statuses = u, [], []
     r2.run([(1.2, 0.0)], 4.0, name="v_demand")
     assert r2.rows[-1] == after
+
+
+def test_a_robust_bound_too_tight_keeps_the_plan_warns_and_goes_on(make_unit):
+    # every sampled plant over +-60 % depth and cable length within 1e-10 of TORB's residual:
+    # no plan up to the bound; the jib stays at rest (the plan in force), the run goes on
+    u = make_unit("robust")
+    r = Run(u, command=TARGET, robust_h=0.6, robust_a=0.6, robust_tol=1e-10, replan_interval=0.0)
+    r.run([(0.0, 0.3)], 1.0)
+    assert r.statuses[0] == 1 and sum(r.statuses) == 1
+    warnings = [m for s, c, m in u.messages if c == "logStatusWarning"]
+    assert len(warnings) == 1 and "no plan of up to" in warnings[0] and "robust_h = 0.6" in warnings[0], warnings
+    assert u.get("replans") == 1 and u.get("x_target_used") == 0.0 and not u.get("moving")
+    assert all(row[1] == 0.0 and row[3] == 0.0 for row in r.rows)
