@@ -4,7 +4,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="crane"
-  guid="{3372102d-a765-e0ab-d6c1-1c0ef78698d7}"
+  guid="{c797f1bb-986c-586a-d391-a9217e8d7c0f}"
   description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
   version="0.1.0"
   license="MIT OR Apache-2.0"
@@ -231,7 +231,7 @@
       <Real unit="1" start="0.05"/>
     </ScalarVariable>
     <!-- index 25 -->
-    <ScalarVariable name="spill_max" valueReference="24" description="robust: limit on the nominal wall wave height |delta| during the move (0: none)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="spill_max" valueReference="24" description="robust and target: limit on the nominal wall wave height |delta| during the move, at the grid instants for target (0: none)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0"/>
     </ScalarVariable>
     <!-- index 26 -->
@@ -1251,7 +1251,7 @@
       <Integer min="0" max="2147483647"/>
     </ScalarVariable>
     <!-- index 280 -->
-    <ScalarVariable name="replan_interval" valueReference="279" description="command = target: while a plan moves the jib it is corrected every replan_interval: re-planned to the same target from the simulated state, which the nonlinear plant drifts from the design model&apos;s (0: no corrections; at most 3600 s)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="replan_interval" valueReference="279" description="command = target: while a plan moves the jib it is corrected every replan_interval: re-planned to the same target from the simulated state, which the nonlinear plant drifts from the design model&apos;s (0: no corrections, else from dtau_grid to 3600 s)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" start="1"/>
     </ScalarVariable>
   </ModelVariables>

@@ -4,7 +4,7 @@
 <fmiModelDescription
   fmiVersion="3.0"
   modelName="crane"
-  instantiationToken="{923ad4d6-8594-bf5b-adce-33a5df308463}"
+  instantiationToken="{f779700c-9ac7-8df7-38b1-408afa1e9b43}"
   description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
   version="0.1.0"
   license="MIT OR Apache-2.0"
@@ -156,7 +156,7 @@
     <Float64 name="robust_a" valueReference="21" description="robust: relative range of cable lengths, a(1 - robust_a)..a(1 + robust_a) (0 &lt;= robust_a &lt; 0.9)" causality="parameter" variability="fixed" initial="exact" unit="1" start="0"/>
     <Int32 name="robust_samples" valueReference="22" description="robust: sampled plants per range [-], 1..25" causality="parameter" variability="fixed" initial="exact" min="1" max="25" start="7"/>
     <Float64 name="robust_tol" valueReference="23" description="robust with t_a_target = 0: worst-case residual allowed, fraction of TORB&apos;s (0 &lt; robust_tol &lt;= 1)" causality="parameter" variability="fixed" initial="exact" unit="1" start="0.05"/>
-    <Float64 name="spill_max" valueReference="24" description="robust: limit on the nominal wall wave height |delta| during the move (0: none)" causality="parameter" variability="fixed" initial="exact" unit="m" start="0"/>
+    <Float64 name="spill_max" valueReference="24" description="robust and target: limit on the nominal wall wave height |delta| during the move, at the grid instants for target (0: none)" causality="parameter" variability="fixed" initial="exact" unit="m" start="0"/>
     <Float64 name="t_a_target" valueReference="25" description="robust: acceleration stage length (0: the shortest whose worst case is within robust_tol)" causality="parameter" variability="fixed" initial="exact" unit="s" start="0"/>
     <Float64 name="dtau" valueReference="26" description="MSIC step length (0: the smallest feasible multiple of dtau_grid)" causality="parameter" variability="fixed" initial="exact" unit="s" start="0"/>
     <Float64 name="dtau_grid" valueReference="27" description="Grid of the smallest-feasible step-length scan (the actuator&apos;s sampling time)" causality="parameter" variability="fixed" initial="exact" unit="s" start="0.01"/>
@@ -412,7 +412,7 @@
     <Boolean name="moving" valueReference="276" description="Whether the jib still moves: target: before the planned arrival; joystick: while the ramp or the shaper&apos;s delayed accelerations are nonzero; a designed command: before its end; external: while u_acc_ext or v is nonzero" causality="output" variability="discrete" initial="calculated"/>
     <Float64 name="t_arrival" valueReference="277" description="command = target: the planned arrival at rest of the plan in force; a designed command: its end (start time + T); 0 for external and joystick" causality="output" variability="discrete" initial="calculated" unit="s"/>
     <Int32 name="replans" valueReference="278" description="command = target: successful re-plans to a new target so far, the one at initialization included (corrections every replan_interval not counted); 0 for the other commands [-]" causality="output" variability="discrete" initial="calculated" min="0" max="2147483647"/>
-    <Float64 name="replan_interval" valueReference="279" description="command = target: while a plan moves the jib it is corrected every replan_interval: re-planned to the same target from the simulated state, which the nonlinear plant drifts from the design model&apos;s (0: no corrections; at most 3600 s)" causality="parameter" variability="fixed" initial="exact" unit="s" start="1"/>
+    <Float64 name="replan_interval" valueReference="279" description="command = target: while a plan moves the jib it is corrected every replan_interval: re-planned to the same target from the simulated state, which the nonlinear plant drifts from the design model&apos;s (0: no corrections, else from dtau_grid to 3600 s)" causality="parameter" variability="fixed" initial="exact" unit="s" start="1"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="37" dependencies=""/>

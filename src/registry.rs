@@ -344,7 +344,7 @@ impl Default for RunSettings {
             maneuver: String::new(),
             input: InputDrive::Designed,
             live_shaper: ShaperKind::Zvd,
-            replan_interval: 1.0,
+            replan_interval: crate::command::DEFAULT_CORRECTION,
         }
     }
 }
@@ -834,7 +834,7 @@ pub static SETTINGS: [Setting; 40] = {
             "spill_max",
             Design,
             M,
-            "robust: limit on the nominal wall wave height |delta| during the move (0: none)",
+            "robust and target: limit on the nominal wall wave height |delta| during the move, at the grid instants for target (0: none)",
             ALL,
             |c| c.spec.spill_max,
             |c, v| c.spec.spill_max = v,
@@ -956,7 +956,7 @@ pub static SETTINGS: [Setting; 40] = {
             "replan_interval",
             Design,
             S,
-            "command = target: while a plan moves the jib it is corrected every replan_interval: re-planned to the same target from the simulated state, which the nonlinear plant drifts from the design model's (0: no corrections; at most 3600 s)",
+            "command = target: while a plan moves the jib it is corrected every replan_interval: re-planned to the same target from the simulated state, which the nonlinear plant drifts from the design model's (0: no corrections, else from dtau_grid to 3600 s)",
             FMU_ONLY,
             |c| c.run.replan_interval,
             |c, v| c.run.replan_interval = v,

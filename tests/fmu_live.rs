@@ -46,31 +46,38 @@ fn rig() -> Rig {
 }
 
 #[test]
-fn the_unit_re_plans_as_the_library_does() {
+fn the_unit_re_plans_and_corrects_as_the_library_does() {
     let schedule = [(0.0, 0.6), (1.0, 0.3), (2.0, 1.2)];
-    // re-plans at the schedule's changes only, as the library's tracker makes them
-    let f = unit(14);
-    assert_eq!(f.set_real("replan_interval", 0.0), fmi2OK);
-    let rows = stepped(&f, "x_target", &schedule, 14.0);
-    let run = rig().track(&ReplanSpec { grid: 0.01, robust: None }, &schedule, 14.0, H).unwrap();
-    assert_eq!(run.replans, 3);
-    let r = &run.response;
-    let theta = r.theta();
-    let (mut dx, mut dtheta, mut theta_peak) = (0.0f64, 0.0f64, 0.0f64);
-    for row in &rows {
-        let k = (row[0] / H).round() as usize;
-        assert!((r.t[k] - row[0]).abs() < 1e-9);
-        dx = dx.max((row[1] - r.x[k]).abs());
-        dtheta = dtheta.max((row[3] - theta[k]).abs());
-        theta_peak = theta_peak.max(theta[k].abs());
+    // re-plans at the schedule's changes only, then also corrections every second: the
+    // unit's come at the communication point of the library's times (both on the 1 ms grid)
+    for interval in [0.0, 1.0] {
+        let f = unit(14);
+        assert_eq!(f.set_real("replan_interval", interval), fmi2OK);
+        let rows = stepped(&f, "x_target", &schedule, 14.0);
+        let spec = ReplanSpec { correction: interval, ..ReplanSpec::on_grid(0.01) };
+        let run = rig().track(&spec, &schedule, 14.0, H).unwrap();
+        assert_eq!(run.replans, 3);
+        assert_eq!(f.get_integer("replans"), 3);
+        assert_eq!(interval > 0.0, run.corrections > 0, "{} corrections", run.corrections);
+        let r = &run.response;
+        let theta = r.theta();
+        let (mut dx, mut dtheta, mut theta_peak) = (0.0f64, 0.0f64, 0.0f64);
+        for row in &rows {
+            let k = (row[0] / H).round() as usize;
+            assert!((r.t[k] - row[0]).abs() < 1e-9);
+            dx = dx.max((row[1] - r.x[k]).abs());
+            dtheta = dtheta.max((row[3] - theta[k]).abs());
+            theta_peak = theta_peak.max(theta[k].abs());
+        }
+        println!(
+            "target, corrections every {interval} s: max |x_unit - x_library| = {dx:e} m, \
+             max |θ diff| = {dtheta:e} rad of {theta_peak} rad"
+        );
+        // the re-plans start from states that differ by the integrator's error (its steps land
+        // on other times): the plans, and so the jib, differ by as little
+        assert!(dx < 1e-8, "jib {dx}");
+        assert!(dtheta < 1e-6 * theta_peak, "swing {dtheta} of {theta_peak}");
     }
-    println!(
-        "target: max |x_unit - x_library| = {dx:e} m, max |θ diff| = {dtheta:e} rad of {theta_peak} rad"
-    );
-    // the re-plans start from states that differ by the integrator's error (its steps land
-    // on other times): the plans, and so the jib, differ by as little
-    assert!(dx < 1e-8, "jib {dx}");
-    assert!(dtheta < 1e-6 * theta_peak, "swing {dtheta} of {theta_peak}");
 }
 
 #[test]

@@ -284,3 +284,40 @@ fn a_correction_on_the_plan_keeps_its_arrival_from_two_or_three_programs() {
     assert_eq!(corrected.steps, searched.steps);
     check_replan(&p, &start, 1.0);
 }
+
+/// The largest nominal |δ| = |Σ q_i| of the linear model under `r` at its grid instants, by
+/// exact continuous-time stepping from its start state.
+fn peak_wave(p: &Params, r: &crane::command::Replan) -> f64 {
+    let plant = linear(p);
+    (1..=r.steps)
+        .map(|k| {
+            let s = linear_state_at(&plant, &r.command, &r.start.modes, k as f64 * r.grid);
+            plant.wave_height(&s).abs()
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn spill_max_bounds_the_wave_at_every_grid_instant_of_a_re_plan() {
+    let p = Params::default();
+    let start = StartState::at_rest(0.0, 0.0, p.n_modes);
+    let free = replan(&p, 0.01, &start, 1.2).unwrap();
+    let unlimited = peak_wave(&p, &free);
+    let spill_max = 0.6 * unlimited;
+    let spec = ReplanSpec { spill_max, ..plain(0.01) };
+    let r = replan_with(&p, &spec, &start, 1.2).unwrap();
+    let peak = peak_wave(&p, &r);
+    assert!(peak <= spill_max * (1.0 + 1e-6), "|δ| peaks at {peak} m, limit {spill_max} m");
+    assert!(r.steps > free.steps, "a lower wave takes longer: {} vs {} steps", r.steps, free.steps);
+    // and the plan still brings the model to rest at the target
+    let end = state_under(&p, &r, r.arrival());
+    assert!((end.x - 1.2).abs() < 1e-6 && end.v.abs() < 1e-9, "x {} v {}", end.x, end.v);
+    let omega = Modal::new(&linear(&p)).unwrap().natural_frequencies();
+    assert!(residual_amplitude(&end.modes, &omega, p.level) < 1e-6 * torb_residual(&p));
+    // a limit no plan can keep is named; a negative one is refused before any work
+    let tight = ReplanSpec { spill_max: 1e-9, ..plain(0.01) };
+    let e = replan_with(&p, &tight, &StartState::at_rest(0.0, 0.0, p.n_modes), 0.05).unwrap_err();
+    assert!(matches!(e, ReplanError::NoPlan { .. }) && e.to_string().contains("spill_max"), "{e}");
+    let e = replan_with(&p, &ReplanSpec { spill_max: -1.0, ..plain(0.01) }, &start, 1.2).unwrap_err();
+    assert!(e.to_string().contains("spill_max"), "{e}");
+}

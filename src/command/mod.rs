@@ -41,7 +41,7 @@ pub use plan::{DesignSpec, DetailedPlan, Plan, PlanDetail, plan, plan_detailed, 
 pub use profile::{Command, Segment, Shape, Sine, linear_state_at};
 pub use replan::{
     DEFAULT_CORRECTION, LIMIT_MARGIN, MAX_CORRECTION, MAX_REPLAN_STEPS, Replan, ReplanError, ReplanSpec,
-    RobustReplan, StartState, TargetTracker, feasible, replan, replan_with,
+    RobustReplan, StartState, TargetTracker, correction, feasible, next_correction, replan, replan_with,
 };
 pub use robust::{MAX_ROBUST_SAMPLES, RobustDesign, RobustError, RobustSpec, SampleResidual, robust};
 pub use shapers::{ShaperKind, multi_mode_shaper, shaped_torb, shaper};

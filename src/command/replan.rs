@@ -117,7 +117,7 @@ pub struct TargetTracker {
 impl TargetTracker {
     /// At rest at `x0` at time `time`, nothing planned yet (the plan in force is to stay).
     pub fn new(p: &Params, spec: &ReplanSpec, time: f64, x0: f64) -> Result<Self, ReplanError> {
-        check_correction(spec)?;
+        spec.check()?;
         let plan = replan_with(p, spec, &StartState::at_rest(time, x0, p.n_modes), x0)?;
         let mut tracker = TargetTracker {
             p: p.clone(),
@@ -152,9 +152,7 @@ impl TargetTracker {
         if start.time < self.next_correction {
             return None;
         }
-        // the steps the plan in force has left: the correction's length is near them
-        let left = ((self.plan.arrival() - start.time) / self.plan.grid - 1e-9).ceil().max(1.0) as usize;
-        match replan_near(&self.p, &self.spec, start, self.plan.x_target, Some(left)) {
+        match correction(&self.p, &self.spec, start, self.plan.x_target, self.plan.arrival()) {
             Ok(plan) => {
                 self.plan = plan;
                 self.corrections += 1;
@@ -174,10 +172,7 @@ impl TargetTracker {
     }
 
     fn schedule_correction(&mut self, now: f64) {
-        let next = now + self.spec.correction;
-        let last_step = self.plan.arrival() - self.plan.grid;
-        self.next_correction =
-            if self.spec.correction > 0.0 && next <= last_step { next } else { f64::INFINITY };
+        self.next_correction = next_correction(&self.spec, now, self.plan.arrival());
     }
 
     /// The plan in force.
@@ -361,6 +356,9 @@ pub struct ReplanSpec {
     /// Interval of the tracker's corrections while a plan moves [s] (`replan_interval`;
     /// 0: none, only new targets re-plan).
     pub correction: f64,
+    /// Limit on the nominal wall wave height |δ| at every grid instant of a plan [m]
+    /// (`spill_max`; 0: none).
+    pub spill_max: f64,
 }
 
 /// Default interval of a tracker's corrections [s]. On Table 1's nonlinear plant a 1.2 m
@@ -375,21 +373,55 @@ pub const MAX_CORRECTION: f64 = 3600.0;
 impl ReplanSpec {
     /// The grid `grid`, not robust, corrected every [`DEFAULT_CORRECTION`].
     pub fn on_grid(grid: f64) -> Self {
-        ReplanSpec { grid, robust: None, correction: DEFAULT_CORRECTION }
+        ReplanSpec { grid, robust: None, correction: DEFAULT_CORRECTION, spill_max: 0.0 }
+    }
+
+    /// Checks the correction interval and the spill limit (the grid and the robust ranges are
+    /// checked by each re-plan).
+    pub fn check(&self) -> Result<(), ReplanError> {
+        let c = self.correction;
+        if !(c == 0.0 || (c.is_finite() && c >= self.grid && c <= MAX_CORRECTION)) {
+            return Err(ReplanError::Input {
+                name: "replan_interval",
+                value: c,
+                allowed: format!(
+                    "0 (no corrections) or from dtau_grid = {} s to {MAX_CORRECTION} s",
+                    self.grid
+                ),
+            });
+        }
+        if !(self.spill_max.is_finite() && self.spill_max >= 0.0) {
+            return Err(ReplanError::Input {
+                name: "spill_max",
+                value: self.spill_max,
+                allowed: "a wave height limit >= 0 m (0: none)".into(),
+            });
+        }
+        Ok(())
     }
 }
 
-fn check_correction(spec: &ReplanSpec) -> Result<(), ReplanError> {
-    let c = spec.correction;
-    if c == 0.0 || (c.is_finite() && c >= spec.grid && c <= MAX_CORRECTION) {
-        Ok(())
-    } else {
-        Err(ReplanError::Input {
-            name: "replan_interval",
-            value: c,
-            allowed: format!("0 (no corrections) or from dtau_grid = {} s to {MAX_CORRECTION} s", spec.grid),
-        })
-    }
+/// When the correction after a plan (or an attempt) made at `now` is due [s]: `spec.correction`
+/// later, while the plan arriving at `arrival` still has a grid step left then; infinite
+/// otherwise (no corrections, or the plan about to arrive).
+pub fn next_correction(spec: &ReplanSpec, now: f64, arrival: f64) -> f64 {
+    let next = now + spec.correction;
+    if spec.correction > 0.0 && next <= arrival - spec.grid { next } else { f64::INFINITY }
+}
+
+/// A correction of the plan arriving at `arrival` from `start`: the re-plan to the same
+/// `x_target`, searched from the steps the plan has left (the tail of a shortest plan is a
+/// shortest plan from its states, so its length is within a step of them).
+pub fn correction(
+    p: &Params,
+    spec: &ReplanSpec,
+    start: &StartState,
+    x_target: f64,
+    arrival: f64,
+) -> Result<Replan, ReplanError> {
+    let left = ((arrival - start.time) / spec.grid - 1e-9).ceil().max(1.0);
+    let hint = if left.is_finite() && left < MAX_REPLAN_STEPS as f64 { Some(left as usize) } else { None };
+    replan_near(p, spec, start, x_target, hint)
 }
 
 /// The sampled plants of a robust re-plan, as the robust command samples them.
@@ -439,6 +471,7 @@ fn replan_near(
     if let Some(r) = &spec.robust {
         check_robust(r)?;
     }
+    spec.check()?;
     check_inputs(p, grid, start, x_target)?;
     let plant = Plant::new(Equivalent::new(p), ModelKind::Linear);
     let omega = Modal::new(&plant).map_err(DesignError::from)?.natural_frequencies();
@@ -500,6 +533,12 @@ fn replan_near(
                     100.0 * r.tol
                 )
             });
+            if spec.spill_max > 0.0 {
+                robust.push_str(&format!(
+                    " and the nominal wave |delta| <= spill_max = {} m at every grid instant",
+                    spec.spill_max
+                ));
+            }
             robust.push_str(planner.undecided.as_deref().unwrap_or(""));
             return Err(ReplanError::NoPlan { steps: n_max, t_max: n_max as f64 * grid, x_target, robust });
         }
@@ -538,6 +577,7 @@ pub fn feasible(
     if let Some(r) = &spec.robust {
         check_robust(r)?;
     }
+    spec.check()?;
     check_inputs(p, grid, start, x_target)?;
     if steps > MAX_REPLAN_STEPS {
         return Err(ReplanError::Input {
@@ -563,6 +603,8 @@ struct Planner<'a> {
     samples: Vec<RobustSample>,
     /// The last length the solver could not decide, as the error's note.
     undecided: Option<String>,
+    /// The limit on the nominal |δ| at the grid instants [m] (0: none).
+    spill_max: f64,
     solves: usize,
     iterations: u32,
 }
@@ -640,6 +682,7 @@ impl<'a> Planner<'a> {
             maps,
             samples,
             undecided: None,
+            spill_max: spec.spill_max,
             solves: 0,
             iterations: 0,
         })
@@ -721,6 +764,22 @@ impl<'a> Planner<'a> {
             }
             push(&[(k, 1.0)], v_lim, &mut b);
             push(&[(k, -1.0)], v_lim, &mut b);
+        }
+        if self.spill_max > 0.0 {
+            // |δ_k| <= spill_max at every grid instant k = 1..m, δ_k = Σ_i q_i of the mode state
+            // Φ^k s_0 + Σ_{j<k} Φ^{k−1−j} Γ a_j (q_i: rows 1..=n of the state)
+            let n = self.p.n_modes;
+            let wave = |v: &DVector<f64>| v.rows(1, n).sum();
+            for k in 1..=m {
+                let free = wave(&self.maps.free[k]);
+                let (entries, constant) =
+                    on_v(&|j| if j < k { wave(&self.maps.columns[k - 1 - j]) } else { 0.0 });
+                let entries: Vec<(usize, f64)> = entries.into_iter().filter(|e| e.0 < k).collect();
+                for sign in [1.0, -1.0] {
+                    let signed: Vec<(usize, f64)> = entries.iter().map(|&(c, v)| (c, sign * v)).collect();
+                    push(&signed, self.spill_max - sign * (free + constant), &mut b);
+                }
+            }
         }
         for (j, sample) in self.samples.iter().enumerate() {
             // Σ_i s_{j,i} <= bound_j: eq. (15) on sample j within robust_tol of TORB's there

@@ -25,8 +25,8 @@
 
 use super::error::FmuError;
 use crate::command::{
-    LiveShaper, LiveShaperState, MAX_REPLAN_STEPS, ReplanError, ReplanSpec, RobustReplan, ShaperKind,
-    StartState, replan_with,
+    LiveShaper, LiveShaperState, MAX_REPLAN_STEPS, ReplanError, ReplanSpec, ShaperKind, StartState,
+    correction, next_correction, replan_with,
 };
 use crate::model::Params;
 use crate::sim::Simulation;
@@ -73,9 +73,6 @@ impl TargetPlan {
     }
 }
 
-/// Longest interval between corrections of a moving plan \[s\].
-pub const MAX_REPLAN_INTERVAL: f64 = 3600.0;
-
 /// `command = target`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Target {
@@ -86,8 +83,6 @@ pub struct Target {
     pub replans: u64,
     /// The last `x_target` a re-plan was tried for (successful or not).
     pub tried: f64,
-    /// Interval of the corrections of a moving plan \[s\] (0: none).
-    interval: f64,
     /// When the next correction is due \[s since the start time\] (infinite: none).
     pub next_correction: f64,
     /// Successful corrections (re-plans to the same target).
@@ -115,39 +110,28 @@ pub enum LiveState {
 }
 
 impl Target {
-    /// The tracker of `p` on `grid` (robust over `robust` when given), corrected every
-    /// `interval` while it moves (0: never), at rest at the start, with nothing planned yet.
-    pub fn new(
-        params: &Params,
-        grid: f64,
-        robust: Option<RobustReplan>,
-        interval: f64,
-    ) -> Result<Target, FmuError> {
-        if !(interval.is_finite() && (0.0..=MAX_REPLAN_INTERVAL).contains(&interval)) {
-            return Err(FmuError::setting(
-                "replan_interval",
-                interval,
-                format!("an interval from 0 (no corrections) to {MAX_REPLAN_INTERVAL} s"),
-            ));
-        }
+    /// The tracker of `p` with the re-plans of `spec` (its grid, robustness, spill limit, and
+    /// the interval of the corrections of a moving plan), at rest at the start, with nothing
+    /// planned yet.
+    pub fn new(params: &Params, spec: ReplanSpec) -> Result<Target, FmuError> {
+        spec.check().map_err(|e| match e {
+            ReplanError::Input { name, value, allowed } => FmuError::setting(name, value, allowed),
+            other => FmuError::setting("replan_interval", spec.correction, other.to_string()),
+        })?;
         Ok(Target {
             params: params.clone(),
-            spec: ReplanSpec { grid, robust },
-            plan: TargetPlan { start: 0.0, grid, amplitudes: Vec::new(), x_target: 0.0 },
+            plan: TargetPlan { start: 0.0, grid: spec.grid, amplitudes: Vec::new(), x_target: 0.0 },
+            spec,
             replans: 0,
             tried: 0.0,
-            interval,
             next_correction: f64::INFINITY,
             corrections: 0,
         })
     }
 
-    /// The next correction: `interval` after `now`, while the plan in force still has a grid
-    /// step left after it; none otherwise.
+    /// The next correction after a plan or an attempt at `now` (the core's rule).
     fn schedule(&mut self, now: f64) {
-        let next = now + self.interval;
-        let last_step = self.plan.arrival() - self.plan.grid;
-        self.next_correction = if self.interval > 0.0 && next <= last_step { next } else { f64::INFINITY };
+        self.next_correction = next_correction(&self.spec, now, self.plan.arrival());
     }
 
     /// Corrects the moving plan if a correction is due at the simulation's time: a re-plan to
@@ -160,9 +144,7 @@ impl Target {
             return None;
         }
         let x_target = self.plan.x_target;
-        let (replans, result) = (self.replans, self.plan_from(sim, x_target));
-        self.replans = replans;
-        match result {
+        match self.plan_from(sim, x_target, true) {
             Ok(()) => {
                 self.corrections += 1;
                 None
@@ -184,7 +166,7 @@ impl Target {
             return None;
         }
         self.tried = x_target;
-        let result = self.plan_from(sim, x_target);
+        let result = self.plan_from(sim, x_target, false);
         result.err().map(|e| {
             self.schedule(sim.time());
             self.refused(sim.time(), x_target, &e)
@@ -195,7 +177,7 @@ impl Target {
     /// is an error of the parameters; any other failure keeps the jib at rest and is a warning.
     pub fn first_plan(&mut self, sim: &Simulation, x_target: f64) -> Result<Option<String>, FmuError> {
         self.tried = x_target;
-        match self.plan_from(sim, x_target) {
+        match self.plan_from(sim, x_target, false) {
             Ok(()) => Ok(None),
             Err(ReplanError::Design(e)) => Err(e.into()),
             Err(ReplanError::Input { name: "dtau_grid", value, allowed }) => {
@@ -205,13 +187,21 @@ impl Target {
         }
     }
 
-    fn plan_from(&mut self, sim: &Simulation, x_target: f64) -> Result<(), ReplanError> {
+    /// A plan to `x_target` from the simulation's state now: a correction of the plan in
+    /// force (counted apart, searched from its steps left) or a re-plan.
+    fn plan_from(&mut self, sim: &Simulation, x_target: f64, corrects: bool) -> Result<(), ReplanError> {
         let t = sim.time();
         let (_, v, x) = sim.jib();
         let start = StartState { time: t, x, v, modes: sim.state().to_vec() };
-        let r = replan_with(&self.params, &self.spec, &start, x_target)?;
+        let r = if corrects {
+            correction(&self.params, &self.spec, &start, x_target, self.plan.arrival())?
+        } else {
+            replan_with(&self.params, &self.spec, &start, x_target)?
+        };
         self.plan = TargetPlan { start: t, grid: r.grid, amplitudes: r.amplitudes, x_target };
-        self.replans += 1;
+        if !corrects {
+            self.replans += 1;
+        }
         self.schedule(t);
         Ok(())
     }
@@ -413,7 +403,7 @@ mod tests {
     #[test]
     fn a_saved_target_plan_is_checked_before_it_is_used() {
         let p = Params::default();
-        let mut live = Live::Target(Target::new(&p, 0.01, None, 1.0).unwrap());
+        let mut live = Live::Target(Target::new(&p, ReplanSpec::on_grid(0.01)).unwrap());
         let good =
             LiveState::Target { plan: plan(), replans: 3, tried: 0.0, next_correction: 0.26, corrections: 1 };
         assert!(live.restore(&good, 1.0).is_ok());
@@ -437,7 +427,12 @@ mod tests {
         let late =
             LiveState::Target { plan: plan(), replans: 3, tried: 0.0, next_correction: 1.0, corrections: 1 };
         assert!(live.restore(&late, 1.0).is_err(), "a correction due after the arrival");
-        assert!(Target::new(&p, 0.01, None, -1.0).unwrap_err().to_string().contains("replan_interval"));
+        assert!(
+            Target::new(&p, ReplanSpec { correction: -1.0, ..ReplanSpec::on_grid(0.01) })
+                .unwrap_err()
+                .to_string()
+                .contains("replan_interval")
+        );
         let e = live.restore(
             &LiveState::Joystick(LiveShaperState {
                 history: vec![],

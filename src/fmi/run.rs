@@ -16,8 +16,8 @@ use super::error::FmuError;
 use super::live::{Joystick, Live, LiveState, Target};
 use super::settings::{Inputs, Settings};
 use crate::command::Leg;
-use crate::command::RobustReplan;
 use crate::command::{Plan, PlanDetail};
+use crate::command::{ReplanSpec, RobustReplan};
 use crate::model::Params;
 use crate::registry::InputDrive;
 use crate::sim::{Maneuver, Rig, Simulation, Snapshot, Tolerances, residual_amplitude};
@@ -81,7 +81,13 @@ impl Run {
                         samples: s.robust_samples,
                         tol: s.robust_tol,
                     });
-                    let mut target = Target::new(&r.params, s.dtau_grid, robust, r.replan_interval)?;
+                    let spec = ReplanSpec {
+                        grid: s.dtau_grid,
+                        robust,
+                        correction: r.replan_interval,
+                        spill_max: s.spill_max,
+                    };
+                    let mut target = Target::new(&r.params, spec)?;
                     let warning = target.first_plan(&sim, inputs.x_target)?;
                     (Some(Live::Target(target)), warning)
                 }

@@ -96,7 +96,8 @@ pub enum ScriptLive {
     Joystick { shaper: ShaperKind, v_tol: f64, dt: f64 },
 }
 
-const TARGET_KEYS: &str = "dtau_grid, robust_h, robust_a, robust_samples, robust_tol, replan_interval";
+const TARGET_KEYS: &str =
+    "dtau_grid, robust_h, robust_a, robust_samples, robust_tol, replan_interval, spill_max";
 const JOYSTICK_KEYS: &str = "live_shaper, v_tol, live_dt";
 
 impl ScriptLive {
@@ -106,7 +107,7 @@ impl ScriptLive {
         let d = DesignSpec::default();
         let (mut grid, mut eps_h, mut eps_a, mut samples, mut tol) =
             (d.dtau_grid, 0.0, 0.0, d.robust_samples as f64, d.robust_tol);
-        let mut correction = DEFAULT_CORRECTION;
+        let (mut correction, mut spill_max) = (DEFAULT_CORRECTION, d.spill_max);
         for (k, v) in map {
             let k = k.as_str();
             let slot = match k {
@@ -116,6 +117,7 @@ impl ScriptLive {
                 "robust_samples" => &mut samples,
                 "robust_tol" => &mut tol,
                 "replan_interval" => &mut correction,
+                "spill_max" => &mut spill_max,
                 _ => return fail(format!("target: unknown option {k:?}; the options are {TARGET_KEYS}")),
             };
             *slot = number(v, k)?;
@@ -131,7 +133,7 @@ impl ScriptLive {
             samples: samples as usize,
             tol,
         });
-        Ok(ScriptLive::Target(ReplanSpec { grid, robust, correction }))
+        Ok(ScriptLive::Target(ReplanSpec { grid, robust, correction, spill_max }))
     }
 
     /// `joystick(map)`: the shaper (default ZVD), its `v_tol` and the sample step (0.01 s).
