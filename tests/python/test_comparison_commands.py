@@ -1,4 +1,4 @@
-"""The comparison commands (issue 5) through FMPy: every new `command` value
+"""The comparison commands through FMPy: every new `command` value
 designs, runs, ends at rest at x = d, and leaves a small fraction of TORB's
 residual vibration.
 

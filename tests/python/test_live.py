@@ -153,7 +153,7 @@ def test_a_target_changed_in_mid_move_ends_at_rest(make_unit, model):
         ("nonlinear", 0.0, 0.02),
     ],
 )
-def test_the_issues_target_changed_twice_in_mid_move(make_unit, model, interval, fraction):
+def test_a_target_changed_twice_in_mid_move(make_unit, model, interval, fraction):
     # 0.6 m, then 0.3 m at 1 s, then 1.2 m at 2 s
     schedule = [(0.0, 0.6), (1.0, 0.3), (2.0, 1.2)]
     u = make_unit("target")
@@ -287,7 +287,7 @@ def two_instances(make_unit, schedule, t_end, a_values, b_values):
 
 
 MID_MOVE_THEN_AT_REST = [(0.0, 0.3), (0.8, 0.6), (10.0, 1.2)]
-ISSUE = [(0.0, 0.6), (1.0, 0.3), (2.0, 1.2)]
+TWICE_CHANGED = [(0.0, 0.6), (1.0, 0.3), (2.0, 1.2)]
 
 
 @pytest.mark.parametrize(
@@ -296,12 +296,12 @@ ISSUE = [(0.0, 0.6), (1.0, 0.3), (2.0, 1.2)]
         # 0.3 m, changed to 0.6 m at 0.8 s (mid-move); at rest there, then on to 1.2 m at 10 s
         ("same_depth", MID_MOVE_THEN_AT_REST, {"robust_h": 0.0}, {}, 0.01),
         ("depth_20_percent_off", MID_MOVE_THEN_AT_REST, {"robust_h": 0.3}, {"h": 0.025 * 1.2}, 0.05),
-        # the issue's two changes in mid-move (see test_the_issues_target_changed_twice_in_mid_move)
-        ("issue_schedule_same_depth", ISSUE, {"robust_h": 0.0}, {}, 0.01),
+        # two changes in mid-move (see test_a_target_changed_twice_in_mid_move)
+        ("twice_changed_same_depth", TWICE_CHANGED, {"robust_h": 0.0}, {}, 0.01),
         # without A's corrections (replan_interval = 0) B keeps 5.4 % here: robust_tol bounds
         # each sampled plant's residual at the arrival by a fraction of TORB's over Table 1's
         # d = 0.6 m, and this move is 1.2 m (5.2 % with both plants linear); with them, 3.2 %
-        ("issue_schedule_depth_20_percent_off", ISSUE, {"robust_h": 0.3}, {"h": 0.025 * 1.2}, 0.05),
+        ("twice_changed_depth_20_percent_off", TWICE_CHANGED, {"robust_h": 0.3}, {"h": 0.025 * 1.2}, 0.05),
     ],
 )
 def test_two_instances_a_controls_b(make_unit, case, schedule, a_values, b_values, fraction):

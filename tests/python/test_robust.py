@@ -1,4 +1,4 @@
-"""The robust spill-limited command (issue 6) through FMPy: `command = robust`
+"""The robust spill-limited command through FMPy: `command = robust`
 designs by its cone program at initialization, runs, ends at rest at x = d,
 and stays vibration-free on a plant whose depth is 20 % below the modelled
 one, where the MSIC of the same stage length does not.
