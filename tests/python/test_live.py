@@ -401,3 +401,29 @@ def test_a_robust_bound_too_tight_keeps_the_plan_warns_and_goes_on(make_unit):
     assert len(warnings) == 1 and "no plan of up to" in warnings[0] and "robust_h = 0.6" in warnings[0], warnings
     assert u.get("replans") == 1 and u.get("x_target_used") == 0.0 and not u.get("moving")
     assert all(row[1] == 0.0 and row[3] == 0.0 for row in r.rows)
+
+
+def test_spill_max_bounds_the_wave_of_every_plan_at_the_grid_instants(make_unit):
+    # on the linear model (the design model) the nominal wave |delta| stays within spill_max at
+    # every grid instant of each plan (every 0.01 s from a change on the 1 ms steps); the
+    # limit, a little above half of the unlimited plan's peak, makes the move longer
+    def run(**extra):
+        u = make_unit("target")
+        r = Run(u, command=TARGET, robust_h=0.0, x_target=1.2, model=MODEL["linear"], replan_interval=0.0,
+                **extra)
+        deltas = []
+        while u.time < 8.0 - 1e-12:
+            k = round(u.time / H)
+            assert do_step(u, u.time, H) == 0
+            u.time = (k + 1) * H
+            r.record()
+            if (k + 1) % 10 == 0:
+                deltas.append(abs(u.get("delta")))
+        return u, max(deltas)
+
+    free, peak = run()
+    spill_max = 0.6 * peak
+    limited, limited_peak = run(spill_max=spill_max)
+    assert limited_peak <= spill_max * (1 + 1e-6), f"|delta| {limited_peak} m above spill_max {spill_max} m"
+    assert limited.get("t_arrival") > free.get("t_arrival")
+    assert abs(limited.get("x") - 1.2) < 1e-6 and abs(limited.get("v")) < 1e-9
