@@ -189,6 +189,18 @@ def test_fifty_random_targets_at_random_times(make_unit):
     check_rest(make_unit, r, target, u.get("t_arrival"), 1e-4, model=MODEL["linear"])
 
 
+@pytest.mark.parametrize("model", ["linear", "nonlinear"])
+def test_a_target_changed_at_every_step_ends_at_rest_at_the_last(make_unit, model):
+    # an operator dragging the drop point: x_target moves by 1 mm at each of 300 steps
+    # (0.3 s), each re-plan replacing the last, then stays
+    schedule = [(k * H, 0.4 + 0.001 * k) for k in range(300)]
+    u, r = target_run(make_unit, schedule, 0.3 + 14.0, model=MODEL[model])
+    assert u.get("replans") == 300
+    assert [s for s in r.statuses if s != 0] == []
+    fraction = 1e-4 if model == "linear" else 0.01
+    check_rest(make_unit, r, schedule[-1][1], u.get("t_arrival"), fraction, model=MODEL[model])
+
+
 def test_an_infeasible_target_keeps_the_plan_warns_and_goes_on(make_unit):
     u, r = target_run(make_unit, [(0.0, 0.6), (1.0, 1e6)], 14.0)
     # the step at t = 1 re-planned and failed: fmi2Warning (1), the others OK
