@@ -222,26 +222,41 @@ impl Impulses {
             self.times.iter().flat_map(|&tk| edges.iter().map(move |&e| e + tk)).collect();
         times.sort_by(f64::total_cmp);
         times.dedup_by(|b, a| *b - *a <= MERGE);
-        // The pieces' midpoints increase, so the segment each delayed copy is in only moves
-        // forward: one cursor per impulse instead of a search per (piece, impulse). The sum is
-        // the same terms in the same order as Σ_k A_k ü(mid − t_k).
+        // At a piece's midpoint `mid` the copy delayed by `t_k` reads segment j of the command
+        // when `start_j <= mid - t_k < end_j`, i.e. for the impulses with
+        // `mid - end_j < t_k <= mid - start_j`: a contiguous run of k (the times ascend), whose
+        // amplitudes sum to a difference of prefix sums. Both ends of each run only move forward
+        // as the midpoints increase, so the whole command costs O(pieces · segments + impulses)
+        // instead of a sum over every impulse per piece (a ZVDD on five modes has 1024).
         let segments = command.segments();
-        let mut cursor = vec![0usize; self.times.len()];
+        let mut prefix = Vec::with_capacity(self.amplitudes.len() + 1);
+        prefix.push(0.0);
+        let mut total = 0.0;
+        for &a in &self.amplitudes {
+            total += a;
+            prefix.push(total);
+        }
+        // Per segment: the first impulse with `t_k > mid - end_j` and with `t_k > mid - start_j`.
+        let mut lo = vec![0usize; segments.len()];
+        let mut hi = vec![0usize; segments.len()];
+        let tk = &self.times;
         let pieces: Vec<(f64, Shape)> = times
             .windows(2)
             .map(|w| {
                 let mid = 0.5 * (w[0] + w[1]);
                 let mut a = 0.0;
-                for ((&tk, &ak), c) in self.times.iter().zip(&self.amplitudes).zip(cursor.iter_mut()) {
-                    let t = mid - tk;
-                    while *c < segments.len() && segments[*c].end <= t {
-                        *c += 1;
+                for (j, seg) in segments.iter().enumerate() {
+                    let Shape::Const(accel) = seg.shape else { continue };
+                    let start = if j == 0 { 0.0 } else { segments[j - 1].end };
+                    while lo[j] < tk.len() && mid - tk[lo[j]] >= seg.end {
+                        lo[j] += 1;
                     }
-                    let accel = match segments.get(*c) {
-                        Some(seg) if t >= 0.0 => seg.shape.accel(t),
-                        _ => 0.0,
-                    };
-                    a += ak * accel;
+                    while hi[j] < tk.len() && mid - tk[hi[j]] >= start {
+                        hi[j] += 1;
+                    }
+                    if hi[j] > lo[j] && accel != 0.0 {
+                        a += accel * (prefix[hi[j]] - prefix[lo[j]]);
+                    }
                 }
                 (w[1] - w[0], Shape::Const(a))
             })
@@ -260,6 +275,43 @@ mod tests {
         let zvd = zv.convolve(&zv);
         assert_eq!(zvd.times, vec![0.0, 1.0, 2.0]);
         assert_eq!(zvd.amplitudes, vec![0.25, 0.5, 0.25]);
+    }
+
+    /// Every piece of a shaped command holds the convolution's definition
+    /// `Σ_k A_k ü(t − t_k)` at its midpoint, summed directly over all impulses.
+    #[test]
+    fn shaped_pieces_are_the_direct_convolution_sum() {
+        let c = Command::from_pieces(
+            [
+                (0.4, Shape::Const(0.5)),
+                (2.0, Shape::Const(0.0)),
+                (0.3, Shape::Const(-0.7)),
+                (0.1, Shape::Const(0.2)),
+            ],
+            0.4,
+        );
+        let modes = [
+            Mode { omega: 2.1, zeta: 0.0 },
+            Mode { omega: 9.3, zeta: 0.01 },
+            Mode { omega: 17.0, zeta: 0.02 },
+        ];
+        let parts: Vec<Impulses> = modes
+            .iter()
+            .map(|&m| {
+                let t = m.period();
+                Impulses::new(vec![0.0, 0.5 * t, t, 1.5 * t], vec![0.125, 0.375, 0.375, 0.125]).unwrap()
+            })
+            .collect();
+        let s = Impulses::convolve_all(&parts, "test").unwrap();
+        assert_eq!(s.len(), 64);
+        let shaped = s.shape(&c).unwrap();
+        assert!(shaped.segments().len() > 100);
+        for seg in shaped.segments() {
+            let mid = 0.5 * (seg.start + seg.end);
+            let direct: f64 = s.times.iter().zip(&s.amplitudes).map(|(&t, &a)| a * c.accel(mid - t)).sum();
+            let Shape::Const(got) = seg.shape else { panic!("a constant piece") };
+            assert!((got - direct).abs() < 1e-14, "at {mid}: {got} vs {direct}");
+        }
     }
 
     #[test]

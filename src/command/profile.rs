@@ -177,6 +177,30 @@ impl Command {
         (k < self.segments.len()).then_some(k)
     }
 
+    /// [`Command::piece_at`] with the index of the segment found, searched forward from
+    /// `hint` (the index a previous call returned): a run that moves from piece to piece
+    /// finds the next one in one comparison. Any hint gives the same answer.
+    pub fn piece_from(&self, hint: usize, t: f64) -> (usize, f64, Option<&Shape>) {
+        let segs = &self.segments;
+        let k = if t >= 0.0 && hint <= segs.len() && (hint == 0 || segs[hint - 1].end <= t) {
+            let mut k = hint;
+            while k < segs.len() && segs[k].end <= t {
+                k += 1;
+            }
+            k
+        } else {
+            match self.index_at(t) {
+                Some(k) => k,
+                None => segs.len(),
+            }
+        };
+        match segs.get(k) {
+            Some(s) if t >= 0.0 => (k, s.end, Some(&s.shape)),
+            _ if t < 0.0 => (0, 0.0, None),
+            _ => (k, f64::INFINITY, None),
+        }
+    }
+
     /// The shape in force on `[t, end)` and that `end` (infinite after the last switch).
     pub fn piece_at(&self, t: f64) -> (f64, Option<&Shape>) {
         match self.index_at(t) {

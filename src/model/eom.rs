@@ -24,6 +24,26 @@ pub fn initial_state(n: usize, theta: f64, theta_dot: f64, q1: f64) -> Vec<f64> 
     x
 }
 
+/// `(sin θ, cos θ)`: Taylor polynomials for the swing angles the crane meets (|θ| ≤ 1/4 rad,
+/// 14°), where the first omitted terms, `θ¹⁵/15!` and `θ¹⁴/14!`, are below 10⁻²⁰; the
+/// library's `sin_cos` beyond. The right-hand side needs both at every stage, and the
+/// polynomials cost a fraction of the library's argument reduction.
+#[inline]
+pub fn sin_cos(theta: f64) -> (f64, f64) {
+    if theta.abs() > 0.25 {
+        return theta.sin_cos();
+    }
+    let x2 = theta * theta;
+    // Horner in θ²: sin θ = θ (1 − θ²/3! + θ⁴/5! − …), cos θ = 1 − θ²/2! + θ⁴/4! − …
+    const S: [f64; 6] =
+        [-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362880.0, -1.0 / 39916800.0, 1.0 / 6227020800.0];
+    const C: [f64; 6] =
+        [-1.0 / 2.0, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40320.0, -1.0 / 3628800.0, 1.0 / 479001600.0];
+    let s = 1.0 + x2 * (S[0] + x2 * (S[1] + x2 * (S[2] + x2 * (S[3] + x2 * (S[4] + x2 * S[5])))));
+    let c = 1.0 + x2 * (C[0] + x2 * (C[1] + x2 * (C[2] + x2 * (C[3] + x2 * (C[4] + x2 * C[5])))));
+    (theta * s, c)
+}
+
 /// Which equations the plant integrates.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -97,7 +117,10 @@ impl Plant {
         let (acc_theta, acc_q) = dvel.split_at_mut(1);
 
         let (s, c, tdot2) = match self.kind {
-            ModelKind::Nonlinear => (theta.sin(), theta.cos(), theta_dot * theta_dot),
+            ModelKind::Nonlinear => {
+                let (s, c) = sin_cos(theta);
+                (s, c, theta_dot * theta_dot)
+            }
             ModelKind::Linear => (theta, 1.0, 0.0),
         };
         // r_i: the q rows with θ̈ moved over.
@@ -193,5 +216,24 @@ impl Plant {
         let slosh: f64 =
             e.modes.iter().enumerate().map(|(i, m)| m.stiffness * x[1 + i] + m.damping * x[n + 2 + i]).sum();
         e.m_f * e.g * x[0].sin() + 0.5 * slosh
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sin_cos;
+
+    /// The polynomials agree with the library's sine and cosine to a few ulps over the
+    /// whole range they are used in, and the library takes over beyond.
+    #[test]
+    fn sin_cos_matches_the_library() {
+        for k in -3000..=3000 {
+            let theta = k as f64 * 1e-4 + 1.234e-7;
+            let (s, c) = sin_cos(theta);
+            let (s0, c0) = theta.sin_cos();
+            assert!((s - s0).abs() <= 4.0 * f64::EPSILON * s0.abs(), "sin {theta}: {s} vs {s0}");
+            assert!((c - c0).abs() <= 2.0 * f64::EPSILON, "cos {theta}: {c} vs {c0}");
+        }
+        assert_eq!(sin_cos(0.0), (0.0, 1.0));
     }
 }

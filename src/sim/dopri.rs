@@ -4,6 +4,11 @@
 //! The integrator never steps across the `t_stop` it is given: the last step
 //! is shortened to land on it exactly, and the proposed step length survives
 //! the shortening. All buffers are allocated in `new`; a step allocates nothing.
+//!
+//! The dense-output coefficients of a step are formed only when an output inside it is
+//! asked for ([`Dopri5::prepare_dense`]): an accepted step keeps its stages aside (a swap of
+//! buffers, no arithmetic), and a run that only needs the state at the steps' ends (every
+//! stop of a study's run at a switch time) never forms them.
 
 use thiserror::Error;
 
@@ -101,9 +106,16 @@ pub struct Dopri5 {
     /// Components `0..controlled` enter the error norm; the rest (quadratures) do not.
     controlled: usize,
     k: [Vec<f64>; 7],
+    /// The stages of the last accepted step (`k_1..k_7`), and the state at its start and end:
+    /// what its dense output is formed from.
+    k_last: [Vec<f64>; 7],
+    y_old: Vec<f64>,
+    y_last: Vec<f64>,
     stage: Vec<f64>,
     y_new: Vec<f64>,
     cont: [Vec<f64>; 5],
+    /// Whether `cont` holds the last accepted step's dense-output coefficients.
+    cont_ready: bool,
     /// Proposed next step length (0: choose one).
     pub h: f64,
     fsal: bool,
@@ -122,9 +134,13 @@ impl Dopri5 {
             tol,
             controlled,
             k: [v(), v(), v(), v(), v(), v(), v()],
+            k_last: [v(), v(), v(), v(), v(), v(), v()],
+            y_old: v(),
+            y_last: v(),
             stage: v(),
             y_new: v(),
             cont: [v(), v(), v(), v(), v()],
+            cont_ready: true,
             h: 0.0,
             fsal: false,
             t_old: 0.0,
@@ -249,26 +265,25 @@ impl Dopri5 {
                 rejected_now = true;
                 continue;
             }
-            let fac = if err == 0.0 { 10.0 } else { (0.9 * err.powf(-0.2)).clamp(0.2, 10.0) };
+            // 0.9 err^(-1/5) clamped to [0.2, 10]: below 0.09⁵ = 5.9049e-6 (above 4.5⁵ = 1845.28)
+            // the clamp decides whatever pow rounds to, so pow is skipped there (the common
+            // case of a step cut short by a switch time)
+            let fac = if err <= 5.9e-6 {
+                10.0
+            } else if err >= 1846.0 {
+                0.2
+            } else {
+                (0.9 * err.powf(-0.2)).clamp(0.2, 10.0)
+            };
             if err <= 1.0 {
-                let [c1, c2, c3, c4, c5] = &mut self.cont;
-                for i in 0..y.len() {
-                    let dy = self.y_new[i] - y[i];
-                    let bspl = h * k1[i] - dy;
-                    c1[i] = y[i];
-                    c2[i] = dy;
-                    c3[i] = bspl;
-                    c4[i] = dy - h * k7[i] - bspl;
-                    c5[i] = h
-                        * (D[0] * k1[i]
-                            + D[2] * k3[i]
-                            + D[3] * k4[i]
-                            + D[4] * k5[i]
-                            + D[5] * k6[i]
-                            + D[6] * k7[i]);
-                }
+                // keep the step's stages and ends for its dense output; the FSAL derivative
+                // k_7 starts the next step
+                self.y_old.copy_from_slice(y);
                 y.copy_from_slice(&self.y_new);
-                self.k.swap(0, 6);
+                self.y_last.copy_from_slice(&self.y_new);
+                std::mem::swap(&mut self.k, &mut self.k_last);
+                self.k[0].copy_from_slice(&self.k_last[6]);
+                self.cont_ready = false;
                 self.t_old = t;
                 self.h_done = h;
                 self.accepted += 1;
@@ -288,9 +303,46 @@ impl Dopri5 {
         }
     }
 
+    /// The dense-output coefficients of component `i` of the last accepted step, from its stages.
+    fn coefficients(&self, i: usize) -> [f64; 5] {
+        let h = self.h_done;
+        let [k1, _, k3, k4, k5, k6, k7] = &self.k_last;
+        let (y, y_new) = (self.y_old[i], self.y_last[i]);
+        let dy = y_new - y;
+        let bspl = h * k1[i] - dy;
+        let c5 =
+            h * (D[0] * k1[i] + D[2] * k3[i] + D[3] * k4[i] + D[4] * k5[i] + D[5] * k6[i] + D[6] * k7[i]);
+        [y, dy, bspl, dy - h * k7[i] - bspl, c5]
+    }
+
+    /// Forms the dense-output coefficients of the last accepted step (once per step; the
+    /// dense readers below need them).
+    pub fn prepare_dense(&mut self) {
+        if self.cont_ready {
+            return;
+        }
+        for i in 0..self.y_old.len() {
+            let c = self.coefficients(i);
+            for (cont, v) in self.cont.iter_mut().zip(c) {
+                cont[i] = v;
+            }
+        }
+        self.cont_ready = true;
+    }
+
     /// The last accepted step `(t_old, h_done, dense-output coefficients)`, for a snapshot.
     pub fn last_step(&self) -> (f64, f64, Vec<f64>) {
-        (self.t_old, self.h_done, self.cont.concat())
+        if self.cont_ready {
+            return (self.t_old, self.h_done, self.cont.concat());
+        }
+        let dim = self.y_old.len();
+        let mut cont = vec![0.0; 5 * dim];
+        for i in 0..dim {
+            for (j, v) in self.coefficients(i).into_iter().enumerate() {
+                cont[j * dim + i] = v;
+            }
+        }
+        (self.t_old, self.h_done, cont)
     }
 
     /// Restores a step saved by [`Dopri5::last_step`] (`cont` has five times the dimension).
@@ -301,6 +353,7 @@ impl Dopri5 {
         for (c, saved) in self.cont.iter_mut().zip(cont.chunks_exact(dim)) {
             c.copy_from_slice(saved);
         }
+        self.cont_ready = true;
     }
 
     /// `∫ (Σ_{i ∈ sum} y_i(s))² ds` from the start of the last accepted step to `t`, with
@@ -309,6 +362,7 @@ impl Dopri5 {
     /// inside a step rather than from its own interpolant: the error control does not watch
     /// it, and this makes it as accurate as the components it integrates.
     pub fn dense_square_integral(&self, t: f64, sum: std::ops::Range<usize>) -> f64 {
+        debug_assert!(self.cont_ready, "prepare_dense before reading the dense output");
         const X: [f64; 5] =
             [0.046910077030668, 0.2307653449471585, 0.5, 0.7692346550528415, 0.953089922969332];
         const W: [f64; 5] = [
@@ -340,11 +394,13 @@ impl Dopri5 {
 
     /// The value of component `i` at the start of the last accepted step.
     pub fn step_start(&self, i: usize) -> f64 {
-        self.cont[0][i]
+        if self.cont_ready { self.cont[0][i] } else { self.y_old[i] }
     }
 
-    /// Dense output inside the last accepted step at time `t`, into `out`.
+    /// Dense output inside the last accepted step at time `t`, into `out` (after
+    /// [`Dopri5::prepare_dense`]).
     pub fn dense(&self, t: f64, out: &mut [f64]) {
+        debug_assert!(self.cont_ready, "prepare_dense before reading the dense output");
         let s = ((t - self.t_old) / self.h_done).clamp(0.0, 1.0);
         let s1 = 1.0 - s;
         for (i, o) in out.iter_mut().enumerate() {

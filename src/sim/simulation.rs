@@ -71,6 +71,22 @@ impl Drive {
         }
     }
 
+    /// [`Drive::piece_at`] searched forward from the segment index `hint`, which it
+    /// updates (see [`Command::piece_from`]).
+    fn piece_from(&self, hint: &mut usize, t: f64) -> (f64, Piece<'_>) {
+        match self {
+            Drive::Command(c) => {
+                let (k, end, shape) = c.piece_from(*hint, t);
+                *hint = k;
+                match shape {
+                    Some(shape) => (end, Piece::Shape(shape)),
+                    None => (end, Piece::Const(0.0)),
+                }
+            }
+            Drive::Hold { accel, .. } => (f64::INFINITY, Piece::Const(*accel)),
+        }
+    }
+
     /// The piece in force on `[t, end)`: its end and its shape.
     fn piece_at(&self, t: f64) -> (f64, Piece<'_>) {
         match self {
@@ -130,6 +146,8 @@ pub struct Simulation {
     dopri: Dopri5,
     /// The piece the stored FSAL derivative belongs to (its end time).
     piece_end: f64,
+    /// Index of the command segment last in force: where the search for the next starts.
+    piece_hint: usize,
     /// The exact stepper that replaces the integrator (see [`Simulation::step_linear_exactly`]).
     exact: Option<Box<ExactLinear>>,
     /// Model Exchange: the time of the last event, which chose the piece of the drive and the
@@ -195,6 +213,7 @@ impl Simulation {
             at: 0.0,
             jib_at,
             piece_end: f64::NAN,
+            piece_hint: 0,
             exact: None,
             event_at: f64::NAN,
         })
@@ -393,7 +412,8 @@ impl Simulation {
             self.y_at.copy_from_slice(&self.y);
         } else {
             let weight = self.window_weight();
-            dense_state(&self.dopri, self.plant().n(), weight, t_target, &mut self.y_at);
+            let n = self.plant().n();
+            dense_state(&mut self.dopri, n, weight, t_target, &mut self.y_at);
         }
         Ok(())
     }
@@ -411,7 +431,7 @@ impl Simulation {
         &mut self,
         t_target: f64,
         budget: &Budget,
-        after_step: impl FnMut(&Dopri5, f64, &[f64]),
+        after_step: impl FnMut(&mut Dopri5, f64, &[f64]),
     ) -> Result<Stop, SimError> {
         self.integrate(t_target, t_target, budget, after_step)
     }
@@ -424,7 +444,7 @@ impl Simulation {
         t_target: f64,
         until: f64,
         budget: &Budget,
-        mut after_step: impl FnMut(&Dopri5, f64, &[f64]),
+        mut after_step: impl FnMut(&mut Dopri5, f64, &[f64]),
     ) -> Result<Stop, SimError> {
         if t_target < self.t {
             return Err(SimError::Backwards { from: self.t, to: t_target });
@@ -432,9 +452,9 @@ impl Simulation {
         self.sync_plant();
         let accel_end = self.accel_end();
         let next_change = self.plants.get(self.current + 1).map_or(f64::INFINITY, |c| c.0);
-        let Simulation { plants, current, drive, y, t, dopri, piece_end, exact, .. } = self;
+        let Simulation { plants, current, drive, y, t, dopri, piece_end, piece_hint, exact, .. } = self;
         let plant = &plants[*current].1;
-        let (end, shape) = drive.piece_at(*t);
+        let (end, shape) = drive.piece_from(piece_hint, *t);
         let end = end.min(next_change);
         if end != *piece_end {
             dopri.restart();
@@ -755,7 +775,8 @@ fn integrand(plant: &Plant, weight: f64, accel: f64, y: &[f64], dy: &mut [f64]) 
 /// The state `[θ, q.., θ̇, q̇.., ∫δ²]` at `t` inside the integrator's last step, into `out`:
 /// the plant from the dense output, the Ψ quadrature (`weight`: 1 in the Ψ window) from the
 /// dense wave height (see [`Dopri5::dense_square_integral`]).
-fn dense_state(dopri: &Dopri5, n: usize, weight: f64, t: f64, out: &mut [f64]) {
+fn dense_state(dopri: &mut Dopri5, n: usize, weight: f64, t: f64, out: &mut [f64]) {
+    dopri.prepare_dense();
     dopri.dense(t, out);
     let quadrature = 2 * n + 2;
     if weight != 0.0 {
