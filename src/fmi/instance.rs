@@ -247,7 +247,8 @@ impl Instance {
     }
 
     fn variable(vr: u32, requested: &'static str) -> Result<&'static Variable, FmuError> {
-        let v = by_reference(vr).ok_or(FmuError::UnknownReference { vr, last: LAST_REFERENCE as usize })?;
+        let v =
+            by_reference(vr).ok_or_else(|| FmuError::UnknownReference { vr, last: LAST_REFERENCE as usize })?;
         let ok = matches!(
             (v.ty(), requested),
             (Type::Real(_), "Real")
@@ -274,12 +275,21 @@ impl Instance {
     fn setting(&self, at: usize) -> Result<&Value, FmuError> {
         self.settings
             .get(at)
-            .ok_or(FmuError::UnknownReference { vr: at as u32, last: LAST_REFERENCE as usize })
+            .ok_or_else(|| FmuError::UnknownReference { vr: at as u32, last: LAST_REFERENCE as usize })
     }
 
     /// fmi2GetReal.
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmuError> {
         for (vr, o) in vrs.iter().zip(out.iter_mut()) {
+            // an output of an initialized run, the common case: one table look-up and the getter
+            if let (Some(v), Some(run), false) =
+                (by_reference(*vr), &self.run, self.mode == Mode::InitializationMode)
+            {
+                if let Access::Real { get, .. } = v.access {
+                    *o = get(run, &self.inputs, v.element);
+                    continue;
+                }
+            }
             let v = Self::variable(*vr, "Real")?;
             *o = match v.access {
                 Access::Setting(at) => match self.setting(at)? {

@@ -15,7 +15,8 @@ use super::settings::{Inputs, Settings};
 use crate::command::Leg;
 use crate::command::{Plan, PlanDetail};
 use crate::model::Params;
-use crate::sim::{Maneuver, Rig, Simulation, Snapshot, Tolerances, residual_amplitude};
+use crate::model::residual_amplitude_inv;
+use crate::sim::{Maneuver, Rig, Simulation, Snapshot, Tolerances};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
@@ -35,6 +36,14 @@ pub struct Run {
     /// For a maneuver script with level changes: from each change time, the frequencies of the
     /// plant in force (for `vib_amp`).
     later_omega_n: Vec<(f64, Vec<f64>)>,
+    /// `1/ω` of `omega_n` and of each of `later_omega_n`, for `vib_amp` at every step.
+    inv_omega_n: Vec<Vec<f64>>,
+}
+
+/// The reciprocals of `omega_n` and of each later set of frequencies.
+fn reciprocals(omega_n: &[f64], later: &[(f64, Vec<f64>)]) -> Vec<Vec<f64>> {
+    let inv = |w: &[f64]| w.iter().map(|w| 1.0 / w).collect();
+    std::iter::once(inv(omega_n)).chain(later.iter().map(|(_, w)| inv(w))).collect()
 }
 
 impl Run {
@@ -65,6 +74,7 @@ impl Run {
                 plan: None,
                 robust_worst: 0.0,
                 sim,
+                inv_omega_n: reciprocals(&omega_n, &[]),
                 omega_n,
                 later_omega_n: Vec::new(),
             });
@@ -94,7 +104,16 @@ impl Run {
         };
         plan.command = schedule.command;
         sim.step_linear_exactly();
-        Ok(Run { settings: settings.clone(), plan: Some(plan), robust_worst, sim, omega_n, later_omega_n })
+        let inv_omega_n = reciprocals(&omega_n, &later_omega_n);
+        Ok(Run {
+            settings: settings.clone(),
+            plan: Some(plan),
+            robust_worst,
+            sim,
+            omega_n,
+            later_omega_n,
+            inv_omega_n,
+        })
     }
 
     /// Whether the jib follows the input `u_acc_ext`.
@@ -159,9 +178,9 @@ impl Run {
     /// frequencies of the plant in force (the level may change between a script's legs).
     pub fn vibration_amplitude(&self) -> f64 {
         let t = self.sim.time();
-        let omega =
-            self.later_omega_n.iter().rev().find(|(from, _)| *from <= t).map_or(&self.omega_n, |(_, w)| w);
-        residual_amplitude(self.sim.state(), omega, self.sim.plant().model.level)
+        // the set in force: 0 for omega_n, k + 1 for the k-th later one
+        let set = self.later_omega_n.iter().rposition(|(from, _)| *from <= t).map_or(0, |k| k + 1);
+        residual_amplitude_inv(self.sim.state(), &self.inv_omega_n[set], 1.0 / self.sim.plant().model.level)
     }
 
     /// Plant state component: `theta`, `q_k`, `theta_dot`, `q_dot_k` (0 beyond n).

@@ -215,7 +215,7 @@ impl Plant {
         let e = &self.model;
         let slosh: f64 =
             e.modes.iter().enumerate().map(|(i, m)| m.stiffness * x[1 + i] + m.damping * x[n + 2 + i]).sum();
-        e.m_f * e.g * x[0].sin() + 0.5 * slosh
+        e.m_f * e.g * sin_cos(x[0]).0 + 0.5 * slosh
     }
 }
 

@@ -13,5 +13,5 @@ pub use eom::{ModelKind, Plant, initial_state};
 pub use equivalent::{Equivalent, SloshMode};
 pub use modal::{Modal, ModalError};
 pub use params::{MAX_MODES, ParamError, Params};
-pub use residual::residual_amplitude;
+pub use residual::{residual_amplitude, residual_amplitude_inv};
 pub use zoh::Zoh;

@@ -49,11 +49,12 @@ fn phi1_with(z: C64, tau: f64, exp: impl FnOnce() -> C64) -> C64 {
 #[derive(Clone, Debug)]
 struct Maps {
     tau: f64,
-    /// `e^{Fτ}`, row-major.
+    /// `e^{Fτ}`, column-major: a step adds the columns scaled by the state (a loop over the
+    /// components that the compiler vectorizes, where a row's dot product is one chain of sums).
     phi: Vec<f64>,
     /// `r = ∫₀^τ e^{Fᵀs} c ds`.
     r: Vec<f64>,
-    /// `W = ∫₀^τ e^{Fᵀs} c cᵀ e^{Fs} ds`, row-major.
+    /// `W = ∫₀^τ e^{Fᵀs} c cᵀ e^{Fs} ds`, row-major (symmetric: its rows are its columns).
     w: Vec<f64>,
 }
 
@@ -83,6 +84,8 @@ pub struct ExactLinear {
     row: Vec<C64>,
     /// Scratch: `∫ e^{(μ_k + μ_l)s} ds`, row-major.
     e2: Vec<C64>,
+    /// Scratch: `W v`.
+    wv: Vec<f64>,
 }
 
 impl ExactLinear {
@@ -123,6 +126,7 @@ impl ExactLinear {
             beta: vec![C64::new(0.0, 0.0); dim],
             row: vec![C64::new(0.0, 0.0); dim],
             e2: vec![C64::new(0.0, 0.0); dim * dim],
+            wv: vec![0.0; dim],
         })
     }
 
@@ -158,17 +162,24 @@ impl ExactLinear {
         let added = match slot {
             Some(k) => {
                 let m = &self.slots[k];
-                for i in 0..dim {
-                    let row = &m.phi[i * dim..(i + 1) * dim];
-                    x[i] = u * self.x_p[i] + row.iter().zip(&self.dv).map(|(a, b)| a * b).sum::<f64>();
+                let x = &mut x[..dim];
+                for (xi, xp) in x.iter_mut().zip(&self.x_p) {
+                    *xi = u * xp;
+                }
+                for (col, &d) in m.phi.chunks_exact(dim).zip(&self.dv) {
+                    for (xi, c) in x.iter_mut().zip(col) {
+                        *xi += c * d;
+                    }
                 }
                 if weight != 0.0 {
                     let rv: f64 = m.r.iter().zip(&self.dv).map(|(a, b)| a * b).sum();
-                    let mut vwv = 0.0;
-                    for i in 0..dim {
-                        let row = &m.w[i * dim..(i + 1) * dim];
-                        vwv += self.dv[i] * row.iter().zip(&self.dv).map(|(a, b)| a * b).sum::<f64>();
+                    self.wv.fill(0.0);
+                    for (col, &d) in m.w.chunks_exact(dim).zip(&self.dv) {
+                        for (wv, c) in self.wv.iter_mut().zip(col) {
+                            *wv += c * d;
+                        }
                     }
+                    let vwv: f64 = self.wv.iter().zip(&self.dv).map(|(a, b)| a * b).sum();
                     up * up * tau + 2.0 * up * rv + vwv
                 } else {
                     0.0
@@ -222,7 +233,7 @@ impl ExactLinear {
             for j in 0..dim {
                 let s: C64 =
                     (0..dim).map(|k| self.v[i * dim + k] * self.e[k] * self.v_inv[k * dim + j]).sum();
-                m.phi[i * dim + j] = s.re;
+                m.phi[j * dim + i] = s.re;
             }
         }
         for j in 0..dim {
