@@ -226,6 +226,14 @@ impl Command {
         self.motion_in(self.index_at(t), t)
     }
 
+    /// [`Command::motion`] with the segment searched forward from `hint` (see
+    /// [`Command::piece_from`]), which it updates: the same value for any hint.
+    pub fn motion_from(&self, hint: &mut usize, t: f64) -> (f64, f64, f64) {
+        let (k, _, _) = self.piece_from(*hint, t);
+        *hint = k;
+        self.motion_in((t >= 0.0 && k < self.segments.len()).then_some(k), t)
+    }
+
     /// [`Command::motion`] at each of the ascending times `ts`, with one walk over the segments.
     pub fn motions(&self, ts: &[f64]) -> Vec<(f64, f64, f64)> {
         let mut k = 0;

@@ -148,6 +148,8 @@ pub struct Simulation {
     piece_end: f64,
     /// Index of the command segment last in force: where the search for the next starts.
     piece_hint: usize,
+    /// Index of the command segment at the reported time, where the next report's search starts.
+    report_hint: usize,
     /// The exact stepper that replaces the integrator (see [`Simulation::step_linear_exactly`]).
     exact: Option<Box<ExactLinear>>,
     /// Model Exchange: the time of the last event, which chose the piece of the drive and the
@@ -214,6 +216,7 @@ impl Simulation {
             jib_at,
             piece_end: f64::NAN,
             piece_hint: 0,
+            report_hint: 0,
             exact: None,
             event_at: f64::NAN,
         })
@@ -331,7 +334,10 @@ impl Simulation {
     /// Sets the reported time and the jib's motion there.
     fn report_at(&mut self, t: f64) {
         self.at = t;
-        self.jib_at = self.drive.kinematics(t);
+        self.jib_at = match &self.drive {
+            Drive::Command(c) => c.motion_from(&mut self.report_hint, t),
+            hold => hold.kinematics(t),
+        };
     }
 
     /// Changes a held input from now on (no effect on a command drive).
