@@ -247,8 +247,7 @@ impl Instance {
     }
 
     fn variable(vr: u32, requested: &'static str) -> Result<&'static Variable, FmuError> {
-        let v =
-            by_reference(vr).ok_or_else(|| FmuError::UnknownReference { vr, last: LAST_REFERENCE as usize })?;
+        let v = by_reference(vr).ok_or(FmuError::UnknownReference { vr, last: LAST_REFERENCE as usize })?;
         let ok = matches!(
             (v.ty(), requested),
             (Type::Real(_), "Real")
@@ -275,7 +274,7 @@ impl Instance {
     fn setting(&self, at: usize) -> Result<&Value, FmuError> {
         self.settings
             .get(at)
-            .ok_or_else(|| FmuError::UnknownReference { vr: at as u32, last: LAST_REFERENCE as usize })
+            .ok_or(FmuError::UnknownReference { vr: at as u32, last: LAST_REFERENCE as usize })
     }
 
     /// fmi2GetReal.

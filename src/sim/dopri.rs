@@ -333,7 +333,8 @@ impl Dopri5 {
             c2[i] = dy;
             c3[i] = bspl;
             c4[i] = dy - h * k7[i] - bspl;
-            c5[i] = h * (D[0] * k1[i] + D[2] * k3[i] + D[3] * k4[i] + D[4] * k5[i] + D[5] * k6[i] + D[6] * k7[i]);
+            c5[i] =
+                h * (D[0] * k1[i] + D[2] * k3[i] + D[3] * k4[i] + D[4] * k5[i] + D[5] * k6[i] + D[6] * k7[i]);
         }
         self.cont_ready = true;
     }
