@@ -315,8 +315,8 @@ impl Dopri5 {
         [y, dy, bspl, dy - h * k7[i] - bspl, c5]
     }
 
-    /// Forms the dense-output coefficients of the last accepted step (once per step; the
-    /// dense readers below need them).
+    /// Forms the dense-output coefficients of the last accepted step (once per step: the dense
+    /// readers below call it).
     pub fn prepare_dense(&mut self) {
         if self.cont_ready {
             return;
@@ -370,8 +370,8 @@ impl Dopri5 {
     /// quartic interpolant. A quadrature integrated along (such as `∫δ² dt`) is read from this
     /// inside a step rather than from its own interpolant: the error control does not watch
     /// it, and this makes it as accurate as the components it integrates.
-    pub fn dense_square_integral(&self, t: f64, sum: std::ops::Range<usize>) -> f64 {
-        debug_assert!(self.cont_ready, "prepare_dense before reading the dense output");
+    pub fn dense_square_integral(&mut self, t: f64, sum: std::ops::Range<usize>) -> f64 {
+        self.prepare_dense();
         const X: [f64; 5] =
             [0.046910077030668, 0.2307653449471585, 0.5, 0.7692346550528415, 0.953089922969332];
         const W: [f64; 5] = [
@@ -406,10 +406,9 @@ impl Dopri5 {
         if self.cont_ready { self.cont[0][i] } else { self.y_old[i] }
     }
 
-    /// Dense output inside the last accepted step at time `t`, into `out` (after
-    /// [`Dopri5::prepare_dense`]).
-    pub fn dense(&self, t: f64, out: &mut [f64]) {
-        debug_assert!(self.cont_ready, "prepare_dense before reading the dense output");
+    /// Dense output inside the last accepted step at time `t`, into `out`.
+    pub fn dense(&mut self, t: f64, out: &mut [f64]) {
+        self.prepare_dense();
         let s = ((t - self.t_old) / self.h_done).clamp(0.0, 1.0);
         let s1 = 1.0 - s;
         for (i, o) in out.iter_mut().enumerate() {

@@ -782,7 +782,6 @@ fn integrand(plant: &Plant, weight: f64, accel: f64, y: &[f64], dy: &mut [f64]) 
 /// the plant from the dense output, the Ψ quadrature (`weight`: 1 in the Ψ window) from the
 /// dense wave height (see [`Dopri5::dense_square_integral`]).
 fn dense_state(dopri: &mut Dopri5, n: usize, weight: f64, t: f64, out: &mut [f64]) {
-    dopri.prepare_dense();
     dopri.dense(t, out);
     let quadrature = 2 * n + 2;
     if weight != 0.0 {
