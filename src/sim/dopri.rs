@@ -280,7 +280,7 @@ impl Dopri5 {
                 // k_7 starts the next step
                 self.y_old.copy_from_slice(y);
                 y.copy_from_slice(&self.y_new);
-                self.y_last.copy_from_slice(&self.y_new);
+                std::mem::swap(&mut self.y_last, &mut self.y_new);
                 std::mem::swap(&mut self.k, &mut self.k_last);
                 self.k[0].copy_from_slice(&self.k_last[6]);
                 self.cont_ready = false;
@@ -382,15 +382,13 @@ impl Dopri5 {
             0.11846344252809454,
         ];
         let theta = ((t - self.t_old) / self.h_done).clamp(0.0, 1.0);
+        // the interpolant is linear in its coefficients: the sum's interpolant has the summed ones
+        let c: [f64; 5] = std::array::from_fn(|j| self.cont[j][sum.clone()].iter().sum());
         let mut acc = 0.0;
         for (x, w) in X.iter().zip(W) {
             let s = theta * x;
             let s1 = 1.0 - s;
-            let c = &self.cont;
-            let v: f64 = sum
-                .clone()
-                .map(|i| c[0][i] + s * (c[1][i] + s1 * (c[2][i] + s * (c[3][i] + s1 * c[4][i]))))
-                .sum();
+            let v = c[0] + s * (c[1] + s1 * (c[2] + s * (c[3] + s1 * c[4])));
             acc += w * v * v;
         }
         acc * theta * self.h_done
