@@ -45,6 +45,39 @@ fn phi1_with(z: C64, tau: f64, exp: impl FnOnce() -> C64) -> C64 {
     }
 }
 
+/// `out += M v` for the column-major `dim × dim` matrix `M` (`dim = v.len() = out.len()`):
+/// rows in blocks of 8 and 4 whose sums stay in registers over the columns (a sum kept in
+/// `out` would wait on its own store at every column), the rest one row at a time.
+fn add_product(m: &[f64], v: &[f64], out: &mut [f64]) {
+    fn block<const B: usize>(m: &[f64], v: &[f64], out: &mut [f64], i: usize) {
+        let dim = v.len();
+        let mut acc = [0.0; B];
+        for (j, &d) in v.iter().enumerate() {
+            let col = &m[j * dim + i..j * dim + i + B];
+            for r in 0..B {
+                acc[r] += col[r] * d;
+            }
+        }
+        for r in 0..B {
+            out[i + r] += acc[r];
+        }
+    }
+    let dim = v.len();
+    let mut i = 0;
+    while i + 8 <= dim {
+        block::<8>(m, v, out, i);
+        i += 8;
+    }
+    while i + 4 <= dim {
+        block::<4>(m, v, out, i);
+        i += 4;
+    }
+    while i < dim {
+        block::<1>(m, v, out, i);
+        i += 1;
+    }
+}
+
 /// The real maps of one step length.
 #[derive(Clone, Debug)]
 struct Maps {
@@ -166,19 +199,11 @@ impl ExactLinear {
                 for (xi, xp) in x.iter_mut().zip(&self.x_p) {
                     *xi = u * xp;
                 }
-                for (col, &d) in m.phi.chunks_exact(dim).zip(&self.dv) {
-                    for (xi, c) in x.iter_mut().zip(col) {
-                        *xi += c * d;
-                    }
-                }
+                add_product(&m.phi, &self.dv, x);
                 if weight != 0.0 {
                     let rv: f64 = m.r.iter().zip(&self.dv).map(|(a, b)| a * b).sum();
                     self.wv.fill(0.0);
-                    for (col, &d) in m.w.chunks_exact(dim).zip(&self.dv) {
-                        for (wv, c) in self.wv.iter_mut().zip(col) {
-                            *wv += c * d;
-                        }
-                    }
+                    add_product(&m.w, &self.dv, &mut self.wv);
                     let vwv: f64 = self.wv.iter().zip(&self.dv).map(|(a, b)| a * b).sum();
                     up * up * tau + 2.0 * up * rv + vwv
                 } else {
