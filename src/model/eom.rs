@@ -25,7 +25,7 @@ pub fn initial_state(n: usize, theta: f64, theta_dot: f64, q1: f64) -> Vec<f64> 
 }
 
 /// `(sin θ, cos θ)`: Taylor polynomials for the swing angles the crane meets (|θ| ≤ 1/4 rad,
-/// 14°), where the first omitted terms, `θ¹⁵/15!` and `θ¹⁴/14!`, are below 10⁻²⁰; the
+/// 14°), where the first omitted terms, `θ¹⁵/15!` and `θ¹⁴/14!`, are below 10⁻¹⁹; the
 /// library's `sin_cos` beyond. The right-hand side needs both at every stage, and the
 /// polynomials cost a fraction of the library's argument reduction.
 #[inline]

@@ -304,6 +304,7 @@ impl Dopri5 {
     }
 
     /// The dense-output coefficients of component `i` of the last accepted step, from its stages.
+    #[inline(always)]
     fn coefficients(&self, i: usize) -> [f64; 5] {
         let h = self.h_done;
         let [k1, _, k3, k4, k5, k6, k7] = &self.k_last;
@@ -321,20 +322,13 @@ impl Dopri5 {
         if self.cont_ready {
             return;
         }
-        let h = self.h_done;
-        let [k1, _, k3, k4, k5, k6, k7] = &self.k_last;
-        let (y, y_new) = (&self.y_old, &self.y_last);
-        let [c1, c2, c3, c4, c5] = &mut self.cont;
-        // the same arithmetic as `coefficients`, in one pass the compiler vectorizes
-        for i in 0..y.len() {
-            let dy = y_new[i] - y[i];
-            let bspl = h * k1[i] - dy;
-            c1[i] = y[i];
-            c2[i] = dy;
-            c3[i] = bspl;
-            c4[i] = dy - h * k7[i] - bspl;
-            c5[i] =
-                h * (D[0] * k1[i] + D[2] * k3[i] + D[3] * k4[i] + D[4] * k5[i] + D[5] * k6[i] + D[6] * k7[i]);
+        // one pass over the components with `coefficients` inlined (the snapshot's
+        // `last_step` forms the same numbers through it)
+        for i in 0..self.y_old.len() {
+            let c = self.coefficients(i);
+            for (cont, v) in self.cont.iter_mut().zip(c) {
+                cont[i] = v;
+            }
         }
         self.cont_ready = true;
     }
