@@ -177,27 +177,33 @@ impl Command {
         (k < self.segments.len()).then_some(k)
     }
 
-    /// [`Command::piece_at`] with the index of the segment found, searched forward from
-    /// `hint` (the index a previous call returned): a run that moves from piece to piece
-    /// finds the next one in one comparison. Any hint gives the same answer.
-    pub fn piece_from(&self, hint: usize, t: f64) -> (usize, f64, Option<&Shape>) {
+    /// [`Command::index_at`] searched forward from `hint` (an index a previous search
+    /// returned, or the segment count): one comparison when the time moved on by less than a
+    /// segment. Any hint gives the same answer.
+    fn index_from(&self, hint: usize, t: f64) -> Option<usize> {
         let segs = &self.segments;
-        let k = if t >= 0.0 && hint <= segs.len() && (hint == 0 || segs[hint - 1].end <= t) {
+        if t >= 0.0 && hint <= segs.len() && (hint == 0 || segs[hint - 1].end <= t) {
+            // every segment before the hint ended by t (the ends ascend)
             let mut k = hint;
             while k < segs.len() && segs[k].end <= t {
                 k += 1;
             }
-            k
+            (k < segs.len()).then_some(k)
         } else {
-            match self.index_at(t) {
-                Some(k) => k,
-                None => segs.len(),
-            }
-        };
-        match segs.get(k) {
-            Some(s) if t >= 0.0 => (k, s.end, Some(&s.shape)),
-            _ if t < 0.0 => (0, 0.0, None),
-            _ => (k, f64::INFINITY, None),
+            self.index_at(t)
+        }
+    }
+
+    /// [`Command::piece_at`] searched forward from the segment index `hint`, which it updates
+    /// (see [`Command::index_from`]): a run that moves from piece to piece finds the next one
+    /// in one comparison.
+    pub fn piece_from(&self, hint: &mut usize, t: f64) -> (f64, Option<&Shape>) {
+        let idx = self.index_from(*hint, t);
+        *hint = idx.unwrap_or(self.segments.len());
+        match idx {
+            Some(k) => (self.segments[k].end, Some(&self.segments[k].shape)),
+            None if t < 0.0 => (0.0, None),
+            None => (f64::INFINITY, None),
         }
     }
 
@@ -229,9 +235,9 @@ impl Command {
     /// [`Command::motion`] with the segment searched forward from `hint` (see
     /// [`Command::piece_from`]), which it updates: the same value for any hint.
     pub fn motion_from(&self, hint: &mut usize, t: f64) -> (f64, f64, f64) {
-        let (k, _, _) = self.piece_from(*hint, t);
-        *hint = k;
-        self.motion_in((t >= 0.0 && k < self.segments.len()).then_some(k), t)
+        let idx = self.index_from(*hint, t);
+        *hint = idx.unwrap_or(self.segments.len());
+        self.motion_in(idx, t)
     }
 
     /// [`Command::motion`] at each of the ascending times `ts`, with one walk over the segments.

@@ -76,8 +76,7 @@ impl Drive {
     fn piece_from(&self, hint: &mut usize, t: f64) -> (f64, Piece<'_>) {
         match self {
             Drive::Command(c) => {
-                let (k, end, shape) = c.piece_from(*hint, t);
-                *hint = k;
+                let (end, shape) = c.piece_from(hint, t);
                 match shape {
                     Some(shape) => (end, Piece::Shape(shape)),
                     None => (end, Piece::Const(0.0)),
