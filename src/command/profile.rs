@@ -180,6 +180,7 @@ impl Command {
     /// [`Command::index_at`] searched forward from `hint` (an index a previous search
     /// returned, or the segment count): one comparison when the time moved on by less than a
     /// segment. Any hint gives the same answer.
+    #[inline]
     fn index_from(&self, hint: usize, t: f64) -> Option<usize> {
         let segs = &self.segments;
         if t >= 0.0 && hint <= segs.len() && (hint == 0 || segs[hint - 1].end <= t) {
