@@ -177,6 +177,37 @@ impl Command {
         (k < self.segments.len()).then_some(k)
     }
 
+    /// [`Command::index_at`] searched forward from `hint` (an index a previous search
+    /// returned, or the segment count): one comparison when the time moved on by less than a
+    /// segment. Any hint gives the same answer.
+    #[inline]
+    fn index_from(&self, hint: usize, t: f64) -> Option<usize> {
+        let segs = &self.segments;
+        if t >= 0.0 && hint <= segs.len() && (hint == 0 || segs[hint - 1].end <= t) {
+            // every segment before the hint ended by t (the ends ascend)
+            let mut k = hint;
+            while k < segs.len() && segs[k].end <= t {
+                k += 1;
+            }
+            (k < segs.len()).then_some(k)
+        } else {
+            self.index_at(t)
+        }
+    }
+
+    /// [`Command::piece_at`] searched forward from the segment index `hint`, which it updates
+    /// (see [`Command::index_from`]): a run that moves from piece to piece finds the next one
+    /// in one comparison.
+    pub fn piece_from(&self, hint: &mut usize, t: f64) -> (f64, Option<&Shape>) {
+        let idx = self.index_from(*hint, t);
+        *hint = idx.unwrap_or(self.segments.len());
+        match idx {
+            Some(k) => (self.segments[k].end, Some(&self.segments[k].shape)),
+            None if t < 0.0 => (0.0, None),
+            None => (f64::INFINITY, None),
+        }
+    }
+
     /// The shape in force on `[t, end)` and that `end` (infinite after the last switch).
     pub fn piece_at(&self, t: f64) -> (f64, Option<&Shape>) {
         match self.index_at(t) {
@@ -200,6 +231,14 @@ impl Command {
     /// Jib acceleration, velocity and position `(ü, u̇, u)` at `t`, exact.
     pub fn motion(&self, t: f64) -> (f64, f64, f64) {
         self.motion_in(self.index_at(t), t)
+    }
+
+    /// [`Command::motion`] with the segment searched forward from `hint` (see
+    /// [`Command::piece_from`]), which it updates: the same value for any hint.
+    pub fn motion_from(&self, hint: &mut usize, t: f64) -> (f64, f64, f64) {
+        let idx = self.index_from(*hint, t);
+        *hint = idx.unwrap_or(self.segments.len());
+        self.motion_in(idx, t)
     }
 
     /// [`Command::motion`] at each of the ascending times `ts`, with one walk over the segments.

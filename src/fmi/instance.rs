@@ -325,7 +325,18 @@ impl Instance {
 
     /// fmi2GetReal.
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmuError> {
+        // a changed x_target re-plans before any output is read, the fast path's included
+        self.settle();
         for (vr, o) in vrs.iter().zip(out.iter_mut()) {
+            // an output of an initialized run, the common case: one table look-up and the getter
+            if let (Some(v), Some(run), false) =
+                (by_reference(*vr), &self.run, self.mode == Mode::InitializationMode)
+            {
+                if let Access::Real { get, .. } = v.access {
+                    *o = get(run, &self.inputs, v.element);
+                    continue;
+                }
+            }
             let v = Self::variable(*vr, "Real")?;
             *o = match v.access {
                 Access::Setting(at) => match self.setting(at)? {
