@@ -1,10 +1,12 @@
 //! Speed of one re-plan from a moving state: the linear model's state one second into
 //! Table 1's MSIC move (n = 1, 3, 5 modes), re-planned to a new target 1.0 m away from
 //! the start, on the 0.01 s grid (bisection on the length, one linear program per length);
-//! and n = 1 robust over five depths h (1 ± 0.3) (a cone program per length).
+//! a correction of each of those plans a second later (re-planned to the same target from its
+//! own state, searched from the steps it has left); and n = 1 robust over five depths h
+//! (1 ± 0.3) (a cone program per length).
 
 use crane::command::{
-    DesignSpec, ReplanSpec, RobustReplan, StartState, linear_state_at, plan, replan, replan_with,
+    DesignSpec, ReplanSpec, RobustReplan, StartState, correction, linear_state_at, plan, replan, replan_with,
 };
 use crane::model::{Equivalent, ModelKind, Params, Plant};
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -33,6 +35,22 @@ fn replan_moving(c: &mut Criterion) {
             r.iterations
         );
         g.bench_function(format!("n={n}"), |b| b.iter(|| replan(&p, 0.01, black_box(&start), 1.0).unwrap()));
+    }
+    // a correction: the plan above, re-planned to the same target from its own state 1 s
+    // later (the search starts from the steps it has left)
+    for n in [1, 3, 5] {
+        let p = Params { n_modes: n, ..Params::default() };
+        let r = replan(&p, 0.01, &moving_state(&p, 1.0), 1.0).unwrap();
+        let plant = Plant::new(Equivalent::new(&p), ModelKind::Linear);
+        let modes = linear_state_at(&plant, &r.command, &r.start.modes, 1.0);
+        let (_, v, x) = r.kinematics(r.start.time + 1.0);
+        let later = StartState { time: r.start.time + 1.0, x, v, modes };
+        let spec = ReplanSpec::on_grid(0.01);
+        let c = correction(&p, &spec, &later, 1.0, r.arrival()).unwrap();
+        eprintln!("correction n = {n}: N = {} steps, {} programs", c.steps, c.solves);
+        g.bench_function(format!("correction n={n}"), |b| {
+            b.iter(|| correction(&p, &spec, black_box(&later), 1.0, r.arrival()).unwrap())
+        });
     }
     // robust: 5 depths h (1 ± 0.3), each within 5 % of TORB's residual
     let p = Params::default();
