@@ -4,7 +4,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="crane"
-  guid="{c797f1bb-986c-586a-d391-a9217e8d7c0f}"
+  guid="{dc78d5ca-364b-30b6-eb71-1feb6e78053d}"
   description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
   version="0.1.0"
   license="MIT OR Apache-2.0"
@@ -1227,7 +1227,7 @@
       <Enumeration declaredType="ShaperKind" start="2"/>
     </ScalarVariable>
     <!-- index 274 -->
-    <ScalarVariable name="x_target" valueReference="273" description="command = target: the target position. Whenever it differs at a communication point from the last target tried by more than 1e-12 max(1, |x_target|) (and at initialization), the unit re-plans from its own state (jib x and v, swing and slosh as simulated) the shortest move on dtau_grid to rest at x_target on the linear design model, |u_acc| &lt;= a_max, |v| &lt;= v_max (robust over robust_h, robust_a when either is &gt; 0); at most MAX_REPLAN_STEPS = 20000 grid steps, a feasibility LP per length tried by galloping and bisection. Corrections of the moving plan every replan_interval are re-plans to the same target. A step that re-plans may allocate and takes about 0.1 s for a move of 1 m (robust: 0.4 s), growing with the plan&apos;s length to about 12 s near the bound (a 57 m move; robust, 30 m: 19 s); steps without a change allocate nothing. A target that cannot be re-planned keeps the plan in force: fmi2Warning and a logStatusWarning message with the reason; it is not tried again until x_target changes" causality="input" variability="continuous">
+    <ScalarVariable name="x_target" valueReference="273" description="command = target: the target position. Whenever it differs at a communication point from the last target tried by more than 1e-12 max(1, |x_target|) (and at initialization), the unit re-plans from its own state (jib x and v, swing and slosh as simulated) the shortest move on dtau_grid to rest at x_target on the linear design model, |u_acc| &lt;= a_max, |v| &lt;= v_max (robust over robust_h, robust_a when either is &gt; 0); at most MAX_REPLAN_STEPS = 20000 grid steps, a feasibility LP per length tried by galloping and bisection. Corrections of the moving plan every replan_interval are re-plans to the same target. A step that re-plans may allocate and takes about 0.04 s for a move of 1.2 m (robust: 0.08 s), growing with the plan&apos;s length to about 3 s near the bound (a 57 m move; robust, 30 m: 5 s); a correction about 5 ms; steps without a change allocate nothing. A target that cannot be re-planned keeps the plan in force: fmi2Warning and a logStatusWarning message with the reason; it is not tried again until x_target changes" causality="input" variability="continuous">
       <Real unit="m" start="0"/>
     </ScalarVariable>
     <!-- index 275 -->
