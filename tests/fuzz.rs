@@ -3,8 +3,9 @@
 //! Integers, enumerations and Booleans, long strings, NULL where a caller can pass it,
 //! random, truncated and edited FMU state blobs, and the robustness table's cases.
 //!
-//! Checked after every call: the status is one FMI defines (OK, Discard or Error: this
-//! unit never warns, never returns Fatal or Pending); a call the state machine does not
+//! Checked after every call: the status is one FMI defines (OK, Warning, Discard or Error:
+//! this unit warns only when a live target cannot be re-planned, never returns Fatal or
+//! Pending); a call the state machine does not
 //! allow in the instance's state is refused; after fmi2Error the instance refuses what the
 //! error state must (steps, settings, initialization) until fmi2Reset or fmi2SetFMUstate;
 //! a step that succeeds moves the time forward and keeps it finite; a non-finite time or
@@ -162,8 +163,9 @@ fn param_int(rng: &mut fastrand::Rng, name: &str) -> i32 {
     match name {
         "n_modes" => rng.i32(1..=3),
         "n_design" => rng.i32(0..=3),
-        // torb, msic, external, zv, zvd, mzv: designed in milliseconds
-        "command" => [1, 2, 3, 7, 8, 12][rng.usize(..6)],
+        // torb, msic, external, zv, zvd, mzv: designed in milliseconds; target, joystick: a
+        // re-plan of at most a metre or a shaper
+        "command" => [1, 2, 3, 7, 8, 12, 14, 15][rng.usize(..8)],
         "decel" | "model" => rng.i32(1..=2),
         "shaper_modes" => rng.i32(0..=2),
         "sine_terms" => rng.i32(1..=8),
@@ -215,7 +217,7 @@ impl Ctx {
         let st = f();
         *CURRENT.lock().unwrap() = None;
         self.calls += 1;
-        assert!(matches!(st, fmi2OK | fmi2Discard | fmi2Error), "{desc}: status {st}");
+        assert!(matches!(st, fmi2OK | fmi2Warning | fmi2Discard | fmi2Error), "{desc}: status {st}");
         self.statuses[st as usize] += 1;
         if let Some(i) = i {
             let inst = self.pool[i].as_mut().expect("a live instance");
@@ -277,6 +279,11 @@ impl Ctx {
 
     /// A new instance, set up and initialized with cheap parameters, in slot `i`.
     fn fresh(&mut self, integers: &[(&str, i32)], start: f64) -> usize {
+        self.fresh_with(integers, &[], start)
+    }
+
+    /// [`Ctx::fresh`] with Real parameters set as well.
+    fn fresh_with(&mut self, integers: &[(&str, i32)], reals: &[(&str, f64)], start: f64) -> usize {
         let i = self.slot();
         let f = Logged::try_new("fuzz", self.rng.bool()).expect("instantiate");
         self.pool[i] = Some(Inst { f, mode: Expect::Instantiated, states: Vec::new() });
@@ -287,6 +294,16 @@ impl Ctx {
                 Kind::Set,
                 || format!("fmi2SetInteger({n} = {v})"),
                 || unsafe { fmi2SetInteger(c, &vr(n), 1, v) },
+            );
+            assert_eq!(st, fmi2OK);
+        }
+        for (n, v) in reals {
+            let c = self.c(i);
+            let st = self.call(
+                Some(i),
+                Kind::Set,
+                || format!("fmi2SetReal({n} = {v})"),
+                || unsafe { fmi2SetReal(c, &vr(n), 1, v) },
             );
             assert_eq!(st, fmi2OK);
         }
@@ -335,8 +352,8 @@ impl Ctx {
         if !(t.is_finite() && h.is_finite()) || h > MAX_STEP_SIZE {
             assert_eq!(st, fmi2Error, "fmi2DoStep({t}, {h}) accepted");
         }
-        if st == fmi2OK {
-            assert!(after > before, "fmi2DoStep({t}, {h}) returned OK and the time stayed at {before}");
+        if st == fmi2OK || st == fmi2Warning {
+            assert!(after > before, "fmi2DoStep({t}, {h}) returned {st} and the time stayed at {before}");
             self.inst(i).mode = Expect::Step;
         } else {
             assert_eq!(after, before, "a refused fmi2DoStep({t}, {h}) moved the time");
@@ -454,6 +471,7 @@ const CASES: &[(&str, u32, Case)] = &[
     ("row11_long_strings", 1, case_row11),
     ("row12_step_without_progress", 1, case_row12),
     ("model_exchange", 4, case_model_exchange),
+    ("live_commands", 1, case_live),
     ("core_limits_rows_1_2_3_5_7_8", 1, case_core_limits),
 ];
 
@@ -1479,6 +1497,62 @@ fn case_core_limits(x: &mut Ctx) {
     }
 }
 
+/// `command = target` or `joystick`: inputs set between steps to small moves, far or
+/// non-finite values; the outputs read; an FMU state taken and restored. A target that
+/// cannot be re-planned is a warning, a non-finite input an error.
+fn case_live(x: &mut Ctx) {
+    let cmd = [14, 15][x.rng.usize(..2)];
+    let input = if cmd == 14 { "x_target" } else { "v_demand" };
+    let interval = [0.0, 0.5, 1.0][x.rng.usize(..3)];
+    let i = x.fresh_with(&[("command", cmd)], &[("robust_h", 0.0), ("replan_interval", interval)], 0.0);
+    for _ in 0..x.rng.usize(1..5) {
+        let value = [0.0, 0.2, -0.3, 1e-3, 0.25, 1e6, -1e300, f64::NAN, f64::INFINITY][x.rng.usize(..9)];
+        let c = x.c(i);
+        let st = x.call(
+            Some(i),
+            Kind::Set,
+            || format!("fmi2SetReal({input} = {value})"),
+            || unsafe { fmi2SetReal(c, &vr(input), 1, &value) },
+        );
+        if !value.is_finite() {
+            assert_eq!(st, fmi2Error, "{input} = {value} accepted");
+            return;
+        }
+        let outputs = ["x_target_used", "t_arrival", "u_acc", "x"].map(vr);
+        let mut out = [0.0; 4];
+        x.call(
+            Some(i),
+            Kind::Get,
+            || "fmi2GetReal(live outputs)".into(),
+            || unsafe { fmi2GetReal(c, outputs.as_ptr(), outputs.len(), out.as_mut_ptr()) },
+        );
+        assert!(out.iter().all(|v| v.is_finite()), "live outputs {out:?}");
+        let t = x.time(i);
+        let h = [1e-3, 0.01, 0.3, 2.0][x.rng.usize(..4)];
+        if !matches!(x.do_step(i, t, h), fmi2OK | fmi2Warning) {
+            return;
+        }
+    }
+    let c = x.c(i);
+    let mut state = std::ptr::null_mut();
+    if x.call(
+        Some(i),
+        Kind::Any,
+        || "fmi2GetFMUstate(live)".into(),
+        || unsafe { fmi2GetFMUstate(c, &mut state) },
+    ) == fmi2OK
+    {
+        let t = x.time(i);
+        x.do_step(i, t, 0.05);
+        assert_eq!(
+            x.call(Some(i), Kind::Any, || "fmi2SetFMUstate(live)".into(), || fmi2SetFMUstate(c, state)),
+            fmi2OK
+        );
+        assert_eq!(x.time(i), t, "the live state restores its time");
+        unsafe { fmi2FreeFMUstate(c, &mut state) };
+    }
+}
+
 fn case_expensive(x: &mut Ctx) {
     let (cmd, n) =
         [(4, 1), (5, 3), (6, 2), (13, 1), (2, 30), (1, 30), (9, 2), (10, 3), (11, 2)][x.rng.usize(..9)];
@@ -1536,8 +1610,15 @@ fn fuzz_the_c_functions_with_seeded_random_calls() {
         let x = run(seed, per_seed);
         made += x.calls;
         println!(
-            "seed {seed:#x}: {} calls: {} OK, {} Discard, {} Error; longest message {} bytes, longest name {} bytes",
-            x.calls, x.statuses[0], x.statuses[2], x.statuses[3], x.longest_message, x.longest_name
+            "seed {seed:#x}: {} calls: {} OK, {} Warning, {} Discard, {} Error; longest message {} bytes, \
+             longest name {} bytes",
+            x.calls,
+            x.statuses[0],
+            x.statuses[1],
+            x.statuses[2],
+            x.statuses[3],
+            x.longest_message,
+            x.longest_name
         );
     }
     assert!(made >= calls, "{made} calls made, {calls} asked for");
