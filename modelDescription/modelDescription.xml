@@ -4,7 +4,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="crane"
-  guid="{dc78d5ca-364b-30b6-eb71-1feb6e78053d}"
+  guid="{cfc64e64-62ed-82a4-9938-74c488930ab7}"
   description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
   version="0.1.0"
   license="MIT OR Apache-2.0"
@@ -199,7 +199,7 @@
       <Real unit="m" start="0"/>
     </ScalarVariable>
     <!-- index 17 -->
-    <ScalarVariable name="command" valueReference="16" description="Jib command, an item of CommandKind (in the FMU only: external, target and joystick, driven by the inputs u_acc_ext, x_target and v_demand; target and joystick in Co-Simulation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="command" valueReference="16" description="Jib command, an item of CommandKind (external in the FMU only, driven by the input u_acc_ext; the live target and joystick, driven by x_target and v_demand, in the FMU&apos;s Co-Simulation and in crane simulate with --x-target, --v-demand)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="CommandKind" start="2"/>
     </ScalarVariable>
     <!-- index 18 -->

@@ -4,7 +4,7 @@
 <fmiModelDescription
   fmiVersion="3.0"
   modelName="crane"
-  instantiationToken="{e1e2686c-e042-fe01-4e6a-3e49fea34f45}"
+  instantiationToken="{ee97be72-f81f-644b-c6fd-dff93076b073}"
   description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
   version="0.1.0"
   license="MIT OR Apache-2.0"
@@ -148,7 +148,7 @@
     <Int32 name="n_design" valueReference="13" description="Modes of the model the MSIC is designed on [-], 0..40 (the FMU: 0..30, its A[1]..A[63]; 0: n_modes)" causality="parameter" variability="fixed" initial="exact" min="0" max="30" start="0"/>
     <Float64 name="h_design" valueReference="14" description="Liquid level the MSIC is designed for (0: h)" causality="parameter" variability="fixed" initial="exact" unit="m" start="0"/>
     <Float64 name="a_design" valueReference="15" description="Cable length the MSIC is designed for (0: a)" causality="parameter" variability="fixed" initial="exact" unit="m" start="0"/>
-    <Enumeration name="command" valueReference="16" description="Jib command, an item of CommandKind (in the FMU only: external, target and joystick, driven by the inputs u_acc_ext, x_target and v_demand; target and joystick in Co-Simulation)" causality="parameter" variability="fixed" initial="exact" declaredType="CommandKind" start="2"/>
+    <Enumeration name="command" valueReference="16" description="Jib command, an item of CommandKind (external in the FMU only, driven by the input u_acc_ext; the live target and joystick, driven by x_target and v_demand, in the FMU&apos;s Co-Simulation and in crane simulate with --x-target, --v-demand)" causality="parameter" variability="fixed" initial="exact" declaredType="CommandKind" start="2"/>
     <Int32 name="sine_terms" valueReference="17" description="Sine command: number M of fitted sines [-], 1..64" causality="parameter" variability="fixed" initial="exact" min="1" max="64" start="6"/>
     <Int32 name="shaper_modes" valueReference="18" description="zvmm, tozv and the shapers: how many coupled modes, lowest first, are cancelled [-], 0..31 (0: all n_design + 1)" causality="parameter" variability="fixed" initial="exact" min="0" max="31" start="0"/>
     <Float64 name="v_tol" valueReference="19" description="ei and ei2: vibration tolerance, the residual ratio left at the design frequency (0 &lt; v_tol &lt; 1)" causality="parameter" variability="fixed" initial="exact" unit="1" start="0.05"/>

@@ -372,6 +372,9 @@ const ALL: On = On { fmu: true, script: true, cli: true };
 const FMU_ONLY: On = On { fmu: true, script: false, cli: false };
 const NOT_CLI: On = On { fmu: true, script: true, cli: false };
 const NOT_FMU: On = On { fmu: false, script: true, cli: true };
+/// The unit and the command line (`crane simulate --command target/joystick`); rhai's live
+/// commands take these as their own options.
+const NOT_SCRIPT: On = On { fmu: true, script: false, cli: true };
 
 /// The group a setting is listed in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -742,7 +745,7 @@ pub static SETTINGS: [Setting; 40] = {
             name: "command",
             group: Design,
             kind: Kind::Choice { of: &COMMAND_ENUM, get: command_value, set: set_command },
-            description: "Jib command, an item of CommandKind (in the FMU only: external, target and joystick, driven by the inputs u_acc_ext, x_target and v_demand; target and joystick in Co-Simulation)",
+            description: "Jib command, an item of CommandKind (external in the FMU only, driven by the input u_acc_ext; the live target and joystick, driven by x_target and v_demand, in the FMU's Co-Simulation and in crane simulate with --x-target, --v-demand)",
             on: ALL,
         },
         count(
@@ -950,14 +953,14 @@ pub static SETTINGS: [Setting; 40] = {
                 set: |c, v| c.run.live_shaper = ShaperKind::from_value(v).unwrap_or(ShaperKind::Zvd),
             },
             description: "command = joystick: the positive shaper of the speed demand, on the coupled frequencies of the plant (ei, ei2: v_tol), sampled every dtau_grid",
-            on: FMU_ONLY,
+            on: NOT_SCRIPT,
         },
         real(
             "replan_interval",
             Design,
             S,
             "command = target: while a plan moves the jib it is corrected every replan_interval: re-planned to the same target from the simulated state, which the nonlinear plant drifts from the design model's (0: no corrections, else from dtau_grid to 3600 s)",
-            FMU_ONLY,
+            NOT_SCRIPT,
             |c| c.run.replan_interval,
             |c, v| c.run.replan_interval = v,
         ),

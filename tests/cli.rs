@@ -120,3 +120,44 @@ fn simulate_csv_columns_are_the_fmu_s_output_names_in_its_order() {
     let peak = vib.iter().cloned().fold(0.0, f64::max);
     assert!(*vib.last().unwrap() < 0.01 * peak, "{} vs {peak}", vib.last().unwrap());
 }
+
+#[test]
+fn simulate_runs_the_live_commands_from_their_schedules() {
+    let dir = std::env::temp_dir().join(format!("crane-cli-live-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("target.csv");
+    // a target changed twice in mid-move: at rest at the last, after three re-plans
+    let (ok, out, err) = crane(&[
+        "simulate",
+        "--command",
+        "target",
+        "--robust-h",
+        "0",
+        "--x-target",
+        "0:0.6,1:0.3,2:1.2",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(out.contains("3 re-plans"), "{out}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let last: Vec<f64> = text.lines().last().unwrap().split(',').map(|c| c.parse().unwrap()).collect();
+    assert!((last[0] - 17.0).abs() < 1e-9, "t_end: 15 s after the last target");
+    assert!((last[1] - 1.2).abs() < 1e-6 && last[2].abs() < 1e-9, "at rest at 1.2 m: {last:?}");
+    // a speed demand of 0.2 m/s held 3 s: 0.6 m, the shaper's delay and ramps moving no distance
+    let (ok, out, err) =
+        crane(&["simulate", "--command", "joystick", "--v-demand", "0:0.2,3:0", "--t-end", "10"]);
+    assert!(ok, "{err}");
+    assert!(out.contains("x_end = 0.600000 m") && out.contains("still moving at t_end: false"), "{out}");
+    // their schedules are required and checked; design has no live commands
+    for (args, says) in [
+        (&["simulate", "--command", "target"][..], "--x-target"),
+        (&["simulate", "--command", "target", "--x-target", "0:0.6,-1:2"][..], "strictly ascending"),
+        (&["simulate", "--command", "joystick", "--v-demand", "0.2"][..], "TIME:VALUE"),
+        (&["design", "--command", "target"][..], "crane simulate --command target"),
+        (&["simulate", "--command", "external"][..], "the FMU's own"),
+    ] {
+        let (ok, _, err) = crane(args);
+        assert!(!ok && err.contains(says), "{args:?}: {err}");
+    }
+}

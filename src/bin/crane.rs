@@ -22,7 +22,7 @@
 use clap::{Args, Parser, Subcommand};
 use crane::command::{CommandKind, CommandTable, DesignSpec, Leg};
 use crane::model::Params;
-use crane::registry::{self, Config, Interface, Kind, SETTINGS, Setting};
+use crane::registry::{self, Config, InputDrive, Interface, Kind, SETTINGS, Setting};
 use crane::report::{format_table, four_panels};
 use crane::script::{Host, RunOptions, run_file};
 use crane::sim::{RESIDUAL_DEFINITION, Tolerances, residual_amplitude};
@@ -87,7 +87,7 @@ fn help(s: &Setting) -> String {
             " ({})",
             of.items
                 .iter()
-                .filter(|i| !registry::INPUT_COMMANDS.iter().any(|c| c.0 == i.name))
+                .filter(|i| i.name != registry::EXTERNAL.0)
                 .map(|i| i.name)
                 .collect::<Vec<_>>()
                 .join(", ")
@@ -143,8 +143,9 @@ impl Args for SettingArgs {
 }
 
 impl SettingArgs {
-    /// The settings given, written into the core's types through the registry.
-    fn config(&self) -> Result<Config, String> {
+    /// The settings given, written into the core's types through the registry. `live`: the
+    /// live commands (target, joystick) are allowed (`crane simulate` runs them).
+    fn config(&self, live: bool) -> Result<Config, String> {
         let mut c = Config::default();
         let mut given = self.given.clone();
         for o in &self.options {
@@ -162,14 +163,18 @@ impl SettingArgs {
             let value = s.parse(&text).map_err(|e| e.to_string())?;
             s.write(&mut c, &value, Interface::Core).map_err(|e| e.to_string())?;
         }
-        if let Some(v) = c.run.input.value() {
-            let name = registry::COMMAND_ENUM.by_value(v).map_or("external", |i| i.name);
-            return Err(format!(
-                "--command {name} is the FMU's own (its input drives the jib); the commands are {}",
+        match c.run.input {
+            InputDrive::External => Err(format!(
+                "--command external is the FMU's own (its input drives the jib); the commands are {}",
                 CommandKind::names()
-            ));
+            )),
+            InputDrive::Target | InputDrive::Joystick if !live => Err(
+                "--command target and joystick change while the load moves: run them with \
+                 `crane simulate --command target --x-target T:X,...` or `--command joystick --v-demand T:V,...`"
+                    .into(),
+            ),
+            _ => Ok(c),
         }
-        Ok(c)
     }
 }
 
@@ -203,6 +208,92 @@ struct SimulateArgs {
     /// Draw the four-panel response (PNG) here.
     #[arg(long)]
     plot: Option<PathBuf>,
+    /// `--command target`: the targets [m] and when they are given [s], `T:X,T:X,...` (the
+    /// first at 0), e.g. `0:0.6,1:0.3,2:1.2`; the run ends 15 s after the last by default.
+    #[arg(long, value_name = "SCHEDULE")]
+    x_target: Option<String>,
+    /// `--command joystick`: the speed demand [m/s], held from each time [s], `T:V,T:V,...`
+    /// (the first at 0), e.g. `0:0.2,3:0`; the run ends 15 s after the last by default.
+    #[arg(long, value_name = "SCHEDULE")]
+    v_demand: Option<String>,
+}
+
+/// A schedule `T:V,T:V,...` of `--name` as pairs (checked further by the live run).
+fn schedule(name: &str, text: &str) -> Result<Vec<(f64, f64)>, String> {
+    text.split(',')
+        .map(|pair| {
+            let parsed = pair
+                .split_once(':')
+                .and_then(|(t, v)| Some((t.trim().parse().ok()?, v.trim().parse().ok()?)));
+            parsed.ok_or_else(|| {
+                format!("--{name} {text:?}: give pairs TIME:VALUE separated by commas, e.g. 0:0.6,1:0.3")
+            })
+        })
+        .collect()
+}
+
+/// `crane simulate --command target/joystick`: the live run of the schedule given, its
+/// outcome printed, the response written as any other.
+fn simulate_live(args: &SimulateArgs, c: &Config) -> Result<(), String> {
+    let (p, spec, run) = (&c.params, &c.spec, &c.run);
+    let rig = crane::sim::Rig::new(p, run.model, Tolerances { rtol: run.rtol, ..Tolerances::default() })
+        .map_err(|e| e.to_string())?;
+    let (flag, given) = match run.input {
+        InputDrive::Target => ("x-target", &args.x_target),
+        _ => ("v-demand", &args.v_demand),
+    };
+    let text = given
+        .as_deref()
+        .ok_or_else(|| format!("--command {}: give its schedule with --{flag}", spec_name(run)))?;
+    let pairs = schedule(flag, text)?;
+    let t_end = args.t_end.unwrap_or(pairs.last().map_or(0.0, |l| l.0) + 15.0);
+    let live = if run.input == InputDrive::Target {
+        let robust = (spec.robust_h != 0.0 || spec.robust_a != 0.0).then_some(crane::command::RobustReplan {
+            eps_h: spec.robust_h,
+            eps_a: spec.robust_a,
+            samples: spec.robust_samples,
+            tol: spec.robust_tol,
+        });
+        let replan = crane::command::ReplanSpec {
+            grid: spec.dtau_grid,
+            robust,
+            correction: run.replan_interval,
+            spill_max: spec.spill_max,
+        };
+        rig.track(&replan, &pairs, t_end, args.dt_out)
+    } else {
+        let shaper = crane::command::LiveShaper::for_plant(p, run.live_shaper, spec.v_tol, spec.dtau_grid)
+            .map_err(|e| e.to_string())?;
+        rig.joystick(shaper, &pairs, t_end, args.dt_out)
+    }
+    .map_err(|e| e.to_string())?;
+    let r = &live.response;
+    let k = r.len() - 1;
+    let what = match live.arrivals.last() {
+        Some(last) => format!(
+            "{} re-plans, {} corrections, the last arrival at {:.3} s",
+            live.replans, live.corrections, last.arrival
+        ),
+        None => format!("still moving at t_end: {}", live.moving),
+    };
+    println!(
+        "{}: x_end = {:.6} m, v_end = {:.3e} m/s at t_end = {} s; {what}; residual at t_end = {:.4e} \
+         (eq. 15), max|theta| = {:.3} deg",
+        spec_name(run),
+        r.x[k],
+        r.v[k],
+        r.t[k],
+        r.vib_amp()[k],
+        r.max_theta().to_degrees()
+    );
+    for (t, why) in &live.kept {
+        eprintln!("crane: warning: the re-plan at t = {t} s kept the plan in force: {why}");
+    }
+    write_outputs(args, r, spec_name(run), p)
+}
+
+fn spec_name(run: &registry::RunSettings) -> &'static str {
+    run.input.value().and_then(|v| registry::COMMAND_ENUM.by_value(v)).map_or("", |i| i.name)
 }
 
 #[derive(Args)]
@@ -312,7 +403,7 @@ fn outcome(
 }
 
 fn design(args: DesignArgs) -> Result<(), String> {
-    let Config { params: p, spec, .. } = args.settings.config()?;
+    let Config { params: p, spec, .. } = args.settings.config(false)?;
     let x0 = vec![0.0; 2 * p.n_modes + 2];
     let plan = crane::command::plan_detailed(&p, &spec, &x0).map_err(|e| e.to_string())?;
     let omega_n = crane::sim::Rig::new(&p, crane::model::ModelKind::Nonlinear, Tolerances::default())
@@ -381,7 +472,11 @@ fn design(args: DesignArgs) -> Result<(), String> {
 }
 
 fn simulate(args: SimulateArgs) -> Result<(), String> {
-    let Config { params: p, spec, run } = args.settings.config()?;
+    let config = args.settings.config(true)?;
+    if matches!(config.run.input, InputDrive::Target | InputDrive::Joystick) {
+        return simulate_live(&args, &config);
+    }
+    let Config { params: p, spec, run } = config;
     let opts = RunOptions {
         t_end: args.t_end,
         dt_out: args.dt_out,
@@ -426,15 +521,23 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
             );
         }
     }
+    write_outputs(&args, &r.response, spec.command.name(), &p)
+}
+
+/// The CSV and the four-panel plot of `response`, where asked for.
+fn write_outputs(
+    args: &SimulateArgs,
+    response: &crane::sim::Response,
+    label: &str,
+    p: &Params,
+) -> Result<(), String> {
     if let Some(path) = &args.csv {
-        crane::report::csv::write_response(path, &r.response)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        crane::report::csv::write_response(path, response).map_err(|e| format!("{}: {e}", path.display()))?;
         eprintln!("wrote {}", path.display());
     }
     if let Some(path) = &args.plot {
-        let label = spec.command.name().to_string();
         let title = format!("h = {} m, n = {}, d = {} m", p.level, p.n_modes, p.distance);
-        four_panels(path, &title, &[(label, r.response.as_ref())]).map_err(|e| e.to_string())?;
+        four_panels(path, &title, &[(label.to_string(), response)]).map_err(|e| e.to_string())?;
         eprintln!("wrote {}", path.display());
     }
     Ok(())
