@@ -289,7 +289,8 @@ fn simulate_live(args: &SimulateArgs, c: &Config) -> Result<(), String> {
     for (t, why) in &live.kept {
         eprintln!("crane: warning: the re-plan at t = {t} s kept the plan in force: {why}");
     }
-    write_outputs(args, r, spec_name(run), p)
+    let title = format!("h = {} m, n = {}, {} {}", p.level, p.n_modes, flag.replace('-', "_"), text);
+    write_outputs(args, r, spec_name(run), &title)
 }
 
 fn spec_name(run: &registry::RunSettings) -> &'static str {
@@ -521,7 +522,8 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
             );
         }
     }
-    write_outputs(&args, &r.response, spec.command.name(), &p)
+    let title = format!("h = {} m, n = {}, d = {} m", p.level, p.n_modes, p.distance);
+    write_outputs(&args, &r.response, spec.command.name(), &title)
 }
 
 /// The CSV and the four-panel plot of `response`, where asked for.
@@ -529,15 +531,14 @@ fn write_outputs(
     args: &SimulateArgs,
     response: &crane::sim::Response,
     label: &str,
-    p: &Params,
+    title: &str,
 ) -> Result<(), String> {
     if let Some(path) = &args.csv {
         crane::report::csv::write_response(path, response).map_err(|e| format!("{}: {e}", path.display()))?;
         eprintln!("wrote {}", path.display());
     }
     if let Some(path) = &args.plot {
-        let title = format!("h = {} m, n = {}, d = {} m", p.level, p.n_modes, p.distance);
-        four_panels(path, &title, &[(label.to_string(), response)]).map_err(|e| e.to_string())?;
+        four_panels(path, title, &[(label.to_string(), response)]).map_err(|e| e.to_string())?;
         eprintln!("wrote {}", path.display());
     }
     Ok(())
