@@ -1107,7 +1107,8 @@ fn case_model_exchange(x: &mut Ctx) {
     assert_eq!(ok, [fmi2OK; 4], "{}", f.last_error());
     let mut mode = if fmi2ExitInitializationMode(c) == fmi2OK { "event" } else { "error" };
     let mut t = 0.0;
-    let mut states: Vec<fmi2FMUstate> = Vec::new();
+    // each saved state with the time it holds (a restore sets the time back to it)
+    let mut states: Vec<(fmi2FMUstate, f64)> = Vec::new();
     for _ in 0..x.rng.usize(5..40) {
         let nx = [NX, NX, NX, NX, 0, 1, 64, 66, 100_000][x.rng.usize(..9)];
         let mut buf = vec![0.0; nx.max(1)];
@@ -1237,14 +1238,15 @@ fn case_model_exchange(x: &mut Ctx) {
                     || unsafe { fmi2GetFMUstate(c, &mut s) },
                 );
                 if st == fmi2OK {
-                    states.push(s);
+                    states.push((s, t));
                 }
                 (st, false)
             }
             9 if !states.is_empty() => {
-                let s = states[x.rng.usize(..states.len())];
+                let (s, at) = states[x.rng.usize(..states.len())];
                 let st = x.call(None, Kind::Any, || "fmi2SetFMUstate".into(), || fmi2SetFMUstate(c, s));
                 if st == fmi2OK {
+                    t = at;
                     // the mode the state holds is not tracked here: no expectation until the next
                     // event-mode call tells
                     mode = "unknown";
