@@ -1,34 +1,47 @@
 //! Dormand–Prince 5(4) against DOP853 at rtol = 1e-9 on the n = 1, 5 and 30 MSIC maneuvers
-//! (Δτ = 0.24, 0.10, 0.03 s) of the nonlinear plant over T + 5 s, stopping at every switch
-//! time: the time per run (criterion), and printed once per case the accepted and rejected
-//! steps, the right-hand-side evaluations and the largest error of the final state against
-//! a reference at rtol = 1e-13 (DOP853; Dormand–Prince 5(4) at 1e-13 agrees with it, also
-//! printed), relative to the largest |component|.
+//! (Δτ = 0.24, 0.10, 0.03 s) of the nonlinear plant over T + 5 s, and on TORB shaped by a
+//! two-mode ZVD shaper (n = 1: pieces of milliseconds), stopping at every switch time: the
+//! time per run (criterion), and printed once per case the accepted and rejected steps, the
+//! right-hand-side evaluations and the largest error of the final state against a reference
+//! at rtol = 1e-13 (DOP853; Dormand–Prince 5(4) at 1e-13 agrees with it, also printed),
+//! relative to the largest |component|. `simulation` is what [`crane::sim::Simulation`]
+//! does: DOP853 at a quarter of the tolerances on pieces of 10 ms or more, Dormand–Prince
+//! 5(4) on shorter ones ([`Solvers`]).
 
-use crane::command::{Command, DesignSpec, plan};
-use crane::model::{Equivalent, ModelKind, Params, Plant};
-use crane::sim::{Dop853, Dopri5, SimError, Tolerances};
+use crane::command::{Command, DesignSpec, Mode, ShaperKind, multi_mode_shaper, plan, shaped_torb};
+use crane::model::{Equivalent, Modal, ModelKind, Params, Plant};
+use crane::sim::{Dop853, Dopri5, Method as Choice, SimError, Solvers, Tolerances};
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::cell::Cell;
 
-/// The two integrators behind one driver.
+/// The two integrators, and the simulation's choice per piece, behind one driver.
 enum Method {
     Dopri5(Dopri5),
     Dop853(Dop853),
+    Simulation(Box<Solvers>),
 }
 
 impl Method {
     fn new(which: &str, dim: usize, tol: Tolerances) -> Method {
         match which {
             "dopri5" => Method::Dopri5(Dopri5::new(dim, dim, tol)),
-            _ => Method::Dop853(Dop853::new(dim, dim, tol)),
+            "dop853" => Method::Dop853(Dop853::new(dim, dim, tol)),
+            _ => Method::Simulation(Box::new(Solvers::new(dim, dim, tol))),
         }
     }
     fn restart(&mut self) {
         match self {
             Method::Dopri5(m) => m.restart(),
             Method::Dop853(m) => m.restart(),
+            Method::Simulation(m) => m.restart(),
         }
+    }
+    /// A new piece `length` seconds long begins.
+    fn piece(&mut self, length: f64) {
+        if let Method::Simulation(m) = self {
+            m.select(Choice::for_piece(length));
+        }
+        self.restart();
     }
     fn step<F: FnMut(f64, &[f64], &mut [f64])>(
         &mut self,
@@ -40,12 +53,14 @@ impl Method {
         match self {
             Method::Dopri5(m) => m.step(f, t, y, stop),
             Method::Dop853(m) => m.step(f, t, y, stop),
+            Method::Simulation(m) => m.step(f, t, y, stop, f64::INFINITY),
         }
     }
     fn counts(&self) -> (u64, u64) {
         match self {
             Method::Dopri5(m) => (m.accepted, m.rejected),
             Method::Dop853(m) => (m.accepted, m.rejected),
+            Method::Simulation(m) => m.counts(),
         }
     }
 }
@@ -66,12 +81,17 @@ fn run(
     let evaluations = Cell::new(0u64);
     while t < t_end {
         let (end, shape) = command.piece_at(t);
+        let length = command
+            .segments()
+            .iter()
+            .find(|s| s.start <= t && t < s.end)
+            .map_or(f64::INFINITY, |s| s.end - s.start);
         let stop = end.min(t_end);
         let mut f = |t: f64, y: &[f64], dy: &mut [f64]| {
             evaluations.set(evaluations.get() + 1);
             plant.rhs(y, shape.map_or(0.0, |s| s.accel(t)), dy);
         };
-        m.restart();
+        m.piece(length);
         while t < stop {
             t = m.step(&mut f, t, &mut y, stop).unwrap();
         }
@@ -86,9 +106,23 @@ fn integrators(c: &mut Criterion) {
     let reference_tol = Tolerances { rtol: 1e-13, atol: 1e-16 };
     eprintln!("| n | method | accepted | rejected | RHS evaluations | error vs rtol 1e-13 |");
     eprintln!("|---|---|---|---|---|---|");
-    for (n, dtau) in [(1, 0.24), (5, 0.10), (30, 0.03)] {
-        let p = Params { n_modes: n, ..Params::default() };
-        let command = plan(&p, &DesignSpec { dtau, ..DesignSpec::default() }, &[]).unwrap().command;
+    let cases: Vec<(String, Params, Command)> = [(1, 0.24), (5, 0.10), (30, 0.03)]
+        .into_iter()
+        .map(|(n, dtau)| {
+            let p = Params { n_modes: n, ..Params::default() };
+            let command = plan(&p, &DesignSpec { dtau, ..DesignSpec::default() }, &[]).unwrap().command;
+            (format!("{n} (MSIC, Δτ = {dtau} s)"), p, command)
+        })
+        .chain(std::iter::once({
+            let p = Params { n_modes: 1, ..Params::default() };
+            let linear = Plant::new(Equivalent::new(&p), ModelKind::Linear);
+            let modes = Mode::coupled(&Modal::new(&linear).unwrap());
+            let zvd = multi_mode_shaper(ShaperKind::Zvd, &modes, 0.05).unwrap();
+            let command = shaped_torb(&zvd, p.distance, p.v_max, p.a_max).unwrap();
+            (format!("1 (ZVD-shaped TORB, {} pieces)", command.segments().len()), p, command)
+        }))
+        .collect();
+    for (n, p, command) in cases {
         let t_end = command.duration() + 5.0;
         let plant = Plant::new(Equivalent::new(&p), ModelKind::Nonlinear);
         let (reference, _, _) = run("dop853", &plant, &command, t_end, reference_tol);
@@ -100,10 +134,12 @@ fn integrators(c: &mut Criterion) {
             "| {n} | references (DOP853 vs Dormand–Prince 5(4), both at 1e-13) | | | | {:.1e} |",
             error(&reference5)
         );
-        for which in ["dopri5", "dop853"] {
+        for which in ["dopri5", "dop853", "simulation"] {
             let (y, (acc, rej), evals) = run(which, &plant, &command, t_end, tol);
             eprintln!("| {n} | {which} | {acc} | {rej} | {evals} | {:.1e} |", error(&y));
-            g.bench_function(format!("n={n}/{which}"), |b| {
+            let name =
+                n.split(' ').next().unwrap_or("?").to_string() + if n.contains("ZVD") { "_zvd" } else { "" };
+            g.bench_function(format!("n={name}/{which}"), |b| {
                 b.iter(|| run(which, &plant, &command, t_end, tol))
             });
         }

@@ -4,7 +4,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="crane"
-  guid="{cfc64e64-62ed-82a4-9938-74c488930ab7}"
+  guid="{0c3b38ae-a7ff-82f3-3359-036d04c48d1e}"
   description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
   version="0.1.0"
   license="MIT OR Apache-2.0"
@@ -275,7 +275,7 @@
       <Real unit="m" start="0"/>
     </ScalarVariable>
     <!-- index 36 -->
-    <ScalarVariable name="rtol" valueReference="35" description="Relative tolerance of the Dormand-Prince 5(4) integrator (absolute tolerance 1e-12)" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="rtol" valueReference="35" description="Relative tolerance of the integrators, DOP853 and Dormand-Prince 5(4) (absolute tolerance 1e-12)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1" start="1e-9"/>
     </ScalarVariable>
     <!-- index 37 -->

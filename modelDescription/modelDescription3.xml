@@ -4,7 +4,7 @@
 <fmiModelDescription
   fmiVersion="3.0"
   modelName="crane"
-  instantiationToken="{ee97be72-f81f-644b-c6fd-dff93076b073}"
+  instantiationToken="{93f09383-f48f-5645-660c-601608a7f4d4}"
   description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
   version="0.1.0"
   license="MIT OR Apache-2.0"
@@ -169,7 +169,7 @@
     <Float64 name="theta_0" valueReference="32" description="Initial swing angle" causality="parameter" variability="fixed" initial="exact" unit="rad" start="0"/>
     <Float64 name="theta_dot_0" valueReference="33" description="Initial swing rate" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="0"/>
     <Float64 name="q1_0" valueReference="34" description="Initial displacement of sloshing mode 1" causality="parameter" variability="fixed" initial="exact" unit="m" start="0"/>
-    <Float64 name="rtol" valueReference="35" description="Relative tolerance of the Dormand-Prince 5(4) integrator (absolute tolerance 1e-12)" causality="parameter" variability="tunable" initial="exact" unit="1" start="1e-9"/>
+    <Float64 name="rtol" valueReference="35" description="Relative tolerance of the integrators, DOP853 and Dormand-Prince 5(4) (absolute tolerance 1e-12)" causality="parameter" variability="tunable" initial="exact" unit="1" start="1e-9"/>
     <Float64 name="u_acc_ext" valueReference="36" description="Jib acceleration when command = external, held constant over each communication step" causality="input" variability="continuous" unit="m/s2" start="0"/>
     <Float64 name="x" valueReference="37" description="Jib position" causality="output" variability="continuous" initial="calculated" unit="m"/>
     <Float64 name="v" valueReference="38" description="Jib velocity" causality="output" variability="continuous" initial="calculated" unit="m/s"/>

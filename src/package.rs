@@ -465,8 +465,8 @@ acceleration input, or the legs of a maneuver script.</p>
 Suspended Liquid Container", <i>ASME J. Dyn. Sys., Meas., Control</i> 142(12), 121003 (2020),
 <a href="https://doi.org/10.1115/1.4047957">DOI 10.1115/1.4047957</a>.</p>
 <p>The command is designed when initialization ends; the plant (eqs. 3a, 3b, or 5a, 5b) is
-integrated inside {prefix}DoStep by a Dormand&ndash;Prince 5(4) integrator that stops at every
-switch time of the command. Bad parameters make {prefix}ExitInitializationMode fail with a
+integrated inside {prefix}DoStep by DOP853 (Dormand&ndash;Prince 5(4) on pieces of the command
+under 10 ms and under an external input), stopping at every switch time of the command. Bad parameters make {prefix}ExitInitializationMode fail with a
 message naming the parameter, its value and the allowed range.</p>
 {sections}
 </body>

@@ -938,7 +938,7 @@ pub static SETTINGS: [Setting; 40] = {
             "rtol",
             Run,
             One,
-            "Relative tolerance of the Dormand-Prince 5(4) integrator (absolute tolerance 1e-12)",
+            "Relative tolerance of the integrators, DOP853 and Dormand-Prince 5(4) (absolute tolerance 1e-12)",
             ALL,
             |c| c.run.rtol,
             |c, v| c.run.rtol = v,

@@ -5,9 +5,9 @@
 
 mod common;
 use common::*;
-use crane::command::{Command, plan, torb};
+use crane::command::{Command, Impulses, plan, shaped_torb, torb};
 use crane::model::{ModelKind, Params};
-use crane::sim::{Drive, Simulation, Snapshot, Tolerances};
+use crane::sim::{Drive, Method, Simulation, Snapshot, Tolerances};
 
 /// Communication step of the comparisons [s].
 const H: f64 = 1e-3;
@@ -115,6 +115,45 @@ fn a_snapshot_of_an_integrator_ahead_repeats_the_same_future_bit_for_bit() {
     assert_eq!(sim.time(), k as f64 * H);
     let again = future(&mut sim);
     assert_eq!(first, again, "the restored simulation repeats its future bit for bit");
+}
+
+#[test]
+fn short_pieces_go_to_dormand_prince_long_ones_to_dop853_and_a_snapshot_in_either_repeats_bit_for_bit() {
+    let p = params(0.1 * Params::default().width, 2);
+    // TORB in three copies, the second 4 ms after the first: pieces of 4 ms among long ones
+    let shaper = Impulses::new(vec![0.0, 0.004, 0.5], vec![0.3, 0.3, 0.4]).unwrap();
+    let command = shaped_torb(&shaper, p.distance, p.v_max, p.a_max).unwrap();
+    let short = |s: &crane::command::Segment| s.end - s.start < Method::DOP853_SHORTEST_PIECE;
+    let segments = command.segments();
+    assert!(segments.iter().any(short) && !segments.iter().all(short), "both kinds of piece");
+    let steps = ((command.duration() + 1.0) / H).round() as usize;
+    let bits = |sim: &Simulation| outputs(sim).into_iter().map(f64::to_bits).collect::<Vec<_>>();
+    let mut sim = simulation(&p, ModelKind::Nonlinear, &command, Tolerances::default());
+    let mut trajectory = Vec::new();
+    // a snapshot with the integrator ahead, per method: (step, snapshot)
+    let mut saved: [Option<(usize, Snapshot)>; 2] = [None, None];
+    for k in 1..=steps {
+        let t = k as f64 * H;
+        sim.advance_dense(t).unwrap();
+        trajectory.push(bits(&sim));
+        // an integrator ahead steps inside the piece of the reported time (none after the last)
+        if let Some(ahead) = sim.snapshot().ahead {
+            let piece = segments.iter().find(|s| s.start <= t && t < s.end);
+            assert!(piece.is_none_or(|s| ahead.t <= s.end), "t = {t} s: a step across a switch");
+            let expected = if piece.is_some_and(short) { Method::Dopri5 } else { Method::Dop853 };
+            assert_eq!(sim.method(), expected, "t = {t} s");
+            saved[sim.method() as usize].get_or_insert((k, sim.snapshot()));
+        }
+    }
+    for (method, entry) in saved.into_iter().enumerate() {
+        let (k, snapshot) = entry.unwrap_or_else(|| panic!("no snapshot ahead with method {method}"));
+        let mut again = simulation(&p, ModelKind::Nonlinear, &command, Tolerances::default());
+        again.restore(&snapshot).unwrap();
+        for j in k + 1..=steps {
+            again.advance_dense(j as f64 * H).unwrap();
+            assert_eq!(bits(&again), trajectory[j - 1], "method {method}: restored at step {k}, step {j}");
+        }
+    }
 }
 
 #[test]

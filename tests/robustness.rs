@@ -228,8 +228,8 @@ fn row9_an_edited_huge_time_or_inconsistent_simulation_is_refused() {
                 },
                 "values",
             ),
-            ("negative step", |s| s.snapshot.as_mut().unwrap().h = -1e-3, "proposed step"),
-            ("NaN step", |s| s.snapshot.as_mut().unwrap().h = f64::NAN, "proposed step"),
+            ("negative step", |s| s.snapshot.as_mut().unwrap().h[0] = -1e-3, "proposed steps"),
+            ("NaN step", |s| s.snapshot.as_mut().unwrap().h[1] = f64::NAN, "proposed steps"),
             ("held input on a command", |s| s.snapshot.as_mut().unwrap().hold = Some([0.0; 4]), "drive"),
             (
                 "instantiated with a simulation",

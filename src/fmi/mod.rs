@@ -12,7 +12,7 @@
 //!   └ boundary::guard        null check, state table, catch_unwind, status, logging
 //!     └ Instance::do_step    communication point and stop time checks (instance.rs)
 //!       └ Run::advance_to    held input for command = external (run.rs)
-//!         └ sim::Simulation::advance_to   Dormand–Prince, stops at every switch time
+//!         └ sim::Simulation::advance_to   DOP853 / Dormand–Prince, stops at every switch time
 //!           └ model::Plant::rhs           eqs. (3a), (3b) or (5a), (5b), O(n)
 //! ```
 //!

@@ -1,9 +1,13 @@
 //! Dormand–Prince 8(5,3), "DOP853" (Hairer, Nørsett & Wanner, "Solving ODEs I", §II.10,
 //! and Hairer's published coefficients of `dop853.f`): 12 stages, FSAL, the error
 //! estimate that blends the 5th- and 3rd-order embedded solutions, step-size control with
-//! exponent 1/8. Like [`super::Dopri5`] it never steps across its stop time and allocates
-//! nothing after `new`. It has no dense output: it is here to be measured against
-//! Dormand–Prince 5(4) (see `benches/core.rs`, group `integrators`).
+//! exponent 1/8, and the 7th-order dense output that costs three more right-hand sides per
+//! step. Like [`super::Dopri5`] it never steps across its stop time and allocates nothing
+//! after `new`.
+//!
+//! The dense output of a step is formed only when the caller says an output may fall inside
+//! it (`dense_after` of [`Dop853::step_with`]): the three extra stages are a quarter of a
+//! step's cost, wasted on a step whose end is the only time read.
 
 // The coefficients are written as Hairer published them (30 digits), so that they can be
 // checked against the source digit by digit; the compiler rounds them to the nearest f64.
@@ -71,18 +75,137 @@ const E3_CORRECTION: [(usize, f64); 3] = [
     (11, 0.220588235294117647058823529412e-1),
 ];
 
+/// Nodes of the three extra stages of the dense output (`c_14`, `c_15`, `c_16`).
+const C_DENSE: [f64; 3] = [0.1, 0.2, 0.777777777777777777777777777778];
+
+/// Stage `s` (0-based: 13, 14, 15) of the dense output, `y + h Σ a_sj k_j`, as (j, a_sj): stage
+/// 12 is the derivative at the step's end.
+#[rustfmt::skip]
+const A_DENSE: [[(usize, f64); 8]; 3] = [
+    [(0, 5.61675022830479523392909219681e-2), (6, 2.53500210216624811088794765333e-1),
+     (7, -2.46239037470802489917441475441e-1), (8, -1.24191423263816360469010140626e-1),
+     (9, 1.5329179827876569731206322685e-1), (10, 8.20105229563468988491666602057e-3),
+     (11, 7.56789766054569976138603589584e-3), (12, -8.298e-3)],
+    [(0, 3.18346481635021405060768473261e-2), (5, 2.83009096723667755288322961402e-2),
+     (6, 5.35419883074385676223797384372e-2), (7, -5.49237485713909884646569340306e-2),
+     (10, -1.08347328697249322858509316994e-4), (11, 3.82571090835658412954920192323e-4),
+     (12, -3.40465008687404560802977114492e-4), (13, 1.41312443674632500278074618366e-1)],
+    [(0, -4.28896301583791923408573538692e-1), (5, -4.69762141536116384314449447206),
+     (6, 7.68342119606259904184240953878), (7, 4.06898981839711007970213554331),
+     (8, 3.56727187455281109270669543021e-1), (12, -1.39902416515901462129418009734e-3),
+     (13, 2.9475147891527723389556272149), (14, -9.15095847217987001081870187138)],
+];
+
+/// The stages the dense output's last four coefficients combine: 1, 6..16 (0-based 0, 5..15).
+const D_STAGES: [usize; 12] = [0, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15];
+
+/// `d_{4..7, j}` over [`D_STAGES`].
+#[rustfmt::skip]
+const D: [[f64; 12]; 4] = [
+    [-0.84289382761090128651353491142e+01, 0.56671495351937776962531783590e+00,
+     -0.30689499459498916912797304727e+01, 0.23846676565120698287728149680e+01,
+     0.21170345824450282767155149946e+01, -0.87139158377797299206789907490e+00,
+     0.22404374302607882758541771650e+01, 0.63157877876946881815570249290e+00,
+     -0.88990336451333310820698117400e-01, 0.18148505520854727256656404962e+02,
+     -0.91946323924783554000451984436e+01, -0.44360363875948939664310572000e+01],
+    [0.10427508642579134603413151009e+02, 0.24228349177525818288430175319e+03,
+     0.16520045171727028198505394887e+03, -0.37454675472269020279518312152e+03,
+     -0.22113666853125306036270938578e+02, 0.77334326684722638389603898808e+01,
+     -0.30674084731089398182061213626e+02, -0.93321305264302278729567221706e+01,
+     0.15697238121770843886131091075e+02, -0.31139403219565177677282850411e+02,
+     -0.93529243588444783865713862664e+01, 0.35816841486394083752465898540e+02],
+    [0.19985053242002433820987653617e+02, -0.38703730874935176555105901742e+03,
+     -0.18917813819516756882830838328e+03, 0.52780815920542364900561016686e+03,
+     -0.11573902539959630126141871134e+02, 0.68812326946963000169666922661e+01,
+     -0.10006050966910838403183860980e+01, 0.77771377980534432092869265740e+00,
+     -0.27782057523535084065932004339e+01, -0.60196695231264120758267380846e+02,
+     0.84320405506677161018159903784e+02, 0.11992291136182789328035130030e+02],
+    [-0.25693933462703749003312586129e+02, -0.15418974869023643374053993627e+03,
+     -0.23152937917604549567536039109e+03, 0.35763911791061412378285349910e+03,
+     0.93405324183624310003907691704e+02, -0.37458323136451633156875139351e+02,
+     0.10409964950896230045147246184e+03, 0.29840293426660503123344363579e+02,
+     -0.43533456590011143754432175058e+02, 0.96324553959188282948394950600e+02,
+     -0.39177261675615439165231486172e+02, -0.14972683625798562581422125276e+03],
+];
+
+/// Number of dense-output coefficient vectors of a step.
+pub const DENSE_COEFFICIENTS: usize = 8;
+
+/// Eight-point Gauss–Legendre on [0, 1]: exact for polynomials up to degree 15, so for the
+/// square of the 7th-degree dense output.
+const GAUSS_XI: [f64; 4] = [
+    0.1834346424956498049394761,
+    0.5255324099163289858177390,
+    0.7966664774136267395915539,
+    0.9602898564975362316835609,
+];
+const GAUSS_W: [f64; 4] = [
+    0.3626837833783619829651504,
+    0.3137066458778872873379622,
+    0.2223810344533744705443560,
+    0.1012285362903762591525314,
+];
+const GAUSS_X: [f64; 8] = [
+    0.5 - 0.5 * GAUSS_XI[3],
+    0.5 - 0.5 * GAUSS_XI[2],
+    0.5 - 0.5 * GAUSS_XI[1],
+    0.5 - 0.5 * GAUSS_XI[0],
+    0.5 + 0.5 * GAUSS_XI[0],
+    0.5 + 0.5 * GAUSS_XI[1],
+    0.5 + 0.5 * GAUSS_XI[2],
+    0.5 + 0.5 * GAUSS_XI[3],
+];
+const GAUSS_WX: [f64; 8] = [
+    0.5 * GAUSS_W[3],
+    0.5 * GAUSS_W[2],
+    0.5 * GAUSS_W[1],
+    0.5 * GAUSS_W[0],
+    0.5 * GAUSS_W[0],
+    0.5 * GAUSS_W[1],
+    0.5 * GAUSS_W[2],
+    0.5 * GAUSS_W[3],
+];
+
+/// `out = y + h Σ_j a_j k_j` over the `N` terms `(j, a_j)`, component by component with the sum
+/// in a register (the terms are constants: the loop over them unrolls).
+#[inline(always)]
+fn combine<const N: usize>(out: &mut [f64], y: &[f64], h: f64, k: &[Vec<f64>], terms: [(usize, f64); N]) {
+    let dim = out.len();
+    let y = &y[..dim];
+    let ks: [&[f64]; N] = terms.map(|(j, _)| &k[j][..dim]);
+    let a: [f64; N] = terms.map(|(_, a)| a);
+    for i in 0..dim {
+        let mut acc = 0.0;
+        for j in 0..N {
+            acc += a[j] * ks[j][i];
+        }
+        out[i] = y[i] + h * acc;
+    }
+}
+
+/// The terms `(j, A[s][j])` of stage `s` over the listed `j`.
+macro_rules! row {
+    ($s:expr; $($j:expr),+) => { [$(($j, A[$s][$j])),+] };
+}
+
 /// The integrator's memory (see the module docs).
 #[derive(Clone, Debug)]
 pub struct Dop853 {
     tol: Tolerances,
     controlled: usize,
-    /// Stages 1..12 and the derivative at the step's end (FSAL).
-    k: [Vec<f64>; STAGES + 1],
+    /// Stages 1..12, the derivative at the step's end (FSAL) and the dense output's three.
+    k: [Vec<f64>; 16],
     stage: Vec<f64>,
     y_new: Vec<f64>,
+    /// The dense-output coefficients of the last accepted step, when formed.
+    cont: [Vec<f64>; DENSE_COEFFICIENTS],
+    cont_ready: bool,
     /// Proposed next step length (0: choose one).
     pub h: f64,
     fsal: bool,
+    /// Last accepted step `[t_old, t_old + h_done]`.
+    t_old: f64,
+    h_done: f64,
     /// Accepted and rejected steps and right-hand-side evaluations so far.
     pub accepted: u64,
     pub rejected: u64,
@@ -98,12 +221,20 @@ impl Dop853 {
             k: std::array::from_fn(|_| v()),
             stage: v(),
             y_new: v(),
+            cont: std::array::from_fn(|_| v()),
+            cont_ready: false,
             h: 0.0,
             fsal: false,
+            t_old: 0.0,
+            h_done: 0.0,
             accepted: 0,
             rejected: 0,
             evaluations: 0,
         }
+    }
+
+    pub fn tolerances(&self) -> Tolerances {
+        self.tol
     }
 
     /// Forget the stored derivative: the right-hand side changed (a switch).
@@ -111,30 +242,63 @@ impl Dop853 {
         self.fsal = false;
     }
 
+    /// RMS over the controlled components of `err_i / (atol + rtol·max(|y_i|, |ref_i|))`.
+    fn norm(&self, y: &[f64], reference: &[f64], err: impl Fn(usize) -> f64) -> f64 {
+        let (rtol, atol) = (self.tol.rtol, self.tol.atol);
+        let mut s = 0.0;
+        for i in 0..self.controlled {
+            let e = err(i) / (atol + rtol * y[i].abs().max(reference[i].abs()));
+            s += e * e;
+        }
+        (s / self.controlled.max(1) as f64).sqrt()
+    }
+
+    /// Hairer's starting step guess (HNW I, II.4) for an 8th-order method; the derivative at
+    /// `t` is in `k[0]`.
+    fn initial_step<F: FnMut(f64, &[f64], &mut [f64])>(
+        &mut self,
+        f: &mut F,
+        t: f64,
+        y: &[f64],
+        span: f64,
+    ) -> f64 {
+        let d0 = self.norm(y, y, |i| y[i]);
+        let d1 = self.norm(y, y, |i| self.k[0][i]);
+        let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 }.min(span);
+        for ((st, yi), ki) in self.stage.iter_mut().zip(y).zip(&self.k[0]) {
+            *st = yi + h0 * ki;
+        }
+        f(t + h0, &self.stage, &mut self.k[1]);
+        self.evaluations += 1;
+        let [k1, k2, ..] = &self.k;
+        let d2 = self.norm(y, y, |i| k2[i] - k1[i]) / h0;
+        let h1 = if d1.max(d2) <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / d1.max(d2)).powf(0.125) };
+        (100.0 * h0).min(h1).min(span)
+    }
+
     /// Stages 2..12 of a step of length `h` from `(t, y)` (stage 1, the derivative at `t`,
     /// in `k[0]`) and the new state into `y_new`.
     fn try_step<F: FnMut(f64, &[f64], &mut [f64])>(&mut self, f: &mut F, t: f64, y: &[f64], h: f64) {
-        let dim = y.len();
-        for s in 1..STAGES {
-            let (done, rest) = self.k.split_at_mut(s);
-            let a = &A[s];
-            for i in 0..dim {
-                let mut acc = 0.0;
-                for (j, kj) in done.iter().enumerate() {
-                    if a[j] != 0.0 {
-                        acc += a[j] * kj[i];
-                    }
-                }
-                self.stage[i] = y[i] + h * acc;
-            }
-            f(t + C[s] * h, &self.stage, &mut rest[0]);
-            self.evaluations += 1;
+        macro_rules! stage {
+            ($s:expr; $($j:expr),+) => {{
+                let (done, rest) = self.k.split_at_mut($s);
+                combine(&mut self.stage, y, h, done, row!($s; $($j),+));
+                f(t + C[$s] * h, &self.stage, &mut rest[0]);
+            }};
         }
-        let b = &A[STAGES];
-        for i in 0..dim {
-            let acc: f64 = (0..STAGES).map(|j| b[j] * self.k[j][i]).sum();
-            self.y_new[i] = y[i] + h * acc;
-        }
+        stage!(1; 0);
+        stage!(2; 0, 1);
+        stage!(3; 0, 2);
+        stage!(4; 0, 2, 3);
+        stage!(5; 0, 3, 4);
+        stage!(6; 0, 3, 4, 5);
+        stage!(7; 0, 3, 4, 5, 6);
+        stage!(8; 0, 3, 4, 5, 6, 7);
+        stage!(9; 0, 3, 4, 5, 6, 7, 8);
+        stage!(10; 0, 3, 4, 5, 6, 7, 8, 9);
+        stage!(11; 0, 3, 4, 5, 6, 7, 8, 9, 10);
+        self.evaluations += (STAGES - 1) as u64;
+        combine(&mut self.y_new, y, h, &self.k, row!(STAGES; 0, 5, 6, 7, 8, 9, 10, 11));
     }
 
     /// One step of length `h` without error control (for the order test); `y` moves on.
@@ -151,14 +315,27 @@ impl Dop853 {
         y.copy_from_slice(&self.y_new);
     }
 
-    /// Takes one accepted step from `(t, y)` toward `t_stop`, landing exactly on `t_stop`
-    /// when it is within reach. Returns the new time; `y` holds the new state.
+    /// [`Dop853::step_with`] without dense output.
     pub fn step<F: FnMut(f64, &[f64], &mut [f64])>(
         &mut self,
         f: &mut F,
         t: f64,
         y: &mut [f64],
         t_stop: f64,
+    ) -> Result<f64, SimError> {
+        self.step_with(f, t, y, t_stop, f64::INFINITY)
+    }
+
+    /// Takes one accepted step from `(t, y)` toward `t_stop`, landing exactly on `t_stop`
+    /// when it is within reach, and forms its dense output when it ends after `dense_after`
+    /// (an output may be read inside it). Returns the new time; `y` holds the new state.
+    pub fn step_with<F: FnMut(f64, &[f64], &mut [f64])>(
+        &mut self,
+        f: &mut F,
+        t: f64,
+        y: &mut [f64],
+        t_stop: f64,
+        dense_after: f64,
     ) -> Result<f64, SimError> {
         let span = t_stop - t;
         if span < 0.0 {
@@ -170,8 +347,12 @@ impl Dop853 {
             self.fsal = true;
         }
         if self.h <= 0.0 {
-            // a cautious first step; the controller grows it by up to 10× per step
-            self.h = (1e-3 * span).min(1e-3);
+            self.h = self.initial_step(f, t, y, span);
+        }
+        // b − b̂ of the 3rd-order estimate
+        let mut e3 = A[STAGES];
+        for (j, w) in E3_CORRECTION {
+            e3[j] -= w;
         }
         let mut rejected_now = false;
         loop {
@@ -183,18 +364,19 @@ impl Dop853 {
             }
             let t_end = if last { t_stop } else { t + h };
             self.try_step(f, t, y, h);
-            let b = &A[STAGES];
             let (rtol, atol) = (self.tol.rtol, self.tol.atol);
             let (mut err5, mut err3) = (0.0, 0.0);
+            let k = &self.k;
             for i in 0..self.controlled {
                 let sc = atol + rtol * y[i].abs().max(self.y_new[i].abs());
-                let e5: f64 = (0..STAGES).map(|j| E5[j] * self.k[j][i]).sum();
-                let mut e3: f64 = (0..STAGES).map(|j| b[j] * self.k[j][i]).sum();
-                for (j, w) in E3_CORRECTION {
-                    e3 -= w * self.k[j][i];
+                let mut s5 = E5[0] * k[0][i];
+                let mut s3 = e3[0] * k[0][i];
+                for j in 5..STAGES {
+                    s5 += E5[j] * k[j][i];
+                    s3 += e3[j] * k[j][i];
                 }
-                err5 += (e5 / sc).powi(2);
-                err3 += (e3 / sc).powi(2);
+                err5 += (s5 / sc) * (s5 / sc);
+                err3 += (s3 / sc) * (s3 / sc);
             }
             let deno = err5 + 0.01 * err3;
             let err = if deno > 0.0 { h * err5 / (deno * self.controlled.max(1) as f64).sqrt() } else { 0.0 };
@@ -207,12 +389,26 @@ impl Dop853 {
                 rejected_now = true;
                 continue;
             }
-            let fac = if err == 0.0 { 10.0 } else { (0.9 * err.powf(-1.0 / 8.0)).clamp(0.2, 10.0) };
+            // 0.9 err^(-1/8) clamped to [0.2, 10]: below 0.09⁸ = 4.3047e-9 (above 4.5⁸ =
+            // 168151.25) the clamp decides, and pow is skipped
+            let fac = if err <= 4.3e-9 {
+                10.0
+            } else if err >= 168152.0 {
+                0.2
+            } else {
+                (0.9 * err.powf(-0.125)).clamp(0.2, 10.0)
+            };
             if err <= 1.0 {
                 f(t_end, &self.y_new, &mut self.k[STAGES]);
                 self.evaluations += 1;
+                self.cont_ready = t_end > dense_after;
+                if self.cont_ready {
+                    self.form_dense(f, t, y, h);
+                }
                 y.copy_from_slice(&self.y_new);
                 self.k.swap(0, STAGES);
+                self.t_old = t;
+                self.h_done = h;
                 self.accepted += 1;
                 let h_next = h * if rejected_now { fac.min(1.0) } else { fac };
                 self.h = if last { self.h.max(h_next) } else { h_next };
@@ -225,5 +421,175 @@ impl Dop853 {
             self.rejected += 1;
             rejected_now = true;
         }
+    }
+
+    /// The dense output of the accepted step `[t, t + h]` from `y` (the new state in `y_new`,
+    /// the derivative there in `k[12]`): the three extra stages, then the eight coefficients.
+    fn form_dense<F: FnMut(f64, &[f64], &mut [f64])>(&mut self, f: &mut F, t: f64, y: &[f64], h: f64) {
+        for (s, (row, c)) in A_DENSE.iter().zip(C_DENSE).enumerate() {
+            let (done, rest) = self.k.split_at_mut(STAGES + 1 + s);
+            combine(&mut self.stage, y, h, done, *row);
+            f(t + c * h, &self.stage, &mut rest[0]);
+        }
+        self.evaluations += 3;
+        let dim = y.len();
+        let k: [&[f64]; 12] = D_STAGES.map(|j| &self.k[j][..dim]);
+        let (k1, k13) = (&self.k[0][..dim], &self.k[STAGES][..dim]);
+        let [c0, c1, c2, c3, c4, c5, c6, c7] = &mut self.cont;
+        let y_new = &self.y_new[..dim];
+        for i in 0..dim {
+            let dy = y_new[i] - y[i];
+            let bspl = h * k1[i] - dy;
+            c0[i] = y[i];
+            c1[i] = dy;
+            c2[i] = bspl;
+            c3[i] = dy - h * k13[i] - bspl;
+            let mut d = [0.0; 4];
+            for (j, kj) in k.iter().enumerate() {
+                for r in 0..4 {
+                    d[r] += D[r][j] * kj[i];
+                }
+            }
+            c4[i] = h * d[0];
+            c5[i] = h * d[1];
+            c6[i] = h * d[2];
+            c7[i] = h * d[3];
+        }
+    }
+
+    /// The polynomial of the dense output at `s ∈ [0, 1]` with coefficients `c`.
+    #[inline(always)]
+    fn polynomial(c: [f64; DENSE_COEFFICIENTS], s: f64) -> f64 {
+        let s1 = 1.0 - s;
+        c[0] + s * (c[1] + s1 * (c[2] + s * (c[3] + s1 * (c[4] + s * (c[5] + s1 * (c[6] + s * c[7]))))))
+    }
+
+    /// Whether the last accepted step has its dense output.
+    pub fn has_dense(&self) -> bool {
+        self.cont_ready
+    }
+
+    /// The last accepted step `(t_old, h_done, dense-output coefficients)`, for a snapshot
+    /// (the coefficients are zero when the step formed none).
+    pub fn last_step(&self) -> (f64, f64, Vec<f64>) {
+        (self.t_old, self.h_done, self.cont.concat())
+    }
+
+    /// Restores a step saved by [`Dop853::last_step`] (`cont` has eight times the dimension).
+    pub fn set_last_step(&mut self, t_old: f64, h_done: f64, cont: &[f64]) {
+        self.t_old = t_old;
+        self.h_done = h_done;
+        let dim = self.y_new.len();
+        for (c, saved) in self.cont.iter_mut().zip(cont.chunks_exact(dim)) {
+            c.copy_from_slice(saved);
+        }
+        self.cont_ready = true;
+    }
+
+    /// The time the last accepted step started at.
+    pub fn last_step_start(&self) -> f64 {
+        self.t_old
+    }
+
+    /// The value of component `i` at the start of the last accepted step.
+    pub fn step_start(&self, i: usize) -> f64 {
+        self.cont[0][i]
+    }
+
+    /// Dense output inside the last accepted step at time `t`, into `out`.
+    pub fn dense(&self, t: f64, out: &mut [f64]) {
+        debug_assert!(self.cont_ready, "the step formed no dense output");
+        let s = ((t - self.t_old) / self.h_done).clamp(0.0, 1.0);
+        let s1 = 1.0 - s;
+        let dim = out.len();
+        let [c0, c1, c2, c3, c4, c5, c6, c7] = &self.cont;
+        let (c0, c1, c2, c3) = (&c0[..dim], &c1[..dim], &c2[..dim], &c3[..dim]);
+        let (c4, c5, c6, c7) = (&c4[..dim], &c5[..dim], &c6[..dim], &c7[..dim]);
+        // component by component, the loop over the components vectorized
+        for i in 0..dim {
+            let tail = c4[i] + s * (c5[i] + s1 * (c6[i] + s * c7[i]));
+            out[i] = c0[i] + s * (c1[i] + s1 * (c2[i] + s * (c3[i] + s1 * tail)));
+        }
+    }
+
+    /// `∫ (Σ_{i ∈ sum} y_i(s))² ds` from the start of the last accepted step to `t`, with
+    /// `y(s)` its dense output: eight-point Gauss–Legendre, exact for the square of the
+    /// 7th-degree interpolant (see [`super::Dopri5::dense_square_integral`]).
+    pub fn dense_square_integral(&self, t: f64, sum: std::ops::Range<usize>) -> f64 {
+        debug_assert!(self.cont_ready, "the step formed no dense output");
+        let theta = ((t - self.t_old) / self.h_done).clamp(0.0, 1.0);
+        let c: [f64; DENSE_COEFFICIENTS] = std::array::from_fn(|j| self.cont[j][sum.clone()].iter().sum());
+        let mut acc = 0.0;
+        for (x, w) in GAUSS_X.iter().zip(GAUSS_WX) {
+            let v = Self::polynomial(c, theta * x);
+            acc += w * v * v;
+        }
+        acc * theta * self.h_done
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gauss_legendre_is_exact_to_degree_15() {
+        for k in 0..16 {
+            let q: f64 = GAUSS_X.iter().zip(GAUSS_WX).map(|(x, w)| w * x.powi(k)).sum();
+            let exact = 1.0 / (k as f64 + 1.0);
+            assert!((q - exact).abs() <= 1e-15, "∫x^{k} = {q} vs {exact}");
+        }
+    }
+
+    #[test]
+    fn the_stage_rows_list_every_nonzero_coefficient() {
+        // the unrolled stages of `try_step` name these columns; every other entry must be 0
+        let listed: [&[usize]; STAGES + 1] = [
+            &[],
+            &[0],
+            &[0, 1],
+            &[0, 2],
+            &[0, 2, 3],
+            &[0, 3, 4],
+            &[0, 3, 4, 5],
+            &[0, 3, 4, 5, 6],
+            &[0, 3, 4, 5, 6, 7],
+            &[0, 3, 4, 5, 6, 7, 8],
+            &[0, 3, 4, 5, 6, 7, 8, 9],
+            &[0, 3, 4, 5, 6, 7, 8, 9, 10],
+            &[0, 5, 6, 7, 8, 9, 10, 11],
+        ];
+        for (s, cols) in listed.iter().enumerate() {
+            for (j, a) in A[s].iter().enumerate() {
+                assert_eq!(*a != 0.0, cols.contains(&j), "a[{s}][{j}] = {a}");
+            }
+        }
+        for (j, e) in E5.iter().enumerate() {
+            assert_eq!(*e != 0.0, j == 0 || j >= 5, "e5[{j}]");
+        }
+    }
+
+    #[test]
+    fn dense_output_is_seventh_order_and_interpolates_the_step() {
+        // y' = y on one step of h: the interpolant's error at the midpoint falls as h^8
+        let error = |h: f64| {
+            // tolerances loose enough that the step is accepted at its proposed length
+            let mut m = Dop853::new(1, 1, Tolerances { rtol: 0.5, atol: 1.0 });
+            let mut f = |_: f64, y: &[f64], dy: &mut [f64]| dy[0] = y[0];
+            m.h = h;
+            let mut y = [1.0];
+            let t = m.step_with(&mut f, 0.0, &mut y, 10.0, f64::NEG_INFINITY).unwrap();
+            assert_eq!(t, h, "one step of the proposed length");
+            let mut out = [0.0];
+            m.dense(0.0, &mut out);
+            assert_eq!(out[0], 1.0, "the interpolant starts at the step's start");
+            m.dense(h, &mut out);
+            assert!((out[0] - y[0]).abs() <= 1e-15, "and ends at its end");
+            m.dense(0.4 * h, &mut out);
+            (out[0] - (0.4 * h).exp()).abs()
+        };
+        let (coarse, fine) = (error(0.8), error(0.4));
+        let order = (coarse / fine).log2();
+        assert!((7.3..=8.7).contains(&order), "local order {order} (errors {coarse:e}, {fine:e})");
     }
 }

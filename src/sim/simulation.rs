@@ -1,5 +1,6 @@
-//! The plant driven by a command, integrated by [`Dopri5`] with a stop at
-//! every switch time (MODEL.md §5).
+//! The plant driven by a command, integrated with a stop at every switch time (MODEL.md §5),
+//! each piece of the drive by the method its length calls for ([`Solvers`]: DOP853 on a long
+//! piece, Dormand–Prince 5(4) on a short one and under a held input).
 //!
 //! Two ways to reach a time: [`Simulation::advance_to`] lands the integrator on it exactly
 //! (the held input of an external command may change there), and
@@ -14,8 +15,9 @@
 //! exactly. The jib's own position and velocity are not integrated: they are
 //! known in closed form from the command.
 
-use super::dopri::{Dopri5, SimError, Tolerances};
+use super::dopri::{SimError, Tolerances};
 use super::exact::ExactLinear;
+use super::integrator::{Integrator, Method, Solvers};
 use super::response::Response;
 use crate::command::{Command, Shape};
 use crate::model::{ModelKind, Plant};
@@ -86,6 +88,28 @@ impl Drive {
         }
     }
 
+    /// The integrator for the command's segment `k` (an index [`Drive::piece_from`] left in
+    /// its hint), by the segment's whole length ([`Method::for_piece`]): a piece entered in
+    /// its middle (after a restore, a plant change) gets the method it had from its start.
+    /// Dormand–Prince 5(4) for a held input, whose pieces are communication steps.
+    fn method_of(&self, k: usize) -> Method {
+        match self {
+            Drive::Command(c) => {
+                Method::for_piece(c.segments().get(k).map_or(f64::INFINITY, |s| s.end - s.start))
+            }
+            Drive::Hold { .. } => Method::Dopri5,
+        }
+    }
+
+    /// [`Drive::method_of`] the segment in force at `t`.
+    fn method_at(&self, t: f64) -> Method {
+        let k = match self {
+            Drive::Command(c) => c.segments().partition_point(|s| s.end <= t),
+            Drive::Hold { .. } => 0,
+        };
+        self.method_of(k)
+    }
+
     /// The piece in force on `[t, end)`: its end and its shape.
     fn piece_at(&self, t: f64) -> (f64, Piece<'_>) {
         match self {
@@ -142,7 +166,8 @@ pub struct Simulation {
     y_at: Vec<f64>,
     /// The jib's `(ü, u̇, u)` at `at` (an FMU reads three outputs of it per step).
     jib_at: (f64, f64, f64),
-    dopri: Dopri5,
+    /// The integrators (see [`Solvers`]); the one in force integrates the current piece.
+    solver: Solvers,
     /// The piece the stored FSAL derivative belongs to (its end time).
     piece_end: f64,
     /// Index of the command segment last in force: where the search for the next starts.
@@ -172,8 +197,8 @@ pub struct Snapshot {
     /// The reported time and the state there.
     pub t: f64,
     pub y: Vec<f64>,
-    /// The integrator's proposed next step.
-    pub h: f64,
+    /// The proposed next step of each integrator, `[Dormand–Prince 5(4), DOP853]`.
+    pub h: [f64; 2],
     pub hold: Option<[f64; 4]>,
     /// The integrator's step when it stands ahead of `t` (see [`Simulation::advance_dense`]).
     pub ahead: Option<Ahead>,
@@ -190,7 +215,8 @@ pub struct Ahead {
     pub y: Vec<f64>,
     pub t_old: f64,
     pub h_done: f64,
-    /// The five dense-output coefficient vectors, one after the other.
+    /// The dense-output coefficient vectors (five of Dormand–Prince 5(4), eight of DOP853, as
+    /// the piece's method), one after the other.
     pub cont: Vec<f64>,
 }
 
@@ -204,7 +230,7 @@ impl Simulation {
         y[..dim].copy_from_slice(x0);
         let jib_at = drive.kinematics(0.0);
         Ok(Simulation {
-            dopri: Dopri5::new(dim + 1, dim, tol),
+            solver: Solvers::new(dim + 1, dim, tol),
             plants: vec![(f64::NEG_INFINITY, plant)],
             current: 0,
             drive,
@@ -266,7 +292,7 @@ impl Simulation {
         if self.is_ahead() {
             self.t = self.at;
             self.y.copy_from_slice(&self.y_at);
-            self.dopri.restart();
+            self.solver.restart();
             self.piece_end = f64::NAN;
         }
     }
@@ -276,7 +302,7 @@ impl Simulation {
         let due = self.plants.partition_point(|(t, _)| *t <= self.t).max(1) - 1;
         if due != self.current {
             self.current = due;
-            self.dopri.restart();
+            self.solver.restart();
         }
     }
 
@@ -284,9 +310,9 @@ impl Simulation {
     pub fn set_tolerances(&mut self, tol: Tolerances) -> Result<(), SimError> {
         tol.validate()?;
         self.settle();
-        let (h, accepted, rejected) = (self.dopri.h, self.dopri.accepted, self.dopri.rejected);
-        self.dopri = Dopri5::new(self.y.len(), self.plant().state_len(), tol);
-        (self.dopri.h, self.dopri.accepted, self.dopri.rejected) = (h, accepted, rejected);
+        let (dim, controlled) = (self.y.len(), self.plant().state_len());
+        self.solver.set_tolerances(tol, dim, controlled);
+        self.piece_end = f64::NAN;
         self.piece_end = f64::NAN;
         Ok(())
     }
@@ -294,6 +320,11 @@ impl Simulation {
     /// The plant in force now.
     pub fn plant(&self) -> &Plant {
         &self.plants[self.current].1
+    }
+
+    /// The method that integrated the last piece (see [`Solvers`]).
+    pub fn method(&self) -> Method {
+        self.solver.method()
     }
 
     /// Current time [s].
@@ -308,7 +339,7 @@ impl Simulation {
 
     /// Number of accepted and rejected steps so far (the step budget counts from it).
     pub fn step_counts(&self) -> (u64, u64) {
-        (self.dopri.accepted, self.dopri.rejected)
+        self.solver.counts()
     }
 
     /// End of the Ψ window: `t_a` for a command, never for a held input.
@@ -349,7 +380,7 @@ impl Simulation {
                 *since = self.t;
                 *x0 = x;
                 *v0 = v;
-                self.dopri.restart();
+                self.solver.restart();
             }
         }
         self.jib_at = self.drive.kinematics(self.at);
@@ -383,7 +414,7 @@ impl Simulation {
     /// 1 if the integrator's last step lies in the Ψ window (t_a is a switch time, so a step
     /// lies wholly inside or outside it), else 0.
     fn window_weight(&self) -> f64 {
-        if self.dopri.last_step_start() < self.accel_end() { 1.0 } else { 0.0 }
+        if self.solver.last_step_start() < self.accel_end() { 1.0 } else { 0.0 }
     }
 
     /// The reported time and state are where the integrator stands.
@@ -407,7 +438,7 @@ impl Simulation {
         let budget = self.budget(t_target);
         while self.t < t_target {
             // the piece's end is the only stop: the integrator does not land on t_target
-            if let Err(e) = self.integrate(f64::INFINITY, t_target, &budget, |_, _, _| {}) {
+            if let Err(e) = self.integrate(f64::INFINITY, t_target, t_target, &budget, |_, _, _| {}) {
                 self.settle();
                 return Err(e);
             }
@@ -418,7 +449,7 @@ impl Simulation {
         } else {
             let weight = self.window_weight();
             let n = self.plant().n();
-            dense_state(&mut self.dopri, n, weight, t_target, &mut self.y_at);
+            dense_state(&mut self.solver, n, weight, t_target, &mut self.y_at);
         }
         Ok(())
     }
@@ -430,15 +461,15 @@ impl Simulation {
     }
 
     /// Integrates over the piece in force up to `t_target`, calling
-    /// `after_step(dopri, t_new, y)` after every accepted step, until the step count
+    /// `after_step(solver, t_new, y)` after every accepted step, until the step count
     /// reaches `budget.until`. Allocates nothing.
     fn run_piece(
         &mut self,
         t_target: f64,
         budget: &Budget,
-        after_step: impl FnMut(&mut Dopri5, f64, &[f64]),
+        after_step: impl FnMut(&mut Integrator, f64, &[f64]),
     ) -> Result<Stop, SimError> {
-        self.integrate(t_target, t_target, budget, after_step)
+        self.integrate(t_target, t_target, f64::INFINITY, budget, after_step)
     }
 
     /// Integrates over the piece in force, landing on `t_target` if it ends later, and
@@ -448,8 +479,9 @@ impl Simulation {
         &mut self,
         t_target: f64,
         until: f64,
+        dense_after: f64,
         budget: &Budget,
-        mut after_step: impl FnMut(&mut Dopri5, f64, &[f64]),
+        mut after_step: impl FnMut(&mut Integrator, f64, &[f64]),
     ) -> Result<Stop, SimError> {
         if t_target < self.t {
             return Err(SimError::Backwards { from: self.t, to: t_target });
@@ -457,12 +489,13 @@ impl Simulation {
         self.sync_plant();
         let accel_end = self.accel_end();
         let next_change = self.plants.get(self.current + 1).map_or(f64::INFINITY, |c| c.0);
-        let Simulation { plants, current, drive, y, t, dopri, piece_end, piece_hint, exact, .. } = self;
+        let Simulation { plants, current, drive, y, t, solver, piece_end, piece_hint, exact, .. } = self;
         let plant = &plants[*current].1;
         let (end, shape) = drive.piece_from(piece_hint, *t);
         let end = end.min(next_change);
         if end != *piece_end {
-            dopri.restart();
+            solver.select(drive.method_of(*piece_hint));
+            solver.restart();
             *piece_end = end;
         }
         let stop = end.min(t_target);
@@ -482,7 +515,11 @@ impl Simulation {
         let mut rhs = |t: f64, y: &[f64], dy: &mut [f64]| integrand(plant, weight, shape.accel(t), y, dy);
         let until = until.min(stop);
         while *t < until {
-            if dopri.accepted.saturating_add(dopri.rejected) >= budget.until {
+            if {
+                let (a, r) = solver.counts();
+                a.saturating_add(r)
+            } >= budget.until
+            {
                 return Err(SimError::StepLimit {
                     limit: MAX_STEPS_PER_CALL,
                     from: budget.from,
@@ -490,8 +527,8 @@ impl Simulation {
                     reached: *t,
                 });
             }
-            *t = dopri.step(&mut rhs, *t, y, stop)?;
-            after_step(dopri, *t, y);
+            *t = solver.step(&mut rhs, *t, y, stop, dense_after)?;
+            after_step(solver, *t, y);
         }
         Ok(if stop < t_target { Stop::Switch(stop) } else { Stop::Reached })
     }
@@ -558,7 +595,7 @@ impl Simulation {
         let accel_end = self.accel_end();
         loop {
             let weight = if self.t < accel_end { 1.0 } else { 0.0 };
-            let stop = self.run_piece(t_end, &budget, |dopri, t_new, y| {
+            let stop = self.integrate(t_end, t_end, f64::NEG_INFINITY, &budget, |solver, t_new, y| {
                 while k < count {
                     let ts = t0 + k as f64 * dt;
                     if ts > t_new {
@@ -567,7 +604,7 @@ impl Simulation {
                     let at = flat.len();
                     flat.extend_from_slice(y);
                     if ts != t_new {
-                        dense_state(dopri, n, weight, ts, &mut flat[at..]);
+                        dense_state(solver, n, weight, ts, &mut flat[at..]);
                     }
                     times.push(ts);
                     k += 1;
@@ -586,9 +623,9 @@ impl Simulation {
         Snapshot {
             t: self.at,
             y: self.y_at.clone(),
-            h: self.dopri.h,
+            h: self.solver.proposals(),
             ahead: self.is_ahead().then(|| {
-                let (t_old, h_done, cont) = self.dopri.last_step();
+                let (t_old, h_done, cont) = self.solver.last_step();
                 Ahead { t: self.t, y: self.y.clone(), t_old, h_done, cont }
             }),
             hold: match self.drive {
@@ -620,8 +657,11 @@ impl Simulation {
         if !(s.t.is_finite() && s.t >= 0.0) {
             return Err(format!("the time {} s is not allowed: it must be finite and >= 0", s.t));
         }
-        if !(s.h.is_finite() && s.h >= 0.0) {
-            return Err(format!("the proposed step {} s is not allowed: it must be finite and >= 0", s.h));
+        if !s.h.iter().all(|h| h.is_finite() && *h >= 0.0) {
+            return Err(format!(
+                "the proposed steps {:?} s are not allowed: each must be finite and >= 0",
+                s.h
+            ));
         }
         if let Some(hold) = s.hold {
             if hold.iter().any(|v| !v.is_finite()) || !(0.0..=s.t).contains(&hold[1]) {
@@ -633,14 +673,15 @@ impl Simulation {
             }
         }
         if let Some(a) = &s.ahead {
-            if a.y.len() != self.y.len() || a.cont.len() != 5 * self.y.len() {
+            let coefficients = self.drive.method_at(a.t_old).dense_coefficients() * self.y.len();
+            if a.y.len() != self.y.len() || a.cont.len() != coefficients {
                 return Err(format!(
                     "the integrator's step has {} values and {} dense-output coefficients, this \
                      plant needs {} and {}",
                     a.y.len(),
                     a.cont.len(),
                     self.y.len(),
-                    5 * self.y.len()
+                    coefficients
                 ));
             }
             if a.y.iter().chain(&a.cont).any(|v| !v.is_finite()) || a.y[self.y.len() - 1] < 0.0 {
@@ -687,15 +728,16 @@ impl Simulation {
             Some(a) => {
                 self.t = a.t;
                 self.y.copy_from_slice(&a.y);
-                self.dopri.set_last_step(a.t_old, a.h_done, &a.cont);
+                self.solver.select(self.drive.method_at(a.t_old));
+                self.solver.set_last_step(a.t_old, a.h_done, &a.cont);
             }
             None => {
                 self.t = s.t;
                 self.y.copy_from_slice(&s.y);
             }
         }
-        self.dopri.h = s.h;
-        self.dopri.restart();
+        self.solver.set_proposals(s.h);
+        self.solver.restart();
         self.piece_end = f64::NAN;
         self.sync_plant();
         if let (Drive::Hold { accel, since, x, v }, Some([a, s0, x0, v0])) = (&mut self.drive, s.hold) {
@@ -735,7 +777,7 @@ impl Simulation {
             from = next;
         };
         self.event_at = from;
-        self.dopri.restart();
+        self.solver.restart();
         self.piece_end = f64::NAN;
         next.is_finite().then_some(next)
     }
@@ -779,14 +821,15 @@ fn integrand(plant: &Plant, weight: f64, accel: f64, y: &[f64], dy: &mut [f64]) 
 
 /// The state `[θ, q.., θ̇, q̇.., ∫δ²]` at `t` inside the integrator's last step, into `out`:
 /// the plant from the dense output, the Ψ quadrature (`weight`: 1 in the Ψ window) from the
-/// dense wave height (see [`Dopri5::dense_square_integral`]).
-fn dense_state(dopri: &mut Dopri5, n: usize, weight: f64, t: f64, out: &mut [f64]) {
-    dopri.dense(t, out);
+/// dense wave height (see [`super::Dopri5::dense_square_integral`] and
+/// [`super::Dop853::dense_square_integral`]).
+fn dense_state(solver: &mut Integrator, n: usize, weight: f64, t: f64, out: &mut [f64]) {
+    solver.dense(t, out);
     let quadrature = 2 * n + 2;
     if weight != 0.0 {
-        out[quadrature] = dopri.step_start(quadrature) + dopri.dense_square_integral(t, 1..n + 1);
+        out[quadrature] = solver.step_start(quadrature) + solver.dense_square_integral(t, 1..n + 1);
     } else {
         // outside the Ψ window the quadrature is constant over the step
-        out[quadrature] = dopri.step_start(quadrature);
+        out[quadrature] = solver.step_start(quadrature);
     }
 }
