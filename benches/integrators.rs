@@ -1,6 +1,6 @@
 //! Dormand–Prince 5(4) against DOP853 at rtol = 1e-9 on the n = 1, 5 and 30 MSIC maneuvers
 //! (Δτ = 0.24, 0.10, 0.03 s) of the nonlinear plant over T + 5 s, and on TORB shaped by a
-//! two-mode ZVD shaper (n = 1: pieces of milliseconds), stopping at every switch time: the
+//! two-hump EI shaper on all six coupled modes of n = 5 (pieces of milliseconds), stopping at every switch time: the
 //! time per run (criterion), and printed once per case the accepted and rejected steps, the
 //! right-hand-side evaluations and the largest error of the final state against a reference
 //! at rtol = 1e-13 (DOP853; Dormand–Prince 5(4) at 1e-13 agrees with it, also printed),
@@ -81,11 +81,9 @@ fn run(
     let evaluations = Cell::new(0u64);
     while t < t_end {
         let (end, shape) = command.piece_at(t);
-        let length = command
-            .segments()
-            .iter()
-            .find(|s| s.start <= t && t < s.end)
-            .map_or(f64::INFINITY, |s| s.end - s.start);
+        let segments = command.segments();
+        let k = segments.partition_point(|s| s.end <= t);
+        let length = segments.get(k).map_or(f64::INFINITY, |s| s.end - s.start);
         let stop = end.min(t_end);
         let mut f = |t: f64, y: &[f64], dy: &mut [f64]| {
             evaluations.set(evaluations.get() + 1);
@@ -114,12 +112,16 @@ fn integrators(c: &mut Criterion) {
             (format!("{n} (MSIC, Δτ = {dtau} s)"), p, command)
         })
         .chain(std::iter::once({
-            let p = Params { n_modes: 1, ..Params::default() };
+            let p = Params { n_modes: 5, ..Params::default() };
             let linear = Plant::new(Equivalent::new(&p), ModelKind::Linear);
             let modes = Mode::coupled(&Modal::new(&linear).unwrap());
-            let zvd = multi_mode_shaper(ShaperKind::Zvd, &modes, 0.05).unwrap();
-            let command = shaped_torb(&zvd, p.distance, p.v_max, p.a_max).unwrap();
-            (format!("1 (ZVD-shaped TORB, {} pieces)", command.segments().len()), p, command)
+            let ei2 = multi_mode_shaper(ShaperKind::Ei2, &modes, 0.05).unwrap();
+            let command = shaped_torb(&ei2, p.distance, p.v_max, p.a_max).unwrap();
+            (
+                format!("5 (TORB shaped by 2-hump EI on 6 modes, {} pieces)", command.segments().len()),
+                p,
+                command,
+            )
         }))
         .collect();
     for (n, p, command) in cases {
@@ -138,7 +140,7 @@ fn integrators(c: &mut Criterion) {
             let (y, (acc, rej), evals) = run(which, &plant, &command, t_end, tol);
             eprintln!("| {n} | {which} | {acc} | {rej} | {evals} | {:.1e} |", error(&y));
             let name =
-                n.split(' ').next().unwrap_or("?").to_string() + if n.contains("ZVD") { "_zvd" } else { "" };
+                n.split(' ').next().unwrap_or("?").to_string() + if n.contains("EI") { "_ei2" } else { "" };
             g.bench_function(format!("n={name}/{which}"), |b| {
                 b.iter(|| run(which, &plant, &command, t_end, tol))
             });
