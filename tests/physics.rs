@@ -228,54 +228,35 @@ fn integrator_never_evaluates_beyond_the_stop_time() {
 }
 
 #[test]
-fn integrator_matches_harmonic_oscillator_and_its_dense_output() {
-    // ẍ = −ω²x: x = cos ωt; tolerance-proportional accuracy, dense output between steps.
+fn integrators_match_harmonic_oscillator_and_their_dense_output() {
+    // ẍ = −ω²x: x = cos ωt, at the steps' ends and, from the interpolant, inside them; and
+    // ∫x² over each step from the interpolant against ∫cos² ωs ds
+    use crane::sim::{Integrator, Method};
     let w = 7.0;
-    let mut dopri = Dopri5::new(2, 2, Tolerances { rtol: 1e-10, atol: 1e-12 });
-    let mut f = |_t: f64, y: &[f64], dy: &mut [f64]| {
-        dy[0] = y[1];
-        dy[1] = -w * w * y[0];
-    };
-    let mut y = [1.0, 0.0];
-    let mut t = 0.0;
-    let mut out = [0.0; 2];
-    while t < 5.0 {
-        let t_old = t;
-        t = dopri.step(&mut f, t, &mut y, 5.0).unwrap();
-        let mid = 0.5 * (t_old + t);
-        dopri.dense(mid, &mut out);
-        assert!((out[0] - (w * mid).cos()).abs() <= 1e-7, "dense output at {mid}");
-        assert!((y[0] - (w * t).cos()).abs() <= 1e-7, "solution at {t}");
-    }
-}
-
-#[test]
-fn dop853_matches_harmonic_oscillator_and_its_dense_output() {
-    // ẍ = −ω²x: x = cos ωt, at the steps' ends and, from the 7th-order interpolant, inside them
-    use crane::sim::Dop853;
-    let w = 7.0;
-    let mut m = Dop853::new(2, 2, Tolerances { rtol: 1e-10, atol: 1e-12 });
-    let mut f = |_t: f64, y: &[f64], dy: &mut [f64]| {
-        dy[0] = y[1];
-        dy[1] = -w * w * y[0];
-    };
-    let mut y = [1.0, 0.0];
-    let mut t = 0.0;
-    let mut out = [0.0; 2];
-    while t < 5.0 {
-        let t_old = t;
-        t = m.step_with(&mut f, t, &mut y, 5.0, f64::NEG_INFINITY).unwrap();
-        for s in [0.25, 0.5, 0.75] {
-            let at = t_old + s * (t - t_old);
-            m.dense(at, &mut out);
-            assert!((out[0] - (w * at).cos()).abs() <= 1e-7, "dense output at {at}");
-            assert!((out[1] + w * (w * at).sin()).abs() <= 7e-7, "dense velocity at {at}");
+    let exact_square = |a: f64| 0.5 * a + (2.0 * w * a).sin() / (4.0 * w);
+    for method in [Method::Dopri5, Method::Dop853] {
+        let mut m = Integrator::new(method, 2, 2, Tolerances { rtol: 1e-10, atol: 1e-12 });
+        let mut f = |_t: f64, y: &[f64], dy: &mut [f64]| {
+            dy[0] = y[1];
+            dy[1] = -w * w * y[0];
+        };
+        let mut y = [1.0, 0.0];
+        let mut t = 0.0;
+        let mut out = [0.0; 2];
+        while t < 5.0 {
+            let t_old = t;
+            t = m.step(&mut f, t, &mut y, 5.0, f64::NEG_INFINITY).unwrap();
+            for s in [0.25, 0.5, 0.75] {
+                let at = t_old + s * (t - t_old);
+                m.dense(at, &mut out);
+                assert!((out[0] - (w * at).cos()).abs() <= 1e-7, "{method:?}: dense output at {at}");
+                assert!((out[1] + w * (w * at).sin()).abs() <= 7e-7, "{method:?}: dense velocity at {at}");
+            }
+            let square = m.dense_square_integral(t, 0..1);
+            let exact = exact_square(t) - exact_square(t_old);
+            assert!((square - exact).abs() <= 1e-8 * (t - t_old), "{method:?}: ∫x² over [{t_old}, {t}]");
+            assert!((y[0] - (w * t).cos()).abs() <= 1e-7, "{method:?}: solution at {t}");
         }
-        // ∫ x² over the step from the interpolant against ∫ cos² ωs ds
-        let exact = |a: f64| 0.5 * a + (2.0 * w * a).sin() / (4.0 * w);
-        let square = m.dense_square_integral(t, 0..1);
-        assert!((square - (exact(t) - exact(t_old))).abs() <= 1e-8 * (t - t_old), "∫x² over [{t_old}, {t}]");
-        assert!((y[0] - (w * t).cos()).abs() <= 1e-7, "solution at {t}");
     }
 }
 

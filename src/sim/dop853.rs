@@ -15,7 +15,7 @@
 // Index loops: each runs over several parallel arrays (stages, scales, maps) at once.
 #![allow(clippy::needless_range_loop)]
 
-use super::dopri::{SimError, Tolerances};
+use super::dopri::{ErrorNorm, SimError, Tolerances, load_coefficients};
 
 const STAGES: usize = 12;
 
@@ -242,40 +242,6 @@ impl Dop853 {
         self.fsal = false;
     }
 
-    /// RMS over the controlled components of `err_i / (atol + rtol·max(|y_i|, |ref_i|))`.
-    fn norm(&self, y: &[f64], reference: &[f64], err: impl Fn(usize) -> f64) -> f64 {
-        let (rtol, atol) = (self.tol.rtol, self.tol.atol);
-        let mut s = 0.0;
-        for i in 0..self.controlled {
-            let e = err(i) / (atol + rtol * y[i].abs().max(reference[i].abs()));
-            s += e * e;
-        }
-        (s / self.controlled.max(1) as f64).sqrt()
-    }
-
-    /// Hairer's starting step guess (HNW I, II.4) for an 8th-order method; the derivative at
-    /// `t` is in `k[0]`.
-    fn initial_step<F: FnMut(f64, &[f64], &mut [f64])>(
-        &mut self,
-        f: &mut F,
-        t: f64,
-        y: &[f64],
-        span: f64,
-    ) -> f64 {
-        let d0 = self.norm(y, y, |i| y[i]);
-        let d1 = self.norm(y, y, |i| self.k[0][i]);
-        let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 }.min(span);
-        for ((st, yi), ki) in self.stage.iter_mut().zip(y).zip(&self.k[0]) {
-            *st = yi + h0 * ki;
-        }
-        f(t + h0, &self.stage, &mut self.k[1]);
-        self.evaluations += 1;
-        let [k1, k2, ..] = &self.k;
-        let d2 = self.norm(y, y, |i| k2[i] - k1[i]) / h0;
-        let h1 = if d1.max(d2) <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / d1.max(d2)).powf(0.125) };
-        (100.0 * h0).min(h1).min(span)
-    }
-
     /// Stages 2..12 of a step of length `h` from `(t, y)` (stage 1, the derivative at `t`,
     /// in `k[0]`) and the new state into `y_new`.
     fn try_step<F: FnMut(f64, &[f64], &mut [f64])>(&mut self, f: &mut F, t: f64, y: &[f64], h: f64) {
@@ -347,7 +313,9 @@ impl Dop853 {
             self.fsal = true;
         }
         if self.h <= 0.0 {
-            self.h = self.initial_step(f, t, y, span);
+            let control = ErrorNorm { tol: self.tol, controlled: self.controlled, order: 8.0 };
+            self.h = control.initial_step(f, t, y, &mut self.k, &mut self.stage, span);
+            self.evaluations += 1;
         }
         // b − b̂ of the 3rd-order estimate
         let mut e3 = A[STAGES];
@@ -477,12 +445,8 @@ impl Dop853 {
 
     /// Restores a step saved by [`Dop853::last_step`] (`cont` has eight times the dimension).
     pub fn set_last_step(&mut self, t_old: f64, h_done: f64, cont: &[f64]) {
-        self.t_old = t_old;
-        self.h_done = h_done;
-        let dim = self.y_new.len();
-        for (c, saved) in self.cont.iter_mut().zip(cont.chunks_exact(dim)) {
-            c.copy_from_slice(saved);
-        }
+        (self.t_old, self.h_done) = (t_old, h_done);
+        load_coefficients(&mut self.cont, cont);
         self.cont_ready = true;
     }
 

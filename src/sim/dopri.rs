@@ -98,6 +98,65 @@ const D: [f64; 7] = [
     69997945.0 / 29380423.0,
 ];
 
+/// Copies saved dense-output coefficients, one vector after the other in `saved`, into `cont`.
+pub(super) fn load_coefficients(cont: &mut [Vec<f64>], saved: &[f64]) {
+    let dim = cont[0].len();
+    for (c, v) in cont.iter_mut().zip(saved.chunks_exact(dim)) {
+        c.copy_from_slice(v);
+    }
+}
+
+/// The error norm of an integrator and its starting step.
+pub(super) struct ErrorNorm {
+    pub tol: Tolerances,
+    /// Components `0..controlled` enter the norm.
+    pub controlled: usize,
+    /// Order of the method (the starting step's exponent is its reciprocal).
+    pub order: f64,
+}
+
+impl ErrorNorm {
+    /// RMS over the controlled components of `err_i / (atol + rtol·max(|y_i|, |ref_i|))`.
+    pub fn norm(&self, y: &[f64], reference: &[f64], err: impl Fn(usize) -> f64) -> f64 {
+        let (rtol, atol) = (self.tol.rtol, self.tol.atol);
+        let mut s = 0.0;
+        for i in 0..self.controlled {
+            let e = err(i) / (atol + rtol * y[i].abs().max(reference[i].abs()));
+            s += e * e;
+        }
+        (s / self.controlled.max(1) as f64).sqrt()
+    }
+
+    /// Hairer's starting step guess (HNW I, II.4) from `(t, y)`, the derivative there in
+    /// `k[0]`: one right-hand side more, into `k[1]` (`stage` is scratch).
+    pub fn initial_step<F: FnMut(f64, &[f64], &mut [f64])>(
+        &self,
+        f: &mut F,
+        t: f64,
+        y: &[f64],
+        k: &mut [Vec<f64>],
+        stage: &mut [f64],
+        span: f64,
+    ) -> f64 {
+        let d0 = self.norm(y, y, |i| y[i]);
+        let d1 = self.norm(y, y, |i| k[0][i]);
+        let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 }.min(span);
+        for ((st, yi), ki) in stage.iter_mut().zip(y).zip(&k[0]) {
+            *st = yi + h0 * ki;
+        }
+        let (k1, rest) = k.split_at_mut(1);
+        f(t + h0, stage, &mut rest[0]);
+        let (k1, k2) = (&k1[0], &rest[0]);
+        let d2 = self.norm(y, y, |i| k2[i] - k1[i]) / h0;
+        let h1 = if d1.max(d2) <= 1e-15 {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            (0.01 / d1.max(d2)).powf(1.0 / self.order)
+        };
+        (100.0 * h0).min(h1).min(span)
+    }
+}
+
 /// The integrator's memory. `h` (the proposed next step) is part of the
 /// integration state: restoring it restores the exact same future steps.
 #[derive(Clone, Debug)]
@@ -159,38 +218,6 @@ impl Dopri5 {
         self.fsal = false;
     }
 
-    /// RMS over the controlled components of `err_i / (atol + rtol·max(|y_i|, |ref_i|))`.
-    fn norm(&self, y: &[f64], reference: &[f64], err: impl Fn(usize) -> f64) -> f64 {
-        let (rtol, atol) = (self.tol.rtol, self.tol.atol);
-        let mut s = 0.0;
-        for i in 0..self.controlled {
-            let e = err(i) / (atol + rtol * y[i].abs().max(reference[i].abs()));
-            s += e * e;
-        }
-        (s / self.controlled.max(1) as f64).sqrt()
-    }
-
-    /// Hairer's starting step guess (HNW I, II.4).
-    fn initial_step<F: FnMut(f64, &[f64], &mut [f64])>(
-        &mut self,
-        f: &mut F,
-        t: f64,
-        y: &[f64],
-        span: f64,
-    ) -> f64 {
-        let d0 = self.norm(y, y, |i| y[i]);
-        let d1 = self.norm(y, y, |i| self.k[0][i]);
-        let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 }.min(span);
-        for ((st, yi), ki) in self.stage.iter_mut().zip(y).zip(&self.k[0]) {
-            *st = yi + h0 * ki;
-        }
-        f(t + h0, &self.stage, &mut self.k[1]);
-        let [k1, k2, ..] = &self.k;
-        let d2 = self.norm(y, y, |i| k2[i] - k1[i]) / h0;
-        let h1 = if d1.max(d2) <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / d1.max(d2)).powf(0.2) };
-        (100.0 * h0).min(h1).min(span)
-    }
-
     /// Takes one accepted step from `(t, y)` toward `t_stop`, landing exactly on
     /// `t_stop` when it is within reach. `f(t, y, dy)` is the right-hand side,
     /// smooth on `[t, t_stop]`. Returns the new time; `y` holds the new state.
@@ -210,7 +237,8 @@ impl Dopri5 {
             self.fsal = true;
         }
         if self.h <= 0.0 {
-            self.h = self.initial_step(f, t, y, span);
+            let control = ErrorNorm { tol: self.tol, controlled: self.controlled, order: 5.0 };
+            self.h = control.initial_step(f, t, y, &mut self.k, &mut self.stage, span);
         }
         let mut rejected_now = false;
         loop {
@@ -253,7 +281,8 @@ impl Dopri5 {
                 f(ts, target, &mut rest[0]);
             }
             let [k1, _, k3, k4, k5, k6, k7] = &self.k;
-            let err = self.norm(y, &self.y_new, |i| {
+            let control = ErrorNorm { tol: self.tol, controlled: self.controlled, order: 5.0 };
+            let err = control.norm(y, &self.y_new, |i| {
                 h * (E[0] * k1[i] + E[2] * k3[i] + E[3] * k4[i] + E[4] * k5[i] + E[5] * k6[i] + E[6] * k7[i])
             });
             if !err.is_finite() {
@@ -350,12 +379,8 @@ impl Dopri5 {
 
     /// Restores a step saved by [`Dopri5::last_step`] (`cont` has five times the dimension).
     pub fn set_last_step(&mut self, t_old: f64, h_done: f64, cont: &[f64]) {
-        self.t_old = t_old;
-        self.h_done = h_done;
-        let dim = self.y_new.len();
-        for (c, saved) in self.cont.iter_mut().zip(cont.chunks_exact(dim)) {
-            c.copy_from_slice(saved);
-        }
+        (self.t_old, self.h_done) = (t_old, h_done);
+        load_coefficients(&mut self.cont, cont);
         self.cont_ready = true;
     }
 
