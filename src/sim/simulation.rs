@@ -313,7 +313,6 @@ impl Simulation {
         let (dim, controlled) = (self.y.len(), self.plant().state_len());
         self.solver.set_tolerances(tol, dim, controlled);
         self.piece_end = f64::NAN;
-        self.piece_end = f64::NAN;
         Ok(())
     }
 
