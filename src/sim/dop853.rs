@@ -75,6 +75,18 @@ const E3_CORRECTION: [(usize, f64); 3] = [
     (11, 0.220588235294117647058823529412e-1),
 ];
 
+/// Weights of the 3rd-order error estimate `Σ (b_j − b̂_j) k_j`, per stage.
+const E3: [f64; STAGES] = {
+    let mut e = A[STAGES];
+    let mut c = 0;
+    while c < E3_CORRECTION.len() {
+        let (j, w) = E3_CORRECTION[c];
+        e[j] -= w;
+        c += 1;
+    }
+    e
+};
+
 /// Nodes of the three extra stages of the dense output (`c_14`, `c_15`, `c_16`).
 const C_DENSE: [f64; 3] = [0.1, 0.2, 0.777777777777777777777777777778];
 
@@ -191,8 +203,8 @@ macro_rules! row {
 /// The integrator's memory (see the module docs).
 #[derive(Clone, Debug)]
 pub struct Dop853 {
-    tol: Tolerances,
-    controlled: usize,
+    /// The tolerances and the components of the error norm.
+    control: ErrorNorm,
     /// Stages 1..12, the derivative at the step's end (FSAL) and the dense output's three.
     k: [Vec<f64>; 16],
     stage: Vec<f64>,
@@ -216,8 +228,7 @@ impl Dop853 {
     pub fn new(dim: usize, controlled: usize, tol: Tolerances) -> Self {
         let v = || vec![0.0; dim];
         Dop853 {
-            tol,
-            controlled,
+            control: ErrorNorm { tol, controlled, order: 8.0 },
             k: std::array::from_fn(|_| v()),
             stage: v(),
             y_new: v(),
@@ -234,7 +245,7 @@ impl Dop853 {
     }
 
     pub fn tolerances(&self) -> Tolerances {
-        self.tol
+        self.control.tol
     }
 
     /// Forget the stored derivative: the right-hand side changed (a switch).
@@ -313,14 +324,8 @@ impl Dop853 {
             self.fsal = true;
         }
         if self.h <= 0.0 {
-            let control = ErrorNorm { tol: self.tol, controlled: self.controlled, order: 8.0 };
-            self.h = control.initial_step(f, t, y, &mut self.k, &mut self.stage, span);
+            self.h = self.control.initial_step(f, t, y, &mut self.k, &mut self.stage, span);
             self.evaluations += 1;
-        }
-        // b − b̂ of the 3rd-order estimate
-        let mut e3 = A[STAGES];
-        for (j, w) in E3_CORRECTION {
-            e3[j] -= w;
         }
         let mut rejected_now = false;
         loop {
@@ -328,26 +333,30 @@ impl Dop853 {
             let h = if last { span } else { self.h };
             let h_min = 16.0 * f64::EPSILON * t.abs().max(1e-3);
             if h < h_min && !last {
-                return Err(SimError::StepTooSmall { t, h, rtol: self.tol.rtol });
+                return Err(SimError::StepTooSmall { t, h, rtol: self.control.tol.rtol });
             }
             let t_end = if last { t_stop } else { t + h };
             self.try_step(f, t, y, h);
-            let (rtol, atol) = (self.tol.rtol, self.tol.atol);
+            let (rtol, atol) = (self.control.tol.rtol, self.control.tol.atol);
             let (mut err5, mut err3) = (0.0, 0.0);
             let k = &self.k;
-            for i in 0..self.controlled {
+            for i in 0..self.control.controlled {
                 let sc = atol + rtol * y[i].abs().max(self.y_new[i].abs());
                 let mut s5 = E5[0] * k[0][i];
-                let mut s3 = e3[0] * k[0][i];
+                let mut s3 = E3[0] * k[0][i];
                 for j in 5..STAGES {
                     s5 += E5[j] * k[j][i];
-                    s3 += e3[j] * k[j][i];
+                    s3 += E3[j] * k[j][i];
                 }
                 err5 += (s5 / sc) * (s5 / sc);
                 err3 += (s3 / sc) * (s3 / sc);
             }
             let deno = err5 + 0.01 * err3;
-            let err = if deno > 0.0 { h * err5 / (deno * self.controlled.max(1) as f64).sqrt() } else { 0.0 };
+            let err = if deno > 0.0 {
+                h * err5 / (deno * self.control.controlled.max(1) as f64).sqrt()
+            } else {
+                0.0
+            };
             if !err.is_finite() {
                 if self.y_new.iter().any(|v| !v.is_finite()) && h <= h_min {
                     return Err(SimError::NonFinite { t });
@@ -430,11 +439,6 @@ impl Dop853 {
     fn polynomial(c: [f64; DENSE_COEFFICIENTS], s: f64) -> f64 {
         let s1 = 1.0 - s;
         c[0] + s * (c[1] + s1 * (c[2] + s * (c[3] + s1 * (c[4] + s * (c[5] + s1 * (c[6] + s * c[7]))))))
-    }
-
-    /// Whether the last accepted step has its dense output.
-    pub fn has_dense(&self) -> bool {
-        self.cont_ready
     }
 
     /// The last accepted step `(t_old, h_done, dense-output coefficients)`, for a snapshot

@@ -107,6 +107,7 @@ pub(super) fn load_coefficients(cont: &mut [Vec<f64>], saved: &[f64]) {
 }
 
 /// The error norm of an integrator and its starting step.
+#[derive(Clone, Debug)]
 pub(super) struct ErrorNorm {
     pub tol: Tolerances,
     /// Components `0..controlled` enter the norm.
@@ -157,13 +158,16 @@ impl ErrorNorm {
     }
 }
 
+/// Number of dense-output coefficient vectors of a step.
+pub const DENSE_COEFFICIENTS: usize = 5;
+
 /// The integrator's memory. `h` (the proposed next step) is part of the
 /// integration state: restoring it restores the exact same future steps.
 #[derive(Clone, Debug)]
 pub struct Dopri5 {
-    tol: Tolerances,
-    /// Components `0..controlled` enter the error norm; the rest (quadratures) do not.
-    controlled: usize,
+    /// The tolerances and the components `0..controlled` of the error norm (the rest,
+    /// quadratures, do not enter it).
+    control: ErrorNorm,
     k: [Vec<f64>; 7],
     /// The stages of the last accepted step (`k_1..k_7`), and the state at its start and end:
     /// what its dense output is formed from.
@@ -172,7 +176,7 @@ pub struct Dopri5 {
     y_last: Vec<f64>,
     stage: Vec<f64>,
     y_new: Vec<f64>,
-    cont: [Vec<f64>; 5],
+    cont: [Vec<f64>; DENSE_COEFFICIENTS],
     /// Whether `cont` holds the last accepted step's dense-output coefficients.
     cont_ready: bool,
     /// Proposed next step length (0: choose one).
@@ -190,8 +194,7 @@ impl Dopri5 {
     pub fn new(dim: usize, controlled: usize, tol: Tolerances) -> Self {
         let v = || vec![0.0; dim];
         Dopri5 {
-            tol,
-            controlled,
+            control: ErrorNorm { tol, controlled, order: 5.0 },
             k: [v(), v(), v(), v(), v(), v(), v()],
             k_last: [v(), v(), v(), v(), v(), v(), v()],
             y_old: v(),
@@ -210,7 +213,7 @@ impl Dopri5 {
     }
 
     pub fn tolerances(&self) -> Tolerances {
-        self.tol
+        self.control.tol
     }
 
     /// Forget the stored derivative: the right-hand side changed (a switch).
@@ -237,8 +240,7 @@ impl Dopri5 {
             self.fsal = true;
         }
         if self.h <= 0.0 {
-            let control = ErrorNorm { tol: self.tol, controlled: self.controlled, order: 5.0 };
-            self.h = control.initial_step(f, t, y, &mut self.k, &mut self.stage, span);
+            self.h = self.control.initial_step(f, t, y, &mut self.k, &mut self.stage, span);
         }
         let mut rejected_now = false;
         loop {
@@ -246,7 +248,7 @@ impl Dopri5 {
             let h = if last { span } else { self.h };
             let h_min = 16.0 * f64::EPSILON * t.abs().max(1e-3);
             if h < h_min && !last {
-                return Err(SimError::StepTooSmall { t, h, rtol: self.tol.rtol });
+                return Err(SimError::StepTooSmall { t, h, rtol: self.control.tol.rtol });
             }
             for s in 1..7 {
                 // stage_i = y_i + h Σ_{j<s} a_sj k_j,i, summed in registers per component
@@ -281,8 +283,7 @@ impl Dopri5 {
                 f(ts, target, &mut rest[0]);
             }
             let [k1, _, k3, k4, k5, k6, k7] = &self.k;
-            let control = ErrorNorm { tol: self.tol, controlled: self.controlled, order: 5.0 };
-            let err = control.norm(y, &self.y_new, |i| {
+            let err = self.control.norm(y, &self.y_new, |i| {
                 h * (E[0] * k1[i] + E[2] * k3[i] + E[3] * k4[i] + E[4] * k5[i] + E[5] * k6[i] + E[6] * k7[i])
             });
             if !err.is_finite() {

@@ -2,7 +2,7 @@
 //! a stop, the dense output, Ψ's square integral, the step a snapshot carries).
 
 use super::dop853::{DENSE_COEFFICIENTS as DOP853_COEFFICIENTS, Dop853};
-use super::dopri::{Dopri5, SimError, Tolerances};
+use super::dopri::{DENSE_COEFFICIENTS as DOPRI5_COEFFICIENTS, Dopri5, SimError, Tolerances};
 
 /// Which Runge–Kutta pair integrates the plant.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -30,7 +30,7 @@ impl Method {
     /// Number of dense-output coefficient vectors of a step.
     pub fn dense_coefficients(self) -> usize {
         match self {
-            Method::Dopri5 => 5,
+            Method::Dopri5 => DOPRI5_COEFFICIENTS,
             Method::Dop853 => DOP853_COEFFICIENTS,
         }
     }
