@@ -45,36 +45,78 @@ fn phi1_with(z: C64, tau: f64, exp: impl FnOnce() -> C64) -> C64 {
     }
 }
 
-/// `out += M v` for the column-major `dim × dim` matrix `M` (`dim = v.len() = out.len()`):
-/// rows in blocks of 8 and 4 whose sums stay in registers over the columns (a sum kept in
-/// `out` would wait on its own store at every column), the rest one row at a time.
-fn add_product(m: &[f64], v: &[f64], out: &mut [f64]) {
-    fn block<const B: usize>(m: &[f64], v: &[f64], out: &mut [f64], i: usize) {
-        let dim = v.len();
-        let mut acc = [0.0; B];
-        for (j, &d) in v.iter().enumerate() {
-            let col = &m[j * dim + i..j * dim + i + B];
-            for r in 0..B {
-                acc[r] += col[r] * d;
+/// Four rows of a map's column: a map is stored by columns, each `dim` rows rounded up to
+/// groups of four (the padding rows are zero), so that up to 16 rows a product is one
+/// fixed-size block of sums the compiler keeps in registers and vectorizes without bounds
+/// checks.
+type Group = [f64; 4];
+
+/// Groups of four rows per column of a map of dimension `dim`.
+fn groups(dim: usize) -> usize {
+    dim.div_ceil(4)
+}
+
+/// The entry `(i, j)` of a map stored by [`Group`]s.
+fn entry(m: &mut [Group], dim: usize, i: usize, j: usize) -> &mut f64 {
+    &mut m[j * groups(dim) + i / 4][i % 4]
+}
+
+/// `out += M v` for the map `M` stored by columns of [`Group`]s, `dim = v.len() = out.len()`.
+/// Each row's sum runs over the columns in order from zero and is then added to `out`,
+/// whatever the block size or instruction set, so every path gives the same bits; on x86_64
+/// with AVX the blocks use its 4-wide registers (no FMA: a fused multiply–add would round
+/// differently).
+fn add_product(m: &[Group], v: &[f64], out: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX, checked just above.
+        return unsafe { add_product_avx(m, v, out) };
+    }
+    add_product_any(m, v, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn add_product_avx(m: &[Group], v: &[f64], out: &mut [f64]) {
+    add_product_any(m, v, out)
+}
+
+#[inline(always)]
+fn add_product_any(m: &[Group], v: &[f64], out: &mut [f64]) {
+    /// A block of `L` groups from group `g`, its sums in registers over the columns (a 4-wide
+    /// register per group, or two 2-wide ones).
+    #[inline(always)]
+    fn block<const L: usize>(m: &[Group], per_column: usize, v: &[f64], out: &mut [f64], g: usize) {
+        let mut acc = [[0.0; 4]; L];
+        for (col, &d) in m.chunks_exact(per_column).zip(v) {
+            let col: &[Group; L] = col[g..].first_chunk().expect("a block lies inside its column");
+            for (a, c) in acc.iter_mut().zip(col) {
+                for r in 0..4 {
+                    a[r] += c[r] * d;
+                }
             }
         }
-        for r in 0..B {
-            out[i + r] += acc[r];
+        for (o, a) in out[4 * g..].iter_mut().zip(acc.as_flattened()) {
+            *o += a;
         }
     }
-    let dim = v.len();
-    let mut i = 0;
-    while i + 8 <= dim {
-        block::<8>(m, v, out, i);
-        i += 8;
-    }
-    while i + 4 <= dim {
-        block::<4>(m, v, out, i);
-        i += 4;
-    }
-    while i < dim {
-        block::<1>(m, v, out, i);
-        i += 1;
+    let per_column = groups(v.len());
+    match per_column {
+        1 => block::<1>(m, per_column, v, out, 0),
+        2 => block::<2>(m, per_column, v, out, 0),
+        3 => block::<3>(m, per_column, v, out, 0),
+        4 => block::<4>(m, per_column, v, out, 0),
+        _ => {
+            // blocks of two groups, then one (out's padding rows are skipped)
+            let mut g = 0;
+            while g + 2 <= per_column {
+                block::<2>(m, per_column, v, out, g);
+                g += 2;
+            }
+            if g < per_column {
+                block::<1>(m, per_column, v, out, g);
+            }
+        }
     }
 }
 
@@ -82,13 +124,15 @@ fn add_product(m: &[f64], v: &[f64], out: &mut [f64]) {
 #[derive(Clone, Debug)]
 struct Maps {
     tau: f64,
-    /// `e^{Fτ}`, column-major: a step adds the columns scaled by the state (a loop over the
-    /// components that the compiler vectorizes, where a row's dot product is one chain of sums).
-    phi: Vec<f64>,
+    /// `e^{Fτ}` by columns of [`Group`]s: a step adds the columns scaled by the state (a loop
+    /// over the components that the compiler vectorizes, where a row's dot product is one
+    /// chain of sums).
+    phi: Vec<Group>,
     /// `r = ∫₀^τ e^{Fᵀs} c ds`.
     r: Vec<f64>,
-    /// `W = ∫₀^τ e^{Fᵀs} c cᵀ e^{Fs} ds`, row-major (symmetric: its rows are its columns).
-    w: Vec<f64>,
+    /// `W = ∫₀^τ e^{Fᵀs} c cᵀ e^{Fs} ds` by rows of [`Group`]s; symmetric, so the product
+    /// reads its rows as columns.
+    w: Vec<Group>,
 }
 
 /// The linear plant's exact stepper (see the module docs).
@@ -138,8 +182,12 @@ impl ExactLinear {
         let gamma: Vec<C64> = (0..dim).map(|k| (1..=n).map(|i| v[(i, k)]).sum()).collect();
         let delta_p = (0..dim).filter(|&i| is_wave(i)).map(|i| x_p[i]).sum();
         let row_major = |m: &nalgebra::DMatrix<C64>| (0..dim * dim).map(|k| m[(k / dim, k % dim)]).collect();
-        let empty =
-            Maps { tau: f64::NAN, phi: vec![0.0; dim * dim], r: vec![0.0; dim], w: vec![0.0; dim * dim] };
+        let empty = Maps {
+            tau: f64::NAN,
+            phi: vec![[0.0; 4]; groups(dim) * dim],
+            r: vec![0.0; dim],
+            w: vec![[0.0; 4]; groups(dim) * dim],
+        };
         Some(ExactLinear {
             dim,
             mu,
@@ -171,8 +219,8 @@ impl ExactLinear {
     /// off by the rounding of the time itself changes nothing the time's rounding does not.
     pub fn step(&mut self, x: &mut [f64], quadrature: &mut f64, u: f64, tau: f64, weight: f64, slack: f64) {
         let dim = self.dim;
-        for i in 0..dim {
-            self.dv[i] = x[i] - u * self.x_p[i];
+        for ((d, xi), xp) in self.dv.iter_mut().zip(&x[..dim]).zip(&self.x_p) {
+            *d = xi - u * xp;
         }
         let near = |c: f64| (c - tau).abs() <= slack;
         let slot = match self.slots.iter().position(|m| near(m.tau)) {
@@ -258,7 +306,7 @@ impl ExactLinear {
             for j in 0..dim {
                 let s: C64 =
                     (0..dim).map(|k| self.v[i * dim + k] * self.e[k] * self.v_inv[k * dim + j]).sum();
-                m.phi[j * dim + i] = s.re;
+                *entry(&mut m.phi, dim, i, j) = s.re;
             }
         }
         for j in 0..dim {
@@ -280,8 +328,51 @@ impl ExactLinear {
             }
             for j in 0..dim {
                 let s: C64 = (0..dim).map(|l| self.row[l] * self.gamma[l] * self.v_inv[l * dim + j]).sum();
-                m.w[i * dim + j] = s.re;
+                // row i stored as column i
+                *entry(&mut m.w, dim, j, i) = s.re;
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The product in blocks (of each size, with AVX where the CPU has it, and without) gives
+    /// the bits of the plain sum over the columns in order, for every dimension the plant can
+    /// have up to n = 30 and beyond: each row's sum starts from zero, runs over the columns in
+    /// order and is then added to `out`.
+    #[test]
+    fn blocked_product_is_the_plain_sum_bit_for_bit() {
+        let mut rng = fastrand::Rng::with_seed(7);
+        for dim in 1..=66 {
+            let mut m = vec![[0.0; 4]; groups(dim) * dim];
+            let mut plain_m = vec![0.0; dim * dim];
+            for i in 0..dim {
+                for j in 0..dim {
+                    let a = rng.f64() * 2.0 - 1.0;
+                    *entry(&mut m, dim, i, j) = a;
+                    plain_m[i * dim + j] = a;
+                }
+            }
+            let v: Vec<f64> = (0..dim).map(|_| rng.f64() * 10.0 - 5.0).collect();
+            let out0: Vec<f64> = (0..dim).map(|_| rng.f64() - 0.5).collect();
+            let plain: Vec<f64> = (0..dim)
+                .map(|i| {
+                    let mut s = 0.0;
+                    for j in 0..dim {
+                        s += plain_m[i * dim + j] * v[j];
+                    }
+                    out0[i] + s
+                })
+                .collect();
+            let mut out = out0.clone();
+            add_product(&m, &v, &mut out);
+            assert_eq!(out, plain, "dim = {dim}");
+            let mut out = out0.clone();
+            add_product_any(&m, &v, &mut out);
+            assert_eq!(out, plain, "dim = {dim}, portable");
         }
     }
 }
