@@ -52,9 +52,8 @@ fi
 export CARGO_TARGET_X86_64_PC_WINDOWS_GNU_LINKER=x86_64-w64-mingw32-gcc
 # libgcc (unwinding) linked into the DLL, so no libgcc_s_seh-1.dll has to ship with it
 export CARGO_TARGET_X86_64_PC_WINDOWS_GNU_RUSTFLAGS="-C link-arg=-static-libgcc"
-# built as the benchmarks measure the unit (Cargo.toml's [profile.bench]: one code unit, fat LTO)
-export CARGO_PROFILE_RELEASE_LTO=fat CARGO_PROFILE_RELEASE_CODEGEN_UNITS=1
-args=(build --release --locked --lib --no-default-features --target "$TARGET")
+# built as the benchmarks measure the unit, with Cargo.toml's bench profile (output in release/)
+args=(build --profile bench --locked --lib --no-default-features --target "$TARGET")
 
 start=$(date +%s)
 case "$route" in
