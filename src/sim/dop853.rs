@@ -16,6 +16,8 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::dopri::{ErrorNorm, SimError, Tolerances, load_coefficients};
+use super::simd::with_avx;
+use super::square::SquareIntegral;
 
 const STAGES: usize = 12;
 
@@ -143,41 +145,6 @@ const D: [[f64; 12]; 4] = [
 /// Number of dense-output coefficient vectors of a step.
 pub const DENSE_COEFFICIENTS: usize = 8;
 
-/// Eight-point Gauss–Legendre on [0, 1]: exact for polynomials up to degree 15, so for the
-/// square of the 7th-degree dense output.
-const GAUSS_XI: [f64; 4] = [
-    0.1834346424956498049394761,
-    0.5255324099163289858177390,
-    0.7966664774136267395915539,
-    0.9602898564975362316835609,
-];
-const GAUSS_W: [f64; 4] = [
-    0.3626837833783619829651504,
-    0.3137066458778872873379622,
-    0.2223810344533744705443560,
-    0.1012285362903762591525314,
-];
-const GAUSS_X: [f64; 8] = [
-    0.5 - 0.5 * GAUSS_XI[3],
-    0.5 - 0.5 * GAUSS_XI[2],
-    0.5 - 0.5 * GAUSS_XI[1],
-    0.5 - 0.5 * GAUSS_XI[0],
-    0.5 + 0.5 * GAUSS_XI[0],
-    0.5 + 0.5 * GAUSS_XI[1],
-    0.5 + 0.5 * GAUSS_XI[2],
-    0.5 + 0.5 * GAUSS_XI[3],
-];
-const GAUSS_WX: [f64; 8] = [
-    0.5 * GAUSS_W[3],
-    0.5 * GAUSS_W[2],
-    0.5 * GAUSS_W[1],
-    0.5 * GAUSS_W[0],
-    0.5 * GAUSS_W[0],
-    0.5 * GAUSS_W[1],
-    0.5 * GAUSS_W[2],
-    0.5 * GAUSS_W[3],
-];
-
 /// `out = y + h Σ_j a_j k_j` over the `N` terms `(j, a_j)`, component by component with the sum
 /// in a register (the terms are constants: the loop over them unrolls).
 #[inline(always)]
@@ -192,6 +159,20 @@ fn combine<const N: usize>(out: &mut [f64], y: &[f64], h: f64, k: &[Vec<f64>], t
             acc += a[j] * ks[j][i];
         }
         out[i] = y[i] + h * acc;
+    }
+}
+
+/// The dense output `out` at `s` (`s1 = 1 − s`) from the coefficient vectors `c` (the first
+/// four) and `d` (the last four), component by component: a function, not a closure, so that
+/// its slices are known not to overlap `out` and the loop is vectorized without run-time
+/// checks (4-wide under [`with_avx`]).
+#[inline(always)]
+fn dense_components(out: &mut [f64], c: [&[f64]; 4], d: [&[f64]; 4], s: f64, s1: f64) {
+    let head = c[0].iter().zip(c[1]).zip(c[2].iter().zip(c[3]));
+    let tail = d[0].iter().zip(d[1]).zip(d[2].iter().zip(d[3]));
+    for (o, (((a0, a1), (a2, a3)), ((a4, a5), (a6, a7)))) in out.iter_mut().zip(head.zip(tail)) {
+        let tail = a4 + s * (a5 + s1 * (a6 + s * a7));
+        *o = a0 + s * (a1 + s1 * (a2 + s * (a3 + s1 * tail)));
     }
 }
 
@@ -212,6 +193,8 @@ pub struct Dop853 {
     /// The dense-output coefficients of the last accepted step, when formed.
     cont: [Vec<f64>; DENSE_COEFFICIENTS],
     cont_ready: bool,
+    /// The antiderivative of the squared dense output, once per step.
+    square: SquareIntegral<15>,
     /// Proposed next step length (0: choose one).
     pub h: f64,
     fsal: bool,
@@ -234,6 +217,7 @@ impl Dop853 {
             y_new: v(),
             cont: std::array::from_fn(|_| v()),
             cont_ready: false,
+            square: SquareIntegral::new(),
             h: 0.0,
             fsal: false,
             t_old: 0.0,
@@ -379,6 +363,7 @@ impl Dop853 {
                 f(t_end, &self.y_new, &mut self.k[STAGES]);
                 self.evaluations += 1;
                 self.cont_ready = t_end > dense_after;
+                self.square.forget();
                 if self.cont_ready {
                     self.form_dense(f, t, y, h);
                 }
@@ -434,13 +419,6 @@ impl Dop853 {
         }
     }
 
-    /// The polynomial of the dense output at `s ∈ [0, 1]` with coefficients `c`.
-    #[inline(always)]
-    fn polynomial(c: [f64; DENSE_COEFFICIENTS], s: f64) -> f64 {
-        let s1 = 1.0 - s;
-        c[0] + s * (c[1] + s1 * (c[2] + s * (c[3] + s1 * (c[4] + s * (c[5] + s1 * (c[6] + s * c[7]))))))
-    }
-
     /// The last accepted step `(t_old, h_done, dense-output coefficients)`, for a snapshot
     /// (the coefficients are zero when the step formed none).
     pub fn last_step(&self) -> (f64, f64, Vec<f64>) {
@@ -452,6 +430,7 @@ impl Dop853 {
         (self.t_old, self.h_done) = (t_old, h_done);
         load_coefficients(&mut self.cont, cont);
         self.cont_ready = true;
+        self.square.forget();
     }
 
     /// The time the last accepted step started at.
@@ -469,45 +448,26 @@ impl Dop853 {
         debug_assert!(self.cont_ready, "the step formed no dense output");
         let s = ((t - self.t_old) / self.h_done).clamp(0.0, 1.0);
         let s1 = 1.0 - s;
-        let dim = out.len();
         let [c0, c1, c2, c3, c4, c5, c6, c7] = &self.cont;
-        let (c0, c1, c2, c3) = (&c0[..dim], &c1[..dim], &c2[..dim], &c3[..dim]);
-        let (c4, c5, c6, c7) = (&c4[..dim], &c5[..dim], &c6[..dim], &c7[..dim]);
-        // component by component, the loop over the components vectorized
-        for i in 0..dim {
-            let tail = c4[i] + s * (c5[i] + s1 * (c6[i] + s * c7[i]));
-            out[i] = c0[i] + s * (c1[i] + s1 * (c2[i] + s * (c3[i] + s1 * tail)));
-        }
+        with_avx(
+            #[inline(always)]
+            || dense_components(out, [c0, c1, c2, c3], [c4, c5, c6, c7], s, s1),
+        )
     }
 
     /// `∫ (Σ_{i ∈ sum} y_i(s))² ds` from the start of the last accepted step to `t`, with
-    /// `y(s)` its dense output: eight-point Gauss–Legendre, exact for the square of the
-    /// 7th-degree interpolant (see [`super::Dopri5::dense_square_integral`]).
-    pub fn dense_square_integral(&self, t: f64, sum: std::ops::Range<usize>) -> f64 {
+    /// `y(s)` its dense output: exact for the square of the 7th-degree interpolant (see
+    /// [`super::Dopri5::dense_square_integral`]).
+    pub fn dense_square_integral(&mut self, t: f64, sum: std::ops::Range<usize>) -> f64 {
         debug_assert!(self.cont_ready, "the step formed no dense output");
         let theta = ((t - self.t_old) / self.h_done).clamp(0.0, 1.0);
-        let c: [f64; DENSE_COEFFICIENTS] = std::array::from_fn(|j| self.cont[j][sum.clone()].iter().sum());
-        let mut acc = 0.0;
-        for (x, w) in GAUSS_X.iter().zip(GAUSS_WX) {
-            let v = Self::polynomial(c, theta * x);
-            acc += w * v * v;
-        }
-        acc * theta * self.h_done
+        self.square.integral(&self.cont, sum, theta) * self.h_done
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn gauss_legendre_is_exact_to_degree_15() {
-        for k in 0..16 {
-            let q: f64 = GAUSS_X.iter().zip(GAUSS_WX).map(|(x, w)| w * x.powi(k)).sum();
-            let exact = 1.0 / (k as f64 + 1.0);
-            assert!((q - exact).abs() <= 1e-15, "∫x^{k} = {q} vs {exact}");
-        }
-    }
 
     #[test]
     fn the_stage_rows_list_every_nonzero_coefficient() {

@@ -10,6 +10,7 @@
 //! buffers, no arithmetic), and a run that only needs the state at the steps' ends (every
 //! stop of a study's run at a switch time) never forms them.
 
+use super::square::SquareIntegral;
 use thiserror::Error;
 
 /// Why integration failed.
@@ -179,6 +180,8 @@ pub struct Dopri5 {
     cont: [Vec<f64>; DENSE_COEFFICIENTS],
     /// Whether `cont` holds the last accepted step's dense-output coefficients.
     cont_ready: bool,
+    /// The antiderivative of the squared dense output, once per step.
+    square: SquareIntegral<9>,
     /// Proposed next step length (0: choose one).
     pub h: f64,
     fsal: bool,
@@ -203,6 +206,7 @@ impl Dopri5 {
             y_new: v(),
             cont: [v(), v(), v(), v(), v()],
             cont_ready: true,
+            square: SquareIntegral::new(),
             h: 0.0,
             fsal: false,
             t_old: 0.0,
@@ -314,6 +318,7 @@ impl Dopri5 {
                 std::mem::swap(&mut self.k, &mut self.k_last);
                 self.k[0].copy_from_slice(&self.k_last[6]);
                 self.cont_ready = false;
+                self.square.forget();
                 self.t_old = t;
                 self.h_done = h;
                 self.accepted += 1;
@@ -383,35 +388,19 @@ impl Dopri5 {
         (self.t_old, self.h_done) = (t_old, h_done);
         load_coefficients(&mut self.cont, cont);
         self.cont_ready = true;
+        self.square.forget();
     }
 
     /// `∫ (Σ_{i ∈ sum} y_i(s))² ds` from the start of the last accepted step to `t`, with
-    /// `y(s)` its dense output: five-point Gauss–Legendre, exact for the square of the
-    /// quartic interpolant. A quadrature integrated along (such as `∫δ² dt`) is read from this
-    /// inside a step rather than from its own interpolant: the error control does not watch
-    /// it, and this makes it as accurate as the components it integrates.
+    /// `y(s)` its dense output: exact for the square of the quartic interpolant, from its
+    /// antiderivative formed once per step ([`SquareIntegral`]). A quadrature integrated along
+    /// (such as `∫δ² dt`) is read from this inside a step rather than from its own
+    /// interpolant: the error control does not watch it, and this makes it as accurate as the
+    /// components it integrates.
     pub fn dense_square_integral(&mut self, t: f64, sum: std::ops::Range<usize>) -> f64 {
         self.prepare_dense();
-        const X: [f64; 5] =
-            [0.046910077030668, 0.2307653449471585, 0.5, 0.7692346550528415, 0.953089922969332];
-        const W: [f64; 5] = [
-            0.11846344252809454,
-            0.23931433524968324,
-            0.28444444444444444,
-            0.23931433524968324,
-            0.11846344252809454,
-        ];
         let theta = ((t - self.t_old) / self.h_done).clamp(0.0, 1.0);
-        // the interpolant is linear in its coefficients: the sum's interpolant has the summed ones
-        let c: [f64; 5] = std::array::from_fn(|j| self.cont[j][sum.clone()].iter().sum());
-        let mut acc = 0.0;
-        for (x, w) in X.iter().zip(W) {
-            let s = theta * x;
-            let s1 = 1.0 - s;
-            let v = c[0] + s * (c[1] + s1 * (c[2] + s * (c[3] + s1 * c[4])));
-            acc += w * v * v;
-        }
-        acc * theta * self.h_done
+        self.square.integral(&self.cont, sum, theta) * self.h_done
     }
 
     /// The time the last accepted step started at.

@@ -15,6 +15,7 @@
 // Index loops: each runs over several parallel arrays (stages, scales, maps) at once.
 #![allow(clippy::needless_range_loop)]
 
+use super::simd::with_avx;
 use crate::model::{Modal, Plant};
 use nalgebra::Complex;
 
@@ -67,18 +68,10 @@ fn entry(m: &mut [Group], dim: usize, i: usize, j: usize) -> &mut f64 {
 /// with AVX the blocks use its 4-wide registers (no FMA: a fused multiply–add would round
 /// differently).
 fn add_product(m: &[Group], v: &[f64], out: &mut [f64]) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx") {
-        // SAFETY: the CPU has AVX, checked just above.
-        return unsafe { add_product_avx(m, v, out) };
-    }
-    add_product_any(m, v, out)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
-fn add_product_avx(m: &[Group], v: &[f64], out: &mut [f64]) {
-    add_product_any(m, v, out)
+    with_avx(
+        #[inline(always)]
+        || add_product_any(m, v, out),
+    )
 }
 
 #[inline(always)]

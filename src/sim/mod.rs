@@ -12,7 +12,9 @@ pub mod live;
 pub mod metrics;
 pub mod response;
 pub mod runner;
+mod simd;
 pub mod simulation;
+mod square;
 
 pub use crate::command::linear_state_at;
 pub use crate::model::Zoh;
