@@ -213,8 +213,9 @@ impl Plant {
     pub fn wall_force(&self, x: &[f64]) -> f64 {
         let n = self.n();
         let e = &self.model;
+        let (q, q_dot) = (&x[1..=n], &x[n + 2..2 * n + 2]);
         let slosh: f64 =
-            e.modes.iter().enumerate().map(|(i, m)| m.stiffness * x[1 + i] + m.damping * x[n + 2 + i]).sum();
+            e.modes.iter().zip(q).zip(q_dot).map(|((m, q), q_dot)| m.stiffness * q + m.damping * q_dot).sum();
         e.m_f * e.g * sin_cos(x[0]).0 + 0.5 * slosh
     }
 }

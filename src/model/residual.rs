@@ -23,7 +23,12 @@ pub fn residual_amplitude_inv(x: &[f64], inv_omega_n: &[f64], inv_h: f64) -> f64
     let w = |k: usize| inv_omega_n[k.min(inv_omega_n.len() - 1)];
     let amp = |a: f64, b: f64| (a * a + b * b).sqrt();
     let swing = amp(x[0], x[n + 1] * w(0));
-    let slosh: f64 = (0..n).map(|i| amp(x[1 + i], x[n + 2 + i] * w(i + 1))).sum();
+    let (q, q_dot) = (&x[1..=n], &x[n + 2..2 * n + 2]);
+    let slosh: f64 = match inv_omega_n.get(1..=n) {
+        // one frequency per mode (the usual case): zipped, without an index per term
+        Some(inv) => q.iter().zip(q_dot).zip(inv).map(|((q, q_dot), w)| amp(*q, q_dot * w)).sum(),
+        None => q.iter().zip(q_dot).enumerate().map(|(i, (q, q_dot))| amp(*q, q_dot * w(i + 1))).sum(),
+    };
     swing + slosh * inv_h
 }
 

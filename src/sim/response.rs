@@ -5,6 +5,7 @@
 use super::metrics::residual_amplitude;
 use super::simulation::Drive;
 use crate::model::{Modal, Plant};
+use std::sync::OnceLock;
 
 /// Samples of one run at times `t`.
 #[derive(Clone, Debug, PartialEq)]
@@ -24,16 +25,35 @@ pub struct Response {
 }
 
 /// `m_f g`, `k_i`, `c_i` of one plant, in force from `from`.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 struct Wall {
     from: f64,
     weight: f64,
     stiffness: Vec<f64>,
     damping: Vec<f64>,
-    /// The coupled natural frequencies and the level that weigh eq. (15) (NaN if the
-    /// eigen-decomposition failed).
-    omega_n: Vec<f64>,
+    /// The plant, for the frequencies of eq. (15) when they are first asked for (an
+    /// eigen-decomposition: most responses are read for other signals).
+    plant: Plant,
+    /// The coupled natural frequencies that weigh eq. (15) (NaN if the eigen-decomposition
+    /// failed), and the level.
+    omega_n: OnceLock<Vec<f64>>,
     level: f64,
+}
+
+impl Wall {
+    fn omega_n(&self) -> &[f64] {
+        self.omega_n.get_or_init(|| {
+            Modal::new(&self.plant).map_or_else(|_| vec![f64::NAN], |m| m.natural_frequencies())
+        })
+    }
+}
+
+/// The frequencies are derived from the plant: whether they were asked for yet does not count.
+impl PartialEq for Wall {
+    fn eq(&self, o: &Self) -> bool {
+        (self.from, self.weight, &self.stiffness, &self.damping, &self.plant, self.level)
+            == (o.from, o.weight, &o.stiffness, &o.damping, &o.plant, o.level)
+    }
 }
 
 impl Response {
@@ -55,7 +75,8 @@ impl Response {
                 weight: p.model.m_f * p.model.g,
                 stiffness: p.model.modes.iter().map(|m| m.stiffness).collect(),
                 damping: p.model.modes.iter().map(|m| m.damping).collect(),
-                omega_n: Modal::new(p).map_or_else(|_| vec![f64::NAN], |m| m.natural_frequencies()),
+                plant: p.clone(),
+                omega_n: OnceLock::new(),
                 level: p.model.level,
             })
             .collect();
@@ -140,7 +161,7 @@ impl Response {
             .zip(self.rows.chunks_exact(w))
             .map(|(&t, r)| {
                 let wall = self.wall_at(t);
-                residual_amplitude(&r[..w - 1], &wall.omega_n, wall.level)
+                residual_amplitude(&r[..w - 1], wall.omega_n(), wall.level)
             })
             .collect()
     }
