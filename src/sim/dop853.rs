@@ -16,7 +16,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::dopri::{ErrorNorm, SimError, Tolerances, load_coefficients};
-use super::simd::with_avx;
+use super::simd::avx_dispatch;
 use super::square::SquareIntegral;
 
 const STAGES: usize = 12;
@@ -145,10 +145,15 @@ const D: [[f64; 12]; 4] = [
 /// Number of dense-output coefficient vectors of a step.
 pub const DENSE_COEFFICIENTS: usize = 8;
 
-/// `out = y + h Σ_j a_j k_j` over the `N` terms `(j, a_j)`, component by component with the sum
-/// in a register (the terms are constants: the loop over them unrolls).
+avx_dispatch! {
+    /// `out = y + h Σ_j a_j k_j` over the `N` terms `(j, a_j)`, component by component with the
+    /// sum in a register (the terms are constants: the loop over them unrolls).
+    fn combine<const N: usize>(out: &mut [f64], y: &[f64], h: f64, k: &[Vec<f64>], terms: [(usize, f64); N]) =
+        combine_any;
+}
+
 #[inline(always)]
-fn combine<const N: usize>(out: &mut [f64], y: &[f64], h: f64, k: &[Vec<f64>], terms: [(usize, f64); N]) {
+fn combine_any<const N: usize>(out: &mut [f64], y: &[f64], h: f64, k: &[Vec<f64>], terms: [(usize, f64); N]) {
     let dim = out.len();
     let y = &y[..dim];
     let ks: [&[f64]; N] = terms.map(|(j, _)| &k[j][..dim]);
@@ -162,12 +167,61 @@ fn combine<const N: usize>(out: &mut [f64], y: &[f64], h: f64, k: &[Vec<f64>], t
     }
 }
 
-/// The dense output `out` at `s` (`s1 = 1 − s`) from the coefficient vectors `c` (the first
-/// four) and `d` (the last four), component by component: a function, not a closure, so that
-/// its slices are known not to overlap `out` and the loop is vectorized without run-time
-/// checks (4-wide under [`with_avx`]).
+avx_dispatch! {
+    /// The 5th- and 3rd-order error estimates `Σ_j E_j k_j` of a step, per component (their
+    /// sums in the order of the stages; the caller forms the norm).
+    fn error_terms(e5: &mut [f64], e3: &mut [f64], k: &[Vec<f64>]) = error_terms_any;
+}
+
 #[inline(always)]
-fn dense_components(out: &mut [f64], c: [&[f64]; 4], d: [&[f64]; 4], s: f64, s1: f64) {
+fn error_terms_any(e5: &mut [f64], e3: &mut [f64], k: &[Vec<f64>]) {
+    let dim = e5.len();
+    let e3 = &mut e3[..dim];
+    let k: [&[f64]; STAGES] = std::array::from_fn(|j| &k[j][..dim]);
+    for i in 0..dim {
+        let mut s5 = E5[0] * k[0][i];
+        let mut s3 = E3[0] * k[0][i];
+        for j in 5..STAGES {
+            s5 += E5[j] * k[j][i];
+            s3 += E3[j] * k[j][i];
+        }
+        e5[i] = s5;
+        e3[i] = s3;
+    }
+}
+
+avx_dispatch! {
+    /// The last four dense-output coefficient vectors `c_r = h Σ_j D[r][j] k_j` over the
+    /// stages `k` ([`D_STAGES`]), component by component (four parameters, not an array, so
+    /// that each is known to overlap nothing else).
+    fn dense_sums(c4: &mut [f64], c5: &mut [f64], c6: &mut [f64], c7: &mut [f64], k: [&[f64]; 12], h: f64) =
+        dense_sums_any;
+}
+
+#[inline(always)]
+fn dense_sums_any(c4: &mut [f64], c5: &mut [f64], c6: &mut [f64], c7: &mut [f64], k: [&[f64]; 12], h: f64) {
+    let dim = c4.len();
+    let k: [&[f64]; 12] = k.map(|k| &k[..dim]);
+    // one output at a time: each loop a row of sums over the stages, like a stage's `combine`
+    for (r, c) in [c4, c5, c6, c7].into_iter().enumerate() {
+        for (i, c) in c[..dim].iter_mut().enumerate() {
+            let mut d = 0.0;
+            for j in 0..12 {
+                d += D[r][j] * k[j][i];
+            }
+            *c = h * d;
+        }
+    }
+}
+
+avx_dispatch! {
+    /// The dense output `out` at `s` (`s1 = 1 − s`) from the coefficient vectors `c` (the
+    /// first four) and `d` (the last four), component by component.
+    fn dense_components(out: &mut [f64], c: [&[f64]; 4], d: [&[f64]; 4], s: f64, s1: f64) = dense_any;
+}
+
+#[inline(always)]
+fn dense_any(out: &mut [f64], c: [&[f64]; 4], d: [&[f64]; 4], s: f64, s1: f64) {
     let head = c[0].iter().zip(c[1]).zip(c[2].iter().zip(c[3]));
     let tail = d[0].iter().zip(d[1]).zip(d[2].iter().zip(d[3]));
     for (o, (((a0, a1), (a2, a3)), ((a4, a5), (a6, a7)))) in out.iter_mut().zip(head.zip(tail)) {
@@ -190,6 +244,9 @@ pub struct Dop853 {
     k: [Vec<f64>; 16],
     stage: Vec<f64>,
     y_new: Vec<f64>,
+    /// The 5th- and 3rd-order error estimates of the step, per component.
+    e5: Vec<f64>,
+    e3: Vec<f64>,
     /// The dense-output coefficients of the last accepted step, when formed.
     cont: [Vec<f64>; DENSE_COEFFICIENTS],
     cont_ready: bool,
@@ -215,6 +272,8 @@ impl Dop853 {
             k: std::array::from_fn(|_| v()),
             stage: v(),
             y_new: v(),
+            e5: v(),
+            e3: v(),
             cont: std::array::from_fn(|_| v()),
             cont_ready: false,
             square: SquareIntegral::new(),
@@ -323,15 +382,11 @@ impl Dop853 {
             self.try_step(f, t, y, h);
             let (rtol, atol) = (self.control.tol.rtol, self.control.tol.atol);
             let (mut err5, mut err3) = (0.0, 0.0);
-            let k = &self.k;
-            for i in 0..self.control.controlled {
+            let controlled = self.control.controlled;
+            error_terms(&mut self.e5[..controlled], &mut self.e3[..controlled], &self.k);
+            for i in 0..controlled {
                 let sc = atol + rtol * y[i].abs().max(self.y_new[i].abs());
-                let mut s5 = E5[0] * k[0][i];
-                let mut s3 = E3[0] * k[0][i];
-                for j in 5..STAGES {
-                    s5 += E5[j] * k[j][i];
-                    s3 += E3[j] * k[j][i];
-                }
+                let (s5, s3) = (self.e5[i], self.e3[i]);
                 err5 += (s5 / sc) * (s5 / sc);
                 err3 += (s3 / sc) * (s3 / sc);
             }
@@ -406,17 +461,8 @@ impl Dop853 {
             c1[i] = dy;
             c2[i] = bspl;
             c3[i] = dy - h * k13[i] - bspl;
-            let mut d = [0.0; 4];
-            for (j, kj) in k.iter().enumerate() {
-                for r in 0..4 {
-                    d[r] += D[r][j] * kj[i];
-                }
-            }
-            c4[i] = h * d[0];
-            c5[i] = h * d[1];
-            c6[i] = h * d[2];
-            c7[i] = h * d[3];
         }
+        dense_sums(c4, c5, c6, c7, k, h);
     }
 
     /// The last accepted step `(t_old, h_done, dense-output coefficients)`, for a snapshot
@@ -449,10 +495,7 @@ impl Dop853 {
         let s = ((t - self.t_old) / self.h_done).clamp(0.0, 1.0);
         let s1 = 1.0 - s;
         let [c0, c1, c2, c3, c4, c5, c6, c7] = &self.cont;
-        with_avx(
-            #[inline(always)]
-            || dense_components(out, [c0, c1, c2, c3], [c4, c5, c6, c7], s, s1),
-        )
+        dense_components(out, [c0, c1, c2, c3], [c4, c5, c6, c7], s, s1)
     }
 
     /// `∫ (Σ_{i ∈ sum} y_i(s))² ds` from the start of the last accepted step to `t`, with
@@ -468,6 +511,53 @@ impl Dop853 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The loops compiled for AVX (where the CPU has it) give the bits of the plain ones, and
+    /// those the sums written out in order, for every dimension up to a 30-mode state and beyond.
+    #[test]
+    fn the_avx_loops_give_the_plain_bits() {
+        let mut rng = fastrand::Rng::with_seed(11);
+        for dim in 1..=70 {
+            let mut v = || -> Vec<f64> { (0..dim).map(|_| rng.f64() * 4.0 - 2.0).collect() };
+            let k: Vec<Vec<f64>> = (0..16).map(|_| v()).collect();
+            let y = v();
+            let h = 0.013;
+            let terms = row!(11; 0, 3, 4, 5, 6, 7, 8, 9, 10);
+            let (mut a, mut b) = (vec![0.0; dim], vec![0.0; dim]);
+            combine(&mut a, &y, h, &k, terms);
+            combine_any(&mut b, &y, h, &k, terms);
+            let written: Vec<f64> = (0..dim)
+                .map(|i| y[i] + h * terms.iter().fold(0.0, |acc, &(j, c)| acc + c * k[j][i]))
+                .collect();
+            assert_eq!((&a, &b), (&written, &written), "combine, dim = {dim}");
+
+            let (mut a5, mut a3, mut b5, mut b3) =
+                (vec![0.0; dim], vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]);
+            error_terms(&mut a5, &mut a3, &k);
+            error_terms_any(&mut b5, &mut b3, &k);
+            let e5: Vec<f64> =
+                (0..dim).map(|i| (5..STAGES).fold(E5[0] * k[0][i], |acc, j| acc + E5[j] * k[j][i])).collect();
+            assert_eq!((&a5, &b5, &a3), (&e5, &e5, &b3), "error terms, dim = {dim}");
+
+            let stages: [&[f64]; 12] = D_STAGES.map(|j| &k[j][..]);
+            let mut a: [Vec<f64>; 4] = std::array::from_fn(|_| vec![0.0; dim]);
+            let mut b = a.clone();
+            let [a4, a5, a6, a7] = &mut a;
+            dense_sums(a4, a5, a6, a7, stages, h);
+            let [b4, b5, b6, b7] = &mut b;
+            dense_sums_any(b4, b5, b6, b7, stages, h);
+            let d3: Vec<f64> =
+                (0..dim).map(|i| h * (0..12).fold(0.0, |acc, j| acc + D[3][j] * stages[j][i])).collect();
+            assert_eq!((&a, &a[3]), (&b, &d3), "dense sums, dim = {dim}");
+
+            let c: [&[f64]; 4] = [&k[0], &k[1], &k[2], &k[3]];
+            let d: [&[f64]; 4] = [&k[4], &k[5], &k[6], &k[7]];
+            let (mut a, mut b) = (vec![0.0; dim], vec![0.0; dim]);
+            dense_components(&mut a, c, d, 0.3, 0.7);
+            dense_any(&mut b, c, d, 0.3, 0.7);
+            assert_eq!(a, b, "dense output, dim = {dim}");
+        }
+    }
 
     #[test]
     fn the_stage_rows_list_every_nonzero_coefficient() {

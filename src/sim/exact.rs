@@ -15,7 +15,7 @@
 // Index loops: each runs over several parallel arrays (stages, scales, maps) at once.
 #![allow(clippy::needless_range_loop)]
 
-use super::simd::with_avx;
+use super::simd::avx_dispatch;
 use crate::model::{Modal, Plant};
 use nalgebra::Complex;
 
@@ -62,16 +62,13 @@ fn entry(m: &mut [Group], dim: usize, i: usize, j: usize) -> &mut f64 {
     &mut m[j * groups(dim) + i / 4][i % 4]
 }
 
-/// `out += M v` for the map `M` stored by columns of [`Group`]s, `dim = v.len() = out.len()`.
-/// Each row's sum runs over the columns in order from zero and is then added to `out`,
-/// whatever the block size or instruction set, so every path gives the same bits; on x86_64
-/// with AVX the blocks use its 4-wide registers (no FMA: a fused multiply–add would round
-/// differently).
-fn add_product(m: &[Group], v: &[f64], out: &mut [f64]) {
-    with_avx(
-        #[inline(always)]
-        || add_product_any(m, v, out),
-    )
+avx_dispatch! {
+    /// `out += M v` for the map `M` stored by columns of [`Group`]s, `dim = v.len() = out.len()`.
+    /// Each row's sum runs over the columns in order from zero and is then added to `out`,
+    /// whatever the block size or instruction set, so every path gives the same bits; on x86_64
+    /// with AVX the blocks use its 4-wide registers (no FMA: a fused multiply–add would round
+    /// differently).
+    fn add_product(m: &[Group], v: &[f64], out: &mut [f64]) = add_product_any;
 }
 
 #[inline(always)]
