@@ -168,29 +168,6 @@ fn combine_any<const N: usize>(out: &mut [f64], y: &[f64], h: f64, k: &[Vec<f64>
 }
 
 avx_dispatch! {
-    /// The 5th- and 3rd-order error estimates `Σ_j E_j k_j` of a step, per component (their
-    /// sums in the order of the stages; the caller forms the norm).
-    fn error_terms(e5: &mut [f64], e3: &mut [f64], k: &[Vec<f64>]) = error_terms_any;
-}
-
-#[inline(always)]
-fn error_terms_any(e5: &mut [f64], e3: &mut [f64], k: &[Vec<f64>]) {
-    let dim = e5.len();
-    let e3 = &mut e3[..dim];
-    let k: [&[f64]; STAGES] = std::array::from_fn(|j| &k[j][..dim]);
-    for i in 0..dim {
-        let mut s5 = E5[0] * k[0][i];
-        let mut s3 = E3[0] * k[0][i];
-        for j in 5..STAGES {
-            s5 += E5[j] * k[j][i];
-            s3 += E3[j] * k[j][i];
-        }
-        e5[i] = s5;
-        e3[i] = s3;
-    }
-}
-
-avx_dispatch! {
     /// The last four dense-output coefficient vectors `c_r = h Σ_j D[r][j] k_j` over the
     /// stages `k` ([`D_STAGES`]), component by component (four parameters, not an array, so
     /// that each is known to overlap nothing else).
@@ -244,9 +221,6 @@ pub struct Dop853 {
     k: [Vec<f64>; 16],
     stage: Vec<f64>,
     y_new: Vec<f64>,
-    /// The 5th- and 3rd-order error estimates of the step, per component.
-    e5: Vec<f64>,
-    e3: Vec<f64>,
     /// The dense-output coefficients of the last accepted step, when formed.
     cont: [Vec<f64>; DENSE_COEFFICIENTS],
     cont_ready: bool,
@@ -272,8 +246,6 @@ impl Dop853 {
             k: std::array::from_fn(|_| v()),
             stage: v(),
             y_new: v(),
-            e5: v(),
-            e3: v(),
             cont: std::array::from_fn(|_| v()),
             cont_ready: false,
             square: SquareIntegral::new(),
@@ -382,11 +354,15 @@ impl Dop853 {
             self.try_step(f, t, y, h);
             let (rtol, atol) = (self.control.tol.rtol, self.control.tol.atol);
             let (mut err5, mut err3) = (0.0, 0.0);
-            let controlled = self.control.controlled;
-            error_terms(&mut self.e5[..controlled], &mut self.e3[..controlled], &self.k);
-            for i in 0..controlled {
+            let k = &self.k;
+            for i in 0..self.control.controlled {
                 let sc = atol + rtol * y[i].abs().max(self.y_new[i].abs());
-                let (s5, s3) = (self.e5[i], self.e3[i]);
+                let mut s5 = E5[0] * k[0][i];
+                let mut s3 = E3[0] * k[0][i];
+                for j in 5..STAGES {
+                    s5 += E5[j] * k[j][i];
+                    s3 += E3[j] * k[j][i];
+                }
                 err5 += (s5 / sc) * (s5 / sc);
                 err3 += (s3 / sc) * (s3 / sc);
             }
@@ -530,14 +506,6 @@ mod tests {
                 .map(|i| y[i] + h * terms.iter().fold(0.0, |acc, &(j, c)| acc + c * k[j][i]))
                 .collect();
             assert_eq!((&a, &b), (&written, &written), "combine, dim = {dim}");
-
-            let (mut a5, mut a3, mut b5, mut b3) =
-                (vec![0.0; dim], vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]);
-            error_terms(&mut a5, &mut a3, &k);
-            error_terms_any(&mut b5, &mut b3, &k);
-            let e5: Vec<f64> =
-                (0..dim).map(|i| (5..STAGES).fold(E5[0] * k[0][i], |acc, j| acc + E5[j] * k[j][i])).collect();
-            assert_eq!((&a5, &b5, &a3), (&e5, &e5, &b3), "error terms, dim = {dim}");
 
             let stages: [&[f64]; 12] = D_STAGES.map(|j| &k[j][..]);
             let mut a: [Vec<f64>; 4] = std::array::from_fn(|_| vec![0.0; dim]);

@@ -24,20 +24,16 @@ pub struct Response {
     walls: Vec<Wall>,
 }
 
-/// `m_f g`, `k_i`, `c_i` of one plant, in force from `from`.
+/// One plant, in force from `from`: its `m_f g`, `k_i`, `c_i` (eq. 11) and level, and its
+/// frequencies of eq. (15) when they are first asked for (an eigen-decomposition: most
+/// responses are read for other signals).
 #[derive(Clone, Debug)]
 struct Wall {
     from: f64,
-    weight: f64,
-    stiffness: Vec<f64>,
-    damping: Vec<f64>,
-    /// The plant, for the frequencies of eq. (15) when they are first asked for (an
-    /// eigen-decomposition: most responses are read for other signals).
     plant: Plant,
     /// The coupled natural frequencies that weigh eq. (15) (NaN if the eigen-decomposition
-    /// failed), and the level.
+    /// failed).
     omega_n: OnceLock<Vec<f64>>,
-    level: f64,
 }
 
 impl Wall {
@@ -51,8 +47,7 @@ impl Wall {
 /// The frequencies are derived from the plant: whether they were asked for yet does not count.
 impl PartialEq for Wall {
     fn eq(&self, o: &Self) -> bool {
-        (self.from, self.weight, &self.stiffness, &self.damping, &self.plant, self.level)
-            == (o.from, o.weight, &o.stiffness, &o.damping, &o.plant, o.level)
+        (self.from, &self.plant) == (o.from, &o.plant)
     }
 }
 
@@ -70,15 +65,7 @@ impl Response {
         let x = motion.iter().map(|m| m.2).collect();
         let walls = plants
             .iter()
-            .map(|(from, p)| Wall {
-                from: *from,
-                weight: p.model.m_f * p.model.g,
-                stiffness: p.model.modes.iter().map(|m| m.stiffness).collect(),
-                damping: p.model.modes.iter().map(|m| m.damping).collect(),
-                plant: p.clone(),
-                omega_n: OnceLock::new(),
-                level: p.model.level,
-            })
+            .map(|(from, p)| Wall { from: *from, plant: p.clone(), omega_n: OnceLock::new() })
             .collect();
         Response { n: plants[0].1.n(), t, x, v, u_acc, rows, accel_end, walls }
     }
@@ -139,10 +126,14 @@ impl Response {
             .iter()
             .zip(self.rows.chunks_exact(2 * n + 3))
             .map(|(&t, r)| {
-                let w = self.wall_at(t);
-                let slosh: f64 =
-                    (0..n).map(|i| w.stiffness[i] * r[1 + i] + w.damping[i] * r[n + 2 + i]).sum();
-                w.weight * r[0].sin() + 0.5 * slosh
+                let e = &self.wall_at(t).plant.model;
+                let slosh: f64 = e
+                    .modes
+                    .iter()
+                    .enumerate()
+                    .map(|(i, m)| m.stiffness * r[1 + i] + m.damping * r[n + 2 + i])
+                    .sum();
+                e.m_f * e.g * r[0].sin() + 0.5 * slosh
             })
             .collect()
     }
@@ -161,7 +152,7 @@ impl Response {
             .zip(self.rows.chunks_exact(w))
             .map(|(&t, r)| {
                 let wall = self.wall_at(t);
-                residual_amplitude(&r[..w - 1], wall.omega_n(), wall.level)
+                residual_amplitude(&r[..w - 1], wall.omega_n(), wall.plant.model.level)
             })
             .collect()
     }
