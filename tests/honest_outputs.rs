@@ -1,6 +1,7 @@
 //! A run that stops before the move ends says so: the unit logs a warning naming T and the
 //! stop time (category `logStatusWarning`, sent with debug logging off), and `crane simulate
-//! --t-end` shorter than T warns and reports the residual at t_end as such (MODEL.md §6).
+//! --t-end` shorter than T warns and reports the residual at t_end as such (MODEL.md §6). The
+//! outputs read are those of the instance as it stands after every change.
 
 #![allow(non_upper_case_globals)]
 
@@ -8,6 +9,7 @@ mod common;
 
 use common::crane;
 use common::logged::Logged;
+use crane::fmi::abi::{fmi2GetReal, fmi2SetFMUstate};
 use crane::fmi::c_types::*;
 
 /// The warnings the logger received (status fmi2Warning), with their category.
@@ -61,4 +63,43 @@ fn simulate_with_t_end_before_t_warns_and_names_the_residual_at_t_end() {
     assert!(ok, "{err}");
     assert!(!err.contains("warning"), "{err}");
     assert!(value(&out, "residual at t_end = ") > 10.0 * value(&full, "residual at T = "), "{out}\n{full}");
+}
+
+/// The outputs read after a step, a new input or a restored state are those of the instance
+/// as it is then, read one by one or together: under a held input `a` from rest the jib is at
+/// `x = a t²/2`, `v = a t`.
+#[test]
+fn outputs_read_after_any_change_are_those_of_the_change() {
+    let f = Logged::initialized(&[("command", 3)], 0.0, None);
+    let read = |names: &[&str]| -> Vec<f64> {
+        let vrs: Vec<u32> = names.iter().map(|n| common::logged::vr(n)).collect();
+        let mut v = vec![f64::NAN; vrs.len()];
+        let status = unsafe { fmi2GetReal(f.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()) };
+        assert_eq!(status, fmi2OK, "{}", f.last_error());
+        v
+    };
+    assert_eq!(read(&["x", "v", "u_acc"]), [0.0, 0.0, 0.0]);
+    // the new input is reported at once, before any step
+    assert_eq!(f.set_real("u_acc_ext", 0.5), fmi2OK);
+    assert_eq!(read(&["u_acc", "x"]), [0.5, 0.0]);
+    assert_eq!(f.step(0.0, 0.1), fmi2OK);
+    let at = |t: f64| [0.5 * 0.5 * t * t, 0.5 * t];
+    let close = |got: &[f64], want: [f64; 2], what: &str| {
+        for (g, w) in got.iter().zip(want) {
+            assert!((g - w).abs() <= 1e-12, "{what}: {got:?}, want {want:?}");
+        }
+    };
+    close(&read(&["x", "v"]), at(0.1), "t = 0.1 s");
+    // one by one, with a parameter between, the same values
+    close(&[f.get_real("x"), f.get_real("v")], at(0.1), "one by one");
+    let mixed = read(&["x", "dtau", "v"]);
+    close(&[mixed[0], mixed[2]], at(0.1), "with a parameter between");
+    let saved = f.get_state();
+    assert_eq!(f.step(0.1, 0.1), fmi2OK);
+    close(&read(&["x", "v"]), at(0.2), "t = 0.2 s");
+    assert_eq!(fmi2SetFMUstate(f.c, saved), fmi2OK);
+    close(&read(&["x", "v"]), at(0.1), "restored to t = 0.1 s");
+    // the input held over the next step changes the acceleration reported now
+    assert_eq!(f.set_real("u_acc_ext", -0.25), fmi2OK);
+    assert_eq!(read(&["u_acc"]), [-0.25]);
 }

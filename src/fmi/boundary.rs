@@ -61,6 +61,10 @@ pub(crate) fn guard(
         if !allowed.contains(inst.mode) {
             return Err(FmuError::NotAllowed { call, mode: inst.mode, allowed: allowed.describe() });
         }
+        if !call.reads_reals() {
+            // the outputs a read forms once are formed again after any other call
+            inst.changing();
+        }
         body(inst)
     }));
     match result {

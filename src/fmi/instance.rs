@@ -11,10 +11,12 @@ use super::error::FmuError;
 use super::fmu_state::{Experiment, MAX_HORIZON, SavedState, TIME_TOLERANCE};
 use super::logger::{Category, Logger};
 use super::model_exchange;
-use super::run::Run;
+use super::run::{Run, Signal};
 use super::settings::{Inputs, MAX_STRING_BYTES, Settings};
 use super::state_machine::Mode;
-use super::variables::{Access, Causality, LAST_REFERENCE, Type, Variability, Variable, by_reference};
+use super::variables::{
+    Access, Causality, FIRST_SIGNAL, LAST_REFERENCE, Type, Variability, Variable, by_reference,
+};
 use crate::registry::{InputDrive, Value};
 use std::ffi::c_void;
 
@@ -201,6 +203,13 @@ impl Instance {
     }
 
     /// Logs the run's pending warning (a re-plan that failed) and marks the call as warned.
+    /// A call may change the run or the inputs: the signals a read forms are formed again.
+    pub(crate) fn changing(&mut self) {
+        if let Some(run) = self.run.as_mut() {
+            run.changed();
+        }
+    }
+
     fn log_warning(&mut self) {
         if let Some(w) = self.run.as_mut().and_then(|r| r.warning.take()) {
             self.logger.log(Category::StatusWarning, &w);
@@ -327,16 +336,30 @@ impl Instance {
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmuError> {
         // a changed x_target re-plans before any output is read, the fast path's included
         self.settle();
-        for (vr, o) in vrs.iter().zip(out.iter_mut()) {
-            // an output of an initialized run, the common case: one table look-up and the getter
-            if let (Some(v), Some(run), false) =
-                (by_reference(*vr), &self.run, self.mode == Mode::InitializationMode)
-            {
-                if let Access::Real { get, .. } = v.access {
-                    *o = get(run, &self.inputs, v.element);
-                    continue;
+        if let (Some(run), false) = (&self.run, self.mode == Mode::InitializationMode) {
+            // the common case, outputs of an initialized run: a signal is a copy from the
+            // signals formed once after the last change, another output its getter; anything
+            // else is read below, with the checks
+            let mut signals = None;
+            let mut read = 0;
+            for (vr, o) in vrs.iter().zip(out.iter_mut()) {
+                let place = vr.wrapping_sub(FIRST_SIGNAL) as usize;
+                if place < Signal::COUNT {
+                    *o = signals.get_or_insert_with(|| run.signals(&self.inputs))[place];
+                } else if let Some(Variable { access: Access::Real { get, .. }, element, .. }) =
+                    by_reference(*vr)
+                {
+                    *o = get(run, &self.inputs, *element);
+                } else {
+                    break;
                 }
+                read += 1;
             }
+            if read == vrs.len() {
+                return Ok(());
+            }
+        }
+        for (vr, o) in vrs.iter().zip(out.iter_mut()) {
             let v = Self::variable(*vr, "Real")?;
             *o = match v.access {
                 Access::Setting(at) => match self.setting(at)? {

@@ -22,8 +22,29 @@ use crate::model::Params;
 use crate::model::residual_amplitude_inv;
 use crate::registry::InputDrive;
 use crate::sim::{Maneuver, Rig, Simulation, Snapshot, Tolerances};
+use std::cell::OnceCell;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
+
+/// The continuous outputs that are not states, in the order of [`Run::signals`] (each row of
+/// the signals in the variable table names its place here as its element).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Signal {
+    X,
+    V,
+    UAcc,
+    Theta,
+    ThetaDot,
+    Delta,
+    FWall,
+    VibAmp,
+    Psi,
+}
+
+impl Signal {
+    /// Number of signals.
+    pub const COUNT: usize = Signal::Psi as usize + 1;
+}
 
 /// The designed command, the simulation and the derived constants.
 #[derive(Clone, Debug)]
@@ -49,6 +70,9 @@ pub struct Run {
     pub t_start: f64,
     /// `1/ω` of `omega_n` and of each of `later_omega_n`, for `vib_amp` at every step.
     inv_omega_n: Vec<Vec<f64>>,
+    /// The signals of the run as it stands, formed in one pass on the first read after a
+    /// change ([`Run::changed`] empties it).
+    signals: OnceCell<[f64; Signal::COUNT]>,
 }
 
 /// The reciprocals of `omega_n` and of each later set of frequencies.
@@ -126,6 +150,7 @@ impl Run {
                 live,
                 warning,
                 t_start: 0.0,
+                signals: OnceCell::new(),
             });
         }
         let Maneuver { schedule, mut sim } = if settings.maneuver().is_empty() {
@@ -165,6 +190,7 @@ impl Run {
             warning: None,
             t_start: 0.0,
             inv_omega_n,
+            signals: OnceCell::new(),
         })
     }
 
@@ -178,6 +204,8 @@ impl Run {
     /// (`replan_interval`); a failure is kept in [`Run::warning`]. Allocates nothing otherwise.
     pub fn settle(&mut self, inputs: &Inputs) {
         if let Some(Live::Target(target)) = &mut self.live {
+            // a re-plan or a correction may change the piece in force
+            self.signals.take();
             let replans = target.replans;
             let mut warning = target.retarget(&self.sim, inputs.x_target, false);
             if warning.is_none() && target.replans == replans {
@@ -321,6 +349,32 @@ impl Run {
         // the set in force: 0 for omega_n, k + 1 for the k-th later one
         let set = self.later_omega_n.iter().rposition(|(from, _)| *from <= t).map_or(0, |k| k + 1);
         residual_amplitude_inv(self.sim.state(), &self.inv_omega_n[set], 1.0 / self.sim.plant().model.level)
+    }
+
+    /// The signals now (see [`Signal`]); formed once after each change, so that reading them
+    /// one by one costs a look-up each. The instance calls [`Run::changed`] before every call
+    /// but a read of values.
+    pub fn signals(&self, inputs: &Inputs) -> &[f64; Signal::COUNT] {
+        self.signals.get_or_init(|| {
+            let (u_acc, v, x) = self.jib(inputs);
+            let (plant, state) = (self.sim.plant(), self.sim.state());
+            let mut s = [0.0; Signal::COUNT];
+            s[Signal::X as usize] = x;
+            s[Signal::V as usize] = v;
+            s[Signal::UAcc as usize] = u_acc;
+            s[Signal::Theta as usize] = self.theta();
+            s[Signal::ThetaDot as usize] = self.theta_dot();
+            s[Signal::Delta as usize] = plant.wave_height(state);
+            s[Signal::FWall as usize] = plant.wall_force(state);
+            s[Signal::VibAmp as usize] = self.vibration_amplitude();
+            s[Signal::Psi as usize] = self.sim.psi();
+            s
+        })
+    }
+
+    /// The run or the inputs may change: the signals are formed again on the next read.
+    pub fn changed(&mut self) {
+        self.signals.take();
     }
 
     /// Plant state component: `theta`, `q_k`, `theta_dot`, `q_dot_k` (0 beyond n).

@@ -115,6 +115,12 @@ macro_rules! calls {
                 }
             }
 
+            /// Whether the call only reads Real values (fmi2GetReal, fmi3GetFloat64): every
+            /// other call may change what an output reads.
+            pub fn reads_reals(self) -> bool {
+                matches!(self, Call::GetReal | Call::Fmi3GetFloat64)
+            }
+
             /// The C function's name (`fmi2DoStep`, `fmi3DoStep`, …).
             pub fn name(self) -> &'static str {
                 match self {

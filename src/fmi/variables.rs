@@ -18,7 +18,7 @@
 //! in +x; `q_i` along the container's lateral axis relative to the wall.
 
 use super::model_exchange::{JIB, STATES};
-use super::run::Run;
+use super::run::{Run, Signal};
 use super::settings::{FMU_MAX_MODES, Inputs, Settings, position};
 pub use crate::registry::{ENUMERATIONS as ENUM_TYPES, Enumeration, Item, Unit, Value as Start};
 use crate::registry::{Kind, SETTINGS};
@@ -139,7 +139,8 @@ pub struct Variable {
     pub variability: Variability,
     pub initial: Initial,
     pub description: &'static str,
-    /// Element index (0-based) for array elements such as `q[3]` (2), else 0.
+    /// Element index (0-based) for array elements such as `q[3]` (2), a signal's place in
+    /// [`Run::signals`], else 0.
     pub element: usize,
     pub access: Access,
     /// Model Exchange: the value reference of the continuous state this variable is the
@@ -334,29 +335,42 @@ const PARAMETERS: [Variable; 37] = {
     ]
 };
 
-/// The signals, in the order of the XML.
+/// A signal's value: its element is its place in [`Run::signals`].
+fn signal(r: &Run, i: &Inputs, k: usize) -> f64 {
+    r.signals(i)[k]
+}
+
+/// The value reference of the first signal: the signals' are consecutive from it on.
+pub const FIRST_SIGNAL: u32 = SIGNALS[0].vr;
+
+/// The signals, in the order of the XML and of [`Signal`] (each one's element is its place).
 const SIGNALS: [Variable; 9] = {
     use Unit::*;
     [
-        output("x", 37, M, "Jib position", 0, |r, i, _| r.jib(i).2),
-        output("v", 38, MPerS, "Jib velocity", 0, |r, i, _| r.jib(i).1),
+        output("x", 37, M, "Jib position", Signal::X as usize, signal),
+        output("v", 38, MPerS, "Jib velocity", Signal::V as usize, signal),
         depending(
             output(
                 "u_acc",
                 39,
                 MPerS2,
                 "Jib acceleration (target, joystick: the piece in force over the coming communication step)",
-                0,
-                |r, i, _| r.jib(i).0,
+                Signal::UAcc as usize,
+                signal,
             ),
             &[Known::Input, Known::XTarget],
         ),
-        output("theta", 40, Rad, "Swing angle of the container", 0, |r, _, _| r.theta()),
-        output("theta_dot", 41, RadPerS, "Swing rate of the container", 0, |r, _, _| r.theta_dot()),
+        output("theta", 40, Rad, "Swing angle of the container", Signal::Theta as usize, signal),
+        output("theta_dot", 41, RadPerS, "Swing rate of the container", Signal::ThetaDot as usize, signal),
         depending(
-            output("delta", 42, M, "Wave height at the wall, sum of q_i (eq. 2)", 0, |r, _, _| {
-                r.sim.plant().wave_height(r.sim.state())
-            }),
+            output(
+                "delta",
+                42,
+                M,
+                "Wave height at the wall, sum of q_i (eq. 2)",
+                Signal::Delta as usize,
+                signal,
+            ),
             &[Known::Q],
         ),
         depending(
@@ -365,8 +379,8 @@ const SIGNALS: [Variable; 9] = {
                 43,
                 NPerM,
                 "Sloshing force on the wall per metre of container depth (the liquid mass m_f = rho W h is per metre), m_f g sin(theta) + (1/2) sum(k_i q_i + c_i q_dot_i) (eq. 11)",
-                0,
-                |r, _, _| r.sim.plant().wall_force(r.sim.state()),
+                Signal::FWall as usize,
+                signal,
             ),
             &[Known::Theta, Known::Q, Known::QDot],
         ),
@@ -376,8 +390,8 @@ const SIGNALS: [Variable; 9] = {
                 44,
                 One,
                 "Residual vibration amplitude of the current state (eq. 15): sqrt(theta^2 + (theta_dot/omega_n1)^2) + (1/h) sum sqrt(q_i^2 + (q_dot_i/omega_n,i+1)^2)",
-                0,
-                |r, _, _| r.vibration_amplitude(),
+                Signal::VibAmp as usize,
+                signal,
             ),
             &[Known::Theta, Known::Q, Known::ThetaDot, Known::QDot],
         ),
@@ -387,8 +401,8 @@ const SIGNALS: [Variable; 9] = {
                 45,
                 Mm,
                 "RMS of delta over [0, min(t, t_a)] (over the whole run so far for command = external)",
-                0,
-                |r, _, _| r.sim.psi(),
+                Signal::Psi as usize,
+                signal,
             ),
             &[Known::PsiIntegral],
         ),
@@ -851,6 +865,16 @@ mod tests {
             }
             assert!(reference_of(&format!("{base}[{}]", len + 1)).is_none());
         }
+    }
+
+    /// The fast read of a signal takes its value reference's offset from the first as its place.
+    #[test]
+    fn the_signals_are_consecutive_in_the_order_of_their_places() {
+        for (k, v) in SIGNALS.iter().enumerate() {
+            assert_eq!((v.vr, v.element), (FIRST_SIGNAL + k as u32, k), "{}", v.name);
+            assert_eq!(by_reference(v.vr).map(|v| v.name), Some(v.name));
+        }
+        assert_eq!(SIGNALS.len(), Signal::COUNT);
     }
 
     #[test]
