@@ -241,38 +241,50 @@ impl Command {
         self.motion_in(idx, t)
     }
 
-    /// [`Command::motion`] at each of the ascending times `ts`, with one walk over the segments.
+    /// [`Command::motion`] at each of the ascending times `ts`, with one walk over the segments
+    /// (and the motion after the last switch formed once).
     pub fn motions(&self, ts: &[f64]) -> Vec<(f64, f64, f64)> {
+        let after = self.after_end();
         let mut k = 0;
         ts.iter()
             .map(|&t| {
                 while k < self.segments.len() && self.segments[k].end <= t {
                     k += 1;
                 }
-                let idx = (t >= 0.0 && k < self.segments.len()).then_some(k);
-                self.motion_in(idx, t)
+                match self.segments.get(k) {
+                    _ if t < 0.0 => (0.0, 0.0, 0.0),
+                    Some(s) => s.motion(t),
+                    None => after(t),
+                }
             })
             .collect()
     }
 
     fn motion_in(&self, idx: Option<usize>, t: f64) -> (f64, f64, f64) {
-        if t < 0.0 {
-            return (0.0, 0.0, 0.0);
-        }
         match idx {
-            Some(k) => {
-                let s = &self.segments[k];
-                let (v, dx) = s.shape.integrate(s.start, t, s.v0);
-                (s.shape.accel(t), v, s.x0 + dx)
-            }
-            None => {
-                let (v_end, x_end) = self.segments.last().map_or((0.0, 0.0), |s| {
-                    let (v, dx) = s.shape.integrate(s.start, s.end, s.v0);
-                    (v, s.x0 + dx)
-                });
-                (0.0, v_end, x_end + v_end * (t - self.duration()))
-            }
+            _ if t < 0.0 => (0.0, 0.0, 0.0),
+            Some(k) => self.segments[k].motion(t),
+            None => self.after_end()(t),
         }
+    }
+
+    /// The motion after the last switch: at rest in acceleration, coasting at the final
+    /// velocity from the final position.
+    fn after_end(&self) -> impl Fn(f64) -> (f64, f64, f64) {
+        let (v_end, x_end) = self.segments.last().map_or((0.0, 0.0), |s| {
+            let (v, dx) = s.shape.integrate(s.start, s.end, s.v0);
+            (v, s.x0 + dx)
+        });
+        let duration = self.duration();
+        move |t| (0.0, v_end, x_end + v_end * (t - duration))
+    }
+}
+
+impl Segment {
+    /// Acceleration, velocity and position at `t` inside the segment.
+    fn motion(&self, t: f64) -> (f64, f64, f64) {
+        let (v, dx) = self.shape.integrate(self.start, t, self.v0);
+        (self.shape.accel(t), v, self.x0 + dx)
     }
 }
 

@@ -156,8 +156,13 @@ avx_dispatch! {
 fn combine_any<const N: usize>(out: &mut [f64], y: &[f64], h: f64, k: &[Vec<f64>], terms: [(usize, f64); N]) {
     let dim = out.len();
     let y = &y[..dim];
-    let ks: [&[f64]; N] = terms.map(|(j, _)| &k[j][..dim]);
-    let a: [f64; N] = terms.map(|(_, a)| a);
+    // filled in a loop, not by `map` (which is not inlined into the dispatched copy)
+    let mut ks: [&[f64]; N] = [&[]; N];
+    let mut a = [0.0; N];
+    for (s, &(j, c)) in terms.iter().enumerate() {
+        ks[s] = &k[j][..dim];
+        a[s] = c;
+    }
     for i in 0..dim {
         let mut acc = 0.0;
         for j in 0..N {
