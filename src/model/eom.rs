@@ -111,9 +111,11 @@ impl Plant {
         let (pos, vel) = x.split_at(n + 1);
         let (theta, q) = (pos[0], &pos[1..]);
         let (theta_dot, q_dot) = (vel[0], &vel[1..]);
-        dx[..n + 1].copy_from_slice(vel);
         let (dpos, dvel) = dx.split_at_mut(n + 1);
-        let _ = dpos;
+        // the positions' derivatives are the velocities, copied in the loop over the modes
+        // (a copy of its own is a call to memcpy, dearer than the few values it moves)
+        let (d_theta, d_q) = dpos.split_at_mut(1);
+        d_theta[0] = theta_dot;
         let (acc_theta, acc_q) = dvel.split_at_mut(1);
 
         let (s, c, tdot2) = match self.kind {
@@ -129,7 +131,10 @@ impl Plant {
         let mut sum_mq2 = 0.0; // Σ m_i q_i²
         let mut sum_mlr = 0.0; // Σ m_i l_i r_i
         let forcing = g * s - c * u;
-        for (((r, m), &qi), &qdi) in acc_q.iter_mut().zip(&self.coef).zip(q).zip(q_dot) {
+        for ((((r, dq), m), &qi), &qdi) in
+            acc_q.iter_mut().zip(d_q.iter_mut()).zip(&self.coef).zip(q).zip(q_dot)
+        {
+            *dq = qdi;
             let r_i = (tdot2 - m.stiff) * qi - m.damp * qdi + forcing;
             *r = r_i;
             let mq = m.mass * qi;

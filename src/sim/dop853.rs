@@ -16,7 +16,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::dopri::{ErrorNorm, SimError, Tolerances, load_coefficients};
-use super::simd::avx_dispatch;
+use super::simd::{avx_dispatch, combine};
 use super::square::SquareIntegral;
 
 const STAGES: usize = 12;
@@ -144,33 +144,6 @@ const D: [[f64; 12]; 4] = [
 
 /// Number of dense-output coefficient vectors of a step.
 pub const DENSE_COEFFICIENTS: usize = 8;
-
-avx_dispatch! {
-    /// `out = y + h Σ_j a_j k_j` over the `N` terms `(j, a_j)`, component by component with the
-    /// sum in a register (the terms are constants: the loop over them unrolls).
-    fn combine<const N: usize>(out: &mut [f64], y: &[f64], h: f64, k: &[Vec<f64>], terms: [(usize, f64); N]) =
-        combine_any;
-}
-
-#[inline(always)]
-fn combine_any<const N: usize>(out: &mut [f64], y: &[f64], h: f64, k: &[Vec<f64>], terms: [(usize, f64); N]) {
-    let dim = out.len();
-    let y = &y[..dim];
-    // filled in a loop, not by `map` (which is not inlined into the dispatched copy)
-    let mut ks: [&[f64]; N] = [&[]; N];
-    let mut a = [0.0; N];
-    for (s, &(j, c)) in terms.iter().enumerate() {
-        ks[s] = &k[j][..dim];
-        a[s] = c;
-    }
-    for i in 0..dim {
-        let mut acc = 0.0;
-        for j in 0..N {
-            acc += a[j] * ks[j][i];
-        }
-        out[i] = y[i] + h * acc;
-    }
-}
 
 avx_dispatch! {
     /// The last four dense-output coefficient vectors `c_r = h Σ_j D[r][j] k_j` over the
@@ -492,6 +465,7 @@ impl Dop853 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sim::simd::combine_any;
 
     /// The loops compiled for AVX (where the CPU has it) give the bits of the plain ones, and
     /// those the sums written out in order, for every dimension up to a 30-mode state and beyond.

@@ -10,6 +10,7 @@
 //! buffers, no arithmetic), and a run that only needs the state at the steps' ends (every
 //! stop of a study's run at a switch time) never forms them.
 
+use super::simd::combine;
 use super::square::SquareIntegral;
 use thiserror::Error;
 
@@ -258,28 +259,16 @@ impl Dopri5 {
                 // stage_i = y_i + h Σ_{j<s} a_sj k_j,i, summed in registers per component
                 let (done, rest) = self.k.split_at_mut(s);
                 let target = if s == 6 { &mut self.y_new } else { &mut self.stage };
+                let target = &mut target[..y.len()];
                 let a = &A[s];
-                let dim = y.len();
-                let k = |j: usize| &done[j.min(s - 1)][..dim];
-                let (k1, k2, k3, k4, k5, k6) = (k(0), k(1), k(2), k(3), k(4), k(5));
-                let target = &mut target[..dim];
                 match s {
-                    1 => (0..dim).for_each(|i| target[i] = y[i] + h * (a[0] * k1[i])),
-                    2 => (0..dim).for_each(|i| target[i] = y[i] + h * (a[0] * k1[i] + a[1] * k2[i])),
-                    3 => (0..dim)
-                        .for_each(|i| target[i] = y[i] + h * (a[0] * k1[i] + a[1] * k2[i] + a[2] * k3[i])),
-                    4 => (0..dim).for_each(|i| {
-                        target[i] = y[i] + h * (a[0] * k1[i] + a[1] * k2[i] + a[2] * k3[i] + a[3] * k4[i])
-                    }),
-                    5 => (0..dim).for_each(|i| {
-                        target[i] = y[i]
-                            + h * (a[0] * k1[i] + a[1] * k2[i] + a[2] * k3[i] + a[3] * k4[i] + a[4] * k5[i])
-                    }),
+                    1 => combine(target, y, h, done, [(0, a[0])]),
+                    2 => combine(target, y, h, done, [(0, a[0]), (1, a[1])]),
+                    3 => combine(target, y, h, done, [(0, a[0]), (1, a[1]), (2, a[2])]),
+                    4 => combine(target, y, h, done, [(0, a[0]), (1, a[1]), (2, a[2]), (3, a[3])]),
+                    5 => combine(target, y, h, done, [(0, a[0]), (1, a[1]), (2, a[2]), (3, a[3]), (4, a[4])]),
                     // a_62 = 0
-                    _ => (0..dim).for_each(|i| {
-                        target[i] = y[i]
-                            + h * (a[0] * k1[i] + a[2] * k3[i] + a[3] * k4[i] + a[4] * k5[i] + a[5] * k6[i])
-                    }),
+                    _ => combine(target, y, h, done, [(0, a[0]), (2, a[2]), (3, a[3]), (4, a[4]), (5, a[5])]),
                 }
                 // The last stage sits at the step's end: evaluate it at exactly t_stop so that the
                 // FSAL derivative equals a fresh evaluation there, bit for bit.

@@ -12,10 +12,10 @@
 /// that the compiler knows a `&mut` slice overlaps no other and vectorizes without run-time
 /// checks (a closure's captures would lose that).
 macro_rules! avx_dispatch {
-    ($(#[$meta:meta])* fn $name:ident $(<const $c:ident: usize>)? ($($arg:ident: $ty:ty),* $(,)?) = $body:ident;) => {
+    ($(#[$meta:meta])* $vis:vis fn $name:ident $(<const $c:ident: usize>)? ($($arg:ident: $ty:ty),* $(,)?) = $body:ident;) => {
         $(#[$meta])*
         #[inline(always)]
-        fn $name $(<const $c: usize>)? ($($arg: $ty),*) {
+        $vis fn $name $(<const $c: usize>)? ($($arg: $ty),*) {
             #[cfg(target_arch = "x86_64")]
             {
                 #[target_feature(enable = "avx")]
@@ -33,3 +33,37 @@ macro_rules! avx_dispatch {
 }
 
 pub(super) use avx_dispatch;
+
+avx_dispatch! {
+    /// A Runge–Kutta stage: `out = y + h Σ_j a_j k_j` over the `N` terms `(j, a_j)`, component
+    /// by component with the sum in a register (the terms are constants: the loop over them
+    /// unrolls). Both integrators form their stages with it.
+    pub(super) fn combine<const N: usize>(out: &mut [f64], y: &[f64], h: f64, k: &[Vec<f64>], terms: [(usize, f64); N]) =
+        combine_any;
+}
+
+#[inline(always)]
+pub(super) fn combine_any<const N: usize>(
+    out: &mut [f64],
+    y: &[f64],
+    h: f64,
+    k: &[Vec<f64>],
+    terms: [(usize, f64); N],
+) {
+    let dim = out.len();
+    let y = &y[..dim];
+    // filled in a loop, not by `map` (which is not inlined into the dispatched copy)
+    let mut ks: [&[f64]; N] = [&[]; N];
+    let mut a = [0.0; N];
+    for (s, &(j, c)) in terms.iter().enumerate() {
+        ks[s] = &k[j][..dim];
+        a[s] = c;
+    }
+    for i in 0..dim {
+        let mut acc = 0.0;
+        for j in 0..N {
+            acc += a[j] * ks[j][i];
+        }
+        out[i] = y[i] + h * acc;
+    }
+}
