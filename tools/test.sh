@@ -16,8 +16,8 @@ echo "==> the fuzz's first calls under valgrind (no invalid access)"
 fuzz_bin=$(cargo test --release --locked --test fuzz --no-run 2>&1 | grep -o 'target/release/deps/fuzz-[0-9a-f]*' | head -1)
 FUZZ_CALLS=20000 FUZZ_BUDGET_S=600 valgrind -q --error-exitcode=1 --leak-check=no "$fuzz_bin" --test-threads=1
 echo "==> benchmarks build"
-# that they build: with the release profile's settings, so the tests' build is reused and no
-# bench binary takes a link-time optimization
-CARGO_PROFILE_BENCH_LTO=false CARGO_PROFILE_BENCH_CODEGEN_UNITS=16 cargo bench --locked --no-run
+# that they build: with the release profile, so the tests' build is reused and no bench binary
+# takes the bench profile's link-time optimization
+cargo bench --locked --profile release --no-run
 echo "==> FMPy tests of target/fmu/crane.fmu and target/fmu/crane-fmi3.fmu"
 CRANE_FMU="$PWD/target/fmu/crane.fmu" .venv/bin/python -m pytest tests/python -q
