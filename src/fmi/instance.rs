@@ -202,7 +202,6 @@ impl Instance {
         Ok(())
     }
 
-    /// Logs the run's pending warning (a re-plan that failed) and marks the call as warned.
     /// A call may change the run or the inputs: the signals a read forms are formed again.
     pub(crate) fn changing(&mut self) {
         if let Some(run) = self.run.as_mut() {
@@ -210,6 +209,7 @@ impl Instance {
         }
     }
 
+    /// Logs the run's pending warning (a re-plan that failed) and marks the call as warned.
     fn log_warning(&mut self) {
         if let Some(w) = self.run.as_mut().and_then(|r| r.warning.take()) {
             self.logger.log(Category::StatusWarning, &w);
