@@ -336,12 +336,13 @@ impl Instance {
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmuError> {
         // a changed x_target re-plans before any output is read, the fast path's included
         self.settle();
+        // how many values the fast path read: the checked path below goes on from there
+        let mut read = 0;
         if let (Some(run), false) = (&self.run, self.mode == Mode::InitializationMode) {
             // the common case, outputs of an initialized run: a signal is a copy from the
             // signals formed once after the last change, another output its getter; anything
             // else is read below, with the checks
             let mut signals = None;
-            let mut read = 0;
             for (vr, o) in vrs.iter().zip(out.iter_mut()) {
                 let place = vr.wrapping_sub(FIRST_SIGNAL) as usize;
                 if place < Signal::COUNT {
@@ -359,7 +360,7 @@ impl Instance {
                 return Ok(());
             }
         }
-        for (vr, o) in vrs.iter().zip(out.iter_mut()) {
+        for (vr, o) in vrs.iter().zip(out.iter_mut()).skip(read) {
             let v = Self::variable(*vr, "Real")?;
             *o = match v.access {
                 Access::Setting(at) => match self.setting(at)? {
