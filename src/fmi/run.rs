@@ -344,7 +344,7 @@ impl Run {
 
     /// Residual vibration amplitude (eq. 15) of the current plant state, with the
     /// frequencies of the plant in force (the level may change between a script's legs).
-    pub fn vibration_amplitude(&self) -> f64 {
+    fn vibration_amplitude(&self) -> f64 {
         let t = self.sim.time();
         // the set in force: 0 for omega_n, k + 1 for the k-th later one
         let set = self.later_omega_n.iter().rposition(|(from, _)| *from <= t).map_or(0, |k| k + 1);
@@ -390,12 +390,12 @@ impl Run {
     }
 
     /// Swing angle θ \[rad\].
-    pub fn theta(&self) -> f64 {
+    fn theta(&self) -> f64 {
         self.sim.state()[0]
     }
 
     /// Swing rate θ̇ \[rad/s\].
-    pub fn theta_dot(&self) -> f64 {
+    fn theta_dot(&self) -> f64 {
         self.sim.state()[self.sim.plant().n() + 1]
     }
 }

@@ -465,27 +465,17 @@ impl Dop853 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::simd::combine_any;
 
-    /// The loops compiled for AVX (where the CPU has it) give the bits of the plain ones, and
-    /// those the sums written out in order, for every dimension up to a 30-mode state and beyond.
+    /// The dense-output loops compiled for AVX (where the CPU has it) give the bits of the
+    /// plain ones, and those the sums written out in order, for every dimension up to a
+    /// 30-mode state and beyond.
     #[test]
-    fn the_avx_loops_give_the_plain_bits() {
+    fn the_avx_dense_loops_give_the_plain_bits() {
         let mut rng = fastrand::Rng::with_seed(11);
         for dim in 1..=70 {
             let mut v = || -> Vec<f64> { (0..dim).map(|_| rng.f64() * 4.0 - 2.0).collect() };
             let k: Vec<Vec<f64>> = (0..16).map(|_| v()).collect();
-            let y = v();
             let h = 0.013;
-            let terms = row!(11; 0, 3, 4, 5, 6, 7, 8, 9, 10);
-            let (mut a, mut b) = (vec![0.0; dim], vec![0.0; dim]);
-            combine(&mut a, &y, h, &k, terms);
-            combine_any(&mut b, &y, h, &k, terms);
-            let written: Vec<f64> = (0..dim)
-                .map(|i| y[i] + h * terms.iter().fold(0.0, |acc, &(j, c)| acc + c * k[j][i]))
-                .collect();
-            assert_eq!((&a, &b), (&written, &written), "combine, dim = {dim}");
-
             let stages: [&[f64]; 12] = D_STAGES.map(|j| &k[j][..]);
             let mut a: [Vec<f64>; 4] = std::array::from_fn(|_| vec![0.0; dim]);
             let mut b = a.clone();

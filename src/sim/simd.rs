@@ -43,13 +43,7 @@ avx_dispatch! {
 }
 
 #[inline(always)]
-pub(super) fn combine_any<const N: usize>(
-    out: &mut [f64],
-    y: &[f64],
-    h: f64,
-    k: &[Vec<f64>],
-    terms: [(usize, f64); N],
-) {
+fn combine_any<const N: usize>(out: &mut [f64], y: &[f64], h: f64, k: &[Vec<f64>], terms: [(usize, f64); N]) {
     let dim = out.len();
     let y = &y[..dim];
     // filled in a loop, not by `map` (which is not inlined into the dispatched copy)
@@ -65,5 +59,42 @@ pub(super) fn combine_any<const N: usize>(
             acc += a[j] * ks[j][i];
         }
         out[i] = y[i] + h * acc;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The stage sum compiled for AVX (where the CPU has it) gives the bits of the plain one,
+    /// and those the sum written out in order, for every dimension up to a 30-mode state and
+    /// beyond, with as many terms as a DOP853 stage has.
+    #[test]
+    fn the_avx_stage_sum_gives_the_plain_bits() {
+        let mut rng = fastrand::Rng::with_seed(11);
+        for dim in 1..=70 {
+            let mut v = || -> Vec<f64> { (0..dim).map(|_| rng.f64() * 4.0 - 2.0).collect() };
+            let k: Vec<Vec<f64>> = (0..12).map(|_| v()).collect();
+            let y = v();
+            let h = 0.013;
+            let terms = [
+                (0, 0.3),
+                (3, -1.7),
+                (4, 2.9),
+                (5, -0.11),
+                (6, 5.3),
+                (7, -4.1),
+                (8, 0.77),
+                (9, 1.3),
+                (10, -0.6),
+            ];
+            let (mut a, mut b) = (vec![0.0; dim], vec![0.0; dim]);
+            combine(&mut a, &y, h, &k, terms);
+            combine_any(&mut b, &y, h, &k, terms);
+            let written: Vec<f64> = (0..dim)
+                .map(|i| y[i] + h * terms.iter().fold(0.0, |acc, &(j, c)| acc + c * k[j][i]))
+                .collect();
+            assert_eq!((&a, &b), (&written, &written), "combine, dim = {dim}");
+        }
     }
 }
