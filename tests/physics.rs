@@ -41,7 +41,9 @@ fn arrow_solve_matches_dense_solve() {
                 }
                 let u = 2.0 * rnd();
                 let mut dx = vec![0.0; pl.state_len()];
-                pl.rhs(&x, u, &mut dx);
+                let delta = pl.rhs(&x, u, &mut dx);
+                let summed: f64 = x[1..=n].iter().sum();
+                assert_eq!(delta, summed, "the right-hand side's wave height is Σ q_i");
                 let dense = pl.dense_accelerations(&x, u);
                 let scale = dense.amax();
                 for k in 0..=n {

@@ -103,8 +103,10 @@ impl Plant {
         self.model.state_len()
     }
 
-    /// Writes `ẋ = f(x, ü)` into `dx`. O(n), no allocation.
-    pub fn rhs(&self, x: &[f64], u: f64, dx: &mut [f64]) {
+    /// Writes `ẋ = f(x, ü)` into `dx`. O(n), no allocation. Returns the wall wave height
+    /// `δ = Σ q_i` at `x` ([`Plant::wave_height`]), summed on the way through the modes: the
+    /// simulation integrates its square.
+    pub fn rhs(&self, x: &[f64], u: f64, dx: &mut [f64]) -> f64 {
         let n = self.n();
         let e = &self.model;
         let g = e.g;
@@ -130,11 +132,13 @@ impl Plant {
         let mut sum_mqqd = 0.0; // Σ m_i q_i q̇_i
         let mut sum_mq2 = 0.0; // Σ m_i q_i²
         let mut sum_mlr = 0.0; // Σ m_i l_i r_i
+        let mut sum_q = 0.0; // δ = Σ q_i
         let forcing = g * s - c * u;
         for ((((r, dq), m), &qi), &qdi) in
             acc_q.iter_mut().zip(d_q.iter_mut()).zip(&self.coef).zip(q).zip(q_dot)
         {
             *dq = qdi;
+            sum_q += qi;
             let r_i = (tdot2 - m.stiff) * qi - m.damp * qdi + forcing;
             *r = r_i;
             let mq = m.mass * qi;
@@ -155,6 +159,7 @@ impl Plant {
         for (a, m) in acc_q.iter_mut().zip(&self.coef) {
             *a += m.arm * theta_dd;
         }
+        sum_q
     }
 
     /// Accelerations `[θ̈, q̈_1..q̈_n]` from the full mass matrix and a dense LU

@@ -813,8 +813,7 @@ impl Simulation {
 /// Ψ quadrature's `weight · δ²` (weight 1 in the Ψ window, else 0).
 fn integrand(plant: &Plant, weight: f64, accel: f64, y: &[f64], dy: &mut [f64]) {
     let dim = plant.state_len();
-    plant.rhs(&y[..dim], accel, &mut dy[..dim]);
-    let delta = plant.wave_height(y);
+    let delta = plant.rhs(&y[..dim], accel, &mut dy[..dim]);
     dy[dim] = weight * delta * delta;
 }
 
