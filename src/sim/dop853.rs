@@ -248,6 +248,7 @@ impl Dop853 {
 
     /// Stages 2..12 of a step of length `h` from `(t, y)` (stage 1, the derivative at `t`,
     /// in `k[0]`) and the new state into `y_new`.
+    #[inline(always)]
     fn try_step<F: FnMut(f64, &[f64], &mut [f64])>(&mut self, f: &mut F, t: f64, y: &[f64], h: f64) {
         macro_rules! stage {
             ($s:expr; $($j:expr),+) => {{
@@ -296,10 +297,17 @@ impl Dop853 {
         self.step_with(f, t, y, t_stop, f64::INFINITY)
     }
 
-    /// Takes one accepted step from `(t, y)` toward `t_stop`, landing exactly on `t_stop`
-    /// when it is within reach, and forms its dense output when it ends after `dense_after`
-    /// (an output may be read inside it). Returns the new time; `y` holds the new state.
-    pub fn step_with<F: FnMut(f64, &[f64], &mut [f64])>(
+    avx_dispatch! {
+        /// Takes one accepted step from `(t, y)` toward `t_stop`, landing exactly on `t_stop`
+        /// when it is within reach, and forms its dense output when it ends after `dense_after`
+        /// (an output may be read inside it). Returns the new time; `y` holds the new state.
+        pub fn step_with<F: FnMut(f64, &[f64], &mut [f64])>(self: &mut Dop853, f: &mut F, t: f64, y: &mut [f64], t_stop: f64, dense_after: f64) -> Result<f64, SimError> =
+            step_with_any;
+    }
+
+    /// [`Dop853::step_with`] as compiled for the baseline (the AVX copy compiles this).
+    #[inline(always)]
+    pub(super) fn step_with_any<F: FnMut(f64, &[f64], &mut [f64])>(
         &mut self,
         f: &mut F,
         t: f64,
@@ -396,6 +404,7 @@ impl Dop853 {
 
     /// The dense output of the accepted step `[t, t + h]` from `y` (the new state in `y_new`,
     /// the derivative there in `k[12]`): the three extra stages, then the eight coefficients.
+    #[inline(always)]
     fn form_dense<F: FnMut(f64, &[f64], &mut [f64])>(&mut self, f: &mut F, t: f64, y: &[f64], h: f64) {
         for (s, (row, c)) in A_DENSE.iter().zip(C_DENSE).enumerate() {
             let (done, rest) = self.k.split_at_mut(STAGES + 1 + s);

@@ -10,7 +10,7 @@
 //! buffers, no arithmetic), and a run that only needs the state at the steps' ends (every
 //! stop of a study's run at a switch time) never forms them.
 
-use super::simd::combine;
+use super::simd::{avx_dispatch, combine, scaled_errors};
 use super::square::SquareIntegral;
 use thiserror::Error;
 
@@ -122,9 +122,14 @@ impl ErrorNorm {
     /// RMS over the controlled components of `err_i / (atol + rtol·max(|y_i|, |ref_i|))`.
     pub fn norm(&self, y: &[f64], reference: &[f64], err: impl Fn(usize) -> f64) -> f64 {
         let (rtol, atol) = (self.tol.rtol, self.tol.atol);
+        self.rms((0..self.controlled).map(|i| err(i) / (atol + rtol * y[i].abs().max(reference[i].abs()))))
+    }
+
+    /// RMS of the controlled components' scaled errors (see [`ErrorNorm::norm`]), their
+    /// squares summed in order.
+    pub fn rms(&self, scaled: impl Iterator<Item = f64>) -> f64 {
         let mut s = 0.0;
-        for i in 0..self.controlled {
-            let e = err(i) / (atol + rtol * y[i].abs().max(reference[i].abs()));
+        for e in scaled {
             s += e * e;
         }
         (s / self.controlled.max(1) as f64).sqrt()
@@ -178,6 +183,8 @@ pub struct Dopri5 {
     y_last: Vec<f64>,
     stage: Vec<f64>,
     y_new: Vec<f64>,
+    /// The last step's error estimate of each controlled component, scaled by the tolerances.
+    scaled: Vec<f64>,
     cont: [Vec<f64>; DENSE_COEFFICIENTS],
     /// Whether `cont` holds the last accepted step's dense-output coefficients.
     cont_ready: bool,
@@ -205,6 +212,7 @@ impl Dopri5 {
             y_last: v(),
             stage: v(),
             y_new: v(),
+            scaled: vec![0.0; controlled],
             cont: [v(), v(), v(), v(), v()],
             cont_ready: true,
             square: SquareIntegral::new(),
@@ -226,10 +234,17 @@ impl Dopri5 {
         self.fsal = false;
     }
 
-    /// Takes one accepted step from `(t, y)` toward `t_stop`, landing exactly on
-    /// `t_stop` when it is within reach. `f(t, y, dy)` is the right-hand side,
-    /// smooth on `[t, t_stop]`. Returns the new time; `y` holds the new state.
-    pub fn step<F: FnMut(f64, &[f64], &mut [f64])>(
+    avx_dispatch! {
+        /// Takes one accepted step from `(t, y)` toward `t_stop`, landing exactly on
+        /// `t_stop` when it is within reach. `f(t, y, dy)` is the right-hand side,
+        /// smooth on `[t, t_stop]`. Returns the new time; `y` holds the new state.
+        pub fn step<F: FnMut(f64, &[f64], &mut [f64])>(self: &mut Dopri5, f: &mut F, t: f64, y: &mut [f64], t_stop: f64) -> Result<f64, SimError> =
+            step_any;
+    }
+
+    /// [`Dopri5::step`] as compiled for the baseline (the AVX copy compiles this).
+    #[inline(always)]
+    pub(super) fn step_any<F: FnMut(f64, &[f64], &mut [f64])>(
         &mut self,
         f: &mut F,
         t: f64,
@@ -275,10 +290,10 @@ impl Dopri5 {
                 let ts = if s == 6 && last { t_stop } else { t + C[s] * h };
                 f(ts, target, &mut rest[0]);
             }
-            let [k1, _, k3, k4, k5, k6, k7] = &self.k;
-            let err = self.control.norm(y, &self.y_new, |i| {
-                h * (E[0] * k1[i] + E[2] * k3[i] + E[3] * k4[i] + E[4] * k5[i] + E[5] * k6[i] + E[6] * k7[i])
-            });
+            let tol = (self.control.tol.atol, self.control.tol.rtol);
+            let terms = [(0, E[0]), (2, E[2]), (3, E[3]), (4, E[4]), (5, E[5]), (6, E[6])];
+            scaled_errors(&mut self.scaled, y, &self.y_new, h, &self.k, terms, tol);
+            let err = self.control.rms(self.scaled.iter().copied());
             if !err.is_finite() {
                 if self.y_new.iter().any(|v| !v.is_finite()) && h <= h_min {
                     return Err(SimError::NonFinite { t });

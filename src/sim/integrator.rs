@@ -232,3 +232,59 @@ impl std::ops::DerefMut for Solvers {
         &mut self.active
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{Equivalent, ModelKind, Params, Plant};
+
+    impl Integrator {
+        /// [`Integrator::step`] through each method's baseline copy of its step.
+        fn step_plain<F: FnMut(f64, &[f64], &mut [f64])>(
+            &mut self,
+            f: &mut F,
+            t: f64,
+            y: &mut [f64],
+            t_stop: f64,
+        ) -> Result<f64, SimError> {
+            match self {
+                Integrator::Dopri5(m) => m.step_any(f, t, y, t_stop),
+                Integrator::Dop853(m) => m.step_with_any(f, t, y, t_stop, f64::NEG_INFINITY),
+            }
+        }
+    }
+
+    /// Each method's step compiled for AVX (where the CPU has it) gives the bits of its
+    /// baseline copy: the same states, step lengths and dense output over a swing of the
+    /// five-mode plant with a switch of the jib acceleration.
+    #[test]
+    fn the_avx_steps_give_the_plain_bits() {
+        let plant =
+            Plant::new(Equivalent::new(&Params { n_modes: 5, ..Params::default() }), ModelKind::Nonlinear);
+        let dim = plant.state_len();
+        let mut f = |t: f64, y: &[f64], dy: &mut [f64]| {
+            plant.rhs(y, if t < 0.7 { 0.8 } else { -0.3 }, dy);
+        };
+        for method in [Method::Dopri5, Method::Dop853] {
+            let mut a = Integrator::new(method, dim, dim, Tolerances::default());
+            let mut b = a.clone();
+            let (mut ya, mut yb) = (vec![0.0; dim], vec![0.0; dim]);
+            let (mut ta, mut tb) = (0.0, 0.0);
+            let (mut da, mut db) = (vec![0.0; dim], vec![0.0; dim]);
+            for stop in [0.7, 3.0] {
+                a.restart();
+                b.restart();
+                while ta < stop {
+                    ta = a.step(&mut f, ta, &mut ya, stop, f64::NEG_INFINITY).unwrap();
+                    tb = b.step_plain(&mut f, tb, &mut yb, stop).unwrap();
+                    assert_eq!((ta, a.h(), &ya), (tb, b.h(), &yb), "{method:?}: the step to t = {ta}");
+                    let mid = a.last_step_start() + 0.4 * (ta - a.last_step_start());
+                    a.dense(mid, &mut da);
+                    b.dense(mid, &mut db);
+                    assert_eq!(da, db, "{method:?}: the dense output at t = {mid}");
+                }
+            }
+            assert!(a.counts().0 > 5, "{method:?}: a run of several steps, {:?}", a.counts());
+        }
+    }
+}

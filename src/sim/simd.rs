@@ -11,7 +11,34 @@
 /// loops are compiled for the wider registers; the arguments stay function parameters, so
 /// that the compiler knows a `&mut` slice overlaps no other and vectorizes without run-time
 /// checks (a closure's captures would lose that).
+///
+/// `fn name<F: Bound>(self: &mut Type, args) -> Ret = body_method;` defines a method the same
+/// way, for a whole integrator step: the loops it inlines (the stage sums, the error
+/// estimate) and the right-hand side it is given are compiled for AVX together, with the
+/// CPU checked once per step rather than once per loop, and a loop over constant
+/// coefficients sees them as constants.
 macro_rules! avx_dispatch {
+    (
+        $(#[$meta:meta])* $vis:vis fn $name:ident <$g:ident: $bound:path>
+        (self: &mut $T:ty, $($arg:ident: $ty:ty),* $(,)?) -> $ret:ty = $body:ident;
+    ) => {
+        $(#[$meta])*
+        #[inline]
+        $vis fn $name<$g: $bound>(self: &mut $T, $($arg: $ty),*) -> $ret {
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx")]
+                fn avx<$g: $bound>(this: &mut $T, $($arg: $ty),*) -> $ret {
+                    this.$body($($arg),*)
+                }
+                if std::arch::is_x86_feature_detected!("avx") {
+                    // SAFETY: the CPU has AVX, checked just above.
+                    return unsafe { avx(self, $($arg),*) };
+                }
+            }
+            self.$body($($arg),*)
+        }
+    };
     ($(#[$meta:meta])* $vis:vis fn $name:ident $(<const $c:ident: usize>)? ($($arg:ident: $ty:ty),* $(,)?) = $body:ident;) => {
         $(#[$meta])*
         #[inline(always)]
@@ -34,25 +61,21 @@ macro_rules! avx_dispatch {
 
 pub(super) use avx_dispatch;
 
-avx_dispatch! {
-    /// A Runge–Kutta stage: `out = y + h Σ_j a_j k_j` over the `N` terms `(j, a_j)`, component
-    /// by component with the sum in a register (the terms are constants: the loop over them
-    /// unrolls). Both integrators form their stages with it.
-    pub(super) fn combine<const N: usize>(out: &mut [f64], y: &[f64], h: f64, k: &[Vec<f64>], terms: [(usize, f64); N]) =
-        combine_any;
-}
-
+/// A Runge–Kutta stage: `out = y + h Σ_j a_j k_j` over the `N` terms `(j, a_j)`, component by
+/// component with the sum in a register (the terms are constants: the loop over them unrolls).
+/// Both integrators form their stages with it, inside their steps (compiled for AVX where the
+/// CPU has it, see [`avx_dispatch`]).
 #[inline(always)]
-fn combine_any<const N: usize>(out: &mut [f64], y: &[f64], h: f64, k: &[Vec<f64>], terms: [(usize, f64); N]) {
+pub(super) fn combine<const N: usize>(
+    out: &mut [f64],
+    y: &[f64],
+    h: f64,
+    k: &[Vec<f64>],
+    terms: [(usize, f64); N],
+) {
     let dim = out.len();
     let y = &y[..dim];
-    // filled in a loop, not by `map` (which is not inlined into the dispatched copy)
-    let mut ks: [&[f64]; N] = [&[]; N];
-    let mut a = [0.0; N];
-    for (s, &(j, c)) in terms.iter().enumerate() {
-        ks[s] = &k[j][..dim];
-        a[s] = c;
-    }
+    let (ks, a) = stages(k, terms, dim);
     for i in 0..dim {
         let mut acc = 0.0;
         for j in 0..N {
@@ -62,15 +85,64 @@ fn combine_any<const N: usize>(out: &mut [f64], y: &[f64], h: f64, k: &[Vec<f64>
     }
 }
 
+/// A step's error estimate scaled by the tolerances, component by component:
+/// `out_i = h Σ_j e_j k_j,i / (atol + rtol·max(|y_i|, |ref_i|))` over the `N` terms `(j, e_j)`.
+/// The caller sums the squares in order, so the norm has the bits of a plain loop; in a step
+/// compiled for AVX the divisions run four at a time.
+#[inline(always)]
+pub(super) fn scaled_errors<const N: usize>(
+    out: &mut [f64],
+    y: &[f64],
+    reference: &[f64],
+    h: f64,
+    k: &[Vec<f64>],
+    terms: [(usize, f64); N],
+    (atol, rtol): (f64, f64),
+) {
+    let dim = out.len();
+    let (y, reference) = (&y[..dim], &reference[..dim]);
+    let (ks, a) = stages(k, terms, dim);
+    for i in 0..dim {
+        let mut acc = 0.0;
+        for j in 0..N {
+            acc += a[j] * ks[j][i];
+        }
+        out[i] = h * acc / (atol + rtol * y[i].abs().max(reference[i].abs()));
+    }
+}
+
+/// The stages' first `dim` components and the coefficients of `terms`, for the loops above.
+#[inline(always)]
+fn stages<const N: usize>(k: &[Vec<f64>], terms: [(usize, f64); N], dim: usize) -> ([&[f64]; N], [f64; N]) {
+    // filled in a loop, not by `map` (which is not inlined into the dispatched copy)
+    let mut ks: [&[f64]; N] = [&[]; N];
+    let mut a = [0.0; N];
+    for (s, &(j, c)) in terms.iter().enumerate() {
+        ks[s] = &k[j][..dim];
+        a[s] = c;
+    }
+    (ks, a)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// The stage sum compiled for AVX (where the CPU has it) gives the bits of the plain one,
-    /// and those the sum written out in order, for every dimension up to a 30-mode state and
-    /// beyond, with as many terms as a DOP853 stage has.
+    avx_dispatch! {
+        fn combine_dispatched<const N: usize>(out: &mut [f64], y: &[f64], h: f64, k: &[Vec<f64>], terms: [(usize, f64); N]) =
+            combine;
+    }
+
+    avx_dispatch! {
+        fn scaled_errors_dispatched<const N: usize>(out: &mut [f64], y: &[f64], reference: &[f64], h: f64, k: &[Vec<f64>], terms: [(usize, f64); N], tol: (f64, f64)) =
+            scaled_errors;
+    }
+
+    /// The stage sum and the scaled error estimate compiled for AVX (where the CPU has it) give
+    /// the bits of the plain ones, and those the sums written out in order, for every
+    /// dimension up to a 30-mode state and beyond, with as many terms as a DOP853 stage has.
     #[test]
-    fn the_avx_stage_sum_gives_the_plain_bits() {
+    fn the_avx_loops_give_the_plain_bits() {
         let mut rng = fastrand::Rng::with_seed(11);
         for dim in 1..=70 {
             let mut v = || -> Vec<f64> { (0..dim).map(|_| rng.f64() * 4.0 - 2.0).collect() };
@@ -89,12 +161,24 @@ mod tests {
                 (10, -0.6),
             ];
             let (mut a, mut b) = (vec![0.0; dim], vec![0.0; dim]);
-            combine(&mut a, &y, h, &k, terms);
-            combine_any(&mut b, &y, h, &k, terms);
+            combine_dispatched(&mut a, &y, h, &k, terms);
+            combine(&mut b, &y, h, &k, terms);
             let written: Vec<f64> = (0..dim)
                 .map(|i| y[i] + h * terms.iter().fold(0.0, |acc, &(j, c)| acc + c * k[j][i]))
                 .collect();
             assert_eq!((&a, &b), (&written, &written), "combine, dim = {dim}");
+
+            let reference = v();
+            let tol = (1e-12, 1e-9);
+            scaled_errors_dispatched(&mut a, &y, &reference, h, &k, terms, tol);
+            scaled_errors(&mut b, &y, &reference, h, &k, terms, tol);
+            let written: Vec<f64> = (0..dim)
+                .map(|i| {
+                    let e = h * terms.iter().fold(0.0, |acc, &(j, c)| acc + c * k[j][i]);
+                    e / (tol.0 + tol.1 * y[i].abs().max(reference[i].abs()))
+                })
+                .collect();
+            assert_eq!((&a, &b), (&written, &written), "scaled errors, dim = {dim}");
         }
     }
 }
