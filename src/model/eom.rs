@@ -105,7 +105,9 @@ impl Plant {
 
     /// Writes `ẋ = f(x, ü)` into `dx`. O(n), no allocation. Returns the wall wave height
     /// `δ = Σ q_i` at `x` ([`Plant::wave_height`]), summed on the way through the modes: the
-    /// simulation integrates its square.
+    /// simulation integrates its square. Inlined into each stage of the integrators' steps, so
+    /// that it is compiled with them for AVX and costs no call (the study's instructions −3 %).
+    #[inline(always)]
     pub fn rhs(&self, x: &[f64], u: f64, dx: &mut [f64]) -> f64 {
         let n = self.n();
         let e = &self.model;

@@ -1,6 +1,8 @@
 //! The hot loops compiled a second time for AVX, chosen at run time: the unit is built for
 //! the x86-64 baseline (SSE2, 2-wide), so that it loads on every host, and a loop over the
-//! 2n + 3 components of the state runs with 4-wide registers where the CPU has them.
+//! 2n + 3 components of the state runs with 4-wide registers where the CPU has them. Each
+//! integrator's step is dispatched as a whole (its stage sums and error estimate below inline
+//! into it), the dense output's loops one by one.
 //!
 //! Only the width changes: no FMA (a fused multiply–add rounds differently), and each loop
 //! runs its sums in the same order on both paths, so both give the same bits.
