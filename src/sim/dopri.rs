@@ -183,8 +183,6 @@ pub struct Dopri5 {
     y_last: Vec<f64>,
     stage: Vec<f64>,
     y_new: Vec<f64>,
-    /// The last step's error estimate of each controlled component, scaled by the tolerances.
-    scaled: Vec<f64>,
     cont: [Vec<f64>; DENSE_COEFFICIENTS],
     /// Whether `cont` holds the last accepted step's dense-output coefficients.
     cont_ready: bool,
@@ -212,7 +210,6 @@ impl Dopri5 {
             y_last: v(),
             stage: v(),
             y_new: v(),
-            scaled: vec![0.0; controlled],
             cont: [v(), v(), v(), v(), v()],
             cont_ready: true,
             square: SquareIntegral::new(),
@@ -292,8 +289,10 @@ impl Dopri5 {
             }
             let tol = (self.control.tol.atol, self.control.tol.rtol);
             let terms = [(0, E[0]), (2, E[2]), (3, E[3]), (4, E[4]), (5, E[5]), (6, E[6])];
-            scaled_errors(&mut self.scaled, y, &self.y_new, h, &self.k, terms, tol);
-            let err = self.control.rms(self.scaled.iter().copied());
+            // the stages are formed: their scratch takes the scaled estimates
+            let scaled = &mut self.stage[..self.control.controlled];
+            scaled_errors(scaled, y, &self.y_new, h, &self.k, terms, tol);
+            let err = self.control.rms(scaled.iter().copied());
             if !err.is_finite() {
                 if self.y_new.iter().any(|v| !v.is_finite()) && h <= h_min {
                     return Err(SimError::NonFinite { t });
