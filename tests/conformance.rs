@@ -335,6 +335,22 @@ fn fmu_state_restored_steps_again_bit_for_bit() {
     assert!(f.last_error().contains("not created by this instance"));
 }
 
+/// The linear model's exact steps depend on the step lengths met before (a length met again
+/// is stepped by cached maps, which agree with the first step's way to rounding only): a state
+/// saved at the start and restored after a run repeats the run bit for bit.
+#[test]
+fn linear_model_state_saved_at_the_start_repeats_the_run_bit_for_bit() {
+    let f = Logged::logging(false);
+    assert_eq!(f.set_integer("model", 2), fmi2OK);
+    assert_eq!(f.initialize(), fmi2OK);
+    let mut state: fmi2FMUstate = std::ptr::null_mut();
+    assert_eq!(unsafe { fmi2GetFMUstate(f.c, &mut state) }, fmi2OK);
+    let first = run(&f, 0, 3000);
+    assert_eq!(fmi2SetFMUstate(f.c, state), fmi2OK);
+    assert_eq!(run(&f, 0, 3000), first);
+    assert_eq!(unsafe { fmi2FreeFMUstate(f.c, &mut state) }, fmi2OK);
+}
+
 #[test]
 fn serialized_state_restores_into_a_fresh_instance_bit_for_bit() {
     let a = Logged::logging(false);

@@ -243,3 +243,76 @@ fn exact_stepping_is_refused_for_the_nonlinear_model_and_a_smooth_command() {
     let sine = plan(&p, &spec, &[]).unwrap().command;
     assert!(!simulation(&p, ModelKind::Linear, &sine, Tolerances::default()).step_linear_exactly());
 }
+
+/// The exact stepper steps a length it meets for the first time through the modal coordinates
+/// and builds its maps when it meets it again: the two agree to rounding, not bit for bit, so
+/// what it has met is part of the state. A snapshot taken with nothing met (at the start),
+/// restored after a run, and one taken mid-run, restored into a new simulation, each repeat
+/// their future bit for bit.
+#[test]
+fn a_snapshot_of_the_exact_linear_stepper_repeats_the_same_future_bit_for_bit() {
+    let p = params(0.1 * Params::default().width, 5);
+    let command =
+        plan(&p, &crane::command::DesignSpec { dtau: 0.10, ..Default::default() }, &[]).unwrap().command;
+    let new = || {
+        let mut sim = simulation(&p, ModelKind::Linear, &command, Tolerances::default());
+        assert!(sim.step_linear_exactly());
+        sim
+    };
+    let future = |sim: &mut Simulation, from: usize, steps: usize| -> Vec<u64> {
+        (1..=steps)
+            .flat_map(|j| {
+                sim.advance_dense((from + j) as f64 * H).unwrap();
+                outputs(sim).into_iter().map(f64::to_bits).collect::<Vec<_>>()
+            })
+            .collect()
+    };
+    let steps = ((command.duration() + 1.0) / H).round() as usize;
+    let mut sim = new();
+    let start = sim.snapshot();
+    let first = future(&mut sim, 0, steps);
+    sim.restore(&start).unwrap();
+    assert_eq!(future(&mut sim, 0, steps), first, "restored at the start, after the run");
+
+    let mut sim = new();
+    let mid = 1234;
+    future(&mut sim, 0, mid);
+    let saved: Snapshot = postcard::from_bytes(&postcard::to_stdvec(&sim.snapshot()).unwrap()).unwrap();
+    let rest = future(&mut sim, mid, steps - mid);
+    let mut fresh = new();
+    fresh.restore(&saved).unwrap();
+    assert_eq!(future(&mut fresh, mid, steps - mid), rest, "restored mid-run into a new simulation");
+}
+
+#[test]
+fn a_snapshot_with_impossible_exact_step_lengths_is_refused() {
+    let p = params(0.1 * Params::default().width, 2);
+    let command = mirrored_msic(&p, 0.0).command;
+    let mut sim = simulation(&p, ModelKind::Linear, &command, Tolerances::default());
+    assert!(sim.step_linear_exactly());
+    for k in 1..=50 {
+        sim.advance_dense(k as f64 * H).unwrap();
+    }
+    let good = sim.snapshot();
+    assert!(good.exact.unwrap().cached.iter().any(|t| (t - H).abs() < 1e-12), "the step's maps are cached");
+    type Edit = fn(&mut Snapshot);
+    let edits: &[(&str, Edit)] = &[
+        ("negative length", |s| s.exact.as_mut().unwrap().cached[1] = -1e-3),
+        ("zero length", |s| s.exact.as_mut().unwrap().once[0] = 0.0),
+        ("infinite length", |s| s.exact.as_mut().unwrap().cached[0] = f64::INFINITY),
+        ("next place out of range", |s| s.exact.as_mut().unwrap().next_cached = 4),
+        ("no lengths", |s| s.exact = None),
+    ];
+    let bytes = |s: &Snapshot| postcard::to_stdvec(s).unwrap();
+    for (name, edit) in edits {
+        let mut bad = good.clone();
+        edit(&mut bad);
+        let before = bytes(&sim.snapshot());
+        assert!(sim.restore(&bad).is_err(), "{name}: accepted");
+        assert_eq!(bytes(&sim.snapshot()), before, "{name}: a refused snapshot changes nothing");
+    }
+    sim.restore(&good).unwrap();
+    // the nonlinear model's simulation has no exact stepper: lengths in its state are refused
+    let mut nonlinear = simulation(&p, ModelKind::Nonlinear, &command, Tolerances::default());
+    assert!(nonlinear.restore(&Snapshot { ahead: None, ..good }).is_err());
+}

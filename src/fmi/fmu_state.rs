@@ -2,8 +2,9 @@
 //!
 //! A state is everything that decides the future of an instance: its mode,
 //! the parameters and input as set, the experiment, the time, and the
-//! integrator's [`Snapshot`] (plant state, Ψ quadrature, proposed step, and the
-//! integrator's last step when it stands ahead of the communication point).
+//! integrator's [`Snapshot`] (plant state, Ψ quadrature, proposed step, the
+//! integrator's last step when it stands ahead of the communication point, and
+//! the step lengths the linear model's exact stepper has met).
 //! The designed command is not stored: it is a deterministic function of the
 //! parameters, so restoring into an instance whose run was built from other
 //! parameters designs it again, bit for bit the same. A maneuver script is

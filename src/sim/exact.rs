@@ -125,6 +125,41 @@ struct Maps {
     w: Vec<Group>,
 }
 
+/// The step lengths an [`ExactLinear`] has met, which decide how it steps a length: by the
+/// cached maps of `cached`, or through the modal coordinates (a length met for the first
+/// time; met again, in `once`, it gets maps). The two ways agree to rounding, not bit for
+/// bit, so a simulation's snapshot carries these for a restored run to repeat its future bit
+/// for bit; the maps themselves are rebuilt from the lengths, deterministically. NaN marks
+/// an empty place.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StepLengths {
+    pub cached: [f64; CACHED_LENGTHS],
+    pub once: [f64; CACHED_LENGTHS],
+    /// The places the next length of each kind takes, round robin.
+    pub next_cached: usize,
+    pub next_once: usize,
+}
+
+impl StepLengths {
+    /// The rules a stepper's lengths follow: each empty (NaN) or finite and > 0 [s], the next
+    /// places within the [`CACHED_LENGTHS`] of each kind.
+    pub fn check(&self) -> Result<(), String> {
+        let lengths = self.cached.iter().chain(&self.once);
+        if let Some(bad) = lengths.copied().find(|t| !(t.is_nan() || (t.is_finite() && *t > 0.0))) {
+            return Err(format!(
+                "the exact stepper's step length {bad} s is not allowed: each is NaN (none) or finite and > 0"
+            ));
+        }
+        if self.next_cached >= CACHED_LENGTHS || self.next_once >= CACHED_LENGTHS {
+            return Err(format!(
+                "the exact stepper's next places {} and {} are not allowed: each is below {CACHED_LENGTHS}",
+                self.next_cached, self.next_once
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// The linear plant's exact stepper (see the module docs).
 #[derive(Clone, Debug)]
 pub struct ExactLinear {
@@ -199,6 +234,32 @@ impl ExactLinear {
             e2: vec![C64::new(0.0, 0.0); dim * dim],
             wv: vec![0.0; dim],
         })
+    }
+
+    /// The step lengths met so far (see [`StepLengths`]).
+    pub fn lengths(&self) -> StepLengths {
+        StepLengths {
+            cached: std::array::from_fn(|k| self.slots[k].tau),
+            once: self.seen,
+            next_cached: self.next_slot,
+            next_once: self.next_seen,
+        }
+    }
+
+    /// Takes the step lengths of `met` (checked with [`StepLengths::check`]) as the ones met
+    /// so far, building the maps of each cached length this stepper does not hold in its place.
+    pub fn remember(&mut self, met: &StepLengths) {
+        for (k, &tau) in met.cached.iter().enumerate() {
+            if self.slots[k].tau.to_bits() != tau.to_bits() {
+                if tau.is_nan() {
+                    self.slots[k].tau = tau;
+                } else {
+                    self.build(k, tau);
+                }
+            }
+        }
+        self.seen = met.once;
+        (self.next_slot, self.next_seen) = (met.next_cached, met.next_once);
     }
 
     /// Steps the plant state `x` (2n + 2 values) over `tau` ≥ 0 under the constant

@@ -16,7 +16,7 @@
 //! known in closed form from the command.
 
 use super::dopri::{SimError, Tolerances};
-use super::exact::ExactLinear;
+use super::exact::{ExactLinear, StepLengths};
 use super::integrator::{Integrator, Method, Solvers};
 use super::response::Response;
 use crate::command::{Command, Shape};
@@ -205,6 +205,8 @@ pub struct Snapshot {
     /// Model Exchange: `[last event time, jib velocity, jib position]` (the importer
     /// integrates the jib); None when the simulation integrates itself.
     pub importer: Option<[f64; 3]>,
+    /// The step lengths the exact linear stepper has met, when the simulation steps with it.
+    pub exact: Option<StepLengths>,
 }
 
 /// The last accepted step of an integrator standing ahead of the reported time: where it
@@ -632,6 +634,7 @@ impl Simulation {
                 Drive::Command(_) => None,
             },
             importer: self.event_at.is_finite().then_some([self.event_at, self.jib_at.1, self.jib_at.2]),
+            exact: self.exact.as_ref().map(|e| e.lengths()),
         }
     }
 
@@ -640,8 +643,10 @@ impl Simulation {
     /// A snapshot may come from outside (a serialized FMU state), so it is checked as
     /// strictly as a simulation could have produced it before anything changes: the plant's
     /// number of values, all finite, a non-negative Ψ quadrature, a finite time ≥ 0, a
-    /// proposed step finite and ≥ 0 (0: the integrator chooses), and a held input that is
-    /// finite and was set no later than now. On an error the simulation is unchanged.
+    /// proposed step finite and ≥ 0 (0: the integrator chooses), a held input that is
+    /// finite and was set no later than now, and the exact linear stepper's step lengths
+    /// exactly when the simulation steps with it ([`StepLengths::check`]; its maps are built
+    /// again for them). On an error the simulation is unchanged.
     pub fn restore(&mut self, s: &Snapshot) -> Result<(), String> {
         if s.y.len() != self.y.len() {
             return Err(format!("the state has {} values, this plant needs {}", s.y.len(), self.y.len()));
@@ -722,6 +727,20 @@ impl Simulation {
                 );
             }
         }
+        match (&self.exact, &s.exact) {
+            (Some(_), Some(met)) if s.ahead.is_none() => met.check()?,
+            (Some(_), Some(_)) => {
+                return Err("the state has the integrator ahead of the exact linear stepper's time: \
+                            the exact stepper lands on every time"
+                    .into());
+            }
+            (None, None) => {}
+            (Some(_), None) | (None, Some(_)) => {
+                return Err("the state was saved by a run that steps the linear model otherwise (exactly \
+                            or by the integrator)"
+                    .into());
+            }
+        }
         self.y_at.copy_from_slice(&s.y);
         match &s.ahead {
             Some(a) => {
@@ -741,6 +760,9 @@ impl Simulation {
         self.sync_plant();
         if let (Drive::Hold { accel, since, x, v }, Some([a, s0, x0, v0])) = (&mut self.drive, s.hold) {
             (*accel, *since, *x, *v) = (a, s0, x0, v0);
+        }
+        if let (Some(exact), Some(met)) = (self.exact.as_deref_mut(), &s.exact) {
+            exact.remember(met);
         }
         self.report_at(s.t);
         self.event_at = f64::NAN;
