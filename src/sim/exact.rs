@@ -113,7 +113,12 @@ fn add_product_any(m: &[Group], v: &[f64], out: &mut [f64]) {
 /// The real maps of one step length.
 #[derive(Clone, Debug)]
 struct Maps {
+    /// The length the maps stand for (NaN: none; a restored state may empty a place).
     tau: f64,
+    /// The length the maps were built for (NaN: none), kept when the place is emptied: they
+    /// are a function of the length alone, so the place's next build of the same length
+    /// takes them as they are.
+    built: f64,
     /// `e^{Fτ}` by columns of [`Group`]s: a step adds the columns scaled by the state (a loop
     /// over the components that the compiler vectorizes, where a row's dot product is one
     /// chain of sums).
@@ -209,6 +214,7 @@ impl ExactLinear {
         let row_major = |m: &nalgebra::DMatrix<C64>| (0..dim * dim).map(|k| m[(k / dim, k % dim)]).collect();
         let empty = Maps {
             tau: f64::NAN,
+            built: f64::NAN,
             phi: vec![[0.0; 4]; groups(dim) * dim],
             r: vec![0.0; dim],
             w: vec![[0.0; 4]; groups(dim) * dim],
@@ -247,15 +253,15 @@ impl ExactLinear {
     }
 
     /// Takes the step lengths of `met` (checked with [`StepLengths::check`]) as the ones met
-    /// so far, building the maps of each cached length this stepper does not hold in its place.
+    /// so far, building the maps of each cached length this stepper does not hold in its place
+    /// (an emptied place keeps its maps for a later build of the same length: a run restored
+    /// to its start builds nothing again).
     pub fn remember(&mut self, met: &StepLengths) {
         for (k, &tau) in met.cached.iter().enumerate() {
-            if self.slots[k].tau.to_bits() != tau.to_bits() {
-                if tau.is_nan() {
-                    self.slots[k].tau = tau;
-                } else {
-                    self.build(k, tau);
-                }
+            if tau.is_nan() {
+                self.slots[k].tau = f64::NAN;
+            } else {
+                self.build(k, tau);
             }
         }
         self.seen = met.once;
@@ -344,15 +350,19 @@ impl ExactLinear {
         *quadrature += weight * added;
     }
 
-    /// Fills slot `k` with the maps of length `tau`.
+    /// Fills slot `k` with the maps of length `tau` (the slot's own, when it last held them).
     fn build(&mut self, slot: usize, tau: f64) {
+        if self.slots[slot].built.to_bits() == tau.to_bits() {
+            self.slots[slot].tau = tau;
+            return;
+        }
         let dim = self.dim;
         for k in 0..dim {
             self.e[k] = (self.mu[k] * tau).exp();
             self.e1[k] = self.gamma[k] * phi1(self.mu[k], tau);
         }
         let m = &mut self.slots[slot];
-        m.tau = tau;
+        (m.tau, m.built) = (tau, tau);
         for i in 0..dim {
             for j in 0..dim {
                 let s: C64 =
