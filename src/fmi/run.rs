@@ -204,8 +204,8 @@ impl Run {
     /// (`replan_interval`); a failure is kept in [`Run::warning`]. Allocates nothing otherwise.
     pub fn settle(&mut self, inputs: &Inputs) {
         if let Some(Live::Target(target)) = &mut self.live {
-            // a re-plan or a correction may change the piece in force
-            self.signals.take();
+            let t = self.sim.time();
+            let before = target.plan_accel(t);
             let replans = target.replans;
             let mut warning = target.retarget(&self.sim, inputs.x_target, false);
             if warning.is_none() && target.replans == replans {
@@ -215,7 +215,12 @@ impl Run {
             if let Some(w) = warning {
                 self.warning = Some(w);
             }
-            let a = target.plan_accel(self.sim.time());
+            let a = target.plan_accel(t);
+            // a re-plan or a correction may change the piece in force, the one signal of the
+            // live plan (u_acc): the jib's position and velocity and the plant's state stay
+            if a.to_bits() != before.to_bits() {
+                self.signals.take();
+            }
             self.sim.set_hold(a);
         }
     }
