@@ -202,7 +202,17 @@ impl Run {
     /// `command = target` at a communication point: re-plans when `x_target` differs from the
     /// last target tried, else corrects the moving plan when a correction is due
     /// (`replan_interval`); a failure is kept in [`Run::warning`]. Allocates nothing otherwise.
+    #[inline]
     pub fn settle(&mut self, inputs: &Inputs) {
+        if matches!(self.live, Some(Live::Target(_))) {
+            self.settle_target(inputs);
+        }
+    }
+
+    /// [`Run::settle`] of a `command = target` run, out of line: inlined, its re-plan made
+    /// every caller's settle (twice per communication step) save and restore registers.
+    #[inline(never)]
+    fn settle_target(&mut self, inputs: &Inputs) {
         if let Some(Live::Target(target)) = &mut self.live {
             let t = self.sim.time();
             let before = target.plan_accel(t);
