@@ -211,7 +211,7 @@ impl Instance {
 
     /// Logs the run's pending warning (a re-plan that failed) and marks the call as warned.
     fn log_warning(&mut self) {
-        if let Some(w) = self.run.as_mut().filter(|r| r.warning.is_some()).and_then(|r| r.warning.take()) {
+        if let Some(w) = self.run.as_mut().and_then(|r| r.warning.take()) {
             self.logger.log(Category::StatusWarning, &w);
             self.warned = true;
         }
