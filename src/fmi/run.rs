@@ -19,7 +19,6 @@ use crate::command::Leg;
 use crate::command::{Plan, PlanDetail};
 use crate::command::{ReplanSpec, RobustReplan};
 use crate::model::Params;
-use crate::model::residual_amplitude_inv;
 use crate::registry::InputDrive;
 use crate::sim::{Maneuver, Rig, Simulation, Snapshot, Tolerances};
 use std::cell::OnceCell;
@@ -357,13 +356,13 @@ impl Run {
         }
     }
 
-    /// Residual vibration amplitude (eq. 15) of the current plant state, with the
-    /// frequencies of the plant in force (the level may change between a script's legs).
-    fn vibration_amplitude(&self) -> f64 {
+    /// The reciprocals `1/ω_{n,k}` of the plant in force for `vib_amp` (the level, and with
+    /// it the frequencies, may change between a script's legs).
+    fn inv_omega_now(&self) -> &[f64] {
         let t = self.sim.time();
         // the set in force: 0 for omega_n, k + 1 for the k-th later one
         let set = self.later_omega_n.iter().rposition(|(from, _)| *from <= t).map_or(0, |k| k + 1);
-        residual_amplitude_inv(self.sim.state(), &self.inv_omega_n[set], 1.0 / self.sim.plant().model.level)
+        &self.inv_omega_n[set]
     }
 
     /// The signals now (see [`Signal`]); formed once after each change, so that reading them
@@ -373,15 +372,17 @@ impl Run {
         self.signals.get_or_init(|| {
             let (u_acc, v, x) = self.jib(inputs);
             let (plant, state) = (self.sim.plant(), self.sim.state());
+            // δ, F_wall and vib_amp (eq. 15) in one pass over the modes
+            let sums = plant.mode_sums(state, self.inv_omega_now(), 1.0 / plant.model.level);
             let mut s = [0.0; Signal::COUNT];
             s[Signal::X as usize] = x;
             s[Signal::V as usize] = v;
             s[Signal::UAcc as usize] = u_acc;
             s[Signal::Theta as usize] = self.theta();
             s[Signal::ThetaDot as usize] = self.theta_dot();
-            s[Signal::Delta as usize] = plant.wave_height(state);
-            s[Signal::FWall as usize] = plant.wall_force(state);
-            s[Signal::VibAmp as usize] = self.vibration_amplitude();
+            s[Signal::Delta as usize] = sums.wave_height;
+            s[Signal::FWall as usize] = sums.wall_force;
+            s[Signal::VibAmp as usize] = sums.vibration_amplitude;
             s[Signal::Psi as usize] = self.sim.psi();
             s
         })

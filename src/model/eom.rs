@@ -230,11 +230,85 @@ impl Plant {
             e.modes.iter().zip(q).zip(q_dot).map(|((m, q), q_dot)| m.stiffness * q + m.damping * q_dot).sum();
         e.m_f * e.g * sin_cos(x[0]).0 + 0.5 * slosh
     }
+
+    /// The three outputs of the state `x` that sum over the modes, in one pass over them: the
+    /// wave height ([`Plant::wave_height`]), the wall force ([`Plant::wall_force`]) and the
+    /// residual vibration amplitude (eq. 15, [`residual_amplitude_inv`] with the reciprocals
+    /// `1/ω_{n,k}` in `inv_omega_n` and `1/h` in `inv_h`). Each sum runs in the same order as
+    /// in those, so the values are theirs bit for bit; an FMU forms them at every
+    /// communication point, where three passes cost twice what one does.
+    ///
+    /// [`residual_amplitude_inv`]: super::residual_amplitude_inv
+    pub fn mode_sums(&self, x: &[f64], inv_omega_n: &[f64], inv_h: f64) -> ModeSums {
+        let n = self.n();
+        let e = &self.model;
+        let (Some(inv), Some(&w0)) = (inv_omega_n.get(1..=n), inv_omega_n.first()) else {
+            // fewer frequencies than modes (the later modes take the last one): one by one
+            return ModeSums {
+                wave_height: self.wave_height(x),
+                wall_force: self.wall_force(x),
+                vibration_amplitude: super::residual_amplitude_inv(x, inv_omega_n, inv_h),
+            };
+        };
+        let amp = |a: f64, b: f64| (a * a + b * b).sqrt();
+        let (q, q_dot) = (&x[1..=n], &x[n + 2..2 * n + 2]);
+        // `Sum` of f64 starts from −0.0: so do these, for the same bits
+        let (mut delta, mut slosh, mut spread) = (-0.0, -0.0, -0.0);
+        for (((m, &qi), &qdi), &w) in e.modes.iter().zip(q).zip(q_dot).zip(inv) {
+            delta += qi;
+            slosh += m.stiffness * qi + m.damping * qdi;
+            spread += amp(qi, qdi * w);
+        }
+        ModeSums {
+            wave_height: delta,
+            wall_force: e.m_f * e.g * sin_cos(x[0]).0 + 0.5 * slosh,
+            vibration_amplitude: amp(x[0], x[n + 1] * w0) + spread * inv_h,
+        }
+    }
+}
+
+/// What [`Plant::mode_sums`] forms.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModeSums {
+    /// Wave height at the wall `δ = Σ q_i` \[m\].
+    pub wave_height: f64,
+    /// Wall force `F_x` \[N/m\] (eq. 11).
+    pub wall_force: f64,
+    /// Residual vibration amplitude (eq. 15).
+    pub vibration_amplitude: f64,
 }
 
 #[cfg(test)]
 mod tests {
-    use super::sin_cos;
+    use super::{ModelKind, Plant, sin_cos};
+    use crate::model::{Equivalent, Params, residual_amplitude_inv};
+
+    /// One pass over the modes gives each of the three outputs bit for bit as its own
+    /// function does, on states with every term nonzero, with signed zeros, and with fewer
+    /// frequencies than modes.
+    #[test]
+    fn mode_sums_are_the_three_outputs_bit_for_bit() {
+        for n in [1, 3, 5, 12] {
+            let plant = Plant::new(
+                Equivalent::new(&Params { n_modes: n, ..Params::default() }),
+                ModelKind::Nonlinear,
+            );
+            let inv: Vec<f64> = (0..=n).map(|k| 1.0 / (1.7 + 3.1 * k as f64)).collect();
+            let mixed: Vec<f64> =
+                (0..2 * n + 2).map(|i| (0.37 * i as f64 + 0.1).sin() * 10f64.powi(-(i as i32 % 4))).collect();
+            let zeros = vec![-0.0; 2 * n + 2];
+            for x in [mixed, zeros] {
+                for inv in [&inv[..], &inv[..1], &inv[..n]] {
+                    let s = plant.mode_sums(&x, inv, 1.0 / 0.3);
+                    let bits = |v: f64| v.to_bits();
+                    assert_eq!(bits(s.wave_height), bits(plant.wave_height(&x)), "n = {n}, {x:?}");
+                    assert_eq!(bits(s.wall_force), bits(plant.wall_force(&x)), "n = {n}, {x:?}");
+                    let amp = residual_amplitude_inv(&x, inv, 1.0 / 0.3);
+                    assert_eq!(bits(s.vibration_amplitude), bits(amp), "n = {n}, {x:?}");
+                }
+            }
+        }
+    }
 
     /// The polynomials agree with the library's sine and cosine to a few ulps over the
     /// whole range they are used in, and the library takes over beyond.

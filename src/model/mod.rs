@@ -9,7 +9,7 @@ pub mod params;
 pub mod residual;
 pub mod zoh;
 
-pub use eom::{ModelKind, Plant, initial_state};
+pub use eom::{ModeSums, ModelKind, Plant, initial_state};
 pub use equivalent::{Equivalent, SloshMode};
 pub use modal::{Modal, ModalError};
 pub use params::{MAX_MODES, ParamError, Params};
