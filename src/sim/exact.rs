@@ -86,8 +86,16 @@ fn add_product_any(m: &[Group], v: &[f64], out: &mut [f64]) {
                 }
             }
         }
-        for (o, a) in out[4 * g..].iter_mut().zip(acc.as_flattened()) {
-            *o += a;
+        // a whole block is added at a length the compiler knows (unrolled, 4-wide); the last
+        // block of a dimension that is not a multiple of four skips its padding rows
+        let add = |out: &mut [f64]| {
+            for (o, a) in out.iter_mut().zip(acc.as_flattened()) {
+                *o += a;
+            }
+        };
+        match out.get_mut(4 * g..4 * (g + L)) {
+            Some(whole) => add(whole),
+            None => add(&mut out[4 * g..]),
         }
     }
     let per_column = groups(v.len());
