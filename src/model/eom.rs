@@ -250,20 +250,59 @@ impl Plant {
                 vibration_amplitude: super::residual_amplitude_inv(x, inv_omega_n, inv_h),
             };
         };
-        let amp = |a: f64, b: f64| (a * a + b * b).sqrt();
         let (q, q_dot) = (&x[1..=n], &x[n + 2..2 * n + 2]);
+        let sq = |a: f64, b: f64| a * a + b * b;
+        let swing = sq(x[0], x[n + 1] * w0);
         // `Sum` of f64 starts from −0.0: so do these, for the same bits
         let (mut delta, mut slosh, mut spread) = (-0.0, -0.0, -0.0);
-        for (((m, &qi), &qdi), &w) in e.modes.iter().zip(q).zip(q_dot).zip(inv) {
-            delta += qi;
-            slosh += m.stiffness * qi + m.damping * qdi;
-            spread += amp(qi, qdi * w);
+        // the modes two at a time, their amplitudes' square roots in one instruction (the
+        // square roots are most of the time these outputs take)
+        let pairs = n / 2;
+        for k in 0..pairs {
+            let (i, j) = (2 * k, 2 * k + 1);
+            delta += q[i];
+            delta += q[j];
+            slosh += e.modes[i].stiffness * q[i] + e.modes[i].damping * q_dot[i];
+            slosh += e.modes[j].stiffness * q[j] + e.modes[j].damping * q_dot[j];
+            let (a, b) = sqrt2(sq(q[i], q_dot[i] * inv[i]), sq(q[j], q_dot[j] * inv[j]));
+            spread += a;
+            spread += b;
         }
+        // an odd mode out pairs with the swing
+        let swing = if n % 2 == 1 {
+            let i = n - 1;
+            delta += q[i];
+            slosh += e.modes[i].stiffness * q[i] + e.modes[i].damping * q_dot[i];
+            let (a, s) = sqrt2(sq(q[i], q_dot[i] * inv[i]), swing);
+            spread += a;
+            s
+        } else {
+            swing.sqrt()
+        };
         ModeSums {
             wave_height: delta,
             wall_force: e.m_f * e.g * sin_cos(x[0]).0 + 0.5 * slosh,
-            vibration_amplitude: amp(x[0], x[n + 1] * w0) + spread * inv_h,
+            vibration_amplitude: swing + spread * inv_h,
         }
+    }
+}
+
+/// The square roots of `a` and `b`, both in one instruction on x86-64 (SSE2's `sqrtpd`, which
+/// every x86-64 CPU has); correctly rounded, so the same bits as `f64::sqrt` of each.
+#[inline(always)]
+fn sqrt2(a: f64, b: f64) -> (f64, f64) {
+    #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+    {
+        use std::arch::x86_64::{_mm_cvtsd_f64, _mm_set_pd, _mm_sqrt_pd, _mm_unpackhi_pd};
+        // SAFETY: the intrinsics need SSE2, which this code is compiled with (the cfg above)
+        unsafe {
+            let r = _mm_sqrt_pd(_mm_set_pd(b, a));
+            (_mm_cvtsd_f64(r), _mm_cvtsd_f64(_mm_unpackhi_pd(r, r)))
+        }
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+    {
+        (a.sqrt(), b.sqrt())
     }
 }
 
@@ -281,14 +320,14 @@ pub struct ModeSums {
 #[cfg(test)]
 mod tests {
     use super::{ModelKind, Plant, sin_cos};
-    use crate::model::{Equivalent, Params, residual_amplitude_inv};
+    use crate::model::{Equivalent, MAX_MODES, Params, residual_amplitude_inv};
 
     /// One pass over the modes gives each of the three outputs bit for bit as its own
     /// function does, on states with every term nonzero, with signed zeros, and with fewer
     /// frequencies than modes.
     #[test]
     fn mode_sums_are_the_three_outputs_bit_for_bit() {
-        for n in [1, 3, 5, 12] {
+        for n in [1, 2, 3, 5, 12, MAX_MODES] {
             let plant = Plant::new(
                 Equivalent::new(&Params { n_modes: n, ..Params::default() }),
                 ModelKind::Nonlinear,
