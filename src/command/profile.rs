@@ -235,6 +235,7 @@ impl Command {
 
     /// [`Command::motion`] with the segment searched forward from `hint` (see
     /// [`Command::piece_from`]), which it updates: the same value for any hint.
+    #[inline]
     pub fn motion_from(&self, hint: &mut usize, t: f64) -> (f64, f64, f64) {
         let idx = self.index_from(*hint, t);
         *hint = idx.unwrap_or(self.segments.len());
@@ -260,6 +261,9 @@ impl Command {
             .collect()
     }
 
+    // always inline: returned through memory, its three values were read back by a wider
+    // load than the stores that wrote them, which stalls the store forwarding
+    #[inline(always)]
     fn motion_in(&self, idx: Option<usize>, t: f64) -> (f64, f64, f64) {
         match idx {
             _ if t < 0.0 => (0.0, 0.0, 0.0),
@@ -282,6 +286,7 @@ impl Command {
 
 impl Segment {
     /// Acceleration, velocity and position at `t` inside the segment.
+    #[inline]
     fn motion(&self, t: f64) -> (f64, f64, f64) {
         let (v, dx) = self.shape.integrate(self.start, t, self.v0);
         (self.shape.accel(t), v, self.x0 + dx)
