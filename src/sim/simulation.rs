@@ -436,12 +436,14 @@ impl Simulation {
             // exact steps cost the same for any length: land on t_target
             return self.advance_to(t_target);
         }
-        let budget = self.budget(t_target);
-        while self.t < t_target {
-            // the piece's end is the only stop: the integrator does not land on t_target
-            if let Err(e) = self.integrate(f64::INFINITY, t_target, t_target, &budget, |_, _, _| {}) {
-                self.settle();
-                return Err(e);
+        if self.t < t_target {
+            let budget = self.budget(t_target);
+            while self.t < t_target {
+                // the piece's end is the only stop: the integrator does not land on t_target
+                if let Err(e) = self.integrate(f64::INFINITY, t_target, t_target, &budget, |_, _, _| {}) {
+                    self.settle();
+                    return Err(e);
+                }
             }
         }
         self.report_at(t_target);
