@@ -219,13 +219,21 @@ impl Instance {
 
     /// `command = target` after initialization: a changed `x_target` re-plans at the
     /// communication point before any output is read or the step is taken.
+    ///
+    /// Inline, the test for a live target or a pending warning; out of line, what they do.
+    #[inline]
     fn settle(&mut self) {
-        if matches!(self.mode, Mode::StepComplete) {
-            if let Some(run) = self.run.as_mut() {
-                run.settle(&self.inputs);
-            }
-            self.log_warning();
+        if matches!(self.mode, Mode::StepComplete) && self.run.as_ref().is_some_and(Run::settles) {
+            self.settle_run();
         }
+    }
+
+    #[inline(never)]
+    fn settle_run(&mut self) {
+        if let Some(run) = self.run.as_mut() {
+            run.settle(&self.inputs);
+        }
+        self.log_warning();
     }
 
     fn log_design(&self, run: &Run) {

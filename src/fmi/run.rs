@@ -198,6 +198,13 @@ impl Run {
         self.plan.is_none() && self.live.is_none()
     }
 
+    /// Whether a communication point has work for [`Run::settle`] or a warning to log: a
+    /// target command, or a re-plan that failed.
+    #[inline]
+    pub fn settles(&self) -> bool {
+        matches!(self.live, Some(Live::Target(_))) || self.warning.is_some()
+    }
+
     /// `command = target` at a communication point: re-plans when `x_target` differs from the
     /// last target tried, else corrects the moving plan when a correction is due
     /// (`replan_interval`); a failure is kept in [`Run::warning`]. Allocates nothing otherwise.
