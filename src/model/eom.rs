@@ -10,7 +10,7 @@
 //! `q̈_i = r_i + l_i θ̈`, and substituting into the θ row
 //! `θ̈ = (r_0 + Σ m_i l_i r_i) / (I_eq − Σ m_i l_i² + Σ m_i q_i²)`.
 
-use super::equivalent::Equivalent;
+use super::equivalent::{Equivalent, SloshMode};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
@@ -227,8 +227,13 @@ impl Plant {
         let e = &self.model;
         let (q, q_dot) = (&x[1..=n], &x[n + 2..2 * n + 2]);
         let slosh: f64 =
-            e.modes.iter().zip(q).zip(q_dot).map(|((m, q), q_dot)| m.stiffness * q + m.damping * q_dot).sum();
-        e.m_f * e.g * sin_cos(x[0]).0 + 0.5 * slosh
+            e.modes.iter().zip(q).zip(q_dot).map(|((m, q), q_dot)| spring_and_damper(m, *q, *q_dot)).sum();
+        self.wall_force_of(x[0], slosh)
+    }
+
+    /// `F_x = m_f g sin θ + ½ slosh`, with `slosh = Σ (k_i q_i + c_i q̇_i)`.
+    fn wall_force_of(&self, theta: f64, slosh: f64) -> f64 {
+        self.model.m_f * self.model.g * sin_cos(theta).0 + 0.5 * slosh
     }
 
     /// The three outputs of the state `x` that sum over the modes, in one pass over them: the
@@ -251,28 +256,29 @@ impl Plant {
             };
         };
         let (q, q_dot) = (&x[1..=n], &x[n + 2..2 * n + 2]);
+        // the radicand of an amplitude of eq. 15
         let sq = |a: f64, b: f64| a * a + b * b;
-        let swing = sq(x[0], x[n + 1] * w0);
         // `Sum` of f64 starts from −0.0: so do these, for the same bits
         let (mut delta, mut slosh, mut spread) = (-0.0, -0.0, -0.0);
         // the modes two at a time, their amplitudes' square roots in one instruction (the
-        // square roots are most of the time these outputs take)
-        let pairs = n / 2;
-        for k in 0..pairs {
+        // square roots are most of the time these outputs take); written out, not through a
+        // closure per mode, which measured 1.5 % slower on the nonlinear maneuver
+        for k in 0..n / 2 {
             let (i, j) = (2 * k, 2 * k + 1);
             delta += q[i];
             delta += q[j];
-            slosh += e.modes[i].stiffness * q[i] + e.modes[i].damping * q_dot[i];
-            slosh += e.modes[j].stiffness * q[j] + e.modes[j].damping * q_dot[j];
+            slosh += spring_and_damper(&e.modes[i], q[i], q_dot[i]);
+            slosh += spring_and_damper(&e.modes[j], q[j], q_dot[j]);
             let (a, b) = sqrt2(sq(q[i], q_dot[i] * inv[i]), sq(q[j], q_dot[j] * inv[j]));
             spread += a;
             spread += b;
         }
         // an odd mode out pairs with the swing
+        let swing = sq(x[0], x[n + 1] * w0);
         let swing = if n % 2 == 1 {
             let i = n - 1;
             delta += q[i];
-            slosh += e.modes[i].stiffness * q[i] + e.modes[i].damping * q_dot[i];
+            slosh += spring_and_damper(&e.modes[i], q[i], q_dot[i]);
             let (a, s) = sqrt2(sq(q[i], q_dot[i] * inv[i]), swing);
             spread += a;
             s
@@ -281,10 +287,16 @@ impl Plant {
         };
         ModeSums {
             wave_height: delta,
-            wall_force: e.m_f * e.g * sin_cos(x[0]).0 + 0.5 * slosh,
+            wall_force: self.wall_force_of(x[0], slosh),
             vibration_amplitude: swing + spread * inv_h,
         }
     }
+}
+
+/// Mode `m`'s spring and damper force `k q + c q̇` \[N/m\], its term of the wall force.
+#[inline(always)]
+fn spring_and_damper(m: &SloshMode, q: f64, q_dot: f64) -> f64 {
+    m.stiffness * q + m.damping * q_dot
 }
 
 /// The square roots of `a` and `b`, both in one instruction on x86-64 (SSE2's `sqrtpd`, which
