@@ -228,6 +228,9 @@ impl Instance {
         }
     }
 
+    /// What [`Instance::settle`] found to do: the target's re-plan or correction, and the log
+    /// of a pending warning (out of line: inlined, it made every DoStep and GetReal save and
+    /// restore registers for work they seldom have).
     #[inline(never)]
     fn settle_run(&mut self) {
         if let Some(run) = self.run.as_mut() {

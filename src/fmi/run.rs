@@ -215,8 +215,10 @@ impl Run {
         }
     }
 
-    /// [`Run::settle`] of a `command = target` run, out of line: inlined, its re-plan made
-    /// every caller's settle (twice per communication step) save and restore registers.
+    /// [`Run::settle`] of a `command = target` run, out of line. Its one caller,
+    /// `Instance::settle_run`, is out of line itself now, but folded into [`Run::settle`] this
+    /// measured 4 % slower on the linear maneuver through the unit (by code placement: the
+    /// instructions were the same).
     #[inline(never)]
     fn settle_target(&mut self, inputs: &Inputs) {
         if let Some(Live::Target(target)) = &mut self.live {
