@@ -2,7 +2,7 @@
 //! and the jib's kinematics; the derived signals (δ, F_x, Ψ) are computed
 //! when asked for, so that sampling stays cheap.
 
-use super::metrics::residual_amplitude;
+use super::metrics::{psi_mm, residual_amplitude};
 use super::simulation::Drive;
 use crate::model::{Modal, Plant};
 use std::sync::OnceLock;
@@ -121,20 +121,11 @@ impl Response {
 
     /// Wall force `F_x` (eq. 11) [N/m: per metre of container depth], with the coefficients of the plant in force at each sample.
     pub fn wall_force(&self) -> Vec<f64> {
-        let n = self.n;
+        let w = 2 * self.n + 3;
         self.t
             .iter()
-            .zip(self.rows.chunks_exact(2 * n + 3))
-            .map(|(&t, r)| {
-                let e = &self.wall_at(t).plant.model;
-                let slosh: f64 = e
-                    .modes
-                    .iter()
-                    .enumerate()
-                    .map(|(i, m)| m.stiffness * r[1 + i] + m.damping * r[n + 2 + i])
-                    .sum();
-                e.m_f * e.g * r[0].sin() + 0.5 * slosh
-            })
+            .zip(self.rows.chunks_exact(w))
+            .map(|(&t, r)| self.wall_at(t).plant.wall_force(&r[..w - 1]))
             .collect()
     }
 
@@ -162,10 +153,7 @@ impl Response {
         self.t
             .iter()
             .zip(self.rows.chunks_exact(2 * self.n + 3))
-            .map(|(&t, r)| {
-                let window = t.min(self.accel_end);
-                if window > 0.0 { 1e3 * (r[2 * self.n + 2] / window).max(0.0).sqrt() } else { 0.0 }
-            })
+            .map(|(&t, r)| psi_mm(r[2 * self.n + 2], t.min(self.accel_end)))
             .collect()
     }
 

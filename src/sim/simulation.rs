@@ -353,8 +353,7 @@ impl Simulation {
 
     /// Ψ [mm]: RMS of δ over `[0, min(t, t_a)]` (0 at t = 0).
     pub fn psi(&self) -> f64 {
-        let window = self.at.min(self.accel_end());
-        if window > 0.0 { 1e3 * (self.y_at[self.plant().state_len()] / window).max(0.0).sqrt() } else { 0.0 }
+        super::metrics::psi_mm(self.y_at[self.plant().state_len()], self.at.min(self.accel_end()))
     }
 
     /// Jib acceleration, velocity and position `(ü, u̇, u)` now.
