@@ -15,7 +15,7 @@
 // Index loops: each runs over several parallel arrays (stages, scales, maps) at once.
 #![allow(clippy::needless_range_loop)]
 
-use super::dopri::{ErrorNorm, SimError, Tolerances, load_coefficients};
+use super::dopri::{ErrorNorm, SimError, Tolerances, load_coefficients, next_step, step_factor};
 use super::simd::{avx_dispatch, combine};
 use super::square::SquareIntegral;
 
@@ -358,24 +358,12 @@ impl Dop853 {
             } else {
                 0.0
             };
-            if !err.is_finite() {
-                if self.y_new.iter().any(|v| !v.is_finite()) && h <= h_min {
-                    return Err(SimError::NonFinite { t });
-                }
-                self.h = h * 0.2;
-                self.rejected += 1;
-                rejected_now = true;
-                continue;
+            // a step that left the finite numbers is rejected (factor 0.2) until it is too short
+            if !err.is_finite() && h <= h_min && self.y_new.iter().any(|v| !v.is_finite()) {
+                return Err(SimError::NonFinite { t });
             }
-            // 0.9 err^(-1/8) clamped to [0.2, 10]: below 0.09⁸ = 4.3047e-9 (above 4.5⁸ =
-            // 168151.25) the clamp decides, and pow is skipped
-            let fac = if err <= 4.3e-9 {
-                10.0
-            } else if err >= 168152.0 {
-                0.2
-            } else {
-                (0.9 * err.powf(-0.125)).clamp(0.2, 10.0)
-            };
+            // 0.09⁸ = 4.3047e-9, 4.5⁸ = 168151.25
+            let fac = step_factor(err, -0.125, (4.3e-9, 168152.0));
             if err <= 1.0 {
                 f(t_end, &self.y_new, &mut self.k[STAGES]);
                 self.evaluations += 1;
@@ -389,8 +377,7 @@ impl Dop853 {
                 self.t_old = t;
                 self.h_done = h;
                 self.accepted += 1;
-                let h_next = h * if rejected_now { fac.min(1.0) } else { fac };
-                self.h = if last { self.h.max(h_next) } else { h_next };
+                self.h = next_step(h, fac, rejected_now, last, self.h);
                 if y.iter().any(|v| !v.is_finite()) {
                     return Err(SimError::NonFinite { t: t_end });
                 }

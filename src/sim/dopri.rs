@@ -108,6 +108,30 @@ pub(super) fn load_coefficients(cont: &mut [Vec<f64>], saved: &[f64]) {
     }
 }
 
+/// The step-size factor `0.9 err^exponent` (exponent `−1/q` for a pair of order q) clamped to
+/// [0.2, 10]. At `err ≤ clamped.0` or `err ≥ clamped.1` (`0.09^q` rounded down, `4.5^q`
+/// rounded up) the clamp decides whatever pow rounds to, so pow is skipped there (the common
+/// case of a step cut short by a switch time); an error that is not finite gives 0.2.
+#[inline(always)]
+pub(super) fn step_factor(err: f64, exponent: f64, clamped: (f64, f64)) -> f64 {
+    if err <= clamped.0 {
+        10.0
+    } else if err >= clamped.1 || err.is_nan() {
+        0.2
+    } else {
+        (0.9 * err.powf(exponent)).clamp(0.2, 10.0)
+    }
+}
+
+/// The step proposed after an accepted step `h` whose factor is `fac`: after a rejection the
+/// step may not grow at once (HNW I, II.4), and a step shortened to land on the stop (`last`)
+/// does not shrink the proposal `proposed` it was cut from.
+#[inline(always)]
+pub(super) fn next_step(h: f64, fac: f64, rejected_now: bool, last: bool, proposed: f64) -> f64 {
+    let h_next = h * if rejected_now { fac.min(1.0) } else { fac };
+    if last { proposed.max(h_next) } else { h_next }
+}
+
 /// The error norm of an integrator and its starting step.
 #[derive(Clone, Debug)]
 pub(super) struct ErrorNorm {
@@ -293,25 +317,12 @@ impl Dopri5 {
             let scaled = &mut self.stage[..self.control.controlled];
             scaled_errors(scaled, y, &self.y_new, h, &self.k, terms, tol);
             let err = self.control.rms(scaled.iter().copied());
-            if !err.is_finite() {
-                if self.y_new.iter().any(|v| !v.is_finite()) && h <= h_min {
-                    return Err(SimError::NonFinite { t });
-                }
-                self.h = h * 0.2;
-                self.rejected += 1;
-                rejected_now = true;
-                continue;
+            // a step that left the finite numbers is rejected (factor 0.2) until it is too short
+            if !err.is_finite() && h <= h_min && self.y_new.iter().any(|v| !v.is_finite()) {
+                return Err(SimError::NonFinite { t });
             }
-            // 0.9 err^(-1/5) clamped to [0.2, 10]: below 0.09⁵ = 5.9049e-6 (above 4.5⁵ = 1845.28)
-            // the clamp decides whatever pow rounds to, so pow is skipped there (the common
-            // case of a step cut short by a switch time)
-            let fac = if err <= 5.9e-6 {
-                10.0
-            } else if err >= 1846.0 {
-                0.2
-            } else {
-                (0.9 * err.powf(-0.2)).clamp(0.2, 10.0)
-            };
+            // 0.09⁵ = 5.9049e-6, 4.5⁵ = 1845.28
+            let fac = step_factor(err, -0.2, (5.9e-6, 1846.0));
             if err <= 1.0 {
                 // keep the step's stages and ends for its dense output; the FSAL derivative
                 // k_7 starts the next step
@@ -325,10 +336,7 @@ impl Dopri5 {
                 self.t_old = t;
                 self.h_done = h;
                 self.accepted += 1;
-                // After a rejection the step may not grow at once (HNW I, II.4).
-                let h_next = h * if rejected_now { fac.min(1.0) } else { fac };
-                // A step shortened to land on t_stop does not shrink the next proposal.
-                self.h = if last { self.h.max(h_next) } else { h_next };
+                self.h = next_step(h, fac, rejected_now, last, self.h);
                 let t_new = if last { t_stop } else { t + h };
                 if y.iter().any(|v| !v.is_finite()) {
                     return Err(SimError::NonFinite { t: t_new });
@@ -426,5 +434,38 @@ impl Dopri5 {
                 + s * (self.cont[1][i]
                     + s1 * (self.cont[2][i] + s * (self.cont[3][i] + s1 * self.cont[4][i])));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Where each method skips pow, the clamp decides anyway: the skipped branches give what
+    /// `0.9 err^(−1/q)` clamped to [0.2, 10] gives, at the thresholds and beyond them; an error
+    /// that is not finite gives the smallest factor.
+    #[test]
+    fn the_step_factor_skips_pow_only_where_the_clamp_decides() {
+        for (q, clamped) in [(5.0, (5.9e-6, 1846.0)), (8.0, (4.3e-9, 168152.0))] {
+            let exponent = -1.0 / q;
+            let clamp = |err: f64| (0.9 * f64::powf(err, exponent)).clamp(0.2, 10.0);
+            for err in [0.0, 1e-300, clamped.0 * 1e-3, clamped.0, clamped.1, clamped.1 * 1e3, 1e300] {
+                assert_eq!(step_factor(err, exponent, clamped), clamp(err), "q = {q}, err = {err}");
+            }
+            for err in [f64::NAN, f64::INFINITY] {
+                assert_eq!(step_factor(err, exponent, clamped), 0.2, "q = {q}, err = {err}");
+            }
+        }
+    }
+
+    /// After a rejection a step does not grow, and a step cut short to land on the stop keeps
+    /// the longer proposal it was cut from.
+    #[test]
+    fn the_next_step_after_a_rejection_or_a_landing() {
+        assert_eq!(next_step(0.1, 2.0, false, false, 0.3), 0.2);
+        assert_eq!(next_step(0.1, 2.0, true, false, 0.3), 0.1);
+        assert_eq!(next_step(0.1, 0.5, true, false, 0.3), 0.05);
+        assert_eq!(next_step(0.1, 2.0, false, true, 0.3), 0.3);
+        assert_eq!(next_step(0.1, 4.0, false, true, 0.3), 0.4);
     }
 }
