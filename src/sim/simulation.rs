@@ -845,8 +845,9 @@ fn integrand(plant: &Plant, weight: f64, accel: f64, y: &[f64], dy: &mut [f64]) 
 /// dense wave height (see [`super::Dopri5::dense_square_integral`] and
 /// [`super::Dop853::dense_square_integral`]).
 fn dense_state(solver: &mut Integrator, n: usize, weight: f64, t: f64, out: &mut [f64]) {
-    solver.dense(t, out);
     let quadrature = 2 * n + 2;
+    // the plant's components: the quadrature's own dense output is not the one reported
+    solver.dense(t, &mut out[..quadrature]);
     if weight != 0.0 {
         out[quadrature] = solver.step_start(quadrature) + solver.dense_square_integral(t, 1..n + 1);
     } else {
