@@ -207,20 +207,12 @@ impl Run {
 
     /// `command = target` at a communication point: re-plans when `x_target` differs from the
     /// last target tried, else corrects the moving plan when a correction is due
-    /// (`replan_interval`); a failure is kept in [`Run::warning`]. Allocates nothing otherwise.
-    #[inline]
-    pub fn settle(&mut self, inputs: &Inputs) {
-        if matches!(self.live, Some(Live::Target(_))) {
-            self.settle_target(inputs);
-        }
-    }
-
-    /// [`Run::settle`] of a `command = target` run, out of line. Its one caller,
-    /// `Instance::settle_run`, is out of line itself now, but folded into [`Run::settle`] this
-    /// measured 4 % slower on the linear maneuver through the unit (by code placement: the
-    /// instructions were the same).
+    /// (`replan_interval`); a failure is kept in [`Run::warning`]. Allocates nothing otherwise;
+    /// any other command has nothing to do. Out of line (its caller too, see
+    /// `Instance::settle`): inlined into its caller it measured 4 % slower on the linear
+    /// maneuver through the unit, with the same instructions.
     #[inline(never)]
-    fn settle_target(&mut self, inputs: &Inputs) {
+    pub fn settle(&mut self, inputs: &Inputs) {
         if let Some(Live::Target(target)) = &mut self.live {
             let t = self.sim.time();
             let before = target.plan_accel(t);
