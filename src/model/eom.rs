@@ -260,9 +260,9 @@ impl Plant {
         let sq = |a: f64, b: f64| a * a + b * b;
         // `Sum` of f64 starts from −0.0: so do these, for the same bits
         let (mut delta, mut slosh, mut spread) = (-0.0, -0.0, -0.0);
-        // the modes two at a time, their amplitudes' square roots in one instruction (the
-        // square roots are most of the time these outputs take); written out, not through a
-        // closure per mode, which measured 1.5 % slower on the nonlinear maneuver
+        // the modes two at a time, their amplitudes' square roots in one instruction (half the
+        // square-root instructions); written out, not through a closure per mode, which
+        // measured 1.5 % slower on the nonlinear maneuver
         for k in 0..n / 2 {
             let (i, j) = (2 * k, 2 * k + 1);
             delta += q[i];
