@@ -15,7 +15,7 @@
 // Index loops: each runs over several parallel arrays (stages, scales, maps) at once.
 #![allow(clippy::needless_range_loop)]
 
-use super::dopri::{ErrorNorm, SimError, Tolerances, load_coefficients, next_step, step_factor};
+use super::dopri::{ErrorNorm, SimError, StepControl, Tolerances, load_coefficients, next_step};
 use super::simd::{avx_dispatch, combine};
 use super::square::SquareIntegral;
 
@@ -141,6 +141,9 @@ const D: [[f64; 12]; 4] = [
      -0.43533456590011143754432175058e+02, 0.96324553959188282948394950600e+02,
      -0.39177261675615439165231486172e+02, -0.14972683625798562581422125276e+03],
 ];
+
+/// DOP853's step-size control: 0.09⁸ = 4.3047e-9, 4.5⁸ = 168151.25.
+pub(super) const DOP853_CONTROL: StepControl = StepControl { exponent: -0.125, clamped: (4.3e-9, 168152.0) };
 
 /// Number of dense-output coefficient vectors of a step.
 pub const DENSE_COEFFICIENTS: usize = 8;
@@ -362,8 +365,7 @@ impl Dop853 {
             if !err.is_finite() && h <= h_min && self.y_new.iter().any(|v| !v.is_finite()) {
                 return Err(SimError::NonFinite { t });
             }
-            // 0.09⁸ = 4.3047e-9, 4.5⁸ = 168151.25
-            let fac = step_factor(err, -0.125, (4.3e-9, 168152.0));
+            let fac = DOP853_CONTROL.factor(err);
             if err <= 1.0 {
                 f(t_end, &self.y_new, &mut self.k[STAGES]);
                 self.evaluations += 1;

@@ -108,20 +108,34 @@ pub(super) fn load_coefficients(cont: &mut [Vec<f64>], saved: &[f64]) {
     }
 }
 
-/// The step-size factor `0.9 err^exponent` (exponent `−1/q` for a pair of order q) clamped to
-/// [0.2, 10]. At `err ≤ clamped.0` or `err ≥ clamped.1` (`0.09^q` rounded down, `4.5^q`
-/// rounded up) the clamp decides whatever pow rounds to, so pow is skipped there (the common
-/// case of a step cut short by a switch time); an error that is not finite gives 0.2.
-#[inline(always)]
-pub(super) fn step_factor(err: f64, exponent: f64, clamped: (f64, f64)) -> f64 {
-    if err <= clamped.0 {
-        10.0
-    } else if err >= clamped.1 || err.is_nan() {
-        0.2
-    } else {
-        (0.9 * err.powf(exponent)).clamp(0.2, 10.0)
+/// The step-size control of a Runge–Kutta pair of order q: the factor `0.9 err^(−1/q)`
+/// clamped to [0.2, 10].
+#[derive(Clone, Copy, Debug)]
+pub(super) struct StepControl {
+    /// `−1/q`.
+    pub exponent: f64,
+    /// The errors at or beyond which the clamp decides whatever pow rounds to: `0.09^q`
+    /// rounded down and `4.5^q` rounded up.
+    pub clamped: (f64, f64),
+}
+
+impl StepControl {
+    /// The factor for the error `err`; pow is skipped where the clamp decides (the common case
+    /// of a step cut short by a switch time), and an error that is not finite gives 0.2.
+    #[inline(always)]
+    pub fn factor(self, err: f64) -> f64 {
+        if err <= self.clamped.0 {
+            10.0
+        } else if err >= self.clamped.1 || err.is_nan() {
+            0.2
+        } else {
+            (0.9 * err.powf(self.exponent)).clamp(0.2, 10.0)
+        }
     }
 }
+
+/// Dormand–Prince 5(4)'s control: 0.09⁵ = 5.9049e-6, 4.5⁵ = 1845.28.
+pub(super) const DOPRI5_CONTROL: StepControl = StepControl { exponent: -0.2, clamped: (5.9e-6, 1846.0) };
 
 /// The step proposed after an accepted step `h` whose factor is `fac`: after a rejection the
 /// step may not grow at once (HNW I, II.4), and a step shortened to land on the stop (`last`)
@@ -321,8 +335,7 @@ impl Dopri5 {
             if !err.is_finite() && h <= h_min && self.y_new.iter().any(|v| !v.is_finite()) {
                 return Err(SimError::NonFinite { t });
             }
-            // 0.09⁵ = 5.9049e-6, 4.5⁵ = 1845.28
-            let fac = step_factor(err, -0.2, (5.9e-6, 1846.0));
+            let fac = DOPRI5_CONTROL.factor(err);
             if err <= 1.0 {
                 // keep the step's stages and ends for its dense output; the FSAL derivative
                 // k_7 starts the next step
@@ -441,19 +454,21 @@ impl Dopri5 {
 mod tests {
     use super::*;
 
-    /// Where each method skips pow, the clamp decides anyway: the skipped branches give what
-    /// `0.9 err^(−1/q)` clamped to [0.2, 10] gives, at the thresholds and beyond them; an error
-    /// that is not finite gives the smallest factor.
+    /// Where each method skips pow, the clamp decides anyway: its thresholds lie beyond
+    /// `0.09^q` and `4.5^q`, and there and beyond them the factor is what `0.9 err^(−1/q)`
+    /// clamped to [0.2, 10] gives; an error that is not finite gives the smallest factor.
     #[test]
     fn the_step_factor_skips_pow_only_where_the_clamp_decides() {
-        for (q, clamped) in [(5.0, (5.9e-6, 1846.0)), (8.0, (4.3e-9, 168152.0))] {
-            let exponent = -1.0 / q;
-            let clamp = |err: f64| (0.9 * f64::powf(err, exponent)).clamp(0.2, 10.0);
-            for err in [0.0, 1e-300, clamped.0 * 1e-3, clamped.0, clamped.1, clamped.1 * 1e3, 1e300] {
-                assert_eq!(step_factor(err, exponent, clamped), clamp(err), "q = {q}, err = {err}");
+        for (q, control) in [(5, DOPRI5_CONTROL), (8, crate::sim::dop853::DOP853_CONTROL)] {
+            assert_eq!(control.exponent, -1.0 / q as f64, "q = {q}");
+            let (low, high) = control.clamped;
+            assert!(low <= 0.09f64.powi(q) && high >= 4.5f64.powi(q), "q = {q}: {:?}", control.clamped);
+            let clamp = |err: f64| (0.9 * f64::powf(err, control.exponent)).clamp(0.2, 10.0);
+            for err in [0.0, 1e-300, low * 1e-3, low, high, high * 1e3, 1e300] {
+                assert_eq!(control.factor(err), clamp(err), "q = {q}, err = {err}");
             }
             for err in [f64::NAN, f64::INFINITY] {
-                assert_eq!(step_factor(err, exponent, clamped), 0.2, "q = {q}, err = {err}");
+                assert_eq!(control.factor(err), 0.2, "q = {q}, err = {err}");
             }
         }
     }
