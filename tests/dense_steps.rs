@@ -233,6 +233,38 @@ fn exact_linear_stepping_matches_the_adaptive_integrator_to_1e_10() {
     }
 }
 
+/// A communication step inside the piece of the last exact step is one exact step with the
+/// piece's acceleration, taken without looking the piece up (`advance_dense`); landing on the
+/// same times through `advance_to`, which looks every piece up, gives the same bits, also
+/// when the communication points do not fall on the switch times (0.7 ms steps cross them)
+/// and through the coast after the command's end.
+#[test]
+fn exact_steps_inside_a_piece_are_the_bits_of_landing_on_each_time() {
+    let p = params(0.1 * Params::default().width, 5);
+    let command =
+        plan(&p, &crane::command::DesignSpec { dtau: 0.10, ..Default::default() }, &[]).unwrap().command;
+    for h in [H, 0.7e-3] {
+        let mut within = simulation(&p, ModelKind::Linear, &command, Tolerances::default());
+        let mut landing = simulation(&p, ModelKind::Linear, &command, Tolerances::default());
+        assert!(within.step_linear_exactly() && landing.step_linear_exactly());
+        let steps = ((command.duration() + 1.0) / h).round() as usize;
+        for k in 1..=steps {
+            let t = k as f64 * h;
+            within.advance_dense(t).unwrap();
+            landing.advance_to(t).unwrap();
+            let bits = |sim: &Simulation| {
+                let (a, v, x) = sim.jib();
+                [outputs(sim), vec![sim.time(), a, v, x]]
+                    .concat()
+                    .into_iter()
+                    .map(f64::to_bits)
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(bits(&within), bits(&landing), "h = {h} s, t = {t} s");
+        }
+    }
+}
+
 #[test]
 fn exact_stepping_is_refused_for_the_nonlinear_model_and_a_smooth_command() {
     let p = params(0.1 * Params::default().width, 1);

@@ -170,6 +170,9 @@ pub struct Simulation {
     solver: Solvers,
     /// The piece the stored FSAL derivative belongs to (its end time).
     piece_end: f64,
+    /// The exact stepper's acceleration on the piece that ends at `piece_end` (its pieces
+    /// are constant): a step that ends inside that piece takes it without a look-up.
+    piece_accel: f64,
     /// Index of the command segment last in force: where the search for the next starts.
     piece_hint: usize,
     /// Index of the command segment at the reported time, where the next report's search starts.
@@ -242,6 +245,7 @@ impl Simulation {
             at: 0.0,
             jib_at,
             piece_end: f64::NAN,
+            piece_accel: 0.0,
             piece_hint: 0,
             report_hint: 0,
             exact: None,
@@ -278,6 +282,8 @@ impl Simulation {
         if self.plants.len() == 1 && self.plant().kind == ModelKind::Linear && constant {
             self.settle();
             self.exact = ExactLinear::new(self.plant()).map(Box::new);
+            // the next step looks its piece up (and keeps its acceleration)
+            self.piece_end = f64::NAN;
         }
         self.exact.is_some()
     }
@@ -432,7 +438,11 @@ impl Simulation {
             return Err(SimError::Backwards { from: self.at, to: t_target });
         }
         if self.exact.is_some() {
-            // exact steps cost the same for any length: land on t_target
+            // exact steps cost the same for any length: land on t_target, in one step when it
+            // lies in the piece of the last one
+            if self.step_within_piece(t_target) {
+                return Ok(());
+            }
             return self.advance_to(t_target);
         }
         if self.t < t_target {
@@ -454,6 +464,30 @@ impl Simulation {
             dense_state(&mut self.solver, n, weight, t_target, &mut self.y_at);
         }
         Ok(())
+    }
+
+    /// One exact step from the reported time to `t_target` when it lies in the piece of the
+    /// last exact step (at or before `piece_end`, a command's piece): what
+    /// [`Simulation::advance_to`] does there, without its search for the piece, the plant and
+    /// the budget (an exact step is one). Returns whether it stepped; it does nothing else.
+    fn step_within_piece(&mut self, t_target: f64) -> bool {
+        let accel_end = self.accel_end();
+        let within =
+            self.t < t_target && t_target <= self.piece_end && matches!(self.drive, Drive::Command(_));
+        let Simulation { y, t, exact: Some(exact), piece_accel, .. } = self else {
+            return false;
+        };
+        if !within {
+            return false;
+        }
+        let dim = y.len() - 1;
+        let (x, quadrature) = y.split_at_mut(dim);
+        let weight = if *t < accel_end { 1.0 } else { 0.0 };
+        let slack = 4.0 * f64::EPSILON * t_target.abs().max(1.0);
+        exact.step(x, &mut quadrature[0], *piece_accel, t_target - *t, weight, slack);
+        *t = t_target;
+        self.report_here();
+        true
     }
 
     /// The step budget of one call from now to `t_target`.
@@ -491,7 +525,19 @@ impl Simulation {
         self.sync_plant();
         let accel_end = self.accel_end();
         let next_change = self.plants.get(self.current + 1).map_or(f64::INFINITY, |c| c.0);
-        let Simulation { plants, current, drive, y, t, solver, piece_end, piece_hint, exact, .. } = self;
+        let Simulation {
+            plants,
+            current,
+            drive,
+            y,
+            t,
+            solver,
+            piece_end,
+            piece_accel,
+            piece_hint,
+            exact,
+            ..
+        } = self;
         let plant = &plants[*current].1;
         let (end, shape) = drive.piece_from(piece_hint, *t);
         let end = end.min(next_change);
@@ -509,7 +555,8 @@ impl Simulation {
                 let (x, quadrature) = y.split_at_mut(dim);
                 // the rounding of the time: 4 ulps of the step's end
                 let slack = 4.0 * f64::EPSILON * stop.abs().max(1.0);
-                exact.step(x, &mut quadrature[0], shape.accel(*t), stop - *t, weight, slack);
+                *piece_accel = shape.accel(*t);
+                exact.step(x, &mut quadrature[0], *piece_accel, stop - *t, weight, slack);
                 *t = stop;
             }
             return Ok(if stop < t_target { Stop::Switch(stop) } else { Stop::Reached });
