@@ -62,15 +62,11 @@ fn entry(m: &mut [Group], dim: usize, i: usize, j: usize) -> &mut f64 {
     &mut m[j * groups(dim) + i / 4][i % 4]
 }
 
-avx_dispatch! {
-    /// `out += M v` for the map `M` stored by columns of [`Group`]s, `dim = v.len() = out.len()`.
-    /// Each row's sum runs over the columns in order from zero and is then added to `out`,
-    /// whatever the block size or instruction set, so every path gives the same bits; on x86_64
-    /// with AVX the blocks use its 4-wide registers (no FMA: a fused multiply–add would round
-    /// differently).
-    fn add_product(m: &[Group], v: &[f64], out: &mut [f64]) = add_product_any;
-}
-
+/// `out += M v` for the map `M` stored by columns of [`Group`]s, `dim = v.len() = out.len()`.
+/// Each row's sum runs over the columns in order from zero and is then added to `out`,
+/// whatever the block size or instruction set, so every path gives the same bits; on x86_64
+/// with AVX the blocks use its 4-wide registers (no FMA: a fused multiply–add would round
+/// differently).
 #[inline(always)]
 fn add_product_any(m: &[Group], v: &[f64], out: &mut [f64]) {
     /// A block of `L` groups from group `g`, its sums in registers over the columns (a 4-wide
@@ -100,10 +96,11 @@ fn add_product_any(m: &[Group], v: &[f64], out: &mut [f64]) {
     }
     let per_column = groups(v.len());
     match per_column {
-        1 => block::<1>(m, per_column, v, out, 0),
-        2 => block::<2>(m, per_column, v, out, 0),
-        3 => block::<3>(m, per_column, v, out, 0),
-        4 => block::<4>(m, per_column, v, out, 0),
+        // one block spans the columns: their length is a constant
+        1 => block::<1>(m, 1, v, out, 0),
+        2 => block::<2>(m, 2, v, out, 0),
+        3 => block::<3>(m, 3, v, out, 0),
+        4 => block::<4>(m, 4, v, out, 0),
         _ => {
             // blocks of two groups, then one (out's padding rows are skipped)
             let mut g = 0;
@@ -116,6 +113,45 @@ fn add_product_any(m: &[Group], v: &[f64], out: &mut [f64]) {
             }
         }
     }
+}
+
+avx_dispatch! {
+    /// A step by one length's maps `m` (see [`ExactLinear::step`]): `x = u x_p + e^{Fτ} v` with
+    /// `v = x − u x_p` (left in `dv`), and in the Ψ window the step's `∫δ² ds` (else 0), with
+    /// `up = u δ_p`. Compiled for AVX as a whole where the CPU has it: the loops over the state
+    /// and both products, the same bits as the plain ones.
+    #[allow(clippy::too_many_arguments)]
+    fn step_by_maps(m: &Maps, x_p: &[f64], dv: &mut [f64], wv: &mut [f64], x: &mut [f64], u: f64, up: f64, window: bool) -> f64 =
+        step_by_maps_any;
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn step_by_maps_any(
+    m: &Maps,
+    x_p: &[f64],
+    dv: &mut [f64],
+    wv: &mut [f64],
+    x: &mut [f64],
+    u: f64,
+    up: f64,
+    window: bool,
+) -> f64 {
+    let dim = x.len();
+    let (x_p, dv) = (&x_p[..dim], &mut dv[..dim]);
+    for i in 0..dim {
+        dv[i] = x[i] - u * x_p[i];
+        x[i] = u * x_p[i];
+    }
+    add_product_any(&m.phi, dv, x);
+    if !window {
+        return 0.0;
+    }
+    let rv: f64 = m.r.iter().zip(dv.iter()).map(|(a, b)| a * b).sum();
+    wv.fill(0.0);
+    add_product_any(&m.w, dv, wv);
+    let vwv: f64 = wv.iter().zip(dv.iter()).map(|(a, b)| a * b).sum();
+    up * up * m.tau + 2.0 * up * rv + vwv
 }
 
 /// The real maps of one step length.
@@ -284,9 +320,6 @@ impl ExactLinear {
     /// off by the rounding of the time itself changes nothing the time's rounding does not.
     pub fn step(&mut self, x: &mut [f64], quadrature: &mut f64, u: f64, tau: f64, weight: f64, slack: f64) {
         let dim = self.dim;
-        for ((d, xi), xp) in self.dv.iter_mut().zip(&x[..dim]).zip(&self.x_p) {
-            *d = xi - u * xp;
-        }
         let near = |c: f64| (c - tau).abs() <= slack;
         let slot = match self.slots.iter().position(|m| near(m.tau)) {
             Some(k) => Some(k),
@@ -302,34 +335,23 @@ impl ExactLinear {
                 None
             }
         };
-        // a cached length stands for this one
-        let tau = slot.map_or(tau, |k| self.slots[k].tau);
         let up = u * self.delta_p;
+        let x = &mut x[..dim];
         let added = match slot {
+            // a cached length stands for this one
             Some(k) => {
-                let m = &self.slots[k];
-                let x = &mut x[..dim];
-                for (xi, xp) in x.iter_mut().zip(&self.x_p) {
-                    *xi = u * xp;
-                }
-                add_product(&m.phi, &self.dv, x);
-                if weight != 0.0 {
-                    let rv: f64 = m.r.iter().zip(&self.dv).map(|(a, b)| a * b).sum();
-                    self.wv.fill(0.0);
-                    add_product(&m.w, &self.dv, &mut self.wv);
-                    let vwv: f64 = self.wv.iter().zip(&self.dv).map(|(a, b)| a * b).sum();
-                    up * up * tau + 2.0 * up * rv + vwv
-                } else {
-                    0.0
-                }
+                step_by_maps(&self.slots[k], &self.x_p, &mut self.dv, &mut self.wv, x, u, up, weight != 0.0)
             }
             None => {
+                for ((d, xi), xp) in self.dv.iter_mut().zip(x.iter()).zip(&self.x_p) {
+                    *d = xi - u * xp;
+                }
                 for k in 0..dim {
                     let row = &self.v_inv[k * dim..(k + 1) * dim];
                     self.w[k] = row.iter().zip(&self.dv).map(|(a, b)| a * b).sum();
                     self.e[k] = (self.mu[k] * tau).exp();
                 }
-                for (i, xi) in x.iter_mut().enumerate().take(dim) {
+                for (i, xi) in x.iter_mut().enumerate() {
                     let row = &self.v[i * dim..(i + 1) * dim];
                     let s: C64 = (0..dim).map(|k| row[k] * self.e[k] * self.w[k]).sum();
                     *xi = u * self.x_p[i] + s.re;
@@ -407,6 +429,10 @@ impl ExactLinear {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    avx_dispatch! {
+        fn add_product(m: &[Group], v: &[f64], out: &mut [f64]) = add_product_any;
+    }
 
     /// The product in blocks (of each size, with AVX where the CPU has it, and without) gives
     /// the bits of the plain sum over the columns in order, for every dimension the plant can

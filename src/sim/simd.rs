@@ -41,14 +41,14 @@ macro_rules! avx_dispatch {
             self.$body($($arg),*)
         }
     };
-    ($(#[$meta:meta])* $vis:vis fn $name:ident $(<const $c:ident: usize>)? ($($arg:ident: $ty:ty),* $(,)?) = $body:ident;) => {
+    ($(#[$meta:meta])* $vis:vis fn $name:ident $(<const $c:ident: usize>)? ($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)? = $body:ident;) => {
         $(#[$meta])*
         #[inline(always)]
-        $vis fn $name $(<const $c: usize>)? ($($arg: $ty),*) {
+        $vis fn $name $(<const $c: usize>)? ($($arg: $ty),*) $(-> $ret)? {
             #[cfg(target_arch = "x86_64")]
             {
                 #[target_feature(enable = "avx")]
-                fn avx $(<const $c: usize>)? ($($arg: $ty),*) {
+                fn avx $(<const $c: usize>)? ($($arg: $ty),*) $(-> $ret)? {
                     $body $(::<$c>)? ($($arg),*)
                 }
                 if std::arch::is_x86_feature_detected!("avx") {
