@@ -265,6 +265,44 @@ fn exact_steps_inside_a_piece_are_the_bits_of_landing_on_each_time() {
     }
 }
 
+/// Ψ's window ends at the acceleration stage's last switch time. For n = 2 the Table 1 design
+/// gives t_a = m·Δτ an ulp after the sum of its m pieces, and a window that ended there took
+/// the cruise piece after it as inside: Ψ came out too large by as much of the cruise as the
+/// step after the switch covered (1.6e-7 of it through the dense output, 1.3e-6 in a tight
+/// integration's longer steps). The dense output, landing on every point and a tight
+/// integration agree to their tolerances for every n up to 6.
+#[test]
+fn psi_ends_at_the_acceleration_stages_last_switch_for_every_mode_count() {
+    let tight = Tolerances { rtol: 1e-13, atol: 1e-16 };
+    for n in 1..=6 {
+        let p = params(0.1 * Params::default().width, n);
+        let command = plan(&p, &crane::command::DesignSpec::default(), &[]).unwrap().command;
+        assert!(
+            command.switch_times().any(|t| t == command.accel_end()),
+            "n = {n}: t_a = {} s is not a switch time",
+            command.accel_end()
+        );
+        let mut dense = simulation(&p, ModelKind::Nonlinear, &command, Tolerances::default());
+        let mut landing = simulation(&p, ModelKind::Nonlinear, &command, Tolerances::default());
+        let mut reference = simulation(&p, ModelKind::Nonlinear, &command, tight);
+        let steps = (command.duration() / H).floor() as usize;
+        for k in 1..=steps {
+            dense.advance_dense(k as f64 * H).unwrap();
+            landing.advance_to(k as f64 * H).unwrap();
+        }
+        reference.advance_to(steps as f64 * H).unwrap();
+        let psi = reference.psi();
+        for (name, sim) in [("dense", &dense), ("landing", &landing)] {
+            let rel = (sim.psi() - psi).abs() / psi;
+            assert!(
+                rel <= 1e-9,
+                "n = {n}, {name}: Ψ = {} mm, reference {psi} mm ({rel:e} relative)",
+                sim.psi()
+            );
+        }
+    }
+}
+
 #[test]
 fn exact_stepping_is_refused_for_the_nonlinear_model_and_a_smooth_command() {
     let p = params(0.1 * Params::default().width, 1);

@@ -92,6 +92,11 @@ pub struct Segment {
     x0: f64,
 }
 
+/// How far, relative to `max(1, |t|)`, an acceleration stage's given end may lie from a
+/// switch time and be taken as it (the nearest, when several are that close): the sum of
+/// thousands of pieces (a shaped command's) rounds to well under this of its length.
+const SWITCH_ROUNDING: f64 = 1e-12;
+
 /// A complete jib command from rest at x = 0.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Command {
@@ -103,6 +108,12 @@ pub struct Command {
 impl Command {
     /// Builds a command from consecutive `(duration, shape)` pieces starting at t = 0;
     /// `accel_end` is the end of the acceleration stage. Zero-length pieces are dropped.
+    ///
+    /// The stage ends at a switch time, and the Ψ window with it: an `accel_end` within
+    /// `SWITCH_ROUNDING` (relative) of the start or of a piece's end is taken as that time exactly. A
+    /// stage's length given as `m·Δτ` differs from the sum of its `m` pieces in the last
+    /// bits; a window that ended a few ulps after the switch would take the next piece, a
+    /// cruise or a deceleration, as inside it.
     pub fn from_pieces(pieces: impl IntoIterator<Item = (f64, Shape)>, accel_end: f64) -> Self {
         let mut segments = Vec::new();
         let (mut t, mut v, mut x) = (0.0, 0.0, 0.0);
@@ -117,6 +128,14 @@ impl Command {
             v = v1;
             x += dx;
         }
+        let slack = SWITCH_ROUNDING * accel_end.abs().max(1.0);
+        let nearest = std::iter::once(0.0)
+            .chain(segments.iter().map(|s| s.end))
+            .min_by(|a, b| (a - accel_end).abs().total_cmp(&(b - accel_end).abs()));
+        let accel_end = match nearest {
+            Some(switch) if (switch - accel_end).abs() <= slack => switch,
+            _ => accel_end,
+        };
         Command { segments, accel_end }
     }
 
@@ -312,4 +331,31 @@ pub fn linear_state_at(plant: &Plant, command: &Command, x0: &[f64], t_end: f64)
         x = Zoh::new(&f, &g, t_end - t).apply(&x, 0.0);
     }
     x.as_slice().to_vec()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A stage of m steps of Δτ given as ending at m·Δτ ends at the m-th switch time exactly
+    /// (the sum of the m steps, which differs from m·Δτ in the last bits for many m); an end
+    /// far from every switch stays as given, and one within rounding of the start is 0.
+    #[test]
+    fn the_acceleration_stage_ends_at_a_switch_time() {
+        let dtau = 0.1;
+        let mut differed = 0;
+        for m in 1..=40 {
+            let pieces = (0..m).map(|_| (dtau, Shape::Const(1.0))).chain([(2.0, Shape::Const(0.0))]);
+            let given = m as f64 * dtau;
+            let c = Command::from_pieces(pieces, given);
+            let switch = c.switch_times().nth(m - 1).unwrap();
+            assert_eq!(c.accel_end().to_bits(), switch.to_bits(), "m = {m}");
+            differed += usize::from(switch != given);
+        }
+        assert!(differed > 0, "some m·Δτ differ from the sum of their steps");
+        let c = Command::from_pieces([(0.3, Shape::Const(1.0)), (1.0, Shape::Const(0.0))], 0.25);
+        assert_eq!(c.accel_end(), 0.25);
+        let c = Command::from_pieces([(0.3, Shape::Const(1.0))], 1e-17);
+        assert_eq!(c.accel_end(), 0.0);
+    }
 }
