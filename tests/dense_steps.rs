@@ -196,7 +196,8 @@ fn a_snapshot_with_an_inconsistent_integrator_step_is_refused() {
 #[test]
 fn exact_linear_stepping_matches_the_adaptive_integrator_to_1e_10() {
     let tight = Tolerances { rtol: 1e-13, atol: 1e-16 };
-    for n in [1, 3, 5] {
+    // n = 2: a state of 6, which the stepper's 4-wide loops do not divide
+    for n in [1, 2, 3, 5] {
         let p = params(0.1 * Params::default().width, n);
         let msic = plan(&p, &crane::command::DesignSpec::default(), &[]).unwrap().command;
         for (name, command) in [("MSIC", msic), ("TORB", torb(p.distance, p.v_max, p.a_max).unwrap())] {

@@ -139,7 +139,15 @@ fn step_by_maps_any(
 ) -> f64 {
     let dim = x.len();
     let (x_p, dv) = (&x_p[..dim], &mut dv[..dim]);
-    for i in 0..dim {
+    // four at a time (one 4-wide operation each), then the rest
+    let whole = dim / 4 * 4;
+    for ((x, d), p) in x.chunks_exact_mut(4).zip(dv.chunks_exact_mut(4)).zip(x_p.chunks_exact(4)) {
+        for r in 0..4 {
+            d[r] = x[r] - u * p[r];
+            x[r] = u * p[r];
+        }
+    }
+    for i in whole..dim {
         dv[i] = x[i] - u * x_p[i];
         x[i] = u * x_p[i];
     }
@@ -342,42 +350,48 @@ impl ExactLinear {
             Some(k) => {
                 step_by_maps(&self.slots[k], &self.x_p, &mut self.dv, &mut self.wv, x, u, up, weight != 0.0)
             }
-            None => {
-                for ((d, xi), xp) in self.dv.iter_mut().zip(x.iter()).zip(&self.x_p) {
-                    *d = xi - u * xp;
-                }
-                for k in 0..dim {
-                    let row = &self.v_inv[k * dim..(k + 1) * dim];
-                    self.w[k] = row.iter().zip(&self.dv).map(|(a, b)| a * b).sum();
-                    self.e[k] = (self.mu[k] * tau).exp();
-                }
-                for (i, xi) in x.iter_mut().enumerate() {
-                    let row = &self.v[i * dim..(i + 1) * dim];
-                    let s: C64 = (0..dim).map(|k| row[k] * self.e[k] * self.w[k]).sum();
-                    *xi = u * self.x_p[i] + s.re;
-                }
-                if weight != 0.0 {
-                    let mut lin = C64::new(0.0, 0.0);
-                    for k in 0..dim {
-                        self.beta[k] = self.gamma[k] * self.w[k];
-                        lin += self.beta[k] * phi1(self.mu[k], tau);
-                    }
-                    let mut quad = C64::new(0.0, 0.0);
-                    for k in 0..dim {
-                        for l in 0..dim {
-                            let (ek, el) = (self.e[k], self.e[l]);
-                            quad += self.beta[k]
-                                * self.beta[l]
-                                * phi1_with(self.mu[k] + self.mu[l], tau, || ek * el);
-                        }
-                    }
-                    up * up * tau + 2.0 * up * lin.re + quad.re
-                } else {
-                    0.0
-                }
-            }
+            None => self.step_modal(x, u, up, tau, weight),
         };
         *quadrature += weight * added;
+    }
+
+    /// A step through the modal coordinates (a length met for the first time; see
+    /// [`ExactLinear::step`]): the state in `x`, the step's `∫δ² ds` returned in the Ψ window
+    /// (`weight ≠ 0`), else 0. Out of line: most steps take the maps, and this path's scratch
+    /// and complex sums made every step save registers and a large frame.
+    #[inline(never)]
+    fn step_modal(&mut self, x: &mut [f64], u: f64, up: f64, tau: f64, weight: f64) -> f64 {
+        let dim = self.dim;
+        for ((d, xi), xp) in self.dv.iter_mut().zip(x.iter()).zip(&self.x_p) {
+            *d = xi - u * xp;
+        }
+        for k in 0..dim {
+            let row = &self.v_inv[k * dim..(k + 1) * dim];
+            self.w[k] = row.iter().zip(&self.dv).map(|(a, b)| a * b).sum();
+            self.e[k] = (self.mu[k] * tau).exp();
+        }
+        for (i, xi) in x.iter_mut().enumerate() {
+            let row = &self.v[i * dim..(i + 1) * dim];
+            let s: C64 = (0..dim).map(|k| row[k] * self.e[k] * self.w[k]).sum();
+            *xi = u * self.x_p[i] + s.re;
+        }
+        if weight != 0.0 {
+            let mut lin = C64::new(0.0, 0.0);
+            for k in 0..dim {
+                self.beta[k] = self.gamma[k] * self.w[k];
+                lin += self.beta[k] * phi1(self.mu[k], tau);
+            }
+            let mut quad = C64::new(0.0, 0.0);
+            for k in 0..dim {
+                for l in 0..dim {
+                    let (ek, el) = (self.e[k], self.e[l]);
+                    quad += self.beta[k] * self.beta[l] * phi1_with(self.mu[k] + self.mu[l], tau, || ek * el);
+                }
+            }
+            up * up * tau + 2.0 * up * lin.re + quad.re
+        } else {
+            0.0
+        }
     }
 
     /// Fills slot `k` with the maps of length `tau` (the slot's own, when it last held them).
