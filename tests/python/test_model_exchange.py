@@ -99,6 +99,27 @@ def test_spec_row_through_cvode(fmu_path, unit_path, row):
     assert end["theta"] == pytest.approx(cs["theta"], abs=1e-7)
 
 
+@pytest.mark.parametrize("n_modes", [1, 2, 5])
+def test_psi_stops_at_the_acceleration_stages_end_in_both_interfaces(fmu_path, unit_path, n_modes):
+    """Ψ is the RMS of δ over [0, min(t, t_a)]: after t_a it does not change, through
+    Co-Simulation (the dense output at 1 ms points) and through Model Exchange (CVODE, whose
+    quadrature state has a zero derivative after the time event at t_a), and the two agree
+    at T. For n = 2 the design's t_a = m·Δτ once lay an ulp after the stage's last switch, and
+    Ψ through Co-Simulation grew after t_a: the cruise counted as inside the window."""
+    start = {"n_modes": n_modes}
+    T = float(simulate(fmu_path, start, stop_time=4.0, output=["T"])[-1]["T"])
+    out = ["t_a", "psi"]
+    cs = simulate(fmu_path, start, stop_time=T, output=out)
+    me = simulate_me(unit_path, start, stop_time=T, output=out)
+    t_a = float(cs[-1]["t_a"])
+    assert 0.0 < t_a < T
+    for name, res in [("Co-Simulation", cs), ("Model Exchange", me)]:
+        after = res["psi"][res["time"] >= t_a]
+        assert len(after) > 100, name
+        assert np.all(after == after[0]), f"{name}: Ψ after t_a from {after[0]} to {after.max()} mm"
+    assert me[-1]["psi"] == pytest.approx(cs[-1]["psi"], rel=1e-6)
+
+
 def test_torb_through_model_exchange(unit_path):
     res = simulate_me(unit_path, {"command": COMMAND["torb"]}, stop_time=3.0, output=["T", "x", "v"])
     end = res[-1]
