@@ -11,7 +11,7 @@ use super::error::FmuError;
 use super::fmu_state::{Experiment, MAX_HORIZON, SavedState, TIME_TOLERANCE};
 use super::logger::{Category, Logger};
 use super::model_exchange;
-use super::run::Run;
+use super::run::{Run, Signal};
 use super::settings::{Inputs, MAX_STRING_BYTES, Settings};
 use super::state_machine::Mode;
 use super::variables::{
@@ -351,14 +351,13 @@ impl Instance {
         let mut read = 0;
         if let (Some(run), false) = (&self.run, self.mode == Mode::InitializationMode) {
             // the common case, outputs of an initialized run: a signal is a copy from the
-            // signals formed once after the last change (here, whatever the call reads: an
-            // importer reads them at every step), another output its getter; anything else is
-            // read below, with the checks
-            let signals = run.signals(&self.inputs);
+            // signals formed once after the last change, another output its getter; anything
+            // else is read below, with the checks
+            let mut signals = None;
             for (vr, o) in vrs.iter().zip(out.iter_mut()) {
                 let place = vr.wrapping_sub(FIRST_SIGNAL) as usize;
-                if let Some(&value) = signals.get(place) {
-                    *o = value;
+                if place < Signal::COUNT {
+                    *o = signals.get_or_insert_with(|| run.signals(&self.inputs))[place];
                 } else if let Some(Variable { access: Access::Real { get, .. }, element, .. }) =
                     by_reference(*vr)
                 {
