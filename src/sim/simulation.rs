@@ -480,12 +480,8 @@ impl Simulation {
         if !within {
             return false;
         }
-        let dim = y.len() - 1;
-        let (x, quadrature) = y.split_at_mut(dim);
         let weight = if *t < accel_end { 1.0 } else { 0.0 };
-        let slack = 4.0 * f64::EPSILON * t_target.abs().max(1.0);
-        exact.step(x, &mut quadrature[0], *piece_accel, t_target - *t, weight, slack);
-        *t = t_target;
+        step_exactly(exact, y, t, *piece_accel, t_target, weight);
         self.report_here();
         true
     }
@@ -549,15 +545,10 @@ impl Simulation {
         let stop = end.min(t_target);
         // t_a is a switch time, so a piece lies wholly inside or outside the Ψ window.
         let weight = if *t < accel_end { 1.0 } else { 0.0 };
-        let dim = plant.state_len();
         if let Some(exact) = exact.as_deref_mut() {
             if *t < stop {
-                let (x, quadrature) = y.split_at_mut(dim);
-                // the rounding of the time: 4 ulps of the step's end
-                let slack = 4.0 * f64::EPSILON * stop.abs().max(1.0);
                 *piece_accel = shape.accel(*t);
-                exact.step(x, &mut quadrature[0], *piece_accel, stop - *t, weight, slack);
-                *t = stop;
+                step_exactly(exact, y, t, *piece_accel, stop, weight);
             }
             return Ok(if stop < t_target { Stop::Switch(stop) } else { Stop::Reached });
         }
@@ -877,6 +868,16 @@ impl Simulation {
         let weight = if at < self.accel_end() { 1.0 } else { 0.0 };
         integrand(self.plant(), weight, accel, &self.y_at, dy);
     }
+}
+
+/// One exact step of the plant and Ψ's quadrature in `y` from `*t` to `stop` under the
+/// constant acceleration `accel`, with the step's Ψ weight; `*t` becomes `stop`.
+fn step_exactly(exact: &mut ExactLinear, y: &mut [f64], t: &mut f64, accel: f64, stop: f64, weight: f64) {
+    let (x, quadrature) = y.split_at_mut(y.len() - 1);
+    // the rounding of the time: 4 ulps of the step's end
+    let slack = 4.0 * f64::EPSILON * stop.abs().max(1.0);
+    exact.step(x, &mut quadrature[0], accel, stop - *t, weight, slack);
+    *t = stop;
 }
 
 /// The integrand: the plant's equations of motion under the jib acceleration `accel`, and the
