@@ -2,15 +2,26 @@
 //! with `x_p = −F⁻¹G` the equilibrium per unit acceleration and `v = x − u x_p`,
 //! `x(τ) = u x_p + e^{Fτ} v`, and the Ψ quadrature over the step,
 //! `∫₀^τ δ² ds = (u δ_p)² τ + 2 u δ_p rᵀv + vᵀ W v` with `δ = cᵀx` the wall wave height,
-//! `r = ∫₀^τ e^{Fᵀs} c ds` and `W = ∫₀^τ e^{Fᵀs} c cᵀ e^{Fs} ds`.
+//! `r = ∫₀^τ e^{Fᵀs} c ds` and `W = ∫₀^τ e^{Fᵀs} c cᵀ e^{Fs} ds`. On a step short next to the
+//! fastest mode (the communication step) the quadrature is instead a Gauss–Legendre rule over
+//! the step of the exact `δ(s_i)²`, with as many nodes as take its error below rounding: the
+//! rows `cᵀe^{F s_i}` ride along with `e^{Fτ}` in one product.
 //!
 //! All of it comes from the modal decomposition `F = V Λ V⁻¹` ([`Modal`]): per eigenvalue
 //! `μ_k`, `e^{μ_k τ}`, `∫ e^{μ_k s} ds` and per pair `∫ e^{(μ_k + μ_l) s} ds`. A step length
 //! met again (the communication step, the command's step length) gets its real maps
-//! `e^{Fτ}`, `(I − e^{Fτ}) x_p`, `r`, `W` built once and cached, and a step costs one
-//! matrix–vector product (two in the Ψ window); any other length (a piece cut at a switch
-//! time) is stepped through the modal coordinates, O(dim²). Nothing is allocated after
-//! [`ExactLinear::new`].
+//! `e^{Fτ}`, `(I − e^{Fτ}) x_p`, `r`, `W` (or the rule's rows) built once and cached, and a
+//! step costs one matrix–vector product (two in the Ψ window of a long step); any other
+//! length (a piece cut at a switch time) is stepped through the modal coordinates, O(dim²).
+//! Nothing is allocated after [`ExactLinear::new`].
+//!
+//! The rule's error on a step of length τ: `δ²` is a sum of terms `e^{zs}`, z a sum of two
+//! eigenvalues or one or 0, so `|z| ≤ 2 max|μ_k|`, and m Gauss–Legendre nodes integrate each
+//! to within `τ (|z|τ)^{2m} (m!)⁴ / ((2m + 1) ((2m)!)³)` of its size (times `e^{τ max Re z}`
+//! where that exceeds 1). [`nodes_for`] takes the fewest nodes that keep this under 1/32 of
+//! the double's epsilon, and none (the closed form) when six do not: at the 1 ms step of the
+//! Table 1 tank, `2 max|μ| τ` is 0.015, 0.067 and 0.17 with 1, 5 and 30 modes, and 3, 4 and
+//! 5 nodes leave 6e-18, 2e-19 and 8e-21 of a term.
 
 // Index loops: each runs over several parallel arrays (stages, scales, maps) at once.
 #![allow(clippy::needless_range_loop)]
@@ -23,6 +34,52 @@ type C64 = Complex<f64>;
 
 /// Step lengths whose maps are kept.
 const CACHED_LENGTHS: usize = 4;
+
+/// Most nodes of Ψ's Gauss–Legendre rule over a step (see the module docs).
+const MAX_NODES: usize = 6;
+
+/// The `m`-point Gauss–Legendre rule on [0, 1] (`m ≤ MAX_NODES`), nodes ascending: Newton's
+/// iteration on the Legendre polynomial `P_m` (by its three-term recurrence) from the
+/// Chebyshev points, and the weights `1 / ((1 − x²) P_m'(x)²)` of the nodes `(1 − x) / 2`.
+fn gauss_legendre(m: usize) -> ([f64; MAX_NODES], [f64; MAX_NODES]) {
+    let (mut nodes, mut weights) = ([0.0; MAX_NODES], [0.0; MAX_NODES]);
+    for i in 0..m {
+        let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (m as f64 + 0.5)).cos();
+        let mut slope = 1.0;
+        // quadratic convergence from a guess this close: 2–4 iterations reach rounding
+        for _ in 0..16 {
+            let (mut p, mut below) = (1.0, 0.0);
+            for j in 1..=m {
+                let j = j as f64;
+                (p, below) = (((2.0 * j - 1.0) * x * p - (j - 1.0) * below) / j, p);
+            }
+            slope = m as f64 * (x * p - below) / (x * x - 1.0);
+            let dx = p / slope;
+            x -= dx;
+            if dx.abs() <= 1e-16 {
+                break;
+            }
+        }
+        nodes[i] = (1.0 - x) / 2.0;
+        weights[i] = 1.0 / ((1.0 - x * x) * slope * slope);
+    }
+    (nodes, weights)
+}
+
+/// The fewest Gauss–Legendre nodes (at most [`MAX_NODES`]) that integrate every term `e^{zs}`
+/// of `δ²` over a step to rounding, with `rate = 2 max|μ_k| τ` (the largest `|z|τ`) and
+/// `growth = e^{τ max Re z}` or 1; 0 when none do (see the module docs).
+fn nodes_for(rate: f64, growth: f64) -> usize {
+    let factorial = |k: usize| (1..=k).map(|i| i as f64).product::<f64>();
+    (1..=MAX_NODES)
+        .find(|&m| {
+            let error = rate.powi(2 * m as i32) * factorial(m).powi(4)
+                / ((2 * m + 1) as f64 * factorial(2 * m).powi(3))
+                * growth;
+            error <= f64::EPSILON / 32.0
+        })
+        .unwrap_or(0)
+}
 
 /// `(e^{zτ} − 1)/z`, also for `zτ` near 0 (and z = 0: τ), where the difference cancels.
 fn phi1(z: C64, tau: f64) -> C64 {
@@ -57,18 +114,19 @@ fn groups(dim: usize) -> usize {
     dim.div_ceil(4)
 }
 
-/// The entry `(i, j)` of a map stored by [`Group`]s.
-fn entry(m: &mut [Group], dim: usize, i: usize, j: usize) -> &mut f64 {
-    &mut m[j * groups(dim) + i / 4][i % 4]
+/// The entry `(i, j)` of a map stored by [`Group`]s, `stride` of them per column.
+fn entry(m: &mut [Group], stride: usize, i: usize, j: usize) -> &mut f64 {
+    &mut m[j * stride + i / 4][i % 4]
 }
 
-/// `out += M v` for the map `M` stored by columns of [`Group`]s, `dim = v.len() = out.len()`.
+/// `out += M v` over the first `used` groups of rows of the map `M` stored by columns of
+/// `stride` [`Group`]s (`v.len()` columns; `out` holds the rows, its padding rows skipped).
 /// Each row's sum runs over the columns in order from zero and is then added to `out`,
 /// whatever the block size or instruction set, so every path gives the same bits; on x86_64
 /// with AVX the blocks use its 4-wide registers (no FMA: a fused multiply–add would round
 /// differently).
 #[inline(always)]
-fn add_product_any(m: &[Group], v: &[f64], out: &mut [f64]) {
+fn add_product_any(m: &[Group], stride: usize, used: usize, v: &[f64], out: &mut [f64]) {
     /// A block of `L` groups from group `g`, its sums in registers over the columns (a 4-wide
     /// register per group, or two 2-wide ones).
     #[inline(always)]
@@ -94,22 +152,21 @@ fn add_product_any(m: &[Group], v: &[f64], out: &mut [f64]) {
             None => add(&mut out[4 * g..]),
         }
     }
-    let per_column = groups(v.len());
-    match per_column {
-        // one block spans the columns: their length is a constant
-        1 => block::<1>(m, 1, v, out, 0),
-        2 => block::<2>(m, 2, v, out, 0),
-        3 => block::<3>(m, 3, v, out, 0),
-        4 => block::<4>(m, 4, v, out, 0),
+    match used {
+        // one block spans the rows used: their count is a constant
+        1 => block::<1>(m, stride, v, out, 0),
+        2 => block::<2>(m, stride, v, out, 0),
+        3 => block::<3>(m, stride, v, out, 0),
+        4 => block::<4>(m, stride, v, out, 0),
         _ => {
             // blocks of two groups, then one (out's padding rows are skipped)
             let mut g = 0;
-            while g + 2 <= per_column {
-                block::<2>(m, per_column, v, out, g);
+            while g + 2 <= used {
+                block::<2>(m, stride, v, out, g);
                 g += 2;
             }
-            if g < per_column {
-                block::<1>(m, per_column, v, out, g);
+            if g < used {
+                block::<1>(m, stride, v, out, g);
             }
         }
     }
@@ -118,10 +175,11 @@ fn add_product_any(m: &[Group], v: &[f64], out: &mut [f64]) {
 avx_dispatch! {
     /// A step by one length's maps `m` (see [`ExactLinear::step`]): `x = u x_p + e^{Fτ} v` with
     /// `v = x − u x_p` (left in `dv`), and in the Ψ window the step's `∫δ² ds` (else 0), with
-    /// `up = u δ_p`. Compiled for AVX as a whole where the CPU has it: the loops over the state
-    /// and both products, the same bits as the plain ones.
+    /// `up = u δ_p`; `acc` is scratch of [`ExactLinear::new`]'s length. Compiled for AVX as a
+    /// whole where the CPU has it: the loops over the state and the products, the same bits as
+    /// the plain ones.
     #[allow(clippy::too_many_arguments)]
-    fn step_by_maps(m: &Maps, x_p: &[f64], dv: &mut [f64], wv: &mut [f64], x: &mut [f64], u: f64, up: f64, window: bool) -> f64 =
+    fn step_by_maps(m: &Maps, x_p: &[f64], dv: &mut [f64], acc: &mut [f64], x: &mut [f64], u: f64, up: f64, window: bool) -> f64 =
         step_by_maps_any;
 }
 
@@ -131,7 +189,7 @@ fn step_by_maps_any(
     m: &Maps,
     x_p: &[f64],
     dv: &mut [f64],
-    wv: &mut [f64],
+    acc: &mut [f64],
     x: &mut [f64],
     u: f64,
     up: f64,
@@ -139,6 +197,24 @@ fn step_by_maps_any(
 ) -> f64 {
     let dim = x.len();
     let (x_p, dv) = (&x_p[..dim], &mut dv[..dim]);
+    if window && m.nodes > 0 {
+        // the state and δ at the rule's nodes in one product: rows 0..dim, then the nodes'
+        let rows = &mut acc[..4 * m.stride];
+        let (head, tail) = rows.split_at_mut(dim);
+        for (((a, d), x), p) in head.iter_mut().zip(dv.iter_mut()).zip(x.iter()).zip(x_p) {
+            *d = x - u * p;
+            *a = u * p;
+        }
+        tail.fill(0.0);
+        add_product_any(&m.phi, m.stride, m.stride, dv, rows);
+        x.copy_from_slice(&rows[..dim]);
+        let mut sum = 0.0;
+        for (delta, w) in rows[dim..dim + m.nodes].iter().zip(&m.node_weights) {
+            let delta = up + delta;
+            sum += w * (delta * delta);
+        }
+        return sum;
+    }
     // four at a time (one 4-wide operation each), then the rest
     let whole = dim / 4 * 4;
     for ((x, d), p) in x.chunks_exact_mut(4).zip(dv.chunks_exact_mut(4)).zip(x_p.chunks_exact(4)) {
@@ -151,13 +227,14 @@ fn step_by_maps_any(
         dv[i] = x[i] - u * x_p[i];
         x[i] = u * x_p[i];
     }
-    add_product_any(&m.phi, dv, x);
+    add_product_any(&m.phi, m.stride, groups(dim), dv, x);
     if !window {
         return 0.0;
     }
     let rv: f64 = m.r.iter().zip(dv.iter()).map(|(a, b)| a * b).sum();
+    let wv = &mut acc[..dim];
     wv.fill(0.0);
-    add_product_any(&m.w, dv, wv);
+    add_product_any(&m.w, groups(dim), groups(dim), dv, wv);
     let vwv: f64 = wv.iter().zip(dv.iter()).map(|(a, b)| a * b).sum();
     up * up * m.tau + 2.0 * up * rv + vwv
 }
@@ -171,10 +248,16 @@ struct Maps {
     /// are a function of the length alone, so the place's next build of the same length
     /// takes them as they are.
     built: f64,
-    /// `e^{Fτ}` by columns of [`Group`]s: a step adds the columns scaled by the state (a loop
-    /// over the components that the compiler vectorizes, where a row's dot product is one
-    /// chain of sums).
+    /// `e^{Fτ}` by columns of `stride` [`Group`]s, each column's `dim` rows followed by the
+    /// rows `cᵀe^{F s_i}` of the rule's nodes (δ at node i per unit v): a step adds the columns
+    /// scaled by the state (a loop over the components that the compiler vectorizes, where a
+    /// row's dot product is one chain of sums).
     phi: Vec<Group>,
+    stride: usize,
+    /// Nodes of Ψ's Gauss–Legendre rule over the step (0: none reaches rounding, and the
+    /// step's `∫δ² ds` comes from `r` and `W`), and their weights times τ.
+    nodes: usize,
+    node_weights: [f64; MAX_NODES],
     /// `r = ∫₀^τ e^{Fᵀs} c ds`.
     r: Vec<f64>,
     /// `W = ∫₀^τ e^{Fᵀs} c cᵀ e^{Fs} ds` by rows of [`Group`]s; symmetric, so the product
@@ -243,8 +326,8 @@ pub struct ExactLinear {
     row: Vec<C64>,
     /// Scratch: `∫ e^{(μ_k + μ_l)s} ds`, row-major.
     e2: Vec<C64>,
-    /// Scratch: `W v`.
-    wv: Vec<f64>,
+    /// Scratch: the rows of one product (the state and the nodes' δ), or `W v`.
+    acc: Vec<f64>,
 }
 
 impl ExactLinear {
@@ -267,7 +350,10 @@ impl ExactLinear {
         let empty = Maps {
             tau: f64::NAN,
             built: f64::NAN,
-            phi: vec![[0.0; 4]; groups(dim) * dim],
+            phi: vec![[0.0; 4]; groups(dim + MAX_NODES) * dim],
+            stride: groups(dim),
+            nodes: 0,
+            node_weights: [0.0; MAX_NODES],
             r: vec![0.0; dim],
             w: vec![[0.0; 4]; groups(dim) * dim],
         };
@@ -290,7 +376,7 @@ impl ExactLinear {
             beta: vec![C64::new(0.0, 0.0); dim],
             row: vec![C64::new(0.0, 0.0); dim],
             e2: vec![C64::new(0.0, 0.0); dim * dim],
-            wv: vec![0.0; dim],
+            acc: vec![0.0; 4 * groups(dim + MAX_NODES)],
         })
     }
 
@@ -348,7 +434,7 @@ impl ExactLinear {
         let added = match slot {
             // a cached length stands for this one
             Some(k) => {
-                step_by_maps(&self.slots[k], &self.x_p, &mut self.dv, &mut self.wv, x, u, up, weight != 0.0)
+                step_by_maps(&self.slots[k], &self.x_p, &mut self.dv, &mut self.acc, x, u, up, weight != 0.0)
             }
             None => self.step_modal(x, u, up, tau, weight),
         };
@@ -405,18 +491,36 @@ impl ExactLinear {
             self.e[k] = (self.mu[k] * tau).exp();
             self.e1[k] = self.gamma[k] * phi1(self.mu[k], tau);
         }
+        let fastest = self.mu.iter().map(|mu| mu.norm()).fold(0.0, f64::max);
+        let growth = self.mu.iter().map(|mu| mu.re).fold(0.0, f64::max);
+        let nodes = nodes_for(2.0 * fastest * tau, (2.0 * growth * tau).exp());
         let m = &mut self.slots[slot];
         (m.tau, m.built) = (tau, tau);
+        (m.nodes, m.stride) = (nodes, groups(dim + nodes));
+        let stride = m.stride;
+        m.phi.fill([0.0; 4]);
         for i in 0..dim {
             for j in 0..dim {
                 let s: C64 =
                     (0..dim).map(|k| self.v[i * dim + k] * self.e[k] * self.v_inv[k * dim + j]).sum();
-                *entry(&mut m.phi, dim, i, j) = s.re;
+                *entry(&mut m.phi, stride, i, j) = s.re;
             }
         }
         for j in 0..dim {
             let s: C64 = (0..dim).map(|k| self.e1[k] * self.v_inv[k * dim + j]).sum();
             m.r[j] = s.re;
+        }
+        // the nodes' rows cᵀe^{F s_i} = Re Σ_k γ_k e^{μ_k s_i} V⁻¹_kj
+        let (at, weights) = gauss_legendre(nodes);
+        for i in 0..nodes {
+            m.node_weights[i] = weights[i] * tau;
+            for k in 0..dim {
+                self.row[k] = self.gamma[k] * (self.mu[k] * (at[i] * tau)).exp();
+            }
+            for j in 0..dim {
+                let s: C64 = (0..dim).map(|k| self.row[k] * self.v_inv[k * dim + j]).sum();
+                *entry(&mut m.phi, stride, dim + i, j) = s.re;
+            }
         }
         // W_ij = Re Σ_kl γ_k V⁻¹_ki E2_kl γ_l V⁻¹_lj, E2_kl = ∫ e^{(μ_k + μ_l)s} ds:
         // row(l) = Σ_k γ_k V⁻¹_ki E2_kl for each i, then W_ij = Re Σ_l row(l) γ_l V⁻¹_lj
@@ -434,7 +538,7 @@ impl ExactLinear {
             for j in 0..dim {
                 let s: C64 = (0..dim).map(|l| self.row[l] * self.gamma[l] * self.v_inv[l * dim + j]).sum();
                 // row i stored as column i
-                *entry(&mut m.w, dim, j, i) = s.re;
+                *entry(&mut m.w, groups(dim), j, i) = s.re;
             }
         }
     }
@@ -445,7 +549,73 @@ mod tests {
     use super::*;
 
     avx_dispatch! {
-        fn add_product(m: &[Group], v: &[f64], out: &mut [f64]) = add_product_any;
+        fn add_product(m: &[Group], stride: usize, used: usize, v: &[f64], out: &mut [f64]) = add_product_any;
+    }
+
+    /// An m-node Gauss–Legendre rule integrates every polynomial of degree below 2m exactly
+    /// (`∫₀¹ s^d ds = 1/(d + 1)`), and its weights are positive.
+    #[test]
+    fn the_rule_integrates_polynomials_of_degree_below_twice_its_nodes() {
+        for m in 1..=MAX_NODES {
+            let (nodes, weights) = gauss_legendre(m);
+            assert!(weights[..m].iter().all(|w| *w > 0.0), "m = {m}");
+            assert!(nodes[..m].windows(2).all(|p| p[0] < p[1]), "m = {m}: ascending");
+            for d in 0..2 * m {
+                let sum: f64 = (0..m).map(|i| weights[i] * nodes[i].powi(d as i32)).sum();
+                let exact = 1.0 / (d + 1) as f64;
+                assert!((sum - exact).abs() <= 4.0 * f64::EPSILON, "m = {m}, degree {d}: {sum} vs {exact}");
+            }
+            // one degree more is not exact: the rule has the order it claims, no more
+            let d = 2 * m;
+            let sum: f64 = (0..m).map(|i| weights[i] * nodes[i].powi(d as i32)).sum();
+            assert!((sum - 1.0 / (d + 1) as f64).abs() > 1e-6 / (1u64 << (2 * m)) as f64, "m = {m}");
+        }
+    }
+
+    /// Over a cached 1 ms step the rule's `∫δ² ds` is the closed form's `(uδ_p)²τ + 2uδ_p rᵀv +
+    /// vᵀWv` and the modal path's to rounding, for n = 1, 5 and 30 (the fastest mode grows
+    /// with n and so do the nodes), and the state is the closed-form path's bit for bit. At
+    /// n = 30 the closed form's and the modal path's terms cancel to a few parts in 10¹¹ of
+    /// them, so the two agree with each other only to that (3e-11 measured), and the rule
+    /// with both within it.
+    #[test]
+    fn the_rule_over_a_short_step_is_the_closed_form_to_rounding() {
+        use crate::model::{Equivalent, ModelKind, Params};
+        let mut rng = fastrand::Rng::with_seed(11);
+        for (n, tol) in [(1, 1e-14), (5, 1e-14), (30, 1e-10)] {
+            let plant =
+                Plant::new(Equivalent::new(&Params { n_modes: n, ..Params::default() }), ModelKind::Linear);
+            let mut exact = ExactLinear::new(&plant).unwrap();
+            let dim = exact.dim;
+            let tau = 1e-3;
+            let mut scratch = vec![0.0; dim];
+            let mut q = 0.0;
+            // met twice: the second step builds the maps
+            exact.step(&mut scratch, &mut q, 0.3, tau, 1.0, 0.0);
+            exact.step(&mut scratch, &mut q, 0.3, tau, 1.0, 0.0);
+            let k = exact.slots.iter().position(|m| m.tau == tau).expect("cached");
+            let rule = exact.slots[k].clone();
+            assert!(rule.nodes >= 2 && rule.nodes <= MAX_NODES, "n = {n}: {} nodes", rule.nodes);
+            let closed = Maps { nodes: 0, ..rule.clone() };
+            for _ in 0..20 {
+                let x0: Vec<f64> = (0..dim).map(|_| (rng.f64() - 0.5) * 0.02).collect();
+                let u = rng.f64() * 2.0 - 1.0;
+                let up = u * exact.delta_p;
+                let (mut dv, mut acc) = (vec![0.0; dim], vec![0.0; exact.acc.len()]);
+                let mut by_rule = x0.clone();
+                let a = step_by_maps_any(&rule, &exact.x_p, &mut dv, &mut acc, &mut by_rule, u, up, true);
+                let mut by_closed = x0.clone();
+                let b = step_by_maps_any(&closed, &exact.x_p, &mut dv, &mut acc, &mut by_closed, u, up, true);
+                let mut by_modes = x0.clone();
+                let c = exact.step_modal(&mut by_modes, u, up, tau, 1.0);
+                assert_eq!(by_rule, by_closed, "n = {n}: the state");
+                for (x, y) in by_rule.iter().zip(&by_modes) {
+                    assert!((x - y).abs() <= 1e-14, "n = {n}: the state against the modal path");
+                }
+                assert!((a - b).abs() <= tol * b, "n = {n}: rule {a:e}, closed form {b:e}");
+                assert!((a - c).abs() <= tol * c, "n = {n}: rule {a:e}, modal path {c:e}");
+            }
+        }
     }
 
     /// The product in blocks (of each size, with AVX where the CPU has it, and without) gives
@@ -461,7 +631,7 @@ mod tests {
             for i in 0..dim {
                 for j in 0..dim {
                     let a = rng.f64() * 2.0 - 1.0;
-                    *entry(&mut m, dim, i, j) = a;
+                    *entry(&mut m, groups(dim), i, j) = a;
                     plain_m[i * dim + j] = a;
                 }
             }
@@ -477,10 +647,10 @@ mod tests {
                 })
                 .collect();
             let mut out = out0.clone();
-            add_product(&m, &v, &mut out);
+            add_product(&m, groups(dim), groups(dim), &v, &mut out);
             assert_eq!(out, plain, "dim = {dim}");
             let mut out = out0.clone();
-            add_product_any(&m, &v, &mut out);
+            add_product_any(&m, groups(dim), groups(dim), &v, &mut out);
             assert_eq!(out, plain, "dim = {dim}, portable");
         }
     }
