@@ -21,6 +21,7 @@ use super::integrator::{Integrator, Method, Solvers};
 use super::response::Response;
 use crate::command::{Command, Shape};
 use crate::model::{ModelKind, Plant};
+use std::cell::Cell;
 
 /// Most integrator steps (accepted and rejected) one call of [`Simulation::advance`],
 /// [`Simulation::advance_to`] or [`Simulation::sample`] may take: one fmi2DoStep, or one
@@ -183,6 +184,9 @@ pub struct Simulation {
     /// plant in force until the next one (see [`Simulation::event`]); NaN when this
     /// simulation integrates itself.
     event_at: f64,
+    /// The last Ψ formed and its `(∫δ², window)`: read at every communication point, it
+    /// changes only inside the Ψ window.
+    psi_memo: Cell<(f64, f64, f64)>,
 }
 
 /// The step budget of one call: the step count at which it stops, and the interval it was
@@ -250,6 +254,7 @@ impl Simulation {
             report_hint: 0,
             exact: None,
             event_at: f64::NAN,
+            psi_memo: Cell::new((f64::NAN, f64::NAN, f64::NAN)),
         })
     }
 
@@ -359,7 +364,15 @@ impl Simulation {
 
     /// Ψ [mm]: RMS of δ over `[0, min(t, t_a)]` (0 at t = 0).
     pub fn psi(&self) -> f64 {
-        super::metrics::psi_mm(self.y_at[self.plant().state_len()], self.at.min(self.accel_end()))
+        let (square_integral, window) = (self.y_at[self.plant().state_len()], self.at.min(self.accel_end()));
+        // after t_a both stay as they are: the division and the square root are taken once
+        let (q, w, psi) = self.psi_memo.get();
+        if q.to_bits() == square_integral.to_bits() && w.to_bits() == window.to_bits() {
+            return psi;
+        }
+        let psi = super::metrics::psi_mm(square_integral, window);
+        self.psi_memo.set((square_integral, window, psi));
+        psi
     }
 
     /// Jib acceleration, velocity and position `(ü, u̇, u)` now.
