@@ -253,6 +253,7 @@ struct Maps {
     /// scaled by the state (a loop over the components that the compiler vectorizes, where a
     /// row's dot product is one chain of sums).
     phi: Vec<Group>,
+    /// Groups per column of `phi`: `groups(dim + nodes)`.
     stride: usize,
     /// Nodes of Ψ's Gauss–Legendre rule over the step (0: none reaches rounding, and the
     /// step's `∫δ² ds` comes from `r` and `W`), and their weights times τ.
