@@ -197,25 +197,8 @@ fn step_by_maps_any(
 ) -> f64 {
     let dim = x.len();
     let (x_p, dv) = (&x_p[..dim], &mut dv[..dim]);
-    if window && m.nodes > 0 {
-        // the state and δ at the rule's nodes in one product: rows 0..dim, then the nodes'
-        let rows = &mut acc[..4 * m.stride];
-        let (head, tail) = rows.split_at_mut(dim);
-        for (((a, d), x), p) in head.iter_mut().zip(dv.iter_mut()).zip(x.iter()).zip(x_p) {
-            *d = x - u * p;
-            *a = u * p;
-        }
-        tail.fill(0.0);
-        add_product_any(&m.phi, m.stride, m.stride, dv, rows);
-        x.copy_from_slice(&rows[..dim]);
-        let mut sum = 0.0;
-        for (delta, w) in rows[dim..dim + m.nodes].iter().zip(&m.node_weights) {
-            let delta = up + delta;
-            sum += w * (delta * delta);
-        }
-        return sum;
-    }
-    // four at a time (one 4-wide operation each), then the rest
+    // v = x − u x_p, and x = u x_p for the product to add e^{Fτ} v to: four at a time (one
+    // 4-wide operation each), then the rest
     let whole = dim / 4 * 4;
     for ((x, d), p) in x.chunks_exact_mut(4).zip(dv.chunks_exact_mut(4)).zip(x_p.chunks_exact(4)) {
         for r in 0..4 {
@@ -226,6 +209,21 @@ fn step_by_maps_any(
     for i in whole..dim {
         dv[i] = x[i] - u * x_p[i];
         x[i] = u * x_p[i];
+    }
+    if window && m.nodes > 0 {
+        // the state and δ at the rule's nodes in one product: rows 0..dim, then the nodes'
+        let rows = &mut acc[..4 * m.stride];
+        let (head, tail) = rows.split_at_mut(dim);
+        head.copy_from_slice(x);
+        tail.fill(0.0);
+        add_product_any(&m.phi, m.stride, m.stride, dv, rows);
+        x.copy_from_slice(&rows[..dim]);
+        let mut sum = 0.0;
+        for (delta, w) in rows[dim..dim + m.nodes].iter().zip(&m.node_weights) {
+            let delta = up + delta;
+            sum += w * (delta * delta);
+        }
+        return sum;
     }
     add_product_any(&m.phi, m.stride, groups(dim), dv, x);
     if !window {
