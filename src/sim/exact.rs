@@ -552,7 +552,8 @@ mod tests {
     }
 
     /// An m-node Gauss–Legendre rule integrates every polynomial of degree below 2m exactly
-    /// (`∫₀¹ s^d ds = 1/(d + 1)`), and its weights are positive.
+    /// (`∫₀¹ s^d ds = 1/(d + 1)`), misses `s^{2m}` by exactly its remainder, and its weights
+    /// are positive.
     #[test]
     fn the_rule_integrates_polynomials_of_degree_below_twice_its_nodes() {
         for m in 1..=MAX_NODES {
@@ -564,10 +565,15 @@ mod tests {
                 let exact = 1.0 / (d + 1) as f64;
                 assert!((sum - exact).abs() <= 4.0 * f64::EPSILON, "m = {m}, degree {d}: {sum} vs {exact}");
             }
-            // one degree more is not exact: the rule has the order it claims, no more
+            // degree 2m misses by the rule's remainder, (m!)⁴ / ((2m + 1) ((2m)!)³) times the
+            // (2m)-th derivative (2m)!: the rule has the order the bound of the module docs
+            // takes, no more
             let d = 2 * m;
             let sum: f64 = (0..m).map(|i| weights[i] * nodes[i].powi(d as i32)).sum();
-            assert!((sum - 1.0 / (d + 1) as f64).abs() > 1e-6 / (1u64 << (2 * m)) as f64, "m = {m}");
+            let factorial = |k: usize| (1..=k).map(|i| i as f64).product::<f64>();
+            let remainder = factorial(m).powi(4) / ((2 * m + 1) as f64 * factorial(2 * m).powi(2));
+            let missed = 1.0 / (d + 1) as f64 - sum;
+            assert!((missed - remainder).abs() <= 1e-9 * remainder, "m = {m}: {missed:e} vs {remainder:e}");
         }
     }
 
