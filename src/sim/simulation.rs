@@ -433,7 +433,7 @@ impl Simulation {
     /// 1 if the integrator's last step lies in the Ψ window (t_a is a switch time, so a step
     /// lies wholly inside or outside it), else 0.
     fn window_weight(&self) -> f64 {
-        if self.solver.last_step_start() < self.accel_end() { 1.0 } else { 0.0 }
+        psi_weight(self.solver.last_step_start(), self.accel_end())
     }
 
     /// The reported time and state are where the integrator stands.
@@ -493,7 +493,7 @@ impl Simulation {
         if !within {
             return false;
         }
-        let weight = if *t < accel_end { 1.0 } else { 0.0 };
+        let weight = psi_weight(*t, accel_end);
         step_exactly(exact, y, t, *piece_accel, t_target, weight);
         self.report_here();
         true
@@ -557,7 +557,7 @@ impl Simulation {
         }
         let stop = end.min(t_target);
         // t_a is a switch time, so a piece lies wholly inside or outside the Ψ window.
-        let weight = if *t < accel_end { 1.0 } else { 0.0 };
+        let weight = psi_weight(*t, accel_end);
         if let Some(exact) = exact.as_deref_mut() {
             if *t < stop {
                 *piece_accel = shape.accel(*t);
@@ -647,7 +647,7 @@ impl Simulation {
         let mut k = 1;
         let accel_end = self.accel_end();
         loop {
-            let weight = if self.t < accel_end { 1.0 } else { 0.0 };
+            let weight = psi_weight(self.t, accel_end);
             let stop = self.integrate(t_end, t_end, f64::NEG_INFINITY, &budget, |solver, t_new, y| {
                 while k < count {
                     let ts = t0 + k as f64 * dt;
@@ -878,9 +878,16 @@ impl Simulation {
     /// right-hand side the integrator uses.
     pub fn derivatives(&self, accel: f64, dy: &mut [f64]) {
         let at = if self.event_at.is_finite() { self.event_at } else { self.at };
-        let weight = if at < self.accel_end() { 1.0 } else { 0.0 };
+        let weight = psi_weight(at, self.accel_end());
         integrand(self.plant(), weight, accel, &self.y_at, dy);
     }
+}
+
+/// The weight of `δ²` in Ψ's quadrature over a step or piece that starts at `t`: 1 inside the
+/// Ψ window `[0, t_a)` (`accel_end` = t_a), else 0. t_a is a switch time, so a step lies wholly
+/// inside or outside the window and its start decides.
+fn psi_weight(t: f64, accel_end: f64) -> f64 {
+    if t < accel_end { 1.0 } else { 0.0 }
 }
 
 /// One exact step of the plant and Ψ's quadrature in `y` from `*t` to `stop` under the
