@@ -5,7 +5,8 @@
 //! `r = ∫₀^τ e^{Fᵀs} c ds` and `W = ∫₀^τ e^{Fᵀs} c cᵀ e^{Fs} ds`. On a step short next to the
 //! fastest mode (the communication step) the quadrature is instead a Gauss–Legendre rule over
 //! the step of the exact `δ(s_i)²`, with as many nodes as take its error below rounding: the
-//! rows `cᵀe^{F s_i}` ride along with `e^{Fτ}` in one product.
+//! rows `cᵀe^{F s_i}` ride along with `e^{Fτ}` in one product (a step through the modal
+//! coordinates, below, sums the modes at the same nodes), and such a length has no `r` and `W`.
 //!
 //! All of it comes from the modal decomposition `F = V Λ V⁻¹` ([`Modal`]): per eigenvalue
 //! `μ_k`, `e^{μ_k τ}`, `∫ e^{μ_k s} ds` and per pair `∫ e^{(μ_k + μ_l) s} ds`. A step length
@@ -442,7 +443,8 @@ impl ExactLinear {
 
     /// A step through the modal coordinates (a length met for the first time; see
     /// [`ExactLinear::step`]): the state in `x`, the step's `∫δ² ds` returned in the Ψ window
-    /// (`weight ≠ 0`), else 0. Out of line: most steps take the maps, and this path's scratch
+    /// (`weight ≠ 0`; by the Gauss rule the maps would take for this length, else the closed
+    /// form), else 0. Out of line: most steps take the maps, and this path's scratch
     /// and complex sums made every step save registers and a large frame.
     #[inline(never)]
     fn step_modal(&mut self, x: &mut [f64], u: f64, up: f64, tau: f64, weight: f64) -> f64 {
@@ -460,54 +462,89 @@ impl ExactLinear {
             let s: C64 = (0..dim).map(|k| row[k] * self.e[k] * self.w[k]).sum();
             *xi = u * self.x_p[i] + s.re;
         }
-        if weight != 0.0 {
-            let mut lin = C64::new(0.0, 0.0);
-            for k in 0..dim {
-                self.beta[k] = self.gamma[k] * self.w[k];
-                lin += self.beta[k] * phi1(self.mu[k], tau);
-            }
-            let mut quad = C64::new(0.0, 0.0);
-            for k in 0..dim {
-                for l in 0..dim {
-                    let (ek, el) = (self.e[k], self.e[l]);
-                    quad += self.beta[k] * self.beta[l] * phi1_with(self.mu[k] + self.mu[l], tau, || ek * el);
-                }
-            }
-            up * up * tau + 2.0 * up * lin.re + quad.re
-        } else {
-            0.0
+        if weight == 0.0 {
+            return 0.0;
         }
+        // δ(s) = uδ_p + Re Σ_k β_k e^{μ_k s}, β_k = γ_k w_k
+        for k in 0..dim {
+            self.beta[k] = self.gamma[k] * self.w[k];
+        }
+        let nodes = self.nodes_at(tau);
+        if nodes > 0 {
+            // the maps' rule: δ at its nodes, nodes × dim exponentials where the closed form
+            // takes dim² pairs
+            let (at, weights) = gauss_legendre(nodes);
+            return (0..nodes)
+                .map(|i| {
+                    let s = at[i] * tau;
+                    let modes: C64 = (0..dim).map(|k| self.beta[k] * (self.mu[k] * s).exp()).sum();
+                    let delta = up + modes.re;
+                    weights[i] * tau * (delta * delta)
+                })
+                .sum();
+        }
+        let mut lin = C64::new(0.0, 0.0);
+        for k in 0..dim {
+            lin += self.beta[k] * phi1(self.mu[k], tau);
+        }
+        let mut quad = C64::new(0.0, 0.0);
+        for k in 0..dim {
+            for l in 0..dim {
+                let (ek, el) = (self.e[k], self.e[l]);
+                quad += self.beta[k] * self.beta[l] * phi1_with(self.mu[k] + self.mu[l], tau, || ek * el);
+            }
+        }
+        up * up * tau + 2.0 * up * lin.re + quad.re
     }
 
-    /// Fills slot `k` with the maps of length `tau` (the slot's own, when it last held them).
+    /// The nodes of Ψ's rule over a step of length `tau` (0: the closed form; see
+    /// [`nodes_for`]).
+    fn nodes_at(&self, tau: f64) -> usize {
+        let fastest = self.mu.iter().map(|mu| mu.norm()).fold(0.0, f64::max);
+        let growth = self.mu.iter().map(|mu| mu.re).fold(0.0, f64::max);
+        nodes_for(2.0 * fastest * tau, (2.0 * growth * tau).exp())
+    }
+
+    /// Fills slot `k` with the maps of length `tau` (the slot's own, when it last held them):
+    /// `e^{Fτ}` and, for a step short enough for the Gauss rule, its nodes' rows; for a longer
+    /// one `r` and `W` instead, which only the closed form reads (a short step's are NaN).
+    ///
+    /// Each complex product is formed the way its sum reads it, `(a b) c` left to right, with
+    /// the factors that do not change along the sum taken out of it: `V_ik e^{μ_k τ}` once per
+    /// `(i, k)`, not once per `(i, k, j)`: the same bits as the products written out, with one
+    /// complex multiplication per term of a sum instead of two or three.
     fn build(&mut self, slot: usize, tau: f64) {
         if self.slots[slot].built.to_bits() == tau.to_bits() {
             self.slots[slot].tau = tau;
             return;
         }
+        self.build_with(slot, tau, self.nodes_at(tau));
+    }
+
+    /// [`ExactLinear::build`] with the rule's `nodes` given (0: the closed form).
+    fn build_with(&mut self, slot: usize, tau: f64, nodes: usize) {
         let dim = self.dim;
         for k in 0..dim {
             self.e[k] = (self.mu[k] * tau).exp();
-            self.e1[k] = self.gamma[k] * phi1(self.mu[k], tau);
         }
-        let fastest = self.mu.iter().map(|mu| mu.norm()).fold(0.0, f64::max);
-        let growth = self.mu.iter().map(|mu| mu.re).fold(0.0, f64::max);
-        let nodes = nodes_for(2.0 * fastest * tau, (2.0 * growth * tau).exp());
         let m = &mut self.slots[slot];
         (m.tau, m.built) = (tau, tau);
         (m.nodes, m.stride) = (nodes, groups(dim + nodes));
         let stride = m.stride;
         m.phi.fill([0.0; 4]);
+        // e^{Fτ}_ij = Re Σ_k (V_ik e^{μ_k τ}) V⁻¹_kj, the first factor kept in `e2` (scratch)
+        let ve = &mut self.e2;
         for i in 0..dim {
-            for j in 0..dim {
-                let s: C64 =
-                    (0..dim).map(|k| self.v[i * dim + k] * self.e[k] * self.v_inv[k * dim + j]).sum();
-                *entry(&mut m.phi, stride, i, j) = s.re;
+            for k in 0..dim {
+                ve[i * dim + k] = self.v[i * dim + k] * self.e[k];
             }
         }
-        for j in 0..dim {
-            let s: C64 = (0..dim).map(|k| self.e1[k] * self.v_inv[k * dim + j]).sum();
-            m.r[j] = s.re;
+        for i in 0..dim {
+            let ve = &ve[i * dim..(i + 1) * dim];
+            for j in 0..dim {
+                let s: C64 = (0..dim).map(|k| ve[k] * self.v_inv[k * dim + j]).sum();
+                *entry(&mut m.phi, stride, i, j) = s.re;
+            }
         }
         // the nodes' rows cᵀe^{F s_i} = Re Σ_k γ_k e^{μ_k s_i} V⁻¹_kj
         let (at, weights) = gauss_legendre(nodes);
@@ -521,8 +558,21 @@ impl ExactLinear {
                 *entry(&mut m.phi, stride, dim + i, j) = s.re;
             }
         }
+        if nodes > 0 {
+            // the rule stands for the closed form: nothing reads r and W
+            m.r.fill(f64::NAN);
+            m.w.fill([f64::NAN; 4]);
+            return;
+        }
+        for k in 0..dim {
+            self.e1[k] = self.gamma[k] * phi1(self.mu[k], tau);
+        }
+        for j in 0..dim {
+            let s: C64 = (0..dim).map(|k| self.e1[k] * self.v_inv[k * dim + j]).sum();
+            m.r[j] = s.re;
+        }
         // W_ij = Re Σ_kl γ_k V⁻¹_ki E2_kl γ_l V⁻¹_lj, E2_kl = ∫ e^{(μ_k + μ_l)s} ds:
-        // row(l) = Σ_k γ_k V⁻¹_ki E2_kl for each i, then W_ij = Re Σ_l row(l) γ_l V⁻¹_lj
+        // row(l) = Σ_k (γ_k V⁻¹_ki) E2_kl for each i, then W_ij = Re Σ_l (row(l) γ_l) V⁻¹_lj
         for k in 0..dim {
             for l in 0..dim {
                 let (ek, el) = (self.e[k], self.e[l]);
@@ -530,12 +580,16 @@ impl ExactLinear {
             }
         }
         for i in 0..dim {
+            // γ_k V⁻¹_ki, kept in `beta` (scratch)
+            for k in 0..dim {
+                self.beta[k] = self.gamma[k] * self.v_inv[k * dim + i];
+            }
             for l in 0..dim {
                 self.row[l] =
-                    (0..dim).map(|k| self.gamma[k] * self.v_inv[k * dim + i] * self.e2[k * dim + l]).sum();
+                    (0..dim).map(|k| self.beta[k] * self.e2[k * dim + l]).sum::<C64>() * self.gamma[l];
             }
             for j in 0..dim {
-                let s: C64 = (0..dim).map(|l| self.row[l] * self.gamma[l] * self.v_inv[l * dim + j]).sum();
+                let s: C64 = (0..dim).map(|l| self.row[l] * self.v_inv[l * dim + j]).sum();
                 // row i stored as column i
                 *entry(&mut m.w, groups(dim), j, i) = s.re;
             }
@@ -578,11 +632,12 @@ mod tests {
     }
 
     /// Over a cached 1 ms step the rule's `∫δ² ds` is the closed form's `(uδ_p)²τ + 2uδ_p rᵀv +
-    /// vᵀWv` and the modal path's to rounding, for n = 1, 5 and 30 (the fastest mode grows
-    /// with n and so do the nodes), and the state is the closed-form path's bit for bit. At
-    /// n = 30 the closed form's and the modal path's terms cancel to a few parts in 10¹¹ of
-    /// them, so the two agree with each other only to that (3e-11 measured), and the rule
-    /// with both within it.
+    /// vᵀWv` (the same length's maps built for it) to rounding, and so is the modal path's
+    /// (the same rule, from the modes' exponentials at its nodes), for n = 1, 5 and 30 (the
+    /// fastest mode grows with n and so do the nodes); the state is the closed-form path's bit
+    /// for bit, and a short length has no `r`. At n = 30 the closed form's terms cancel to a
+    /// few parts in 10¹¹ of them (it and the modal closed form agreed only to 3e-11), so
+    /// there the rule is held to 1e-10 of it.
     #[test]
     fn the_rule_over_a_short_step_is_the_closed_form_to_rounding() {
         use crate::model::{Equivalent, ModelKind, Params};
@@ -601,7 +656,11 @@ mod tests {
             let k = exact.slots.iter().position(|m| m.tau == tau).expect("cached");
             let rule = exact.slots[k].clone();
             assert!(rule.nodes >= 2 && rule.nodes <= MAX_NODES, "n = {n}: {} nodes", rule.nodes);
-            let closed = Maps { nodes: 0, ..rule.clone() };
+            assert!(rule.r.iter().all(|r| r.is_nan()), "n = {n}: a short step's r is not read");
+            // the same length's maps for the closed form, r and W with them
+            let mut closed_form = exact.clone();
+            closed_form.build_with(k, tau, 0);
+            let closed = closed_form.slots[k].clone();
             for _ in 0..20 {
                 let x0: Vec<f64> = (0..dim).map(|_| (rng.f64() - 0.5) * 0.02).collect();
                 let u = rng.f64() * 2.0 - 1.0;
