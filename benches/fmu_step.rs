@@ -8,6 +8,8 @@
 //! Δτ = 0.10 s over T + 5 s = 8.3 s, 8300 fmi2DoStep + fmi2GetReal at 1 ms from a state saved
 //! at t = 0, for `model = nonlinear` and `model = linear`.
 //!
+//! A third group times a linear unit's start: its initialization, and its first three steps.
+//!
 //! `cargo bench --bench fmu_step`; per-step medians are in the report as `time`.
 
 #[path = "../tests/common/logged.rs"]
@@ -16,7 +18,7 @@ mod logged;
 use crane::fmi::abi::*;
 use crane::fmi::c_types::*;
 use crane::fmi::variables::reference_of;
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
 const H: f64 = 1e-3;
@@ -120,5 +122,39 @@ fn maneuver(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, do_step, maneuver);
+/// An instance of `model = linear` with `n_modes = n`, initialized.
+fn linear_unit(n: i32) -> logged::Logged {
+    let f = logged::Logged::new();
+    assert_eq!(f.set_integer("n_modes", n), fmi2OK);
+    assert_eq!(f.set_integer("model", 2), fmi2OK);
+    assert_eq!(f.initialize(), fmi2OK, "{}", f.last_error());
+    f
+}
+
+/// The start of a linear unit, which a sweep through the unit pays once per case: fmi2Instantiate
+/// … fmi2ExitInitializationMode (the design and the modal decompositions), and apart from it
+/// the first three 1 ms steps (the length met the first time steps through the modal
+/// coordinates, the second time builds its maps, the third steps by them), for n = 1, 5, 30.
+fn linear_start(c: &mut Criterion) {
+    let mut g = c.benchmark_group("linear_unit_start");
+    g.sample_size(20);
+    for n in [1, 5, 30] {
+        g.bench_function(format!("initialize/n_modes={n}"), |b| b.iter_with_large_drop(|| linear_unit(n)));
+        g.bench_function(format!("first_3_steps/n_modes={n}"), |b| {
+            b.iter_batched(
+                || linear_unit(n),
+                |f| {
+                    for k in 0..3 {
+                        assert_eq!(fmi2DoStep(f.c, k as f64 * H, H, fmi2True), fmi2OK);
+                    }
+                    f
+                },
+                BatchSize::SmallInput,
+            )
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, do_step, maneuver, linear_start);
 criterion_main!(benches);

@@ -6,7 +6,7 @@
 mod common;
 use common::*;
 use crane::command::{Command, Impulses, plan, shaped_torb, torb};
-use crane::model::{ModelKind, Params};
+use crane::model::{Modal, ModelKind, Params};
 use crane::sim::{Drive, Method, Simulation, Snapshot, Tolerances};
 
 /// Communication step of the comparisons [s].
@@ -313,6 +313,36 @@ fn exact_stepping_is_refused_for_the_nonlinear_model_and_a_smooth_command() {
         crane::command::DesignSpec { command: crane::command::CommandKind::Sine, ..Default::default() };
     let sine = plan(&p, &spec, &[]).unwrap().command;
     assert!(!simulation(&p, ModelKind::Linear, &sine, Tolerances::default()).step_linear_exactly());
+}
+
+/// Stepping exactly with a modal decomposition at hand is stepping with the simulation's own:
+/// the same bits at every 1 ms point over the whole move when it is the plant's, and one given
+/// for another plant (twice the depth) is not taken.
+#[test]
+fn a_decomposition_at_hand_steps_the_linear_model_as_its_own() {
+    let p = params(0.1 * Params::default().width, 5);
+    let command =
+        plan(&p, &crane::command::DesignSpec { dtau: 0.10, ..Default::default() }, &[]).unwrap().command;
+    let new = || simulation(&p, ModelKind::Linear, &command, Tolerances::default());
+    let own = plant(&p, ModelKind::Linear);
+    let other = plant(&Params { level: 2.0 * p.level, ..p.clone() }, ModelKind::Linear);
+    let mut reference = new();
+    assert!(reference.step_linear_exactly());
+    let mut given = new();
+    assert!(given.step_linear_exactly_with(&own, &Modal::new(&own).unwrap()));
+    let mut foreign = new();
+    assert!(foreign.step_linear_exactly_with(&other, &Modal::new(&other).unwrap()));
+    let end = command.duration() + 1.0;
+    let bits =
+        |s: &Simulation| (s.state().iter().map(|x| x.to_bits()).collect::<Vec<_>>(), s.psi().to_bits());
+    for k in 1..=(end / H).round() as usize {
+        let t = k as f64 * H;
+        for s in [&mut reference, &mut given, &mut foreign] {
+            s.advance_dense(t).unwrap();
+        }
+        assert_eq!(bits(&given), bits(&reference), "t = {t} s: the plant's own decomposition");
+        assert_eq!(bits(&foreign), bits(&reference), "t = {t} s: another plant's decomposition");
+    }
 }
 
 /// The exact stepper steps a length it meets for the first time through the modal coordinates

@@ -92,7 +92,9 @@ impl Run {
     ) -> Result<Run, FmuError> {
         let r = settings.resolve()?;
         let rig = Rig::new(&r.params, r.model, r.tolerances)?;
-        let omega_n = rig.natural_frequencies()?;
+        // one decomposition for the frequencies and the exact stepper
+        let modal = rig.modal()?;
+        let omega_n = modal.natural_frequencies();
         if r.input != InputDrive::Designed {
             if !settings.maneuver().is_empty() {
                 return Err(FmuError::setting(
@@ -103,7 +105,7 @@ impl Run {
                 ));
             }
             let mut sim = rig.hold(inputs.u_acc_ext, &r.x0)?;
-            sim.step_linear_exactly();
+            sim.step_linear_exactly_with(&rig.plant, &modal);
             let (live, warning) = match r.input {
                 InputDrive::Target => {
                     let s = &r.spec;
@@ -176,7 +178,7 @@ impl Run {
             _ => 0.0,
         };
         plan.command = schedule.command;
-        sim.step_linear_exactly();
+        sim.step_linear_exactly_with(&rig.plant, &modal);
         let inv_omega_n = reciprocals(&omega_n, &later_omega_n);
         Ok(Run {
             settings: settings.clone(),

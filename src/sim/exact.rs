@@ -334,7 +334,11 @@ impl ExactLinear {
     /// The stepper of `plant`'s linear model (whatever its `kind`); None when the linear
     /// model has no modal decomposition or no equilibrium (then the integrator steps it).
     pub fn new(plant: &Plant) -> Option<Self> {
-        let modal = Modal::new(plant).ok()?;
+        Self::with_modal(plant, &Modal::new(plant).ok()?)
+    }
+
+    /// [`ExactLinear::new`] from `plant`'s modal decomposition `modal`, already at hand.
+    pub fn with_modal(plant: &Plant, modal: &Modal) -> Option<Self> {
         let (mu, v, v_inv) = modal.eigensystem();
         let (f, g) = plant.linear_matrices();
         let dim = f.nrows();

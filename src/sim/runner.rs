@@ -102,7 +102,12 @@ impl Rig {
     /// Coupled natural frequencies `ω_{n,1..n+1}` of the plant \[rad/s\], the weights of the
     /// residual amplitude (eq. 15). They come from the linearization, whatever the `model`.
     pub fn natural_frequencies(&self) -> Result<Vec<f64>, RunError> {
-        Ok(Modal::new(&self.plant)?.natural_frequencies())
+        Ok(self.modal()?.natural_frequencies())
+    }
+
+    /// The modal decomposition of the plant's linearization.
+    pub fn modal(&self) -> Result<Modal, RunError> {
+        Ok(Modal::new(&self.plant)?)
     }
 
     /// The state at rest (all `2n + 2` values 0).

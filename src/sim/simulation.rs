@@ -20,7 +20,7 @@ use super::exact::{ExactLinear, StepLengths};
 use super::integrator::{Integrator, Method, Solvers};
 use super::response::Response;
 use crate::command::{Command, Shape};
-use crate::model::{ModelKind, Plant};
+use crate::model::{Modal, ModelKind, Plant};
 use std::cell::Cell;
 
 /// Most integrator steps (accepted and rejected) one call of [`Simulation::advance`],
@@ -282,11 +282,27 @@ impl Simulation {
     /// it, when the plant is linear, the only one of the run, and the drive a
     /// piecewise-constant command. Returns whether it does.
     pub fn step_linear_exactly(&mut self) -> bool {
+        self.step_exactly_by(None)
+    }
+
+    /// [`Simulation::step_linear_exactly`] with the modal decomposition `modal` of `plant` at
+    /// hand, which it takes when `plant` is the simulation's (else it decomposes its own):
+    /// the caller that has decomposed the plant already saves a second decomposition, the
+    /// most of a 30-mode unit's start.
+    pub fn step_linear_exactly_with(&mut self, plant: &Plant, modal: &Modal) -> bool {
+        self.step_exactly_by(Some((plant, modal)))
+    }
+
+    fn step_exactly_by(&mut self, known: Option<(&Plant, &Modal)>) -> bool {
         let constant = matches!(&self.drive, Drive::Command(c)
             if c.segments().iter().all(|s| matches!(s.shape, Shape::Const(_))));
         if self.plants.len() == 1 && self.plant().kind == ModelKind::Linear && constant {
             self.settle();
-            self.exact = ExactLinear::new(self.plant()).map(Box::new);
+            self.exact = match known {
+                Some((plant, modal)) if plant == self.plant() => ExactLinear::with_modal(plant, modal),
+                _ => ExactLinear::new(self.plant()),
+            }
+            .map(Box::new);
             // the next step looks its piece up (and keeps its acceleration)
             self.piece_end = f64::NAN;
         }
