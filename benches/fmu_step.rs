@@ -124,11 +124,7 @@ fn maneuver(c: &mut Criterion) {
 
 /// An instance of `model = linear` with `n_modes = n`, initialized.
 fn linear_unit(n: i32) -> logged::Logged {
-    let f = logged::Logged::new();
-    assert_eq!(f.set_integer("n_modes", n), fmi2OK);
-    assert_eq!(f.set_integer("model", 2), fmi2OK);
-    assert_eq!(f.initialize(), fmi2OK, "{}", f.last_error());
-    f
+    logged::Logged::initialized(&[("n_modes", n), ("model", 2)], 0.0, None)
 }
 
 /// The start of a linear unit, which a sweep through the unit pays once per case: fmi2Instantiate

@@ -67,6 +67,13 @@ fn gauss_legendre(m: usize) -> ([f64; MAX_NODES], [f64; MAX_NODES]) {
     (nodes, weights)
 }
 
+/// The `m`-point rule over a step of length `tau`: its points `s_i` in `[0, τ]` and its
+/// weights times τ.
+fn rule_over(m: usize, tau: f64) -> ([f64; MAX_NODES], [f64; MAX_NODES]) {
+    let (nodes, weights) = gauss_legendre(m);
+    (nodes.map(|x| x * tau), weights.map(|w| w * tau))
+}
+
 /// The fewest Gauss–Legendre nodes (at most [`MAX_NODES`]) that integrate every term `e^{zs}`
 /// of `δ²` over a step to rounding, with `rate = 2 max|μ_k| τ` (the largest `|z|τ`) and
 /// `growth = e^{τ max Re z}` or 1; 0 when none do (see the module docs).
@@ -477,13 +484,12 @@ impl ExactLinear {
         if nodes > 0 {
             // the maps' rule: δ at its nodes, nodes × dim exponentials where the closed form
             // takes dim² pairs
-            let (at, weights) = gauss_legendre(nodes);
+            let (at, weights) = rule_over(nodes, tau);
             return (0..nodes)
                 .map(|i| {
-                    let s = at[i] * tau;
-                    let modes: C64 = (0..dim).map(|k| self.beta[k] * (self.mu[k] * s).exp()).sum();
+                    let modes: C64 = (0..dim).map(|k| self.beta[k] * (self.mu[k] * at[i]).exp()).sum();
                     let delta = up + modes.re;
-                    weights[i] * tau * (delta * delta)
+                    weights[i] * (delta * delta)
                 })
                 .sum();
         }
@@ -551,11 +557,11 @@ impl ExactLinear {
             }
         }
         // the nodes' rows cᵀe^{F s_i} = Re Σ_k γ_k e^{μ_k s_i} V⁻¹_kj
-        let (at, weights) = gauss_legendre(nodes);
+        let (at, weights) = rule_over(nodes, tau);
+        m.node_weights = weights;
         for i in 0..nodes {
-            m.node_weights[i] = weights[i] * tau;
             for k in 0..dim {
-                self.row[k] = self.gamma[k] * (self.mu[k] * (at[i] * tau)).exp();
+                self.row[k] = self.gamma[k] * (self.mu[k] * at[i]).exp();
             }
             for j in 0..dim {
                 let s: C64 = (0..dim).map(|k| self.row[k] * self.v_inv[k * dim + j]).sum();
