@@ -417,3 +417,32 @@ fn a_snapshot_with_impossible_exact_step_lengths_is_refused() {
     let mut nonlinear = simulation(&p, ModelKind::Nonlinear, &command, Tolerances::default());
     assert!(nonlinear.restore(&Snapshot { ahead: None, ..good }).is_err());
 }
+
+/// A call of the dense path that fails leaves the simulation where the last call reported
+/// it, also when that call landed on its time (where the reported state is the
+/// integrator's own, not a copy): a held acceleration keeps the pendulum swinging, so a
+/// call to t = 1e300 s stops at the step limit.
+#[test]
+fn a_failed_dense_call_settles_back_to_the_state_last_reported() {
+    let p = params(0.1 * Params::default().width, 1);
+    let pl = plant(&p, ModelKind::Nonlinear);
+    let x0 = vec![0.0; pl.state_len()];
+    let drive = Drive::Hold { accel: 0.1, since: 0.0, x: 0.0, v: 0.0 };
+    let mut sim = Simulation::new(pl, drive, &x0, Tolerances::default()).unwrap();
+    // landed on 0.5 s (advance_to lands), then ahead of 0.75 s (the dense path)
+    for (t, lands) in [(0.5, true), (0.75, false)] {
+        if lands {
+            sim.advance_to(t).unwrap();
+        } else {
+            sim.advance_dense(t).unwrap();
+        }
+        let before = sim.snapshot();
+        assert!(before.y[0] > 0.0, "t = {t} s: the pendulum swings ({:?})", before.y);
+        assert!(sim.advance_dense(1e300).is_err(), "t = {t} s: the call to 1e300 s returned");
+        let after = sim.snapshot();
+        assert_eq!(after.t, t);
+        let bits = |y: &[f64]| y.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&after.y), bits(&before.y), "t = {t} s: the state after the failed call");
+        assert_eq!(sim.state(), &before.y[..before.y.len() - 1]);
+    }
+}

@@ -135,10 +135,22 @@ fn entry(m: &mut [Group], stride: usize, i: usize, j: usize) -> &mut f64 {
 /// differently).
 #[inline(always)]
 fn add_product_any(m: &[Group], stride: usize, used: usize, v: &[f64], out: &mut [f64]) {
+    product_any::<true>(m, stride, used, v, out);
+}
+
+/// `out = M v` (`ADD` false) or `out += M v` (`ADD` true), see [`add_product_any`].
+#[inline(always)]
+fn product_any<const ADD: bool>(m: &[Group], stride: usize, used: usize, v: &[f64], out: &mut [f64]) {
     /// A block of `L` groups from group `g`, its sums in registers over the columns (a 4-wide
     /// register per group, or two 2-wide ones).
     #[inline(always)]
-    fn block<const L: usize>(m: &[Group], per_column: usize, v: &[f64], out: &mut [f64], g: usize) {
+    fn block<const L: usize, const ADD: bool>(
+        m: &[Group],
+        per_column: usize,
+        v: &[f64],
+        out: &mut [f64],
+        g: usize,
+    ) {
         let mut acc = [[0.0; 4]; L];
         for (col, &d) in m.chunks_exact(per_column).zip(v) {
             let col: &[Group; L] = col[g..].first_chunk().expect("a block lies inside its column");
@@ -148,33 +160,37 @@ fn add_product_any(m: &[Group], stride: usize, used: usize, v: &[f64], out: &mut
                 }
             }
         }
-        // a whole block is added at a length the compiler knows (unrolled, 4-wide); the last
-        // block of a dimension that is not a multiple of four skips its padding rows
-        let add = |out: &mut [f64]| {
+        // a whole block is written at a length the compiler knows (unrolled, 4-wide); the
+        // last block of a dimension that is not a multiple of four skips its padding rows
+        let write = |out: &mut [f64]| {
             for (o, a) in out.iter_mut().zip(acc.as_flattened()) {
-                *o += a;
+                if ADD {
+                    *o += a;
+                } else {
+                    *o = *a;
+                }
             }
         };
         match out.get_mut(4 * g..4 * (g + L)) {
-            Some(whole) => add(whole),
-            None => add(&mut out[4 * g..]),
+            Some(whole) => write(whole),
+            None => write(&mut out[4 * g..]),
         }
     }
     match used {
         // one block spans the rows used: their count is a constant
-        1 => block::<1>(m, stride, v, out, 0),
-        2 => block::<2>(m, stride, v, out, 0),
-        3 => block::<3>(m, stride, v, out, 0),
-        4 => block::<4>(m, stride, v, out, 0),
+        1 => block::<1, ADD>(m, stride, v, out, 0),
+        2 => block::<2, ADD>(m, stride, v, out, 0),
+        3 => block::<3, ADD>(m, stride, v, out, 0),
+        4 => block::<4, ADD>(m, stride, v, out, 0),
         _ => {
             // blocks of two groups, then one (out's padding rows are skipped)
             let mut g = 0;
             while g + 2 <= used {
-                block::<2>(m, stride, v, out, g);
+                block::<2, ADD>(m, stride, v, out, g);
                 g += 2;
             }
             if g < used {
-                block::<1>(m, stride, v, out, g);
+                block::<1, ADD>(m, stride, v, out, g);
             }
         }
     }
@@ -219,13 +235,15 @@ fn step_by_maps_any(
         x[i] = u * x_p[i];
     }
     if window && m.nodes > 0 {
-        // the state and δ at the rule's nodes in one product: rows 0..dim, then the nodes'
+        // the state's change and δ at the rule's nodes in one product: rows 0..dim, then the
+        // nodes'. The rows are added to the state in a loop, not copied through it: a copy
+        // read them back through wider loads than the product's stores, which the CPU cannot
+        // forward.
         let rows = &mut acc[..4 * m.stride];
-        let (head, tail) = rows.split_at_mut(dim);
-        head.copy_from_slice(x);
-        tail.fill(0.0);
-        add_product_any(&m.phi, m.stride, m.stride, dv, rows);
-        x.copy_from_slice(&rows[..dim]);
+        product_any::<false>(&m.phi, m.stride, m.stride, dv, rows);
+        for (x, row) in x.iter_mut().zip(&rows[..dim]) {
+            *x += row;
+        }
         let mut sum = 0.0;
         for (delta, w) in rows[dim..dim + m.nodes].iter().zip(&m.node_weights) {
             let delta = up + delta;

@@ -161,8 +161,9 @@ pub struct Simulation {
     y: Vec<f64>,
     /// Where the integrator stands (at or after the reported time `at`).
     t: f64,
-    /// The reported time, and the state there (equal to `t`, `y` unless the integrator is
-    /// ahead, when they come from the dense output of its last step).
+    /// The reported time (equal to `t` unless the integrator is ahead of it), and while the
+    /// integrator is ahead the state there, from the dense output of its last step: the
+    /// reported state is `y` otherwise (see [`Simulation::reported`]).
     at: f64,
     y_at: Vec<f64>,
     /// The jib's `(ü, u̇, u)` at `at` (an FMU reads three outputs of it per step).
@@ -314,6 +315,15 @@ impl Simulation {
         self.t != self.at
     }
 
+    /// The state at the reported time, the Ψ quadrature last: `y_at` while the integrator
+    /// stands ahead, else `y`. A step that ends on the reported time (every exact step, and
+    /// an integrator's that lands) copies nothing: copied at each communication point, the
+    /// state came back through wider loads than the step's stores, which the CPU cannot
+    /// forward (about 9 % of the linear maneuver through the unit).
+    fn reported(&self) -> &[f64] {
+        if self.is_ahead() { &self.y_at } else { &self.y }
+    }
+
     /// Brings the integrator back to the reported time: the dense-output state there
     /// becomes the integration state (before anything changes the drive or the tolerances,
     /// or a call that lands on its times exactly).
@@ -362,7 +372,7 @@ impl Simulation {
 
     /// Current plant state `[θ, q.., θ̇, q̇..]`.
     pub fn state(&self) -> &[f64] {
-        &self.y_at[..self.plant().state_len()]
+        &self.reported()[..self.plant().state_len()]
     }
 
     /// Number of accepted and rejected steps so far (the step budget counts from it).
@@ -380,7 +390,8 @@ impl Simulation {
 
     /// Ψ [mm]: RMS of δ over `[0, min(t, t_a)]` (0 at t = 0).
     pub fn psi(&self) -> f64 {
-        let (square_integral, window) = (self.y_at[self.plant().state_len()], self.at.min(self.accel_end()));
+        let (square_integral, window) =
+            (self.reported()[self.plant().state_len()], self.at.min(self.accel_end()));
         // after t_a both stay as they are: the division and the square root are taken once
         let (q, w, psi) = self.psi_memo.get();
         if q.to_bits() == square_integral.to_bits() && w.to_bits() == window.to_bits() {
@@ -455,7 +466,6 @@ impl Simulation {
     /// The reported time and state are where the integrator stands.
     fn report_here(&mut self) {
         self.report_at(self.t);
-        self.y_at.copy_from_slice(&self.y);
     }
 
     /// Reports the state at `t_target` from the integrator's natural steps: it steps on (still
@@ -475,6 +485,10 @@ impl Simulation {
             return self.advance_to(t_target);
         }
         if self.t < t_target {
+            if !self.is_ahead() {
+                // the reported state leaves `y`: kept for a failed step to settle back to
+                self.y_at.copy_from_slice(&self.y);
+            }
             let budget = self.budget(t_target);
             while self.t < t_target {
                 // the piece's end is the only stop: the integrator does not land on t_target
@@ -485,9 +499,7 @@ impl Simulation {
             }
         }
         self.report_at(t_target);
-        if self.t == t_target {
-            self.y_at.copy_from_slice(&self.y);
-        } else {
+        if self.t != t_target {
             let weight = self.window_weight();
             let n = self.plant().n();
             dense_state(&mut self.solver, n, weight, t_target, &mut self.y_at);
@@ -691,7 +703,7 @@ impl Simulation {
     pub fn snapshot(&self) -> Snapshot {
         Snapshot {
             t: self.at,
-            y: self.y_at.clone(),
+            y: self.reported().to_vec(),
             h: self.solver.proposals(),
             ahead: self.is_ahead().then(|| {
                 let (t_old, h_done, cont) = self.solver.last_step();
@@ -886,7 +898,7 @@ impl Simulation {
 
     /// The integrated vector `[θ, q.., θ̇, q̇.., ∫δ²]` now.
     pub fn integrated(&self) -> &[f64] {
-        &self.y_at
+        self.reported()
     }
 
     /// The time derivative of the integrated vector where the simulation is placed, under the
@@ -895,7 +907,7 @@ impl Simulation {
     pub fn derivatives(&self, accel: f64, dy: &mut [f64]) {
         let at = if self.event_at.is_finite() { self.event_at } else { self.at };
         let weight = psi_weight(at, self.accel_end());
-        integrand(self.plant(), weight, accel, &self.y_at, dy);
+        integrand(self.plant(), weight, accel, self.reported(), dy);
     }
 }
 
