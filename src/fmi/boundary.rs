@@ -56,24 +56,28 @@ pub(crate) fn guard(
     // fmi2Instantiate and has not freed; the importer calls one instance from one thread at a time.
     let inst = unsafe { &mut *(c as *mut Instance) };
     inst.warned = false;
-    let result = catch_unwind(AssertUnwindSafe(|| {
+    // the body's result becomes the status inside: the status, not the whole result, comes
+    // out of catch_unwind (moved out, the result was read back by loads that spanned the
+    // body's stores of other sizes, which the CPU cannot forward: at every DoStep and GetReal)
+    let status = catch_unwind(AssertUnwindSafe(|| {
         let allowed = call.allowed();
-        if !allowed.contains(inst.mode) {
-            return Err(FmuError::NotAllowed { call, mode: inst.mode, allowed: allowed.describe() });
+        let result = if !allowed.contains(inst.mode) {
+            Err(FmuError::NotAllowed { call, mode: inst.mode, allowed: allowed.describe() })
+        } else {
+            if !call.reads_reals() {
+                // the outputs a read forms once are formed again after any other call
+                inst.changing();
+            }
+            body(inst)
+        };
+        match result {
+            // a call that logged a warning (a re-plan that failed) succeeded with it
+            Ok(()) if inst.warned => fmi2Warning,
+            Ok(()) => fmi2OK,
+            Err(e) => fail(inst, call, &e),
         }
-        if !call.reads_reals() {
-            // the outputs a read forms once are formed again after any other call
-            inst.changing();
-        }
-        body(inst)
     }));
-    match result {
-        // a call that logged a warning (a re-plan that failed) succeeded with it
-        Ok(Ok(())) if inst.warned => fmi2Warning,
-        Ok(Ok(())) => fmi2OK,
-        Ok(Err(e)) => fail(inst, call, &e),
-        Err(payload) => fail(inst, call, &FmuError::Panic(panic_message(&*payload))),
-    }
+    status.unwrap_or_else(|payload| fail(inst, call, &FmuError::Panic(panic_message(&*payload))))
 }
 
 /// fmi2FreeInstance: the last call on `c`, which is dropped afterwards (with its FMU states).
