@@ -407,7 +407,8 @@ impl Simulation {
         self.jib_at
     }
 
-    /// Sets the reported time and the jib's motion there.
+    /// Sets the reported time and the jib's motion there (at the integrator's time `t`, the
+    /// reported state is the integrator's own: see [`Simulation::reported`]).
     fn report_at(&mut self, t: f64) {
         self.at = t;
         self.jib_at = match &self.drive {
@@ -438,7 +439,7 @@ impl Simulation {
         self.settle();
         let budget = self.budget(t_target);
         let stop = self.run_piece(t_target, &budget, |_, _, _| {});
-        self.report_here();
+        self.report_at(self.t);
         stop
     }
 
@@ -448,7 +449,7 @@ impl Simulation {
         self.settle();
         let budget = self.budget(t_target);
         let result = self.run_to(t_target, &budget);
-        self.report_here();
+        self.report_at(self.t);
         result
     }
 
@@ -461,11 +462,6 @@ impl Simulation {
     /// lies wholly inside or outside it), else 0.
     fn window_weight(&self) -> f64 {
         psi_weight(self.solver.last_step_start(), self.accel_end())
-    }
-
-    /// The reported time and state are where the integrator stands.
-    fn report_here(&mut self) {
-        self.report_at(self.t);
     }
 
     /// Reports the state at `t_target` from the integrator's natural steps: it steps on (still
@@ -523,7 +519,7 @@ impl Simulation {
         }
         let weight = psi_weight(*t, accel_end);
         step_exactly(exact, y, t, *piece_accel, t_target, weight);
-        self.report_here();
+        self.report_at(self.t);
         true
     }
 
@@ -620,7 +616,7 @@ impl Simulation {
     pub fn sample(&mut self, t_end: f64, dt: f64) -> Result<Response, SimError> {
         self.settle();
         let result = self.sample_here(t_end, dt);
-        self.report_here();
+        self.report_at(self.t);
         result
     }
 
