@@ -141,58 +141,97 @@ fn add_product_any(m: &[Group], stride: usize, used: usize, v: &[f64], out: &mut
 /// `out = M v` (`ADD` false) or `out += M v` (`ADD` true), see [`add_product_any`].
 #[inline(always)]
 fn product_any<const ADD: bool>(m: &[Group], stride: usize, used: usize, v: &[f64], out: &mut [f64]) {
-    /// A block of `L` groups from group `g`, its sums in registers over the columns (a 4-wide
-    /// register per group, or two 2-wide ones).
-    #[inline(always)]
-    fn block<const L: usize, const ADD: bool>(
-        m: &[Group],
-        per_column: usize,
-        v: &[f64],
-        out: &mut [f64],
-        g: usize,
-    ) {
-        let mut acc = [[0.0; 4]; L];
-        for (col, &d) in m.chunks_exact(per_column).zip(v) {
-            let col: &[Group; L] = col[g..].first_chunk().expect("a block lies inside its column");
-            for (a, c) in acc.iter_mut().zip(col) {
-                for r in 0..4 {
-                    a[r] += c[r] * d;
-                }
-            }
-        }
-        // a whole block is written at a length the compiler knows (unrolled, 4-wide); the
-        // last block of a dimension that is not a multiple of four skips its padding rows
-        let write = |out: &mut [f64]| {
-            for (o, a) in out.iter_mut().zip(acc.as_flattened()) {
-                if ADD {
-                    *o += a;
-                } else {
-                    *o = *a;
-                }
-            }
-        };
-        match out.get_mut(4 * g..4 * (g + L)) {
-            Some(whole) => write(whole),
-            None => write(&mut out[4 * g..]),
-        }
-    }
-    match used {
+    match (used, stride) {
+        // one block spans the rows used, and a column is a few groups: both counts constants
+        (1, 1) => write::<1, ADD>(sums_of::<1, 1>(m, v), out, 0),
+        (1, 2) => write::<1, ADD>(sums_of::<2, 1>(m, v), out, 0),
+        (2, 2) => write::<2, ADD>(sums_of::<2, 2>(m, v), out, 0),
+        (1, 3) => write::<1, ADD>(sums_of::<3, 1>(m, v), out, 0),
+        (2, 3) => write::<2, ADD>(sums_of::<3, 2>(m, v), out, 0),
+        (3, 3) => write::<3, ADD>(sums_of::<3, 3>(m, v), out, 0),
+        (1, 4) => write::<1, ADD>(sums_of::<4, 1>(m, v), out, 0),
+        (2, 4) => write::<2, ADD>(sums_of::<4, 2>(m, v), out, 0),
+        (3, 4) => write::<3, ADD>(sums_of::<4, 3>(m, v), out, 0),
+        (4, 4) => write::<4, ADD>(sums_of::<4, 4>(m, v), out, 0),
         // one block spans the rows used: their count is a constant
-        1 => block::<1, ADD>(m, stride, v, out, 0),
-        2 => block::<2, ADD>(m, stride, v, out, 0),
-        3 => block::<3, ADD>(m, stride, v, out, 0),
-        4 => block::<4, ADD>(m, stride, v, out, 0),
+        (1, _) => write::<1, ADD>(sums::<1>(m, stride, v, 0), out, 0),
+        (2, _) => write::<2, ADD>(sums::<2>(m, stride, v, 0), out, 0),
+        (3, _) => write::<3, ADD>(sums::<3>(m, stride, v, 0), out, 0),
+        (4, _) => write::<4, ADD>(sums::<4>(m, stride, v, 0), out, 0),
         _ => {
             // blocks of two groups, then one (out's padding rows are skipped)
             let mut g = 0;
             while g + 2 <= used {
-                block::<2, ADD>(m, stride, v, out, g);
+                write::<2, ADD>(sums::<2>(m, stride, v, g), out, g);
                 g += 2;
             }
             if g < used {
-                block::<1, ADD>(m, stride, v, out, g);
+                write::<1, ADD>(sums::<1>(m, stride, v, g), out, g);
             }
         }
+    }
+}
+
+/// The sums of a block of `L` groups from group `g` over the columns of `m` (`per_column`
+/// groups each) in order, in registers (a 4-wide register per group, or two 2-wide ones).
+#[inline(always)]
+fn sums<const L: usize>(m: &[Group], per_column: usize, v: &[f64], g: usize) -> [[f64; 4]; L] {
+    let mut acc = [[0.0; 4]; L];
+    for (col, &d) in m.chunks_exact(per_column).zip(v) {
+        let col: &[Group; L] = col[g..].first_chunk().expect("a block lies inside its column");
+        for (a, c) in acc.iter_mut().zip(col) {
+            for r in 0..4 {
+                a[r] += c[r] * d;
+            }
+        }
+    }
+    acc
+}
+
+/// [`sums`] of the first `L` groups of a map whose columns are `S` groups: a column is an
+/// array of a length the compiler knows, and the columns go two at a time (half the loop's
+/// own instructions), each row adding column j before column j + 1: the same bits.
+#[inline(always)]
+fn sums_of<const S: usize, const L: usize>(m: &[Group], v: &[f64]) -> [[f64; 4]; L] {
+    #[inline(always)]
+    fn add<const S: usize, const L: usize>(acc: &mut [[f64; 4]; L], col: &[Group], d: f64) {
+        let col: &[Group; S] = col.try_into().expect("a column of S groups");
+        for (a, c) in acc.iter_mut().zip(col) {
+            for r in 0..4 {
+                a[r] += c[r] * d;
+            }
+        }
+    }
+    let mut acc = [[0.0; 4]; L];
+    for (two, d) in m.chunks_exact(2 * S).zip(v.chunks_exact(2)) {
+        let (first, second) = two.split_at(S);
+        add::<S, L>(&mut acc, first, d[0]);
+        add::<S, L>(&mut acc, second, d[1]);
+    }
+    if v.len() % 2 == 1 {
+        let last = v.len() - 1;
+        add::<S, L>(&mut acc, &m[last * S..(last + 1) * S], v[last]);
+    }
+    acc
+}
+
+/// Writes (`ADD` false) or adds the sums `acc` of a block from group `g` into `out`: a whole
+/// block at a length the compiler knows (unrolled, 4-wide); the last block of a dimension
+/// that is not a multiple of four skips its padding rows.
+#[inline(always)]
+fn write<const L: usize, const ADD: bool>(acc: [[f64; 4]; L], out: &mut [f64], g: usize) {
+    let put = |out: &mut [f64]| {
+        for (o, a) in out.iter_mut().zip(acc.as_flattened()) {
+            if ADD {
+                *o += a;
+            } else {
+                *o = *a;
+            }
+        }
+    };
+    match out.get_mut(4 * g..4 * (g + L)) {
+        Some(whole) => put(whole),
+        None => put(&mut out[4 * g..]),
     }
 }
 
@@ -712,18 +751,25 @@ mod tests {
 
     /// The product in blocks (of each size, with AVX where the CPU has it, and without) gives
     /// the bits of the plain sum over the columns in order, for every dimension the plant can
-    /// have up to n = 30 and beyond: each row's sum starts from zero, runs over the columns in
-    /// order and is then added to `out`.
+    /// have up to n = 30 and beyond, with columns of as many groups as the rows take and of up
+    /// to two more (the rows of Ψ's nodes below the state, which a step outside the Ψ window
+    /// leaves out): each row's sum starts from zero, runs over the columns in order and is
+    /// then added to `out`.
     #[test]
     fn blocked_product_is_the_plain_sum_bit_for_bit() {
         let mut rng = fastrand::Rng::with_seed(7);
-        for dim in 1..=66 {
-            let mut m = vec![[0.0; 4]; groups(dim) * dim];
+        for (dim, extra) in (1..=66).flat_map(|dim| (0..=2).map(move |extra| (dim, extra))) {
+            let stride = groups(dim) + extra;
+            // the rows below the state's hold values the product must not read
+            let mut m = vec![[f64::NAN; 4]; stride * dim];
             let mut plain_m = vec![0.0; dim * dim];
-            for i in 0..dim {
-                for j in 0..dim {
+            for j in 0..dim {
+                for i in 0..4 * groups(dim) {
+                    *entry(&mut m, stride, i, j) = 0.0;
+                }
+                for i in 0..dim {
                     let a = rng.f64() * 2.0 - 1.0;
-                    *entry(&mut m, groups(dim), i, j) = a;
+                    *entry(&mut m, stride, i, j) = a;
                     plain_m[i * dim + j] = a;
                 }
             }
@@ -739,11 +785,11 @@ mod tests {
                 })
                 .collect();
             let mut out = out0.clone();
-            add_product(&m, groups(dim), groups(dim), &v, &mut out);
-            assert_eq!(out, plain, "dim = {dim}");
+            add_product(&m, stride, groups(dim), &v, &mut out);
+            assert_eq!(out, plain, "dim = {dim}, stride {stride}");
             let mut out = out0.clone();
-            add_product_any(&m, groups(dim), groups(dim), &v, &mut out);
-            assert_eq!(out, plain, "dim = {dim}, portable");
+            add_product_any(&m, stride, groups(dim), &v, &mut out);
+            assert_eq!(out, plain, "dim = {dim}, stride {stride}, portable");
         }
     }
 }
