@@ -564,6 +564,43 @@ impl Instance {
     /// [`MAX_STEP_SIZE`] and must move the time in floating point, and the run may not go
     /// past the stop time or [`MAX_HORIZON`] after the start time.
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), FmuError> {
+        if !self.step_passes(t, h) {
+            self.check_step(t, h)?;
+        }
+        self.settle();
+        let run = self.run.as_mut().ok_or_else(|| FmuError::NotInitialized("the simulation".into()))?;
+        let end = t + h;
+        run.advance_to(end - self.experiment.start, &self.inputs)?;
+        self.time = end;
+        Ok(())
+    }
+
+    /// Whether a step from `t` over `h` passes every test of [`Instance::check_step`], in one
+    /// test that a step which passes them all passes (the common case: a comparison with a
+    /// NaN is false, and a finite `t` and `h` ≤ `MAX_STEP_SIZE` make every sum finite).
+    #[inline(always)]
+    fn step_passes(&self, t: f64, h: f64) -> bool {
+        let end = t + h;
+        let before_stop = match self.experiment.stop {
+            Some(stop) => end <= stop + TIME_TOLERANCE * stop.abs().max(1.0),
+            None => true,
+        };
+        t.abs() < f64::INFINITY
+            && h > 0.0
+            && h <= MAX_STEP_SIZE
+            && (t - self.time).abs() <= TIME_TOLERANCE * t.abs().max(1.0)
+            && end > t
+            && end > self.time
+            && before_stop
+            && end - self.experiment.start <= MAX_HORIZON
+    }
+
+    /// The tests of a step from `t` over `h`, one by one, each with its own message: the
+    /// communication point and the step size finite, the step within `MAX_STEP_SIZE`, starting
+    /// where the last one ended, moving the time on, ending by the stop time and within the
+    /// horizon.
+    #[inline(never)]
+    fn check_step(&self, t: f64, h: f64) -> Result<(), FmuError> {
         if !t.is_finite() {
             return Err(FmuError::CommunicationPointNotFinite(t));
         }
@@ -591,10 +628,6 @@ impl Instance {
         if end - start > MAX_HORIZON {
             return Err(FmuError::Horizon { end, start, max: MAX_HORIZON });
         }
-        self.settle();
-        let run = self.run.as_mut().ok_or_else(|| FmuError::NotInitialized("the simulation".into()))?;
-        run.advance_to(end - start, &self.inputs)?;
-        self.time = end;
         Ok(())
     }
 
