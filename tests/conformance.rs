@@ -494,3 +494,50 @@ fn replan_cancels_an_initial_swing() {
     assert!(kept > 0.01, "designed from rest, the initial swing stays: {kept}");
     assert!(cancelled < 0.05 * kept, "re-planned: {cancelled} vs {kept} at t_a");
 }
+
+/// A read of several signals gives each one's value as a read of it beside a value that is
+/// not a signal does (one by one, with the checks), bit for bit, whether the references are
+/// consecutive (one run of the signals in the XML's order, from any of them: one copy),
+/// reversed, repeated, or mixed with other values.
+#[test]
+fn signals_read_together_are_the_signals_read_one_by_one() {
+    let f = Logged::initialized(&[("n_modes", 3), ("model", 2)], 0.0, None);
+    let first = vr("x");
+    let signals: Vec<u32> = (first..first + 9).collect();
+    assert_eq!(vr("psi"), first + 8, "the signals are x .. psi");
+    let other = vr("T");
+    assert!(!signals.contains(&other));
+    for k in 0..700 {
+        assert_eq!(f.step(k as f64 * 1e-3, 1e-3), fmi2OK, "{}", f.last_error());
+        if k % 97 != 0 {
+            continue;
+        }
+        let alone: Vec<u64> = signals.iter().map(|&r| read(&f, &[r, other])[0]).collect();
+        assert!(alone.iter().any(|&b| f64::from_bits(b) != 0.0), "step {k}: the signals move");
+        let value = |r: u32| alone[(r - first) as usize];
+        let mut asked: Vec<Vec<u32>> = Vec::new();
+        for start in 0..9 {
+            for len in 1..=9 - start {
+                asked.push(signals[start..start + len].to_vec());
+            }
+        }
+        asked.push(signals.iter().rev().copied().collect());
+        asked.push(vec![first + 2, first + 2, first + 3]);
+        asked.push(vec![first + 1, first + 3, first + 4]);
+        for vrs in asked {
+            let expected: Vec<u64> = vrs.iter().map(|&r| value(r)).collect();
+            assert_eq!(read(&f, &vrs), expected, "step {k}: {vrs:?}");
+        }
+        let t = read(&f, &[other])[0];
+        let mixed = [first + 7, first + 8, other, first];
+        assert_eq!(read(&f, &mixed), [value(first + 7), value(first + 8), t, value(first)], "step {k}");
+    }
+}
+
+/// The values of `vrs`, read in one fmi2GetReal, by their bits.
+fn read(f: &Logged, vrs: &[u32]) -> Vec<u64> {
+    let mut out = vec![f64::NAN; vrs.len()];
+    let s = unsafe { fmi2GetReal(f.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+    assert_eq!(s, fmi2OK, "{}", f.last_error());
+    out.iter().map(|x| x.to_bits()).collect()
+}

@@ -353,6 +353,22 @@ impl Instance {
             // the common case, outputs of an initialized run: a signal is a copy from the
             // signals formed once after the last change, another output its getter; anything
             // else is read below, with the checks
+            if let (Ok(all), Ok(values)) =
+                (<&[u32; Signal::COUNT]>::try_from(vrs), <&mut [f64; Signal::COUNT]>::try_from(&mut *out))
+            {
+                // all at once (no early exit): a few 4-wide operations, not a call
+                if all.iter().zip(&ALL_SIGNALS).fold(0, |off, (vr, signal)| off | (vr ^ signal)) == 0 {
+                    // every signal in the order of the XML (as an importer reads its outputs):
+                    // one copy of a length the compiler knows
+                    *values = *run.signals(&self.inputs);
+                    return Ok(());
+                }
+            }
+            if let Some(start) = consecutive_signals(vrs) {
+                // signals in the order of the XML: one copy
+                out[..vrs.len()].copy_from_slice(&run.signals(&self.inputs)[start..start + vrs.len()]);
+                return Ok(());
+            }
             let mut signals = None;
             for (vr, o) in vrs.iter().zip(out.iter_mut()) {
                 let place = vr.wrapping_sub(FIRST_SIGNAL) as usize;
@@ -872,4 +888,29 @@ impl Instance {
 /// equals itself here, unlike under `==`).
 fn same_settings(a: &Settings, b: &Settings) -> bool {
     a == b || matches!((postcard::to_stdvec(a), postcard::to_stdvec(b)), (Ok(x), Ok(y)) if x == y)
+}
+
+/// The signals' references in the order of the XML and of [`Signal`].
+const ALL_SIGNALS: [u32; Signal::COUNT] = {
+    let mut all = [0; Signal::COUNT];
+    let mut k = 0;
+    while k < Signal::COUNT {
+        all[k] = FIRST_SIGNAL + k as u32;
+        k += 1;
+    }
+    all
+};
+
+/// The place of `vrs[0]` among the signals when `vrs` are consecutive signals (`vrs[k]` the
+/// signal after `vrs[k − 1]`), one or more: their values are one slice of the signals. The
+/// test has no early exit, so that it runs four references at a time.
+#[inline]
+fn consecutive_signals(vrs: &[u32]) -> Option<usize> {
+    let first = *vrs.first()?;
+    let start = first.wrapping_sub(FIRST_SIGNAL) as usize;
+    if start >= Signal::COUNT || vrs.len() > Signal::COUNT - start {
+        return None;
+    }
+    let off = vrs.iter().zip(first..).fold(0, |off, (vr, expected)| off | (vr ^ expected));
+    (off == 0).then_some(start)
 }
