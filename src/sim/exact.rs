@@ -143,40 +143,41 @@ fn add_product_any(m: &[Group], stride: usize, used: usize, v: &[f64], out: &mut
 fn product_any<const ADD: bool>(m: &[Group], stride: usize, used: usize, v: &[f64], out: &mut [f64]) {
     match (used, stride) {
         // one block spans the rows used, and a column is a few groups: both counts constants
-        (1, 1) => write::<1, ADD>(sums_of::<1, 1>(m, v), out, 0),
-        (1, 2) => write::<1, ADD>(sums_of::<2, 1>(m, v), out, 0),
-        (2, 2) => write::<2, ADD>(sums_of::<2, 2>(m, v), out, 0),
-        (1, 3) => write::<1, ADD>(sums_of::<3, 1>(m, v), out, 0),
-        (2, 3) => write::<2, ADD>(sums_of::<3, 2>(m, v), out, 0),
-        (3, 3) => write::<3, ADD>(sums_of::<3, 3>(m, v), out, 0),
-        (1, 4) => write::<1, ADD>(sums_of::<4, 1>(m, v), out, 0),
-        (2, 4) => write::<2, ADD>(sums_of::<4, 2>(m, v), out, 0),
-        (3, 4) => write::<3, ADD>(sums_of::<4, 3>(m, v), out, 0),
-        (4, 4) => write::<4, ADD>(sums_of::<4, 4>(m, v), out, 0),
+        (1, 1) => write::<1, ADD>(sums_of::<1, 1>(m, v, [[0.0; 4]; 1]), out, 0),
+        (1, 2) => write::<1, ADD>(sums_of::<2, 1>(m, v, [[0.0; 4]; 1]), out, 0),
+        (2, 2) => write::<2, ADD>(sums_of::<2, 2>(m, v, [[0.0; 4]; 2]), out, 0),
+        (1, 3) => write::<1, ADD>(sums_of::<3, 1>(m, v, [[0.0; 4]; 1]), out, 0),
+        (2, 3) => write::<2, ADD>(sums_of::<3, 2>(m, v, [[0.0; 4]; 2]), out, 0),
+        (3, 3) => write::<3, ADD>(sums_of::<3, 3>(m, v, [[0.0; 4]; 3]), out, 0),
+        (1, 4) => write::<1, ADD>(sums_of::<4, 1>(m, v, [[0.0; 4]; 1]), out, 0),
+        (2, 4) => write::<2, ADD>(sums_of::<4, 2>(m, v, [[0.0; 4]; 2]), out, 0),
+        (3, 4) => write::<3, ADD>(sums_of::<4, 3>(m, v, [[0.0; 4]; 3]), out, 0),
+        (4, 4) => write::<4, ADD>(sums_of::<4, 4>(m, v, [[0.0; 4]; 4]), out, 0),
         // one block spans the rows used: their count is a constant
-        (1, _) => write::<1, ADD>(sums::<1>(m, stride, v, 0), out, 0),
-        (2, _) => write::<2, ADD>(sums::<2>(m, stride, v, 0), out, 0),
-        (3, _) => write::<3, ADD>(sums::<3>(m, stride, v, 0), out, 0),
-        (4, _) => write::<4, ADD>(sums::<4>(m, stride, v, 0), out, 0),
+        (1, _) => write::<1, ADD>(sums::<1>(m, stride, v, 0, [[0.0; 4]; 1]), out, 0),
+        (2, _) => write::<2, ADD>(sums::<2>(m, stride, v, 0, [[0.0; 4]; 2]), out, 0),
+        (3, _) => write::<3, ADD>(sums::<3>(m, stride, v, 0, [[0.0; 4]; 3]), out, 0),
+        (4, _) => write::<4, ADD>(sums::<4>(m, stride, v, 0, [[0.0; 4]; 4]), out, 0),
         _ => {
             // blocks of two groups, then one (out's padding rows are skipped)
             let mut g = 0;
             while g + 2 <= used {
-                write::<2, ADD>(sums::<2>(m, stride, v, g), out, g);
+                write::<2, ADD>(sums::<2>(m, stride, v, g, [[0.0; 4]; 2]), out, g);
                 g += 2;
             }
             if g < used {
-                write::<1, ADD>(sums::<1>(m, stride, v, g), out, g);
+                write::<1, ADD>(sums::<1>(m, stride, v, g, [[0.0; 4]; 1]), out, g);
             }
         }
     }
 }
 
 /// The sums of a block of `L` groups from group `g` over the columns of `m` (`per_column`
-/// groups each) in order, in registers (a 4-wide register per group, or two 2-wide ones).
+/// groups each) in order, in registers (a 4-wide register per group, or two 2-wide ones),
+/// from `init`.
 #[inline(always)]
-fn sums<const L: usize>(m: &[Group], per_column: usize, v: &[f64], g: usize) -> [[f64; 4]; L] {
-    let mut acc = [[0.0; 4]; L];
+fn sums<const L: usize>(m: &[Group], per_column: usize, v: &[f64], g: usize, init: [Group; L]) -> [Group; L] {
+    let mut acc = init;
     for (col, &d) in m.chunks_exact(per_column).zip(v) {
         let col: &[Group; L] = col[g..].first_chunk().expect("a block lies inside its column");
         for (a, c) in acc.iter_mut().zip(col) {
@@ -192,7 +193,7 @@ fn sums<const L: usize>(m: &[Group], per_column: usize, v: &[f64], g: usize) -> 
 /// array of a length the compiler knows, and the columns go two at a time (half the loop's
 /// own instructions), each row adding column j before column j + 1: the same bits.
 #[inline(always)]
-fn sums_of<const S: usize, const L: usize>(m: &[Group], v: &[f64]) -> [[f64; 4]; L] {
+fn sums_of<const S: usize, const L: usize>(m: &[Group], v: &[f64], init: [Group; L]) -> [Group; L] {
     #[inline(always)]
     fn add<const S: usize, const L: usize>(acc: &mut [[f64; 4]; L], col: &[Group], d: f64) {
         let col: &[Group; S] = col.try_into().expect("a column of S groups");
@@ -202,7 +203,7 @@ fn sums_of<const S: usize, const L: usize>(m: &[Group], v: &[f64]) -> [[f64; 4];
             }
         }
     }
-    let mut acc = [[0.0; 4]; L];
+    let mut acc = init;
     for (two, d) in m.chunks_exact(2 * S).zip(v.chunks_exact(2)) {
         let (first, second) = two.split_at(S);
         add::<S, L>(&mut acc, first, d[0]);
@@ -235,10 +236,100 @@ fn write<const L: usize, const ADD: bool>(acc: [[f64; 4]; L], out: &mut [f64], g
     }
 }
 
+/// `x ← u f + M x` over the first `used` groups of rows of the map `M` (`stride` groups per
+/// column, `x.len()` columns) and of its forced column `f` (`stride` groups), the rows past
+/// the state's (δ at Ψ's nodes) into `below`. One block spanning the rows works in place (its
+/// sums are all in registers before one is written), several read a copy of `x` in
+/// `scratch`. Each row's sum starts from `u f_i` and runs over the columns in order, on
+/// every path: the same bits.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn step_product(
+    m: &[Group],
+    f: &[Group],
+    stride: usize,
+    used: usize,
+    u: f64,
+    x: &mut [f64],
+    scratch: &mut [f64],
+    below: &mut [f64],
+) {
+    /// `u` times `L` groups of the forced column from group `g`: the sums' first terms.
+    #[inline(always)]
+    fn forced<const L: usize>(f: &[Group], u: f64, g: usize) -> [Group; L] {
+        let f: &[Group; L] = f[g..].first_chunk().expect("the forced column has the map's rows");
+        let mut init = [[0.0; 4]; L];
+        for (a, c) in init.iter_mut().zip(f) {
+            for r in 0..4 {
+                a[r] = u * c[r];
+            }
+        }
+        init
+    }
+    macro_rules! in_place {
+        ($s:literal, $l:literal) => {{
+            let acc = sums_of::<$s, $l>(m, x, forced::<$l>(f, u, 0));
+            put::<$l>(acc, x, below, 0)
+        }};
+    }
+    match (used, stride) {
+        (1, 1) => in_place!(1, 1),
+        (1, 2) => in_place!(2, 1),
+        (2, 2) => in_place!(2, 2),
+        (1, 3) => in_place!(3, 1),
+        (2, 3) => in_place!(3, 2),
+        (3, 3) => in_place!(3, 3),
+        (1, 4) => in_place!(4, 1),
+        (2, 4) => in_place!(4, 2),
+        (3, 4) => in_place!(4, 3),
+        (4, 4) => in_place!(4, 4),
+        _ => {
+            // blocks of two groups, then one, each written as it is summed: they read a copy
+            let v = &mut scratch[..x.len()];
+            v.copy_from_slice(x);
+            let mut g = 0;
+            while g + 2 <= used {
+                put::<2>(sums::<2>(m, stride, v, g, forced::<2>(f, u, g)), x, below, g);
+                g += 2;
+            }
+            if g < used {
+                put::<1>(sums::<1>(m, stride, v, g, forced::<1>(f, u, g)), x, below, g);
+            }
+        }
+    }
+}
+
+/// Writes the sums `acc` of the rows from group `g` on: those of the state into `x`, those
+/// past it (δ at Ψ's nodes, then padding) into `below`. A block inside the state, or one
+/// whose last group is the first past it, is written at lengths the compiler knows (4-wide);
+/// a block across a state that ends inside a group row by row.
+#[inline(always)]
+fn put<const L: usize>(acc: [Group; L], x: &mut [f64], below: &mut [f64], g: usize) {
+    let dim = x.len();
+    let rows = acc.as_flattened();
+    if let Some(whole) = x.get_mut(4 * g..4 * (g + L)) {
+        whole.copy_from_slice(rows);
+    } else if 4 * (g + L - 1) == dim {
+        x[4 * g..].copy_from_slice(&rows[..4 * (L - 1)]);
+        for (b, r) in below.iter_mut().zip(&rows[4 * (L - 1)..]) {
+            *b = *r;
+        }
+    } else {
+        for (i, r) in rows.iter().enumerate() {
+            match (x.get_mut(4 * g + i), (4 * g + i).checked_sub(dim).and_then(|k| below.get_mut(k))) {
+                (Some(x), _) => *x = *r,
+                (None, Some(b)) => *b = *r,
+                (None, None) => {}
+            }
+        }
+    }
+}
+
 avx_dispatch! {
-    /// A step by one length's maps `m` (see [`ExactLinear::step`]): `x = u x_p + e^{Fτ} v` with
-    /// `v = x − u x_p` (left in `dv`), and in the Ψ window the step's `∫δ² ds` (else 0), with
-    /// `up = u δ_p`; `acc` is scratch of [`ExactLinear::new`]'s length. Compiled for AVX as a
+    /// A step by one length's maps `m` (see [`ExactLinear::step`]): `x ← u f + e^{Fτ} x`, with
+    /// `f = (I − e^{Fτ}) x_p` the step's forced part (the same as `x = u x_p + e^{Fτ} v`,
+    /// `v = x − u x_p`), and in the Ψ window the step's `∫δ² ds` (else 0), with `up = u δ_p`;
+    /// `dv` and `acc` are scratch of [`ExactLinear::new`]'s lengths. Compiled for AVX as a
     /// whole where the CPU has it: the loops over the state and the products, the same bits as
     /// the plain ones.
     #[allow(clippy::too_many_arguments)]
@@ -259,47 +350,33 @@ fn step_by_maps_any(
     window: bool,
 ) -> f64 {
     let dim = x.len();
-    let (x_p, dv) = (&x_p[..dim], &mut dv[..dim]);
-    // v = x − u x_p, and x = u x_p for the product to add e^{Fτ} v to: four at a time (one
-    // 4-wide operation each), then the rest
-    let whole = dim / 4 * 4;
-    for ((x, d), p) in x.chunks_exact_mut(4).zip(dv.chunks_exact_mut(4)).zip(x_p.chunks_exact(4)) {
-        for r in 0..4 {
-            d[r] = x[r] - u * p[r];
-            x[r] = u * p[r];
-        }
-    }
-    for i in whole..dim {
-        dv[i] = x[i] - u * x_p[i];
-        x[i] = u * x_p[i];
-    }
     if window && m.nodes > 0 {
-        // the state's change and δ at the rule's nodes in one product: rows 0..dim, then the
-        // nodes'. The rows are added to the state in a loop, not copied through it: a copy
-        // read them back through wider loads than the product's stores, which the CPU cannot
-        // forward.
-        let rows = &mut acc[..4 * m.stride];
-        product_any::<false>(&m.phi, m.stride, m.stride, dv, rows);
-        for (x, row) in x.iter_mut().zip(&rows[..dim]) {
-            *x += row;
-        }
+        // the state and δ at the rule's nodes (`u` times the forced column's `δ_p − cᵀe^{F s_i}
+        // x_p` and the rows `cᵀe^{F s_i}` times x) in one product
+        step_product(&m.phi, &m.forcing, m.stride, m.stride, u, x, dv, acc);
         let mut sum = 0.0;
-        for (delta, w) in rows[dim..dim + m.nodes].iter().zip(&m.node_weights) {
-            let delta = up + delta;
+        for (delta, w) in acc[..m.nodes].iter().zip(&m.node_weights) {
             sum += w * (delta * delta);
         }
         return sum;
     }
-    add_product_any(&m.phi, m.stride, groups(dim), dv, x);
-    if !window {
-        return 0.0;
-    }
-    let rv: f64 = m.r.iter().zip(dv.iter()).map(|(a, b)| a * b).sum();
-    let wv = &mut acc[..dim];
-    wv.fill(0.0);
-    add_product_any(&m.w, groups(dim), groups(dim), dv, wv);
-    let vwv: f64 = wv.iter().zip(dv.iter()).map(|(a, b)| a * b).sum();
-    up * up * m.tau + 2.0 * up * rv + vwv
+    let added = if window {
+        // the closed form reads v = x − u x_p, before the state moves on
+        let (x_p, dv) = (&x_p[..dim], &mut dv[..dim]);
+        for ((d, x), p) in dv.iter_mut().zip(x.iter()).zip(x_p) {
+            *d = x - u * p;
+        }
+        let rv: f64 = m.r.iter().zip(dv.iter()).map(|(a, b)| a * b).sum();
+        let wv = &mut acc[..dim];
+        wv.fill(0.0);
+        add_product_any(&m.w, groups(dim), groups(dim), dv, wv);
+        let vwv: f64 = wv.iter().zip(dv.iter()).map(|(a, b)| a * b).sum();
+        up * up * m.tau + 2.0 * up * rv + vwv
+    } else {
+        0.0
+    };
+    step_product(&m.phi, &m.forcing, m.stride, groups(dim), u, x, dv, acc);
+    added
 }
 
 /// The real maps of one step length.
@@ -316,6 +393,10 @@ struct Maps {
     /// scaled by the state (a loop over the components that the compiler vectorizes, where a
     /// row's dot product is one chain of sums).
     phi: Vec<Group>,
+    /// The forced column: `(I − e^{Fτ}) x_p`, then below it `δ_p − cᵀe^{F s_i} x_p` at the
+    /// rule's nodes (the wave height of a unit acceleration's part), `stride` groups; a step
+    /// under `u` adds `u` times it.
+    forcing: Vec<Group>,
     /// Groups per column of `phi`: `groups(dim + nodes)`.
     stride: usize,
     /// Nodes of Ψ's Gauss–Legendre rule over the step (0: none reaches rounding, and the
@@ -374,6 +455,8 @@ pub struct ExactLinear {
     v_inv: Vec<C64>,
     /// `γ_k = (cᵀV)_k`: the wave height carried by mode k.
     gamma: Vec<C64>,
+    /// `V⁻¹ x_p`: the equilibrium per unit acceleration in the modal coordinates.
+    w_p: Vec<C64>,
     x_p: Vec<f64>,
     delta_p: f64,
     slots: Vec<Maps>,
@@ -414,11 +497,13 @@ impl ExactLinear {
         let is_wave = |i: usize| (1..=n).contains(&i);
         let gamma: Vec<C64> = (0..dim).map(|k| (1..=n).map(|i| v[(i, k)]).sum()).collect();
         let delta_p = (0..dim).filter(|&i| is_wave(i)).map(|i| x_p[i]).sum();
+        let w_p = (0..dim).map(|k| (0..dim).map(|j| v_inv[(k, j)] * x_p[j]).sum()).collect();
         let row_major = |m: &nalgebra::DMatrix<C64>| (0..dim * dim).map(|k| m[(k / dim, k % dim)]).collect();
         let empty = Maps {
             tau: f64::NAN,
             built: f64::NAN,
             phi: vec![[0.0; 4]; groups(dim + MAX_NODES) * dim],
+            forcing: vec![[0.0; 4]; groups(dim + MAX_NODES)],
             stride: groups(dim),
             nodes: 0,
             node_weights: [0.0; MAX_NODES],
@@ -431,6 +516,7 @@ impl ExactLinear {
             v: row_major(v),
             v_inv: row_major(v_inv),
             gamma,
+            w_p,
             x_p: x_p.as_slice().to_vec(),
             delta_p,
             slots: vec![empty; CACHED_LENGTHS],
@@ -625,6 +711,22 @@ impl ExactLinear {
                 *entry(&mut m.phi, stride, dim + i, j) = s.re;
             }
         }
+        // the forced column −Re Σ_k V_ik (e^{μ_k τ} − 1) w_k, w = V⁻¹x_p, with e^{μτ} − 1 =
+        // μ φ1(μ, τ) (no cancellation on a short step), and at the nodes
+        // −Re Σ_k γ_k (e^{μ_k s_i} − 1) w_k
+        m.forcing.fill([0.0; 4]);
+        for k in 0..dim {
+            self.row[k] = self.mu[k] * phi1(self.mu[k], tau) * self.w_p[k];
+        }
+        for i in 0..dim {
+            let s: C64 = (0..dim).map(|k| self.v[i * dim + k] * self.row[k]).sum();
+            *entry(&mut m.forcing, stride, i, 0) = -s.re;
+        }
+        for i in 0..nodes {
+            let s: C64 =
+                (0..dim).map(|k| self.gamma[k] * self.mu[k] * phi1(self.mu[k], at[i]) * self.w_p[k]).sum();
+            *entry(&mut m.forcing, stride, dim + i, 0) = -s.re;
+        }
         if nodes > 0 {
             // the rule stands for the closed form: nothing reads r and W
             m.r.fill(f64::NAN);
@@ -670,6 +772,25 @@ mod tests {
 
     avx_dispatch! {
         fn add_product(m: &[Group], stride: usize, used: usize, v: &[f64], out: &mut [f64]) = add_product_any;
+    }
+
+    /// [`step_product`] with its arguments in one tuple, for [`avx_dispatch`].
+    #[inline(always)]
+    fn step_product_of(
+        m: &[Group],
+        f: &[Group],
+        shape: (usize, usize),
+        u: f64,
+        x: &mut [f64],
+        below: &mut [f64],
+    ) {
+        let mut scratch = [0.0; 80];
+        step_product(m, f, shape.0, shape.1, u, x, &mut scratch, below);
+    }
+
+    avx_dispatch! {
+        fn step_product_avx(m: &[Group], f: &[Group], shape: (usize, usize), u: f64, x: &mut [f64], below: &mut [f64]) =
+            step_product_of;
     }
 
     /// An m-node Gauss–Legendre rule integrates every polynomial of degree below 2m exactly
@@ -745,6 +866,96 @@ mod tests {
                 }
                 assert!((a - b).abs() <= tol * b, "n = {n}: rule {a:e}, closed form {b:e}");
                 assert!((a - c).abs() <= tol * c, "n = {n}: rule {a:e}, modal path {c:e}");
+            }
+        }
+    }
+
+    /// The equilibrium under a constant acceleration, `x = u x_p`, is a fixed point of the
+    /// exact step (the forced column is `(I − e^{Fτ}) x_p`), and over the step the wave height
+    /// stays `u δ_p`, so Ψ's quadrature grows by `(u δ_p)² τ`: by the cached maps with Ψ's
+    /// rule (1 ms), by them outside the window, and by the closed form (a 0.1 s length), for
+    /// n = 1, 5 and 30. (The liquid's surface at that equilibrium is level in the tilted
+    /// tank, δ_p ≈ 0, so Ψ's part is held at the state's rounding.)
+    #[test]
+    fn the_equilibrium_under_a_constant_acceleration_stays() {
+        use crate::model::{Equivalent, ModelKind, Params};
+        for n in [1, 5, 30] {
+            let plant =
+                Plant::new(Equivalent::new(&Params { n_modes: n, ..Params::default() }), ModelKind::Linear);
+            let mut exact = ExactLinear::new(&plant).unwrap();
+            let u = 0.7;
+            let rest: Vec<f64> = exact.x_p.iter().map(|p| u * p).collect();
+            let size = rest.iter().fold(0.0, |m: f64, x| m.max(x.abs()));
+            assert!(size > 0.0, "n = {n}");
+            for (tau, weight) in [(1e-3, 1.0), (1e-3, 0.0), (0.1, 1.0)] {
+                // met twice: the second step is by the maps
+                for _ in 0..2 {
+                    let (mut x, mut q) = (rest.clone(), 0.0);
+                    exact.step(&mut x, &mut q, u, tau, weight, 0.0);
+                    for (a, b) in x.iter().zip(&rest) {
+                        assert!((a - b).abs() <= 1e-13 * size, "n = {n}, τ = {tau}: {a} against {b}");
+                    }
+                    // the RMS of δ over the step is |u δ_p| (to the state's rounding)
+                    let rms = (q / tau).sqrt();
+                    let expected = weight * (u * exact.delta_p).abs();
+                    assert!(
+                        (rms - expected).abs() <= 1e-13 * size,
+                        "n = {n}, τ = {tau}: {rms:e} against {expected:e}"
+                    );
+                }
+                assert!(exact.slots.iter().any(|m| m.tau == tau), "n = {n}: τ = {tau} has maps");
+            }
+        }
+    }
+
+    /// The step's product `x ← u f + M x` (in place in one block, through a copy in several,
+    /// with AVX where the CPU has it and without) gives the bits of the plain sum from `u f_i`
+    /// over the columns in order, for every dimension up to n = 30 and beyond, over the
+    /// state's rows alone and with rows below them (Ψ's nodes, which go to `below`), whether
+    /// the state ends at a group's end or inside one.
+    #[test]
+    fn step_product_is_the_plain_sum_bit_for_bit() {
+        let mut rng = fastrand::Rng::with_seed(13);
+        for (dim, nodes) in (1..=66).flat_map(|dim| (0..=MAX_NODES).map(move |nodes| (dim, nodes))) {
+            let stride = groups(dim + nodes);
+            let rows = dim + nodes;
+            let mut m = vec![[0.0; 4]; stride * dim];
+            let mut f = vec![[0.0; 4]; stride];
+            let mut plain_m = vec![0.0; rows * dim];
+            let mut plain_f = vec![0.0; rows];
+            for i in 0..rows {
+                plain_f[i] = rng.f64() * 2.0 - 1.0;
+                *entry(&mut f, stride, i, 0) = plain_f[i];
+                for j in 0..dim {
+                    let a = rng.f64() * 2.0 - 1.0;
+                    *entry(&mut m, stride, i, j) = a;
+                    plain_m[i * dim + j] = a;
+                }
+            }
+            let x0: Vec<f64> = (0..dim).map(|_| rng.f64() * 10.0 - 5.0).collect();
+            let u = rng.f64() * 4.0 - 2.0;
+            let plain: Vec<f64> = (0..rows)
+                .map(|i| {
+                    let mut s = u * plain_f[i];
+                    for j in 0..dim {
+                        s += plain_m[i * dim + j] * x0[j];
+                    }
+                    s
+                })
+                .collect();
+            for used in [groups(dim), stride] {
+                let shown = if used == stride { rows } else { dim };
+                for avx in [false, true] {
+                    let (mut x, mut below) = (x0.clone(), vec![f64::NAN; 4 * stride]);
+                    if avx {
+                        step_product_avx(&m, &f, (stride, used), u, &mut x, &mut below);
+                    } else {
+                        step_product_of(&m, &f, (stride, used), u, &mut x, &mut below);
+                    }
+                    let mut got = x.clone();
+                    got.extend_from_slice(&below[..shown - dim]);
+                    assert_eq!(got, plain[..shown], "dim = {dim}, nodes {nodes}, used {used}, avx {avx}");
+                }
             }
         }
     }
