@@ -1,6 +1,7 @@
 //! Exact stepping of the linear model (eqs. 5a, 5b) under a constant jib acceleration `u`:
 //! with `x_p = −F⁻¹G` the equilibrium per unit acceleration and `v = x − u x_p`,
-//! `x(τ) = u x_p + e^{Fτ} v`, and the Ψ quadrature over the step,
+//! `x(τ) = u x_p + e^{Fτ} v = e^{Fτ} x + u (I − e^{Fτ}) x_p` (the second form is the one a
+//! cached length steps by: its forced part is built once), and the Ψ quadrature over the step,
 //! `∫₀^τ δ² ds = (u δ_p)² τ + 2 u δ_p rᵀv + vᵀ W v` with `δ = cᵀx` the wall wave height,
 //! `r = ∫₀^τ e^{Fᵀs} c ds` and `W = ∫₀^τ e^{Fᵀs} c cᵀ e^{Fs} ds`. On a step short next to the
 //! fastest mode (the communication step) the quadrature is instead a Gauss–Legendre rule over
@@ -389,9 +390,9 @@ struct Maps {
     /// takes them as they are.
     built: f64,
     /// `e^{Fτ}` by columns of `stride` [`Group`]s, each column's `dim` rows followed by the
-    /// rows `cᵀe^{F s_i}` of the rule's nodes (δ at node i per unit v): a step adds the columns
-    /// scaled by the state (a loop over the components that the compiler vectorizes, where a
-    /// row's dot product is one chain of sums).
+    /// rows `cᵀe^{F s_i}` of the rule's nodes (δ at node i per unit state): a step adds the
+    /// columns scaled by the state (a loop over the components that the compiler vectorizes,
+    /// where a row's dot product is one chain of sums).
     phi: Vec<Group>,
     /// The forced column: `(I − e^{Fτ}) x_p`, then below it `δ_p − cᵀe^{F s_i} x_p` at the
     /// rule's nodes (the wave height of a unit acceleration's part), `stride` groups; a step
