@@ -874,8 +874,8 @@ mod tests {
     /// The equilibrium under a constant acceleration, `x = u x_p`, is a fixed point of the
     /// exact step (the forced column is `(I − e^{Fτ}) x_p`), and over the step the wave height
     /// stays `u δ_p`, so Ψ's quadrature grows by `(u δ_p)² τ`: by the cached maps with Ψ's
-    /// rule (1 ms), by them outside the window, and by the closed form (a 0.1 s length), for
-    /// n = 1, 5 and 30. (The liquid's surface at that equilibrium is level in the tilted
+    /// rule (1 ms), by them outside the window, and by the closed form (a 0.1 s length, which
+    /// no rule of six nodes integrates to rounding), for n = 1, 5 and 30. (The liquid's surface at that equilibrium is level in the tilted
     /// tank, δ_p ≈ 0, so Ψ's part is held at the state's rounding.)
     #[test]
     fn the_equilibrium_under_a_constant_acceleration_stays() {
@@ -904,7 +904,9 @@ mod tests {
                         "n = {n}, τ = {tau}: {rms:e} against {expected:e}"
                     );
                 }
-                assert!(exact.slots.iter().any(|m| m.tau == tau), "n = {n}: τ = {tau} has maps");
+                let maps = exact.slots.iter().find(|m| m.tau == tau).expect("the length has maps");
+                // a 1 ms step takes the rule, 0.1 s the closed form
+                assert_eq!(maps.nodes == 0, tau == 0.1, "n = {n}, τ = {tau}: {} nodes", maps.nodes);
             }
         }
     }
