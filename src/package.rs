@@ -40,8 +40,8 @@ use zip::write::SimpleFileOptions;
 pub enum PackageError {
     #[error(
         "the FMU binary {0} does not exist: build it first with `bash tools/setup.sh` (the portable \
-         Linux library: cargo zigbuild --release --locked --lib --no-default-features --target \
-         x86_64-unknown-linux-gnu.2.28) or give its path with --linux64-binary"
+         Linux library, tools/unit-build.sh: cargo-zigbuild rustc --release --locked --lib \
+         --crate-type cdylib --no-default-features --target x86_64-unknown-linux-gnu.2.28) or give its path with --linux64-binary"
     )]
     MissingLibrary(PathBuf),
     #[error(
@@ -205,8 +205,8 @@ pub struct Binary {
 }
 
 /// Target directory of the portable Linux build, below Cargo's `target/`: what
-/// `cargo zigbuild --release --locked --lib --no-default-features --target
-/// x86_64-unknown-linux-gnu.2.28` writes (the glibc version is not part of the folder).
+/// `tools/unit-build.sh` writes with `cargo-zigbuild rustc --release --locked --lib --crate-type
+/// cdylib --no-default-features --target x86_64-unknown-linux-gnu.2.28` (the glibc version is not part of the folder).
 pub const PORTABLE_LINUX_DIR: &str = "x86_64-unknown-linux-gnu/release";
 
 /// The portable Linux build, `target/x86_64-unknown-linux-gnu/release/libcrane.so`, found

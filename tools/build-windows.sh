@@ -9,7 +9,8 @@
 #     whose rustc builds the standard library for the target from source (-Zbuild-std).
 #
 # Two routes, and the script says which one it took:
-#   rustup  `cargo build --target x86_64-pc-windows-gnu` with rustup's installed target;
+#   rustup  rustup's cargo with its installed target (tools/unit-build.sh, --target
+#           x86_64-pc-windows-gnu);
 #   debian  Debian's /usr/bin/cargo and /usr/bin/rustc (both 1.96, from cargo-web and
 #           rustc-web) with RUSTC_BOOTSTRAP=1 -Zbuild-std=std,panic_unwind. Debian's cargo is
 #           used, not rustup's: -Zbuild-std builds the library sources of the rustc it runs,
@@ -52,14 +53,14 @@ fi
 export CARGO_TARGET_X86_64_PC_WINDOWS_GNU_LINKER=x86_64-w64-mingw32-gcc
 # libgcc (unwinding) linked into the DLL, so no libgcc_s_seh-1.dll has to ship with it
 export CARGO_TARGET_X86_64_PC_WINDOWS_GNU_RUSTFLAGS="-C link-arg=-static-libgcc"
-# built as the benchmarks measure the unit, with Cargo.toml's bench profile (output in release/)
-args=(build --profile bench --locked --lib --no-default-features --target "$TARGET")
+# built as the benchmarks measure the unit (tools/unit-build.sh; the output is in release/)
+source tools/unit-build.sh
 
 start=$(date +%s)
 case "$route" in
   rustup)
     echo "==> building $DLL: route rustup (rustup's installed $TARGET target, $(rustc --version))"
-    cargo "${args[@]}"
+    unit_build cargo --target "$TARGET"
     ;;
   debian)
     apt_install rustc-web rust-web-src cargo-web
@@ -71,7 +72,7 @@ case "$route" in
     fi
     echo "==> building $DLL: route debian ($(/usr/bin/rustc --version), $(/usr/bin/cargo --version), -Zbuild-std)"
     RUSTC=/usr/bin/rustc RUSTDOC=/usr/bin/rustdoc RUSTC_BOOTSTRAP=1 \
-      /usr/bin/cargo "${args[@]}" -Zbuild-std=std,panic_unwind
+      unit_build /usr/bin/cargo --target "$TARGET" -Zbuild-std=std,panic_unwind
     ;;
   *)
     echo "build-windows.sh: CRANE_WINDOWS_ROUTE must be rustup or debian, not $route" >&2

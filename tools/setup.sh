@@ -40,9 +40,9 @@ fi
 echo "==> building the command line and the unit's portable library (glibc 2.28)"
 cargo build --release --locked
 # cargo-zigbuild finds zig through the venv's python-zig (package ziglang); the unit is built
-# as the benchmarks measure it, with Cargo.toml's bench profile (its output is in release/)
-PATH="$PWD/.venv/bin:$PATH" cargo zigbuild --profile bench --locked --lib --no-default-features \
-  --target x86_64-unknown-linux-gnu.2.28
+# as the benchmarks measure it (tools/unit-build.sh)
+source tools/unit-build.sh
+PATH="$PWD/.venv/bin:$PATH" unit_build cargo-zigbuild --target x86_64-unknown-linux-gnu.2.28
 
 # ---- win64: binaries/win64/crane.dll (tools/build-windows.sh installs MinGW-w64, wine64 and,
 # without rustup's Windows target, Debian's Rust; it is built after the Linux library, so
