@@ -136,38 +136,21 @@ fn entry(m: &mut [Group], stride: usize, i: usize, j: usize) -> &mut f64 {
 /// differently).
 #[inline(always)]
 fn add_product_any(m: &[Group], stride: usize, used: usize, v: &[f64], out: &mut [f64]) {
-    product_any::<true>(m, stride, used, v, out);
-}
-
-/// `out = M v` (`ADD` false) or `out += M v` (`ADD` true), see [`add_product_any`].
-#[inline(always)]
-fn product_any<const ADD: bool>(m: &[Group], stride: usize, used: usize, v: &[f64], out: &mut [f64]) {
-    match (used, stride) {
-        // one block spans the rows used, and a column is a few groups: both counts constants
-        (1, 1) => write::<1, ADD>(sums_of::<1, 1>(m, v, [[0.0; 4]; 1]), out, 0),
-        (1, 2) => write::<1, ADD>(sums_of::<2, 1>(m, v, [[0.0; 4]; 1]), out, 0),
-        (2, 2) => write::<2, ADD>(sums_of::<2, 2>(m, v, [[0.0; 4]; 2]), out, 0),
-        (1, 3) => write::<1, ADD>(sums_of::<3, 1>(m, v, [[0.0; 4]; 1]), out, 0),
-        (2, 3) => write::<2, ADD>(sums_of::<3, 2>(m, v, [[0.0; 4]; 2]), out, 0),
-        (3, 3) => write::<3, ADD>(sums_of::<3, 3>(m, v, [[0.0; 4]; 3]), out, 0),
-        (1, 4) => write::<1, ADD>(sums_of::<4, 1>(m, v, [[0.0; 4]; 1]), out, 0),
-        (2, 4) => write::<2, ADD>(sums_of::<4, 2>(m, v, [[0.0; 4]; 2]), out, 0),
-        (3, 4) => write::<3, ADD>(sums_of::<4, 3>(m, v, [[0.0; 4]; 3]), out, 0),
-        (4, 4) => write::<4, ADD>(sums_of::<4, 4>(m, v, [[0.0; 4]; 4]), out, 0),
+    match used {
         // one block spans the rows used: their count is a constant
-        (1, _) => write::<1, ADD>(sums::<1>(m, stride, v, 0, [[0.0; 4]; 1]), out, 0),
-        (2, _) => write::<2, ADD>(sums::<2>(m, stride, v, 0, [[0.0; 4]; 2]), out, 0),
-        (3, _) => write::<3, ADD>(sums::<3>(m, stride, v, 0, [[0.0; 4]; 3]), out, 0),
-        (4, _) => write::<4, ADD>(sums::<4>(m, stride, v, 0, [[0.0; 4]; 4]), out, 0),
+        1 => add_block(sums::<1>(m, stride, v, 0, [[0.0; 4]; 1]), out, 0),
+        2 => add_block(sums::<2>(m, stride, v, 0, [[0.0; 4]; 2]), out, 0),
+        3 => add_block(sums::<3>(m, stride, v, 0, [[0.0; 4]; 3]), out, 0),
+        4 => add_block(sums::<4>(m, stride, v, 0, [[0.0; 4]; 4]), out, 0),
         _ => {
             // blocks of two groups, then one (out's padding rows are skipped)
             let mut g = 0;
             while g + 2 <= used {
-                write::<2, ADD>(sums::<2>(m, stride, v, g, [[0.0; 4]; 2]), out, g);
+                add_block(sums::<2>(m, stride, v, g, [[0.0; 4]; 2]), out, g);
                 g += 2;
             }
             if g < used {
-                write::<1, ADD>(sums::<1>(m, stride, v, g, [[0.0; 4]; 1]), out, g);
+                add_block(sums::<1>(m, stride, v, g, [[0.0; 4]; 1]), out, g);
             }
         }
     }
@@ -217,18 +200,14 @@ fn sums_of<const S: usize, const L: usize>(m: &[Group], v: &[f64], init: [Group;
     acc
 }
 
-/// Writes (`ADD` false) or adds the sums `acc` of a block from group `g` into `out`: a whole
-/// block at a length the compiler knows (unrolled, 4-wide); the last block of a dimension
-/// that is not a multiple of four skips its padding rows.
+/// Adds the sums `acc` of a block from group `g` to `out`: a whole block at a length the
+/// compiler knows (unrolled, 4-wide); the last block of a dimension that is not a multiple of
+/// four skips its padding rows.
 #[inline(always)]
-fn write<const L: usize, const ADD: bool>(acc: [[f64; 4]; L], out: &mut [f64], g: usize) {
+fn add_block<const L: usize>(acc: [[f64; 4]; L], out: &mut [f64], g: usize) {
     let put = |out: &mut [f64]| {
         for (o, a) in out.iter_mut().zip(acc.as_flattened()) {
-            if ADD {
-                *o += a;
-            } else {
-                *o = *a;
-            }
+            *o += a;
         }
     };
     match out.get_mut(4 * g..4 * (g + L)) {
