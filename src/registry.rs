@@ -230,50 +230,71 @@ pub static MODEL_ENUM: Enumeration = Enumeration {
 /// The enumerations, in the order of the FMU's `<TypeDefinitions>`.
 pub static ENUMERATIONS: [&Enumeration; 4] = [&COMMAND_ENUM, &DECEL_ENUM, &MODEL_ENUM, &SHAPER_ENUM];
 
-/// A core enumeration and its registry items (item `k` is variant `ALL[k]`).
+/// A core enumeration and its registry items.
 pub trait Choice: Copy + PartialEq + 'static {
     const ENUM: &'static Enumeration;
+    /// Every variant, in the order of `ENUM.items` (a test holds the two in step).
     const ALL: &'static [Self];
+
+    /// The place of this variant's item in `ENUM.items`: an exhaustive match in each impl,
+    /// so a new variant does not compile without its item.
+    fn index(self) -> usize;
 
     /// The item of this variant.
     fn item(self) -> &'static Item {
-        let at = Self::ALL.iter().position(|c| *c == self).unwrap_or(0);
-        &Self::ENUM.items[at]
+        &Self::ENUM.items[self.index()]
     }
 
-    /// The variant with value `v`.
+    /// The variant with value `v`, None for a value that names no item.
     fn from_value(v: i32) -> Option<Self> {
-        let at = Self::ENUM.items.iter().position(|i| i.value == v)?;
-        Self::ALL.get(at).copied()
+        Self::ALL.iter().copied().find(|c| c.item().value == v)
     }
 
     /// The variant called `name`.
     fn from_name(name: &str) -> Option<Self> {
-        let at = Self::ENUM.items.iter().position(|i| i.name == name)?;
-        Self::ALL.get(at).copied()
+        Self::ALL.iter().copied().find(|c| c.item().name == name)
     }
 }
 
 impl Choice for Decel {
     const ENUM: &'static Enumeration = &DECEL_ENUM;
     const ALL: &'static [Self] = &[Decel::Negated, Decel::Mirrored];
+
+    fn index(self) -> usize {
+        match self {
+            Decel::Negated => 0,
+            Decel::Mirrored => 1,
+        }
+    }
 }
 
 impl Choice for ModelKind {
     const ENUM: &'static Enumeration = &MODEL_ENUM;
     const ALL: &'static [Self] = &[ModelKind::Nonlinear, ModelKind::Linear];
+
+    fn index(self) -> usize {
+        match self {
+            ModelKind::Nonlinear => 0,
+            ModelKind::Linear => 1,
+        }
+    }
 }
 
 impl Choice for ShaperKind {
     const ENUM: &'static Enumeration = &SHAPER_ENUM;
-    const ALL: &'static [Self] = &[
-        ShaperKind::Zv,
-        ShaperKind::Zvd,
-        ShaperKind::Zvdd,
-        ShaperKind::Ei,
-        ShaperKind::Ei2,
-        ShaperKind::Mzv,
-    ];
+    /// The shapers' one order (the catalogue's and the FMU values').
+    const ALL: &'static [Self] = &ShaperKind::ALL;
+
+    fn index(self) -> usize {
+        match self {
+            ShaperKind::Zv => 0,
+            ShaperKind::Zvd => 1,
+            ShaperKind::Zvdd => 2,
+            ShaperKind::Ei => 3,
+            ShaperKind::Ei2 => 4,
+            ShaperKind::Mzv => 5,
+        }
+    }
 }
 
 /// What drives the FMU's jib when no command is designed at initialization.
@@ -291,13 +312,14 @@ pub enum InputDrive {
 }
 
 impl InputDrive {
-    /// The drive of the FMU value `v` of `CommandKind`.
-    pub fn of_value(v: i32) -> InputDrive {
+    /// The drive of the FMU value `v` of `CommandKind`; None for a value that is no command.
+    pub fn of_value(v: i32) -> Option<InputDrive> {
         match v {
-            _ if v == EXTERNAL.1 => InputDrive::External,
-            _ if v == TARGET.1 => InputDrive::Target,
-            _ if v == JOYSTICK.1 => InputDrive::Joystick,
-            _ => InputDrive::Designed,
+            _ if v == EXTERNAL.1 => Some(InputDrive::External),
+            _ if v == TARGET.1 => Some(InputDrive::Target),
+            _ if v == JOYSTICK.1 => Some(InputDrive::Joystick),
+            _ if COMMANDS.iter().any(|e| e.value == v) => Some(InputDrive::Designed),
+            _ => None,
         }
     }
 
@@ -400,7 +422,8 @@ pub enum Kind {
         set: fn(&mut Config, usize),
     },
     /// An item of an enumeration, by value.
-    Choice { of: &'static Enumeration, get: fn(&Config) -> i32, set: fn(&mut Config, i32) },
+    /// `set` answers None for a value that names no variant (never a default in its place).
+    Choice { of: &'static Enumeration, get: fn(&Config) -> i32, set: fn(&mut Config, i32) -> Option<()> },
     /// true or false.
     Flag { get: fn(&Config) -> bool, set: fn(&mut Config, bool) },
     /// Text.
@@ -520,12 +543,19 @@ impl Setting {
                 set(c, *v as usize)
             }
             (Kind::Choice { of, set, .. }, Value::Integer(v)) => {
-                if of.by_value(*v).is_none() {
+                if of.by_value(*v).is_none() || set(c, *v).is_none() {
                     return Err(self.error(value, at));
                 }
-                set(c, *v)
             }
             (Kind::Flag { set, .. }, Value::Boolean(b)) => set(c, *b),
+            // a C string cannot carry a NUL, nor can a text every interface reads back
+            (Kind::Text { .. }, Value::String(s)) if s.contains('\0') => {
+                return Err(SettingError {
+                    name: self.name,
+                    value: format!("{s:?}"),
+                    allowed: "text without a NUL character".into(),
+                });
+            }
             (Kind::Text { set, .. }, Value::String(s)) => set(c, s),
             _ => return Err(self.error(value, at)),
         }
@@ -605,10 +635,14 @@ fn command_value(c: &Config) -> i32 {
     c.run.input.value().unwrap_or(c.spec.command.entry().value)
 }
 
-fn set_command(c: &mut Config, v: i32) {
-    c.run.input = InputDrive::of_value(v);
+fn set_command(c: &mut Config, v: i32) -> Option<()> {
+    c.run.input = InputDrive::of_value(v)?;
     // an input-driven command designs nothing at initialization; the spec keeps the default kind
-    c.spec.command = COMMANDS.iter().find(|e| e.value == v).map_or(DesignSpec::default().command, |e| e.kind);
+    c.spec.command = match COMMANDS.iter().find(|e| e.value == v) {
+        Some(e) => e.kind,
+        None => DesignSpec::default().command,
+    };
+    Some(())
 }
 
 /// Every setting, in the order of the FMU's parameters.
@@ -875,7 +909,10 @@ pub static SETTINGS: [Setting; 40] = {
             kind: Kind::Choice {
                 of: &DECEL_ENUM,
                 get: |c| c.spec.decel.item().value,
-                set: |c, v| c.spec.decel = Decel::from_value(v).unwrap_or_default(),
+                set: |c, v| {
+                    c.spec.decel = Decel::from_value(v)?;
+                    Some(())
+                },
             },
             description: "MSIC deceleration stage: negated (-A_1..-A_m) or mirrored (-A_m..-A_1)",
             on: ALL,
@@ -886,7 +923,10 @@ pub static SETTINGS: [Setting; 40] = {
             kind: Kind::Choice {
                 of: &MODEL_ENUM,
                 get: |c| c.run.model.item().value,
-                set: |c, v| c.run.model = ModelKind::from_value(v).unwrap_or_default(),
+                set: |c, v| {
+                    c.run.model = ModelKind::from_value(v)?;
+                    Some(())
+                },
             },
             description: "Plant equations: nonlinear (3a, 3b) or linear (5a, 5b)",
             on: ALL,
@@ -950,7 +990,10 @@ pub static SETTINGS: [Setting; 40] = {
             kind: Kind::Choice {
                 of: &SHAPER_ENUM,
                 get: |c| c.run.live_shaper.item().value,
-                set: |c, v| c.run.live_shaper = ShaperKind::from_value(v).unwrap_or(ShaperKind::Zvd),
+                set: |c, v| {
+                    c.run.live_shaper = ShaperKind::from_value(v)?;
+                    Some(())
+                },
             },
             description: "command = joystick: the positive shaper of the speed demand, on the coupled frequencies of the plant (ei, ei2: v_tol), sampled every dtau_grid",
             on: NOT_SCRIPT,
@@ -1048,6 +1091,68 @@ mod tests {
             assert_eq!(serde_json::to_string(k).unwrap(), format!("\"{}\"", k.item().name));
             assert_eq!(k.item().name, k.name());
         }
+    }
+
+    /// Each variant's item is its own, every item has its variant, and no two share one.
+    fn check_choice<C: Choice + std::fmt::Debug>() {
+        assert_eq!(C::ALL.len(), C::ENUM.items.len(), "{}: a variant per item", C::ENUM.name);
+        for (k, c) in C::ALL.iter().enumerate() {
+            assert_eq!(c.index(), k, "{}: {c:?} stands at its item's place in ALL", C::ENUM.name);
+            assert_eq!(C::from_value(c.item().value), Some(*c));
+            assert_eq!(C::from_name(c.item().name), Some(*c));
+        }
+        let unused = C::ENUM.items.iter().map(|i| i.value).max().unwrap_or(0) + 1;
+        assert_eq!(
+            C::from_value(unused),
+            None,
+            "{}: a value that names no item has no variant",
+            C::ENUM.name
+        );
+    }
+
+    #[test]
+    fn every_variant_has_its_own_item() {
+        check_choice::<Decel>();
+        check_choice::<ModelKind>();
+        check_choice::<ShaperKind>();
+    }
+
+    #[test]
+    fn the_shapers_have_one_order() {
+        // the catalogue's shaped commands, the FMU's ShaperKind items and ShaperKind::ALL
+        let catalogue: Vec<ShaperKind> = COMMANDS.iter().filter_map(|e| e.kind.shaper()).collect();
+        assert_eq!(catalogue, ShaperKind::ALL.to_vec());
+        assert_eq!(<ShaperKind as Choice>::ALL, &ShaperKind::ALL);
+        let items: Vec<&str> = SHAPER_ENUM.items.iter().map(|i| i.name).collect();
+        assert_eq!(items, ShaperKind::ALL.iter().map(|k| k.name()).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn a_value_that_names_no_item_is_refused_not_replaced() {
+        // the enumerations' own setters, past the registry's check: none picks a default
+        for s in SETTINGS.iter() {
+            if let Kind::Choice { of, set, .. } = s.kind {
+                let unused = of.items.iter().map(|i| i.value).max().unwrap_or(0) + 1;
+                for v in [unused, 0, -1, i32::MAX] {
+                    let mut c = Config::default();
+                    assert_eq!(set(&mut c, v), None, "{} = {v} was taken", s.name);
+                    let e = s.write(&mut c, &Value::Integer(v), Interface::Core).unwrap_err();
+                    assert!(e.to_string().contains(&format!("{} = {v}", s.name)), "{e}");
+                }
+            }
+        }
+        assert_eq!(InputDrive::of_value(16), None);
+        assert_eq!(InputDrive::of_value(COMMANDS[0].value), Some(InputDrive::Designed));
+        assert_eq!(InputDrive::of_value(EXTERNAL.1), Some(InputDrive::External));
+    }
+
+    #[test]
+    fn a_text_with_a_nul_is_refused() {
+        let s = setting("maneuver").unwrap();
+        let mut c = Config::default();
+        let e = s.write(&mut c, &Value::String("legs.rhai\0x".into()), Interface::Fmu).unwrap_err();
+        assert!(e.to_string().contains("maneuver") && e.to_string().contains("NUL"), "{e}");
+        assert_eq!(c, Config::default(), "nothing of it was written");
     }
 
     #[test]

@@ -52,9 +52,10 @@ pub enum ShaperKind {
 }
 
 impl ShaperKind {
-    /// Every kind, in the order of the table above.
+    /// Every kind, in the one order of the shapers: the catalogue's and the FMU values'
+    /// (`registry::SHAPER_ENUM`).
     pub const ALL: [ShaperKind; 6] =
-        [ShaperKind::Zv, ShaperKind::Zvd, ShaperKind::Zvdd, ShaperKind::Mzv, ShaperKind::Ei, ShaperKind::Ei2];
+        [ShaperKind::Zv, ShaperKind::Zvd, ShaperKind::Zvdd, ShaperKind::Ei, ShaperKind::Ei2, ShaperKind::Mzv];
 
     /// The name of its command in the catalogue (`"zv"`, `"zvd"`, …).
     pub fn name(&self) -> &'static str {

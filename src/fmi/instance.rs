@@ -146,7 +146,7 @@ impl Instance {
                     allowed: "a finite relative tolerance > 0 (or toleranceDefined = false)",
                 });
             }
-            let rtol = self.settings.rtol();
+            let rtol = self.settings.rtol()?;
             self.logger.event(|| {
                 format!(
                     "tolerance = {tol} of the experiment is not used: the integrator's \
@@ -187,7 +187,7 @@ impl Instance {
     /// The live commands re-plan and shape at communication points: Model Exchange has none
     /// (the importer integrates), so they need Co-Simulation.
     fn check_interface(&self, settings: &Settings) -> Result<(), FmuError> {
-        let input = settings.resolve().map(|r| r.input).unwrap_or(InputDrive::Designed);
+        let input = settings.resolve()?.input;
         if self.interface == Interface::ModelExchange
             && matches!(input, InputDrive::Target | InputDrive::Joystick)
         {
@@ -478,9 +478,9 @@ impl Instance {
     /// in step mode only `rtol` (the one tunable parameter) can change.
     fn parameter_changed(&mut self) -> Result<(), FmuError> {
         if matches!(self.mode, Mode::StepComplete | Mode::EventMode | Mode::ContinuousTimeMode) {
-            let rtol = self.settings.rtol();
+            let rtol = self.settings.rtol()?;
             if let Some(run) = self.run.as_mut() {
-                if run.settings.rtol() != rtol {
+                if run.settings.rtol()? != rtol {
                     run.set_rtol(rtol)?;
                 }
             }
@@ -550,8 +550,14 @@ impl Instance {
                 Some(Value::String(text)) => text,
                 _ => return Err(Self::wrong_type(v, "String")),
             };
-            // a NUL inside cannot come from fmi2SetString, which takes C strings
-            self.strings.push(std::ffi::CString::new(text.as_str()).unwrap_or_default());
+            // the settings refuse a NUL inside (registry: Kind::Text), so only a state restored
+            // from an edited blob could carry one: refused, never read as ""
+            let c = std::ffi::CString::new(text.as_str()).map_err(|_| FmuError::Setting {
+                name: v.name,
+                value: format!("{text:?}"),
+                allowed: "text without a NUL character".into(),
+            })?;
+            self.strings.push(c);
         }
         Ok(&self.strings)
     }
@@ -803,9 +809,10 @@ impl Instance {
                         run.restore(snapshot, s.live.as_ref())?;
                     }
                 } else {
-                    if !s.settings.maneuver().is_empty() {
+                    let maneuver = s.settings.maneuver()?;
+                    if !maneuver.is_empty() {
                         return Err(FmuError::RestoreScript(
-                            super::logger::abbreviate(s.settings.maneuver(), 200).into_owned(),
+                            super::logger::abbreviate(maneuver, 200).into_owned(),
                         ));
                     }
                     // no script runs here (refused above), so nothing can print

@@ -91,15 +91,16 @@ impl Run {
         script_log: &dyn Fn(&str),
     ) -> Result<Run, FmuError> {
         let r = settings.resolve()?;
+        let maneuver = settings.maneuver()?;
         let rig = Rig::new(&r.params, r.model, r.tolerances)?;
         // one decomposition for the frequencies and the exact stepper
         let modal = rig.modal()?;
         let omega_n = modal.natural_frequencies();
         if r.input != InputDrive::Designed {
-            if !settings.maneuver().is_empty() {
+            if !maneuver.is_empty() {
                 return Err(FmuError::setting(
                     "maneuver",
-                    settings.maneuver(),
+                    maneuver,
                     "empty when command = external, target or joystick (a script's legs and an input \
                      cannot both drive the jib)",
                 ));
@@ -154,10 +155,10 @@ impl Run {
                 signals: OnceCell::new(),
             });
         }
-        let Maneuver { schedule, mut sim } = if settings.maneuver().is_empty() {
+        let Maneuver { schedule, mut sim } = if maneuver.is_empty() {
             rig.single_move(&r.spec, &r.x0)?
         } else {
-            let path = script_path(settings.maneuver(), resources);
+            let path = script_path(maneuver, resources);
             let legs = eval_script(&path, &r.params, script_log)?;
             rig.maneuver(&legs, 0.0, &r.x0)?
         };
@@ -169,7 +170,7 @@ impl Run {
         else {
             return Err(FmuError::setting(
                 "maneuver",
-                settings.maneuver(),
+                maneuver,
                 "a script whose maneuver has at least one move_to leg of nonzero length",
             ));
         };

@@ -122,19 +122,30 @@ impl Settings {
     }
 
     /// The integrator's relative tolerance as set.
-    pub fn rtol(&self) -> f64 {
+    pub fn rtol(&self) -> Result<f64, FmuError> {
         match self.values.get(RTOL) {
-            Some(Value::Real(x)) => *x,
-            _ => Tolerances::default().rtol,
+            Some(Value::Real(x)) => Ok(*x),
+            other => Err(Self::mistyped(RTOL, other)),
         }
     }
 
     /// The maneuver script as set (empty: one move over d).
-    pub fn maneuver(&self) -> &str {
+    pub fn maneuver(&self) -> Result<&str, FmuError> {
         match self.values.get(MANEUVER) {
-            Some(Value::String(s)) => s,
-            _ => "",
+            Some(Value::String(s)) => Ok(s),
+            other => Err(Self::mistyped(MANEUVER, other)),
         }
+    }
+
+    /// A value of another type than its setting's: [`Self::set`] and [`Self::check`] let none
+    /// in, so this names a broken invariant instead of reading a default in its place.
+    fn mistyped(at: usize, value: Option<&Value>) -> FmuError {
+        let s = &SETTINGS[at];
+        FmuError::setting(
+            s.name,
+            value.map_or("nothing".to_string(), Value::to_string),
+            format!("a value of its type ({})", s.allowed(Interface::Fmu)),
+        )
     }
 
     /// Whether these values are ones fmi2Set* could have produced: one per setting, each of
@@ -153,6 +164,9 @@ impl Settings {
                 return Err(format!("its value of {} is {v}, not of the parameter's type", s.name));
             }
             if let Value::String(t) = v {
+                if t.contains('\0') {
+                    return Err(format!("its {} holds a NUL character, which no C string can", s.name));
+                }
                 if t.len() > MAX_STRING_BYTES {
                     return Err(format!(
                         "its {} has {} bytes, fmi2SetString accepts at most {MAX_STRING_BYTES}",
