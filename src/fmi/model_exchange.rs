@@ -61,7 +61,8 @@ pub fn state_name(k: usize) -> String {
         k if k < JIB => format!("q_dot[{}]", k - FMU_MAX_MODES - 1),
         JIB => "x".into(),
         k if k == JIB + 1 => "v".into(),
-        _ => "psi_integral".into(),
+        k if k == STATES - 1 => "psi_integral".into(),
+        k => format!("state {k} (there is none: the states are 0 to {})", STATES - 1),
     }
 }
 
@@ -164,5 +165,7 @@ mod tests {
         assert_eq!(state_name(62), "x");
         assert_eq!(state_name(63), "v");
         assert_eq!(state_name(64), "psi_integral");
+        // an index past the states names no variable
+        assert!(state_name(STATES).starts_with("state 65 (there is none"), "{}", state_name(STATES));
     }
 }
