@@ -124,6 +124,22 @@ fn a_target_at_the_current_position_at_rest_stays() {
 }
 
 #[test]
+fn already_there_means_the_same_for_the_plan_and_the_feasibility_test() {
+    // a target a rounding error away (x + 1 ulp-scale nudge, far below 1e-12 of the positions)
+    let p = Params::default();
+    let start = StartState::at_rest(0.0, 1.0, p.n_modes);
+    for target in [1.0, 1.0 + 1e-13, 1.0 - 4e-13] {
+        assert!(start.rests_at(target), "{target}");
+        let r = replan(&p, 0.01, &start, target).unwrap();
+        assert_eq!(r.steps, 0, "{target}: no plan needs a step");
+        assert!(feasible(&p, &plain(0.01), &start, target, 0).unwrap(), "{target}: zero steps do");
+    }
+    // a millimetre is a move, for both
+    assert!(!start.rests_at(1.001));
+    assert!(!feasible(&p, &plain(0.01), &start, 1.001, 0).unwrap());
+}
+
+#[test]
 fn three_modes_mid_move_new_target_ends_at_rest() {
     let p = Params { n_modes: 3, level: 0.1, ..Params::default() };
     check_replan(&p, &mid_msic(&p, 0.8), 0.9);

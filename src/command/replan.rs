@@ -58,6 +58,14 @@ impl StartState {
     pub fn at_rest(time: f64, x: f64, n: usize) -> Self {
         StartState { time, x, v: 0.0, modes: vec![0.0; 2 * n + 2] }
     }
+
+    /// Whether the jib already rests at `x_target`, the load still: no swing, no slosh, and
+    /// the distance within rounding of the positions (1e-12 of the larger, or of 1 m). The one
+    /// definition of "already there": a plan of no steps.
+    pub fn rests_at(&self, x_target: f64) -> bool {
+        let scale = self.x.abs().max(x_target.abs()).max(1.0);
+        self.v == 0.0 && self.modes.iter().all(|m| *m == 0.0) && (x_target - self.x).abs() <= 1e-12 * scale
+    }
 }
 
 /// A re-planned move from a [`StartState`].
@@ -480,9 +488,7 @@ fn replan_near(
         return Err(ReplanError::Steps { distance, v: start.v, steps: n_max, grid, limit: MAX_REPLAN_STEPS });
     }
     let mut planner = Planner::new(p, spec, start, x_target, n_max)?;
-    let scale = start.x.abs().max(x_target.abs()).max(1.0);
-    let at_rest = start.v == 0.0 && start.modes.iter().all(|m| *m == 0.0);
-    if at_rest && (x_target - start.x).abs() <= 1e-12 * scale {
+    if start.rests_at(x_target) {
         return Ok(planner.finish(0, Vec::new()));
     }
     // No plan is shorter than the rigid jib's time-optimal move (nor than stopping it), so
@@ -587,7 +593,7 @@ pub fn feasible(
         });
     }
     if steps == 0 {
-        return Ok(start.v == 0.0 && start.modes.iter().all(|m| *m == 0.0) && start.x == x_target);
+        return Ok(start.rests_at(x_target));
     }
     let mut planner = Planner::new(p, spec, start, x_target, steps)?;
     Ok(planner.solve(steps)?.is_some())
