@@ -10,6 +10,7 @@
 //! archive), `report` (tables, CSV, plots) and the studies' script bindings.
 
 pub mod command;
+pub mod digits;
 pub mod fmi;
 pub mod model;
 #[cfg(feature = "cli")]

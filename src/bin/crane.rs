@@ -555,7 +555,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("crane: {e}");
+            eprintln!("crane: {}", crane::digits::round_long_numbers(&e));
             ExitCode::FAILURE
         }
     }

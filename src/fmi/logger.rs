@@ -229,7 +229,13 @@ impl Logger {
         if !self.enabled(category) {
             return;
         }
-        let msg = c_string(&abbreviate(message, MAX_MESSAGE_BYTES));
+        // the unit's own messages show computed numbers to meaningful digits; what a script
+        // printed goes out as it printed it
+        let message = match category {
+            Category::Script => std::borrow::Cow::Borrowed(message),
+            _ => crate::digits::round_long_numbers(message),
+        };
+        let msg = c_string(&abbreviate(&message, MAX_MESSAGE_BYTES));
         match self.callback {
             // SAFETY: the importer gave this callback for this purpose; every pointer passed is a
             // valid NUL-terminated string that outlives the call, and "%s" consumes exactly one.
