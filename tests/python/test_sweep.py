@@ -6,14 +6,18 @@ fresh unit per case, and MODEL.md §4/§6 (the MSIC leaves well under 1 % of TOR
 residual on its design plant).
 """
 
+import fcntl
 import json
 import math
 import os
 import pathlib
+import pty
+import select
 import signal
 import struct
 import subprocess
 import sys
+import termios
 import time
 
 import pyarrow.parquet as pq
@@ -407,3 +411,44 @@ def test_a_scheduler_and_two_workers_as_separate_processes_on_loopback(tmp_path,
                 p.wait(timeout=30)
         for log in logs:
             log.close()
+
+
+def test_the_progress_bar_goes_to_a_terminal_only(tmp_path, fmu_path):
+    path = write_grid(tmp_path / "grid.toml", {"command": ["torb"]},
+                      {"stop_time": "T", "step": 100.0, "outputs": ["vib_amp"]})
+    cmd = [str(BIN / "crane-sweep"), str(path), "--fmu", fmu_path, "--workers", "1"]
+    # stderr a pipe (a log, CI): no bar, only the summary
+    piped = subprocess.run([*cmd, "--out", str(tmp_path / "a.parquet")], capture_output=True, text=True,
+                           timeout=300)
+    assert piped.returncode == 0, piped.stderr
+    assert "%|" not in piped.stderr and "\r" not in piped.stderr, piped.stderr
+    # stderr a terminal: the bar is drawn there, and stdout stays clean
+    primary, secondary = pty.openpty()
+    # a terminal of 24 x 80 characters, as a window gives it (a new pty reports 0 x 0)
+    fcntl.ioctl(secondary, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 80, 0, 0))
+    p = subprocess.Popen([*cmd, "--out", str(tmp_path / "b.parquet")], stdin=subprocess.DEVNULL,
+                         stdout=subprocess.PIPE, stderr=secondary)
+    os.close(secondary)
+    seen = b""
+    deadline = time.monotonic() + 300
+    try:
+        while time.monotonic() < deadline:
+            ready, _, _ = select.select([primary], [], [], 1.0)
+            if ready:
+                try:
+                    chunk = os.read(primary, 4096)
+                except OSError:  # EIO: every writer has closed the terminal
+                    break
+                if not chunk:
+                    break
+                seen += chunk
+            elif p.poll() is not None:
+                break
+        assert p.wait(timeout=60) == 0, seen
+    finally:
+        os.close(primary)
+        if p.poll() is None:
+            p.kill()
+    text = seen.decode(errors="replace")
+    assert "crane-sweep: 100%|" in text and "1/1" in text, text
+    assert p.stdout.read() == b""

@@ -101,7 +101,8 @@ def run_sweep(
             initial=len(done),
             unit="case",
             desc="crane-sweep",
-            disable=not progress,
+            # a bar only on a terminal: in a log or a pipe its redraws are noise
+            disable=not progress or not sys.stderr.isatty(),
             file=sys.stderr,
             smoothing=0.1,
         )
