@@ -32,6 +32,18 @@ BIN = pathlib.Path(sys.executable).parent
 H_M = 0.025  # the modelled depth of Table 1 (h/W = 0.1)
 RATIOS = [0.7 + 0.6 * k / 24 for k in range(25)]  # as scripts/sensitivity.rhai spells them
 DTAUS = [0.24, 0.27, 0.3, 0.36]  # the smallest feasible step (MODEL.md §7 Table 2) and longer ones
+H_CONTAINER = 0.5  # SPEC Table 1: the container height H; a fill level h must stay below it
+V_F, A_MAX = 0.3, 0.9  # SPEC Table 1: the cruise velocity and the largest acceleration
+
+
+def torb_kinematics(d, t):
+    """TORB's duration and its jib position at t (SPEC: trapezoidal when d > v_f²/a_max):
+    accelerate at a_max for t_a = v_f/a_max, cruise, decelerate; T = t_a + d/v_f."""
+    assert d > V_F**2 / A_MAX
+    t_a = V_F / A_MAX
+    duration = t_a + d / V_F
+    assert t_a <= t <= duration - t_a, "t must fall in the cruise"
+    return duration, V_F * (t - t_a / 2)
 
 
 def toml_value(v):
@@ -255,7 +267,8 @@ def test_a_failing_case_is_recorded_with_its_message(tmp_path, fmu_path, unzippe
     assert "fmi2ExitInitializationMode" in bad["error"] and "dtau = 0.05" in bad["error"], bad["error"]
     assert "a_max = 0.9" in bad["error"] and "0.24" in bad["error"], bad["error"]
     assert bad["vib_amp"] is None and bad["max_abs_delta"] is None
-    assert good["error"] == ""
+    assert (bad["status"], bad["arrived"], bad["residual"]) == ("failed", None, None)
+    assert good["error"] == "" and (good["status"], good["arrived"]) == ("ok", True)
     e = serial(unzipped, model_description, [{"dtau": 0.3, "command": "msic"}], "T", 0.01, run["outputs"])[0]
     assert (good["vib_amp"], good["max_abs_delta"]) == (e["vib_amp"], e["max_abs_delta"])
 
@@ -277,6 +290,8 @@ def test_one_instance_runs_every_case_with_reset(unzipped, model_description, fm
         assert runner.fmu.component == component and runner.cases_run == 6
     finally:
         runner.close()
+    assert [f["status"] for _, f in got] == ["ok" if not f["error"] else "failed" for _, f in got]
+    got = [(r, f["error"]) for r, f in got]
     cases = [c.values for c in grid.cases()]
     ok = [c for c, (_, err) in zip(cases, got) if not err]
     assert [c["dtau"] for c in cases if c not in ok] == [0.05, 0.05]
@@ -411,6 +426,66 @@ def test_a_scheduler_and_two_workers_as_separate_processes_on_loopback(tmp_path,
                 p.wait(timeout=30)
         for log in logs:
             log.close()
+
+
+def test_a_stop_time_before_the_move_ends_leaves_no_residual_and_says_so(tmp_path, fmu_path, unzipped,
+                                                                         model_description):
+    # TORB over d = 0.6 m ends at T = 1/3 + 2 s, over 1.5 m at T = 1/3 + 5 s; a stop time of
+    # 4 s is past the first move's end by more than a second and mid-cruise of the second
+    stop = 4.0
+    t_short, x_short = torb_kinematics(0.6, t=V_F / A_MAX)
+    t_long, x_long = torb_kinematics(1.5, t=stop)
+    assert stop >= t_short + 1 and stop < t_long
+    start = {"d": [0.6, 1.5], "command": ["torb"]}
+    run = {"stop_time": stop, "step": 0.01, "outputs": ["vib_amp", "T", "x"]}
+    path = write_grid(tmp_path / "grid.toml", start, run)
+    out = tmp_path / "r.parquet"
+    r = cli(path, "--fmu", fmu_path, "--out", out, "--workers", 1, "--no-progress", timeout=300)
+    assert r.returncode == 0, r.stderr
+    arrived, short = read_results(out).to_pylist()
+    assert abs(arrived["T"] - t_short) < 1e-9 and abs(short["T"] - t_long) < 1e-9, (arrived, short)
+    # the long move stopped mid-cruise: x = v_f (t - t_a/2), no residual, the unit's warning kept
+    assert short["status"] == "ok" and short["arrived"] is False and short["residual"] is None, short
+    assert abs(short["x"] - x_long) < 1e-6, (short["x"], x_long)
+    assert "ends before the move does" in short["message"], short["message"]
+    assert "ends before the move does" in r.stderr and "1 case(s) did not arrive" in r.stderr, r.stderr
+    # the short move arrived at d: its residual is the unit's vib_amp at the move's end T,
+    # as a serial run of the same case to T reads it
+    assert arrived["status"] == "ok" and arrived["arrived"] is True and arrived["message"] == "", arrived
+    assert abs(arrived["x"] - 0.6) < 1e-9, arrived["x"]
+    at_end = serial(unzipped, model_description, [{"d": 0.6, "command": "torb"}], "T", 0.01, ["vib_amp"])[0]
+    assert arrived["residual"] == at_end["vib_amp"] > 0, (arrived, at_end)
+    # and the residual picture never draws the mid-move row
+    with pytest.raises(PlotError, match="no successful rows that arrived"):
+        residual_plot(read_results(out), "d", "vib_amp", ["d=1.5"], tmp_path / "x.png")
+
+
+def test_failed_cases_make_the_exit_status_nonzero_and_are_listed_with_their_messages(tmp_path, fmu_path):
+    # five of the six fill levels are above the container height H = 0.5 m (SPEC Table 1)
+    levels = [0.025, 0.6, 0.7, 0.8, 0.9, 1.0]
+    assert [h < H_CONTAINER for h in levels].count(False) == 5
+    path = write_grid(tmp_path / "grid.toml", {"h": levels, "command": ["torb"]},
+                      {"stop_time": "T", "step": 100.0, "outputs": ["vib_amp", "T"]})
+    out = tmp_path / "r.parquet"
+    r = cli(path, "--fmu", fmu_path, "--out", out, "--workers", 1, "--no-progress", timeout=300)
+    assert r.returncode == 1, (r.returncode, r.stderr)
+    assert "6 run now (5 failed)" in r.stderr and "5 case(s) failed:" in r.stderr, r.stderr
+    listed = [line for line in r.stderr.splitlines() if line.startswith("  case ")]
+    assert len(listed) == 5, r.stderr
+    for k, h in enumerate(levels[1:], start=1):
+        line = listed[k - 1]
+        assert f"case {k} (h = {h}, command = torb): " in line and f"h = {h:g} is not allowed" in line, listed
+        assert "0 < h < H = 0.5" in line, listed
+    rows = read_results(out).to_pylist()
+    assert [row["status"] for row in rows] == ["ok"] + ["failed"] * 5
+    for row in rows[1:]:
+        assert f"h = {row['h']:g} is not allowed" in row["error"] and "0 < h < H = 0.5" in row["error"], row
+        assert row["arrived"] is None and row["residual"] is None and row["vib_amp"] is None, row
+    ok = rows[0]
+    assert ok["arrived"] is True and ok["residual"] == ok["vib_amp"] and ok["error"] == "", ok
+    # a restart runs nothing and still says the results hold failed cases
+    again = cli(path, "--fmu", fmu_path, "--out", out, "--no-progress", timeout=120)
+    assert again.returncode == 1 and "0 run now" in again.stderr and "5 case(s) failed:" in again.stderr
 
 
 def test_the_progress_bar_goes_to_a_terminal_only(tmp_path, fmu_path):

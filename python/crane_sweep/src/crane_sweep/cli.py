@@ -1,5 +1,9 @@
 """`crane-sweep GRID.toml --fmu crane.fmu --out results.parquet [--scheduler tcp://HOST:8786]`
-runs a sweep; `crane-sweep plot residual|map RESULTS ...` draws its pictures."""
+runs a sweep; `crane-sweep plot residual|map RESULTS ...` draws its pictures.
+
+Exit status: 0 when every case of the grid ran, 1 when any case in the results failed
+(they are listed, with the unit's messages), 2 for a grid, unit or output that cannot be
+used, 130 when stopped (the finished batches are kept)."""
 
 from __future__ import annotations
 
@@ -9,12 +13,17 @@ import sys
 from .grid import GridError, load_grid
 from .store import StoreError
 
+# failed cases listed in the summary; the rest are the rows with status "failed"
+MAX_LISTED = 20
+
 
 def _sweep_parser():
     p = argparse.ArgumentParser(
         prog="crane-sweep",
         description="Run a parameter sweep of crane.fmu on Dask; results stream into a Parquet directory. "
         "`crane-sweep plot --help` for the pictures.",
+        epilog="Exit status: 0 when every case ran, 1 when any case failed (listed with its message), "
+        "2 for a grid, unit or results directory that cannot be used, 130 when stopped.",
     )
     p.add_argument("grid", help="the grid file (TOML: [start] values, [run] stop_time, step, outputs)")
     p.add_argument("--fmu", required=True, help="the unit, e.g. target/fmu/crane.fmu")
@@ -38,7 +47,7 @@ def main(argv: list[str] | None = None) -> int:
         if v is not None and v < 1:
             print(f"crane-sweep: --{name.replace('_', '-')} = {v}: it must be at least 1", file=sys.stderr)
             return 2
-    from .sweep import run_sweep
+    from .sweep import describe, run_sweep
 
     try:
         grid = load_grid(args.grid, args.fmu)
@@ -55,6 +64,20 @@ def main(argv: list[str] | None = None) -> int:
         f"{rate}",
         file=sys.stderr,
     )
+    if s.not_arrived:
+        print(
+            f"{s.not_arrived} case(s) did not arrive: the stop time came before the move ended, so their "
+            "residual is null and their vib_amp is mid-move (arrived = false, message says why)",
+            file=sys.stderr,
+        )
+    if s.failures:
+        print(f"{len(s.failures)} case(s) failed:", file=sys.stderr)
+        for r in s.failures[:MAX_LISTED]:
+            print(f"  {describe(r, grid.names)}: {r['error']}", file=sys.stderr)
+        if len(s.failures) > MAX_LISTED:
+            print(f"  ... and {len(s.failures) - MAX_LISTED} more: the rows of {args.out} with status failed",
+                  file=sys.stderr)
+        return 1
     return 0
 
 

@@ -39,6 +39,15 @@ MAX_CASES = 10_000_000
 # Bound on the communication steps of one case (a typo such as step = 1e-9).
 MAX_STEPS_PER_CASE = 10_000_000
 
+# The columns every result row has besides its start values and outputs (store.py gives
+# their types): the case's key and grid index, its residual (vib_amp at the move's end),
+# whether the move arrived by the stop time, whether the case ran, why not, and what the
+# unit logged.
+FIXED_COLUMNS = ("case", "index", "residual", "arrived", "status", "error", "message")
+# The variables the sweep reads of every case: the command's duration (the move's end,
+# and the stop time "T") and the residual vibration amplitude (eq. 15) at that end.
+REQUIRED_VARIABLES = ("T", "vib_amp")
+
 _OUTPUT_RE = re.compile(r"^\s*(max_abs|max|min)\s*\(\s*([^()\s]+)\s*\)\s*$")
 
 
@@ -165,6 +174,9 @@ def load_grid(path: str | Path, fmu: str | Path) -> Grid:
 def parse_grid(doc: dict, fmu: str | Path) -> Grid:
     """Checks a grid given as a dict (the TOML document's tables) against the unit."""
     variables, guid = unit_variables(fmu)
+    missing = [n for n in REQUIRED_VARIABLES if n not in variables]
+    if missing:
+        raise GridError(f"the unit {fmu} has no variable(s) {missing}: the sweep reads them from every case")
     unknown = set(doc) - {"start", "run"}
     if unknown:
         raise GridError(f"unknown table(s) {sorted(unknown)}: a grid has [start] and [run]")
@@ -218,7 +230,7 @@ def parse_grid(doc: dict, fmu: str | Path) -> Grid:
         raise GridError('[run] outputs must be a non-empty list of names, e.g. ["vib_amp", "max_abs(delta)"]')
     outputs = [_output(s, variables) for s in specs]
     columns = [o.column for o in outputs]
-    clash = sorted({c for c in columns if columns.count(c) > 1 or c in axes or c in ("case", "index", "error")})
+    clash = sorted({c for c in columns if columns.count(c) > 1 or c in axes or c in FIXED_COLUMNS})
     if clash:
         raise GridError(f"[run] outputs: column(s) {clash} appear twice or clash with a start value or a fixed column")
     return Grid(list(axes), axes, variables, outputs, stop, step, guid)

@@ -40,15 +40,22 @@ def _label(table, column):
     return f"{column} [{unit}]" if unit and unit != "1" else column
 
 
+def _usable(table):
+    """The rows a residual picture may use: the case ran and its move ended by the stop
+    time (a row with arrived = false holds mid-move values)."""
+    return [r for r in table.to_pylist() if not r["error"] and r.get("arrived") is not False]
+
+
 def _rows(table, where):
-    rows = [r for r in table.to_pylist() if not r["error"]]
+    rows = _usable(table)
     for cond in where:
         name, _, value = cond.partition("=")
         if name not in table.column_names:
             raise PlotError(f"--where {cond}: the results have no column {name!r}")
         rows = [r for r in rows if str(r[name]) == value or _same_number(r[name], value)]
     if not rows:
-        raise PlotError("no successful rows left to plot" + (f" after --where {' '.join(where)}" if where else ""))
+        after = f" after --where {' '.join(where)}" if where else ""
+        raise PlotError(f"no successful rows that arrived left to plot{after}")
     return rows
 
 
@@ -95,7 +102,7 @@ def residual_plot(table, x, y="vib_amp", where=(), out="residual.png", title=Non
     for c in (x, y):
         if c not in table.column_names:
             raise PlotError(f"the results have no column {c!r}; they have {table.column_names}")
-    all_rows = [r for r in table.to_pylist() if not r["error"]]
+    all_rows = _usable(table)
     rows = _rows(table, where)
     plant = _plant_columns(table, [x])
     pct = _percent_of_reference(rows, all_rows, y, plant)
@@ -132,7 +139,7 @@ def map_plot(table, x, y, z="vib_amp", where=(), out="map.png", title=None):
     for c in (x, y, z):
         if c not in table.column_names:
             raise PlotError(f"the results have no column {c!r}; they have {table.column_names}")
-    all_rows = [r for r in table.to_pylist() if not r["error"]]
+    all_rows = _usable(table)
     rows = _rows(table, where)
     plant = _plant_columns(table, [x, y])
     pct = _percent_of_reference(rows, all_rows, z, plant)

@@ -21,7 +21,7 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from .grid import Grid
+from .grid import FIXED_COLUMNS, Grid
 
 MANIFEST = "_sweep.json"
 _ARROW = {"Real": pa.float64(), "Integer": pa.int64(), "Enumeration": pa.string(), "Boolean": pa.bool_()}
@@ -33,8 +33,11 @@ class StoreError(RuntimeError):
 
 def schema(grid: Grid) -> pa.Schema:
     """The table's columns: case key, grid index, a column per start value, a column per
-    output (float64, null when the case failed) and `error`. Units and descriptions ride
-    along as field metadata (the plots label their axes with them)."""
+    output (float64, null when the case failed), then `residual` (vib_amp at the move's
+    end, null when the move did not arrive by the stop time or the case failed),
+    `arrived`, `status` ("ok" or "failed"), `error` (why it failed, empty when it ran) and
+    `message` (the unit's warnings and errors). Units and descriptions ride along as
+    field metadata (the plots label their axes with them)."""
 
     def meta(var, what=None):
         return {"unit": var.unit, "description": what or var.description}
@@ -46,7 +49,24 @@ def schema(grid: Grid) -> pa.Schema:
     for o in grid.outputs:
         what = o.variable.description if o.reducer is None else f"{o.reducer} of {o.variable.description}"
         fields.append(pa.field(o.column, pa.float64(), metadata=meta(o.variable, what)))
-    fields.append(pa.field("error", pa.string()))
+    vib = grid.variables["vib_amp"]
+    fixed = {
+        "residual": pa.field("residual", pa.float64(), metadata=meta(
+            vib, "vib_amp at the end of the move (t = T), the move's residual vibration amplitude (eq. 15); "
+            "null when the move did not end by the stop time, for a command without a designed end (T = 0) "
+            "and for a failed case")),
+        "arrived": pa.field("arrived", pa.bool_(), metadata={
+            "unit": "", "description": "whether the move ended by the stop time (T <= stop time and the jib "
+            "no longer moving there); null for a failed case"}),
+        "status": pa.field("status", pa.string(), metadata={
+            "unit": "", "description": "ok: the case ran to its stop time; failed: it did not (see error)"}),
+        "error": pa.field("error", pa.string(), metadata={
+            "unit": "", "description": "why the case failed; empty when it ran"}),
+        "message": pa.field("message", pa.string(), metadata={
+            "unit": "", "description": "the unit's warnings and errors for this case, and the sweep's own note "
+            "when the move did not arrive"}),
+    }
+    fields += [fixed[c] for c in FIXED_COLUMNS if c in fixed]
     # the start value columns, for readers that must tell them from outputs (the plots)
     return pa.schema(fields, metadata={"start": ",".join(grid.names)})
 
@@ -57,7 +77,9 @@ class ResultStore:
     def __init__(self, path: str | Path, grid: Grid):
         self.path = Path(path)
         self.schema = schema(grid)
-        settings = grid.run_settings()
+        self.start_names = list(grid.names)
+        # the columns are part of the settings: a directory of another layout is refused
+        settings = {**grid.run_settings(), "columns": self.schema.names}
         if self.path.exists() and not self.path.is_dir():
             raise StoreError(f"{self.path} exists and is not a results directory (a Parquet dataset directory)")
         self.path.mkdir(parents=True, exist_ok=True)
@@ -78,16 +100,22 @@ class ResultStore:
 
     def done_keys(self) -> set[str]:
         """The case keys already in the directory."""
-        keys: set[str] = set()
+        return {r["case"] for r in self.done_rows()}
+
+    def done_rows(self) -> list[dict]:
+        """The rows already in the directory without their outputs: key, index, start
+        values, residual, arrived, status, error and message."""
+        columns = ["case", "index", *self.start_names, *(c for c in FIXED_COLUMNS if c not in ("case", "index"))]
+        rows: list[dict] = []
         for f in self.parts():
             try:
-                keys.update(pq.read_table(f, columns=["case"]).column("case").to_pylist())
+                rows += pq.read_table(f, columns=columns).to_pylist()
             except (OSError, pa.ArrowException) as e:
                 broken = f.with_name(f".broken-{f.name}")
                 os.replace(f, broken)
                 print(f"crane-sweep: {f} is unreadable ({e}); set aside as {broken.name}, its cases run again",
                       file=sys.stderr)
-        return keys
+        return rows
 
     def parts(self) -> list[Path]:
         return sorted(self.path.glob("part-*.parquet"))

@@ -1,6 +1,8 @@
 """Runs a grid on Dask: a LocalCluster of worker processes on this machine by default,
 or an existing cluster given by its scheduler's address. Batches of cases are tasks;
-each finished batch is written to the results directory as it arrives."""
+each finished batch is written to the results directory as it arrives, and the unit's
+warnings for its cases are printed (the first `MAX_PRINTED`; all are in the results'
+`message` column)."""
 
 from __future__ import annotations
 
@@ -9,19 +11,23 @@ import math
 import os
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from distributed import Client, LocalCluster, as_completed
 from tqdm import tqdm
 
-from .grid import Grid
+from .grid import REQUIRED_VARIABLES, Grid
 from .store import ResultStore
 from .unit import UnitPlugin, run_batch
 
 # Tasks in flight per worker thread: enough to keep every worker busy while the
 # client writes, few enough that a stopped sweep loses little.
 _IN_FLIGHT_PER_THREAD = 4
+# Cases whose messages are printed as they arrive: a grid that warns on every case
+# (a stop time before every move's end) must not bury the terminal; the rest are in
+# the `message` column.
+MAX_PRINTED = 20
 
 
 @dataclass
@@ -34,6 +40,10 @@ class SweepSummary:
     failed: int  # of those run now, with an error message
     seconds: float  # wall time of the cases run now (cluster start excluded)
     workers: int
+    # every failed case in the results (run now or before): key, index, start values, error
+    failures: list[dict] = field(default_factory=list)
+    # cases in the results whose move did not end by the stop time (no residual)
+    not_arrived: int = 0
 
     @property
     def cases_per_second(self) -> float:
@@ -61,7 +71,8 @@ def run_sweep(
     without, on a LocalCluster of `n_workers` processes (default: the machine's cores),
     one thread each."""
     store = ResultStore(out, grid)
-    done = store.done_keys()
+    stored = store.done_rows()
+    done = {r["case"] for r in stored}
     todo = [c for c in grid.cases() if c.key not in done]
     seen = set()
     unique = []
@@ -72,7 +83,7 @@ def run_sweep(
     todo = unique
     total = len(todo) + len(done)
     if not todo:
-        return SweepSummary(total, len(done), 0, 0, 0.0, 0)
+        return _summary(total, len(done), 0, 0, 0.0, 0, stored)
 
     fmu_bytes = Path(fmu).read_bytes()
     cluster = None
@@ -94,7 +105,8 @@ def run_sweep(
         workers = len(client.nthreads())
         size = batch_size or default_batch_size(len(todo), threads)
         batches = [todo[i : i + size] for i in range(0, len(todo), size)]
-        variables = {n: grid.variables[n] for n in set(grid.names) | {"T"}}
+        read = set(REQUIRED_VARIABLES) | ({"moving"} & set(grid.variables))
+        variables = {n: grid.variables[n] for n in set(grid.names) | read}
         common = client.scatter([variables, grid.outputs], broadcast=True)
         bar = tqdm(
             total=total,
@@ -107,7 +119,8 @@ def run_sweep(
             smoothing=0.1,
         )
         started = time.perf_counter()
-        ran = failed = 0
+        ran = failed = printed = 0
+        new_rows = []
 
         batch_of = {}
 
@@ -119,6 +132,7 @@ def run_sweep(
             batch_of[future.key] = batch
             return future
 
+        keep = ["case", "index", *grid.names, "arrived", "status", "error"]
         pending = iter(batches)
         in_flight = [submit(b) for _, b in zip(range(_IN_FLIGHT_PER_THREAD * threads), pending)]
         queue = as_completed(in_flight)
@@ -129,10 +143,24 @@ def run_sweep(
             except Exception as e:  # noqa: BLE001 -- a batch whose worker died (the unit crashed it)
                 # is recorded case by case like any failure; the sweep goes on
                 msg = f"the task of this case's batch failed ({type(e).__name__}: {e})"
-                rows = [{"case": c.key, "index": c.index, **c.values, "error": msg} for c in batch]
+                rows = [
+                    {"case": c.key, "index": c.index, **c.values, "status": "failed", "error": msg, "message": ""}
+                    for c in batch
+                ]
             store.write(rows)
             ran += len(rows)
-            failed += sum(1 for r in rows if r["error"])
+            failed += sum(1 for r in rows if r["status"] != "ok")
+            new_rows += [{k: r.get(k) for k in keep} for r in rows]
+            # the unit's warnings for cases that ran reach the user now; failed cases are
+            # listed in the summary
+            for r in rows:
+                if r["status"] == "ok" and r["message"]:
+                    printed += 1
+                    if printed <= MAX_PRINTED:
+                        bar.write(f"crane-sweep: {describe(r, grid.names)}: {r['message']}", file=sys.stderr)
+                    elif printed == MAX_PRINTED + 1:
+                        bar.write(f"crane-sweep: more messages from the unit: see the message column of {out}",
+                                  file=sys.stderr)
             bar.update(len(rows))
             bar.set_postfix(failed=failed, refresh=False)
             nxt = next(pending, None)
@@ -140,8 +168,22 @@ def run_sweep(
                 queue.add(submit(nxt))
             future.release()
         bar.close()
-        return SweepSummary(total, len(done), ran, failed, time.perf_counter() - started, workers)
+        seconds = time.perf_counter() - started
+        return _summary(total, len(done), ran, failed, seconds, workers, stored + new_rows)
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def describe(row: dict, names: list[str]) -> str:
+    """A case as a person finds it in the grid: its index and start values."""
+    values = ", ".join(f"{n} = {row[n]}" for n in names)
+    return f"case {row['index']} ({values})" if values else f"case {row['index']}"
+
+
+def _summary(total, skipped, ran, failed, seconds, workers, rows) -> SweepSummary:
+    """The summary over every row in the results."""
+    failures = sorted((r for r in rows if r["status"] != "ok"), key=lambda r: r["index"])
+    not_arrived = sum(1 for r in rows if r["status"] == "ok" and r["arrived"] is False)
+    return SweepSummary(total, skipped, ran, failed, seconds, workers, failures, not_arrived)

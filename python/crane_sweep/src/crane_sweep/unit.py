@@ -8,6 +8,7 @@ that carries the FMU file to each worker once and keeps the runners.
 
 from __future__ import annotations
 
+import bisect
 import ctypes
 import math
 import shutil
@@ -95,10 +96,18 @@ class CaseRunner:
             f.setString([var.vr], [str(value)])
 
     def run(self, values: dict, variables: dict[str, Variable], outputs: list[Output], stop_time, step: float):
-        """Runs one case; returns (output values by column, error message or "")."""
+        """Runs one case; returns (output values by column, the fixed columns `residual`,
+        `arrived`, `status`, `error` and `message`).
+
+        The move's end t = T is a communication point whenever it falls before the stop
+        time: `residual` is vib_amp there (MODEL.md §6: the amplitude at the end of the
+        command). A run whose stop time comes before the move's end, or that still moves
+        at its stop time, has `arrived` false and no residual (null): its vib_amp at the
+        stop time is mid-move. `message` holds every warning and error the unit logged."""
         f = self.fmu
         self.messages.clear()
         t = 0.0
+        fixed = {"residual": None, "arrived": None, "status": "failed", "error": "", "message": ""}
         try:
             # A fresh instance needs no reset; every later case starts with one, also after
             # a case that failed (fmi2Reset is allowed in every state of the unit).
@@ -106,14 +115,21 @@ class CaseRunner:
                 f.reset()
             self.fresh = False
             self.cases_run += 1
-            f.setupExperiment(startTime=0.0)
+            # a stop time given to the unit lets it warn when the move ends after it
+            f.setupExperiment(startTime=0.0, stopTime=None if stop_time == "T" else float(stop_time))
             for name, value in values.items():
                 self._set(variables[name], value)
             f.enterInitializationMode()
             f.exitInitializationMode()
-            stop = f.getReal([variables["T"].vr])[0] if stop_time == "T" else stop_time
+            duration = f.getReal([variables["T"].vr])[0]
+            stop = duration if stop_time == "T" else stop_time
             if not (math.isfinite(stop) and stop > 0):
-                return {}, f"stop time T = {stop} s: the command has no duration to run to"
+                return {}, {**fixed, "error": f"stop time T = {stop} s: the command has no duration to run to",
+                            "message": self._logged(1)}
+            points = communication_points(stop, step)
+            # the communication point at which vib_amp is the residual: the move's end
+            # (none for a command without a designed end, T = 0, or one past the stop time)
+            end = _move_end_point(points, duration) if 0 < duration <= stop else None
             reals = [o for o in outputs if o.variable.type == "Real"]
             ints = [o for o in outputs if o.variable.type != "Real"]
             sampled_r = [o for o in reals if o.reducer]
@@ -130,12 +146,15 @@ class CaseRunner:
                     if old is None or (x < old if o.reducer == "min" else x > old):
                         acc[o.column] = x
 
+            residual = None
             sample()
-            for tn in communication_points(stop, step):
+            for tn in points:
                 f.doStep(currentCommunicationPoint=t, communicationStepSize=tn - t)
                 t = tn
                 if acc:
                     sample()
+                if tn == end:
+                    residual = f.getReal([variables["vib_amp"].vr])[0]
             result = {}
             ends_r = [o for o in reals if not o.reducer]
             ends_i = [o for o in ints if not o.reducer]
@@ -146,13 +165,51 @@ class CaseRunner:
                     {o.column: float(v) for o, v in zip(ends_i, f.getInteger([o.variable.vr for o in ends_i]))}
                 )
             result.update({k: float(v) for k, v in acc.items()})
-            return result, ""
+            # `moving` (if the unit declares it) covers what T cannot: a target re-planned
+            # past T, an external or joystick command still moving at the stop time
+            moving = "moving" in variables and bool(f.getBoolean([variables["moving"].vr])[0])
+            arrived = duration <= stop and not moving
+            message = self._logged(1)
+            if not arrived and not message:
+                why = f"its move ends at T = {duration:.6g} s" if duration > stop else "the jib still moves there"
+                message = (f"the run stopped at {stop:.6g} s, before its move ended ({why}): its vib_amp is "
+                           "mid-move, not the residual")
+            return result, {**fixed, "residual": residual if arrived else None, "arrived": arrived,
+                            "status": "ok", "message": message}
         except FMICallException as e:
-            logged = "; ".join(m for s, m in self.messages if s >= 2) or "; ".join(m for _, m in self.messages)
+            logged = self._logged(2) or self._logged(0)
             where = f" at t = {t} s" if e.function == "fmi2DoStep" else ""
-            return {}, f"{e.function} failed{where}: {logged or 'the unit logged no message'}"
+            error = f"{e.function} failed{where}: {logged or 'the unit logged no message'}"
+            return {}, {**fixed, "error": error, "message": self._logged(1)}
         except Exception as e:  # noqa: BLE001 -- one case's failure must never stop the sweep
-            return {}, f"{type(e).__name__}: {e}"
+            return {}, {**fixed, "error": f"{type(e).__name__}: {e}", "message": self._logged(1)}
+
+    def _logged(self, level: int) -> str:
+        """The messages the unit logged with a status of at least `level` (1: warnings and
+        errors), each once, in the order logged."""
+        return "; ".join(dict.fromkeys(m for s, m in self.messages if s >= level))
+
+
+def _move_end_point(points: list[float], end: float) -> float:
+    """Makes the move's end `end` one of the communication `points` (increasing, the last
+    the stop time, end <= stop) and returns the point standing for it. A point within
+    1e-9 s of it is moved onto it rather than a step of 1e-15 s made; when that point is
+    the stop time, the stop time stands for it."""
+    if end in points:
+        return end
+    tol = 1e-9 * max(1.0, end)
+    i = bisect.bisect_left(points, end)  # points[i - 1] < end < points[i]
+    near = [j for j in (i - 1, i) if 0 <= j < len(points) and abs(points[j] - end) <= tol]
+    if near:
+        j = min(near, key=lambda j: abs(points[j] - end))
+        if j == len(points) - 1:
+            return points[j]
+        before = points[j - 1] if j > 0 else 0.0
+        if before + tol < end < points[j + 1] - tol:
+            points[j] = end
+            return end
+    points.insert(i, end)
+    return end
 
 
 class UnitPlugin(WorkerPlugin):
@@ -196,10 +253,10 @@ class UnitPlugin(WorkerPlugin):
 
 def run_batch(plugin_name: str, cases: list[tuple[int, str, dict]], variables, outputs, stop_time, step):
     """A Dask task: the cases of one batch on this worker's instance. Returns one row
-    (dict) per case, with `error` empty when the case ran."""
+    (dict) per case, with `status` "ok" and `error` empty when the case ran."""
     runner = get_worker().plugins[plugin_name].runner()
     rows = []
     for index, key, values in cases:
-        result, error = runner.run(values, variables, outputs, stop_time, step)
-        rows.append({"case": key, "index": index, **values, **result, "error": error})
+        result, fixed = runner.run(values, variables, outputs, stop_time, step)
+        rows.append({"case": key, "index": index, **values, **result, **fixed})
     return rows
