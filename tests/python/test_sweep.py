@@ -6,6 +6,7 @@ fresh unit per case, and MODEL.md §4/§6 (the MSIC leaves well under 1 % of TOR
 residual on its design plant).
 """
 
+import csv
 import fcntl
 import json
 import math
@@ -486,6 +487,58 @@ def test_failed_cases_make_the_exit_status_nonzero_and_are_listed_with_their_mes
     # a restart runs nothing and still says the results hold failed cases
     again = cli(path, "--fmu", fmu_path, "--out", out, "--no-progress", timeout=120)
     assert again.returncode == 1 and "0 run now" in again.stderr and "5 case(s) failed:" in again.stderr
+
+
+def test_results_as_csv_have_the_parquet_columns_and_only_complete_files(tmp_path, fmu_path):
+    start = {"h": [0.025, 0.6], "command": ["torb", "msic"]}  # h = 0.6 m is above H = 0.5 m
+    run = {"stop_time": "T", "step": 0.01, "outputs": ["vib_amp", "psi", "max_abs(delta)"]}
+    path = write_grid(tmp_path / "grid.toml", start, run)
+    args = ["--fmu", fmu_path, "--workers", 1, "--no-progress"]
+    pq_out, csv_out = tmp_path / "r.parquet", tmp_path / "r.csv"
+    assert cli(path, *args, "--out", pq_out, timeout=300).returncode == 1
+    r = cli(path, *args, "--out", csv_out, timeout=300)
+    assert r.returncode == 1 and "4 run now (2 failed)" in r.stderr, r.stderr
+    table = read_results(pq_out)
+    with open(csv_out, newline="") as f:
+        reader = csv.DictReader(f)
+        header, rows = reader.fieldnames, list(reader)
+    assert header == table.column_names
+    assert len(rows) == 4
+
+    def as_text(value):
+        if value is None:
+            return ""
+        if isinstance(value, bool):
+            return "true" if value else "false"
+        return value if isinstance(value, str) else None
+
+    for text_row, row in zip(rows, table.to_pylist()):
+        for name, value in row.items():
+            if isinstance(value, float) and not isinstance(value, bool):
+                assert float(text_row[name]) == value, (name, text_row[name], value)
+            elif isinstance(value, int) and not isinstance(value, bool):
+                assert int(text_row[name]) == value, (name, text_row[name], value)
+            else:
+                assert text_row[name] == as_text(value), (name, text_row[name], value)
+    # written under another name and renamed; the working directory is gone
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["grid.toml", "r.csv", "r.parquet"]
+    # a finished CSV is never extended or overwritten
+    again = cli(path, *args, "--out", csv_out, timeout=60)
+    assert again.returncode == 2 and "r.csv exists" in again.stderr, again.stderr
+    # other extensions are refused with the allowed ones
+    for bad in ("r.txt", "results"):
+        r = cli(path, *args, "--out", tmp_path / bad, timeout=60)
+        assert r.returncode == 2 and ".parquet (a Parquet dataset directory), .csv (a CSV file)" in r.stderr, r.stderr
+        assert not (tmp_path / bad).exists()
+    # a stopped CSV sweep continues from its working directory: one case already there
+    from crane_sweep import ResultStore
+
+    grid = parse_grid({"start": start, "run": run}, fmu_path)
+    first = table.to_pylist()[0]
+    ResultStore(tmp_path / "s.csv", grid).write([first])
+    r = cli(path, *args, "--out", tmp_path / "s.csv", timeout=300)
+    assert "3 run now (2 failed), 1 already in" in r.stderr, r.stderr
+    assert (tmp_path / "s.csv").read_text() == csv_out.read_text()
 
 
 def test_the_progress_bar_goes_to_a_terminal_only(tmp_path, fmu_path):

@@ -4,7 +4,8 @@ A grid (TOML) names start values and their ranges, the outputs to keep, the stop
 time and the communication step; every case of the grid runs on a Dask worker
 through FMPy, one reused FMU instance per worker thread (fmi2Reset between the
 cases), and the results stream into a Parquet dataset directory, one file per
-finished batch, so a stopped sweep keeps what it did and a restarted one skips it.
+finished batch, so a stopped sweep keeps what it did and a restarted one skips it
+(or into a CSV file, written once every case is in).
 
     from crane_sweep import load_grid, run_sweep, read_results
     grid = load_grid("grid.toml", "target/fmu/crane.fmu")

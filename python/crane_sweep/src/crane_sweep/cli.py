@@ -1,4 +1,4 @@
-"""`crane-sweep GRID.toml --fmu crane.fmu --out results.parquet [--scheduler tcp://HOST:8786]`
+"""`crane-sweep GRID.toml --fmu crane.fmu --out results.parquet|results.csv [--scheduler tcp://HOST:8786]`
 runs a sweep; `crane-sweep plot residual|map RESULTS ...` draws its pictures.
 
 Exit status: 0 when every case of the grid ran, 1 when any case in the results failed
@@ -11,7 +11,7 @@ import argparse
 import sys
 
 from .grid import GridError, load_grid
-from .store import StoreError
+from .store import PARTS_SUFFIX, StoreError, output_kind
 
 # failed cases listed in the summary; the rest are the rows with status "failed"
 MAX_LISTED = 20
@@ -20,14 +20,20 @@ MAX_LISTED = 20
 def _sweep_parser():
     p = argparse.ArgumentParser(
         prog="crane-sweep",
-        description="Run a parameter sweep of crane.fmu on Dask; results stream into a Parquet directory. "
-        "`crane-sweep plot --help` for the pictures.",
+        description="Run a parameter sweep of crane.fmu on Dask; results stream into a Parquet directory "
+        "(or a CSV file, written when the sweep is complete). `crane-sweep plot --help` for the pictures.",
         epilog="Exit status: 0 when every case ran, 1 when any case failed (listed with its message), "
-        "2 for a grid, unit or results directory that cannot be used, 130 when stopped.",
+        "2 for a grid, unit or --out that cannot be used, 130 when stopped.",
     )
     p.add_argument("grid", help="the grid file (TOML: [start] values, [run] stop_time, step, outputs)")
     p.add_argument("--fmu", required=True, help="the unit, e.g. target/fmu/crane.fmu")
-    p.add_argument("--out", required=True, help="results directory (Parquet dataset), e.g. results.parquet")
+    p.add_argument(
+        "--out",
+        required=True,
+        help="results: NAME.parquet (a Parquet dataset directory; a stopped or extended grid runs only the "
+        "missing cases) or NAME.csv (the same columns, written once when every case is in; a stopped sweep "
+        f"continues from NAME.csv{PARTS_SUFFIX}/)",
+    )
     p.add_argument("--scheduler", help="address of a running Dask scheduler (default: a LocalCluster here)")
     p.add_argument("--workers", type=int, help="LocalCluster worker processes (default: the machine's cores)")
     p.add_argument("--batch-size", type=int, help="cases per task (default: about 8 tasks per worker thread)")
@@ -50,13 +56,15 @@ def main(argv: list[str] | None = None) -> int:
     from .sweep import describe, run_sweep
 
     try:
+        output_kind(args.out)
         grid = load_grid(args.grid, args.fmu)
         s = run_sweep(grid, args.fmu, args.out, args.scheduler, args.workers, args.batch_size, not args.no_progress)
     except (GridError, StoreError, OSError) as e:
         print(f"crane-sweep: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print(f"crane-sweep: stopped; the finished batches are in {args.out}, run again to go on", file=sys.stderr)
+        where = args.out + (PARTS_SUFFIX if output_kind(args.out) == ".csv" else "")
+        print(f"crane-sweep: stopped; the finished batches are in {where}, run again to go on", file=sys.stderr)
         return 130
     rate = f", {s.cases_per_second:.1f} cases/s on {s.workers} worker(s)" if s.ran else ""
     print(
@@ -75,7 +83,7 @@ def main(argv: list[str] | None = None) -> int:
         for r in s.failures[:MAX_LISTED]:
             print(f"  {describe(r, grid.names)}: {r['error']}", file=sys.stderr)
         if len(s.failures) > MAX_LISTED:
-            print(f"  ... and {len(s.failures) - MAX_LISTED} more: the rows of {args.out} with status failed",
+            print(f"  ... and {len(s.failures) - MAX_LISTED} more: the rows of {s.results} with status failed",
                   file=sys.stderr)
         return 1
     return 0

@@ -2,6 +2,13 @@
 batch, written under a dot-name and renamed into place, so every file in the
 directory is complete and readable at any moment.
 
+A CSV output (`results.csv`) streams its batches the same way into the working
+directory `results.csv.parts/`; when every case of the grid is in, the CSV (the same
+columns) is written under a dot-name beside it, renamed into place and the working
+directory removed. A stopped CSV sweep leaves only the working directory, and the same
+command continues from it; an existing CSV is a finished sweep and is never
+overwritten or extended.
+
 A single growing file with pyarrow's ParquetWriter would be unreadable until it is
 closed (its footer comes last): a sweep killed halfway would lose everything. With
 one file per batch a killed sweep keeps every batch that finished, and a restart
@@ -14,21 +21,36 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import sys
 import uuid
 from pathlib import Path
 
 import pyarrow as pa
+import pyarrow.csv as pcsv
 import pyarrow.parquet as pq
 
 from .grid import FIXED_COLUMNS, Grid
 
 MANIFEST = "_sweep.json"
+# what --out may name, by its extension
+OUTPUT_KINDS = {".parquet": "a Parquet dataset directory", ".csv": "a CSV file"}
+# the working directory of a CSV output, beside it
+PARTS_SUFFIX = ".parts"
 _ARROW = {"Real": pa.float64(), "Integer": pa.int64(), "Enumeration": pa.string(), "Boolean": pa.bool_()}
 
 
 class StoreError(RuntimeError):
     """A results directory that cannot be used for this grid."""
+
+
+def output_kind(path: str | Path) -> str:
+    """The extension of an output path, ".parquet" or ".csv"; any other is refused."""
+    suffix = Path(path).suffix.lower()
+    if suffix not in OUTPUT_KINDS:
+        allowed = ", ".join(f"{k} ({v})" for k, v in OUTPUT_KINDS.items())
+        raise StoreError(f"--out {path}: {suffix or 'no extension'} is not a results format; allowed are {allowed}")
+    return suffix
 
 
 def schema(grid: Grid) -> pa.Schema:
@@ -75,7 +97,17 @@ class ResultStore:
     """The results directory of one sweep."""
 
     def __init__(self, path: str | Path, grid: Grid):
-        self.path = Path(path)
+        self.out = Path(path)
+        self.csv = output_kind(self.out) == ".csv"
+        if self.csv:
+            if self.out.exists():
+                raise StoreError(
+                    f"{self.out} exists: a CSV is written once, when its sweep has finished, and never "
+                    "extended; remove it or give another --out (a .parquet directory can be extended)"
+                )
+            self.path = self.out.with_name(self.out.name + PARTS_SUFFIX)
+        else:
+            self.path = self.out
         self.schema = schema(grid)
         self.start_names = list(grid.names)
         # the columns are part of the settings: a directory of another layout is refused
@@ -132,6 +164,18 @@ class ResultStore:
         os.replace(tmp, self.path / name)
         return self.path / name
 
+    def finish(self) -> Path:
+        """Called when every case of the grid is in: a CSV output is written (under a
+        dot-name, then renamed) and its working directory removed; a Parquet directory is
+        complete as it is. Returns the results' path."""
+        if not self.csv:
+            return self.out
+        tmp = self.out.with_name(f".{self.out.name}.tmp")
+        pcsv.write_csv(read_results(self.path), tmp)
+        os.replace(tmp, self.out)
+        shutil.rmtree(self.path)
+        return self.out
+
 
 def _atomic_write(path: Path, data: bytes):
     tmp = path.with_name(f".{path.name}.tmp")
@@ -142,6 +186,11 @@ def _atomic_write(path: Path, data: bytes):
 def read_results(path: str | Path) -> pa.Table:
     """All rows of a results directory (or one Parquet file), sorted by grid index."""
     p = Path(path)
+    if p.suffix.lower() == ".csv":
+        raise StoreError(
+            f"{p}: a CSV holds no column types or units; read the Parquet results (a sweep with "
+            "--out NAME.parquet), or the CSV with any CSV reader"
+        )
     files = sorted(p.glob("part-*.parquet")) if p.is_dir() else [p]
     if not files:
         raise StoreError(f"{p} holds no results (no part-*.parquet files)")

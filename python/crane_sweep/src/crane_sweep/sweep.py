@@ -44,6 +44,7 @@ class SweepSummary:
     failures: list[dict] = field(default_factory=list)
     # cases in the results whose move did not end by the stop time (no residual)
     not_arrived: int = 0
+    results: Path | None = None  # where the results are (a CSV once it is complete)
 
     @property
     def cases_per_second(self) -> float:
@@ -83,7 +84,7 @@ def run_sweep(
     todo = unique
     total = len(todo) + len(done)
     if not todo:
-        return _summary(total, len(done), 0, 0, 0.0, 0, stored)
+        return _summary(total, len(done), 0, 0, 0.0, 0, stored, store)
 
     fmu_bytes = Path(fmu).read_bytes()
     cluster = None
@@ -169,7 +170,7 @@ def run_sweep(
             future.release()
         bar.close()
         seconds = time.perf_counter() - started
-        return _summary(total, len(done), ran, failed, seconds, workers, stored + new_rows)
+        return _summary(total, len(done), ran, failed, seconds, workers, stored + new_rows, store)
     finally:
         client.close()
         if cluster is not None:
@@ -182,8 +183,10 @@ def describe(row: dict, names: list[str]) -> str:
     return f"case {row['index']} ({values})" if values else f"case {row['index']}"
 
 
-def _summary(total, skipped, ran, failed, seconds, workers, rows) -> SweepSummary:
-    """The summary over every row in the results."""
+def _summary(total, skipped, ran, failed, seconds, workers, rows, store) -> SweepSummary:
+    """The summary over every row in the results; a CSV output is written now that all
+    cases are in."""
     failures = sorted((r for r in rows if r["status"] != "ok"), key=lambda r: r["index"])
     not_arrived = sum(1 for r in rows if r["status"] == "ok" and r["arrived"] is False)
-    return SweepSummary(total, skipped, ran, failed, seconds, workers, failures, not_arrived)
+    results = store.finish()
+    return SweepSummary(total, skipped, ran, failed, seconds, workers, failures, not_arrived, results)
