@@ -125,7 +125,7 @@ fn a_target_at_the_current_position_at_rest_stays() {
 
 #[test]
 fn already_there_means_the_same_for_the_plan_and_the_feasibility_test() {
-    // a target a rounding error away (x + 1 ulp-scale nudge, far below 1e-12 of the positions)
+    // a target within rounding of the position (below 1e-12 of it) is where the jib already is
     let p = Params::default();
     let start = StartState::at_rest(0.0, 1.0, p.n_modes);
     for target in [1.0, 1.0 + 1e-13, 1.0 - 4e-13] {
