@@ -31,6 +31,7 @@ use super::error::FmuError;
 use super::instance::{Instance, Interface};
 use super::logger::{Category, Logger};
 use super::model_exchange::STATES;
+use super::resources;
 use super::state_machine::Call;
 use super::variables::{LAST_REFERENCE, Type, by_reference};
 use std::ffi::c_char;
@@ -87,10 +88,10 @@ fn flag(b: fmi3Boolean) -> bool {
 }
 
 /// FMI 3.0 passes the resources folder as a native path (with a trailing separator), FMI 2.0
-/// as a `file://` URI: an absolute path becomes the URI the instance reads FMI 2.0's from (a
-/// `%` in it escaped, so that decoding the URI gives the path back).
+/// as a `file://` URI: the instance keeps the URI, so the path becomes the URI that names it
+/// (`C:\x\resources\` is `file:///C:/x/resources/` on Windows).
 fn resource_uri(path: &str) -> String {
-    if path.starts_with('/') { format!("file://{}", path.replace('%', "%25")) } else { path.to_string() }
+    resources::uri_of_path(path, resources::Host::NATIVE)
 }
 
 fn refused(logger: &Logger, call: &str, e: &FmuError) -> fmi3Instance {

@@ -27,8 +27,8 @@
 //! states), [`state_machine`] (allowed calls per state), [`logger`] (the
 //! importer's logger and log categories), [`error`] (typed errors),
 //! `boundary` (the one FFI boundary), [`model_exchange`] (the continuous states and
-//! their derivatives), [`abi`] (the 44 FMI 2.0 functions), [`abi3`] (the 75 FMI 3.0
-//! functions), [`c_types`] (the FMI 2.0 and 3.0 C types).
+//! their derivatives), [`resources`] (the resource location as a folder), [`abi`] (the 44
+//! FMI 2.0 functions), [`abi3`] (the 75 FMI 3.0 functions), [`c_types`] (the FMI 2.0 and 3.0 C types).
 
 pub mod abi;
 pub mod abi3;
@@ -41,6 +41,7 @@ pub mod instance;
 pub mod live;
 pub mod logger;
 pub mod model_exchange;
+pub mod resources;
 pub mod run;
 pub mod settings;
 pub mod state_machine;

@@ -14,6 +14,7 @@
 
 use super::error::FmuError;
 use super::live::{Joystick, Live, LiveState, Target};
+use super::resources;
 use super::settings::{Inputs, Settings};
 use crate::command::Leg;
 use crate::command::{Plan, PlanDetail};
@@ -157,7 +158,7 @@ impl Run {
         let Maneuver { schedule, mut sim } = if settings.maneuver().is_empty() {
             rig.single_move(&r.spec, &r.x0)?
         } else {
-            let path = script_path(settings.maneuver(), resources);
+            let path = script_path(settings.maneuver(), resources)?;
             let legs = eval_script(&path, &r.params, script_log)?;
             rig.maneuver(&legs, 0.0, &r.x0)?
         };
@@ -439,37 +440,20 @@ fn eval_script(path: &Path, p: &Params, log: &dyn Fn(&str)) -> Result<Vec<Leg>, 
 }
 
 /// The file a `maneuver` names: an absolute path as it is, otherwise a file in the
-/// resources directory of the `file://` resource location the importer gave.
-fn script_path(name: &str, resources: &str) -> PathBuf {
+/// resources folder of the resource location the importer gave (a `file:` URI; FMI 3.0's
+/// native path became one at instantiation), in this platform's path convention.
+fn script_path(name: &str, location: &str) -> Result<PathBuf, FmuError> {
     let p = PathBuf::from(name);
     if p.is_absolute() {
-        return p;
+        return Ok(p);
     }
-    let dir =
-        resources.strip_prefix("file://").or_else(|| resources.strip_prefix("file:")).unwrap_or(resources);
-    // file:/path (one slash) is also a valid file URI
-    let dir = if dir.starts_with('/') { dir.to_string() } else { format!("/{dir}") };
-    PathBuf::from(percent_decode(&dir)).join(p)
-}
-
-/// Decodes `%XX` escapes of a URI path (a space is `%20`).
-fn percent_decode(s: &str) -> String {
-    let b = s.as_bytes();
-    let mut out = Vec::with_capacity(b.len());
-    let mut i = 0;
-    while i < b.len() {
-        let hex = |c: u8| (c as char).to_digit(16);
-        if b[i] == b'%' && i + 2 < b.len() {
-            if let (Some(h), Some(l)) = (hex(b[i + 1]), hex(b[i + 2])) {
-                out.push((h * 16 + l) as u8);
-                i += 3;
-                continue;
-            }
-        }
-        out.push(b[i]);
-        i += 1;
-    }
-    String::from_utf8_lossy(&out).into_owned()
+    let dir = resources::folder(location, resources::Host::NATIVE).map_err(|why| {
+        FmuError::Script(format!(
+            "{name:?} is a relative name, read from the unit's resources folder, but {why}; \
+             or name the script by an absolute path"
+        ))
+    })?;
+    Ok(PathBuf::from(dir).join(p))
 }
 
 #[cfg(test)]
@@ -479,15 +463,22 @@ mod tests {
     #[test]
     fn script_paths_come_from_the_resource_location() {
         assert_eq!(
-            script_path("pick_place.rhai", "file:///tmp/x/resources"),
+            script_path("pick_place.rhai", "file:///tmp/x/resources").unwrap(),
             PathBuf::from("/tmp/x/resources/pick_place.rhai")
         );
         assert_eq!(
-            script_path("a.rhai", "file:///tmp/my%20dir/resources"),
+            script_path("a.rhai", "file:///tmp/my%20dir/resources").unwrap(),
             PathBuf::from("/tmp/my dir/resources/a.rhai")
         );
-        assert_eq!(script_path("a.rhai", "file:/tmp/r"), PathBuf::from("/tmp/r/a.rhai"));
-        assert_eq!(script_path("/abs/m.rhai", "file:///tmp/r"), PathBuf::from("/abs/m.rhai"));
+        assert_eq!(script_path("a.rhai", "file:/tmp/r").unwrap(), PathBuf::from("/tmp/r/a.rhai"));
+        assert_eq!(script_path("/abs/m.rhai", "file:///tmp/r").unwrap(), PathBuf::from("/abs/m.rhai"));
+        // an absolute maneuver needs no resource location; a relative one names what is wrong
+        assert_eq!(script_path("/abs/m.rhai", "").unwrap(), PathBuf::from("/abs/m.rhai"));
+        let e = script_path("a.rhai", "http://host/r").unwrap_err().to_string();
+        assert!(
+            e.contains("\"a.rhai\"") && e.contains("\"http://host/r\"") && e.contains("absolute path"),
+            "{e}"
+        );
     }
 
     /// A maneuver script in a fresh per-process file.
