@@ -6,7 +6,7 @@
  * FMI 3.0 headers (fmi2FunctionTypes.h, fmi3FunctionTypes.h from FMPy's c-code/), so every
  * function it calls has the standard's type.
  *
- *   importer LIBRARY MODEL_DESCRIPTION_XML RESOURCES OUTPUT_FILE
+ *   importer LIBRARY MODEL_DESCRIPTION_XML RESOURCES OUTPUT_FILE [maneuver]
  *
  * The modelDescription's fmiVersion picks the interface: "2.0" calls the fmi2* functions
  * (RESOURCES is the resource URI, file:///…/resources), "3.0" the fmi3* ones (RESOURCES is
@@ -15,7 +15,9 @@
  * written are the same for both, so one set of checks holds for both units.
  *
  * It runs the MODEL.md §7 rows (Tables 2 and 3), a bad parameter, state get/set and
- * serialization, and a 10^5-step run, and writes every value read as "key value" lines
+ * serialization, a 10^5-step run and a maneuver script shipped in the unit's resources/ named
+ * relative to them (`maneuver = "pick_place.rhai"`: the unit finds it through RESOURCES; with
+ * the last argument `maneuver` only that), and writes every value read as "key value" lines
  * (%.17g) to OUTPUT_FILE. tests/python/test_windows.py checks those values against the
  * MODEL.md and the Linux file against the Windows one. The importer itself checks only what
  * the FMI standard fixes (status codes, bit-exact restores); any call that should succeed
@@ -62,6 +64,7 @@ static struct {
     fmi2GetRealTYPE *get_real;
     fmi2SetIntegerTYPE *set_integer;
     fmi2GetIntegerTYPE *get_integer;
+    fmi2SetStringTYPE *set_string;
     fmi2DoStepTYPE *do_step;
     fmi2GetFMUstateTYPE *get_state;
     fmi2SetFMUstateTYPE *set_state;
@@ -83,6 +86,7 @@ static struct {
     fmi3SetInt32TYPE *set_int32;
     fmi3GetInt32TYPE *get_int32;
     fmi3SetInt64TYPE *set_int64;
+    fmi3SetStringTYPE *set_string;
     fmi3DoStepTYPE *do_step;
     fmi3GetFMUStateTYPE *get_state;
     fmi3SetFMUStateTYPE *set_state;
@@ -289,6 +293,11 @@ static void set_int(fmi2Component c, const char *name, int value) {
         ok(fmi.set_integer(c, &r, 1, &v), name);
 }
 
+static void set_string(fmi2Component c, const char *name, const char *value) {
+    fmi2ValueReference r = vr(name);
+    ok(v3 ? (fmi2Status)fmi3.set_string(c, &r, 1, &value, 1) : fmi.set_string(c, &r, 1, &value), name);
+}
+
 /* FMU states: fmi2FMUstate and fmi3FMUState are both void * */
 static void get_state(fmi2Component c, void **s) {
     ok(v3 ? (fmi2Status)fmi3.get_state(c, s) : fmi.get_state(c, s), "GetFMUState");
@@ -471,6 +480,43 @@ static void long_run(void) {
     free_instance(c);
 }
 
+/* ---- a maneuver script from the unit's resources/, named relative to them: the unit must
+ * turn RESOURCES (FMI 2.0's URI, FMI 3.0's native path) into the folder it reads it from.
+ * pick_place.rhai: move_to(0.6) + dwell(2) + set_level(0.05) + move_to(0) + dwell(1). The
+ * status is written, not required, so that a unit that cannot open the script fails the
+ * test of this scenario alone; the log then goes to stderr. ---- */
+static void maneuver(void) {
+    const double h = 1e-3;
+    const long n = 12000; /* 12 s, past the maneuver's end */
+    fmi2Component c = instantiate("maneuver");
+    double x, x_max = 0.0;
+    long k;
+    int s;
+    clear_log();
+    setup(c);
+    set(c, "h", 0.20); /* the level the script pours down to 0.05 m */
+    set_string(c, "maneuver", "pick_place.rhai");
+    enter_init(c);
+    s = exit_init(c);
+    fprintf(out, "maneuver.exit_status %d\n", s);
+    if (s != 0) {
+        fprintf(stderr, "importer: the maneuver scenario's ExitInitializationMode returned %d; log:\n%s", s,
+                log_text);
+        free_instance(c);
+        return;
+    }
+    put("maneuver", "T", get(c, "T"));
+    for (k = 0; k < n; k++) {
+        step(c, k, h);
+        x = get(c, "x");
+        if (x > x_max) x_max = x;
+    }
+    put("maneuver", "x_max", x_max);
+    put_signals(c, "maneuver.end");
+    terminate(c);
+    free_instance(c);
+}
+
 #define LOAD(field, name)                                            \
     do {                                                             \
         *(void **)&fmi.field = symbol(lib, name);                    \
@@ -485,8 +531,8 @@ static void long_run(void) {
 
 int main(int argc, char **argv) {
     Library lib;
-    if (argc != 5) {
-        fprintf(stderr, "usage: importer LIBRARY MODEL_DESCRIPTION_XML RESOURCES OUTPUT_FILE\n");
+    if (argc != 5 && !(argc == 6 && strcmp(argv[5], "maneuver") == 0)) {
+        fprintf(stderr, "usage: importer LIBRARY MODEL_DESCRIPTION_XML RESOURCES OUTPUT_FILE [maneuver]\n");
         return 2;
     }
     model_description = read_file(argv[2]);
@@ -506,6 +552,7 @@ int main(int argc, char **argv) {
         LOAD3(set_int32, "fmi3SetInt32");
         LOAD3(get_int32, "fmi3GetInt32");
         LOAD3(set_int64, "fmi3SetInt64");
+        LOAD3(set_string, "fmi3SetString");
         LOAD3(do_step, "fmi3DoStep");
         LOAD3(get_state, "fmi3GetFMUState");
         LOAD3(set_state, "fmi3SetFMUState");
@@ -524,6 +571,7 @@ int main(int argc, char **argv) {
         LOAD(get_real, "fmi2GetReal");
         LOAD(set_integer, "fmi2SetInteger");
         LOAD(get_integer, "fmi2GetInteger");
+        LOAD(set_string, "fmi2SetString");
         LOAD(do_step, "fmi2DoStep");
         LOAD(get_state, "fmi2GetFMUstate");
         LOAD(set_state, "fmi2SetFMUstate");
@@ -535,16 +583,19 @@ int main(int argc, char **argv) {
     out = fopen(argv[4], "w");
     if (!out) die("cannot write", argv[4]);
 
-    spec_row("table2.dtau0.24", 0.025, 0.24);
-    spec_row("table2.dtau0.30", 0.025, 0.30);
-    spec_row("table2.dtau0.35", 0.025, 0.35);
-    spec_row("table3.h0.025", 0.025, 0.0);
-    spec_row("table3.h0.05", 0.05, 0.0);
-    spec_row("table3.h0.15", 0.15, 0.0);
-    spec_row("table3.h0.2", 0.20, 0.0);
-    bad_parameter();
-    state();
-    long_run();
+    if (argc == 5) {
+        spec_row("table2.dtau0.24", 0.025, 0.24);
+        spec_row("table2.dtau0.30", 0.025, 0.30);
+        spec_row("table2.dtau0.35", 0.025, 0.35);
+        spec_row("table3.h0.025", 0.025, 0.0);
+        spec_row("table3.h0.05", 0.05, 0.0);
+        spec_row("table3.h0.15", 0.15, 0.0);
+        spec_row("table3.h0.2", 0.20, 0.0);
+        bad_parameter();
+        state();
+        long_run();
+    }
+    maneuver();
     fprintf(out, "done 1\n");
     fclose(out);
     close_library(lib);

@@ -8,7 +8,12 @@ x86_64-w64-mingw32-gcc and run under wine64 against the DLL.
   fmi2Error and a logged message without taking the process down, restores a saved or
   serialized state bit for bit, and runs 10^5 steps;
 - every value the importer reads agrees between Linux and Windows to 1e-12 of its quantity's
-  scale (253 of 295 values are bit-identical; the rest differ at rounding level).
+  scale (253 of 295 values are bit-identical; the rest differ at rounding level);
+- both units' binaries on both platforms (crane.fmu through fmi2Instantiate's resource URI,
+  crane-fmi3.fmu through fmi3InstantiateCoSimulation's native resourcePath) open a maneuver
+  script of the unit's resources/ named relative to them, from a folder whose name a URI
+  must escape (a space and a %): file:///Z:/…/my%20units%20100%25/… and Z:\\…\\my units 100%\\…
+  under wine.
 
 Under wine the importer finds a test-only stand-in for bcryptprimitives.dll beside it
 (tests/c/bcryptprimitives.c: wine 8 lacks ProcessPrng, which Rust's std imports on
@@ -25,9 +30,12 @@ import re
 import shutil
 import subprocess
 import tempfile
+import urllib.parse
+import zipfile
 
 import fmpy
 import pytest
+from conftest import FMU, FMU3
 from spec_tables import AMPLITUDE_TOL, PSI_REL_TOL, T_TOL, TABLE2, TABLE3
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -84,6 +92,18 @@ def work():
     shutil.rmtree(d, ignore_errors=True)
 
 
+@pytest.fixture(scope="session")
+def importers(work):
+    """The importer compiled for Linux and for Windows: (native, exe)."""
+    return compile_importers(work)
+
+
+def wine_env(work):
+    return {**os.environ, "WINEPREFIX": str(work / "wineprefix"), "WINEDEBUG": "-all",
+            # the stand-in beside the importer, not wine's builtin; no Mono/Gecko install dialogs
+            "WINEDLLOVERRIDES": "bcryptprimitives=n,b;mscoree=;mshtml=", "DISPLAY": ""}
+
+
 def compile_importers(work):
     flags = ["-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", "-O2", f"-I{FMI_HEADERS}"]
     src = str(C_DIR / "importer.c")
@@ -108,18 +128,15 @@ def parse(path):
 
 
 @pytest.fixture(scope="session")
-def results(binaries, unzipped, work):
+def results(binaries, unzipped, work, importers):
     """The importer's values from both platforms: {"linux": {key: value}, "windows": {...}}."""
-    native, exe = compile_importers(work)
+    native, exe = importers
     md = pathlib.Path(unzipped) / "modelDescription.xml"
     resources = pathlib.Path(unzipped) / "resources"
     run([str(native), str(binaries["linux"]), str(md), resources.as_uri(), str(work / "linux.txt")])
-    env = {**os.environ, "WINEPREFIX": str(work / "wineprefix"), "WINEDEBUG": "-all",
-           # the stand-in beside the importer, not wine's builtin; no Mono/Gecko install dialogs
-           "WINEDLLOVERRIDES": "bcryptprimitives=n,b;mscoree=;mshtml=", "DISPLAY": ""}
     run([WINE, str(exe), win_path(binaries["windows"]), win_path(md),
          "file:///" + win_path(resources).replace("\\", "/"), win_path(work / "windows.txt")],
-        env=env, cwd=str(exe.parent))
+        env=wine_env(work), cwd=str(exe.parent))
     return {"linux": parse(work / "linux.txt"), "windows": parse(work / "windows.txt")}
 
 
@@ -236,3 +253,59 @@ def test_hundred_thousand_steps(results, platform):
     assert v["long.end.psi"] == v["long.t5000.psi"]
     # the free response after the move is damped: its vibration amplitude (eq. 15) decays
     assert v["long.end.vib_amp"] < v["long.t5000.vib_amp"]
+
+
+# ---- a maneuver from the unit's resources/, through both units' binaries on both platforms ----
+
+# pick_place.rhai (resources/): move_to(0.6) + dwell(2) + set_level(0.05) + move_to(0) + dwell(1)
+PICK_PLACE_FAR = 0.6  # m, its first leg's target
+PICK_PLACE_STOP = 12.0  # s, the importer's run (importer.c: 12 000 steps of 1 ms)
+SPACED = "my units 100%"  # a folder name a file URI must escape: %20 and %25
+
+
+@pytest.fixture(scope="session")
+def maneuver_runs(work, importers):
+    """The importer's maneuver scenario (`maneuver = "pick_place.rhai"`, a relative name) per unit
+    and platform: {("fmi2" | "fmi3", "linux" | "windows"): (values, stderr)}. Each unit is
+    unpacked under a folder named SPACED, so its resources location carries escapes."""
+    native, exe = importers
+    runs = {}
+    for unit, fmu, folders in [
+        ("fmi2", FMU, {"linux": "linux64", "windows": "win64"}),
+        ("fmi3", FMU3, {"linux": "x86_64-linux", "windows": "x86_64-windows"}),
+    ]:
+        unpacked = work / SPACED / unit
+        with zipfile.ZipFile(fmu) as z:
+            z.extractall(unpacked)
+        md = unpacked / "modelDescription.xml"
+        resources = unpacked / "resources"
+        assert (resources / "pick_place.rhai").is_file(), f"{fmu.name} ships no resources/pick_place.rhai"
+        for platform in ["linux", "windows"]:
+            lib = unpacked / "binaries" / folders[platform] / ("crane.so" if platform == "linux" else "crane.dll")
+            assert lib.is_file(), f"{fmu.name} has no {lib.relative_to(unpacked)}: build it with `bash tools/setup.sh`"
+            out = work / f"maneuver-{unit}-{platform}.txt"
+            if platform == "linux":
+                # FMI 2.0: the URI (pathlib escapes the space and the %); FMI 3.0: the path and a /
+                location = resources.as_uri() if unit == "fmi2" else str(resources) + "/"
+                done = run([str(native), str(lib), str(md), location, str(out), "maneuver"])
+            else:
+                folder = win_path(resources)
+                location = ("file:///" + urllib.parse.quote(folder.replace("\\", "/"), safe="/:")
+                            if unit == "fmi2" else folder + "\\")
+                done = run([WINE, str(exe), win_path(lib), win_path(md), location, win_path(out), "maneuver"],
+                           env=wine_env(work), cwd=str(exe.parent))
+            runs[unit, platform] = (parse(out), f"resource location {location!r}\n{done.stderr}")
+    return runs
+
+
+@pytest.mark.parametrize("platform", ["linux", "windows"])
+@pytest.mark.parametrize("unit", ["fmi2", "fmi3"])
+def test_a_maneuver_in_the_resources_opens_by_its_relative_name(maneuver_runs, unit, platform):
+    v, log = maneuver_runs[unit, platform]
+    assert v["maneuver.exit_status"] == 0, f"the unit could not open resources/pick_place.rhai: {log}"
+    # the script's legs drove the jib: out to 0.6 m, back to 0, at rest before the run ends
+    assert v["maneuver.x_max"] == pytest.approx(PICK_PLACE_FAR, abs=1e-9)
+    assert v["maneuver.end.x"] == pytest.approx(0.0, abs=1e-9)
+    assert v["maneuver.end.v"] == pytest.approx(0.0, abs=1e-9)
+    assert v["maneuver.end.u_acc"] == 0.0
+    assert 0 < v["maneuver.T"] < PICK_PLACE_STOP
