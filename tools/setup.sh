@@ -2,10 +2,12 @@
 # Installs what building and testing crane.fmu needs on a fresh Debian machine
 # with a Rust toolchain, builds the release library and packages the unit:
 #   - libclang-dev (the `fmi` crate's bindgen, used by the Rust import test)
+#   - libtbb12 (ecospy's library links it: the Ecos importer test)
 #   - valgrind (the fuzz's shorter run under it, tools/test.sh)
 #   - .venv with pinned FMPy, fmu-manipulation-toolbox, pytest and cargo-zigbuild (which
-#     brings zig: the unit's library is linked against glibc 2.28), Dask, pyarrow, tqdm and
-#     matplotlib, and the sweep package python/crane_sweep (command crane-sweep), editable
+#     brings zig: the unit's library is linked against glibc 2.28), Dask, pyarrow, tqdm,
+#     matplotlib, the co-simulation masters libcosimpy and ecospy (tests/python/test_importers.py),
+#     and the sweep package python/crane_sweep (command crane-sweep), editable
 #   - the portable unit library target/x86_64-unknown-linux-gnu/release/libcrane.so
 #     (`--lib --no-default-features`: no plots, studies or threads in the unit)
 #   - target/fmu/crane.fmu (FMI 2.0) and beside it target/fmu/crane-fmi3.fmu (FMI 3.0, the
@@ -16,16 +18,16 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-if ! dpkg -s libclang-dev >/dev/null 2>&1 || ! command -v gcc >/dev/null 2>&1 \
+if ! dpkg -s libclang-dev >/dev/null 2>&1 || ! dpkg -s libtbb12 >/dev/null 2>&1 || ! command -v gcc >/dev/null 2>&1 \
   || ! command -v readelf >/dev/null 2>&1 || ! command -v valgrind >/dev/null 2>&1; then
-  echo "==> installing libclang-dev, gcc, binutils and valgrind"
+  echo "==> installing libclang-dev, libtbb12, gcc, binutils and valgrind"
   SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
   $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq libclang-dev gcc binutils valgrind >/dev/null
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq libclang-dev libtbb12 gcc binutils valgrind >/dev/null
 fi
 
 if [ ! -x .venv/bin/fmpy ] || [ ! -x .venv/bin/cargo-zigbuild ] \
-  || ! .venv/bin/python -c "import fmpy, pytest, fmu_manipulation_toolbox, ziglang, dask, distributed, pyarrow, tqdm, matplotlib" 2>/dev/null; then
+  || ! .venv/bin/python -c "import fmpy, pytest, fmu_manipulation_toolbox, ziglang, dask, distributed, pyarrow, tqdm, matplotlib, libcosimpy, ecospy" 2>/dev/null; then
   echo "==> creating .venv with FMPy and Dask"
   python3 -m venv .venv
   .venv/bin/pip install -q --disable-pip-version-check -r tools/requirements.txt
