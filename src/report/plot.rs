@@ -76,7 +76,23 @@ pub fn panels(
         path: path.display().to_string(),
         message: e.to_string(),
     };
-    let root = BitMapBackend::new(path, SIZE).into_drawing_area();
+    super::file::replace_file(path, |file| draw(file, path, title, panels, (rows, cols)), |e| err(&e))
+}
+
+/// [`panels`] drawn into `file` (`path` is the name errors give).
+fn draw(
+    file: &Path,
+    path: &Path,
+    title: &str,
+    panels: &[Panel],
+    (rows, cols): (usize, usize),
+) -> Result<(), PlotError> {
+    let finite = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    let err = |e: &dyn std::fmt::Display| PlotError::Draw {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    };
+    let root = BitMapBackend::new(file, SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let root = root.titled(title, ("sans-serif", 26)).map_err(|e| err(&e))?;
     for (area, panel) in root.split_evenly((rows.max(1), cols.max(1))).iter().zip(panels) {
