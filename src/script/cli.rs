@@ -2,7 +2,7 @@
 //! on all cores), `design`, the studies ([`super::study`]), tables on standard output, CSV
 //! files and plots below the host's output directory.
 
-use super::sandbox::OutputDir;
+use super::sandbox::{OutputDir, WorkBudget};
 use super::values::{self, RResult, fail, float_array, record};
 use super::{Crane, Host, ScriptCommand, ScriptResponse, response, study};
 use crate::command::{DetailedPlan, PlanDetail, plan_detailed};
@@ -11,22 +11,36 @@ use crate::report::{csv, format_table, four_panels};
 use crate::study::sweep;
 use rhai::{Array, Dynamic, Engine, Map};
 
-/// Registers the command line's bindings on a maneuver engine.
+/// Registers the command line's bindings on a maneuver engine; every one that works (runs,
+/// designs, studies, tables, files) charges one budget of native work ([`WorkBudget`]).
 pub(super) fn register(engine: &mut Engine, host: &Host) {
     engine.build_type::<ScriptResponse>().build_type::<super::command::ScriptLive>();
     let out = OutputDir(host.out_dir.clone());
-    register_simulation(engine, host.progress);
-    study::register(engine, out.clone(), host.progress);
-    register_output(engine, out);
+    let budget = WorkBudget::default();
+    register_simulation(engine, host.progress, &budget);
+    study::register(engine, out.clone(), host.progress, &budget);
+    register_output(engine, out, &budget);
 }
 
-fn register_simulation(engine: &mut Engine, progress: bool) {
+fn register_simulation(engine: &mut Engine, progress: bool, budget: &WorkBudget) {
+    let (b1, b2, b3, b4, b5) =
+        (budget.clone(), budget.clone(), budget.clone(), budget.clone(), budget.clone());
     engine
-        .register_fn("simulate", |c: Crane, what: Dynamic| response::simulate(&c, &what, &Map::new()))
-        .register_fn("simulate", |c: Crane, what: Dynamic, opts: Map| response::simulate(&c, &what, &opts))
-        .register_fn("simulate_all", move |cases: Array| simulate_all(&cases, &Map::new(), progress))
-        .register_fn("simulate_all", move |cases: Array, opts: Map| simulate_all(&cases, &opts, progress))
-        .register_fn("design", |c: Crane, cmd: ScriptCommand| design(&c.0, &cmd));
+        .register_fn("simulate", move |c: Crane, what: Dynamic| {
+            b1.charge("simulate", || response::simulate(&c, &what, &Map::new()))
+        })
+        .register_fn("simulate", move |c: Crane, what: Dynamic, opts: Map| {
+            b2.charge("simulate", || response::simulate(&c, &what, &opts))
+        })
+        .register_fn("simulate_all", move |cases: Array| {
+            b3.charge("simulate_all", || simulate_all(&cases, &Map::new(), progress))
+        })
+        .register_fn("simulate_all", move |cases: Array, opts: Map| {
+            b4.charge("simulate_all", || simulate_all(&cases, &opts, progress))
+        })
+        .register_fn("design", move |c: Crane, cmd: ScriptCommand| {
+            b5.charge("design", || design(&c.0, &cmd))
+        });
 }
 
 /// `design(crane, command)`: the command for one move over `d`, without simulating; with
@@ -167,31 +181,45 @@ fn plot(out: &OutputDir, what: &Dynamic, path: &str, opts: &Map) -> RResult<()> 
     four_panels(&file, &title, &series).or_else(|e| fail(e.to_string()))
 }
 
-fn register_output(engine: &mut Engine, out: OutputDir) {
-    engine.register_fn("print_table", |rows: Array| -> RResult<()> {
-        let (h, b) = table_rows(None, &rows)?;
-        print!("{}", format_table(&h, &b));
-        Ok(())
+fn register_output(engine: &mut Engine, out: OutputDir, budget: &WorkBudget) {
+    let b = budget.clone();
+    engine.register_fn("print_table", move |rows: Array| -> RResult<()> {
+        b.charge("print_table", || {
+            let (h, b) = table_rows(None, &rows)?;
+            print!("{}", format_table(&h, &b));
+            Ok(())
+        })
     });
-    engine.register_fn("print_table", |headers: Array, rows: Array| -> RResult<()> {
-        let (h, b) = table_rows(Some(&headers), &rows)?;
-        print!("{}", format_table(&h, &b));
-        Ok(())
+    let b = budget.clone();
+    engine.register_fn("print_table", move |headers: Array, rows: Array| -> RResult<()> {
+        b.charge("print_table", || {
+            let (h, b) = table_rows(Some(&headers), &rows)?;
+            print!("{}", format_table(&h, &b));
+            Ok(())
+        })
     });
-    let o = out.clone();
+    let (o, b) = (out.clone(), budget.clone());
     engine.register_fn("write_csv", move |r: ScriptResponse, path: &str| -> RResult<()> {
-        let file = o.resolve(path).or_else(fail)?;
-        csv::write_response(&file, &r.response)
-            .or_else(|e| fail(format!("cannot write {}: {e}", file.display())))
+        b.charge("write_csv", || {
+            let file = o.resolve(path).or_else(fail)?;
+            csv::write_response(&file, &r.response)
+                .or_else(|e| fail(format!("cannot write {}: {e}", file.display())))
+        })
     });
-    let o = out.clone();
+    let (o, b) = (out.clone(), budget.clone());
     engine.register_fn("write_csv", move |headers: Array, rows: Array, path: &str| -> RResult<()> {
-        let (h, b) = table_rows(Some(&headers), &rows)?;
-        let file = o.resolve(path).or_else(fail)?;
-        csv::write_table(&file, &h, &b).or_else(|e| fail(format!("cannot write {}: {e}", file.display())))
+        b.charge("write_csv", || {
+            let (h, b) = table_rows(Some(&headers), &rows)?;
+            let file = o.resolve(path).or_else(fail)?;
+            csv::write_table(&file, &h, &b).or_else(|e| fail(format!("cannot write {}: {e}", file.display())))
+        })
     });
-    let o = out.clone();
-    engine.register_fn("plot", move |what: Dynamic, path: &str| plot(&o, &what, path, &Map::new()));
-    let o = out;
-    engine.register_fn("plot", move |what: Dynamic, path: &str, opts: Map| plot(&o, &what, path, &opts));
+    let (o, b) = (out.clone(), budget.clone());
+    engine.register_fn("plot", move |what: Dynamic, path: &str| {
+        b.charge("plot", || plot(&o, &what, path, &Map::new()))
+    });
+    let (o, b) = (out, budget.clone());
+    engine.register_fn("plot", move |what: Dynamic, path: &str, opts: Map| {
+        b.charge("plot", || plot(&o, &what, path, &opts))
+    });
 }

@@ -13,7 +13,7 @@
 
 use super::command::ScriptCommand;
 use super::crane::Crane;
-use super::sandbox::OutputDir;
+use super::sandbox::{OutputDir, WorkBudget};
 use super::values::{RResult, fail, float_array as floats, from_map, record, to_json};
 use crate::command::DesignSpec;
 use crate::model::ModelKind;
@@ -372,40 +372,50 @@ fn plot_curves(out: &OutputDir, what: &Array, path: &str, opts: &Map) -> RResult
     panels(&file, &o.title, &grid, layout).or_else(|e| fail(e.to_string()))
 }
 
-/// Registers the study functions (sweeps show a progress bar when `progress`).
-pub fn register(engine: &mut Engine, out: OutputDir, progress: bool) {
+/// Registers the study functions (sweeps show a progress bar when `progress`), each
+/// charging `budget` with its work.
+pub fn register(engine: &mut Engine, out: OutputDir, progress: bool, budget: &WorkBudget) {
+    let b = || budget.clone();
+    let (b1, b2, b3, b4, b5, b6) = (b(), b(), b(), b(), b(), b());
+    let (b7, b8, b9, b10, b11) = (b(), b(), b(), b(), b());
     engine
         .register_fn("sensitivity", move |c: Crane, cases: Array| {
-            sensitivity(&c, &cases, &Map::new(), progress)
+            b1.charge("sensitivity", || sensitivity(&c, &cases, &Map::new(), progress))
         })
         .register_fn("sensitivity", move |c: Crane, cases: Array, o: Map| {
-            sensitivity(&c, &cases, &o, progress)
+            b2.charge("sensitivity", || sensitivity(&c, &cases, &o, progress))
         })
         .register_fn("initial_disturbance", move |c: Crane, cmd: ScriptCommand| {
-            initial_disturbance(&c, &cmd, &Map::new(), progress)
+            b3.charge("initial_disturbance", || initial_disturbance(&c, &cmd, &Map::new(), progress))
         })
         .register_fn("initial_disturbance", move |c: Crane, cmd: ScriptCommand, o: Map| {
-            initial_disturbance(&c, &cmd, &o, progress)
+            b4.charge("initial_disturbance", || initial_disturbance(&c, &cmd, &o, progress))
         })
         .register_fn("tradeoff", move |c: Crane, cmd: ScriptCommand| {
-            tradeoff(&c, &cmd, &Map::new(), progress)
+            b5.charge("tradeoff", || tradeoff(&c, &cmd, &Map::new(), progress))
         })
-        .register_fn("tradeoff", move |c: Crane, cmd: ScriptCommand, o: Map| tradeoff(&c, &cmd, &o, progress))
+        .register_fn("tradeoff", move |c: Crane, cmd: ScriptCommand, o: Map| {
+            b6.charge("tradeoff", || tradeoff(&c, &cmd, &o, progress))
+        })
         .register_fn("unmodelled_modes", move |c: Crane, cmd: ScriptCommand, n: Array| {
-            unmodelled_modes(&c, &cmd, &n, &Map::new(), progress)
+            b7.charge("unmodelled_modes", || unmodelled_modes(&c, &cmd, &n, &Map::new(), progress))
         })
         .register_fn("unmodelled_modes", move |c: Crane, cmd: ScriptCommand, n: Array, o: Map| {
-            unmodelled_modes(&c, &cmd, &n, &o, progress)
+            b8.charge("unmodelled_modes", || unmodelled_modes(&c, &cmd, &n, &o, progress))
         })
         .register_fn("wall_force", move |c: Crane, cases: Array| {
-            wall_force(&c, &cases, &Map::new(), progress)
+            b9.charge("wall_force", || wall_force(&c, &cases, &Map::new(), progress))
         })
-        .register_fn("wall_force", move |c: Crane, cases: Array, o: Map| wall_force(&c, &cases, &o, progress))
-        .register_fn("compare", |c: Crane, cases: Array| compare(&c, &cases));
-    let o = out.clone();
-    engine
-        .register_fn("plot_curves", move |what: Array, path: &str| plot_curves(&o, &what, path, &Map::new()));
+        .register_fn("wall_force", move |c: Crane, cases: Array, o: Map| {
+            b10.charge("wall_force", || wall_force(&c, &cases, &o, progress))
+        })
+        .register_fn("compare", move |c: Crane, cases: Array| b11.charge("compare", || compare(&c, &cases)));
+    let (o, b12) = (out.clone(), b());
+    engine.register_fn("plot_curves", move |what: Array, path: &str| {
+        b12.charge("plot_curves", || plot_curves(&o, &what, path, &Map::new()))
+    });
+    let b13 = b();
     engine.register_fn("plot_curves", move |what: Array, path: &str, opts: Map| {
-        plot_curves(&out, &what, path, &opts)
+        b13.charge("plot_curves", || plot_curves(&out, &what, path, &opts))
     });
 }
