@@ -51,6 +51,13 @@ pub enum ScriptError {
     Eval { path: String, message: String },
     #[error("script {path} must end with a maneuver (e.g. `move_to(0.6, msic())`), but it gave a {got}")]
     NotAManeuver { path: String, got: String },
+    /// A maneuver script that cannot be read: where it was looked for, and how else to name it.
+    #[error(
+        "cannot read the maneuver script {path}: {source}; the unit looked for {file} in {dir} (a \
+         relative maneuver name is resolved against the unit's resources directory; an absolute \
+         path, such as /home/me/pick_place.rhai, is read as given)"
+    )]
+    ManeuverRead { path: String, file: String, dir: String, source: std::io::Error },
 }
 
 /// Where a script's `print` goes.
@@ -176,7 +183,15 @@ fn eval_file(engine: &Engine, path: &Path, scope: &mut Scope) -> Result<Dynamic,
 pub fn eval_maneuver(path: &Path, p: &Params, on_print: PrintFn) -> Result<Vec<Leg>, ScriptError> {
     let mut scope = Scope::new();
     scope.push_constant("plant", Crane(p.clone()));
-    let value = eval_file(&maneuver_engine(on_print), path, &mut scope)?;
+    let value = eval_file(&maneuver_engine(on_print), path, &mut scope).map_err(|e| match e {
+        ScriptError::Read { path: shown, source } => ScriptError::ManeuverRead {
+            path: shown,
+            file: path.file_name().map_or_else(String::new, |f| f.to_string_lossy().into_owned()),
+            dir: path.parent().map_or_else(String::new, |d| d.display().to_string()),
+            source,
+        },
+        e => e,
+    })?;
     let name = path.display().to_string();
     if let Some(m) = value.clone().try_cast::<ScriptManeuver>() {
         Ok(m.legs())
