@@ -90,10 +90,16 @@ impl RunOptions {
                 o.dt_out
             ));
         }
+        for (name, v) in [("theta_0", o.theta_0), ("theta_dot_0", o.theta_dot_0), ("q1_0", o.q1_0)] {
+            if !v.is_finite() {
+                return fail(format!("{name} = {v} is not allowed: the initial state is a finite number"));
+            }
+        }
         Ok(o)
     }
 
-    fn initial_state(&self, n: usize) -> Vec<f64> {
+    /// The initial state `[θ, q_1..q_n, θ̇, q̇_1..q̇_n]` of an `n`-mode plant these options give.
+    pub fn initial_state(&self, n: usize) -> Vec<f64> {
         crate::model::initial_state(n, self.theta_0, self.theta_dot_0, self.q1_0)
     }
 }

@@ -195,8 +195,9 @@ impl Rig {
         leg_residuals(self.schedule_simulation(schedule, x0)?, schedule)
     }
 
-    /// Designs and samples `legs` from `start` and `x0` (empty: rest). In a run from rest
-    /// each move's residual is read next to that of the same legs made by TORB.
+    /// Designs and samples `legs` from `start` and `x0` (empty: rest). Each move's residual is
+    /// read next to that of the same legs made by TORB from the same start and initial state
+    /// (TORB ignores the initial state in its design, as the disturbance study's reference).
     pub fn sampled(
         &self,
         legs: &[Leg],
@@ -209,14 +210,10 @@ impl Rig {
         let Maneuver { schedule, mut sim } = self.maneuver(legs, start, x0)?;
         let duration = schedule.duration();
         let response = sim.sample(sampling.t_end.unwrap_or(duration + 2.0), sampling.dt_out)?;
-        let residuals = if x0.iter().all(|&v| v == 0.0) {
-            let shaped = self.leg_residuals(&schedule, x0)?;
-            let torb = plan_legs(&self.params, &torb_legs(legs), start, x0)?;
-            let torb = self.leg_residuals(&torb, x0)?;
-            shaped.into_iter().zip(torb).map(|(s, t)| s.zip(t)).collect()
-        } else {
-            vec![None; schedule.legs.len()]
-        };
+        let shaped = self.leg_residuals(&schedule, x0)?;
+        let torb = plan_legs(&self.params, &torb_legs(legs), start, x0)?;
+        let torb = self.leg_residuals(&torb, x0)?;
+        let residuals: Vec<_> = shaped.into_iter().zip(torb).map(|(s, t)| s.zip(t)).collect();
         let legs = schedule
             .legs
             .iter()
