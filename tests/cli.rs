@@ -161,3 +161,167 @@ fn simulate_runs_the_live_commands_from_their_schedules() {
         assert!(!ok && err.contains(says), "{args:?}: {err}");
     }
 }
+
+/// The columns of a CSV that `crane simulate --csv` wrote: the header, then each row's numbers.
+fn csv_rows(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines.map(|l| l.split(',').map(|c| c.parse().unwrap()).collect()).collect();
+    (header, rows)
+}
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("crane-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn simulate_starts_from_the_initial_state_and_replans_from_it() {
+    let dir = temp_dir("initial");
+    let run = |name: &str, extra: &[&str]| {
+        let csv = dir.join(name);
+        let mut args = vec!["simulate", "--model", "linear", "--csv", csv.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let (ok, _, err) = crane(&args);
+        assert!(ok, "{extra:?}: {err}");
+        csv_rows(&csv)
+    };
+    let col = |header: &[String], name: &str| header.iter().position(|h| h == name).unwrap();
+    let (header, rows) = run("theta.csv", &["--option", "theta_0=0.05", "--option", "theta_dot_0=0.02"]);
+    let (theta, theta_dot, vib) = (col(&header, "theta"), col(&header, "theta_dot"), col(&header, "vib_amp"));
+    assert_eq!(rows[0][theta], 0.05, "the first row is the initial state given");
+    assert_eq!(rows[0][theta_dot], 0.02);
+    let (header, rows) = run("q1.csv", &["--option", "q1_0=0.004"]);
+    assert_eq!(rows[0][col(&header, "q[1]")], 0.004);
+    assert_eq!(rows[0][col(&header, "theta")], 0.0);
+    // designed from rest, the MSIC leaves the free oscillation of the initial swing; re-planned
+    // from it, its acceleration stage cancels it too, exactly on the linear model (MODEL.md §4)
+    let (_, kept) = run("kept.csv", &["--option", "theta_0=0.05"]);
+    let (_, replanned) = run("replanned.csv", &["--option", "theta_0=0.05", "--option", "replan=true"]);
+    let (kept, replanned) = (kept.last().unwrap()[vib], replanned.last().unwrap()[vib]);
+    assert!(kept > 0.01, "the swing of 0.05 rad stays: residual {kept}");
+    assert!(replanned < 1e-6 * 0.05, "re-planned: residual {replanned}");
+    // the live runs start at rest: an initial state there is refused, naming it
+    let (ok, _, err) =
+        crane(&["simulate", "--command", "target", "--x-target", "0:0.6", "--option", "theta_0=0.05"]);
+    assert!(!ok && err.contains("theta_0") && err.contains("runs from rest"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn design_reads_its_residual_from_the_initial_state() {
+    let json = |extra: &[&str]| {
+        let mut args = vec!["design", "--json", "--model", "linear"];
+        args.extend_from_slice(extra);
+        let (ok, out, err) = crane(&args);
+        assert!(ok, "{extra:?}: {err}");
+        serde_json::from_str::<serde_json::Value>(&out).unwrap()["residual_percent_of_torb"].as_f64().unwrap()
+    };
+    // from θ_0 the MSIC designed from rest keeps the swing; re-planned, it cancels it on the
+    // linear model (TORB, the reference, keeps it as well, so the ratio is well above 0)
+    let kept = json(&["--option", "theta_0=0.05"]);
+    let replanned = json(&["--option", "theta_0=0.05", "--option", "replan=true"]);
+    assert!(kept > 1.0, "{kept} % of TORB's");
+    assert!(replanned < 1e-4, "{replanned} % of TORB's");
+}
+
+#[test]
+fn a_failing_csv_still_writes_the_plot_and_fails_naming_the_csv() {
+    let dir = temp_dir("outputs");
+    let csv = dir.join("no/such/dir/r.csv");
+    let png = dir.join("r.png");
+    let (ok, _, err) = crane(&[
+        "simulate",
+        "--command",
+        "torb",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert!(!ok, "a requested output that could not be written fails the run");
+    assert!(err.contains(&*csv.to_string_lossy()), "the error names the CSV: {err}");
+    assert!(std::fs::metadata(&png).unwrap().len() > 10_000, "the plot is written all the same");
+    // nothing else is left beside it: no temporary file of either write
+    let names: Vec<String> =
+        std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into()).collect();
+    assert_eq!(names, vec!["r.png".to_string()], "{names:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn every_output_file_is_written_whole_under_its_name_and_nothing_beside_it() {
+    let dir = temp_dir("whole");
+    let (csv, png, export) = (dir.join("r.csv"), dir.join("r.png"), dir.join("plan.json"));
+    let (ok, _, err) = crane(&[
+        "simulate",
+        "--command",
+        "torb",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let (ok, _, err) = crane(&["design", "--export", export.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    let (_, rows) = csv_rows(&csv);
+    assert!((rows.last().unwrap()[1] - 0.6).abs() < 1e-12, "the CSV is whole: the jib ends at d");
+    serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(&export).unwrap()).unwrap();
+    let mut names: Vec<String> =
+        std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into()).collect();
+    names.sort();
+    assert_eq!(names, ["plan.json", "r.csv", "r.png"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Runs `crane args` with its standard output a pipe that is closed after `lines` lines have
+/// been read: (exit code, None when a signal ended it; standard error).
+fn with_stdout_closed_after(args: &[&str], lines: usize) -> (Option<i32>, String) {
+    use std::io::{BufRead, Read};
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_crane"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("crane runs");
+    let mut out = std::io::BufReader::new(child.stdout.take().unwrap());
+    for _ in 0..lines {
+        let mut line = String::new();
+        out.read_line(&mut line).unwrap();
+    }
+    drop(out);
+    let mut err = String::new();
+    child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
+    let status =
+        common::logged::bounded(120, "crane with a closed standard output", move || child.wait().unwrap());
+    (status.code(), err)
+}
+
+#[test]
+fn a_closed_standard_output_ends_the_program_quietly() {
+    let dir = temp_dir("pipe");
+    let script = dir.join("loud.rhai");
+    std::fs::write(
+        &script,
+        "let r = simulate(crane(), torb()); for i in 0..200000 { print(`line ${i}`); } r.T",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let cases: [(&[&str], usize); 4] = [
+        (&["design"], 0),
+        (&["simulate", "--command", "torb"], 0),
+        (&["design", "--json"], 1),
+        (&["run", script.to_str().unwrap(), "--out", out.to_str().unwrap()], 1),
+    ];
+    for (args, lines) in cases {
+        let (code, err) = with_stdout_closed_after(args, lines);
+        assert!(!err.contains("Broken pipe") && !err.contains("panicked"), "{args:?}: {err}");
+        // exit 0, or ended by SIGPIPE as other tools are (no exit code then)
+        assert!(matches!(code, None | Some(0)), "{args:?}: exit {code:?}, {err}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -375,3 +375,97 @@ fn live_script_ends_each_run_at_rest_at_its_target() {
     check_png(&dir.join("live_target.png"));
     check_png(&dir.join("live_joystick.png"));
 }
+
+/// A host that writes no files and swallows prints.
+fn quiet() -> Host {
+    Host { out_dir: None, on_print: Some(std::sync::Arc::new(|_| {})), progress: false }
+}
+
+/// The number a one-line script gives.
+fn number(src: &str) -> f64 {
+    let v = crane::script::eval_str(src, &quiet()).unwrap_or_else(|e| panic!("{src}: {e}"));
+    v.as_float().unwrap_or_else(|t| panic!("{src} gave a {t}, not a number"))
+}
+
+#[test]
+fn simulate_from_an_initial_state_reads_the_residual_it_leaves() {
+    let lin = "model: \"linear\"";
+    // a move of (almost) no length: the state at its end is the initial one, whose eq. 15
+    // amplitude is θ_0 itself; the 67 µs of the move change it by O(g θ_0 t / (ω h))
+    let tiny = number(&format!(
+        "simulate(crane(#{{ d: 0.000000001 }}), torb(), #{{ theta_0: 0.05, {lin} }}).residual"
+    ));
+    assert_rel("eq. 15 of (θ_0 = 0.05, rest)", tiny, 0.05, 1e-2);
+    // superposition on the linear model: the MSIC designed from rest leaves (almost) nothing of
+    // its own, so from θ_0 it leaves the free oscillation of θ_0 over its T, that is what a
+    // dwell of T leaves
+    let kept = number(&format!("simulate(crane(), msic(), #{{ theta_0: 0.02, {lin} }}).residual"));
+    let free = number(&format!(
+        "let t = simulate(crane(), msic()).T; \
+         simulate(crane(), dwell(t) + move_to(0.000000001, torb()), #{{ theta_0: 0.02, {lin} }}).residual"
+    ));
+    assert_rel("the MSIC from θ_0 against the free swing over its T", kept, free, 1e-3);
+    // re-planned from θ_0, the acceleration stage cancels it as well: exactly on the linear
+    // model (MODEL.md §4), and far below the swing kept on the nonlinear one
+    let replanned = number(&format!(
+        "simulate(crane(), msic(#{{ replan: true }}), #{{ theta_0: 0.02, {lin} }}).residual"
+    ));
+    assert!(replanned < 1e-6 * 0.02, "re-planned on the linear model: {replanned}");
+    for initial in ["theta_0: 0.02", "theta_dot_0: 0.05", "q1_0: 0.005"] {
+        let run = |cmd: &str| number(&format!("simulate(crane(), {cmd}, #{{ {initial} }}).residual"));
+        let (kept, replanned) = (run("msic()"), run("msic(#{ replan: true })"));
+        assert!(kept.is_finite() && kept > 0.0, "{initial}: {kept}");
+        assert!(replanned < 0.1 * kept, "{initial}: re-planned {replanned}, designed from rest {kept}");
+    }
+    // TORB from θ_0 has a residual, and the percentage of TORB's is its own: 100 %
+    let torb = number("simulate(crane(), torb(), #{ theta_0: 0.02 }).residual");
+    assert!(torb.is_finite() && torb > 0.0, "{torb}");
+    assert_close(
+        "TORB in % of TORB's",
+        number("simulate(crane(), torb(), #{ theta_0: 0.02 }).residual_percent"),
+        100.0,
+        1e-9,
+    );
+    let err =
+        crane::script::eval_str("simulate(crane(), torb(), #{ theta_0: 1.0 / 0.0 })", &quiet()).unwrap_err();
+    assert!(err.contains("theta_0") && err.contains("finite"), "{err}");
+}
+
+#[test]
+fn a_loop_over_simulate_or_design_ends_with_the_native_work_budget() {
+    // rhai counts a call as one operation: the budget of native work ends these loops
+    let looped = |src: &'static str| {
+        std::thread::spawn(move || crane::script::eval_str(src, &quiet()).map(|_| ()).unwrap_err())
+    };
+    let (sim, design) = common::logged::bounded(120, "a loop over simulate and one over design", move || {
+        let sim = looped("let c = crane(); while true { simulate(c, msic(), #{}) }");
+        let design = looped("let c = crane(); loop { design(c, msic()); }");
+        (sim.join().unwrap(), design.join().unwrap())
+    });
+    for (name, err) in [("simulate", sim), ("design", design)] {
+        assert!(
+            err.contains(&format!("{name}: this script has used up its budget of 45 s of native work")),
+            "{err}"
+        );
+    }
+    // each engine has its own budget: a study script after them runs as ever
+    let (rows, _) = run("table2.rhai");
+    assert!(!rows.is_empty());
+}
+
+#[test]
+fn a_missing_maneuver_named_by_a_relative_path_says_where_it_was_looked_for() {
+    use crane::fmi::abi::*;
+    use crane::fmi::c_types::*;
+    // the harness's unit has the resource location file:///nonexistent/resources
+    let f = common::logged::Logged::new();
+    assert_eq!(f.set_string("maneuver", "pick_place.rhai"), fmi2OK);
+    assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
+    assert_eq!(fmi2EnterInitializationMode(f.c), fmi2OK);
+    assert_eq!(fmi2ExitInitializationMode(f.c), fmi2Error);
+    let msg = f.last_error();
+    assert!(msg.contains("/nonexistent/resources/pick_place.rhai"), "the full path tried: {msg}");
+    assert!(msg.contains("looked for pick_place.rhai in /nonexistent/resources"), "{msg}");
+    assert!(msg.contains("resolved against the unit's resources directory"), "{msg}");
+    assert!(msg.contains("an absolute path"), "{msg}");
+}

@@ -23,6 +23,7 @@ use clap::{Args, Parser, Subcommand};
 use crane::command::{CommandKind, CommandTable, DesignSpec, Leg};
 use crane::model::Params;
 use crane::registry::{self, Config, InputDrive, Interface, Kind, SETTINGS, Setting};
+use crane::report::file::{replace_file, write_file};
 use crane::report::{format_table, four_panels};
 use crane::script::{Host, RunOptions, run_file};
 use crane::sim::{RESIDUAL_DEFINITION, Tolerances, residual_amplitude};
@@ -163,6 +164,13 @@ impl SettingArgs {
             let value = s.parse(&text).map_err(|e| e.to_string())?;
             s.write(&mut c, &value, Interface::Core).map_err(|e| e.to_string())?;
         }
+        for (name, v) in initial_values(&c.run) {
+            if !v.is_finite() {
+                return Err(format!(
+                    "--option {name}={v} is not allowed: the initial state is a finite number"
+                ));
+            }
+        }
         match c.run.input {
             InputDrive::External => Err(format!(
                 "--command external is the FMU's own (its input drives the jib); the commands are {}",
@@ -175,6 +183,26 @@ impl SettingArgs {
             ),
             _ => Ok(c),
         }
+    }
+}
+
+/// The initial-state settings and their values.
+fn initial_values(run: &registry::RunSettings) -> [(&'static str, f64); 3] {
+    [("theta_0", run.theta_0), ("theta_dot_0", run.theta_dot_0), ("q1_0", run.q1_0)]
+}
+
+/// The run options of `crane design` and `crane simulate`: the settings' equations,
+/// tolerance and initial state (the FMU's `theta_0`, `theta_dot_0`, `q1_0`).
+fn run_options(run: &registry::RunSettings, t_end: Option<f64>, dt_out: f64) -> RunOptions {
+    RunOptions {
+        t_end,
+        dt_out,
+        model: run.model,
+        tolerances: Tolerances { rtol: run.rtol, ..Tolerances::default() },
+        theta_0: run.theta_0,
+        theta_dot_0: run.theta_dot_0,
+        q1_0: run.q1_0,
+        ..RunOptions::default()
     }
 }
 
@@ -236,6 +264,22 @@ fn schedule(name: &str, text: &str) -> Result<Vec<(f64, f64)>, String> {
 /// outcome printed, the response written as any other.
 fn simulate_live(args: &SimulateArgs, c: &Config) -> Result<(), String> {
     let (p, spec, run) = (&c.params, &c.spec, &c.run);
+    // the live runs here start at rest (the FMU's live commands start from its initial state)
+    if let Some((name, v)) = initial_values(run).into_iter().find(|(_, v)| *v != 0.0) {
+        return Err(format!(
+            "--option {name}={v}: crane simulate --command {} runs from rest; the initial state \
+             applies to the designed commands of crane simulate and crane design, and to every \
+             command of the FMU",
+            spec_name(run)
+        ));
+    }
+    if spec.replan {
+        return Err(format!(
+            "--option replan=true: replan applies to the designed msic and sine commands (their \
+             design cancels the initial state); --command {} re-plans by itself",
+            spec_name(run)
+        ));
+    }
     let rig = crane::sim::Rig::new(p, run.model, Tolerances { rtol: run.rtol, ..Tolerances::default() })
         .map_err(|e| e.to_string())?;
     let (flag, given) = match run.input {
@@ -338,7 +382,7 @@ fn fmu(args: FmuArgs) -> Result<(), String> {
         ] {
             if xml != committed {
                 let path = dir.join(file);
-                std::fs::write(&path, &xml).map_err(|e| format!("{}: {e}", path.display()))?;
+                write_file(&path, xml.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))?;
                 written.push(path.display().to_string());
             }
         }
@@ -374,9 +418,23 @@ fn fmu(args: FmuArgs) -> Result<(), String> {
         .map(|&platform| Ok(crane::package::Binary { platform, path: binary(platform)? }))
         .collect::<Result<Vec<_>, String>>()?;
     let out = args.out.unwrap_or_else(crane::package::default_output);
-    crane::package::write_fmu(&out, &binaries).map_err(|e| e.to_string())?;
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
     let out3 = crane::package::fmi3_output(&out);
-    crane::package::write_fmu3(&out3, &binaries).map_err(|e| e.to_string())?;
+    type Writer = fn(&std::path::Path, &[crane::package::Binary]) -> Result<(), crane::package::PackageError>;
+    for (path, write) in [(&out, crane::package::write_fmu as Writer), (&out3, crane::package::write_fmu3)] {
+        // each unit whole or not at all; its errors name the unit, not the temporary file
+        replace_file(
+            path,
+            |tmp| {
+                write(tmp, &binaries).map_err(|e| {
+                    e.to_string().replace(&tmp.display().to_string(), &path.display().to_string())
+                })
+            },
+            |e| format!("{}: {e}", path.display()),
+        )?;
+    }
     let names: Vec<&str> = platforms.iter().map(|p| p.name()).collect();
     eprintln!("packaged binaries for {} (FMI 2.0 and FMI 3.0 units)", names.join(", "));
     println!("{}", out.display());
@@ -404,19 +462,21 @@ fn outcome(
 }
 
 fn design(args: DesignArgs) -> Result<(), String> {
-    let Config { params: p, spec, .. } = args.settings.config(false)?;
-    let x0 = vec![0.0; 2 * p.n_modes + 2];
+    let Config { params: p, spec, run } = args.settings.config(false)?;
+    // the initial state is the design's (replan = true) and the run's the residual is read from
+    let opts = run_options(&run, None, RunOptions::default().dt_out);
+    let x0 = opts.initial_state(p.n_modes);
     let plan = crane::command::plan_detailed(&p, &spec, &x0).map_err(|e| e.to_string())?;
     let omega_n = crane::sim::Rig::new(&p, crane::model::ModelKind::Nonlinear, Tolerances::default())
         .and_then(|rig| rig.natural_frequencies())
         .map_err(|e| e.to_string())?;
-    let r = outcome(&p, &spec, &RunOptions::default())?;
+    let r = outcome(&p, &spec, &opts)?;
     let residual = r.residual_percent();
     let table =
         CommandTable::from_plan(spec.command, &plan, &omega_n, Some(r.psi())).map_err(|e| e.to_string())?;
     if let Some(path) = &args.export {
         let text = table.render_for(&path.to_string_lossy()).map_err(|e| e.to_string())?;
-        std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+        write_file(path, text.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))?;
         eprintln!("wrote {}", path.display());
     }
     let f = &table.facts;
@@ -478,13 +538,7 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
         return simulate_live(&args, &config);
     }
     let Config { params: p, spec, run } = config;
-    let opts = RunOptions {
-        t_end: args.t_end,
-        dt_out: args.dt_out,
-        model: run.model,
-        tolerances: Tolerances { rtol: run.rtol, ..Tolerances::default() },
-        ..RunOptions::default()
-    };
+    let opts = run_options(&run, args.t_end, args.dt_out);
     let r = outcome(&p, &spec, &opts)?;
     // Ψ is over [0, t_a]: a run that stops earlier has only its part so far
     let psi_name = if args.t_end.is_some_and(|t| t < r.t_a) { "Psi so far (to t_end)" } else { "Psi" };
@@ -526,25 +580,45 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
     write_outputs(&args, &r.response, spec.command.name(), &title)
 }
 
-/// The CSV and the four-panel plot of `response`, where asked for.
+/// The CSV and the four-panel plot of `response`, where asked for: each is attempted
+/// whatever became of the other, and every failure is reported.
 fn write_outputs(
     args: &SimulateArgs,
     response: &crane::sim::Response,
     label: &str,
     title: &str,
 ) -> Result<(), String> {
+    let mut failed = Vec::new();
     if let Some(path) = &args.csv {
-        crane::report::csv::write_response(path, response).map_err(|e| format!("{}: {e}", path.display()))?;
-        eprintln!("wrote {}", path.display());
+        match crane::report::csv::write_response(path, response) {
+            Ok(()) => eprintln!("wrote {}", path.display()),
+            Err(e) => failed.push(format!("--csv {}: {e}", path.display())),
+        }
     }
     if let Some(path) = &args.plot {
-        four_panels(path, title, &[(label.to_string(), response)]).map_err(|e| e.to_string())?;
-        eprintln!("wrote {}", path.display());
+        match four_panels(path, title, &[(label.to_string(), response)]) {
+            Ok(()) => eprintln!("wrote {}", path.display()),
+            Err(e) => failed.push(format!("--plot: {e}")),
+        }
     }
-    Ok(())
+    if failed.is_empty() { Ok(()) } else { Err(failed.join("; ")) }
+}
+
+/// Restores the default action of SIGPIPE, which Rust's runtime ignores: a write to a closed
+/// pipe (`crane design | head`) then ends the program quietly, as other command-line tools
+/// end, where `println!` would panic on the EPIPE error and exit 101 (and every print of a
+/// script, a table or a progress line would need its own check).
+fn end_quietly_on_a_closed_pipe() {
+    #[cfg(unix)]
+    // SAFETY: signal(2) with SIG_DFL installs no handler of ours, so nothing can run in a
+    // signal context; it is called once, first in main, before any other thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
 }
 
 fn main() -> ExitCode {
+    end_quietly_on_a_closed_pipe();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(args) => run(args),
