@@ -253,28 +253,28 @@ fn a_failing_csv_still_writes_the_plot_and_fails_naming_the_csv() {
 }
 
 #[test]
-fn every_output_file_is_written_whole_under_its_name_and_nothing_beside_it() {
-    let dir = temp_dir("whole");
-    let (csv, png, export) = (dir.join("r.csv"), dir.join("r.png"), dir.join("plan.json"));
-    let (ok, _, err) = crane(&[
-        "simulate",
-        "--command",
-        "torb",
-        "--csv",
-        csv.to_str().unwrap(),
-        "--plot",
-        png.to_str().unwrap(),
-    ]);
-    assert!(ok, "{err}");
-    let (ok, _, err) = crane(&["design", "--export", export.to_str().unwrap()]);
+fn an_interrupted_csv_leaves_the_file_under_its_name_as_it_was() {
+    let dir = temp_dir("interrupted");
+    let csv = dir.join("r.csv");
+    std::fs::write(&csv, "old\n").unwrap();
+    // a file size limit of 128 blocks (64 KiB) kills the run by SIGXFSZ in the middle of its
+    // CSV of 4 300 rows of 12 numbers: an interruption, as a full disk or a kill would be
+    let status = std::process::Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -f 128; exec \"$0\" simulate --command torb --csv \"$1\"")
+        .arg(env!("CARGO_BIN_EXE_crane"))
+        .arg(&csv)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .status()
+        .unwrap();
+    assert!(!status.success(), "the run was interrupted");
+    assert_eq!(std::fs::read_to_string(&csv).unwrap(), "old\n", "no truncated CSV under its name");
+    // and once a run completes, the whole file is there
+    let (ok, _, err) = crane(&["simulate", "--command", "torb", "--csv", csv.to_str().unwrap()]);
     assert!(ok, "{err}");
     let (_, rows) = csv_rows(&csv);
     assert!((rows.last().unwrap()[1] - 0.6).abs() < 1e-12, "the CSV is whole: the jib ends at d");
-    serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(&export).unwrap()).unwrap();
-    let mut names: Vec<String> =
-        std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into()).collect();
-    names.sort();
-    assert_eq!(names, ["plan.json", "r.csv", "r.png"]);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
