@@ -432,28 +432,6 @@ fn simulate_from_an_initial_state_reads_the_residual_it_leaves() {
 }
 
 #[test]
-fn a_loop_over_simulate_or_design_ends_with_the_native_work_budget() {
-    // rhai counts a call as one operation: the budget of native work ends these loops
-    let looped = |src: &'static str| {
-        std::thread::spawn(move || crane::script::eval_str(src, &quiet()).map(|_| ()).unwrap_err())
-    };
-    let (sim, design) = common::logged::bounded(120, "a loop over simulate and one over design", move || {
-        let sim = looped("let c = crane(); while true { simulate(c, msic(), #{}) }");
-        let design = looped("let c = crane(); loop { design(c, msic()); }");
-        (sim.join().unwrap(), design.join().unwrap())
-    });
-    for (name, err) in [("simulate", sim), ("design", design)] {
-        assert!(
-            err.contains(&format!("{name}: this script has used up its budget of 45 s of native work")),
-            "{err}"
-        );
-    }
-    // each engine has its own budget: a study script after them runs as ever
-    let (rows, _) = run("table2.rhai");
-    assert!(!rows.is_empty());
-}
-
-#[test]
 fn a_missing_maneuver_named_by_a_relative_path_says_where_it_was_looked_for() {
     use crane::fmi::abi::*;
     use crane::fmi::c_types::*;

@@ -43,12 +43,52 @@ impl Limits {
     }
 }
 
-/// The native work one script may do in all: the time its calls of simulate, design, the
-/// studies, tables, CSV files and plots spend. rhai counts its own operations
+/// The native work one script may do in all: the processor time its calls of simulate,
+/// design, the studies, tables, CSV files and plots spend. rhai counts its own operations
 /// ([`Limits::operations`]), a call into the crate as one, so without this bound
 /// `while true { simulate(c, msic(), #{}) }` would never end. 45 s, where the longest
-/// script in scripts/ spends well under half of it.
+/// script in scripts/ (short_moves.rhai, 100 designs) spends about 16 s.
 pub const NATIVE_WORK: Duration = Duration::from_secs(45);
+
+/// Processor time of the whole process, on all its threads (a sweep's work is on rayon's):
+/// what a call costs whatever the machine's load, where wall time would stretch with it. In
+/// a host that runs several engines at once a call is also charged the others' work over
+/// its span, which errs on the side of ending sooner. Wall time where the platform has no
+/// such clock.
+struct Stopwatch {
+    #[cfg(unix)]
+    cpu: Option<Duration>,
+    wall: Instant,
+}
+
+impl Stopwatch {
+    fn start() -> Self {
+        Stopwatch {
+            #[cfg(unix)]
+            cpu: process_cpu_time(),
+            wall: Instant::now(),
+        }
+    }
+
+    fn elapsed(&self) -> Duration {
+        #[cfg(unix)]
+        if let (Some(start), Some(now)) = (self.cpu, process_cpu_time()) {
+            return now.saturating_sub(start);
+        }
+        self.wall.elapsed()
+    }
+}
+
+#[cfg(unix)]
+fn process_cpu_time() -> Option<Duration> {
+    let mut t = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime writes one timespec through the pointer, which points to a
+    // local of that type; an unsupported clock is an error return, not undefined behaviour.
+    let status = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut t) };
+    let secs = u64::try_from(t.tv_sec).ok()?;
+    let nanos = u32::try_from(t.tv_nsec).ok()?;
+    (status == 0).then(|| Duration::new(secs, nanos))
+}
 
 /// The native work of one engine's calls so far, against [`NATIVE_WORK`]: each binding that
 /// works runs through [`WorkBudget::charge`], which refuses a call once the budget is used up.
@@ -75,24 +115,24 @@ impl WorkBudget {
         Duration::from_nanos(self.used_ns.load(Ordering::Relaxed))
     }
 
-    /// Runs the binding `name`'s `work` and charges the time it takes; refused with an error
+    /// Runs the binding `name`'s `work` and charges the processor time it takes ([`Stopwatch`]); refused with an error
     /// naming the budget once the calls before it have used it up (a call is never cut short:
     /// each is bounded by its own arguments).
     pub fn charge<T>(&self, name: &str, work: impl FnOnce() -> RResult<T>) -> RResult<T> {
         let used = self.used();
         if used >= self.limit {
             return fail(format!(
-                "{name}: this script has used up its budget of {} s of native work (the time spent \
-                 in simulate, design, the studies, tables, CSV files and plots; {:.1} s so far), so the \
+                "{name}: this script has used up its budget of {} s of native work (the processor time \
+                 of simulate, design, the studies, tables, CSV files and plots; {:.1} s so far), so the \
                  call is refused: does a loop never end? The budget is fixed (script::sandbox::NATIVE_WORK); \
                  split a longer study into several scripts",
                 self.limit.as_secs_f64(),
                 used.as_secs_f64()
             ));
         }
-        let start = Instant::now();
+        let watch = Stopwatch::start();
         let out = work();
-        let spent = u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX);
+        let spent = u64::try_from(watch.elapsed().as_nanos()).unwrap_or(u64::MAX);
         self.used_ns.fetch_add(spent, Ordering::Relaxed);
         out
     }
@@ -137,13 +177,18 @@ mod tests {
     #[test]
     fn a_used_up_budget_refuses_the_next_call_and_names_itself() {
         let b = WorkBudget::new(Duration::from_millis(20));
-        let sleep = || {
-            std::thread::sleep(Duration::from_millis(15));
+        // busy for 15 ms of processor time (a sleep would cost none)
+        let busy = || {
+            let watch = Stopwatch::start();
+            let mut x = 0u64;
+            while watch.elapsed() < Duration::from_millis(15) {
+                x = std::hint::black_box(x.wrapping_add(1));
+            }
             Ok(1)
         };
         // the first two calls start within the budget, the second one crossing it
-        assert_eq!(b.charge("simulate", sleep).unwrap(), 1);
-        assert_eq!(b.charge("simulate", sleep).unwrap(), 1);
+        assert_eq!(b.charge("simulate", busy).unwrap(), 1);
+        assert_eq!(b.charge("simulate", busy).unwrap(), 1);
         assert!(b.used() >= Duration::from_millis(30));
         let mut ran = false;
         let err = b
