@@ -89,8 +89,9 @@ fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference *vr, size_t 
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference *vr, size_t nvr, fmi2String *value);
 
 /*
- Sets Real parameters (before the end of initialization; `rtol` also in step mode) and the
- input `u_acc_ext`.
+ Sets Real parameters (before the end of initialization; `rtol` also in step mode), the
+ input `u_acc_ext` and, in Model Exchange's continuous-time mode, a continuous state (as
+ that element of fmi2SetContinuousStates).
  */
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference *vr, size_t nvr, const fmi2Real *value);
 
@@ -330,8 +331,9 @@ fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference *value
 fmi3Status fmi3GetString(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, fmi3String *values, size_t nValues);
 
 /*
- Sets Float64 parameters (before the end of initialization; `rtol` also in step mode) and
- the input `u_acc_ext`.
+ Sets Float64 parameters (before the end of initialization; `rtol` also in step mode), the
+ input `u_acc_ext` and, in Model Exchange's event and continuous-time modes, a continuous
+ state (as that element of fmi3SetContinuousStates).
  */
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, const fmi3Float64 *values, size_t nValues);
 
@@ -605,12 +607,12 @@ fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 *continuou
 fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 *nominals, size_t nContinuousStates);
 
 /*
- 0: the unit has no state events.
+ 0: the unit has no state events (Model Exchange only).
  */
 fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *nEventIndicators);
 
 /*
- 65, whatever `n_modes` is (the modes beyond it keep a zero derivative).
+ 65, whatever `n_modes` is (the modes beyond it keep a zero derivative); Model Exchange only.
  */
 fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nContinuousStates);
 

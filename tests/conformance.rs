@@ -541,3 +541,89 @@ fn read(f: &Logged, vrs: &[u32]) -> Vec<u64> {
     assert_eq!(s, fmi2OK, "{}", f.last_error());
     out.iter().map(|x| x.to_bits()).collect()
 }
+
+/// Co-Simulation integrates its states itself: fmi2SetReal on one (theta, q[k], the jib's x,
+/// psi_integral) is refused in every state, with a message saying why and that Model Exchange
+/// sets it; the run goes on unchanged by the refused call (the instance is reset after it).
+#[test]
+fn a_continuous_state_cannot_be_set_in_co_simulation() {
+    let f = Logged::logging(false);
+    assert_eq!(f.initialize(), fmi2OK);
+    for name in ["theta", "q[1]", "theta_dot", "q_dot[30]", "x", "v", "psi_integral"] {
+        assert_eq!(f.set_real(name, 1e-3), fmi2Error, "{name}");
+        let e = f.last_error();
+        let what = if name == "psi_integral" { "a local variable" } else { "an output" };
+        assert!(
+            e.starts_with(&format!(
+                "fmi2SetReal: {name} cannot be set in Co-Simulation: it is {what} of the \
+                 co-simulation, which the FMU integrates itself; in Model Exchange (fmi2Instantiate \
+                 with fmuType = fmi2ModelExchange) it is continuous state"
+            )) && e.ends_with("which fmi2SetReal sets in continuous-time mode"),
+            "{e}"
+        );
+        assert_eq!(fmi2Reset(f.c), fmi2OK);
+        assert_eq!(f.initialize(), fmi2OK);
+    }
+    assert_eq!(f.step(0.0, 1e-3), fmi2OK, "{}", f.last_error());
+    assert_eq!(f.real("theta_dot").map(|x| x.abs() < 1.0), Ok(true));
+}
+
+/// A Model Exchange instance of FMI 2.0 `command = external` at rest, in continuous-time mode.
+fn model_exchange_at_rest() -> Logged {
+    let f = Logged::model_exchange();
+    assert_eq!(f.set_integer("command", 3), fmi2OK, "{}", f.last_error());
+    assert_eq!(f.initialize(), fmi2OK, "{}", f.last_error());
+    let mut info = fmi2EventInfo {
+        newDiscreteStatesNeeded: 0,
+        terminateSimulation: 0,
+        nominalsOfContinuousStatesChanged: 0,
+        valuesOfContinuousStatesChanged: 0,
+        nextEventTimeDefined: 0,
+        nextEventTime: 0.0,
+    };
+    assert_eq!(unsafe { fmi2NewDiscreteStates(f.c, &mut info) }, fmi2OK, "{}", f.last_error());
+    assert_eq!(fmi2EnterContinuousTimeMode(f.c), fmi2OK);
+    f
+}
+
+/// Model Exchange, FMI 2.0 (2.0.4 §3.2.3, condition 5 of the table): fmi2SetReal sets a
+/// continuous state in continuous-time mode, as element k of fmi2SetContinuousStates does;
+/// the derivatives follow the exact kinematics der(theta) = theta_dot and der(x) = v. In
+/// event mode, where FMI 2.0 allows only inputs and tunable parameters, it is refused.
+#[test]
+fn model_exchange_sets_a_state_with_fmi2_set_real_in_continuous_time_mode() {
+    let f = model_exchange_at_rest();
+    let der = |name: &str| f.real(name).unwrap_or(f64::NAN);
+    assert_eq!(f.set_real("theta_dot", 0.125), fmi2OK, "{}", f.last_error());
+    assert_eq!(f.set_real("v", -0.5), fmi2OK, "{}", f.last_error());
+    assert_eq!(f.set_real("q[1]", 1e-3), fmi2OK, "{}", f.last_error());
+    assert_eq!(der("der(theta)"), 0.125);
+    assert_eq!(der("der(x)"), -0.5);
+    assert_eq!(f.real("theta_dot"), Ok(0.125));
+    let mut x = [f64::NAN; 65];
+    assert_eq!(unsafe { fmi2GetContinuousStates(f.c, x.as_mut_ptr(), 65) }, fmi2OK);
+    assert_eq!((x[31], x[63], x[1]), (0.125, -0.5, 1e-3), "theta_dot, v, q[1] in the state vector");
+    assert_eq!(f.set_real("theta", f64::NAN), fmi2Error);
+    assert!(f.last_error().contains("continuous state 0 (theta) = NaN is not allowed"), "{}", f.last_error());
+    // a derivative is computed, never set
+    let f = model_exchange_at_rest();
+    assert_eq!(f.set_real("der(theta)", 1.0), fmi2Error);
+    assert!(
+        f.last_error()
+            .contains("der(theta) cannot be set at all: it is the derivative of the continuous state theta"),
+        "{}",
+        f.last_error()
+    );
+    // event mode
+    let f = model_exchange_at_rest();
+    assert_eq!(fmi2EnterEventMode(f.c), fmi2OK);
+    assert_eq!(f.set_real("theta", 0.01), fmi2Error);
+    assert!(
+        f.last_error().starts_with(
+            "fmi2SetReal: theta cannot be set in event mode: it is continuous state 0, which FMI 2.0 \
+             lets fmi2SetReal set in continuous-time mode only"
+        ),
+        "{}",
+        f.last_error()
+    );
+}

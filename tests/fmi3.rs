@@ -461,10 +461,15 @@ fn calls_outside_co_simulation_without_event_mode_are_errors_with_a_reason() {
     let c = u.c;
     // the Model Exchange calls: their modes are event and continuous-time mode, which a
     // Co-Simulation instance never enters
-    let me_calls: [(&str, &dyn Fn() -> fmi3Status); 3] = [
+    // (fmi3EnterStepMode and fmi3EvaluateDiscreteStates belong to event mode,
+    // fmi3ActivateModelPartition to Scheduled Execution's clock activation mode)
+    let me_calls: [(&str, &dyn Fn() -> fmi3Status); 6] = [
         ("fmi3EnterEventMode", &|| fmi3EnterEventMode(c)),
         ("fmi3EnterContinuousTimeMode", &|| fmi3EnterContinuousTimeMode(c)),
         ("fmi3SetTime", &|| fmi3SetTime(c, 1.0)),
+        ("fmi3EnterStepMode", &|| fmi3EnterStepMode(c)),
+        ("fmi3EvaluateDiscreteStates", &|| fmi3EvaluateDiscreteStates(c)),
+        ("fmi3ActivateModelPartition", &|| fmi3ActivateModelPartition(c, 0, 0.0)),
     ];
     for (call, f) in me_calls {
         assert_eq!(f(), fmi3Error, "{call}");
@@ -473,11 +478,8 @@ fn calls_outside_co_simulation_without_event_mode_are_errors_with_a_reason() {
         assert_eq!(fmi3Reset(u.c), fmi3OK);
         u.initialize();
     }
-    let calls: [(&str, &dyn Fn() -> fmi3Status); 5] = [
-        ("fmi3EnterStepMode", &|| fmi3EnterStepMode(c)),
+    let calls: [(&str, &dyn Fn() -> fmi3Status); 2] = [
         ("fmi3EnterConfigurationMode", &|| fmi3EnterConfigurationMode(c)),
-        ("fmi3EvaluateDiscreteStates", &|| fmi3EvaluateDiscreteStates(c)),
-        ("fmi3ActivateModelPartition", &|| fmi3ActivateModelPartition(c, 0, 0.0)),
         ("fmi3GetDirectionalDerivative", &|| unsafe {
             fmi3GetDirectionalDerivative(
                 c,
@@ -756,4 +758,449 @@ fn random_fmi3_calls_are_answered_and_every_error_is_logged() {
     // the run reached the stepping and the restoring, and the refusals
     println!("{calls} calls: {steps_taken} steps taken, {restored} states restored, {errors} errors");
     assert!(steps_taken > calls / 50 && restored > calls / 1000 && errors > calls / 20);
+}
+
+/// A Model Exchange instance of the FMI 3.0 functions, with its log (freed on drop by `Unit`).
+fn model_exchange_unit() -> Unit {
+    let log = Box::new(Log::default());
+    let token = CString::new(instantiation_token()).unwrap();
+    let env = &*log as *const Log as *mut c_void;
+    let c = unsafe {
+        fmi3InstantiateModelExchange(c"me3".as_ptr(), token.as_ptr(), ptr::null(), 0, 1, env, Some(record))
+    };
+    assert!(!c.is_null(), "fmi3InstantiateModelExchange: {:?}", log.lock().unwrap());
+    Unit { c, log }
+}
+
+/// The states of the table: an instance brought there, and the column of the table it is.
+#[derive(Clone, Copy, Debug)]
+enum At {
+    /// Instantiated (column I), a Model Exchange and a Co-Simulation instance.
+    InstantiatedMe,
+    InstantiatedCs,
+    /// Initialization Mode (N).
+    InitializationMe,
+    InitializationCs,
+    /// Event Mode (E), Model Exchange after fmi3ExitInitializationMode.
+    Event,
+    /// Continuous-Time Mode (C).
+    ContinuousTime,
+    /// Step Mode (S), Co-Simulation without event mode.
+    Step,
+    /// Terminated (T) after fmi3Terminate, and after a call that returned fmi3Error.
+    TerminatedMe,
+    TerminatedCs,
+    AfterErrorMe,
+    AfterErrorCs,
+}
+
+impl At {
+    const ALL: [At; 11] = [
+        At::InstantiatedMe,
+        At::InstantiatedCs,
+        At::InitializationMe,
+        At::InitializationCs,
+        At::Event,
+        At::ContinuousTime,
+        At::Step,
+        At::TerminatedMe,
+        At::TerminatedCs,
+        At::AfterErrorMe,
+        At::AfterErrorCs,
+    ];
+
+    fn column(self) -> char {
+        match self {
+            At::InstantiatedMe | At::InstantiatedCs => 'I',
+            At::InitializationMe | At::InitializationCs => 'N',
+            At::Event => 'E',
+            At::ContinuousTime => 'C',
+            At::Step => 'S',
+            At::TerminatedMe | At::TerminatedCs | At::AfterErrorMe | At::AfterErrorCs => 'T',
+        }
+    }
+
+    /// A fresh instance in this state (`command = external`: initialization designs nothing).
+    fn unit(self) -> Unit {
+        let me = matches!(
+            self,
+            At::InstantiatedMe
+                | At::InitializationMe
+                | At::Event
+                | At::ContinuousTime
+                | At::TerminatedMe
+                | At::AfterErrorMe
+        );
+        let u = if me { model_exchange_unit() } else { Unit::new() };
+        assert_eq!(u.set_enum("command", 3), fmi3OK, "{}", u.last_error());
+        if matches!(self, At::InstantiatedMe | At::InstantiatedCs) {
+            return u;
+        }
+        u.enter_init();
+        if matches!(self, At::InitializationMe | At::InitializationCs) {
+            return u;
+        }
+        assert_eq!(fmi3ExitInitializationMode(u.c), fmi3OK, "{}", u.last_error());
+        if me && !matches!(self, At::Event) {
+            assert_eq!(fmi3EnterContinuousTimeMode(u.c), fmi3OK, "{}", u.last_error());
+        }
+        match self {
+            At::TerminatedMe | At::TerminatedCs => assert_eq!(fmi3Terminate(u.c), fmi3OK),
+            // a value reference no variable has: fmi3Error, and FMI 3.0's Terminated
+            At::AfterErrorMe | At::AfterErrorCs => assert_eq!(u.set_f64_vr(100_000, 1.0), fmi3Error),
+            _ => {}
+        }
+        u.log.lock().unwrap().clear();
+        u
+    }
+}
+
+impl Unit {
+    fn set_f64_vr(&self, vr: fmi3ValueReference, x: f64) -> fmi3Status {
+        unsafe { fmi3SetFloat64(self.c, &vr, 1, &x, 1) }
+    }
+}
+
+/// Calls the FMI 3.0 function `name` on `c` with arguments it accepts where they matter (the
+/// start value of a variable of the function's type, buffers for every out-argument).
+fn call_fmi3(name: &str, c: fmi3Instance) -> fmi3Status {
+    let (h, n_modes, command, replan, maneuver) =
+        (vr("h"), vr("n_modes"), vr("command"), vr("replan"), vr("maneuver"));
+    let mut f = [0.0f64; 65];
+    let (mut i32s, mut i64s, mut b, mut s) = ([0i32; 1], [0i64; 1], [0u8; 1], [ptr::null(); 1]);
+    let (mut u8s, mut i8s, mut u16s, mut i16s, mut u32s, mut u64s, mut f32s) =
+        ([0u8; 1], [0i8; 1], [0u16; 1], [0i16; 1], [0u32; 1], [0u64; 1], [0f32; 1]);
+    let (mut o1, mut o2, mut o3, mut o4, mut o5) = (0u8, 0u8, 0u8, 0u8, 0u8);
+    let (mut t, mut size, mut state): (f64, usize, fmi3FMUState) = (0.0, 0, ptr::null_mut());
+    let mut binary: [fmi3Binary; 1] = [ptr::null()];
+    let zero = 0u32;
+    let start = h;
+    let x = 0.025;
+    unsafe {
+        match name {
+            "fmi3SetDebugLogging" => fmi3SetDebugLogging(c, 1, 0, ptr::null()),
+            "fmi3EnterInitializationMode" => fmi3EnterInitializationMode(c, 0, 0.0, 0.0, 0, 0.0),
+            "fmi3ExitInitializationMode" => fmi3ExitInitializationMode(c),
+            "fmi3Terminate" => fmi3Terminate(c),
+            "fmi3Reset" => fmi3Reset(c),
+            "fmi3GetFloat64" => fmi3GetFloat64(c, &start, 1, f.as_mut_ptr(), 1),
+            "fmi3GetInt32" => fmi3GetInt32(c, &n_modes, 1, i32s.as_mut_ptr(), 1),
+            "fmi3GetInt64" => fmi3GetInt64(c, &command, 1, i64s.as_mut_ptr(), 1),
+            "fmi3GetBoolean" => fmi3GetBoolean(c, &replan, 1, b.as_mut_ptr(), 1),
+            "fmi3GetString" => fmi3GetString(c, &maneuver, 1, s.as_mut_ptr(), 1),
+            "fmi3SetFloat64" => fmi3SetFloat64(c, &start, 1, &x, 1),
+            "fmi3SetInt32" => fmi3SetInt32(c, &n_modes, 1, [1].as_ptr(), 1),
+            "fmi3SetInt64" => fmi3SetInt64(c, &command, 1, [3].as_ptr(), 1),
+            "fmi3SetBoolean" => fmi3SetBoolean(c, &replan, 1, [0].as_ptr(), 1),
+            "fmi3SetString" => fmi3SetString(c, &maneuver, 1, [c"".as_ptr()].as_ptr(), 1),
+            "fmi3GetFloat32" => fmi3GetFloat32(c, &zero, 1, f32s.as_mut_ptr(), 1),
+            "fmi3SetFloat32" => fmi3SetFloat32(c, &zero, 1, f32s.as_ptr(), 1),
+            "fmi3GetInt8" => fmi3GetInt8(c, &zero, 1, i8s.as_mut_ptr(), 1),
+            "fmi3SetInt8" => fmi3SetInt8(c, &zero, 1, i8s.as_ptr(), 1),
+            "fmi3GetUInt8" => fmi3GetUInt8(c, &zero, 1, u8s.as_mut_ptr(), 1),
+            "fmi3SetUInt8" => fmi3SetUInt8(c, &zero, 1, u8s.as_ptr(), 1),
+            "fmi3GetInt16" => fmi3GetInt16(c, &zero, 1, i16s.as_mut_ptr(), 1),
+            "fmi3SetInt16" => fmi3SetInt16(c, &zero, 1, i16s.as_ptr(), 1),
+            "fmi3GetUInt16" => fmi3GetUInt16(c, &zero, 1, u16s.as_mut_ptr(), 1),
+            "fmi3SetUInt16" => fmi3SetUInt16(c, &zero, 1, u16s.as_ptr(), 1),
+            "fmi3GetUInt32" => fmi3GetUInt32(c, &zero, 1, u32s.as_mut_ptr(), 1),
+            "fmi3SetUInt32" => fmi3SetUInt32(c, &zero, 1, u32s.as_ptr(), 1),
+            "fmi3GetUInt64" => fmi3GetUInt64(c, &zero, 1, u64s.as_mut_ptr(), 1),
+            "fmi3SetUInt64" => fmi3SetUInt64(c, &zero, 1, u64s.as_ptr(), 1),
+            "fmi3GetBinary" => fmi3GetBinary(c, &zero, 1, &mut size, binary.as_mut_ptr(), 1),
+            "fmi3SetBinary" => fmi3SetBinary(c, &zero, 1, &size, binary.as_ptr(), 1),
+            "fmi3GetClock" => fmi3GetClock(c, &zero, 1, b.as_mut_ptr()),
+            "fmi3SetClock" => fmi3SetClock(c, &zero, 1, b.as_ptr()),
+            "fmi3GetNumberOfVariableDependencies" => fmi3GetNumberOfVariableDependencies(c, zero, &mut size),
+            "fmi3GetVariableDependencies" => fmi3GetVariableDependencies(
+                c,
+                zero,
+                ptr::null_mut(),
+                ptr::null_mut(),
+                ptr::null_mut(),
+                ptr::null_mut(),
+                0,
+            ),
+            "fmi3GetFMUState" => {
+                let st = fmi3GetFMUState(c, &mut state);
+                fmi3FreeFMUState(c, &mut state);
+                st
+            }
+            "fmi3SetFMUState" => fmi3SetFMUState(c, state),
+            "fmi3FreeFMUState" => fmi3FreeFMUState(c, &mut state),
+            "fmi3SerializedFMUStateSize" => fmi3SerializedFMUStateSize(c, state, &mut size),
+            "fmi3SerializeFMUState" => fmi3SerializeFMUState(c, state, u8s.as_mut_ptr(), 1),
+            "fmi3DeserializeFMUState" => fmi3DeserializeFMUState(c, u8s.as_ptr(), 1, &mut state),
+            "fmi3GetDirectionalDerivative" => fmi3GetDirectionalDerivative(
+                c,
+                ptr::null(),
+                0,
+                ptr::null(),
+                0,
+                ptr::null(),
+                0,
+                ptr::null_mut(),
+                0,
+            ),
+            "fmi3GetAdjointDerivative" => fmi3GetAdjointDerivative(
+                c,
+                ptr::null(),
+                0,
+                ptr::null(),
+                0,
+                ptr::null(),
+                0,
+                ptr::null_mut(),
+                0,
+            ),
+            "fmi3EnterConfigurationMode" => fmi3EnterConfigurationMode(c),
+            "fmi3ExitConfigurationMode" => fmi3ExitConfigurationMode(c),
+            "fmi3GetIntervalDecimal" => fmi3GetIntervalDecimal(c, &zero, 1, f.as_mut_ptr(), ptr::null_mut()),
+            "fmi3GetIntervalFraction" => {
+                fmi3GetIntervalFraction(c, &zero, 1, u64s.as_mut_ptr(), u64s.as_mut_ptr(), ptr::null_mut())
+            }
+            "fmi3GetShiftDecimal" => fmi3GetShiftDecimal(c, &zero, 1, f.as_mut_ptr()),
+            "fmi3GetShiftFraction" => fmi3GetShiftFraction(c, &zero, 1, u64s.as_mut_ptr(), u64s.as_mut_ptr()),
+            "fmi3SetIntervalDecimal" => fmi3SetIntervalDecimal(c, &zero, 1, f.as_ptr()),
+            "fmi3SetIntervalFraction" => fmi3SetIntervalFraction(c, &zero, 1, u64s.as_ptr(), u64s.as_ptr()),
+            "fmi3SetShiftDecimal" => fmi3SetShiftDecimal(c, &zero, 1, f.as_ptr()),
+            "fmi3SetShiftFraction" => fmi3SetShiftFraction(c, &zero, 1, u64s.as_ptr(), u64s.as_ptr()),
+            "fmi3EvaluateDiscreteStates" => fmi3EvaluateDiscreteStates(c),
+            "fmi3UpdateDiscreteStates" => {
+                fmi3UpdateDiscreteStates(c, &mut o1, &mut o2, &mut o3, &mut o4, &mut o5, &mut t)
+            }
+            "fmi3EnterEventMode" => fmi3EnterEventMode(c),
+            "fmi3EnterContinuousTimeMode" => fmi3EnterContinuousTimeMode(c),
+            "fmi3CompletedIntegratorStep" => fmi3CompletedIntegratorStep(c, 1, &mut o1, &mut o2),
+            "fmi3SetTime" => fmi3SetTime(c, 0.0),
+            "fmi3SetContinuousStates" => fmi3SetContinuousStates(c, f.as_ptr(), 65),
+            "fmi3GetContinuousStateDerivatives" => fmi3GetContinuousStateDerivatives(c, f.as_mut_ptr(), 65),
+            "fmi3GetEventIndicators" => fmi3GetEventIndicators(c, ptr::null_mut(), 0),
+            "fmi3GetContinuousStates" => fmi3GetContinuousStates(c, f.as_mut_ptr(), 65),
+            "fmi3GetNominalsOfContinuousStates" => fmi3GetNominalsOfContinuousStates(c, f.as_mut_ptr(), 65),
+            "fmi3GetNumberOfEventIndicators" => fmi3GetNumberOfEventIndicators(c, &mut size),
+            "fmi3GetNumberOfContinuousStates" => fmi3GetNumberOfContinuousStates(c, &mut size),
+            "fmi3EnterStepMode" => fmi3EnterStepMode(c),
+            "fmi3GetOutputDerivatives" => {
+                fmi3GetOutputDerivatives(c, &zero, 1, i32s.as_ptr(), f.as_mut_ptr(), 1)
+            }
+            "fmi3DoStep" => fmi3DoStep(c, 0.0, H, 1, &mut o1, &mut o2, &mut o3, &mut t),
+            "fmi3ActivateModelPartition" => fmi3ActivateModelPartition(c, 0, 0.0),
+            other => panic!("no call for {other}"),
+        }
+    }
+}
+
+/// The FMI 3.0.2 state machine, function by function: the states in which the standard
+/// allows the function, from each state's "Allowed Function Calls" — §2.3.1 (super state FMU
+/// State Settable: every state), §2.3.2 Instantiated (I; its table also lists
+/// fmi3Get{VariableType} for the start values), §2.3.3 Initialization Mode (N), §2.3.4 (super
+/// state Initialized: event, continuous-time and step mode), §2.3.5 Event Mode (E), §2.3.8
+/// Terminated (T, also entered when a call returns fmi3Error, §2.3.1), §3.2.1 Continuous-Time
+/// Mode (C, with fmi3SetFloat64 for continuous-time states, fmi-standard #1956), §4.2.1 Step
+/// Mode (S; fmi3EnterEventMode only with eventModeUsed, which this FMU refuses). Functions of
+/// configuration and reconfiguration mode and of Scheduled Execution's clock activation mode,
+/// states this FMU never enters, have no letter. fmi3FreeInstance (every state) is left out:
+/// it ends the instance.
+const FMI3_STATES: &[(&str, &str)] = &[
+    ("fmi3SetDebugLogging", "INECST"),
+    ("fmi3EnterInitializationMode", "I"),
+    ("fmi3ExitInitializationMode", "N"),
+    ("fmi3Terminate", "ECS"),
+    ("fmi3Reset", "INECST"),
+    ("fmi3GetFloat64", "INECST"),
+    ("fmi3GetInt32", "INECST"),
+    ("fmi3GetInt64", "INECST"),
+    ("fmi3GetBoolean", "INECST"),
+    ("fmi3GetString", "INECST"),
+    ("fmi3GetFloat32", "INECST"),
+    ("fmi3GetInt8", "INECST"),
+    ("fmi3GetUInt8", "INECST"),
+    ("fmi3GetInt16", "INECST"),
+    ("fmi3GetUInt16", "INECST"),
+    ("fmi3GetUInt32", "INECST"),
+    ("fmi3GetUInt64", "INECST"),
+    ("fmi3GetBinary", "INECST"),
+    ("fmi3SetFloat64", "INECS"),
+    ("fmi3SetFloat32", "INECS"),
+    ("fmi3SetInt32", "INES"),
+    ("fmi3SetInt64", "INES"),
+    ("fmi3SetBoolean", "INES"),
+    ("fmi3SetString", "INES"),
+    ("fmi3SetInt8", "INES"),
+    ("fmi3SetUInt8", "INES"),
+    ("fmi3SetInt16", "INES"),
+    ("fmi3SetUInt16", "INES"),
+    ("fmi3SetUInt32", "INES"),
+    ("fmi3SetUInt64", "INES"),
+    ("fmi3SetBinary", "INES"),
+    ("fmi3GetClock", "E"),
+    ("fmi3SetClock", "E"),
+    ("fmi3GetNumberOfVariableDependencies", "INECST"),
+    ("fmi3GetVariableDependencies", "INECST"),
+    ("fmi3GetFMUState", "INECST"),
+    ("fmi3SetFMUState", "INECST"),
+    ("fmi3FreeFMUState", "INECST"),
+    ("fmi3SerializedFMUStateSize", "INECST"),
+    ("fmi3SerializeFMUState", "INECST"),
+    ("fmi3DeserializeFMUState", "INECST"),
+    ("fmi3GetDirectionalDerivative", "NECST"),
+    ("fmi3GetAdjointDerivative", "NECST"),
+    ("fmi3EnterConfigurationMode", "IES"),
+    ("fmi3ExitConfigurationMode", ""),
+    ("fmi3GetIntervalDecimal", "NE"),
+    ("fmi3GetIntervalFraction", "NE"),
+    ("fmi3GetShiftDecimal", "N"),
+    ("fmi3GetShiftFraction", "N"),
+    ("fmi3SetIntervalDecimal", "N"),
+    ("fmi3SetIntervalFraction", "N"),
+    ("fmi3SetShiftDecimal", "N"),
+    ("fmi3SetShiftFraction", "N"),
+    ("fmi3EvaluateDiscreteStates", "E"),
+    ("fmi3UpdateDiscreteStates", "E"),
+    ("fmi3EnterEventMode", "C"),
+    ("fmi3EnterContinuousTimeMode", "E"),
+    ("fmi3CompletedIntegratorStep", "C"),
+    ("fmi3SetTime", "C"),
+    ("fmi3SetContinuousStates", "C"),
+    ("fmi3GetContinuousStateDerivatives", "NECT"),
+    ("fmi3GetEventIndicators", "NECT"),
+    ("fmi3GetContinuousStates", "NECT"),
+    ("fmi3GetNominalsOfContinuousStates", "NECT"),
+    ("fmi3GetNumberOfEventIndicators", "IE"),
+    ("fmi3GetNumberOfContinuousStates", "IE"),
+    ("fmi3EnterStepMode", "E"),
+    ("fmi3GetOutputDerivatives", "ST"),
+    ("fmi3DoStep", "S"),
+    ("fmi3ActivateModelPartition", ""),
+];
+
+/// Every FMI 3.0 function (but fmi3FreeInstance) called in every state this FMU has:
+/// refused with "… is not allowed in …" exactly where [`FMI3_STATES`] says the standard does
+/// not allow it. Where it is allowed, the call may still fail for its own reason (a function
+/// this FMU does not provide, a Co-Simulation instance asked for Model Exchange's states, a
+/// variable of no such type), never for the state.
+#[test]
+fn every_fmi3_function_is_allowed_exactly_in_the_states_of_the_fmi3_state_machine() {
+    assert_eq!(
+        FMI3_STATES.len() + 5,
+        75,
+        "every function but fmi3GetVersion, fmi3Instantiate* and fmi3FreeInstance"
+    );
+    let mut wrong = Vec::new();
+    for &(name, letters) in FMI3_STATES {
+        for at in At::ALL {
+            let u = at.unit();
+            let status = call_fmi3(name, u.c);
+            let refused_for_state =
+                u.errors().iter().any(|e| e.starts_with(&format!("{name}: {name} is not allowed in ")));
+            let allowed = letters.contains(at.column());
+            if allowed == refused_for_state || (refused_for_state && status != fmi3Error) {
+                wrong.push(format!(
+                    "{name} in {at:?}: the standard {} it; got {status} {:?}",
+                    if allowed { "allows" } else { "forbids" },
+                    u.errors()
+                ));
+            }
+        }
+    }
+    assert!(wrong.is_empty(), "{} differences from FMI 3.0.2:\n{}", wrong.len(), wrong.join("\n"));
+}
+
+/// The messages of an FMI 3.0 instance name FMI 3.0's functions: a stop time before the
+/// move's end (the warning of a default MSIC run stopped at 0.1 s, T = 3.0 s), a step past
+/// it, a fixed parameter in step mode, an output read before initialization, the live
+/// command `target` in Model Exchange, a Model Exchange function on a Co-Simulation
+/// instance, a time outside the run, a state set in Co-Simulation and in initialization
+/// mode, and a read after a failed initialization. None of them says "fmi2".
+#[test]
+fn fmi3_messages_name_fmi3_functions_only() {
+    let mut all = Vec::new();
+    let mut expect = |log: &Log, wanted: &str| {
+        let log = log.lock().unwrap();
+        let messages: Vec<&str> = log.iter().map(|(.., m)| m.as_str()).collect();
+        assert!(messages.iter().any(|m| m.contains(wanted)), "{wanted:?} in {messages:#?}");
+        all.extend(messages.iter().map(|m| m.to_string()));
+    };
+    // the stop time's warning, then the step past it
+    let u = Unit::new();
+    assert_eq!(fmi3EnterInitializationMode(u.c, fmi3False, 0.0, 0.0, fmi3True, 0.1), fmi3OK);
+    assert!(matches!(fmi3ExitInitializationMode(u.c), fmi3OK | fmi3Warning), "{}", u.last_error());
+    expect(&u.log, "stop time 0.1 s (fmi3EnterInitializationMode's stopTime) ends before the move does");
+    assert!(u.f64("T") > 0.1);
+    assert_eq!(u.step(0.0, 0.2).0, fmi3Error);
+    expect(&u.log, "goes past the stop time 0.1 s given in fmi3EnterInitializationMode");
+    // a fixed parameter after initialization
+    let u = Unit::new();
+    u.initialize();
+    assert_eq!(u.set_f64("h", 0.05), fmi3Error);
+    expect(
+        &u.log,
+        "it is a fixed parameter, set before fmi3ExitInitializationMode (call fmi3Reset to change it)",
+    );
+    // a state of a Co-Simulation instance
+    assert_eq!(fmi3Reset(u.c), fmi3OK);
+    u.initialize();
+    assert_eq!(u.set_f64("theta", 0.01), fmi3Error);
+    expect(
+        &u.log,
+        "in Model Exchange (fmi3InstantiateModelExchange) it is continuous state 0, which fmi3SetFloat64 sets in event mode or continuous-time mode",
+    );
+    // an output before initialization
+    let u = Unit::new();
+    let mut x = 0.0;
+    assert_eq!(unsafe { fmi3GetFloat64(u.c, &vr("theta"), 1, &mut x, 1) }, fmi3Error);
+    expect(
+        &u.log,
+        "theta has no value before initialization: the FMU computes it when initialization ends (fmi3ExitInitializationMode)",
+    );
+    // a Model Exchange function on a Co-Simulation instance
+    assert_eq!(fmi3Reset(u.c), fmi3OK);
+    u.enter_init();
+    let mut states = [0.0; 65];
+    assert_eq!(unsafe { fmi3GetContinuousStates(u.c, states.as_mut_ptr(), 65) }, fmi3Error);
+    expect(&u.log, "(fmi3InstantiateModelExchange creates a Model Exchange instance)");
+    // the live command target needs Co-Simulation
+    let me = model_exchange_unit();
+    assert_eq!(me.set_enum("command", 14), fmi3OK);
+    me.enter_init();
+    assert_eq!(fmi3ExitInitializationMode(me.c), fmi3Error);
+    expect(&me.log, "so they need Co-Simulation (fmi3InstantiateCoSimulation)");
+    // after the failed initialization, a read
+    assert_eq!(unsafe { fmi3GetFloat64(me.c, &vr("x"), 1, &mut x, 1) }, fmi3Error);
+    expect(
+        &me.log,
+        "x has no value yet: initialization did not succeed (call fmi3Reset and initialize again)",
+    );
+    // a state in initialization mode, a time outside the run
+    let me = model_exchange_unit();
+    assert_eq!(me.set_enum("command", 3), fmi3OK);
+    me.enter_init();
+    assert_eq!(me.set_f64("q[1]", 1e-3), fmi3Error);
+    expect(&me.log, "which FMI 3.0 lets fmi3SetFloat64 set in event mode or continuous-time mode only");
+    let me = model_exchange_unit();
+    me.initialize();
+    assert_eq!(fmi3EnterContinuousTimeMode(me.c), fmi3OK);
+    assert_eq!(fmi3SetTime(me.c, f64::INFINITY), fmi3Error);
+    expect(&me.log, "fmi3SetTime(inf s) is not allowed");
+    let fmi2: Vec<&String> = all.iter().filter(|m| m.contains("fmi2")).collect();
+    assert!(fmi2.is_empty(), "FMI 3.0 messages naming FMI 2.0: {fmi2:#?}");
+}
+
+/// Model Exchange, FMI 3.0.2 (§2.3.5 and §3.2.1): fmi3SetFloat64 sets a continuous state in
+/// event mode and in continuous-time mode, as element k of fmi3SetContinuousStates does; the
+/// derivatives follow (der(q[1]) = q_dot[1], der(x) = v, exactly).
+#[test]
+fn fmi3_model_exchange_sets_a_state_in_event_and_continuous_time_mode() {
+    let me = model_exchange_unit();
+    assert_eq!(me.set_enum("command", 3), fmi3OK);
+    me.initialize();
+    assert_eq!(me.set_f64("q_dot[1]", 0.25), fmi3OK, "{}", me.last_error());
+    assert_eq!(me.f64("der(q[1])"), 0.25);
+    assert_eq!(fmi3EnterContinuousTimeMode(me.c), fmi3OK);
+    assert_eq!(me.set_f64("v", 0.75), fmi3OK, "{}", me.last_error());
+    assert_eq!(me.f64("der(x)"), 0.75);
+    let mut x = [f64::NAN; 65];
+    assert_eq!(unsafe { fmi3GetContinuousStates(me.c, x.as_mut_ptr(), 65) }, fmi3OK);
+    assert_eq!((x[32], x[63]), (0.25, 0.75));
 }

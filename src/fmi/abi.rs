@@ -300,8 +300,9 @@ pub unsafe extern "C" fn fmi2GetString(
     })
 }
 
-/// Sets Real parameters (before the end of initialization; `rtol` also in step mode) and the
-/// input `u_acc_ext`.
+/// Sets Real parameters (before the end of initialization; `rtol` also in step mode), the
+/// input `u_acc_ext` and, in Model Exchange's continuous-time mode, a continuous state (as
+/// that element of fmi2SetContinuousStates).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetReal(
     c: fmi2Component,

@@ -437,8 +437,9 @@ pub unsafe extern "C" fn fmi3GetString(
     })
 }
 
-/// Sets Float64 parameters (before the end of initialization; `rtol` also in step mode) and
-/// the input `u_acc_ext`.
+/// Sets Float64 parameters (before the end of initialization; `rtol` also in step mode), the
+/// input `u_acc_ext` and, in Model Exchange's event and continuous-time modes, a continuous
+/// state (as that element of fmi3SetContinuousStates).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetFloat64(
     instance: fmi3Instance,
@@ -1277,25 +1278,27 @@ pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
     })
 }
 
-/// 0: the unit has no state events.
+/// 0: the unit has no state events (Model Exchange only).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
     instance: fmi3Instance,
     nEventIndicators: *mut usize,
 ) -> fmi3Status {
-    guard(instance, Call::Fmi3GetNumberOfEventIndicators, |_| unsafe {
-        write(nEventIndicators, 0, "nEventIndicators")
+    guard(instance, Call::Fmi3GetNumberOfEventIndicators, |inst| {
+        inst.check_model_exchange("fmi3GetNumberOfEventIndicators")?;
+        unsafe { write(nEventIndicators, 0, "nEventIndicators") }
     })
 }
 
-/// 65, whatever `n_modes` is (the modes beyond it keep a zero derivative).
+/// 65, whatever `n_modes` is (the modes beyond it keep a zero derivative); Model Exchange only.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(
     instance: fmi3Instance,
     nContinuousStates: *mut usize,
 ) -> fmi3Status {
-    guard(instance, Call::Fmi3GetNumberOfContinuousStates, |_| unsafe {
-        write(nContinuousStates, STATES, "nContinuousStates")
+    guard(instance, Call::Fmi3GetNumberOfContinuousStates, |inst| {
+        inst.check_model_exchange("fmi3GetNumberOfContinuousStates")?;
+        unsafe { write(nContinuousStates, STATES, "nContinuousStates") }
     })
 }
 

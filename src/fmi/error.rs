@@ -38,7 +38,7 @@ pub enum FmuError {
     WrongType { vr: u32, name: String, actual: &'static str, requested: &'static str },
     /// The variable cannot be set now (output, fixed parameter after initialization, …).
     #[error("{name} cannot be set {when}: {why}")]
-    NotSettable { name: String, when: &'static str, why: &'static str },
+    NotSettable { name: String, when: String, why: String },
     /// An FMI 3 array of values whose length is not the number of value references.
     #[error(
         "nValues = {values} is not allowed with nValueReferences = {references}: every variable of \
@@ -91,12 +91,13 @@ pub enum FmuError {
          and maneuver (such as the one that saved it)"
     )]
     RestoreScript(String),
-    /// A Model Exchange function called on a Co-Simulation instance.
+    /// A Model Exchange function called on a Co-Simulation instance; `instantiate` is how the
+    /// instance's FMI version creates a Model Exchange instance.
     #[error(
-        "{0} belongs to Model Exchange, and this instance was created for Co-Simulation \
-         (fmi2Instantiate with fmuType = fmi2ModelExchange creates a Model Exchange instance)"
+        "{what} belongs to Model Exchange, and this instance was created for Co-Simulation \
+         ({instantiate} creates a Model Exchange instance)"
     )]
-    NotModelExchange(String),
+    NotModelExchange { what: &'static str, instantiate: &'static str },
     /// A continuous-state array of the wrong length (Model Exchange).
     #[error(
         "{what} has {given} values: this FMU has {expected} continuous states (theta, q[1..30], \
@@ -108,36 +109,38 @@ pub enum FmuError {
         "continuous state {index} ({name}) = {value} is not allowed: every state must be a finite number"
     )]
     StateNotFinite { index: usize, name: String, value: f64 },
-    /// A time given to fmi2SetTime outside the run.
+    /// A time given to fmi2SetTime (`call`, or fmi3SetTime) outside the run.
     #[error(
-        "fmi2SetTime({t} s) is not allowed: the time must be finite, at or after the start time \
+        "{call}({t} s) is not allowed: the time must be finite, at or after the start time \
          {start} s and at most {max:e} s after it"
     )]
-    Time { t: f64, start: f64, max: f64 },
+    Time { call: Call, t: f64, start: f64, max: f64 },
     /// An event-indicator array of another length than the XML's numberOfEventIndicators.
     #[error("{given} event indicators were asked for: this FMU has none (numberOfEventIndicators = 0)")]
     EventIndicators { given: usize },
     /// A step size that is not a finite number > 0.
     #[error("communicationStepSize = {0} s is not allowed: it must be a finite number > 0")]
     StepSize(f64),
-    /// A step past the stop time given in fmi2SetupExperiment or fmi3EnterInitializationMode.
-    #[error(
-        "the step to {end} s goes past the stop time {stop} s given in fmi2SetupExperiment \
-         (fmi3EnterInitializationMode)"
-    )]
-    PastStop { end: f64, stop: f64 },
+    /// A step past the stop time given in `experiment` (fmi2SetupExperiment or
+    /// fmi3EnterInitializationMode).
+    #[error("the step to {end} s goes past the stop time {stop} s given in {experiment}")]
+    PastStop { end: f64, stop: f64, experiment: Call },
     /// An experiment setting out of range.
     #[error("{name} = {value} is not allowed: it must be {allowed}")]
     Experiment { name: &'static str, value: f64, allowed: &'static str },
     /// A log category that the modelDescription does not declare.
     #[error("log category {0:?} is not declared by this FMU: the categories are {1}")]
     Category(String, String),
-    /// Values that need the designed command and the simulation before they exist.
+    /// Values that need the designed command and the simulation, after an initialization that
+    /// failed; `reset` is the instance's fmi2Reset or fmi3Reset.
+    #[error("{what} has no value yet: initialization did not succeed (call {reset} and initialize again)")]
+    NotInitialized { what: &'static str, reset: Call },
+    /// An output read before initialization: it has no start value (`initial = calculated`).
     #[error(
-        "{0} has no value yet: initialization did not succeed (call fmi2Reset or fmi3Reset and \
-         initialize again)"
+        "{what} has no value before initialization: the FMU computes it when initialization ends \
+         ({exit}), or at its first read in initialization mode"
     )]
-    NotInitialized(String),
+    BeforeInitialization { what: &'static str, exit: Call },
     /// A function this FMU does not provide (Model Exchange, directional derivatives, …).
     #[error("{call} is not supported: {why}")]
     Unsupported { call: Call, why: &'static str },

@@ -137,7 +137,7 @@ impl SavedState {
     /// again, `Run::prepare`), and not at all before: fmi2Set* accepts any value then.
     pub fn check(&self) -> Result<(), FmuError> {
         Experiment::check(self.experiment.start, self.experiment.stop)
-            .map_err(|e| bad(format!("its experiment is not one fmi2SetupExperiment accepts: {e}")))?;
+            .map_err(|e| bad(format!("its experiment is not one the FMU accepts: {e}")))?;
         for (name, value) in [
             ("u_acc_ext", self.inputs.u_acc_ext),
             ("x_target", self.inputs.x_target),

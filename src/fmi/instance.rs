@@ -13,7 +13,7 @@ use super::logger::{Category, Logger};
 use super::model_exchange;
 use super::run::{Run, Signal};
 use super::settings::{Inputs, MAX_STRING_BYTES, Settings};
-use super::state_machine::Mode;
+use super::state_machine::{Call, Mode, Version};
 use super::variables::{
     Access, Causality, FIRST_SIGNAL, LAST_REFERENCE, Type, Variability, Variable, by_reference,
 };
@@ -181,7 +181,28 @@ impl Instance {
         };
         self.run = Some(run);
         self.log_warning();
-        self.run.as_mut().ok_or_else(|| FmuError::NotInitialized("the simulation".into()))
+        let missing = self.not_initialized("the simulation");
+        self.run.as_mut().ok_or(missing)
+    }
+
+    /// `call`, an FMI 2.0 function, as this instance's FMI version names it (for messages).
+    fn named(&self, call: Call) -> Call {
+        self.version().call(call)
+    }
+
+    /// The FMI version the instance was created through.
+    pub fn version(&self) -> Version {
+        self.logger.version()
+    }
+
+    /// The error of a read of `what` that needs the run when there is none: before
+    /// initialization, or after one that failed.
+    fn not_initialized(&self, what: &'static str) -> FmuError {
+        if self.mode == Mode::Instantiated {
+            FmuError::BeforeInitialization { what, exit: self.named(Call::ExitInitializationMode) }
+        } else {
+            FmuError::NotInitialized { what, reset: self.named(Call::Reset) }
+        }
     }
 
     /// The live commands re-plan and shape at communication points: Model Exchange has none
@@ -195,8 +216,11 @@ impl Instance {
             return Err(FmuError::setting(
                 "command",
                 name,
-                "a command that Model Exchange can run: target and joystick re-plan and shape at \
-                 communication points, so they need Co-Simulation (fmuType fmi2CoSimulation)",
+                format!(
+                    "a command that Model Exchange can run: target and joystick re-plan and shape \
+                     at communication points, so they need Co-Simulation ({})",
+                    self.version().instantiation(false)
+                ),
             ));
         }
         Ok(())
@@ -261,9 +285,10 @@ impl Instance {
                 self.logger.log(
                     Category::StatusWarning,
                     &format!(
-                        "stop time {stop} s (fmi2SetupExperiment) ends before the move does: T = {} s \
+                        "stop time {stop} s ({}'s stopTime) ends before the move does: T = {} s \
                          from start time {} s, so the move ends at {end} s; the outputs at the stop time \
                          are mid-move (vib_amp is not the move's residual)",
+                        self.named(Call::SetupExperiment),
                         run.duration(),
                         self.experiment.start
                     ),
@@ -333,7 +358,10 @@ impl Instance {
             self.ensure_run()?;
         }
         self.settle();
-        self.run.as_ref().ok_or_else(|| FmuError::NotInitialized(v.name.into()))
+        match &self.run {
+            Some(run) => Ok(run),
+            None => Err(self.not_initialized(v.name)),
+        }
     }
 
     /// The parameter value of `v` as set.
@@ -399,7 +427,7 @@ impl Instance {
                     self.run_for(v)?;
                     match &self.run {
                         Some(run) => get(run, &self.inputs, v.element),
-                        None => return Err(FmuError::NotInitialized(v.name.into())),
+                        None => return Err(self.not_initialized(v.name)),
                     }
                 }
                 Access::Integer { .. } | Access::Boolean { .. } => return Err(Self::wrong_type(v, "Real")),
@@ -435,7 +463,7 @@ impl Instance {
                 self.run_for(v)?;
                 *o = match &self.run {
                     Some(run) => get(run, &self.inputs),
-                    None => return Err(FmuError::NotInitialized(v.name.into())),
+                    None => return Err(self.not_initialized(v.name)),
                 };
                 continue;
             }
@@ -447,31 +475,88 @@ impl Instance {
         Ok(())
     }
 
-    /// Checks that `v` may be set now; returns whether the run must be rebuilt.
+    /// Checks that `v` may be set now.
     fn check_settable(&self, v: &Variable) -> Result<(), FmuError> {
-        let why = match (v.causality, v.variability, self.mode) {
-            (Causality::Output, ..) => Some(("at all", "it is an output, computed by the FMU")),
+        let refuse = |when: &str, why: String| {
+            Err(FmuError::NotSettable { name: v.name.into(), when: when.into(), why })
+        };
+        if let Some(k) = model_exchange::state_of(v) {
+            return self.check_state_settable(v, k);
+        }
+        match (v.causality, v.variability, self.mode) {
+            (Causality::Output, ..) => refuse("at all", "it is an output, computed by the FMU".into()),
+            (Causality::Local, ..) => match v.derivative_of.and_then(by_reference) {
+                Some(state) => refuse(
+                    "at all",
+                    format!(
+                        "it is the derivative of the continuous state {}, computed by the FMU (read by {})",
+                        state.name,
+                        self.named(Call::GetDerivatives)
+                    ),
+                ),
+                None => refuse("at all", "it is a local variable, computed by the FMU".into()),
+            },
             (Causality::Independent, ..) => {
-                Some(("at all", "it is the independent variable, the time, which the steps advance"))
+                refuse("at all", "it is the independent variable, the time, which the steps advance".into())
             }
             (Causality::CalculatedParameter, ..) => {
-                Some(("at all", "it is a calculated parameter, computed by the FMU at initialization"))
+                refuse("at all", "it is a calculated parameter, computed by the FMU at initialization".into())
             }
             (
                 Causality::Parameter,
                 Variability::Fixed,
                 Mode::StepComplete | Mode::EventMode | Mode::ContinuousTimeMode,
-            ) => Some((
+            ) => refuse(
                 "after initialization",
-                "it is a fixed parameter, set before fmi2ExitInitializationMode or \
-                 fmi3ExitInitializationMode (call fmi2Reset or fmi3Reset to change it)",
-            )),
-            _ => None,
-        };
-        match why {
-            Some((when, why)) => Err(FmuError::NotSettable { name: v.name.into(), when, why }),
-            None => Ok(()),
+                format!(
+                    "it is a fixed parameter, set before {} (call {} to change it)",
+                    self.named(Call::ExitInitializationMode),
+                    self.named(Call::Reset)
+                ),
+            ),
+            (Causality::Parameter | Causality::Input, ..) => Ok(()),
         }
+    }
+
+    /// A continuous state (`theta`, `q[k]`, …, `psi_integral`, state `k`) is set like element
+    /// `k` of fmi2SetContinuousStates: by a Model Exchange instance, in the modes its FMI
+    /// version allows a state to be set in ([`Version::sets_states_in`]). In Co-Simulation it
+    /// is an output of the unit's own integration.
+    fn check_state_settable(&self, v: &Variable, k: usize) -> Result<(), FmuError> {
+        let version = self.version();
+        let modes = version.sets_states_in();
+        let set_real = self.named(Call::SetReal);
+        if self.interface == Interface::CoSimulation {
+            return Err(FmuError::NotSettable {
+                name: v.name.into(),
+                when: "in Co-Simulation".into(),
+                why: format!(
+                    "it is {} of the co-simulation, which the FMU integrates itself; in Model \
+                     Exchange ({}) it is continuous state {k}, which {set_real} sets in {}",
+                    if v.causality == Causality::Output { "an output" } else { "a local variable" },
+                    version.instantiation(true),
+                    modes.describe()
+                ),
+            });
+        }
+        if modes.contains(self.mode) {
+            return Ok(());
+        }
+        let before = if matches!(self.mode, Mode::Instantiated | Mode::InitializationMode) {
+            "; its initial value is calculated at initialization (from theta_0, theta_dot_0 and q1_0)"
+        } else {
+            ""
+        };
+        Err(FmuError::NotSettable {
+            name: v.name.into(),
+            when: format!("in {}", self.mode),
+            why: format!(
+                "it is continuous state {k}, which {} lets {set_real} set in {} only ({}){before}",
+                version.standard(),
+                modes.describe(),
+                version.state_setting_rule()
+            ),
+        })
     }
 
     /// A parameter changed: before initialization ends the run is designed anew;
@@ -509,6 +594,10 @@ impl Instance {
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError> {
         for (vr, &x) in vrs.iter().zip(values) {
             let v = Self::variable(*vr, "Real")?;
+            if let Some(k) = model_exchange::state_of(v) {
+                self.set_state(v, k, x)?;
+                continue;
+            }
             match v.access {
                 Access::Input { set, .. } => {
                     self.check_settable(v)?;
@@ -520,6 +609,18 @@ impl Instance {
                 _ => self.set_setting(v, Value::Real(x), "Real")?,
             }
         }
+        Ok(())
+    }
+
+    /// fmi2SetReal on continuous state `k` (`v`): the integrator's state, as element `k` of
+    /// fmi2SetContinuousStates sets it (Model Exchange, [`Self::check_state_settable`]).
+    fn set_state(&mut self, v: &Variable, k: usize, x: f64) -> Result<(), FmuError> {
+        self.check_settable(v)?;
+        if !x.is_finite() {
+            return Err(FmuError::StateNotFinite { index: k, name: model_exchange::state_name(k), value: x });
+        }
+        let t = self.time - self.experiment.start;
+        self.model_exchange(self.named(Call::SetReal).name())?.set_state(t, k, x);
         Ok(())
     }
 
@@ -584,7 +685,9 @@ impl Instance {
             self.check_step(t, h)?;
         }
         self.settle();
-        let run = self.run.as_mut().ok_or_else(|| FmuError::NotInitialized("the simulation".into()))?;
+        let Some(run) = self.run.as_mut() else {
+            return Err(self.not_initialized("the simulation"));
+        };
         let end = t + h;
         run.advance_to(end - self.experiment.start, &self.inputs)?;
         self.time = end;
@@ -637,7 +740,7 @@ impl Instance {
         }
         if let Some(stop) = self.experiment.stop {
             if end > stop + TIME_TOLERANCE * stop.abs().max(1.0) {
-                return Err(FmuError::PastStop { end, stop });
+                return Err(FmuError::PastStop { end, stop, experiment: self.named(Call::SetupExperiment) });
             }
         }
         let start = self.experiment.start;
@@ -655,14 +758,22 @@ impl Instance {
     // ---- Model Exchange ----
 
     /// The run of a Model Exchange instance (`call` names the function for the message).
-    fn model_exchange(&mut self, what: &str) -> Result<&mut Run, FmuError> {
-        if self.interface != Interface::ModelExchange {
-            return Err(FmuError::NotModelExchange(what.to_string()));
-        }
+    fn model_exchange(&mut self, what: &'static str) -> Result<&mut Run, FmuError> {
+        self.check_model_exchange(what)?;
         if self.mode == Mode::InitializationMode {
             self.ensure_run()?;
         }
-        self.run.as_mut().ok_or_else(|| FmuError::NotInitialized(what.to_string()))
+        let missing = self.not_initialized(what);
+        self.run.as_mut().ok_or(missing)
+    }
+
+    /// Refuses `what`, a Model Exchange function or value, on a Co-Simulation instance.
+    pub fn check_model_exchange(&self, what: &'static str) -> Result<(), FmuError> {
+        if self.interface == Interface::ModelExchange {
+            Ok(())
+        } else {
+            Err(FmuError::NotModelExchange { what, instantiate: self.version().instantiation(true) })
+        }
     }
 
     /// fmi2SetTime: the importer's integrator stands at `t`.
@@ -671,9 +782,9 @@ impl Instance {
         // output time and interpolates back), so only the run's horizon bounds the time
         let start = self.experiment.start;
         if !t.is_finite() || t < start || t - start > MAX_HORIZON {
-            return Err(FmuError::Time { t, start, max: MAX_HORIZON });
+            return Err(FmuError::Time { call: self.named(Call::SetTime), t, start, max: MAX_HORIZON });
         }
-        self.model_exchange("fmi2SetTime")?.place_time(t - start);
+        self.model_exchange(self.named(Call::SetTime).name())?.place_time(t - start);
         self.time = t;
         Ok(())
     }
@@ -686,7 +797,7 @@ impl Instance {
             return Err(FmuError::StateNotFinite { index, name: model_exchange::state_name(index), value });
         }
         let t = self.time - self.experiment.start;
-        self.model_exchange("fmi2SetContinuousStates")?.place(t, x);
+        self.model_exchange(self.named(Call::SetContinuousStates).name())?.place(t, x);
         Ok(())
     }
 
@@ -708,9 +819,7 @@ impl Instance {
     /// fmi2GetNominalsOfContinuousStates ([`model_exchange::NOMINALS`]).
     pub fn get_nominals(&mut self, out: &mut [f64]) -> Result<(), FmuError> {
         model_exchange::check_len(out.len(), "the nominal array")?;
-        if self.interface != Interface::ModelExchange {
-            return Err(FmuError::NotModelExchange("the nominals of the continuous states".into()));
-        }
+        self.check_model_exchange("the nominals of the continuous states")?;
         out.copy_from_slice(&model_exchange::NOMINALS);
         Ok(())
     }
@@ -725,7 +834,7 @@ impl Instance {
 
     /// fmi2EnterEventMode.
     pub fn enter_event_mode(&mut self) -> Result<(), FmuError> {
-        self.model_exchange("fmi2EnterEventMode")?;
+        self.model_exchange(self.named(Call::EnterEventMode).name())?;
         self.enter(Mode::EventMode);
         Ok(())
     }
@@ -736,7 +845,7 @@ impl Instance {
         let start = self.experiment.start;
         let t = self.time - start;
         let slack = TIME_TOLERANCE * self.time.abs().max(1.0);
-        let next = self.model_exchange("fmi2NewDiscreteStates")?.event(t, slack);
+        let next = self.model_exchange(self.named(Call::NewDiscreteStates).name())?.event(t, slack);
         let info = EventInfo { next_event_time: next.map(|n| start + n) };
         self.logger.event(|| match info.next_event_time {
             Some(n) => format!("event at t = {} s; next time event at {n} s", self.time),
@@ -747,7 +856,7 @@ impl Instance {
 
     /// fmi2EnterContinuousTimeMode.
     pub fn enter_continuous_time_mode(&mut self) -> Result<(), FmuError> {
-        self.model_exchange("fmi2EnterContinuousTimeMode")?;
+        self.model_exchange(self.named(Call::EnterContinuousTimeMode).name())?;
         self.enter(Mode::ContinuousTimeMode);
         Ok(())
     }
@@ -755,7 +864,7 @@ impl Instance {
     /// fmi2CompletedIntegratorStep: nothing to do (no state events, no dynamic state
     /// selection); never asks for an event and never terminates.
     pub fn completed_integrator_step(&mut self) -> Result<(), FmuError> {
-        self.model_exchange("fmi2CompletedIntegratorStep").map(|_| ())
+        self.model_exchange(self.named(Call::CompletedIntegratorStep).name()).map(|_| ())
     }
 
     // ---- FMU states ----

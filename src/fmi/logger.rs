@@ -22,6 +22,7 @@ use super::c_types::{
     fmi2Status, fmi2Warning, fmi3LogMessageCallback,
 };
 use super::error::FmuError;
+use super::state_machine::Version;
 use std::ffi::{CStr, CString};
 
 /// Longest message sent to the importer \[bytes\]: a message quotes what the caller passed
@@ -187,6 +188,14 @@ impl Logger {
             instance_name: c_string(&abbreviate(instance_name, MAX_NAME_BYTES)),
             debug: logging_on,
             enabled: ALL_BITS,
+        }
+    }
+
+    /// The FMI version of the callback, which is the version the instance was created through.
+    pub fn version(&self) -> Version {
+        match self.callback {
+            Callback::Fmi2(_) => Version::Fmi2,
+            Callback::Fmi3(_) => Version::Fmi3,
         }
     }
 

@@ -24,6 +24,7 @@
 use super::error::FmuError;
 use super::run::Run;
 use super::settings::{FMU_MAX_MODES, Inputs};
+use super::variables::{Causality, Variable, table};
 
 /// Number of continuous states: θ, q₁…q₃₀, θ̇, q̇₁…q̇₃₀, x, v and the Ψ quadrature.
 pub const STATES: usize = 2 * FMU_MAX_MODES + 5;
@@ -63,6 +64,16 @@ pub fn state_name(k: usize) -> String {
         k if k == JIB + 1 => "v".into(),
         _ => "psi_integral".into(),
     }
+}
+
+/// The place in the state vector of `v`, if it is a continuous state (the variable a
+/// derivative row names, in the order of the derivative rows: the XML's order).
+pub fn state_of(v: &Variable) -> Option<usize> {
+    // only outputs and locals are states: inputs and parameters, set on every step, skip the scan
+    if !matches!(v.causality, Causality::Output | Causality::Local) {
+        return None;
+    }
+    table().iter().filter_map(|d| d.derivative_of).position(|of| of == v.vr)
 }
 
 /// Checks the length of a state or derivative array given by the importer.
@@ -117,6 +128,15 @@ impl Run {
         }
         out[JIB] = v;
         out[JIB + 1] = accel;
+    }
+
+    /// Sets continuous state `k` to `value` at time `t` (since the start), the others kept:
+    /// what [`Run::place`] does with the states now and element `k` changed.
+    pub fn set_state(&mut self, t: f64, k: usize, value: f64) {
+        let mut x = [0.0; STATES];
+        self.continuous_states(&mut x);
+        x[k] = value;
+        self.place(t, &x);
     }
 
     /// Continuous state `k` now.

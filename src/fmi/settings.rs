@@ -155,7 +155,7 @@ impl Settings {
             if let Value::String(t) = v {
                 if t.len() > MAX_STRING_BYTES {
                     return Err(format!(
-                        "its {} has {} bytes, fmi2SetString accepts at most {MAX_STRING_BYTES}",
+                        "its {} has {} bytes, a String parameter has at most {MAX_STRING_BYTES}",
                         s.name,
                         t.len()
                     ));

@@ -429,3 +429,45 @@ def test_c_importer_fmi3_and_fmi2_read_the_same_values_bit_for_bit(importer_valu
     assert two.keys() == three.keys()
     differ = [k for k in two if two[k] != three[k]]
     assert differ == [], differ[:10]
+
+
+def test_a_stop_time_before_the_move_ends_is_named_in_fmi3_terms(make_unit3):
+    """A run of the default move (T ≈ 3 s, MODEL.md §7) stopped at 0.1 s: the warning names
+    fmi3EnterInitializationMode's stopTime, and nothing the FMI 3.0 unit logs names an FMI 2.0
+    function, here and when a fixed parameter is then set in step mode."""
+    u = make_unit3()
+    u.set()
+    u.fmu.enterInitializationMode(startTime=0.0, stopTime=0.1)
+    u.fmu.exitInitializationMode()
+    assert u.get("T") > 0.1
+    with pytest.raises(Exception):
+        u.set(h=0.05)
+    messages = [m for (_, _, m) in u.messages]
+    assert any("stop time 0.1 s (fmi3EnterInitializationMode's stopTime) ends before the move does" in m
+               for m in messages), messages
+    assert any("set before fmi3ExitInitializationMode (call fmi3Reset to change it)" in m for m in messages), messages
+    assert not [m for m in messages if "fmi2" in m]
+
+
+def test_model_exchange_states_are_set_with_fmi3_set_float64_in_event_mode(unzipped3, md3):
+    """FMI 3.0.2 §2.3.5 (fmi-standard #1955): in event mode fmi3SetFloat64 sets a continuous
+    state (reinit = false); the derivative of θ is then the θ̇ set, exactly."""
+    from fmpy.fmi3 import FMU3Model
+
+    fmu = FMU3Model(guid=md3.instantiationToken, unzipDirectory=unzipped3, modelIdentifier="crane",
+                    instanceName="me")
+    fmu.instantiate(loggingOn=False)
+    try:
+        variables = {v.name: v.valueReference for v in md3.modelVariables}
+        fmu.setInt64([variables["command"]], [3])
+        fmu.enterInitializationMode(startTime=0.0)
+        fmu.exitInitializationMode()
+        fmu.setFloat64([variables["theta_dot"]], [0.0625])
+        assert fmu.getFloat64([variables["der(theta)"]]) == [0.0625]
+        fmu.updateDiscreteStates()
+        fmu.enterContinuousTimeMode()
+        x = (ctypes.c_double * 65)()
+        fmu.getContinuousStates(x, 65)
+        assert x[31] == 0.0625
+    finally:
+        fmu.freeInstance()

@@ -8,7 +8,7 @@ import subprocess
 
 import numpy as np
 import pytest
-from conftest import COMMAND, DECEL, Callbacks, simulate
+from conftest import COMMAND, DECEL, MODEL, Callbacks, simulate
 from fmpy import simulate_fmu
 from fmpy.fmi2 import FMU2Model
 from fmpy.fmi1 import FMICallException
@@ -292,3 +292,157 @@ def test_wrong_calls_are_errors_not_crashes(me_unit):
     with pytest.raises(FMICallException):
         u.fmu.setTime(float("inf"))
     assert "fmi2SetTime(inf s) is not allowed" in u.messages[-1][2]
+
+
+# ---- the finite-difference Jacobian an importer forms by perturbing each state ----
+
+# Table 1 (SPEC.md §1), set explicitly below, and a depth and mode count of the paper's study
+TABLE1 = {"W": 0.25, "H": 0.50, "a": 0.30, "m_c": 10.0, "I_c": 0.01, "rho": 1000.0, "zeta": 0.01, "g": 9.81}
+JACOBIAN_CASE = {**TABLE1, "h": 0.05, "n_modes": 3}
+NMAX = 30  # sloshing modes the unit exposes as states (SPEC: 65 = 2·30 + 5)
+
+
+def linear_state_matrix(W, H, h, a, m_c, I_c, rho, zeta, g, n_modes):
+    """The state matrix F of the linear model (5a), (5b) for x = [θ, q_1..q_n, θ̇, q̇_1..q̇_n],
+    from the equivalent mechanical model of SPEC.md §2 (corrected): M ẍ + C ẋ + K x = b ü, so
+    F = [[0, I], [−M⁻¹K, −M⁻¹C]]."""
+    n = n_modes
+    m_f = rho * W * h
+    r = h / W
+    j = 2.0 * np.arange(1, n + 1) - 1.0
+    m = 8 * m_f * np.tanh(j * np.pi * r) / (np.pi**3 * j**3 * r)
+    hi = h * (0.5 - np.tanh(j * np.pi * r / 2) / (j * np.pi * r / 2))
+    w2 = (j * np.pi * g / W) * np.tanh(j * np.pi * r)
+    m0 = m_f - m.sum()
+    h0 = -(m * hi).sum() / m0
+    I_F = (m_f / 12) * (h**2 - 3 * W**2 + (768 * W**3 / (np.pi**5 * h)) * (np.tanh(j * np.pi * h / (2 * W)) / j**5).sum())
+    I0 = I_F - m0 * h0**2 - (m * hi**2).sum()
+    L = a + H - h / 2
+    l_c, l0, li = a + H / 2, L + h0, L + hi
+    I_eq = I_c + m_c * l_c**2 + I0 + m0 * l0**2 + (m * li**2).sum()
+    M_l = m_c * l_c + m0 * l0 + (m * li).sum()
+    M = np.eye(n + 1)
+    M[0, 0] = I_eq
+    M[0, 1:] = -m * li
+    M[1:, 0] = -li
+    K = np.zeros((n + 1, n + 1))
+    K[0, 0] = M_l * g
+    K[0, 1:] = -g * m
+    K[1:, 0] = -g
+    K[1:, 1:] = np.diag(w2)
+    C = np.zeros((n + 1, n + 1))
+    C[1:, 1:] = np.diag(2 * zeta * np.sqrt(w2))
+    F = np.zeros((2 * n + 2, 2 * n + 2))
+    F[: n + 1, n + 1 :] = np.eye(n + 1)
+    F[n + 1 :, : n + 1] = -np.linalg.solve(M, K)
+    F[n + 1 :, n + 1 :] = -np.linalg.solve(M, C)
+    return F
+
+
+def expected_jacobian(case):
+    """The 65 × 65 Jacobian of the unit's derivatives at rest: F on the plant's states (θ at
+    0, q_k at k, θ̇ at 31, q̇_k at 31 + k), der(x) = v, and zeros elsewhere (the modes beyond
+    n_modes, der(v) = u_acc_ext, der(psi_integral) = δ², whose gradient 2δ vanishes at rest)."""
+    n = case["n_modes"]
+    F = linear_state_matrix(**case)
+    at = list(range(0, n + 1)) + list(range(NMAX + 1, NMAX + 2 + n))
+    J = np.zeros((NX, NX))
+    J[np.ix_(at, at)] = F
+    J[62, 63] = 1.0
+    return J
+
+
+class JacobianUnit:
+    """A Model Exchange instance of either version at rest (command = external, u_acc_ext = 0)
+    in continuous-time mode, with fmi2SetReal/fmi3SetFloat64 on one state and the derivatives."""
+
+    def __init__(self, unit_path, case, model):
+        from fmpy import extract, read_model_description
+        from fmpy.fmi3 import FMU3Model
+
+        md = read_model_description(unit_path)
+        self.md = md
+        self.messages = []
+        self.states = [d.variable.derivative.valueReference for d in md.derivatives]
+        names = {v.name: v for v in md.modelVariables}
+        unzipped = extract(unit_path)
+        start = {**case, "command": COMMAND["external"], "model": model}
+        self.fmi3 = md.fmiVersion.startswith("3")
+        if self.fmi3:
+            self.fmu = FMU3Model(guid=md.instantiationToken, unzipDirectory=unzipped, modelIdentifier="crane",
+                                 instanceName="jacobian")
+            self.fmu.instantiate(loggingOn=True,
+                                 logMessage=lambda env, st, cat, msg: self.messages.append(msg.decode()))
+            for name, value in start.items():
+                vr = [names[name].valueReference]
+                if names[name].type == "Float64":
+                    self.fmu.setFloat64(vr, [float(value)])
+                elif names[name].type == "Enumeration":
+                    self.fmu.setInt64(vr, [int(value)])
+                else:
+                    self.fmu.setInt32(vr, [int(value)])
+            self.fmu.enterInitializationMode(startTime=0.0)
+            self.fmu.exitInitializationMode()
+            self.fmu.updateDiscreteStates()
+        else:
+            self.callbacks = Callbacks(self.messages)
+            self.fmu = FMU2Model(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="crane",
+                                 instanceName="jacobian")
+            self.fmu.instantiate(callbacks=self.callbacks.struct, loggingOn=True)
+            self.fmu.setupExperiment(startTime=0.0)
+            for name, value in start.items():
+                vr = [names[name].valueReference]
+                if names[name].type == "Real":
+                    self.fmu.setReal(vr, [float(value)])
+                else:
+                    self.fmu.setInteger(vr, [int(value)])
+            self.fmu.enterInitializationMode()
+            self.fmu.exitInitializationMode()
+            self.fmu.newDiscreteStates()
+        self.fmu.enterContinuousTimeMode()
+
+    def set_state(self, k, value):
+        if self.fmi3:
+            self.fmu.setFloat64([self.states[k]], [value])
+        else:
+            self.fmu.setReal([self.states[k]], [value])
+
+    def derivatives(self):
+        dx = (ctypes.c_double * NX)()
+        if self.fmi3:
+            self.fmu.getContinuousStateDerivatives(dx, NX)
+        else:
+            self.fmu.fmi2GetDerivatives(self.fmu.component, dx, NX)
+        return np.array(dx)
+
+    def free(self):
+        self.fmu.freeInstance()
+
+
+@pytest.mark.parametrize("model", ["nonlinear", "linear"])
+def test_finite_difference_jacobian_at_rest_is_the_linear_state_matrix(unit_path, model):
+    """An importer that forms its Jacobian by finite differences (as Model Exchange importers
+    do by default) perturbs each of the 65 states with fmi2SetReal / fmi3SetFloat64 in
+    continuous-time mode and reads the derivatives back. At rest (all states 0, the jib at rest
+    under command = external with u_acc_ext = 0) the nonlinear plant's Jacobian is the linear
+    model's: the central differences equal F of (5a), (5b), computed here from SPEC.md §2 with
+    Table 1 data (h = 0.05 m, n = 3), to 1e-6."""
+    u = JacobianUnit(unit_path, JACOBIAN_CASE, MODEL[model])
+    try:
+        assert np.all(u.derivatives() == 0.0), "at rest every derivative is 0"
+        delta = 1e-5
+        J = np.zeros((NX, NX))
+        for k in range(NX):
+            u.set_state(k, delta)
+            plus = u.derivatives()
+            u.set_state(k, -delta)
+            minus = u.derivatives()
+            u.set_state(k, 0.0)
+            J[:, k] = (plus - minus) / (2 * delta)
+        want = expected_jacobian(JACOBIAN_CASE)
+        worst = np.unravel_index(np.argmax(np.abs(J - want)), J.shape)
+        assert np.abs(J - want).max() <= 1e-6, (worst, J[worst], want[worst])
+        assert np.all(u.derivatives() == 0.0), "the states set back to 0 are at rest again"
+        assert not any("cannot be set" in str(m) for m in u.messages), u.messages
+    finally:
+        u.free()
