@@ -1,9 +1,10 @@
 //! The `crane` command-line tool. Subcommands:
 //!
 //! - `crane run SCRIPT [--out DIR]`: runs a rhai study script; its files go below DIR.
-//! - `crane design [plant and command options] [--json] [--export FILE]`: the designed
-//!   command (step length, amplitudes, impulses, T, Ψ, ω_n, the residual and the robust worst
-//!   case) as a table or JSON; `--export` writes it for a drive (CSV or JSON, by extension).
+//! - `crane design [plant and command options] [--json] [--export FILE [--cycle DT]]`: the
+//!   designed command (step length, amplitudes, impulses, T, Ψ, ω_n, the residual and the
+//!   robust worst case) as a table or JSON; `--export` writes it for a drive (FILE.csv: the
+//!   unit's input on the drive's cycle, and FILE.json beside it; or FILE.json alone).
 //! - `crane simulate [options] [--csv FILE] [--plot FILE]`: one move, its
 //!   metrics, the sampled response as CSV and the four-panel plot.
 //! - `crane fmu [--out PATH] [--platforms linux64,win64] [--linux64-binary PATH]
@@ -20,7 +21,8 @@
 //! `DesignSpec::default()`).
 
 use clap::{Args, Parser, Subcommand};
-use crane::command::{CommandKind, CommandTable, DesignSpec, Leg};
+use crane::command::export::{DEFAULT_CYCLE, check_cycle};
+use crane::command::{CommandKind, CommandTable, DesignSpec, DriveTable, ExportFiles, Leg};
 use crane::model::Params;
 use crane::registry::{self, Config, InputDrive, Interface, Kind, SETTINGS, Setting};
 use crane::report::{format_table, four_panels};
@@ -185,11 +187,14 @@ struct DesignArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
-    /// Write the command as a table for a drive or PLC: breakpoints (time, u_acc), the
-    /// velocity reference, the shaper's impulses and the design facts; CSV or JSON by the
-    /// file's extension (.csv, .json).
+    /// Write the command for a drive or PLC: FILE.csv is the unit's input file (time,u_acc_ext,
+    /// the mean acceleration over each cycle) with the design facts, breakpoints and impulses
+    /// in FILE.json beside it; FILE.json writes the JSON only.
     #[arg(long, value_name = "FILE")]
     export: Option<PathBuf>,
+    /// The drive's cycle for --export [s], 0.001 to 0.02 (default 0.001).
+    #[arg(long, value_name = "DT", requires = "export", allow_negative_numbers = true)]
+    cycle: Option<f64>,
 }
 
 #[derive(Args)]
@@ -405,6 +410,9 @@ fn outcome(
 
 fn design(args: DesignArgs) -> Result<(), String> {
     let Config { params: p, spec, .. } = args.settings.config(false)?;
+    // the file's kind and the cycle are checked before the design's work
+    let files = args.export.as_deref().map(ExportFiles::for_path).transpose().map_err(|e| e.to_string())?;
+    let cycle = args.cycle.map_or(Ok(DEFAULT_CYCLE), check_cycle).map_err(|e| e.to_string())?;
     let x0 = vec![0.0; 2 * p.n_modes + 2];
     let plan = crane::command::plan_detailed(&p, &spec, &x0).map_err(|e| e.to_string())?;
     let omega_n = crane::sim::Rig::new(&p, crane::model::ModelKind::Nonlinear, Tolerances::default())
@@ -412,12 +420,30 @@ fn design(args: DesignArgs) -> Result<(), String> {
         .map_err(|e| e.to_string())?;
     let r = outcome(&p, &spec, &RunOptions::default())?;
     let residual = r.residual_percent();
-    let table =
+    let mut table =
         CommandTable::from_plan(spec.command, &plan, &omega_n, Some(r.psi())).map_err(|e| e.to_string())?;
-    if let Some(path) = &args.export {
-        let text = table.render_for(&path.to_string_lossy()).map_err(|e| e.to_string())?;
-        std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))?;
-        eprintln!("wrote {}", path.display());
+    if let Some(files) = &files {
+        let command = &plan.plan.command;
+        let drive = DriveTable::new(command, cycle).map_err(|e| e.to_string())?;
+        // the table's own command on the same plant, over TORB's residual of the design's run
+        let bed = crane::study::Testbed::new(&p, crane::model::ModelKind::Nonlinear, "the drive table")
+            .map_err(|e| e.to_string())?;
+        let replayed = bed.run(&drive.command(command.accel_end()), &[]).map_err(|e| e.to_string())?;
+        let drive_residual =
+            r.last_residual().map(|(_, torb)| crane::sim::percent_of(replayed.residual, torb));
+        table = table.with_drive(residual, drive.facts(drive_residual, residual));
+        for (path, text) in files.contents(&table, &drive) {
+            std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+            eprintln!("wrote {}", path.display());
+        }
+        if let (Some(got), Some(want)) = (drive_residual, residual) {
+            eprintln!(
+                "on the {cycle} s cycle the residual is {got:.6} % of TORB's (designed {want:.6} %): the \
+                 resampling costs {:+.3e} percentage points ({:+.2} % of the designed residual)",
+                got - want,
+                100.0 * (got - want) / want
+            );
+        }
     }
     let f = &table.facts;
     if args.json {

@@ -1,6 +1,7 @@
 //! A designed command as a table a drive or a PLC can take: the breakpoints of its
 //! piecewise-constant acceleration, the velocity reference at the same instants, the
-//! impulses of the shaper it was built with, and the design's facts.
+//! impulses of the shaper it was built with, and the design's facts (JSON); and the same
+//! command on a drive's cycle grid, in the unit's own input format (CSV, [`DriveTable`]).
 //!
 //! Breakpoint `k` says: from `time[k]` on, the jib accelerates at `u_acc[k]` until
 //! `time[k + 1]`; `v[k]` and `x[k]` are the jib's velocity and position at `time[k]`
@@ -13,6 +14,25 @@
 //! each sample until the next only approximates it. Every number is written as the
 //! shortest text that reads back to the same `f64`, so a table read back rebuilds the
 //! command's switch times and amplitudes bit for bit.
+//!
+//! The drive table holds, over each cycle `[k·dt, (k+1)·dt)`, the mean acceleration of the
+//! command over it: the velocity at every cycle boundary is the command's, exactly (the mean
+//! times `dt` is the velocity gained over the cycle). The means do not keep the position: a
+//! switch inside a cycle moves its part of the impulse to the cycle's middle, a first moment
+//! `M_k = ∫ (u − ū_k)(t − t_mid) dt` over the cycle, which misses the end position by
+//! `Σ M_k` (µm at 10 ms) and shifts the phase of every mode's excitation by `ω M_k`: on 1 ms,
+//! 1.4 % of the ZVD command's residual, which is itself 1.4e-5 of TORB's. So each cycle a
+//! switch falls in gets a doublet: `+b` over it and `−b` over the next, `b = −M_k/dt²`, which
+//! adds no velocity over the pair and the moment `M_k` back. After each pair the jib's
+//! velocity and position are the command's again, the end at rest at `d` among them, and the
+//! excitation is kept to second order in `ω dt`; inside a pair the velocity differs by
+//! `b·dt ≤ Δu·dt/8`.
+//! Its CSV is the unit's input file (`time,u_acc_ext`) as
+//! FMPy reads one: linear interpolation between rows, the earlier row at a repeated time.
+//! Each run of equal cycles is written as two rows, at its start and [`HOLD_GAP`] before the
+//! next run's start, so every communication point inside the run reads the run's value and
+//! the one at the next run's start reads that run's value (a repeated-time step would be read
+//! at its earlier row, and one at t = 0 would lose the first cycle).
 
 use super::catalog::CommandKind;
 use super::impulses::Impulses;
@@ -29,6 +49,19 @@ pub const SINE_SAMPLE: f64 = 1e-3;
 /// [`SINE_SAMPLE`], or a convolved shaper's segments (at most ~16 000, see
 /// [`super::impulses::MAX_IMPULSES`]), with room to spare.
 pub const MAX_BREAKPOINTS: usize = 1_000_000;
+
+/// The cycle of a drive table unless `--cycle` says otherwise [s]: FMPy's usual output
+/// interval, the unit's communication step.
+pub const DEFAULT_CYCLE: f64 = 1e-3;
+
+/// The drive cycles a table may be resampled to [s]: a drive's or a PLC's (1 ms to 20 ms).
+pub const CYCLE_RANGE: (f64, f64) = (1e-3, 20e-3);
+
+/// How long before the next run's start a run's last row stands [s]: far below any output
+/// interval an importer uses (1 ms), far above FMPy's `isclose` (1e-9 relative, 1e-6 s at
+/// t = 1000 s), so the row is neither taken as a repeated time nor read at a communication
+/// point of the next run.
+pub const HOLD_GAP: f64 = 1e-6;
 
 /// One breakpoint: from `time` on the acceleration is `u_acc` until the next breakpoint.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -60,7 +93,8 @@ pub struct DesignFacts {
     pub dtau: f64,
     /// The acceleration stage's step amplitudes [m/s²] (empty without equal steps).
     pub amplitudes: Vec<f64>,
-    /// Cruise velocity `v_f`: the jib velocity at the end of the acceleration stage [m/s].
+    /// Cruise velocity `v_f`: the largest jib velocity of the move [m/s] (a shaped command
+    /// may still accelerate after its stage's end: the table's `v` reaches `v_f`).
     pub v_f: f64,
     /// Duration of the move `T` [s].
     #[serde(rename = "T")]
@@ -71,11 +105,18 @@ pub struct DesignFacts {
     pub d: f64,
     /// Coupled natural frequencies of the plant `ω_{n,1..n+1}` [rad/s], swing mode first.
     pub omega_n: Vec<f64>,
+    /// The same frequencies in Hz (`ω / 2π`).
+    #[serde(default)]
+    pub f_n_hz: Vec<f64>,
     /// Ψ, RMS of the wall wave height over `[0, t_a]` on the plant [mm], when simulated.
     pub psi_mm: Option<f64>,
     /// The robust command's worst residual over its sampled plants (linear model) [% of
     /// TORB's on each]; `None` for the other commands.
     pub robust_worst_percent: Option<f64>,
+    /// The designed command's residual at T on the plant [% of TORB's,
+    /// [`crate::command::DesignSpec`]'s plant], when simulated.
+    #[serde(default)]
+    pub residual_percent: Option<f64>,
 }
 
 /// A designed command as a table ([module docs](self)).
@@ -91,6 +132,194 @@ pub struct CommandTable {
     pub breakpoints: Vec<Breakpoint>,
     /// The shaper's impulses (zv, zvd, zvdd, ei, ei2, mzv, zvmm), empty otherwise.
     pub impulses: Vec<Impulse>,
+    /// The drive table's facts (its cycle, its doublets, the residual it leaves),
+    /// when one was made ([`CommandTable::with_drive`]).
+    #[serde(default)]
+    pub drive: Option<DriveFacts>,
+}
+
+/// The facts of a [`DriveTable`], as exported beside it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DriveFacts {
+    /// The cycle `dt` [s].
+    pub cycle: f64,
+    /// Number of cycles; the table ends at `cycles · dt` [s].
+    pub cycles: usize,
+    /// The end position the cycle means alone would reach, minus `d` [m] (what the doublets
+    /// correct).
+    pub position_error_of_means: f64,
+    /// The cycles that got a doublet (a switch falls inside them).
+    pub doublets: usize,
+    /// The jib's end position under the table [m].
+    pub x_end: f64,
+    /// The jib's end velocity under the table [m/s].
+    pub v_end: f64,
+    /// The largest jib velocity of the table [m/s].
+    pub v_max: f64,
+    /// The table's command's residual at its end on the plant [% of TORB's], when simulated.
+    pub residual_percent: Option<f64>,
+    /// What the resampling costs: the table's residual minus the designed command's
+    /// [percentage points of TORB's], when both were simulated.
+    pub residual_cost_percent: Option<f64>,
+}
+
+/// A command on a drive's cycle grid: over cycle `k`, `[k·dt, (k+1)·dt)`, the acceleration
+/// `accel[k]` ([module docs](self)).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DriveTable {
+    /// The cycle `dt` [s].
+    pub cycle: f64,
+    /// The acceleration held over each cycle [m/s²].
+    pub accel: Vec<f64>,
+    /// The cycles that got a doublet (`+b` over each, `−b` over the next).
+    pub doublets: Vec<usize>,
+    /// The end the means alone would reach, minus the command's end position [m].
+    pub position_error_of_means: f64,
+}
+
+/// `dt` if it is a cycle a drive table may have ([`CYCLE_RANGE`]).
+pub fn check_cycle(dt: f64) -> Result<f64, ExportError> {
+    if dt.is_finite() && (CYCLE_RANGE.0..=CYCLE_RANGE.1).contains(&dt) {
+        Ok(dt)
+    } else {
+        Err(ExportError::Cycle(dt))
+    }
+}
+
+impl DriveTable {
+    /// `command` resampled on the cycle `dt` ([`check_cycle`]): the mean acceleration over
+    /// each cycle, and a doublet for each cycle a switch falls in ([module docs](self)).
+    pub fn new(command: &Command, dt: f64) -> Result<DriveTable, ExportError> {
+        let dt = check_cycle(dt)?;
+        let t_end = command.duration();
+        // a duration a few ulps past a whole number of cycles is that number
+        let n = (t_end / dt * (1.0 - 1e-12)).ceil().max(1.0);
+        // one more for the doublet of a switch in the last cycle
+        if n + 1.0 > MAX_BREAKPOINTS as f64 {
+            return Err(ExportError::TooLong { needed: (n + 1.0).min(usize::MAX as f64) as usize });
+        }
+        let n = n as usize + 1;
+        let times: Vec<f64> = (0..=n).map(|k| cycle_start(k, dt)).collect();
+        let motion: Vec<(f64, f64)> = command.motions(&times).into_iter().map(|(_, v, x)| (v, x)).collect();
+        // the velocity gained over each cycle, over its length: the cycle's mean acceleration
+        let mut accel: Vec<f64> = motion.windows(2).map(|w| (w[1].0 - w[0].0) / dt).collect();
+        let (_, d) = command.kinematics(t_end);
+        let position_error_of_means = end_position(&accel, dt) - d;
+        let mut doublets = Vec::new();
+        let mut switches = command.switch_times().peekable();
+        for k in 0..n - 1 {
+            let (t0, t1) = (times[k], times[k + 1]);
+            // a switch on a cycle boundary (to rounding) leaves the cycle's mean exact
+            let slack = 1e-9 * dt;
+            while switches.next_if(|&t| t <= t0 + slack).is_some() {}
+            if switches.peek().is_none_or(|&t| t >= t1 - slack) {
+                continue;
+            }
+            // M = ∫ u (t − t_mid) dt over the cycle = the trapezoid of v minus the distance
+            let ((v0, x0), (v1, x1)) = (motion[k], motion[k + 1]);
+            let moment = 0.5 * (v0 + v1) * (t1 - t0) - (x1 - x0);
+            let b = -moment / (dt * dt);
+            accel[k] += b;
+            accel[k + 1] -= b;
+            doublets.push(k);
+        }
+        // the cycle after the end holds only a doublet's second half: drop it when empty
+        if accel[n - 1] == 0.0 {
+            accel.pop();
+        }
+        Ok(DriveTable { cycle: dt, accel, doublets, position_error_of_means })
+    }
+
+    /// The mean acceleration of `command` over each of the cycles `[k·dt, (k+1)·dt)`: the
+    /// velocity it gains over the cycle, over `dt`.
+    pub fn means(command: &Command, dt: f64, cycles: usize) -> Vec<f64> {
+        cycle_means(command, dt, cycles)
+    }
+
+    /// The table as the command it drives: each cycle's acceleration held over it.
+    pub fn command(&self, accel_end: f64) -> Command {
+        let dt = self.cycle;
+        let pieces = self
+            .accel
+            .iter()
+            .enumerate()
+            .map(|(k, &a)| (cycle_start(k + 1, dt) - cycle_start(k, dt), Shape::Const(a)));
+        // the Ψ window ends at the end of the cycle the stage ends in
+        let t_a = cycle_start((accel_end / dt * (1.0 - 1e-12)).ceil() as usize, dt);
+        Command::from_pieces(pieces, t_a)
+    }
+
+    /// The jib velocity at the start of each cycle and at the table's end [m/s].
+    pub fn velocities(&self) -> Vec<f64> {
+        let mut v = vec![0.0];
+        for &a in &self.accel {
+            let last = v[v.len() - 1];
+            v.push(last + a * self.cycle);
+        }
+        v
+    }
+
+    /// The facts of the table; `residual_percent` its command's residual and `designed`
+    /// the designed command's, both in % of TORB's, when simulated.
+    pub fn facts(&self, residual_percent: Option<f64>, designed: Option<f64>) -> DriveFacts {
+        let v = self.velocities();
+        DriveFacts {
+            cycle: self.cycle,
+            cycles: self.accel.len(),
+            position_error_of_means: self.position_error_of_means,
+            doublets: self.doublets.len(),
+            x_end: end_position(&self.accel, self.cycle),
+            v_end: v[v.len() - 1],
+            v_max: v.into_iter().fold(0.0, |m: f64, v| m.max(v.abs())),
+            residual_percent,
+            residual_cost_percent: residual_percent.zip(designed).map(|(r, d)| r - d),
+        }
+    }
+
+    /// The unit's input file: the header `time,u_acc_ext`, then each run of equal cycles as
+    /// a row at its start and one [`HOLD_GAP`] before the next run, and a last row `0` at the
+    /// table's end ([module docs](self)).
+    pub fn to_csv(&self) -> String {
+        let dt = self.cycle;
+        let mut out = String::from("time,u_acc_ext\n");
+        let mut k = 0;
+        while k < self.accel.len() {
+            let a = self.accel[k];
+            let mut end = k + 1;
+            while end < self.accel.len() && self.accel[end] == a {
+                end += 1;
+            }
+            // writing to a String cannot fail
+            let _ = writeln!(out, "{},{}", num(cycle_start(k, dt)), num(a));
+            let _ = writeln!(out, "{},{}", num(cycle_start(end, dt) - HOLD_GAP), num(a));
+            k = end;
+        }
+        let _ = writeln!(out, "{},0", num(cycle_start(self.accel.len(), dt)));
+        out
+    }
+}
+
+/// The start of cycle `k`: `k·dt` formed as FMPy forms its communication points
+/// (`start + (n + 1)·interval`), not a running sum.
+fn cycle_start(k: usize, dt: f64) -> f64 {
+    k as f64 * dt
+}
+
+/// The end position of the held cycle accelerations from rest at 0, exact per cycle.
+fn end_position(accel: &[f64], dt: f64) -> f64 {
+    let (mut v, mut x) = (0.0, 0.0);
+    for &a in accel {
+        x += v * dt + 0.5 * a * dt * dt;
+        v += a * dt;
+    }
+    x
+}
+
+/// The mean acceleration of `c` over each of `n` cycles of `dt` from 0.
+fn cycle_means(c: &Command, dt: f64, n: usize) -> Vec<f64> {
+    let times: Vec<f64> = (0..=n).map(|k| cycle_start(k, dt)).collect();
+    let v: Vec<f64> = c.motions(&times).into_iter().map(|(_, v, _)| v).collect();
+    v.windows(2).map(|w| (w[1] - w[0]) / dt).collect()
 }
 
 /// Why a table could not be made.
@@ -100,6 +329,8 @@ pub enum ExportError {
     TooLong { needed: usize },
     #[error("{0:?}: the command table is written as .csv or .json; give a file name ending in one of them")]
     Extension(String),
+    #[error("--cycle {0} s: a drive cycle is from {lo} s to {hi} s (1 ms to 20 ms)", lo = CYCLE_RANGE.0, hi = CYCLE_RANGE.1)]
+    Cycle(f64),
 }
 
 impl CommandTable {
@@ -122,7 +353,9 @@ impl CommandTable {
             PlanDetail::Robust(r) => Some(r.worst_percent),
             _ => None,
         };
-        let (v_f, _) = command.kinematics(command.accel_end());
+        // the largest velocity of the move: at a breakpoint for a piecewise-constant command
+        // (v is linear between them), the largest sample of the sine's
+        let v_f = breakpoints.iter().fold(0.0, |m: f64, b| m.max(b.v.abs()));
         let (_, d) = command.kinematics(command.duration());
         let note = if sampled {
             format!(
@@ -147,12 +380,23 @@ impl CommandTable {
                 t_a: command.accel_end(),
                 d,
                 omega_n: omega_n.to_vec(),
+                f_n_hz: omega_n.iter().map(|w| w / std::f64::consts::TAU).collect(),
                 psi_mm,
                 robust_worst_percent,
+                residual_percent: None,
             },
             breakpoints,
             impulses,
+            drive: None,
         })
+    }
+
+    /// The table with the designed command's residual [% of TORB's] and the facts of its
+    /// drive table.
+    pub fn with_drive(mut self, residual_percent: Option<f64>, drive: DriveFacts) -> CommandTable {
+        self.facts.residual_percent = residual_percent;
+        self.drive = Some(drive);
+        self
     }
 
     /// The command the breakpoints describe: each `u_acc` held until the next breakpoint.
@@ -167,45 +411,37 @@ impl CommandTable {
         // every field is a finite number, a string or a list of them: serialization cannot fail
         serde_json::to_string_pretty(self).unwrap_or_default()
     }
+}
 
-    /// The table as CSV: `#` lines with the note, the facts and the impulses, then the
-    /// breakpoints under the header `time,u_acc,v,x`.
-    pub fn to_csv(&self) -> String {
-        let f = &self.facts;
-        let list = |v: &[f64]| v.iter().map(|&x| num(x)).collect::<Vec<_>>().join(" ");
-        let opt = |v: Option<f64>| v.map_or("-".to_string(), num);
-        let mut out = String::new();
-        // writing to a String cannot fail
-        let _ = writeln!(out, "# command = {}", self.command);
-        let _ = writeln!(out, "# {}", self.note);
-        let _ = writeln!(out, "# sampled = {}", self.sampled);
-        let _ = writeln!(out, "# dtau = {} s", num(f.dtau));
-        let _ = writeln!(out, "# amplitudes = {} m/s2", list(&f.amplitudes));
-        let _ = writeln!(out, "# v_f = {} m/s", num(f.v_f));
-        let _ = writeln!(out, "# T = {} s", num(f.duration));
-        let _ = writeln!(out, "# t_a = {} s", num(f.t_a));
-        let _ = writeln!(out, "# d = {} m", num(f.d));
-        let _ = writeln!(out, "# omega_n = {} rad/s", list(&f.omega_n));
-        let _ = writeln!(out, "# psi = {} mm", opt(f.psi_mm));
-        let _ = writeln!(out, "# robust_worst = {} % of TORB's", opt(f.robust_worst_percent));
-        for i in &self.impulses {
-            let _ = writeln!(out, "# impulse time = {} s, amplitude = {}", num(i.time), num(i.amplitude));
+/// What `--export FILE` writes, by the file's extension.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum ExportFiles {
+    /// `.csv`: the drive table there, the [`CommandTable`] as JSON beside it (`.json`).
+    Csv { csv: std::path::PathBuf, json: std::path::PathBuf },
+    /// `.json`: the [`CommandTable`] (with its drive table's facts) only.
+    Json(std::path::PathBuf),
+}
+
+impl ExportFiles {
+    /// The files `path` names (`.csv` or `.json`, any case); any other is refused.
+    pub fn for_path(path: &std::path::Path) -> Result<ExportFiles, ExportError> {
+        let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("csv") => {
+                Ok(ExportFiles::Csv { csv: path.to_path_buf(), json: path.with_extension("json") })
+            }
+            Some("json") => Ok(ExportFiles::Json(path.to_path_buf())),
+            _ => Err(ExportError::Extension(path.display().to_string())),
         }
-        out.push_str("time,u_acc,v,x\n");
-        for b in &self.breakpoints {
-            let _ = writeln!(out, "{},{},{},{}", num(b.time), num(b.u_acc), num(b.v), num(b.x));
-        }
-        out
     }
 
-    /// The table in the format `path` names by its extension (`.csv` or `.json`).
-    pub fn render_for(&self, path: &str) -> Result<String, ExportError> {
-        let ext =
-            std::path::Path::new(path).extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-        match ext.as_deref() {
-            Some("csv") => Ok(self.to_csv()),
-            Some("json") => Ok(self.to_json()),
-            _ => Err(ExportError::Extension(path.to_string())),
+    /// Each file with its text: the drive table's CSV and the table's JSON.
+    pub fn contents(&self, table: &CommandTable, drive: &DriveTable) -> Vec<(std::path::PathBuf, String)> {
+        match self {
+            ExportFiles::Csv { csv, json } => {
+                vec![(csv.clone(), drive.to_csv()), (json.clone(), table.to_json())]
+            }
+            ExportFiles::Json(json) => vec![(json.clone(), table.to_json())],
         }
     }
 }
@@ -279,10 +515,120 @@ mod tests {
         let p = Params::default();
         let plan = plan_detailed(&p, &DesignSpec::default(), &[0.0; 4]).unwrap();
         let t = CommandTable::from_plan(CommandKind::Msic, &plan, &[1.0, 2.0], None).unwrap();
-        let err = t.render_for("move.txt").unwrap_err().to_string();
+        let err = ExportFiles::for_path("move.txt".as_ref()).unwrap_err().to_string();
         assert!(err.contains("move.txt") && err.contains(".csv") && err.contains(".json"), "{err}");
-        assert!(t.render_for("move").is_err());
-        assert!(t.render_for("MOVE.CSV").unwrap().contains("time,u_acc,v,x"));
+        assert!(ExportFiles::for_path("move".as_ref()).is_err());
+        let files = ExportFiles::for_path("MOVE.CSV".as_ref()).unwrap();
+        let drive = DriveTable::new(&plan.plan.command, DEFAULT_CYCLE).unwrap();
+        let written = files.contents(&t, &drive);
+        assert_eq!(written[0].0, std::path::Path::new("MOVE.CSV"));
+        assert!(written[0].1.starts_with("time,u_acc_ext\n"), "the unit's input, no comment lines");
+        assert_eq!(written[1].0, std::path::Path::new("MOVE.json"), "the facts beside it");
+    }
+
+    #[test]
+    fn cycles_outside_1_to_20_ms_are_refused_naming_the_range() {
+        let c = Command::from_pieces([(1.0, Shape::Const(0.3)), (1.0, Shape::Const(-0.3))], 1.0);
+        for dt in [0.0, 5e-4, 0.021, -0.01, f64::NAN, f64::INFINITY] {
+            let err = DriveTable::new(&c, dt).unwrap_err().to_string();
+            assert!(err.contains("0.001 s") && err.contains("0.02 s"), "{dt}: {err}");
+        }
+        for dt in [1e-3, 4e-3, 0.02] {
+            assert!(DriveTable::new(&c, dt).is_ok(), "{dt}");
+        }
+    }
+
+    /// A rest-to-rest command whose switches fall off every cycle grid: up at a for t1, cruise,
+    /// down at −a for t1 (ends at rest at d = a t1 (t1 + t2)).
+    fn off_grid() -> (Command, f64) {
+        let (a, t1, t2) = (0.37, 0.4567891, 1.2345678);
+        let c = Command::from_pieces(
+            [(t1, Shape::Const(a)), (t2, Shape::Const(0.0)), (t1, Shape::Const(-a))],
+            t1,
+        );
+        (c, a * t1 * (t1 + t2))
+    }
+
+    #[test]
+    fn the_cycle_means_give_the_command_s_velocity_at_every_cycle_end() {
+        // v((k+1)dt) − v(k dt) = ∫ u over the cycle = mean · dt: an exact identity
+        let (c, _) = off_grid();
+        for dt in [1e-3, 7e-3, 0.02] {
+            let n = (c.duration() / dt).ceil() as usize;
+            let mut v = 0.0;
+            for (k, a) in DriveTable::means(&c, dt, n).into_iter().enumerate() {
+                v += a * dt;
+                let (want, _) = c.kinematics((k + 1) as f64 * dt);
+                assert!((v - want).abs() < 1e-12, "dt = {dt}, k = {k}: {v} vs {want}");
+            }
+            assert!(v.abs() < 1e-12, "at rest at the end");
+        }
+    }
+
+    #[test]
+    fn after_each_doublet_the_table_is_at_the_command_s_velocity_and_position() {
+        // the doublet puts back the first moment the mean moved: at the end of every cycle
+        // that is not the first of a pair, v and x are the command's (d = a t1 (t1 + t2) at
+        // the end), where the means alone miss d
+        let (c, d) = off_grid();
+        for dt in [1e-3, 7e-3, 0.02] {
+            let drive = DriveTable::new(&c, dt).unwrap();
+            assert_eq!(drive.doublets.len(), 3, "dt = {dt}: the three switches off the grid");
+            let replayed = drive.command(c.accel_end());
+            for k in 0..=drive.accel.len() {
+                if k > 0 && drive.doublets.contains(&(k - 1)) {
+                    continue;
+                }
+                let t = k as f64 * dt;
+                let ((v, x), (want_v, want_x)) = (replayed.kinematics(t), c.kinematics(t));
+                assert!((v - want_v).abs() < 1e-12 && (x - want_x).abs() < 1e-12, "dt = {dt}, k = {k}");
+            }
+            let (v, x) = replayed.kinematics(replayed.duration());
+            assert!((x - d).abs() < 1e-12 && v.abs() < 1e-12, "dt = {dt}: x = {x}, d = {d}, v = {v}");
+            let f = drive.facts(None, None);
+            assert!((f.x_end - d).abs() < 1e-12 && f.v_end.abs() < 1e-12, "dt = {dt}: {f:?}");
+            assert!(drive.position_error_of_means.abs() > 1e-9, "dt = {dt}: the means alone miss d");
+        }
+    }
+
+    #[test]
+    fn the_csv_replays_each_cycle_s_value_under_fmpy_s_interpolation() {
+        // FMPy: linear interpolation between rows, the value at the first row before it;
+        // at every cycle start k·dt (and inside the cycle) the cycle's value, exactly
+        let (c, _) = off_grid();
+        let dt = 0.01;
+        let drive = DriveTable::new(&c, dt).unwrap();
+        let text = drive.to_csv();
+        let mut lines = text.lines();
+        assert_eq!(lines.next(), Some("time,u_acc_ext"));
+        let rows: Vec<(f64, f64)> = lines
+            .map(|l| {
+                let (t, u) = l.split_once(',').unwrap();
+                (t.parse().unwrap(), u.parse().unwrap())
+            })
+            .collect();
+        assert!(rows.windows(2).all(|w| w[1].0 > w[0].0), "times strictly increase: no repeated time");
+        let interp = |t: f64| {
+            let i = rows.partition_point(|r| r.0 < t);
+            if i == 0 {
+                return rows[0].1;
+            }
+            if i == rows.len() {
+                return rows[rows.len() - 1].1;
+            }
+            let ((t0, v0), (t1, v1)) = (rows[i - 1], rows[i]);
+            let w0 = (t1 - t) / (t1 - t0);
+            w0 * v0 + (1.0 - w0) * v1
+        };
+        for (k, &a) in drive.accel.iter().enumerate() {
+            for n in 0..10 {
+                let t = (10 * k + n) as f64 * 1e-3;
+                // n·1e-3 and k·0.01 may differ in the last bit: a 1e-10 weight of the next row
+                assert!((interp(t) - a).abs() < 1e-9, "cycle {k}, communication point {t}");
+            }
+        }
+        assert!(interp(drive.accel.len() as f64 * dt).abs() < 1e-9);
+        assert_eq!(rows[rows.len() - 1].1, 0.0, "held at 0 after the table");
     }
 
     #[test]

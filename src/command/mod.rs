@@ -30,7 +30,9 @@ pub use bang_bang::{
 };
 pub use catalog::{COMMANDS, CommandEntry, CommandKind};
 pub use error::DesignError;
-pub use export::{Breakpoint, CommandTable, DesignFacts, ExportError, Impulse};
+pub use export::{
+    Breakpoint, CommandTable, DesignFacts, DriveFacts, DriveTable, ExportError, ExportFiles, Impulse,
+};
 pub use impulses::{Impulses, MAX_IMPULSES, Mode};
 pub use joystick::{LiveShaper, LiveShaperState, MAX_HISTORY};
 pub use legs::{Leg, LegReport, MAX_LEGS, Schedule, check_leg_count, plan_legs};
