@@ -204,24 +204,31 @@ impl DriveTable {
         // the velocity gained over each cycle, over its length: the cycle's mean acceleration
         let mut accel: Vec<f64> = motion.windows(2).map(|w| (w[1].0 - w[0].0) / dt).collect();
         let (_, d) = command.kinematics(t_end);
-        let position_error_of_means = end_position(&accel, dt) - d;
+        // the cycles a switch falls in; a switch on a cycle boundary (to rounding) leaves the
+        // cycle's mean exact
         let mut doublets = Vec::new();
         let mut switches = command.switch_times().peekable();
+        let mut hint = 0;
+        let slack = 1e-9 * dt;
         for k in 0..n - 1 {
             let (t0, t1) = (times[k], times[k + 1]);
-            // a switch on a cycle boundary (to rounding) leaves the cycle's mean exact
-            let slack = 1e-9 * dt;
             while switches.next_if(|&t| t <= t0 + slack).is_some() {}
-            if switches.peek().is_none_or(|&t| t >= t1 - slack) {
-                continue;
+            if switches.peek().is_some_and(|&t| t < t1 - slack) {
+                doublets.push(k);
+            } else if let (_, Some(Shape::Const(a))) = command.piece_from(&mut hint, 0.5 * (t0 + t1)) {
+                // inside one constant piece the mean is its acceleration: the very number, so
+                // a step's cycles are one run (the velocity difference differs in the last bits)
+                accel[k] = *a;
             }
+        }
+        let position_error_of_means = end_position(&accel, dt) - d;
+        for &k in &doublets {
             // M = ∫ u (t − t_mid) dt over the cycle = the trapezoid of v minus the distance
             let ((v0, x0), (v1, x1)) = (motion[k], motion[k + 1]);
-            let moment = 0.5 * (v0 + v1) * (t1 - t0) - (x1 - x0);
+            let moment = 0.5 * (v0 + v1) * (times[k + 1] - times[k]) - (x1 - x0);
             let b = -moment / (dt * dt);
             accel[k] += b;
             accel[k + 1] -= b;
-            doublets.push(k);
         }
         // the cycle after the end holds only a doublet's second half: drop it when empty
         if accel[n - 1] == 0.0 {
