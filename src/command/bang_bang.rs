@@ -19,6 +19,7 @@
 //! shortest such `t_a` is kept. [`ToZv::stats`] says how many starts
 //! converged, so that the failure rate can be reported.
 
+use super::bounds::MAX_TOZV_WORK;
 use super::error::DesignError;
 use super::impulses::Mode;
 use super::maneuver::{Decel, cruise_length};
@@ -343,8 +344,31 @@ pub fn to_zv_any_distance(modes: &[Mode], limits: &Limits) -> Result<ToZv, Desig
     let Some(mut d_min) = stats.shortest_rejected else {
         return to_zv(modes, limits);
     };
+    // the work of the searches, Newton starts × unknowns³, bounded (`bounds::MAX_TOZV_WORK`): the
+    // first search always fits (`bounds::MAX_TOZV_MODES`), the scan of lower speeds stops at it
+    let per_start = ((2 * modes.len() + 1) as f64).powi(3);
+    let mut work = stats.starts as f64 * per_start;
     let mut try_v = |v: f64| -> Result<(Option<ToZv>, bool), DesignError> {
+        if work > MAX_TOZV_WORK {
+            return Err(DesignError::Work {
+                command: "tozv",
+                cause: format!(
+                    "d = {} m is too short for the stage at v_max = {} m/s on {} modes, and the search \
+                     for a lower cruise speed that fits",
+                    limits.distance,
+                    limits.v_max,
+                    modes.len()
+                ),
+                size: format!("reached v_f = {v:.4} m/s with Newton starts × unknowns³"),
+                amount: format!("{work:.4e}"),
+                bound: format!("{MAX_TOZV_WORK:e}"),
+                fix: "a longer d, fewer modes (shaper_modes), or a command that makes any d > 0 \
+                      (msic, torb, robust, the shapers)"
+                    .into(),
+            });
+        }
         let (best, stats) = search(modes, &Limits { v_max: v, ..*limits })?;
+        work += stats.starts as f64 * per_start;
         if let Some(s) = stats.shortest_rejected {
             d_min = d_min.min(s);
         }

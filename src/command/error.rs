@@ -71,6 +71,13 @@ pub enum DesignError {
          for it here is d = {d_min:.4} m (torb, msic, robust and the shapers make any d > 0)"
     )]
     ShortMove { command: &'static str, d: f64, d_min: f64, reason: String },
+    /// A design whose work or memory, estimated from its settings before it starts, is above
+    /// its bound ([`super::bounds`]).
+    #[error("{command}: {cause} {size}: {amount}, above the {bound} bound; {fix}")]
+    Work { command: &'static str, cause: String, size: String, amount: String, bound: String, fix: String },
+    /// A design whose result has a value that is not finite.
+    #[error("the {command} design is not finite: {what}; the settings are beyond what the model can compute")]
+    NonFinite { command: &'static str, what: String },
     /// A smooth command whose acceleration exceeds the limit.
     #[error("the {command} command peaks at |ü| = {peak:.4} m/s², above a_max = {a_max} m/s²")]
     Peak { command: &'static str, peak: f64, a_max: f64 },

@@ -7,6 +7,7 @@
 //! program per length) and an operator's speed demand shaped live; a designed command exported as a table for a drive.
 
 pub mod bang_bang;
+pub mod bounds;
 pub mod catalog;
 pub mod error;
 pub mod export;
@@ -27,6 +28,10 @@ pub mod zvmm;
 
 pub use bang_bang::{
     BangBang, NewtonStats, ToZv, ToZvError, bang_bang_rest_to_rest, to_zv, to_zv_any_distance,
+};
+pub use bounds::{
+    MAX_DESIGN_BYTES, MAX_DESIGN_SECONDS, MAX_MOVE_SECONDS, MAX_TOZV_MODES, MAX_TOZV_WORK, MAX_ZVMM_MODES,
+    Work,
 };
 pub use catalog::{COMMANDS, CommandEntry, CommandKind};
 pub use error::DesignError;

@@ -14,7 +14,7 @@ use super::error::DesignError;
 use super::impulses::{Impulses, Mode};
 use super::maneuver::{Decel, StepStage, rest_to_rest_with};
 use super::msic::{Limits, MsicDesigner};
-use super::profile::Command;
+use super::profile::{Command, Shape};
 use super::robust::{RobustDesign, RobustSpec, robust};
 use super::shapers::{multi_mode_shaper, shaped_torb};
 use super::sine::{MAX_SINE_TERMS, SineFit, fit_sines, sine_rest_to_rest, speed_limited};
@@ -239,7 +239,11 @@ pub fn plan(p: &Params, spec: &DesignSpec, x0: &[f64]) -> Result<Plan, DesignErr
 pub fn plan_detailed(p: &Params, spec: &DesignSpec, x0: &[f64]) -> Result<DetailedPlan, DesignError> {
     p.validate()?;
     spec.validate()?;
-    (spec.command.entry().design)(p, spec, x0)
+    // the work known and bounded before any of it is allocated, the result checked after
+    super::bounds::check(p, spec)?;
+    let detailed = (spec.command.entry().design)(p, spec, x0)?;
+    super::bounds::check_plan(spec.command, &detailed.plan)?;
+    Ok(detailed)
 }
 
 /// The design functions of the catalogue's commands ([`super::catalog::COMMANDS`]); each
@@ -384,6 +388,11 @@ pub(crate) mod design {
 fn check_peak(command: &Command, what: &'static str, a_max: f64) -> Result<(), DesignError> {
     let mut peak: f64 = 0.0;
     for seg in command.segments() {
+        if let Shape::Const(a) = seg.shape {
+            // constant: exact, whatever its length (a cruise may last 1e9 s)
+            peak = peak.max(a.abs());
+            continue;
+        }
         let samples = ((seg.end - seg.start) / 1e-3).ceil().max(1.0) as usize;
         for k in 0..=samples {
             let t = seg.start + (seg.end - seg.start) * k as f64 / samples as f64;

@@ -217,7 +217,7 @@ pub(crate) fn range(centre: f64, eps: f64, samples: usize) -> Vec<f64> {
     (0..samples).map(|k| centre * (1.0 - eps + 2.0 * eps * k as f64 / (samples - 1) as f64)).collect()
 }
 
-fn check(p: &Params, spec: &RobustSpec) -> Result<(), DesignError> {
+pub(crate) fn check(p: &Params, spec: &RobustSpec) -> Result<(), DesignError> {
     for (name, v) in [("robust_h", spec.eps_h), ("robust_a", spec.eps_a)] {
         if !(v.is_finite() && (0.0..0.9).contains(&v)) {
             return Err(DesignError::setting(name, v, "a relative range from 0 to below 0.9 (0.3: ±30 %)"));
@@ -567,6 +567,81 @@ fn cruise_velocity(p: &Params, grid: f64, m: usize) -> f64 {
 /// with `v_f = d/t_a` the residual itself falls), and a bound on the program's size.
 const SHORT_STAGE_PERIODS: f64 = 2.0;
 
+/// The step counts of a robust design on its grid (see [`robust`]); as `f64`, so that an
+/// absurd setting is a huge count, not a wrapped one (the work bound refuses it before any
+/// allocation, [`super::bounds`]).
+pub(crate) struct StageCounts {
+    /// The fewest steps that reach `v_f` under `a_max`.
+    pub m_min: f64,
+    /// The most steps whose stages at `v_max` fit in `d`.
+    pub m_long: f64,
+    /// The most steps any program of the design has: the search's cap, or `t_a_target`'s.
+    pub m_max: f64,
+    /// The steps of an explicit `t_a_target`.
+    pub target: Option<f64>,
+}
+
+/// [`StageCounts`] of the design of `p` and `spec` (checked settings).
+pub(crate) fn stage_counts(p: &Params, spec: &RobustSpec) -> Result<StageCounts, DesignError> {
+    let grid = spec.grid;
+    let t_s = (p.v_max / p.a_max).min((p.distance / p.a_max).sqrt());
+    let m_min = (t_s / grid - 1e-9).ceil().max(1.0);
+    let m_long = (p.distance / (p.v_max * grid) + 1e-9).floor();
+    if spec.t_a_target > 0.0 {
+        let m = (spec.t_a_target / grid).round().max(1.0);
+        return Ok(StageCounts { m_min, m_long, m_max: m, target: Some(m) });
+    }
+    let swing = Modal::new(&linear_plant(p))?.natural_frequencies()[0];
+    let t_cap = (p.distance / p.v_max).max(SHORT_STAGE_PERIODS * 2.0 * std::f64::consts::PI / swing);
+    let m_cap = (t_cap / grid + 1e-9).floor().max(m_min);
+    Ok(StageCounts { m_min, m_long, m_max: m_cap, target: None })
+}
+
+/// The sampled plants of a design: the grid over both ranges (their maps) and the nominal plant.
+pub(crate) fn plant_count(spec: &RobustSpec) -> f64 {
+    let per = |eps: f64| if eps == 0.0 || spec.samples == 1 { 1.0 } else { spec.samples as f64 };
+    per(spec.eps_h) * per(spec.eps_a) + 1.0
+}
+
+/// The values the maps of [`Designer::new`] hold: `Φ^l Γ`, `l < m_max`, for every plant
+/// ([`plant_count`]), each `2n + 2` long.
+pub(crate) fn column_values(n: usize, plants: f64, m_max: f64) -> f64 {
+    plants * m_max * (2 * n + 2) as f64
+}
+
+/// The nonzeros of the cone program of `m` steps ([`build`]; `samples` the sampled plants,
+/// `spill` whether the spill rows are in, `mirrored` the deceleration form): the nominal rest,
+/// velocity (and, mirrored, distance) equalities, `|A_k| ≤ a_max`, the velocity bounds at
+/// every grid instant (`m(m − 1)`, the term that grows fastest), the epigraph rows, the spill
+/// rows (`m(m + 1)` per stage) and the cones' rows (`2m + 1` per sample and mode).
+pub(crate) fn program_nonzeros(n: usize, samples: f64, m: f64, spill: bool, mirrored: bool) -> f64 {
+    let modes = (n + 1) as f64;
+    let equalities = 2.0 * modes * m + m + if mirrored { m } else { 0.0 };
+    let velocity = m * (m - 1.0);
+    let stages = if mirrored { 2.0 } else { 1.0 };
+    let spill_rows = if spill { stages * m * (m + 1.0) } else { 0.0 };
+    equalities + 2.0 * m + velocity + samples * (modes + 1.0) + spill_rows + samples * modes * (2.0 * m + 1.0)
+}
+
+/// [`StageCounts`] as step counts (within the work bound, they fit a `usize`).
+struct StageSteps {
+    m_min: usize,
+    m_long: usize,
+    m_max: usize,
+    target: Option<usize>,
+}
+
+fn stage_steps(p: &Params, spec: &RobustSpec) -> Result<StageSteps, DesignError> {
+    let c = stage_counts(p, spec)?;
+    // as f64 → usize saturates; the work bound has refused any count near that
+    Ok(StageSteps {
+        m_min: c.m_min as usize,
+        m_long: c.m_long as usize,
+        m_max: c.m_max as usize,
+        target: c.target.map(|m| m as usize),
+    })
+}
+
 /// Designs the robust acceleration stage for the design model `p` (its `n_modes`, `h`, `a`
 /// are the nominal model; `d`, `v_max`, `a_max` the move).
 ///
@@ -580,11 +655,8 @@ const SHORT_STAGE_PERIODS: f64 = 2.0;
 pub fn robust(p: &Params, spec: &RobustSpec) -> Result<RobustDesign, DesignError> {
     check(p, spec)?;
     let grid = spec.grid;
-    let t_s = (p.v_max / p.a_max).min((p.distance / p.a_max).sqrt());
-    let m_min = (t_s / grid - 1e-9).ceil().max(1.0) as usize;
-    let m_long = (p.distance / (p.v_max * grid) + 1e-9).floor() as usize;
-    if spec.t_a_target > 0.0 {
-        let m = (spec.t_a_target / grid).round().max(1.0) as usize;
+    let StageSteps { m_min, m_long, m_max: m_cap, target } = stage_steps(p, spec)?;
+    if let Some(m) = target {
         let t_a = m as f64 * grid;
         if m < m_min {
             return Err(RobustError::TooShort {
@@ -597,9 +669,6 @@ pub fn robust(p: &Params, spec: &RobustSpec) -> Result<RobustDesign, DesignError
         }
         return Designer::new(p, spec, m)?.design(m);
     }
-    let swing = Modal::new(&linear_plant(p))?.natural_frequencies()[0];
-    let t_cap = (p.distance / p.v_max).max(SHORT_STAGE_PERIODS * 2.0 * std::f64::consts::PI / swing);
-    let m_cap = ((t_cap / grid + 1e-9).floor() as usize).max(m_min);
     let no_fastest = |best_percent: f64| RobustError::NoFastest {
         t_max: m_cap as f64 * grid,
         tol_percent: 100.0 * spec.tol,
@@ -657,6 +726,39 @@ mod tests {
         let r = range(1.0, 0.3, 7);
         assert_eq!(r.len(), 7);
         assert!((r[0] - 0.7).abs() < 1e-15 && (r[3] - 1.0).abs() < 1e-15 && (r[6] - 1.3).abs() < 1e-15);
+    }
+
+    /// The work bound's counts (`bounds`) are what the design allocates: the maps' values and
+    /// the program's nonzeros, exactly, for small designs of each deceleration form, with and
+    /// without the spill rows and a cable range.
+    #[test]
+    fn the_estimated_sizes_are_the_allocated_sizes() {
+        for (n, eps_a, spill_max, decel) in
+            [(1, 0.0, 0.0, Decel::Negated), (2, 0.2, 0.01, Decel::Negated), (3, 0.1, 0.02, Decel::Mirrored)]
+        {
+            let p = Params { n_modes: n, ..Params::default() };
+            let spec =
+                RobustSpec { eps_a, samples: 3, spill_max, decel, t_a_target: 0.5, ..RobustSpec::default() };
+            let counts = stage_counts(&p, &spec).unwrap();
+            let m = counts.m_max as usize;
+            assert_eq!(m, 50);
+            let designer = Designer::new(&p, &spec, m).unwrap();
+            let plants = std::iter::once(&designer.nominal).chain(&designer.samples);
+            let allocated: usize = plants.map(|s| s.columns.iter().map(|c| c.len()).sum::<usize>()).sum();
+            assert_eq!(allocated as f64, column_values(n, plant_count(&spec), counts.m_max));
+            let v_f = cruise_velocity(&p, spec.grid, m);
+            let ends: Vec<DMatrix<f64>> =
+                designer.samples.iter().map(|s| s.end_map(m, spec.decel, v_f)).collect();
+            let program = build(&designer.nominal, &designer.samples, &ends, &p, &spec, m, v_f);
+            let expected = program_nonzeros(
+                n,
+                designer.samples.len() as f64,
+                m as f64,
+                spill_max > 0.0,
+                decel == Decel::Mirrored,
+            );
+            assert_eq!(program.a.nnz() as f64, expected, "n = {n}, {decel:?}");
+        }
     }
 
     #[test]

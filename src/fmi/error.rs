@@ -103,6 +103,14 @@ pub enum FmuError {
          theta_dot, q_dot[1..30], x, v, psi_integral, whatever n_modes is)"
     )]
     StateCount { given: usize, what: &'static str, expected: usize },
+    /// An output (or a state the outputs read) that would not be finite: the run stops
+    /// rather than report it with fmi2OK.
+    #[error(
+        "{name} would be {value} at t = {t} s ({when}): every output must be a finite number, and \
+         the settings or the state have left what the model can compute in double precision \
+         (an extreme setting, e.g. a tiny g or a huge cable length or initial rate)"
+    )]
+    OutputNotFinite { name: String, value: f64, t: f64, when: &'static str },
     /// A continuous state that is not a finite number (Model Exchange).
     #[error(
         "continuous state {index} ({name}) = {value} is not allowed: every state must be a finite number"

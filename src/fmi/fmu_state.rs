@@ -37,7 +37,8 @@ pub const MAX_STATE_BYTES: usize = 64 * 1024 + 8 * MAX_LIVE_VALUES;
 /// At 1e9 s the resolution of an f64 time is 1.2e-7 s, still far below the integrator's
 /// steps (1e-4 s and up for 30 modes), so the integration still advances; a saved time
 /// beyond it cannot come from a DoStep and is refused.
-pub const MAX_HORIZON: f64 = 1e9;
+/// The design layer's bound on a move is the same figure.
+pub const MAX_HORIZON: f64 = crate::command::MAX_MOVE_SECONDS;
 
 /// Tolerance of time comparisons, relative to `max(1, |t|)`.
 pub const TIME_TOLERANCE: f64 = 1e-9;

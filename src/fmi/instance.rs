@@ -587,6 +587,8 @@ impl Instance {
         let run = self.run.as_mut().ok_or_else(|| FmuError::NotInitialized("the simulation".into()))?;
         let end = t + h;
         run.advance_to(end - self.experiment.start, &self.inputs)?;
+        // the outputs of the step formed here (the read that follows copies them) and checked
+        run.check_outputs(&self.inputs, "the end of the communication step")?;
         self.time = end;
         Ok(())
     }

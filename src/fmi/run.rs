@@ -74,6 +74,20 @@ pub struct Run {
     signals: OnceCell<[f64; Signal::COUNT]>,
 }
 
+/// Fails when a frequency of `omega_n` (a calculated parameter) or its reciprocal, which
+/// `vib_amp` reads, is not finite; `inv` holds the reciprocals of every set.
+fn finite_frequencies(inv: &[Vec<f64>]) -> Result<(), FmuError> {
+    match inv.iter().flatten().find(|w| !(w.is_finite() && (1.0 / **w).is_finite())) {
+        Some(w) => Err(FmuError::OutputNotFinite {
+            name: "a coupled natural frequency omega_n".into(),
+            value: 1.0 / w,
+            t: 0.0,
+            when: "the frequencies of the plant, and vib_amp reads 1/omega_n",
+        }),
+        None => Ok(()),
+    }
+}
+
 /// The reciprocals of `omega_n` and of each later set of frequencies.
 fn reciprocals(omega_n: &[f64], later: &[(f64, Vec<f64>)]) -> Vec<Vec<f64>> {
     let inv = |w: &[f64]| w.iter().map(|w| 1.0 / w).collect();
@@ -140,19 +154,23 @@ impl Run {
             if let Some(live) = &live {
                 sim.set_hold(live.accel(0.0));
             }
-            return Ok(Run {
+            let inv_omega_n = reciprocals(&omega_n, &[]);
+            finite_frequencies(&inv_omega_n)?;
+            let run = Run {
                 settings: settings.clone(),
                 plan: None,
                 robust_worst: 0.0,
                 sim,
-                inv_omega_n: reciprocals(&omega_n, &[]),
+                inv_omega_n,
                 omega_n,
                 later_omega_n: Vec::new(),
                 live,
                 warning,
                 t_start: 0.0,
                 signals: OnceCell::new(),
-            });
+            };
+            run.check_outputs(inputs, "the initial state")?;
+            return Ok(run);
         }
         let Maneuver { schedule, mut sim } = if settings.maneuver().is_empty() {
             rig.single_move(&r.spec, &r.x0)?
@@ -180,7 +198,8 @@ impl Run {
         plan.command = schedule.command;
         sim.step_linear_exactly_with(&rig.plant, &modal);
         let inv_omega_n = reciprocals(&omega_n, &later_omega_n);
-        Ok(Run {
+        finite_frequencies(&inv_omega_n)?;
+        let run = Run {
             settings: settings.clone(),
             plan: Some(plan),
             robust_worst,
@@ -192,7 +211,9 @@ impl Run {
             t_start: 0.0,
             inv_omega_n,
             signals: OnceCell::new(),
-        })
+        };
+        run.check_outputs(inputs, "the initial state")?;
+        Ok(run)
     }
 
     /// Whether the jib follows the input `u_acc_ext`.
@@ -389,6 +410,38 @@ impl Run {
             s[Signal::Psi as usize] = self.sim.psi();
             s
         })
+    }
+
+    /// Fails when an output now would not be finite (`when` says after what): the signals,
+    /// formed here once (a read that follows copies them), and the state the other outputs
+    /// read. The common case is one pass of comparisons over values formed anyway.
+    pub fn check_outputs(&self, inputs: &Inputs, when: &'static str) -> Result<(), FmuError> {
+        let finite =
+            self.signals(inputs).iter().chain(self.sim.state()).fold(true, |ok, v| ok & v.is_finite());
+        if finite { Ok(()) } else { Err(self.not_finite(inputs, when)) }
+    }
+
+    /// The first output of [`Run::check_outputs`] that is not finite, named.
+    #[cold]
+    #[inline(never)]
+    fn not_finite(&self, inputs: &Inputs, when: &'static str) -> FmuError {
+        let t = self.sim.time();
+        let named = |vr: u32, value: f64| {
+            let name = super::variables::by_reference(vr).map_or("an output", |v| v.name);
+            FmuError::OutputNotFinite { name: name.to_string(), value, t, when }
+        };
+        if let Some((k, v)) = self.signals(inputs).iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return named(super::variables::FIRST_SIGNAL + k as u32, *v);
+        }
+        let (index, value) = self
+            .sim
+            .state()
+            .iter()
+            .copied()
+            .enumerate()
+            .find(|(_, v)| !v.is_finite())
+            .unwrap_or((0, f64::NAN));
+        FmuError::OutputNotFinite { name: format!("state value {index}"), value, t, when }
     }
 
     /// The run or the inputs may change: the signals are formed again on the next read.
