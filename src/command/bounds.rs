@@ -106,9 +106,10 @@ fn robust_work(p: &Params, spec: &DesignSpec, plants: f64, m_max: f64, solves: f
     Work { bytes, seconds: ROBUST_SECONDS_PER_FLOP * (solves * ROBUST_ITERATIONS * per_iteration + maps) }
 }
 
-/// Cone programs the robust design solves at most for `m_max` steps: one (two with a spill
-/// limit, when it cannot be met) for an explicit `t_a_target`; for the search, the full-speed
-/// program, the doubling and the bisection together at most `2 + ⌈log₂ m_max⌉`.
+/// Cone programs of `m_max` steps the robust design's work counts as: one (two with a spill
+/// limit, when it cannot be met) for an explicit `t_a_target`; for the search, three: the
+/// full-speed program, the doubling's last, and the bisection's, whose sizes mostly halve
+/// (Table 1: 9 programs of up to 200 steps, 0.66 s of CPU, against 2.2 s estimated).
 fn robust_solves(counts: &StageCounts, spill: bool) -> f64 {
     match counts.target {
         Some(_) => {
@@ -118,7 +119,7 @@ fn robust_solves(counts: &StageCounts, spill: bool) -> f64 {
                 1.0
             }
         }
-        None => 2.0 + counts.m_max.max(2.0).log2().ceil(),
+        None => 3.0,
     }
 }
 
