@@ -1,50 +1,71 @@
-//! Seeded random calls of the `extern "C"` functions, in process, as a hostile or careless
-//! importer would make them: every call in every state, NaN/±inf/huge Reals, out-of-range
-//! Integers, enumerations and Booleans, long strings, NULL where a caller can pass it,
-//! random, truncated and edited FMU state blobs, and the robustness table's cases.
+//! Seeded random calls of the `extern "C"` functions of both versions, FMI 2.0 and FMI 3.0
+//! (Co-Simulation and Model Exchange), as a hostile or careless importer would make them:
+//! every call in every state, NaN/±inf/huge Reals, out-of-range Integers, enumerations and
+//! Booleans, long strings, NULL where a caller can pass it, random, truncated and edited FMU
+//! state blobs, settings at the ends of their ranges, and the robustness table's cases.
 //!
 //! Checked after every call: the status is one FMI defines (OK, Warning, Discard or Error:
 //! this unit warns only when a live target cannot be re-planned, never returns Fatal or
-//! Pending); a call the state machine does not
-//! allow in the instance's state is refused; after fmi2Error the instance refuses what the
-//! error state must (steps, settings, initialization) until fmi2Reset or fmi2SetFMUstate;
-//! a step that succeeds moves the time forward and keeps it finite; a non-finite time or
-//! step is never accepted; every message and instance name reaching the logger is bounded.
+//! Pending); a call the state machine does not allow in the instance's state is refused;
+//! after an error the instance refuses what the error state must (steps, settings,
+//! initialization) until reset or a restored state; a step that succeeds moves the time
+//! forward and keeps it finite; a non-finite time or step is never accepted; every message
+//! and instance name reaching the logger is bounded; every output or calculated parameter
+//! read with OK is finite (else the test names the variable and the instance's last calls).
 //!
-//! A watchdog thread fails the run (printing the call and its arguments) when one call
-//! takes more than `FUZZ_BUDGET_S` seconds (30 by default). `FUZZ_CALLS` sets the number of
-//! calls (10⁵ by default; `tools/test.sh` runs a shorter run of the same sequences under
-//! valgrind). The seeds are fixed, so every run makes the same calls.
+//! The calls come in episodes of [`EPISODE_CALLS`], FMI 2.0 and FMI 3.0 in turn, run in
+//! child processes of this test binary (see `common::child`), each under a 3 GiB address-space
+//! limit (RLIMIT_AS), so that an allocation the unit should not make aborts the child, not
+//! the harness; a watchdog fails the child when one call takes more than `FUZZ_BUDGET_S`
+//! seconds (5 by default), naming the call and its arguments. A failed child fails the test
+//! with the episode's number, seed and version, and the episode replayed alone with every
+//! call traced (`FUZZ_TRACE=1`). `FUZZ_CALLS` sets the number of calls (10⁵ by default;
+//! `tools/test.sh` runs 10⁶ as its own step and a shorter run under valgrind);
+//! `FUZZ_CASES=a,b` draws only the cases named; `FUZZ_JOBS` children run at once (1). The
+//! seeds are fixed, so every run makes the same calls. Calls are named in the reports by
+//! their FMI 2.0 names, prefixed with the version: under FMI 3.0 the corresponding fmi3
+//! function was called (SetReal: fmi3SetFloat64, SetupExperiment: fmi3EnterInitializationMode).
 //!
-//! The cases are a table ([`CASES`]) of named functions with weights: a new case is one
-//! function and one row. The parameter values drawn in the bulk keep designs cheap (at most
-//! 3 modes, the commands that design in milliseconds); the expensive designs run as one
-//! case every [`EXPENSIVE_EVERY`] calls.
+//! The cases are tables of named functions with weights ([`cases`], the ones both versions
+//! share, and each version's own, [`Own::OWN`]): a new case is one function and one row. The
+//! parameter values drawn in the bulk keep designs cheap (at most 3 modes, the commands that
+//! design in milliseconds); the expensive designs run as one case every [`EXPENSIVE_EVERY`]
+//! calls. The reproducers of the million-call fuzz at 37cc601 ([`reproducers`]) are named
+//! cases run each in its own child, in both versions.
 
 #![allow(non_upper_case_globals)]
 
 mod common;
 
-use common::logged::{Log, Logged, vr};
+use common::child;
+use common::logged::{Log, Logged, record3, vr};
+use common::version::{State, Status, V2, V3, Version};
 use crane::fmi::abi::*;
+use crane::fmi::abi3::*;
 use crane::fmi::c_types::*;
-use crane::fmi::description::guid;
+use crane::fmi::description::{guid, instantiation_token};
 use crane::fmi::fmu_state::SavedState;
 use crane::fmi::instance::{Instance, MAX_STEP_SIZE};
 use crane::fmi::logger::{MAX_MESSAGE_BYTES, MAX_NAME_BYTES};
 use crane::fmi::settings::MAX_STRING_BYTES;
-use crane::fmi::variables::table;
+use crane::fmi::variables::{Causality, by_reference, table};
 use crane::registry::Value;
-use std::ffi::{CString, c_char};
+use std::collections::VecDeque;
+use std::ffi::{CString, c_char, c_void};
+use std::marker::PhantomData;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-/// The fixed seeds; the calls are shared out between them.
-const SEEDS: [u64; 4] = [0x5eed_0001, 0x5eed_0002, 0xc0ff_ee00, 0x0dd_ba11];
-/// One expensive design (sine, zvmm, tozv, robust, 30 modes) every this many calls.
+/// Calls in one episode (one child process holds one or more whole episodes).
+const EPISODE_CALLS: usize = 200;
+/// One expensive design (sine, zvmm, tozv, robust, 30 modes) every this many calls: the
+/// episodes whose number is one less than a multiple of `EXPENSIVE_EVERY / EPISODE_CALLS`
+/// begin with one.
 const EXPENSIVE_EVERY: usize = 5_000;
 /// Instances alive at once.
 const POOL: usize = 3;
+/// The calls kept for a failure's report.
+const HISTORY: usize = 24;
 
 /// What the watchdog watches: the call under way and since when.
 static CURRENT: Mutex<Option<(Instant, String)>> = Mutex::new(None);
@@ -98,7 +119,15 @@ struct Inst {
     f: Logged,
     mode: Expect,
     /// States handed out by this instance, with the mode they hold (Unknown: not known).
-    states: Vec<(fmi2FMUstate, Expect)>,
+    states: Vec<(State, Expect)>,
+    /// The last calls made on this instance, for the report of a failure.
+    history: VecDeque<String>,
+}
+
+impl Inst {
+    fn new(f: Logged) -> Inst {
+        Inst { f, mode: Expect::Instantiated, states: Vec::new(), history: VecDeque::with_capacity(HISTORY) }
+    }
 }
 
 /// A serialized state and the mode it holds.
@@ -108,7 +137,7 @@ struct Blob {
     mode: Expect,
 }
 
-struct Ctx {
+struct Ctx<V> {
     rng: fastrand::Rng,
     pool: Vec<Option<Inst>>,
     blobs: Vec<Blob>,
@@ -117,11 +146,14 @@ struct Ctx {
     statuses: [usize; 6],
     longest_message: usize,
     longest_name: usize,
+    /// Print every call to standard error before it is made (`FUZZ_TRACE=1`, a replay).
+    trace: bool,
+    _version: PhantomData<V>,
 }
 
 /// Interesting Reals: the non-finite, the huge, the tiny, signs, and a few ordinary ones.
 fn any_real(rng: &mut fastrand::Rng) -> f64 {
-    const V: [f64; 16] = [
+    const VALUES: [f64; 16] = [
         0.0,
         -0.0,
         1.0,
@@ -139,7 +171,7 @@ fn any_real(rng: &mut fastrand::Rng) -> f64 {
         1e8,
         1e-9,
     ];
-    if rng.u8(..) < 32 { f64::from_bits(rng.u64(..)) } else { V[rng.usize(..V.len())] }
+    if rng.u8(..) < 32 { f64::from_bits(rng.u64(..)) } else { VALUES[rng.usize(..VALUES.len())] }
 }
 
 /// Values for a parameter that keep a design cheap when accepted (the core's own bounds on
@@ -190,8 +222,8 @@ fn any_string(rng: &mut fastrand::Rng) -> String {
     }
 }
 
-impl Ctx {
-    fn new(seed: u64) -> Ctx {
+impl<V: Version> Ctx<V> {
+    fn new(seed: u64) -> Ctx<V> {
         Ctx {
             rng: fastrand::Rng::with_seed(seed),
             pool: (0..POOL).map(|_| None).collect(),
@@ -200,7 +232,23 @@ impl Ctx {
             statuses: [0; 6],
             longest_message: 0,
             longest_name: 0,
+            trace: std::env::var_os("FUZZ_TRACE").is_some(),
+            _version: PhantomData,
         }
+    }
+
+    /// Notes a call about to be made: for the watchdog and the trace.
+    fn begin(&mut self, desc: &str) {
+        if self.trace {
+            eprintln!("fuzz call: {desc}");
+        }
+        *CURRENT.lock().unwrap() = Some((Instant::now(), format!("{}: {desc}", V::NAME)));
+    }
+
+    /// The last calls made on instance `i`, oldest first, one a line.
+    fn preceding(&self, i: usize) -> String {
+        let inst = self.pool[i].as_ref().unwrap();
+        inst.history.iter().map(|d| format!("\n    {d}")).collect()
     }
 
     /// Runs one C call under the watchdog and checks the status against the expected mode of
@@ -210,17 +258,25 @@ impl Ctx {
         i: Option<usize>,
         kind: Kind,
         what: impl FnOnce() -> String,
-        f: impl FnOnce() -> fmi2Status,
-    ) -> fmi2Status {
+        f: impl FnOnce() -> Status,
+    ) -> Status {
         let desc = what();
-        *CURRENT.lock().unwrap() = Some((Instant::now(), desc.clone()));
+        self.begin(&desc);
         let st = f();
         *CURRENT.lock().unwrap() = None;
+        if self.trace {
+            eprintln!("fuzz call: -> status {st}");
+        }
         self.calls += 1;
         assert!(matches!(st, fmi2OK | fmi2Warning | fmi2Discard | fmi2Error), "{desc}: status {st}");
         self.statuses[st as usize] += 1;
         if let Some(i) = i {
             let inst = self.pool[i].as_mut().expect("a live instance");
+            if inst.history.len() == HISTORY {
+                inst.history.pop_front();
+            }
+            inst.history.push_back(desc);
+            let desc = inst.history.back().unwrap();
             if must_refuse(kind, inst.mode) {
                 assert_eq!(st, fmi2Error, "{desc} must be refused in {:?}", inst.mode);
             }
@@ -236,7 +292,7 @@ impl Ctx {
         if live.is_empty() { None } else { Some(live[self.rng.usize(..live.len())]) }
     }
 
-    fn c(&self, i: usize) -> fmi2Component {
+    fn c(&self, i: usize) -> *mut c_void {
         self.pool[i].as_ref().unwrap().f.c
     }
 
@@ -257,8 +313,8 @@ impl Ctx {
             assert!(r.longest_name <= MAX_NAME_BYTES, "an instance name of {} bytes", r.longest_name);
             drop(r);
             let c = inst.f.c;
-            *CURRENT.lock().unwrap() = Some((Instant::now(), "fmi2FreeInstance".into()));
-            drop(inst); // Logged's drop calls fmi2FreeInstance
+            self.begin("fmi2FreeInstance");
+            drop(inst); // Logged's drop frees the instance
             *CURRENT.lock().unwrap() = None;
             let _ = c;
             self.calls += 1;
@@ -285,15 +341,15 @@ impl Ctx {
     /// [`Ctx::fresh`] with Real parameters set as well.
     fn fresh_with(&mut self, integers: &[(&str, i32)], reals: &[(&str, f64)], start: f64) -> usize {
         let i = self.slot();
-        let f = Logged::try_new("fuzz", self.rng.bool()).expect("instantiate");
-        self.pool[i] = Some(Inst { f, mode: Expect::Instantiated, states: Vec::new() });
+        let f = V::instantiate("fuzz", false, self.rng.bool()).expect("instantiate");
+        self.pool[i] = Some(Inst::new(f));
         for (n, v) in integers {
             let c = self.c(i);
             let st = self.call(
                 Some(i),
                 Kind::Set,
                 || format!("fmi2SetInteger({n} = {v})"),
-                || unsafe { fmi2SetInteger(c, &vr(n), 1, v) },
+                || unsafe { V::set_integer(c, &vr(n), 1, v) },
             );
             assert_eq!(st, fmi2OK);
         }
@@ -303,49 +359,104 @@ impl Ctx {
                 Some(i),
                 Kind::Set,
                 || format!("fmi2SetReal({n} = {v})"),
-                || unsafe { fmi2SetReal(c, &vr(n), 1, v) },
+                || unsafe { V::set_real(c, &vr(n), 1, v) },
             );
             assert_eq!(st, fmi2OK);
         }
         let c = self.c(i);
-        assert_eq!(
-            self.call(
-                Some(i),
-                Kind::Setup,
-                || format!("fmi2SetupExperiment(start {start})"),
-                || fmi2SetupExperiment(c, 0, 0.0, start, 0, 0.0)
-            ),
-            fmi2OK
-        );
-        assert_eq!(
-            self.call(
-                Some(i),
-                Kind::EnterInit,
-                || "fmi2EnterInitializationMode".into(),
-                || fmi2EnterInitializationMode(c)
-            ),
-            fmi2OK
-        );
-        self.inst(i).mode = Expect::Init;
+        self.initialize(i, start);
         let st = self.call(
             Some(i),
             Kind::ExitInit,
             || format!("fmi2ExitInitializationMode after {integers:?}"),
-            || fmi2ExitInitializationMode(c),
+            || V::exit_initialization(c),
         );
         assert_eq!(st, fmi2OK, "{}", self.pool[i].as_ref().unwrap().f.last_error());
         self.inst(i).mode = Expect::Step;
         i
     }
 
-    fn do_step(&mut self, i: usize, t: f64, h: f64) -> fmi2Status {
+    /// The experiment from `start` (no tolerance, no stop time) and initialization mode, both
+    /// asserted OK.
+    fn initialize(&mut self, i: usize, start: f64) {
+        let c = self.c(i);
+        if V::SEPARATE_SETUP {
+            let st = self.call(
+                Some(i),
+                Kind::Setup,
+                || format!("fmi2SetupExperiment(start {start})"),
+                || V::experiment(c, 0, 0.0, start, 0, 0.0),
+            );
+            assert_eq!(st, fmi2OK);
+            let st = self.call(
+                Some(i),
+                Kind::EnterInit,
+                || "fmi2EnterInitializationMode".into(),
+                || V::enter_initialization(c),
+            );
+            assert_eq!(st, fmi2OK);
+        } else {
+            let st = self.call(
+                Some(i),
+                Kind::EnterInit,
+                || format!("fmi3EnterInitializationMode(start {start})"),
+                || V::experiment(c, 0, 0.0, start, 0, 0.0),
+            );
+            assert_eq!(st, fmi2OK);
+        }
+        self.inst(i).mode = Expect::Init;
+    }
+
+    /// Fails unless every Real read with OK that is an output or a calculated parameter is
+    /// finite, naming the variable and the calls that led there.
+    fn check_finite(&self, i: usize, st: Status, vrs: &[u32], values: &[f64]) {
+        if st != fmi2OK {
+            return;
+        }
+        for (&r, &v) in vrs.iter().zip(values) {
+            let Some(var) = by_reference(r) else { continue };
+            if matches!(var.causality, Causality::Output | Causality::CalculatedParameter) {
+                assert!(
+                    v.is_finite(),
+                    "{}: {} = {v} read with OK; the instance's calls:{}",
+                    V::NAME,
+                    var.name,
+                    self.preceding(i)
+                );
+            }
+        }
+    }
+
+    /// Reads `names` with one get of Reals, checks them (see [`Ctx::check_finite`]); the
+    /// status and the values.
+    fn read(&mut self, i: usize, names: &[&str]) -> (Status, Vec<f64>) {
+        let c = self.c(i);
+        let vrs: Vec<u32> = names.iter().map(|n| vr(n)).collect();
+        let mut out = vec![f64::NAN; vrs.len()];
+        let st = self.call(
+            Some(i),
+            Kind::Get,
+            || {
+                if names.len() > 8 {
+                    format!("fmi2GetReal(the {} outputs and calculated parameters)", names.len())
+                } else {
+                    format!("fmi2GetReal({names:?})")
+                }
+            },
+            || unsafe { V::get_real(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) },
+        );
+        self.check_finite(i, st, &vrs, &out);
+        (st, out)
+    }
+
+    fn do_step(&mut self, i: usize, t: f64, h: f64) -> Status {
         let c = self.c(i);
         let before = self.time(i);
         let st = self.call(
             Some(i),
             Kind::DoStep,
             || format!("fmi2DoStep({t:e}, {h:e}) at time {before:e}"),
-            || fmi2DoStep(c, t, h, fmi2False),
+            || V::do_step(c, t, h),
         );
         let after = self.time(i);
         assert!(after.is_finite(), "fmi2DoStep({t}, {h}) made the time {after}");
@@ -361,14 +472,14 @@ impl Ctx {
         st
     }
 
-    fn get_state(&mut self, i: usize) -> Option<fmi2FMUstate> {
+    fn get_state(&mut self, i: usize) -> Option<State> {
         let c = self.c(i);
-        let mut s: fmi2FMUstate = std::ptr::null_mut();
+        let mut s: State = std::ptr::null_mut();
         let st = self.call(
             Some(i),
             Kind::Any,
             || "fmi2GetFMUstate(new)".into(),
-            || unsafe { fmi2GetFMUstate(c, &mut s) },
+            || unsafe { V::get_state(c, &mut s) },
         );
         (st == fmi2OK).then(|| {
             let mode = self.inst(i).mode;
@@ -377,14 +488,14 @@ impl Ctx {
         })
     }
 
-    fn serialize(&mut self, i: usize, s: fmi2FMUstate) -> Option<Vec<u8>> {
+    fn serialize(&mut self, i: usize, s: State) -> Option<Vec<u8>> {
         let c = self.c(i);
         let mut size = 0usize;
         if self.call(
             Some(i),
             Kind::Any,
             || "fmi2SerializedFMUstateSize".into(),
-            || unsafe { fmi2SerializedFMUstateSize(c, s, &mut size) },
+            || unsafe { V::serialized_size(c, s, &mut size) },
         ) != fmi2OK
         {
             return None;
@@ -394,21 +505,21 @@ impl Ctx {
             Some(i),
             Kind::Any,
             || format!("fmi2SerializeFMUstate({size} bytes)"),
-            || unsafe { fmi2SerializeFMUstate(c, s, bytes.as_mut_ptr() as *mut fmi2Byte, size) },
+            || unsafe { V::serialize(c, s, bytes.as_mut_ptr(), size) },
         );
         (st == fmi2OK).then_some(bytes)
     }
 
     /// Deserializes `bytes` in instance `i`; the new state is recorded with `mode`.
-    fn deserialize(&mut self, i: usize, bytes: &[u8], mode: Expect) -> Option<fmi2FMUstate> {
+    fn deserialize(&mut self, i: usize, bytes: &[u8], mode: Expect) -> Option<State> {
         let c = self.c(i);
-        let mut s: fmi2FMUstate = std::ptr::null_mut();
+        let mut s: State = std::ptr::null_mut();
         let n = bytes.len();
         let st = self.call(
             Some(i),
             Kind::Any,
             || format!("fmi2DeSerializeFMUstate({n} bytes)"),
-            || unsafe { fmi2DeSerializeFMUstate(c, bytes.as_ptr() as *const fmi2Byte, n, &mut s) },
+            || unsafe { V::deserialize(c, bytes.as_ptr(), n, &mut s) },
         );
         (st == fmi2OK).then(|| {
             self.inst(i).states.push((s, mode));
@@ -423,7 +534,7 @@ impl Ctx {
             Some(i),
             Kind::Any,
             || format!("fmi2SetFMUstate(state holding {mode:?})"),
-            || fmi2SetFMUstate(c, s),
+            || V::set_state(c, s),
         );
         if st == fmi2OK {
             self.inst(i).mode = mode;
@@ -440,45 +551,66 @@ impl Ctx {
     }
 }
 
-type Case = fn(&mut Ctx);
+type Case<V> = fn(&mut Ctx<V>);
 
-/// The cases, named, with their weights. Add a row to add a case.
-const CASES: &[(&str, u32, Case)] = &[
-    ("instantiate", 4, case_instantiate),
-    ("free_instance", 2, case_free_instance),
-    ("setup_experiment", 6, case_setup_experiment),
-    ("enter_initialization", 6, case_enter_init),
-    ("exit_initialization", 6, case_exit_init),
-    ("terminate", 2, case_terminate),
-    ("reset", 3, case_reset),
-    ("set_real", 10, case_set_real),
-    ("set_integer", 8, case_set_integer),
-    ("set_boolean", 3, case_set_boolean),
-    ("set_string", 3, case_set_string),
-    ("get_values", 10, case_get_values),
-    ("do_step", 20, case_do_step),
-    ("get_state", 4, case_get_state),
-    ("set_state", 4, case_set_state),
-    ("free_state", 3, case_free_state),
-    ("serialize_state", 3, case_serialize),
-    ("deserialize_blob", 6, case_deserialize),
-    ("debug_logging", 2, case_debug_logging),
-    ("status_and_unsupported", 5, case_status_and_unsupported),
-    ("null_instance", 1, case_null_instance),
-    ("row4_non_finite_step", 2, case_row4),
-    ("row9_edited_blob", 2, case_row9),
-    ("row10_non_finite_settings_round_trip", 1, case_row10),
-    ("row11_long_strings", 1, case_row11),
-    ("row12_step_without_progress", 1, case_row12),
-    ("model_exchange", 4, case_model_exchange),
-    ("live_commands", 1, case_live),
-    ("core_limits_rows_1_2_3_5_7_8", 1, case_core_limits),
-];
+/// The cases both versions share, named, with their weights. Add a row to add a case; a
+/// version's own cases are its [`Own::OWN`].
+fn cases<V: Own>() -> Vec<(&'static str, u32, Case<V>)> {
+    let shared: [(&'static str, u32, Case<V>); 29] = [
+        ("free_instance", 2, case_free_instance),
+        ("setup_experiment", 6, case_setup_experiment),
+        ("enter_initialization", 6, case_enter_init),
+        ("exit_initialization", 6, case_exit_init),
+        ("terminate", 2, case_terminate),
+        ("reset", 3, case_reset),
+        ("set_real", 10, case_set_real),
+        ("set_integer", 8, case_set_integer),
+        ("set_boolean", 3, case_set_boolean),
+        ("set_string", 3, case_set_string),
+        ("get_values", 10, case_get_values),
+        ("get_outputs", 4, case_get_outputs),
+        ("do_step", 20, case_do_step),
+        ("get_state", 4, case_get_state),
+        ("set_state", 4, case_set_state),
+        ("free_state", 3, case_free_state),
+        ("serialize_state", 3, case_serialize),
+        ("deserialize_blob", 6, case_deserialize),
+        ("debug_logging", 2, case_debug_logging),
+        ("null_instance", 1, case_null_instance),
+        ("row4_non_finite_step", 2, case_row4),
+        ("row9_edited_blob", 2, case_row9),
+        ("row10_non_finite_settings_round_trip", 1, case_row10),
+        ("row11_long_strings", 1, case_row11),
+        ("row12_step_without_progress", 1, case_row12),
+        ("model_exchange", 4, case_model_exchange),
+        ("live_commands", 1, case_live),
+        ("core_limits_rows_1_2_3_5_7_8", 1, case_core_limits),
+        ("extreme_settings", 2, case_extreme_settings),
+    ];
+    shared.into_iter().chain(V::OWN.iter().copied()).collect()
+}
+
+/// A version's own cases: instantiation and the calls the other version does not have.
+trait Own: Version + Sized {
+    const OWN: &'static [(&'static str, u32, Case<Self>)];
+}
+
+impl Own for V2 {
+    const OWN: &'static [(&'static str, u32, Case<V2>)] =
+        &[("instantiate", 4, case_instantiate), ("status_and_unsupported", 5, case_status_and_unsupported)];
+}
+
+impl Own for V3 {
+    const OWN: &'static [(&'static str, u32, Case<V3>)] =
+        &[("instantiate", 4, case_instantiate3), ("unsupported", 3, case_unsupported3)];
+}
 
 /// Run every [`EXPENSIVE_EVERY`] calls, not drawn: designs that take up to a few seconds.
-const EXPENSIVE: &[(&str, Case)] = &[("expensive_design", case_expensive)];
+fn expensive<V: Version>() -> [(&'static str, Case<V>); 1] {
+    [("expensive_design", case_expensive)]
+}
 
-fn case_instantiate(x: &mut Ctx) {
+fn case_instantiate(x: &mut Ctx<V2>) {
     let i = x.slot();
     let rng = &mut x.rng;
     let name = match rng.u8(..4) {
@@ -521,21 +653,139 @@ fn case_instantiate(x: &mut Ctx) {
         fmi2FreeInstance(c);
     } else if !c.is_null() {
         let f = Logged::from_parts(c, log, cb);
-        x.pool[i] = Some(Inst { f, mode: Expect::Instantiated, states: Vec::new() });
+        x.pool[i] = Some(Inst::new(f));
     }
 }
 
-fn case_free_instance(x: &mut Ctx) {
+/// fmi3InstantiateCoSimulation, fmi3InstantiateModelExchange and
+/// fmi3InstantiateScheduledExecution with names long, empty or NULL, tokens right, wrong or
+/// NULL, the flags the unit refuses, and NULL or real loggers.
+fn case_instantiate3(x: &mut Ctx<V3>) {
+    let i = x.slot();
+    let rng = &mut x.rng;
+    let name = match rng.u8(..4) {
+        0 => "n".repeat(rng.usize(..300_000)),
+        1 => String::new(),
+        _ => "fuzz".into(),
+    };
+    let kind = [0, 0, 0, 1, 2][rng.usize(..5)]; // Co-Simulation, Model Exchange, Scheduled
+    let right = CString::new(instantiation_token()).unwrap();
+    let token_kind = rng.u8(..6);
+    let null_name = rng.u8(..10) == 0;
+    let null_logger = rng.u8(..10) == 0;
+    let (event_mode, early) = (rng.u8(..8) == 0, rng.u8(..8) == 0);
+    let required = [0u32, 1];
+    let n_required = if rng.u8(..8) == 0 { 1 } else { 0 };
+    let logging = rng.bool() as u8;
+    let log = Box::new(Log::default());
+    let cname = CString::new(name.clone()).unwrap();
+    let token = match token_kind {
+        0 => c"{not-the-token}".as_ptr(),
+        1 => std::ptr::null(),
+        _ => right.as_ptr(),
+    };
+    let n_ptr = if null_name { std::ptr::null() } else { cname.as_ptr() };
+    let env = &*log as *const Log as *mut c_void;
+    let logger: fmi3LogMessageCallback = if null_logger { None } else { Some(record3) };
+    let resources = [c"/nonexistent/resources/".as_ptr(), std::ptr::null()][rng.usize(..2)];
+    let expect_ok = !null_name
+        && token_kind >= 2
+        && (kind == 1 || (kind == 0 && !event_mode && !early && n_required == 0));
+    x.begin(&format!(
+        "fmi3Instantiate[{kind}](name of {} bytes, token kind {token_kind}, event mode {event_mode}, early \
+         return {early}, {n_required} required, logger {})",
+        name.len(),
+        !null_logger
+    ));
+    // SAFETY: every pointer is NULL or a live NUL-terminated string or array of the length given.
+    let c = unsafe {
+        match kind {
+            0 => fmi3InstantiateCoSimulation(
+                n_ptr,
+                token,
+                resources,
+                0,
+                logging,
+                event_mode as u8,
+                early as u8,
+                required.as_ptr(),
+                n_required,
+                env,
+                logger,
+                None,
+            ),
+            1 => fmi3InstantiateModelExchange(n_ptr, token, resources, 0, logging, env, logger),
+            _ => fmi3InstantiateScheduledExecution(
+                n_ptr, token, resources, 0, logging, env, logger, None, None, None,
+            ),
+        }
+    };
+    *CURRENT.lock().unwrap() = None;
+    x.calls += 1;
+    assert_eq!(
+        !c.is_null(),
+        expect_ok,
+        "fmi3Instantiate[{kind}](token kind {token_kind}, name null {null_name})"
+    );
+    if !c.is_null() {
+        // the pool's instance is re-made with the harness's logger; this one is freed
+        fmi3FreeInstance(c);
+        x.calls += 1;
+        if kind == 0 && !null_logger {
+            let f = V3::instantiate("fuzz", false, logging != 0).expect("instantiate");
+            x.pool[i] = Some(Inst::new(f));
+        }
+    }
+}
+
+/// FMI 3.0 calls a Co-Simulation instance without event mode does not offer, or of types it
+/// has no variables of: each is fmi3Error, in any state.
+fn case_unsupported3(x: &mut Ctx<V3>) {
+    let Some(i) = x.live() else { return };
+    let c = x.c(i);
+    let which = x.rng.u8(..8);
+    let vrs = [0u32, 1];
+    let mut buf = [0u8; 64];
+    let mut f = [0.0f64; 4];
+    let st = x.call(
+        Some(i),
+        Kind::Any,
+        || format!("fmi3 unsupported #{which}"),
+        || unsafe {
+            match which {
+                0 => fmi3GetFloat32(c, vrs.as_ptr(), 1, buf.as_mut_ptr() as *mut f32, 1),
+                1 => fmi3SetUInt16(c, vrs.as_ptr(), 1, buf.as_ptr() as *const u16, 1),
+                2 => fmi3GetClock(c, vrs.as_ptr(), 1, buf.as_mut_ptr()),
+                3 => fmi3EnterConfigurationMode(c),
+                4 => fmi3EnterEventMode(c),
+                5 => fmi3UpdateDiscreteStates(
+                    c,
+                    buf.as_mut_ptr(),
+                    buf.as_mut_ptr().add(1),
+                    buf.as_mut_ptr().add(2),
+                    buf.as_mut_ptr().add(3),
+                    buf.as_mut_ptr().add(4),
+                    f.as_mut_ptr(),
+                ),
+                6 => fmi3SetTime(c, 1.0),
+                _ => fmi3GetContinuousStateDerivatives(c, f.as_mut_ptr(), 4),
+            }
+        },
+    );
+    assert_eq!(st, fmi3Error, "fmi3 unsupported call #{which} returned {st}");
+}
+
+fn case_free_instance<V: Version>(x: &mut Ctx<V>) {
     match x.live() {
         Some(i) if x.rng.u8(..4) != 0 => x.free(i),
         _ => {
-            fmi2FreeInstance(std::ptr::null_mut());
+            V::free_instance(std::ptr::null_mut());
             x.calls += 1;
         }
     }
 }
 
-fn case_setup_experiment(x: &mut Ctx) {
+fn case_setup_experiment<V: Version>(x: &mut Ctx<V>) {
     let Some(i) = x.live() else { return };
     let rng = &mut x.rng;
     let tol_defined = [0, 1, 2][rng.usize(..3)];
@@ -549,12 +799,17 @@ fn case_setup_experiment(x: &mut Ctx) {
     };
     let c = x.c(i);
     let mode = x.inst(i).mode;
+    // FMI 3.0 sets the experiment as it enters initialization mode
+    let kind = if V::SEPARATE_SETUP { Kind::Setup } else { Kind::EnterInit };
     let st = x.call(
         Some(i),
-        Kind::Setup,
+        kind,
         || format!("fmi2SetupExperiment({tol_defined}, {tol:e}, {start:e}, {stop_defined}, {stop:e})"),
-        || fmi2SetupExperiment(c, tol_defined, tol, start, stop_defined, stop),
+        || V::experiment(c, tol_defined, tol, start, stop_defined, stop),
     );
+    if st == fmi2OK && !V::SEPARATE_SETUP {
+        x.inst(i).mode = Expect::Init;
+    }
     if mode == Expect::Instantiated {
         let ok = start.is_finite()
             && (stop_defined == 0 || (stop.is_finite() && stop >= start))
@@ -567,46 +822,42 @@ fn case_setup_experiment(x: &mut Ctx) {
     }
 }
 
-fn case_enter_init(x: &mut Ctx) {
+fn case_enter_init<V: Version>(x: &mut Ctx<V>) {
     let Some(i) = x.live() else { return };
     let c = x.c(i);
     if x.call(
         Some(i),
         Kind::EnterInit,
         || "fmi2EnterInitializationMode".into(),
-        || fmi2EnterInitializationMode(c),
+        || V::enter_initialization(c),
     ) == fmi2OK
     {
         x.inst(i).mode = Expect::Init;
     }
 }
 
-fn case_exit_init(x: &mut Ctx) {
+fn case_exit_init<V: Version>(x: &mut Ctx<V>) {
     let Some(i) = x.live() else { return };
     let c = x.c(i);
-    if x.call(
-        Some(i),
-        Kind::ExitInit,
-        || "fmi2ExitInitializationMode".into(),
-        || fmi2ExitInitializationMode(c),
-    ) == fmi2OK
+    if x.call(Some(i), Kind::ExitInit, || "fmi2ExitInitializationMode".into(), || V::exit_initialization(c))
+        == fmi2OK
     {
         x.inst(i).mode = Expect::Step;
     }
 }
 
-fn case_terminate(x: &mut Ctx) {
+fn case_terminate<V: Version>(x: &mut Ctx<V>) {
     let Some(i) = x.live() else { return };
     let c = x.c(i);
-    if x.call(Some(i), Kind::Terminate, || "fmi2Terminate".into(), || fmi2Terminate(c)) == fmi2OK {
+    if x.call(Some(i), Kind::Terminate, || "fmi2Terminate".into(), || V::terminate(c)) == fmi2OK {
         x.inst(i).mode = Expect::Terminated;
     }
 }
 
-fn case_reset(x: &mut Ctx) {
+fn case_reset<V: Version>(x: &mut Ctx<V>) {
     let Some(i) = x.live() else { return };
     let c = x.c(i);
-    let st = x.call(Some(i), Kind::Any, || "fmi2Reset".into(), || fmi2Reset(c));
+    let st = x.call(Some(i), Kind::Any, || "fmi2Reset".into(), || V::reset(c));
     assert_eq!(st, fmi2OK, "fmi2Reset is allowed in every state");
     x.inst(i).mode = Expect::Instantiated;
 }
@@ -621,7 +872,7 @@ fn any_vr(rng: &mut fastrand::Rng) -> u32 {
     }
 }
 
-fn case_set_real(x: &mut Ctx) {
+fn case_set_real<V: Version>(x: &mut Ctx<V>) {
     let Some(i) = x.live() else { return };
     let rng = &mut x.rng;
     let n = rng.usize(..4);
@@ -644,11 +895,11 @@ fn case_set_real(x: &mut Ctx) {
         Some(i),
         Kind::Set,
         || format!("fmi2SetReal({vrs:?}, {values:?}, null {null})"),
-        || unsafe { fmi2SetReal(c, if null { std::ptr::null() } else { vrs.as_ptr() }, n, values.as_ptr()) },
+        || unsafe { V::set_real(c, if null { std::ptr::null() } else { vrs.as_ptr() }, n, values.as_ptr()) },
     );
 }
 
-fn case_set_integer(x: &mut Ctx) {
+fn case_set_integer<V: Version>(x: &mut Ctx<V>) {
     let Some(i) = x.live() else { return };
     let rng = &mut x.rng;
     let n = rng.usize(..4);
@@ -667,12 +918,12 @@ fn case_set_integer(x: &mut Ctx) {
         Kind::Set,
         || format!("fmi2SetInteger({vrs:?}, {values:?}, null {null})"),
         || unsafe {
-            fmi2SetInteger(c, vrs.as_ptr(), n, if null { std::ptr::null() } else { values.as_ptr() })
+            V::set_integer(c, vrs.as_ptr(), n, if null { std::ptr::null() } else { values.as_ptr() })
         },
     );
 }
 
-fn case_set_boolean(x: &mut Ctx) {
+fn case_set_boolean<V: Version>(x: &mut Ctx<V>) {
     let Some(i) = x.live() else { return };
     let rng = &mut x.rng;
     let n = rng.usize(..3);
@@ -683,11 +934,11 @@ fn case_set_boolean(x: &mut Ctx) {
         Some(i),
         Kind::Set,
         || format!("fmi2SetBoolean({vrs:?}, {values:?})"),
-        || unsafe { fmi2SetBoolean(c, vrs.as_ptr(), n, values.as_ptr()) },
+        || unsafe { V::set_boolean(c, vrs.as_ptr(), n, values.as_ptr()) },
     );
 }
 
-fn case_set_string(x: &mut Ctx) {
+fn case_set_string<V: Version>(x: &mut Ctx<V>) {
     let Some(i) = x.live() else { return };
     let s = any_string(&mut x.rng);
     let null = x.rng.u8(..8) == 0;
@@ -700,14 +951,14 @@ fn case_set_string(x: &mut Ctx) {
         Some(i),
         Kind::Set,
         || format!("fmi2SetString(vr {r}, {} bytes, null {null})", s.len()),
-        || unsafe { fmi2SetString(c, &r, 1, &p) },
+        || unsafe { V::set_string(c, &r, 1, &p) },
     );
     if long || null {
         assert_eq!(st, fmi2Error, "a string of {} bytes (or NULL) accepted", s.len());
     }
 }
 
-fn case_get_values(x: &mut Ctx) {
+fn case_get_values<V: Version>(x: &mut Ctx<V>) {
     let Some(i) = x.live() else { return };
     let rng = &mut x.rng;
     let n = rng.usize(..5);
@@ -717,29 +968,29 @@ fn case_get_values(x: &mut Ctx) {
     let c = x.c(i);
     let mut reals = vec![0.0; n];
     let mut ints = vec![0; n];
-    let mut strs: Vec<fmi2String> = vec![std::ptr::null(); n];
+    let mut strs: Vec<*const c_char> = vec![std::ptr::null(); n];
     let desc = || format!("fmi2Get[{which}]({vrs:?}, null out {null_out})");
-    x.call(Some(i), Kind::Get, desc, || unsafe {
+    let st = x.call(Some(i), Kind::Get, desc, || unsafe {
         match which {
-            0 => fmi2GetReal(
+            0 => V::get_real(
                 c,
                 vrs.as_ptr(),
                 n,
                 if null_out { std::ptr::null_mut() } else { reals.as_mut_ptr() },
             ),
-            1 => fmi2GetInteger(
+            1 => V::get_integer(
                 c,
                 vrs.as_ptr(),
                 n,
                 if null_out { std::ptr::null_mut() } else { ints.as_mut_ptr() },
             ),
-            2 => fmi2GetBoolean(
+            2 => V::get_boolean(
                 c,
                 vrs.as_ptr(),
                 n,
                 if null_out { std::ptr::null_mut() } else { ints.as_mut_ptr() },
             ),
-            _ => fmi2GetString(
+            _ => V::get_string(
                 c,
                 vrs.as_ptr(),
                 n,
@@ -747,9 +998,25 @@ fn case_get_values(x: &mut Ctx) {
             ),
         }
     });
+    if which == 0 && !null_out {
+        x.check_finite(i, st, &vrs, &reals);
+    }
 }
 
-fn case_do_step(x: &mut Ctx) {
+/// Every Real output and calculated parameter in one get (in initialization mode the
+/// calculated parameters run the design): each must be finite when the status is OK.
+fn case_get_outputs<V: Version>(x: &mut Ctx<V>) {
+    let Some(i) = x.live() else { return };
+    let names: Vec<&str> = table()
+        .iter()
+        .filter(|v| matches!(v.causality, Causality::Output | Causality::CalculatedParameter))
+        .filter(|v| matches!(v.ty(), crane::fmi::variables::Type::Real(_)))
+        .map(|v| v.name)
+        .collect();
+    x.read(i, &names);
+}
+
+fn case_do_step<V: Version>(x: &mut Ctx<V>) {
     let i = match x.live() {
         Some(i) if x.rng.u8(..8) != 0 => i,
         _ => {
@@ -774,7 +1041,7 @@ fn case_do_step(x: &mut Ctx) {
     x.do_step(i, t, h);
 }
 
-fn case_get_state(x: &mut Ctx) {
+fn case_get_state<V: Version>(x: &mut Ctx<V>) {
     let Some(i) = x.live() else { return };
     let c = x.c(i);
     match x.rng.u8(..6) {
@@ -783,7 +1050,7 @@ fn case_get_state(x: &mut Ctx) {
                 Some(i),
                 Kind::Any,
                 || "fmi2GetFMUstate(NULL)".into(),
-                || unsafe { fmi2GetFMUstate(c, std::ptr::null_mut()) },
+                || unsafe { V::get_state(c, std::ptr::null_mut()) },
             );
         }
         1 if !x.inst(i).states.is_empty() => {
@@ -795,7 +1062,7 @@ fn case_get_state(x: &mut Ctx) {
                 Some(i),
                 Kind::Any,
                 || "fmi2GetFMUstate(existing)".into(),
-                || unsafe { fmi2GetFMUstate(c, &mut s) },
+                || unsafe { V::get_state(c, &mut s) },
             ) == fmi2OK
             {
                 let mode = x.inst(i).mode;
@@ -815,7 +1082,7 @@ fn case_get_state(x: &mut Ctx) {
     }
 }
 
-fn case_set_state(x: &mut Ctx) {
+fn case_set_state<V: Version>(x: &mut Ctx<V>) {
     let Some(i) = x.live() else { return };
     let c = x.c(i);
     let n = x.inst(i).states.len();
@@ -825,14 +1092,13 @@ fn case_set_state(x: &mut Ctx) {
                 Some(i),
                 Kind::Any,
                 || "fmi2SetFMUstate(NULL)".into(),
-                || fmi2SetFMUstate(c, std::ptr::null_mut()),
+                || V::set_state(c, std::ptr::null_mut()),
             );
             assert_eq!(st, fmi2Error);
         }
         1 => {
-            let bogus = 0x10 as fmi2FMUstate;
-            let st =
-                x.call(Some(i), Kind::Any, || "fmi2SetFMUstate(0x10)".into(), || fmi2SetFMUstate(c, bogus));
+            let bogus = 0x10 as State;
+            let st = x.call(Some(i), Kind::Any, || "fmi2SetFMUstate(0x10)".into(), || V::set_state(c, bogus));
             assert_eq!(st, fmi2Error);
         }
         2 => {
@@ -845,7 +1111,7 @@ fn case_set_state(x: &mut Ctx) {
                     Some(i),
                     Kind::Any,
                     || "fmi2SetFMUstate(another instance's)".into(),
-                    || fmi2SetFMUstate(c, s),
+                    || V::set_state(c, s),
                 );
                 assert_eq!(st, fmi2Error);
             }
@@ -858,7 +1124,7 @@ fn case_set_state(x: &mut Ctx) {
     }
 }
 
-fn case_free_state(x: &mut Ctx) {
+fn case_free_state<V: Version>(x: &mut Ctx<V>) {
     let Some(i) = x.live() else { return };
     let c = x.c(i);
     let n = x.inst(i).states.len();
@@ -868,16 +1134,16 @@ fn case_free_state(x: &mut Ctx) {
                 Some(i),
                 Kind::Any,
                 || "fmi2FreeFMUstate(NULL)".into(),
-                || unsafe { fmi2FreeFMUstate(c, std::ptr::null_mut()) },
+                || unsafe { V::free_state(c, std::ptr::null_mut()) },
             );
         }
         1 => {
-            let mut s: fmi2FMUstate = std::ptr::null_mut();
+            let mut s: State = std::ptr::null_mut();
             x.call(
                 Some(i),
                 Kind::Any,
                 || "fmi2FreeFMUstate(&NULL)".into(),
-                || unsafe { fmi2FreeFMUstate(c, &mut s) },
+                || unsafe { V::free_state(c, &mut s) },
             );
         }
         _ if n > 0 => {
@@ -887,7 +1153,7 @@ fn case_free_state(x: &mut Ctx) {
                 Some(i),
                 Kind::Any,
                 || "fmi2FreeFMUstate".into(),
-                || unsafe { fmi2FreeFMUstate(c, &mut s) },
+                || unsafe { V::free_state(c, &mut s) },
             );
             assert_eq!(st, fmi2OK);
             assert!(s.is_null(), "fmi2FreeFMUstate leaves the pointer NULL");
@@ -897,7 +1163,7 @@ fn case_free_state(x: &mut Ctx) {
     }
 }
 
-fn case_serialize(x: &mut Ctx) {
+fn case_serialize<V: Version>(x: &mut Ctx<V>) {
     let Some(i) = x.live() else { return };
     let c = x.c(i);
     let n = x.inst(i).states.len();
@@ -913,7 +1179,7 @@ fn case_serialize(x: &mut Ctx) {
                 Some(i),
                 Kind::Any,
                 || "fmi2SerializedFMUstateSize(size NULL)".into(),
-                || unsafe { fmi2SerializedFMUstateSize(c, s, std::ptr::null_mut()) },
+                || unsafe { V::serialized_size(c, s, std::ptr::null_mut()) },
             );
         }
         1 => {
@@ -921,7 +1187,7 @@ fn case_serialize(x: &mut Ctx) {
                 Some(i),
                 Kind::Any,
                 || "fmi2SerializedFMUstateSize".into(),
-                || unsafe { fmi2SerializedFMUstateSize(c, s, &mut size) },
+                || unsafe { V::serialized_size(c, s, &mut size) },
             ) == fmi2OK
             {
                 // a buffer one byte short, and a NULL buffer
@@ -930,7 +1196,7 @@ fn case_serialize(x: &mut Ctx) {
                     Some(i),
                     Kind::Any,
                     || "fmi2SerializeFMUstate(short)".into(),
-                    || unsafe { fmi2SerializeFMUstate(c, s, b.as_mut_ptr() as *mut fmi2Byte, b.len()) },
+                    || unsafe { V::serialize(c, s, b.as_mut_ptr(), b.len()) },
                 );
                 assert_eq!(st, fmi2Error);
             }
@@ -940,7 +1206,7 @@ fn case_serialize(x: &mut Ctx) {
                 Some(i),
                 Kind::Any,
                 || "fmi2SerializeFMUstate(NULL buffer)".into(),
-                || unsafe { fmi2SerializeFMUstate(c, s, std::ptr::null_mut(), 1 << 20) },
+                || unsafe { V::serialize(c, s, std::ptr::null_mut(), 1 << 20) },
             );
             assert_eq!(st, fmi2Error);
         }
@@ -955,7 +1221,7 @@ fn case_serialize(x: &mut Ctx) {
     }
 }
 
-fn case_deserialize(x: &mut Ctx) {
+fn case_deserialize<V: Version>(x: &mut Ctx<V>) {
     let Some(i) = x.live() else { return };
     let rng = &mut x.rng;
     let source = (!x.blobs.is_empty()).then(|| x.blobs[rng.usize(..x.blobs.len())].clone());
@@ -994,8 +1260,8 @@ fn case_deserialize(x: &mut Ctx) {
             Kind::Any,
             || format!("fmi2DeSerializeFMUstate({n} bytes, NULL buffer)"),
             || unsafe {
-                let mut s: fmi2FMUstate = std::ptr::null_mut();
-                fmi2DeSerializeFMUstate(c, std::ptr::null(), n, &mut s)
+                let mut s: State = std::ptr::null_mut();
+                V::deserialize(c, std::ptr::null(), n, &mut s)
             },
         );
         if n > 0 {
@@ -1009,12 +1275,12 @@ fn case_deserialize(x: &mut Ctx) {
     }
 }
 
-fn case_debug_logging(x: &mut Ctx) {
+fn case_debug_logging<V: Version>(x: &mut Ctx<V>) {
     let Some(i) = x.live() else { return };
     let names = [c"logEvents", c"logStatusError", c"logStatusDiscard", c"nonsense", c""];
     let rng = &mut x.rng;
     let n = rng.usize(..4);
-    let mut cats: Vec<fmi2String> = (0..n).map(|_| names[rng.usize(..names.len())].as_ptr()).collect();
+    let mut cats: Vec<*const c_char> = (0..n).map(|_| names[rng.usize(..names.len())].as_ptr()).collect();
     if n > 0 && rng.u8(..8) == 0 {
         cats[0] = std::ptr::null();
     }
@@ -1026,12 +1292,12 @@ fn case_debug_logging(x: &mut Ctx) {
         || format!("fmi2SetDebugLogging({on}, {n} categories)"),
         || unsafe {
             // three categories behind a NULL array: refused, not read
-            fmi2SetDebugLogging(c, on, n, if n == 3 { std::ptr::null() } else { cats.as_ptr() })
+            V::set_debug_logging(c, on, n, if n == 3 { std::ptr::null() } else { cats.as_ptr() })
         },
     );
 }
 
-fn case_status_and_unsupported(x: &mut Ctx) {
+fn case_status_and_unsupported(x: &mut Ctx<V2>) {
     let Some(i) = x.live() else { return };
     let c = x.c(i);
     let kind = [0u32, 1, 2, 3, 4, u32::MAX][x.rng.usize(..6)];
@@ -1093,22 +1359,22 @@ fn case_status_and_unsupported(x: &mut Ctx) {
 /// order, FMU states taken and restored in any mode, Co-Simulation's fmi2DoStep. It lives
 /// outside the pool (whose expectations are Co-Simulation's) and keeps its own: the calls
 /// FMI 2 allows only in one mode, and arrays of a length other than 65, must be refused.
-fn case_model_exchange(x: &mut Ctx) {
+fn case_model_exchange<V: Version>(x: &mut Ctx<V>) {
     const NX: usize = 65;
-    let f = Logged::model_exchange();
+    let f = V::instantiate("me", true, false).expect("Model Exchange instantiation");
     let c = f.c;
     let n = [1, 2, 3][x.rng.usize(..3)];
     let command = [1, 2, 3, 8][x.rng.usize(..4)];
     let mut ok = [fmi2OK; 4];
-    ok[0] = unsafe { fmi2SetInteger(c, &vr("n_modes"), 1, &n) };
-    ok[1] = unsafe { fmi2SetInteger(c, &vr("command"), 1, &command) };
-    ok[2] = fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0);
-    ok[3] = fmi2EnterInitializationMode(c);
+    ok[0] = unsafe { V::set_integer(c, &vr("n_modes"), 1, &n) };
+    ok[1] = unsafe { V::set_integer(c, &vr("command"), 1, &command) };
+    ok[2] = if V::SEPARATE_SETUP { V::experiment(c, 0, 0.0, 0.0, 0, 0.0) } else { fmi2OK };
+    ok[3] = V::enter_initialization(c);
     assert_eq!(ok, [fmi2OK; 4], "{}", f.last_error());
-    let mut mode = if fmi2ExitInitializationMode(c) == fmi2OK { "event" } else { "error" };
+    let mut mode = if V::exit_initialization(c) == fmi2OK { "event" } else { "error" };
     let mut t = 0.0;
     // each saved state with the time it holds (a restore sets the time back to it)
-    let mut states: Vec<(fmi2FMUstate, f64)> = Vec::new();
+    let mut states: Vec<(State, f64)> = Vec::new();
     for _ in 0..x.rng.usize(5..40) {
         let nx = [NX, NX, NX, NX, 0, 1, 64, 66, 100_000][x.rng.usize(..9)];
         let mut buf = vec![0.0; nx.max(1)];
@@ -1132,7 +1398,7 @@ fn case_model_exchange(x: &mut Ctx) {
                     2 => 1e300,
                     _ => t + x.rng.f64() * 0.2,
                 };
-                let st = x.call(None, Kind::Any, || format!("fmi2SetTime({to})"), || fmi2SetTime(c, to));
+                let st = x.call(None, Kind::Any, || format!("fmi2SetTime({to})"), || V::set_time(c, to));
                 if st == fmi2OK {
                     t = to;
                 }
@@ -1144,7 +1410,7 @@ fn case_model_exchange(x: &mut Ctx) {
                     None,
                     Kind::Any,
                     || format!("fmi2SetContinuousStates(nx {nx})"),
-                    || unsafe { fmi2SetContinuousStates(c, p, nx) },
+                    || unsafe { V::set_continuous_states(c, p, nx) },
                 );
                 (st, nx != NX || !finite || null || mode != "cont")
             }
@@ -1154,7 +1420,7 @@ fn case_model_exchange(x: &mut Ctx) {
                     None,
                     Kind::Any,
                     || format!("fmi2GetDerivatives(nx {nx})"),
-                    || unsafe { fmi2GetDerivatives(c, p, nx) },
+                    || unsafe { V::get_derivatives(c, p, nx) },
                 );
                 // also allowed in the error state (FMI 2.0.4 §3.2.3)
                 (st, nx != NX || null || !matches!(mode, "event" | "cont" | "error"))
@@ -1165,34 +1431,30 @@ fn case_model_exchange(x: &mut Ctx) {
                     None,
                     Kind::Any,
                     || format!("fmi2GetContinuousStates(nx {nx})"),
-                    || unsafe { fmi2GetContinuousStates(c, p, nx) },
+                    || unsafe { V::get_continuous_states(c, p, nx) },
                 );
                 (st, nx != NX || null || !matches!(mode, "event" | "cont" | "error"))
             }
             4 => {
-                let mut info = fmi2EventInfo {
-                    newDiscreteStatesNeeded: 7,
-                    terminateSimulation: 7,
-                    nominalsOfContinuousStatesChanged: 7,
-                    valuesOfContinuousStatesChanged: 7,
-                    nextEventTimeDefined: 7,
-                    nextEventTime: f64::NAN,
-                };
-                let p = if null { std::ptr::null_mut() } else { &mut info as *mut fmi2EventInfo };
+                let mut update = (fmi2OK, 0, 0.0, 0);
                 let st = x.call(
                     None,
                     Kind::Any,
                     || "fmi2NewDiscreteStates".into(),
-                    || unsafe { fmi2NewDiscreteStates(c, p) },
+                    || {
+                        update = V::update_discrete_states(c, null);
+                        update.0
+                    },
                 );
                 if st == fmi2OK {
-                    assert!(info.nextEventTimeDefined <= 1 && info.newDiscreteStatesNeeded == 0);
-                    assert!(info.nextEventTimeDefined == 0 || info.nextEventTime > t);
+                    let (_, defined, next, needed) = update;
+                    assert!(defined <= 1 && needed == 0);
+                    assert!(defined == 0 || next > t);
                 }
                 (st, null || mode != "event")
             }
             5 => {
-                let st = x.call(None, Kind::Any, || "fmi2EnterEventMode".into(), || fmi2EnterEventMode(c));
+                let st = x.call(None, Kind::Any, || "fmi2EnterEventMode".into(), || V::enter_event_mode(c));
                 if st == fmi2OK {
                     mode = "event";
                 }
@@ -1203,7 +1465,7 @@ fn case_model_exchange(x: &mut Ctx) {
                     None,
                     Kind::Any,
                     || "fmi2EnterContinuousTimeMode".into(),
-                    || fmi2EnterContinuousTimeMode(c),
+                    || V::enter_continuous_time_mode(c),
                 );
                 let fail = mode != "event";
                 if st == fmi2OK {
@@ -1212,20 +1474,18 @@ fn case_model_exchange(x: &mut Ctx) {
                 (st, fail)
             }
             7 => {
-                let (mut e, mut term) = (7, 7);
-                let (pe, pt) = if null {
-                    (std::ptr::null_mut(), std::ptr::null_mut())
-                } else {
-                    (&mut e as *mut fmi2Boolean, &mut term as *mut fmi2Boolean)
-                };
+                let mut done = (fmi2OK, 7, 7);
                 let st = x.call(
                     None,
                     Kind::Any,
                     || "fmi2CompletedIntegratorStep".into(),
-                    || unsafe { fmi2CompletedIntegratorStep(c, 1, pe, pt) },
+                    || {
+                        done = V::completed_integrator_step(c, null);
+                        done.0
+                    },
                 );
                 if st == fmi2OK {
-                    assert_eq!((e, term), (fmi2False, fmi2False));
+                    assert_eq!((done.1, done.2), (0, 0), "no event, no termination");
                 }
                 (st, null || mode != "cont")
             }
@@ -1235,7 +1495,7 @@ fn case_model_exchange(x: &mut Ctx) {
                     None,
                     Kind::Any,
                     || "fmi2GetFMUstate".into(),
-                    || unsafe { fmi2GetFMUstate(c, &mut s) },
+                    || unsafe { V::get_state(c, &mut s) },
                 );
                 if st == fmi2OK {
                     states.push((s, t));
@@ -1244,7 +1504,7 @@ fn case_model_exchange(x: &mut Ctx) {
             }
             9 if !states.is_empty() => {
                 let (s, at) = states[x.rng.usize(..states.len())];
-                let st = x.call(None, Kind::Any, || "fmi2SetFMUstate".into(), || fmi2SetFMUstate(c, s));
+                let st = x.call(None, Kind::Any, || "fmi2SetFMUstate".into(), || V::set_state(c, s));
                 if st == fmi2OK {
                     t = at;
                     // the mode the state holds is not tracked here: no expectation until the next
@@ -1258,7 +1518,7 @@ fn case_model_exchange(x: &mut Ctx) {
                     None,
                     Kind::Any,
                     || "fmi2DoStep on Model Exchange".into(),
-                    || fmi2DoStep(c, t, 1e-3, 1),
+                    || V::do_step(c, t, 1e-3),
                 );
                 (st, true)
             }
@@ -1278,32 +1538,32 @@ fn case_model_exchange(x: &mut Ctx) {
             assert!(buf.iter().all(|v| v.is_finite()) || mode == "unknown", "{buf:?}");
         }
         if mode == "error" && x.rng.bool() {
-            fmi2Reset(c);
+            V::reset(c);
             break;
         }
     }
 }
 
-fn case_null_instance(x: &mut Ctx) {
+fn case_null_instance<V: Version>(x: &mut Ctx<V>) {
     let null = std::ptr::null_mut();
     let mut v = 0.0;
     for st in [
-        fmi2DoStep(null, 0.0, 1.0, 0),
-        fmi2Reset(null),
-        fmi2Terminate(null),
-        fmi2SetupExperiment(null, 0, 0.0, 0.0, 0, 0.0),
-        fmi2EnterInitializationMode(null),
-        fmi2ExitInitializationMode(null),
-        fmi2SetFMUstate(null, null),
-        unsafe { fmi2GetReal(null, &0, 1, &mut v) },
-        unsafe { fmi2GetFMUstate(null, std::ptr::null_mut()) },
+        V::do_step(null, 0.0, 1.0),
+        V::reset(null),
+        V::terminate(null),
+        V::experiment(null, 0, 0.0, 0.0, 0, 0.0),
+        V::enter_initialization(null),
+        V::exit_initialization(null),
+        V::set_state(null, null),
+        unsafe { V::get_real(null, &0, 1, &mut v) },
+        unsafe { V::get_state(null, std::ptr::null_mut()) },
     ] {
         assert_eq!(st, fmi2Error);
         x.calls += 1;
     }
 }
 
-fn case_row4(x: &mut Ctx) {
+fn case_row4<V: Version>(x: &mut Ctx<V>) {
     let n = x.rng.i32(1..=3);
     let i = x.fresh(&[("n_modes", n)], 0.0);
     x.step_some(i, 2);
@@ -1316,7 +1576,7 @@ fn case_row4(x: &mut Ctx) {
     assert_eq!(x.do_step(i, now, 1e-3), fmi2Error);
 }
 
-fn case_row9(x: &mut Ctx) {
+fn case_row9<V: Version>(x: &mut Ctx<V>) {
     let i = x.fresh(&[], 0.0);
     x.step_some(i, 3);
     let Some(s) = x.get_state(i) else { panic!("fmi2GetFMUstate in step mode") };
@@ -1342,10 +1602,10 @@ fn case_row9(x: &mut Ctx) {
     }
 }
 
-fn case_row10(x: &mut Ctx) {
+fn case_row10<V: Version>(x: &mut Ctx<V>) {
     let i = x.slot();
-    let f = Logged::new();
-    x.pool[i] = Some(Inst { f, mode: Expect::Instantiated, states: Vec::new() });
+    let f = V::instantiate("robust", false, false).expect("instantiate");
+    x.pool[i] = Some(Inst::new(f));
     let c = x.c(i);
     let v = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY][x.rng.usize(..3)];
     let r = vr(["h", "W", "rtol", "zeta"][x.rng.usize(..4)]);
@@ -1354,7 +1614,7 @@ fn case_row10(x: &mut Ctx) {
             Some(i),
             Kind::Set,
             || format!("fmi2SetReal({r}, {v})"),
-            || unsafe { fmi2SetReal(c, &r, 1, &v) }
+            || unsafe { V::set_real(c, &r, 1, &v) }
         ),
         fmi2OK
     );
@@ -1364,7 +1624,7 @@ fn case_row10(x: &mut Ctx) {
             Some(i),
             Kind::Set,
             || format!("fmi2SetInteger(model, {m})"),
-            || unsafe { fmi2SetInteger(c, &vr("model"), 1, &m) }
+            || unsafe { V::set_integer(c, &vr("model"), 1, &m) }
         ),
         fmi2OK
     );
@@ -1376,7 +1636,7 @@ fn case_row10(x: &mut Ctx) {
     x.blobs.push(Blob { bytes, mode: Expect::Instantiated });
 }
 
-fn case_row11(x: &mut Ctx) {
+fn case_row11<V: Version>(x: &mut Ctx<V>) {
     let Some(i) = x.live() else { return };
     let long = "x".repeat(1_000_000 + x.rng.usize(..9_000_000));
     let cs = CString::new(long).unwrap();
@@ -1386,12 +1646,12 @@ fn case_row11(x: &mut Ctx) {
         Some(i),
         Kind::Set,
         || "fmi2SetString(maneuver, up to 10 MB)".into(),
-        || unsafe { fmi2SetString(c, &vr("maneuver"), 1, &p) },
+        || unsafe { V::set_string(c, &vr("maneuver"), 1, &p) },
     );
     assert_eq!(st, fmi2Error);
 }
 
-fn case_row12(x: &mut Ctx) {
+fn case_row12<V: Version>(x: &mut Ctx<V>) {
     let start = [1e8, 1e12, 1e300, -1e16][x.rng.usize(..4)];
     let i = x.fresh(&[], start);
     // half the spacing of f64 at `start` or less: the end rounds to the start
@@ -1411,10 +1671,10 @@ fn long_maneuver() -> String {
 
 /// The core's bounded work (rows 1, 2, 3, 5, 7 and 8 of the robustness table): each request
 /// is refused with fmi2Error at initialization (or at the step), within the call's budget.
-fn case_core_limits(x: &mut Ctx) {
+fn case_core_limits<V: Version>(x: &mut Ctx<V>) {
     let i = x.slot();
-    let f = Logged::try_new("fuzz", x.rng.bool()).expect("instantiate");
-    x.pool[i] = Some(Inst { f, mode: Expect::Instantiated, states: Vec::new() });
+    let f = V::instantiate("fuzz", false, x.rng.bool()).expect("instantiate");
+    x.pool[i] = Some(Inst::new(f));
     let c = x.c(i);
     let row = [1, 2, 3, 5, 7, 8][x.rng.usize(..6)];
     type Values<T> = Vec<(&'static str, T)>;
@@ -1444,7 +1704,7 @@ fn case_core_limits(x: &mut Ctx) {
             Some(i),
             Kind::Set,
             || format!("fmi2SetInteger({n} = {v})"),
-            || unsafe { fmi2SetInteger(c, &vr(n), 1, v) },
+            || unsafe { V::set_integer(c, &vr(n), 1, v) },
         );
         assert_eq!(st, fmi2OK);
     }
@@ -1453,7 +1713,7 @@ fn case_core_limits(x: &mut Ctx) {
             Some(i),
             Kind::Set,
             || format!("fmi2SetReal({n} = {v:e})"),
-            || unsafe { fmi2SetReal(c, &vr(n), 1, v) },
+            || unsafe { V::set_real(c, &vr(n), 1, v) },
         );
         assert_eq!(st, fmi2OK);
     }
@@ -1464,30 +1724,16 @@ fn case_core_limits(x: &mut Ctx) {
             Some(i),
             Kind::Set,
             || format!("fmi2SetString({n} = {v})"),
-            || unsafe { fmi2SetString(c, &vr(n), 1, &p) },
+            || unsafe { V::set_string(c, &vr(n), 1, &p) },
         );
         assert_eq!(st, fmi2OK);
     }
-    let st = x.call(
-        Some(i),
-        Kind::Setup,
-        || "fmi2SetupExperiment(start 0)".into(),
-        || fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0),
-    );
-    assert_eq!(st, fmi2OK);
-    let st = x.call(
-        Some(i),
-        Kind::EnterInit,
-        || "fmi2EnterInitializationMode".into(),
-        || fmi2EnterInitializationMode(c),
-    );
-    assert_eq!(st, fmi2OK);
-    x.inst(i).mode = Expect::Init;
+    x.initialize(i, 0.0);
     let st = x.call(
         Some(i),
         Kind::ExitInit,
         || format!("fmi2ExitInitializationMode (row {row})"),
-        || fmi2ExitInitializationMode(c),
+        || V::exit_initialization(c),
     );
     if row == 5 {
         // a designed move, then one step of 1e300 s without a stop time
@@ -1502,7 +1748,7 @@ fn case_core_limits(x: &mut Ctx) {
 /// `command = target` or `joystick`: inputs set between steps to small moves, far or
 /// non-finite values; the outputs read; an FMU state taken and restored. A target that
 /// cannot be re-planned is a warning, a non-finite input an error.
-fn case_live(x: &mut Ctx) {
+fn case_live<V: Version>(x: &mut Ctx<V>) {
     let cmd = [14, 15][x.rng.usize(..2)];
     let input = if cmd == 14 { "x_target" } else { "v_demand" };
     let interval = [0.0, 0.5, 1.0][x.rng.usize(..3)];
@@ -1514,7 +1760,7 @@ fn case_live(x: &mut Ctx) {
             Some(i),
             Kind::Set,
             || format!("fmi2SetReal({input} = {value})"),
-            || unsafe { fmi2SetReal(c, &vr(input), 1, &value) },
+            || unsafe { V::set_real(c, &vr(input), 1, &value) },
         );
         if !value.is_finite() {
             assert_eq!(st, fmi2Error, "{input} = {value} accepted");
@@ -1526,7 +1772,7 @@ fn case_live(x: &mut Ctx) {
             Some(i),
             Kind::Get,
             || "fmi2GetReal(live outputs)".into(),
-            || unsafe { fmi2GetReal(c, outputs.as_ptr(), outputs.len(), out.as_mut_ptr()) },
+            || unsafe { V::get_real(c, outputs.as_ptr(), outputs.len(), out.as_mut_ptr()) },
         );
         assert!(out.iter().all(|v| v.is_finite()), "live outputs {out:?}");
         let t = x.time(i);
@@ -1541,21 +1787,21 @@ fn case_live(x: &mut Ctx) {
         Some(i),
         Kind::Any,
         || "fmi2GetFMUstate(live)".into(),
-        || unsafe { fmi2GetFMUstate(c, &mut state) },
+        || unsafe { V::get_state(c, &mut state) },
     ) == fmi2OK
     {
         let t = x.time(i);
         x.do_step(i, t, 0.05);
         assert_eq!(
-            x.call(Some(i), Kind::Any, || "fmi2SetFMUstate(live)".into(), || fmi2SetFMUstate(c, state)),
+            x.call(Some(i), Kind::Any, || "fmi2SetFMUstate(live)".into(), || V::set_state(c, state)),
             fmi2OK
         );
         assert_eq!(x.time(i), t, "the live state restores its time");
-        unsafe { fmi2FreeFMUstate(c, &mut state) };
+        unsafe { V::free_state(c, &mut state) };
     }
 }
 
-fn case_expensive(x: &mut Ctx) {
+fn case_expensive<V: Version>(x: &mut Ctx<V>) {
     let (cmd, n) =
         [(4, 1), (5, 3), (6, 2), (13, 1), (2, 30), (1, 30), (9, 2), (10, 3), (11, 2)][x.rng.usize(..9)];
     let i = x.fresh(&[("command", cmd), ("n_modes", n)], 0.0);
@@ -1563,19 +1809,213 @@ fn case_expensive(x: &mut Ctx) {
     assert_eq!(x.do_step(i, t, 2.0), fmi2OK);
 }
 
-fn run(seed: u64, calls: usize) -> Ctx {
-    let mut x = Ctx::new(seed);
-    let total: u32 = CASES.iter().map(|c| c.1).sum();
-    let mut next_expensive = EXPENSIVE_EVERY;
-    while x.calls < calls {
-        if x.calls >= next_expensive {
-            next_expensive += EXPENSIVE_EVERY;
-            let (_, case) = EXPENSIVE[x.rng.usize(..EXPENSIVE.len())];
-            case(&mut x);
-            continue;
-        }
+/// The reproducers of the million-call fuzz at 37cc601 (issue 43), one named case each.
+/// Each ends as the unit must: fmi2Error with a message, or OK with finite values; within the
+/// call budget and without an abort (the child's address space is limited to 3 GiB).
+fn reproducers<V: Version>() -> [(&'static str, Case<V>); 11] {
+    [
+        ("abort_a_max_1e-9_robust", |x| init_with(x, &[("command", ROBUST)], &[("a_max", 1e-9)])),
+        ("abort_g_1e-9_robust", |x| init_with(x, &[("command", ROBUST)], &[("g", 1e-9)])),
+        ("slow_tozv_24_modes_get_in_initialization", |x| {
+            get_in_init(x, &[("command", TOZV), ("n_modes", 24)], &[])
+        }),
+        ("slow_tozv_30_modes_get_in_initialization", |x| {
+            get_in_init(x, &[("command", TOZV), ("n_modes", 30)], &[])
+        }),
+        ("slow_sine_d_max_get_in_initialization", |x| {
+            get_in_init(x, &[("command", SINE)], &[("d", f64::MAX)])
+        }),
+        ("slow_30_modes_m_c_17.8_get_in_initialization", |x| {
+            get_in_init(x, &[("n_modes", 30)], &[("m_c", 17.8)])
+        }),
+        ("non_finite_theta_dot_0_1e-9_step_3.97", |x| step_and_read(x, &[], &[("theta_dot_0", 1e-9)], 3.97)),
+        ("non_finite_t_torb_v_max_5e-324", |x| {
+            step_and_read(x, &[("command", 1)], &[("v_max", 5e-324)], 0.1)
+        }),
+        ("non_finite_t_zv_d_1.7e308", |x| step_and_read(x, &[("command", 7)], &[("d", 1.7e308)], 0.1)),
+        ("non_finite_vib_amp_torb_theta_dot_0_-1e300", |x| {
+            step_and_read(x, &[("command", 1)], &[("theta_dot_0", -1e300)], 0.1)
+        }),
+        ("non_finite_vib_amp_zv_q1_0_1.7e308", |x| {
+            step_and_read(x, &[("command", 7)], &[("q1_0", 1.7e308)], 0.1)
+        }),
+    ]
+}
+
+const SINE: i32 = 4;
+const TOZV: i32 = 6;
+const ROBUST: i32 = 13;
+
+/// The outputs and calculated parameters (Reals), in table order.
+fn outputs() -> Vec<&'static str> {
+    table()
+        .iter()
+        .filter(|v| matches!(v.causality, Causality::Output | Causality::CalculatedParameter))
+        .filter(|v| matches!(v.ty(), crane::fmi::variables::Type::Real(_)))
+        .map(|v| v.name)
+        .collect()
+}
+
+/// A new instance with these settings (each set asserted OK), in initialization mode.
+fn in_init<V: Version>(x: &mut Ctx<V>, integers: &[(&str, i32)], reals: &[(&str, f64)]) -> usize {
+    let i = x.slot();
+    let f = V::instantiate("reproducer", false, false).expect("instantiate");
+    x.pool[i] = Some(Inst::new(f));
+    let c = x.c(i);
+    for (n, v) in integers {
+        let st = x.call(
+            Some(i),
+            Kind::Set,
+            || format!("fmi2SetInteger({n} = {v})"),
+            || unsafe { V::set_integer(c, &vr(n), 1, v) },
+        );
+        assert_eq!(st, fmi2OK, "{n} = {v}");
+    }
+    for (n, v) in reals {
+        let st = x.call(
+            Some(i),
+            Kind::Set,
+            || format!("fmi2SetReal({n} = {v:e})"),
+            || unsafe { V::set_real(c, &vr(n), 1, v) },
+        );
+        assert_eq!(st, fmi2OK, "{n} = {v}");
+    }
+    x.initialize(i, 0.0);
+    i
+}
+
+/// Asserts the outcome the unit owes a caller: OK, or fmi2Error with a logged message.
+fn ok_or_error_with_message<V: Version>(x: &Ctx<V>, i: usize, st: Status, what: &str) {
+    assert!(st == fmi2OK || st == fmi2Error, "{}: {what} returned {st}", V::NAME);
+    if st == fmi2Error {
+        let message = x.pool[i].as_ref().unwrap().f.last_error();
+        assert!(!message.is_empty(), "{}: {what} returned fmi2Error without a message", V::NAME);
+    }
+}
+
+/// Initialization with these settings: fmi2ExitInitializationMode is refused with a message, or
+/// succeeds and every output is finite.
+fn init_with<V: Version>(x: &mut Ctx<V>, integers: &[(&str, i32)], reals: &[(&str, f64)]) {
+    let i = in_init(x, integers, reals);
+    let c = x.c(i);
+    let st =
+        x.call(Some(i), Kind::ExitInit, || "fmi2ExitInitializationMode".into(), || V::exit_initialization(c));
+    ok_or_error_with_message(x, i, st, "fmi2ExitInitializationMode");
+    if st == fmi2OK {
+        x.inst(i).mode = Expect::Step;
+        let names = outputs();
+        x.read(i, &names);
+    }
+}
+
+/// A get of every calculated parameter and output in initialization mode (which runs the
+/// design): refused with a message, or OK with finite values.
+fn get_in_init<V: Version>(x: &mut Ctx<V>, integers: &[(&str, i32)], reals: &[(&str, f64)]) {
+    let i = in_init(x, integers, reals);
+    for name in ["A[1]", "omega_n[2]"] {
+        let (st, _) = x.read(i, &[name]);
+        ok_or_error_with_message(x, i, st, &format!("fmi2GetReal({name}) in initialization mode"));
+    }
+}
+
+/// Initialization with these settings and one step of `h`: each call refused with a message,
+/// or OK with every output finite.
+fn step_and_read<V: Version>(x: &mut Ctx<V>, integers: &[(&str, i32)], reals: &[(&str, f64)], h: f64) {
+    let i = in_init(x, integers, reals);
+    let c = x.c(i);
+    let st =
+        x.call(Some(i), Kind::ExitInit, || "fmi2ExitInitializationMode".into(), || V::exit_initialization(c));
+    ok_or_error_with_message(x, i, st, "fmi2ExitInitializationMode");
+    if st != fmi2OK {
+        return;
+    }
+    x.inst(i).mode = Expect::Step;
+    let names = outputs();
+    x.read(i, &names);
+    let st = x.do_step(i, 0.0, h);
+    ok_or_error_with_message(x, i, st, &format!("fmi2DoStep(0, {h})"));
+    if st == fmi2OK {
+        x.read(i, &names);
+    }
+}
+
+/// Settings at the ends of their ranges but finite (tiny, huge, f64::MAX), one to three at a
+/// time, on a command that designs in milliseconds: initialization and a step either refused
+/// with a message or OK with every output finite (issue 43's third class).
+fn case_extreme_settings<V: Version>(x: &mut Ctx<V>) {
+    const EXTREME: [f64; 8] = [1e-9, 1e-300, 5e-324, 1e8, 1e300, 1.7e308, f64::MAX, 1e-3];
+    let reals: Vec<&'static str> = table()
+        .iter()
+        .filter(|v| v.causality == Causality::Parameter)
+        .filter(|v| matches!(v.ty(), crane::fmi::variables::Type::Real(_)))
+        .map(|v| v.name)
+        .collect();
+    let mut settings = Vec::new();
+    for _ in 0..x.rng.usize(1..=3) {
+        let name = reals[x.rng.usize(..reals.len())];
+        let v = EXTREME[x.rng.usize(..EXTREME.len())];
+        settings.push((name, if x.rng.bool() { v } else { -v }));
+    }
+    let command = [1, 2, 7, 8][x.rng.usize(..4)];
+    let i = x.slot();
+    let f = V::instantiate("extreme", false, false).expect("instantiate");
+    x.pool[i] = Some(Inst::new(f));
+    let c = x.c(i);
+    x.call(
+        Some(i),
+        Kind::Set,
+        || format!("fmi2SetInteger(command = {command})"),
+        || unsafe { V::set_integer(c, &vr("command"), 1, &command) },
+    );
+    for (n, v) in &settings {
+        x.call(
+            Some(i),
+            Kind::Set,
+            || format!("fmi2SetReal({n} = {v:e})"),
+            || unsafe { V::set_real(c, &vr(n), 1, v) },
+        );
+    }
+    if x.inst(i).mode == Expect::Error {
+        return;
+    }
+    x.initialize(i, 0.0);
+    let st =
+        x.call(Some(i), Kind::ExitInit, || "fmi2ExitInitializationMode".into(), || V::exit_initialization(c));
+    ok_or_error_with_message(x, i, st, "fmi2ExitInitializationMode");
+    if st != fmi2OK {
+        return;
+    }
+    x.inst(i).mode = Expect::Step;
+    let names = outputs();
+    x.read(i, &names);
+    let h = [3.97, 0.01, 1.0, 100.0][x.rng.usize(..4)];
+    if x.do_step(i, 0.0, h) == fmi2OK {
+        x.read(i, &names);
+    }
+}
+
+/// The seed of episode `k` (the episodes are numbered from 0; even ones are FMI 2.0's, odd
+/// ones FMI 3.0's).
+fn episode_seed(k: usize) -> u64 {
+    0x5eed_0000_0000_0000 ^ (k as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)
+}
+
+/// Episode `k`: [`EPISODE_CALLS`] calls drawn from the version's table with a fresh pool.
+fn run_episode<V: Own>(k: usize) -> Ctx<V> {
+    let mut x = Ctx::new(episode_seed(k));
+    let cases = cases::<V>();
+    let only = std::env::var("FUZZ_CASES").ok();
+    let cases: Vec<_> =
+        cases.into_iter().filter(|c| only.as_ref().is_none_or(|o| o.split(',').any(|n| n == c.0))).collect();
+    assert!(!cases.is_empty(), "FUZZ_CASES={only:?} names none of the cases");
+    let total: u32 = cases.iter().map(|c| c.1).sum();
+    if (k + 1) % (EXPENSIVE_EVERY / EPISODE_CALLS) == 0 {
+        let table = expensive::<V>();
+        (table[x.rng.usize(..table.len())].1)(&mut x);
+    }
+    while x.calls < EPISODE_CALLS {
         let mut pick = x.rng.u32(..total);
-        let case = CASES.iter().find(|(_, w, _)| {
+        let case = cases.iter().find(|(_, w, _)| {
             if pick < *w {
                 true
             } else {
@@ -1591,37 +2031,169 @@ fn run(seed: u64, calls: usize) -> Ctx {
     x
 }
 
-#[test]
-fn fuzz_the_c_functions_with_seeded_random_calls() {
-    let calls = env_usize("FUZZ_CALLS", 100_000);
-    let budget = Duration::from_secs(env_usize("FUZZ_BUDGET_S", 30) as u64);
+/// Fails the process (naming the call and its arguments) when one call takes longer than
+/// `FUZZ_BUDGET_S` seconds (5 by default).
+fn start_watchdog() {
+    let budget = Duration::from_secs(env_usize("FUZZ_BUDGET_S", 5) as u64);
     std::thread::spawn(move || {
         loop {
-            std::thread::sleep(Duration::from_millis(100));
+            std::thread::sleep(Duration::from_millis(50));
             if let Some((since, what)) = CURRENT.lock().unwrap_or_else(|e| e.into_inner()).as_ref() {
                 if since.elapsed() > budget {
                     eprintln!("fuzz: {what} has taken more than {} s", budget.as_secs());
-                    std::process::exit(1);
+                    std::process::exit(3);
                 }
             }
         }
     });
-    let per_seed = calls.div_ceil(SEEDS.len());
-    let mut made = 0;
-    for seed in SEEDS {
-        let x = run(seed, per_seed);
-        made += x.calls;
+}
+
+/// One summary line per episode: calls, the four statuses, longest message and name.
+fn summary<V>(k: usize, x: &Ctx<V>) -> String {
+    let s = &x.statuses;
+    format!(
+        "fuzz-done {k} {} {} {} {} {} {} {}",
+        x.calls, s[0], s[1], s[2], s[3], x.longest_message, x.longest_name
+    )
+}
+
+/// The child's side of the tests below: episodes or one named reproducer, under the
+/// address-space limit and the call budget. Started by them only; alone it returns at once.
+#[test]
+fn fuzz_child() {
+    let Some(job) = child::job() else { return };
+    child::limit_address_space(child::ADDRESS_SPACE_BYTES);
+    start_watchdog();
+    let words: Vec<&str> = job.split(' ').collect();
+    match words[..] {
+        ["episodes", first, count] => {
+            let first: usize = first.parse().unwrap();
+            for k in first..first + count.parse::<usize>().unwrap() {
+                println!("fuzz-episode {k}");
+                let line = if k % 2 == 0 {
+                    summary(k, &run_episode::<V2>(k))
+                } else {
+                    summary(k, &run_episode::<V3>(k))
+                };
+                println!("{line}");
+            }
+        }
+        ["reproducer", name, "2"] => run_reproducer::<V2>(name),
+        ["reproducer", name, "3"] => run_reproducer::<V3>(name),
+        _ => panic!("no such job: {job}"),
+    }
+}
+
+fn run_reproducer<V: Version>(name: &str) {
+    let table = reproducers::<V>();
+    let case = table.iter().find(|r| r.0 == name).unwrap_or_else(|| panic!("no reproducer {name}"));
+    let mut x = Ctx::<V>::new(0);
+    (case.1)(&mut x);
+    for i in 0..POOL {
+        x.free(i);
+    }
+}
+
+fn version_of(k: usize) -> &'static str {
+    if k % 2 == 0 { V2::NAME } else { V3::NAME }
+}
+
+/// `FUZZ_CALLS` calls (10⁵ by default) in episodes of [`EPISODE_CALLS`], each version every
+/// other episode, `FUZZ_EPISODES_PER_CHILD` episodes to a child process (under the 3 GiB
+/// address-space limit and the per-call budget), `FUZZ_JOBS` children at a time (1). A
+/// child that fails (an assertion, an abort, a crash, a call over budget) fails the test with
+/// the episode, its seed and version, the child's last words, and the episode replayed alone
+/// with every call traced (`FUZZ_TRACE=1`): the call that died and the calls before it.
+#[test]
+fn fuzz_the_c_functions_with_seeded_random_calls() {
+    let calls = env_usize("FUZZ_CALLS", 100_000);
+    let per_child = env_usize("FUZZ_EPISODES_PER_CHILD", 25).max(1);
+    let jobs = env_usize("FUZZ_JOBS", 1).max(1);
+    let episodes = calls.div_ceil(EPISODE_CALLS);
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    // per version: calls, OK, Warning, Discard, Error, longest message, longest name
+    let totals = Mutex::new([[0usize; 7]; 2]);
+    let started = Instant::now();
+    std::thread::scope(|s| {
+        for _ in 0..jobs {
+            s.spawn(|| {
+                loop {
+                    let first = next.fetch_add(per_child, std::sync::atomic::Ordering::Relaxed);
+                    if first >= episodes {
+                        return;
+                    }
+                    let count = per_child.min(episodes - first);
+                    let out = child::run("fuzz_child", &format!("episodes {first} {count}"), &[]);
+                    let mut died = first;
+                    for line in out.stdout.lines() {
+                        let w: Vec<&str> = line.split(' ').collect();
+                        match w[..] {
+                            ["fuzz-episode", k] => died = k.parse().unwrap(),
+                            ["fuzz-done", k, ref rest @ ..] => {
+                                let k: usize = k.parse().unwrap();
+                                let mut t = totals.lock().unwrap();
+                                for (j, v) in rest.iter().enumerate() {
+                                    let v: usize = v.parse().unwrap();
+                                    let slot = &mut t[k % 2][j];
+                                    *slot = if j >= 5 { (*slot).max(v) } else { *slot + v };
+                                }
+                            }
+                            _ => {}
+                        }
+                    }
+                    if !out.status.success() {
+                        let replay =
+                            child::run("fuzz_child", &format!("episodes {died} 1"), &[("FUZZ_TRACE", "1")]);
+                        panic!(
+                            "fuzz episode {died} ({}, seed {:#x}) failed: {}\n{}\n\
+                             --- replayed alone with every call traced ({}), the last calls:\n{}",
+                            version_of(died),
+                            episode_seed(died),
+                            out.ending(),
+                            out.stderr_tail(40),
+                            replay.ending(),
+                            replay.stderr_tail(40)
+                        );
+                    }
+                }
+            });
+        }
+    });
+    let t = totals.into_inner().unwrap();
+    let secs = started.elapsed().as_secs_f64();
+    for (v, t) in t.iter().enumerate() {
         println!(
-            "seed {seed:#x}: {} calls: {} OK, {} Warning, {} Discard, {} Error; longest message {} bytes, \
-             longest name {} bytes",
-            x.calls,
-            x.statuses[0],
-            x.statuses[1],
-            x.statuses[2],
-            x.statuses[3],
-            x.longest_message,
-            x.longest_name
+            "{}: {} calls: {} OK, {} Warning, {} Discard, {} Error; longest message {} bytes, longest \
+             name {} bytes",
+            version_of(v),
+            t[0],
+            t[1],
+            t[2],
+            t[3],
+            t[4],
+            t[5],
+            t[6]
         );
     }
+    let made = t[0][0] + t[1][0];
+    println!("{made} calls in {episodes} episodes in {secs:.1} s: {:.0} calls/s", made as f64 / secs);
     assert!(made >= calls, "{made} calls made, {calls} asked for");
+    assert!(t[0][0] > 0 && t[1][0] > 0, "both versions called");
+}
+
+/// Each reproducer of the million-call fuzz (issue 43), in both versions, in its own child
+/// under the address-space limit and the call budget: the unit answers each with an error and
+/// a message, or OK with finite values.
+#[test]
+fn the_million_call_fuzz_reproducers_end_in_an_error_or_finite_values() {
+    let mut failed = Vec::new();
+    for (name, _) in reproducers::<V2>() {
+        for v in ["2", "3"] {
+            let out = child::run("fuzz_child", &format!("reproducer {name} {v}"), &[]);
+            if !out.status.success() {
+                failed.push(format!("{name} (FMI {v}.0): {}\n{}", out.ending(), out.stderr_tail(12)));
+            }
+        }
+    }
+    assert!(failed.is_empty(), "{} reproducers failed:\n{}", failed.len(), failed.join("\n\n"));
 }

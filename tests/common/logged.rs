@@ -8,8 +8,9 @@
 #![allow(dead_code)]
 
 use crane::fmi::abi::*;
+use crane::fmi::abi3::{fmi3FreeInstance, fmi3InstantiateCoSimulation, fmi3InstantiateModelExchange};
 use crane::fmi::c_types::*;
-use crane::fmi::description::guid;
+use crane::fmi::description::{guid, instantiation_token};
 use crane::fmi::variables::reference_of;
 use std::ffi::{CStr, CString, c_void};
 use std::sync::Mutex;
@@ -61,6 +62,30 @@ unsafe extern "C" fn record(
     r.last.push((status, category, message));
 }
 
+/// The FMI 3.0 logger into the same record (fmi3LogMessageCallback has no format argument and
+/// no instance name).
+pub unsafe extern "C" fn record3(
+    env: fmi3InstanceEnvironment,
+    status: fmi3Status,
+    category: fmi3String,
+    message: fmi3String,
+) {
+    let log = unsafe { &*(env as *const Log) };
+    let (category, message) = unsafe {
+        (
+            CStr::from_ptr(category).to_string_lossy().into_owned(),
+            CStr::from_ptr(message).to_string_lossy().into_owned(),
+        )
+    };
+    let mut r = log.lock().unwrap_or_else(|e| e.into_inner());
+    r.count += 1;
+    r.longest_message = r.longest_message.max(message.len());
+    if r.last.len() == KEEP {
+        r.last.remove(0);
+    }
+    r.last.push((status, category, message));
+}
+
 /// The callbacks of an importer that logs into `log`.
 pub fn callbacks(log: &Log) -> fmi2CallbackFunctions {
     type Fixed = unsafe extern "C" fn(
@@ -91,7 +116,8 @@ pub fn vr(name: &str) -> fmi2ValueReference {
 pub struct Logged {
     pub c: fmi2Component,
     pub log: Box<Log>,
-    _callbacks: Box<fmi2CallbackFunctions>,
+    /// FMI 2.0's callbacks, which must outlive the instance; None for an FMI 3.0 instance.
+    _callbacks: Option<Box<fmi2CallbackFunctions>>,
 }
 
 impl Logged {
@@ -123,12 +149,59 @@ impl Logged {
                 logging_on as fmi2Boolean,
             )
         };
-        (!c.is_null()).then(|| Logged { c, log, _callbacks: cb })
+        (!c.is_null()).then(|| Logged { c, log, _callbacks: Some(cb) })
+    }
+
+    /// An FMI 3.0 instance named `name`, Model Exchange or Co-Simulation (without event mode or
+    /// early return), logging into its record (None if the instantiation was refused).
+    pub fn fmi3(name: &str, model_exchange: bool, logging_on: bool) -> Option<Logged> {
+        let log = Box::new(Log::default());
+        let token = CString::new(instantiation_token()).unwrap();
+        let name = CString::new(name).unwrap();
+        let env = &*log as *const Log as *mut c_void;
+        let resources = c"/nonexistent/resources/".as_ptr();
+        let on = logging_on as fmi3Boolean;
+        // SAFETY: every string is NUL-terminated and outlives the call; `env` is the boxed log,
+        // which the returned Logged keeps alive as long as the instance.
+        let c = unsafe {
+            if model_exchange {
+                fmi3InstantiateModelExchange(
+                    name.as_ptr(),
+                    token.as_ptr(),
+                    resources,
+                    0,
+                    on,
+                    env,
+                    Some(record3),
+                )
+            } else {
+                fmi3InstantiateCoSimulation(
+                    name.as_ptr(),
+                    token.as_ptr(),
+                    resources,
+                    0,
+                    on,
+                    fmi3False,
+                    fmi3False,
+                    std::ptr::null(),
+                    0,
+                    env,
+                    Some(record3),
+                    None,
+                )
+            }
+        };
+        (!c.is_null()).then(|| Logged { c, log, _callbacks: None })
+    }
+
+    /// Whether this is an FMI 3.0 instance.
+    pub fn is_fmi3(&self) -> bool {
+        self._callbacks.is_none()
     }
 
     /// Takes over an instance made by the caller's own fmi2Instantiate with these callbacks.
     pub fn from_parts(c: fmi2Component, log: Box<Log>, callbacks: Box<fmi2CallbackFunctions>) -> Logged {
-        Logged { c, log, _callbacks: callbacks }
+        Logged { c, log, _callbacks: Some(callbacks) }
     }
 
     /// A co-simulation instance named "robust".
@@ -262,7 +335,7 @@ impl Logged {
 
 impl Drop for Logged {
     fn drop(&mut self) {
-        fmi2FreeInstance(self.c);
+        if self.is_fmi3() { fmi3FreeInstance(self.c) } else { fmi2FreeInstance(self.c) }
     }
 }
 

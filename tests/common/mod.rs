@@ -2,7 +2,9 @@
 //! level, a design, and a nonlinear run over the whole command.
 #![allow(dead_code)]
 
+pub mod child;
 pub mod logged;
+pub mod version;
 
 use crane::command::{Decel, DesignSpec, Plan, plan};
 use crane::model::{Equivalent, ModelKind, Params, Plant};
