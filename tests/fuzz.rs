@@ -67,8 +67,26 @@ const POOL: usize = 3;
 /// The calls kept for a failure's report.
 const HISTORY: usize = 24;
 
-/// What the watchdog watches: the call under way and since when.
-static CURRENT: Mutex<Option<(Instant, String)>> = Mutex::new(None);
+/// What the watchdog watches: the call under way, since when (wall clock and the calling
+/// thread's CPU time [s]).
+static CURRENT: Mutex<Option<(Instant, f64, String)>> = Mutex::new(None);
+/// The CPU-time clock of the thread that makes the calls (see [`start_watchdog`]).
+static CALLER_CLOCK: std::sync::OnceLock<libc::clockid_t> = std::sync::OnceLock::new();
+
+/// The CPU time of `clock` [s].
+fn cpu_seconds(clock: libc::clockid_t) -> f64 {
+    let mut t = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime writes the one timespec passed.
+    let r = unsafe { libc::clock_gettime(clock, &mut t) };
+    assert_eq!(r, 0, "clock_gettime: {}", std::io::Error::last_os_error());
+    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+}
+
+/// Hands the call `desc` to the watchdog.
+fn watch(desc: String) {
+    let cpu = CALLER_CLOCK.get().map_or(0.0, |&c| cpu_seconds(c));
+    *CURRENT.lock().unwrap() = Some((Instant::now(), cpu, desc));
+}
 
 fn env_usize(name: &str, default: usize) -> usize {
     std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(default)
@@ -242,7 +260,7 @@ impl<V: Version> Ctx<V> {
         if self.trace {
             eprintln!("fuzz call: {desc}");
         }
-        *CURRENT.lock().unwrap() = Some((Instant::now(), format!("{}: {desc}", V::NAME)));
+        watch(format!("{}: {desc}", V::NAME));
     }
 
     /// The last calls made on instance `i`, oldest first, one a line.
@@ -639,8 +657,7 @@ fn case_instantiate(x: &mut Ctx<V2>) {
     let f_ptr: *const fmi2CallbackFunctions = if null_functions { std::ptr::null() } else { &*cb };
     let known_type = fmu_type == fmi2CoSimulation || fmu_type == fmi2ModelExchange;
     let expect_ok = !null_name && !null_functions && known_type && guid_kind >= 2;
-    *CURRENT.lock().unwrap() =
-        Some((Instant::now(), format!("fmi2Instantiate(name of {} bytes, type {fmu_type})", name.len())));
+    watch(format!("fmi2Instantiate(name of {} bytes, type {fmu_type})", name.len()));
     let c = unsafe { fmi2Instantiate(n_ptr, fmu_type, g, resources, f_ptr, 0, logging) };
     *CURRENT.lock().unwrap() = None;
     x.calls += 1;
@@ -2031,16 +2048,30 @@ fn run_episode<V: Own>(k: usize) -> Ctx<V> {
     x
 }
 
-/// Fails the process (naming the call and its arguments) when one call takes longer than
-/// `FUZZ_BUDGET_S` seconds (5 by default).
+/// Fails the process (naming the call and its arguments) when one call takes more than
+/// `FUZZ_BUDGET_S` seconds (5 by default) of the calling thread's CPU time, or hangs (more
+/// than twelve budgets, at least a minute, of wall-clock time). The budget is CPU time so that
+/// a machine shared with other work does not fail a call that is fast on its own; the calls
+/// do not wait on anything, so their CPU time is their time.
 fn start_watchdog() {
-    let budget = Duration::from_secs(env_usize("FUZZ_BUDGET_S", 5) as u64);
+    let budget = env_usize("FUZZ_BUDGET_S", 5) as f64;
+    let hang = Duration::from_secs_f64((12.0 * budget).max(60.0));
+    let mut clock: libc::clockid_t = 0;
+    // SAFETY: the calling thread's own id; the clock id is written to the local.
+    let r = unsafe { libc::pthread_getcpuclockid(libc::pthread_self(), &mut clock) };
+    assert_eq!(r, 0, "pthread_getcpuclockid");
+    CALLER_CLOCK.set(clock).expect("one watchdog a process");
     std::thread::spawn(move || {
         loop {
             std::thread::sleep(Duration::from_millis(50));
-            if let Some((since, what)) = CURRENT.lock().unwrap_or_else(|e| e.into_inner()).as_ref() {
-                if since.elapsed() > budget {
-                    eprintln!("fuzz: {what} has taken more than {} s", budget.as_secs());
+            if let Some((since, cpu, what)) = CURRENT.lock().unwrap_or_else(|e| e.into_inner()).as_ref() {
+                let used = cpu_seconds(clock) - cpu;
+                if used > budget {
+                    eprintln!("fuzz: {what} has taken more than {budget} s (of CPU time)");
+                    std::process::exit(3);
+                }
+                if since.elapsed() > hang {
+                    eprintln!("fuzz: {what} has not returned in {} s (a hang)", hang.as_secs());
                     std::process::exit(3);
                 }
             }
