@@ -78,6 +78,13 @@ fn all_designs() -> Vec<(CommandKind, f64, DetailedPlan)> {
         for d in DISTANCES {
             match design(kind, d) {
                 Ok(dp) => out.push((kind, d, dp)),
+                // a design whose work is above the bound (src/command/bounds.rs: robust's
+                // program grows with t_a/dtau_grid) is refused before it starts, naming the
+                // settings and what fits
+                Err(DesignError::Work(w)) if kind == CommandKind::Robust && d >= 2.0 => {
+                    assert_eq!(w.command, "robust");
+                    assert!(!w.fix.is_empty() && w.bound.contains('s'), "{w:?}");
+                }
                 Err(e) => {
                     assert!(!must_design(kind), "{} at d = {d} m: {e}", kind.name());
                     match &e {
@@ -202,12 +209,14 @@ fn t_is_nondecreasing_in_d() {
     ds.extend([0.0999, 0.1, 0.1001, 0.3599, 0.36, 0.3601]);
     ds.sort_by(f64::total_cmp);
     for kind in CommandKind::ALL {
-        let ts: Vec<(f64, f64)> = ds
-            .iter()
-            .filter_map(|&d| design(kind, d).ok().map(|dp| (d, dp.plan.command.duration())))
-            .collect();
-        if must_design(kind) {
-            assert_eq!(ts.len(), ds.len(), "{} designs every move", kind.name());
+        let mut ts: Vec<(f64, f64)> = Vec::new();
+        for &d in &ds {
+            match design(kind, d) {
+                Ok(dp) => ts.push((d, dp.plan.command.duration())),
+                // robust's longer stages are above its work bound (src/command/bounds.rs)
+                Err(DesignError::Work(_)) if kind == CommandKind::Robust => {}
+                Err(e) => assert!(!must_design(kind), "{} designs every move: d = {d} m: {e}", kind.name()),
+            }
         }
         for w in ts.windows(2) {
             assert!(

@@ -20,7 +20,7 @@
 //! converged, so that the failure rate can be reported.
 
 use super::bounds::MAX_TOZV_WORK;
-use super::error::DesignError;
+use super::error::{DesignError, WorkRefusal};
 use super::impulses::Mode;
 use super::maneuver::{Decel, cruise_length};
 use super::msic::Limits;
@@ -350,7 +350,7 @@ pub fn to_zv_any_distance(modes: &[Mode], limits: &Limits) -> Result<ToZv, Desig
     let mut work = stats.starts as f64 * per_start;
     let mut try_v = |v: f64| -> Result<(Option<ToZv>, bool), DesignError> {
         if work > MAX_TOZV_WORK {
-            return Err(DesignError::Work {
+            return Err(DesignError::Work(Box::new(WorkRefusal {
                 command: "tozv",
                 cause: format!(
                     "d = {} m is too short for the stage at v_max = {} m/s on {} modes, and the search \
@@ -365,7 +365,7 @@ pub fn to_zv_any_distance(modes: &[Mode], limits: &Limits) -> Result<ToZv, Desig
                 fix: "a longer d, fewer modes (shaper_modes), or a command that makes any d > 0 \
                       (msic, torb, robust, the shapers)"
                     .into(),
-            });
+            })));
         }
         let (best, stats) = search(modes, &Limits { v_max: v, ..*limits })?;
         work += stats.starts as f64 * per_start;

@@ -26,7 +26,7 @@
 //! infinite `T` as a design.
 
 use super::catalog::CommandKind;
-use super::error::DesignError;
+use super::error::{DesignError, WorkRefusal};
 use super::plan::{DesignSpec, Plan};
 use super::profile::Shape;
 use super::robust::{self, StageCounts};
@@ -188,7 +188,7 @@ fn robust_estimate(p: &Params, spec: &DesignSpec) -> Result<Work, DesignError> {
         plants - 1.0,
         2 * dp.n_modes + 2
     );
-    Err(DesignError::Work {
+    Err(DesignError::Work(Box::new(WorkRefusal {
         command: "robust",
         cause: robust_cause(&dp, spec, &counts),
         size,
@@ -199,7 +199,7 @@ fn robust_estimate(p: &Params, spec: &DesignSpec) -> Result<Work, DesignError> {
              a_max, a shorter d, or t_a_target), or sample fewer plants (robust_samples)",
             t_max / lo
         ),
-    })
+    })))
 }
 
 /// The figure that is above its bound, in words.
@@ -230,14 +230,14 @@ fn shaped_modes(p: &Params, spec: &DesignSpec) -> usize {
 pub fn check(p: &Params, spec: &DesignSpec) -> Result<(), DesignError> {
     let t_move = p.distance / p.v_max;
     if !(t_move <= MAX_MOVE_SECONDS) {
-        return Err(DesignError::Work {
+        return Err(DesignError::Work(Box::new(WorkRefusal {
             command: spec.command.name(),
             cause: format!("d = {} m at v_max = {} m/s", p.distance, p.v_max),
             size: "makes the move last at least d/v_max".into(),
             amount: format!("{t_move:.4e} s"),
             bound: format!("{MAX_MOVE_SECONDS:e} s (about 32 years: an f64 time resolves 1.2e-7 s there)"),
             fix: format!("at most d = {:.4e} m at this v_max", MAX_MOVE_SECONDS * p.v_max),
-        });
+        })));
     }
     match spec.command {
         CommandKind::Robust => robust_estimate(p, spec).map(|_| ()),
@@ -261,7 +261,7 @@ pub fn check(p: &Params, spec: &DesignSpec) -> Result<(), DesignError> {
 }
 
 fn too_many_modes(command: &'static str, modes: usize, max: usize) -> DesignError {
-    DesignError::Work {
+    DesignError::Work(Box::new(WorkRefusal {
         command,
         cause: format!("{modes} coupled modes (n_modes or n_design + 1, or shaper_modes)"),
         size: format!("make its multi-start Newton search on {} unknowns", 2 * modes + 1),
@@ -272,7 +272,7 @@ fn too_many_modes(command: &'static str, modes: usize, max: usize) -> DesignErro
              at most {}",
             max - 1
         ),
-    }
+    }))
 }
 
 /// Samples of the sine command's peak check: every 1 ms over both sine stages, each at most
@@ -288,7 +288,7 @@ fn sine_check(spec: &DesignSpec) -> Result<(), DesignError> {
     let samples = sine_peak_samples(spec);
     if samples > MAX_PEAK_SAMPLES {
         let steps = (2 * spec.sine_n + 3) as f64;
-        return Err(DesignError::Work {
+        return Err(DesignError::Work(Box::new(WorkRefusal {
             command: "sine",
             cause: format!("sine_dtau = {} s with sine_n = {}", spec.sine_dtau, spec.sine_n),
             size: format!(
@@ -302,7 +302,7 @@ fn sine_check(spec: &DesignSpec) -> Result<(), DesignError> {
                 MAX_PEAK_SAMPLES * 1e-3 / (2.0 * steps),
                 spec.sine_n
             ),
-        });
+        })));
     }
     Ok(())
 }
@@ -339,14 +339,14 @@ pub fn check_plan(command: CommandKind, plan: &Plan) -> Result<(), DesignError> 
     }
     let t = c.duration();
     if t > MAX_MOVE_SECONDS {
-        return Err(DesignError::Work {
+        return Err(DesignError::Work(Box::new(WorkRefusal {
             command: command.name(),
             cause: "the designed move".into(),
             size: "lasts T".into(),
             amount: format!("{t:.4e} s"),
             bound: format!("{MAX_MOVE_SECONDS:e} s"),
             fix: "a shorter d or a higher v_max".into(),
-        });
+        })));
     }
     Ok(())
 }

@@ -73,14 +73,26 @@ pub enum DesignError {
     ShortMove { command: &'static str, d: f64, d_min: f64, reason: String },
     /// A design whose work or memory, estimated from its settings before it starts, is above
     /// its bound ([`super::bounds`]).
-    #[error("{command}: {cause} {size}: {amount}, above the {bound} bound; {fix}")]
-    Work { command: &'static str, cause: String, size: String, amount: String, bound: String, fix: String },
+    #[error("{}: {} {}: {}, above the {} bound; {}", .0.command, .0.cause, .0.size, .0.amount, .0.bound, .0.fix)]
+    Work(Box<WorkRefusal>),
     /// A design whose result has a value that is not finite.
     #[error("the {command} design is not finite: {what}; the settings are beyond what the model can compute")]
     NonFinite { command: &'static str, what: String },
     /// A smooth command whose acceleration exceeds the limit.
     #[error("the {command} command peaks at |ü| = {peak:.4} m/s², above a_max = {a_max} m/s²")]
     Peak { command: &'static str, peak: f64, a_max: f64 },
+}
+
+/// What a work bound refused ([`DesignError::Work`]): the design, the settings that make it
+/// large, how large, the bound and what would fit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WorkRefusal {
+    pub command: &'static str,
+    pub cause: String,
+    pub size: String,
+    pub amount: String,
+    pub bound: String,
+    pub fix: String,
 }
 
 impl DesignError {

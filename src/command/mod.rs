@@ -34,7 +34,7 @@ pub use bounds::{
     Work,
 };
 pub use catalog::{COMMANDS, CommandEntry, CommandKind};
-pub use error::DesignError;
+pub use error::{DesignError, WorkRefusal};
 pub use export::{
     Breakpoint, CommandTable, DesignFacts, DriveFacts, DriveTable, ExportError, ExportFiles, Impulse,
 };
