@@ -229,7 +229,7 @@ fn shaped_modes(p: &Params, spec: &DesignSpec) -> usize {
 /// starts.
 pub fn check(p: &Params, spec: &DesignSpec) -> Result<(), DesignError> {
     let t_move = p.distance / p.v_max;
-    if !(t_move <= MAX_MOVE_SECONDS) {
+    if t_move.is_nan() || t_move > MAX_MOVE_SECONDS {
         return Err(DesignError::Work(Box::new(WorkRefusal {
             command: spec.command.name(),
             cause: format!("d = {} m at v_max = {} m/s", p.distance, p.v_max),
