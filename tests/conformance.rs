@@ -627,3 +627,62 @@ fn model_exchange_sets_a_state_with_fmi2_set_real_in_continuous_time_mode() {
         f.last_error()
     );
 }
+
+/// Model Exchange: finite states the importer sets whose outputs or derivatives overflow
+/// fail with fmi2Error naming the value; neither is read back as inf. The wall's wave
+/// δ = Σ q_i (MODEL.md §3) of three modes at 1.5e308 m each is beyond the largest double, and
+/// the slosh rows' −q_i θ̇² at q_1 = 1e10 m, θ̇ = 1e150 rad/s.
+#[test]
+fn model_exchange_states_whose_outputs_overflow_are_refused() {
+    let three_modes = || {
+        let f = Logged::model_exchange();
+        assert_eq!(f.set_integer("n_modes", 3), fmi2OK, "{}", f.last_error());
+        f
+    };
+    let at_rest = |f: Logged| {
+        assert_eq!(f.set_integer("command", 3), fmi2OK, "{}", f.last_error());
+        assert_eq!(f.initialize(), fmi2OK, "{}", f.last_error());
+        let mut info = fmi2EventInfo {
+            newDiscreteStatesNeeded: 0,
+            terminateSimulation: 0,
+            nominalsOfContinuousStatesChanged: 0,
+            valuesOfContinuousStatesChanged: 0,
+            nextEventTimeDefined: 0,
+            nextEventTime: 0.0,
+        };
+        assert_eq!(unsafe { fmi2NewDiscreteStates(f.c, &mut info) }, fmi2OK, "{}", f.last_error());
+        assert_eq!(fmi2EnterContinuousTimeMode(f.c), fmi2OK);
+        f
+    };
+    let f = at_rest(three_modes());
+    let mut x = [0.0; 65];
+    x[1..4].fill(1.5e308);
+    assert_eq!(unsafe { fmi2SetContinuousStates(f.c, x.as_ptr(), 65) }, fmi2Error);
+    assert!(f.last_error().contains("delta would be inf"), "{}", f.last_error());
+    // one mode: the wall force ½ k_1 q_1 (eq. 11, k_1 ≈ 737 N/m at Table 1's h/W = 0.1)
+    let f = model_exchange_at_rest();
+    assert_eq!(f.set_real("q[1]", 1.5e308), fmi2Error);
+    assert!(f.last_error().contains("F_wall would be inf"), "{}", f.last_error());
+    let f = model_exchange_at_rest();
+    assert_eq!(f.set_real("q[1]", 1e10), fmi2OK, "{}", f.last_error());
+    assert_eq!(f.set_real("theta_dot", 1e150), fmi2OK, "{}", f.last_error());
+    let mut d = [0.0; 65];
+    assert_eq!(unsafe { fmi2GetDerivatives(f.c, d.as_mut_ptr(), 65) }, fmi2Error);
+    assert!(f.last_error().contains("der(") && f.last_error().contains(" would be "), "{}", f.last_error());
+}
+
+/// Model Exchange: the 65 states include the modes beyond n_modes (Table 1: n = 1, so q[2]
+/// has no mode). A value set there stays 0 with derivative 0, and the importer is told so
+/// once (fmi2Warning), not silently.
+#[test]
+fn a_state_beyond_n_modes_set_by_the_importer_is_named_once() {
+    let f = model_exchange_at_rest();
+    assert_eq!(f.set_real("q[2]", 1e-5), fmi2Warning);
+    let last = f.log.lock().unwrap().last.last().cloned().map(|(.., m)| m).unwrap_or_default();
+    assert!(last.contains("q[2]") && last.contains("beyond n_modes = 1"), "{last}");
+    assert_eq!(f.real("q[2]"), Ok(0.0));
+    assert_eq!(f.real("der(q[2])"), Ok(0.0));
+    assert_eq!(f.set_real("q[3]", 1e-5), fmi2OK, "said once per instance");
+    // the plant's own mode is no such state
+    assert_eq!(f.set_real("q[1]", 1e-5), fmi2OK);
+}

@@ -69,6 +69,8 @@ pub struct Instance {
     strings: Vec<std::ffi::CString>,
     /// Whether the current call logged a warning (it then returns fmi2Warning).
     pub(crate) warned: bool,
+    /// Whether the importer was told, once, that the states of the modes beyond n_modes stay 0.
+    told_beyond_the_plant: bool,
 }
 
 impl std::fmt::Debug for Instance {
@@ -98,6 +100,7 @@ impl Instance {
             states: Vec::new(),
             strings: Vec::new(),
             warned: false,
+            told_beyond_the_plant: false,
         }
     }
 
@@ -620,8 +623,34 @@ impl Instance {
             return Err(FmuError::StateNotFinite { index: k, name: model_exchange::state_name(k), value: x });
         }
         let t = self.time - self.experiment.start;
-        self.model_exchange(self.named(Call::SetReal).name())?.set_state(t, k, x);
+        let inputs = self.inputs.clone();
+        let run = self.model_exchange(self.named(Call::SetReal).name())?;
+        run.set_state(t, k, x);
+        let beyond = x != 0.0 && run.beyond_the_plant(k);
+        run.check_outputs(&inputs, "the continuous state the importer set")?;
+        if beyond {
+            self.tell_beyond_the_plant(k, x);
+        }
         Ok(())
+    }
+
+    /// A nonzero value set on a state of a mode the plant does not have: said once per
+    /// instance (a finite-difference Jacobian perturbs every state), never silently dropped.
+    #[cold]
+    fn tell_beyond_the_plant(&mut self, k: usize, x: f64) {
+        if std::mem::replace(&mut self.told_beyond_the_plant, true) {
+            return;
+        }
+        let n = self.run.as_ref().map_or(0, |r| r.sim.plant().n());
+        self.logger.log(
+            Category::StatusWarning,
+            &format!(
+                "{} = {x} belongs to a sloshing mode beyond n_modes = {n}: the plant has no such mode, \
+                 so the state stays 0 and its derivative is 0 (said once per instance)",
+                model_exchange::state_name(k)
+            ),
+        );
+        self.warned = true;
     }
 
     /// fmi2SetInteger (Integers and Enumerations).
@@ -805,7 +834,14 @@ impl Instance {
             return Err(FmuError::StateNotFinite { index, name: model_exchange::state_name(index), value });
         }
         let t = self.time - self.experiment.start;
-        self.model_exchange(self.named(Call::SetContinuousStates).name())?.place(t, x);
+        let inputs = self.inputs.clone();
+        let run = self.model_exchange(self.named(Call::SetContinuousStates).name())?;
+        run.place(t, x);
+        let beyond = x.iter().enumerate().find(|&(k, &v)| v != 0.0 && run.beyond_the_plant(k));
+        run.check_outputs(&inputs, "the continuous states the importer set")?;
+        if let Some((k, &v)) = beyond {
+            self.tell_beyond_the_plant(k, v);
+        }
         Ok(())
     }
 
@@ -820,8 +856,17 @@ impl Instance {
     pub fn get_derivatives(&mut self, out: &mut [f64]) -> Result<(), FmuError> {
         model_exchange::check_len(out.len(), "the derivative array")?;
         let inputs = self.inputs.clone();
-        self.model_exchange("the derivatives")?.derivatives(&inputs, out);
-        Ok(())
+        let run = self.model_exchange("the derivatives")?;
+        run.derivatives(&inputs, out);
+        match out.iter().position(|d| !d.is_finite()) {
+            None => Ok(()),
+            Some(k) => Err(FmuError::OutputNotFinite {
+                name: format!("der({})", model_exchange::state_name(k)),
+                value: out[k],
+                t: run.sim.time(),
+                when: "the continuous states the importer set",
+            }),
+        }
     }
 
     /// fmi2GetNominalsOfContinuousStates ([`model_exchange::NOMINALS`]).

@@ -140,6 +140,13 @@ impl Run {
         self.place(t, &x);
     }
 
+    /// Whether state `k` belongs to a sloshing mode beyond the plant's `n_modes` (its value
+    /// stays 0 and its derivative is 0 whatever the importer sets).
+    pub fn beyond_the_plant(&self, k: usize) -> bool {
+        let n = self.sim.plant().n();
+        (k > n && k <= FMU_MAX_MODES) || (k > FMU_MAX_MODES + 1 + n && k < JIB)
+    }
+
     /// Continuous state `k` now.
     pub fn state(&self, k: usize) -> f64 {
         let mut x = [0.0; STATES];
@@ -185,6 +192,7 @@ mod tests {
         assert_eq!(state_name(62), "x");
         assert_eq!(state_name(63), "v");
         assert_eq!(state_name(64), "psi_integral");
+        // the modes beyond a plant's n: q[n+1..30] and q_dot[n+1..30]
         // an index past the states names no variable
         assert!(state_name(STATES).starts_with("state 65 (there is none"), "{}", state_name(STATES));
     }
