@@ -119,8 +119,8 @@ enum Kind {
     Any,
 }
 
-/// Whether FMI 2.0 says the call must be refused in `mode`.
-fn must_refuse(kind: Kind, mode: Expect) -> bool {
+/// Whether the standard of `V` says the call must be refused in `mode`.
+fn must_refuse<V: Version>(kind: Kind, mode: Expect) -> bool {
     use Expect::*;
     match (kind, mode) {
         (_, Unknown) | (Kind::Any, _) => false,
@@ -128,7 +128,7 @@ fn must_refuse(kind: Kind, mode: Expect) -> bool {
         (Kind::ExitInit, m) => m != Init,
         (Kind::DoStep | Kind::Terminate, m) => m != Step,
         (Kind::Set, m) => matches!(m, Terminated | Error),
-        (Kind::Get, m) => m == Instantiated,
+        (Kind::Get, m) => m == Instantiated && !V::GET_WHEN_INSTANTIATED,
         (Kind::Status, m) => !matches!(m, Step | Terminated),
     }
 }
@@ -295,7 +295,7 @@ impl<V: Version> Ctx<V> {
             }
             inst.history.push_back(desc);
             let desc = inst.history.back().unwrap();
-            if must_refuse(kind, inst.mode) {
+            if must_refuse::<V>(kind, inst.mode) {
                 assert_eq!(st, fmi2Error, "{desc} must be refused in {:?}", inst.mode);
             }
             if st == fmi2Error {

@@ -35,6 +35,9 @@ pub trait Version: 'static {
     /// FMI 2.0 sets the experiment in its own call (fmi2SetupExperiment, in the instantiated
     /// state); FMI 3.0 in fmi3EnterInitializationMode.
     const SEPARATE_SETUP: bool;
+    /// FMI 3.0.2 lets fmi3Get* read values in the instantiated state (§2.3.1, start values);
+    /// FMI 2.0 allows its getters only from initialization mode on.
+    const GET_WHEN_INSTANTIATED: bool;
 
     /// A Co-Simulation or Model Exchange instance (None if refused).
     fn instantiate(name: &str, model_exchange: bool, logging_on: bool) -> Option<Logged>;
@@ -99,6 +102,7 @@ pub struct V3;
 impl Version for V2 {
     const NAME: &'static str = "FMI 2.0";
     const SEPARATE_SETUP: bool = true;
+    const GET_WHEN_INSTANTIATED: bool = false;
 
     fn instantiate(name: &str, model_exchange: bool, logging_on: bool) -> Option<Logged> {
         let kind = if model_exchange { fmi2ModelExchange } else { fmi2CoSimulation };
@@ -241,6 +245,7 @@ unsafe fn converted<A: Copy, B>(v: *const A, n: usize, f: impl Fn(A) -> B) -> Op
 impl Version for V3 {
     const NAME: &'static str = "FMI 3.0";
     const SEPARATE_SETUP: bool = false;
+    const GET_WHEN_INSTANTIATED: bool = true;
 
     fn instantiate(name: &str, model_exchange: bool, logging_on: bool) -> Option<Logged> {
         Logged::fmi3(name, model_exchange, logging_on)
