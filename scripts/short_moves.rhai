@@ -1,4 +1,4 @@
-// Short moves: the maneuver time T against the travel distance d, from 1 mm to 2 m,
+// Short moves: the maneuver time T against the travel distance d, from 1 mm to 2 m (1 m for robust),
 // for the MSIC, TORB, ZVD and the robust command (Table 1 otherwise).
 // A move too short for the stages at v_max cruises at a lower v_f: the MSIC's and the
 // robust stage's amplitudes scale with v_f, TORB becomes the triangular bang–bang
@@ -8,21 +8,26 @@
 
 let quick = is_def_var("quick") && quick;
 let points = if quick { 7 } else { 25 };
-let distances = [];
-for k in 0..points {
-    // 1e-3 .. 2 m, evenly spaced in log10 d
-    let e = -3.0 + (3.0 + log(2.0)) * k / (points - 1);
-    distances.push(10.0 ** e);
+// 1e-3 .. top, evenly spaced in log10 d
+fn distances(points, top) {
+    let out = [];
+    for k in 0..points {
+        let e = -3.0 + (3.0 + log(top)) * k / (points - 1);
+        out.push(10.0 ** e);
+    }
+    out
 }
-let commands = [["MSIC", msic()], ["TORB", torb()], ["ZVD", zvd()], ["robust", robust()]];
+// robust's stages grow with d / v_max: above about 1.2 m on this rig its program is above the
+// design work bound (src/command/bounds.rs) and is refused, so its curve ends at 1 m
+let commands = [["MSIC", msic(), 2.0], ["TORB", torb(), 2.0], ["ZVD", zvd(), 2.0], ["robust", robust(), 1.0]];
 let rows = [];
 let curves = [];
-for pair in commands {
-    let label = pair[0];
+for entry in commands {
+    let label = entry[0];
     let x = [];
     let y = [];
-    for d in distances {
-        let r = design(crane(#{ d: d }), pair[1]);
+    for d in distances(points, entry[2]) {
+        let r = design(crane(#{ d: d }), entry[1]);
         x.push(log(d));
         y.push(r.T);
         rows.push(#{ command: label, d: d, T: r.T, t_a: r.t_a });

@@ -330,35 +330,43 @@ fn a_closed_standard_output_ends_the_program_quietly() {
 fn a_loop_over_simulate_or_design_ends_with_the_native_work_budget() {
     // rhai counts a call as one operation: the budget of native work ends these loops
     let dir = temp_dir("budget");
+    // the default budget, and one set with --budget (each option accepted changes the result)
     let loops = [
-        ("simulate", "let c = crane(); while true { simulate(c, msic(), #{}) }"),
-        ("design", "let c = crane(); loop { design(c, msic()); }"),
+        ("simulate", "let c = crane(); while true { simulate(c, msic(), #{}) }", "45"),
+        ("design", "let c = crane(); loop { design(c, msic()); }", "2"),
     ];
     let children: Vec<_> = loops
         .iter()
-        .map(|(name, src)| {
+        .map(|(name, src, budget)| {
             let script = dir.join(format!("{name}.rhai"));
             std::fs::write(&script, src).unwrap();
+            let out_dir = dir.join("out");
+            let mut args = vec!["run", script.to_str().unwrap(), "--out", out_dir.to_str().unwrap()];
+            if *budget != "45" {
+                args.extend(["--budget", budget]);
+            }
             std::process::Command::new(env!("CARGO_BIN_EXE_crane"))
-                .args(["run", script.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()])
+                .args(&args)
                 .stdout(std::process::Stdio::null())
                 .stderr(std::process::Stdio::piped())
                 .spawn()
                 .expect("crane runs")
         })
         .collect();
-    // 45 s of processor time each; the bound only catches a loop that never ends
+    // 45 s and 2 s of processor time; the bound only catches a loop that never ends
     let outputs = common::logged::bounded(600, "a loop over simulate and one over design", move || {
         children.into_iter().map(|c| c.wait_with_output().unwrap()).collect::<Vec<_>>()
     });
-    for ((name, _), out) in loops.iter().zip(outputs) {
+    for ((name, _, budget), out) in loops.iter().zip(outputs) {
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(!out.status.success(), "{name}: {err}");
         assert!(
-            err.contains(&format!("{name}: this script has used up its budget of 45 s of native work")),
+            err.contains(&format!("{name}: this script has used up its budget of {budget} s of native work")),
             "{err}"
         );
     }
+    let (ok, _, err) = crane(&["run", "x.rhai", "--budget", "0"]);
+    assert!(!ok && err.contains("--budget 0 s: a script's budget is from 1 s to 86400 s"), "{err}");
     // a study script runs as ever
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/table2.rhai");
     let (ok, out, err) = crane(&["run", script, "--out", dir.join("out").to_str().unwrap()]);

@@ -62,6 +62,26 @@ fn instantiate_refuses_another_guid_and_an_unknown_type() {
     fmi2FreeInstance(c);
 }
 
+/// A resource location that is not UTF-8 names no path this unit can open: refused, never
+/// taken as "no resources" (NULL is that).
+#[test]
+fn instantiate_refuses_a_resource_location_that_is_not_utf8() {
+    let log = Log::default();
+    let cb = callbacks(&log);
+    let guid = CString::new(guid()).unwrap();
+    let bad = c"file:///tmp/\xff\xfe/resources";
+    let c =
+        unsafe { fmi2Instantiate(c"x".as_ptr(), fmi2CoSimulation, guid.as_ptr(), bad.as_ptr(), &cb, 0, 0) };
+    assert!(c.is_null());
+    let msgs: Vec<String> = log.lock().unwrap().last.iter().map(|m| m.2.clone()).collect();
+    assert!(msgs.last().is_some_and(|m| m.contains("fmuResourceLocation is not UTF-8")), "{msgs:?}");
+    let c = unsafe {
+        fmi2Instantiate(c"x".as_ptr(), fmi2CoSimulation, guid.as_ptr(), std::ptr::null(), &cb, 0, 0)
+    };
+    assert!(!c.is_null(), "NULL: no resources");
+    fmi2FreeInstance(c);
+}
+
 #[test]
 fn a_null_instance_is_an_error_not_a_crash() {
     let null = std::ptr::null_mut();

@@ -47,7 +47,12 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 fn quiet() -> Host {
-    Host { out_dir: None, on_print: Some(Arc::new(|_| {})), progress: false }
+    Host {
+        out_dir: None,
+        on_print: Some(Arc::new(|_| {})),
+        progress: false,
+        native_work: crane::script::sandbox::NATIVE_WORK,
+    }
 }
 
 // ---------------------------------------------------------------- the C functions

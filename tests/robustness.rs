@@ -81,7 +81,10 @@ fn row12_a_step_that_does_not_advance_time_is_refused_naming_t_h_and_the_resolut
         assert_eq!(1e8 + 1e-9, 1e8);
         assert_eq!(fmi2DoStep(f.c, 1e8, 1e-9, fmi2True), fmi2Error);
         let msg = f.last_error();
-        for part in ["t = 100000000 s", "h = 1e-9 s", &format!("{resolution:e} s"), "resolution"] {
+        // messages show a computed number to 6 significant digits (crane::digits)
+        let shown = format!("{} s", crane::digits::significant(resolution, 6));
+        assert_eq!(shown, "1.49012e-8 s");
+        for part in ["t = 100000000 s", "h = 1e-9 s", &shown, "resolution"] {
             assert!(msg.contains(part), "{part:?} not in: {msg}");
         }
         assert_eq!(f.time(), 1e8);

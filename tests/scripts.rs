@@ -27,8 +27,12 @@ fn run_quick(name: &str) -> (Vec<Map>, PathBuf) {
 
 fn run_with(name: &str, mut scope: Scope) -> (Vec<Map>, PathBuf) {
     let dir = out_dir(name);
-    let host =
-        Host { out_dir: Some(dir.clone()), on_print: Some(std::sync::Arc::new(|_| {})), progress: false };
+    let host = Host {
+        out_dir: Some(dir.clone()),
+        on_print: Some(std::sync::Arc::new(|_| {})),
+        progress: false,
+        native_work: crane::script::sandbox::NATIVE_WORK,
+    };
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts").join(name);
     let value = run_file(&path, &host, &mut scope).unwrap_or_else(|e| panic!("{e}"));
     let rows = value
@@ -140,8 +144,12 @@ fn depths_script_draws_fig4() {
 #[test]
 fn pick_place_script_moves_out_and_back_without_residual() {
     let dir = out_dir("pick_place");
-    let host =
-        Host { out_dir: Some(dir.clone()), on_print: Some(std::sync::Arc::new(|_| {})), progress: false };
+    let host = Host {
+        out_dir: Some(dir.clone()),
+        on_print: Some(std::sync::Arc::new(|_| {})),
+        progress: false,
+        native_work: crane::script::sandbox::NATIVE_WORK,
+    };
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/pick_place.rhai");
     let value = run_file(&path, &host, &mut Scope::new()).unwrap();
     let m = value.try_cast::<crane::script::ScriptManeuver>().expect("the script ends with its maneuver");
@@ -297,6 +305,7 @@ fn readme_rhai_example_shows_what_it_claims() {
         out_dir: Some(dir.clone()),
         on_print: Some(std::sync::Arc::new(move |s: &str| sink.lock().unwrap().push(s.to_string()))),
         progress: false,
+        native_work: crane::script::sandbox::NATIVE_WORK,
     };
     let _value = run_file(&script, &host, &mut Scope::new()).unwrap_or_else(|e| panic!("{e}\n{code}"));
     let line = printed.lock().unwrap().join("\n");
@@ -335,7 +344,9 @@ fn short_moves_script_draws_t_against_d_down_to_1_mm() {
         let curve: Vec<(f64, f64)> =
             rows.iter().filter(|r| s(r, "command") == label).map(|r| (f(r, "d"), f(r, "T"))).collect();
         assert_eq!(curve.len(), 7);
-        assert!((curve[0].0 - 1e-3).abs() < 1e-12 && (curve[6].0 - 2.0).abs() < 1e-9, "{curve:?}");
+        // robust's curve ends at 1 m, where its design stays within the work bound
+        let top = if label == "robust" { 1.0 } else { 2.0 };
+        assert!((curve[0].0 - 1e-3).abs() < 1e-12 && (curve[6].0 - top).abs() < 1e-9, "{curve:?}");
         assert!(curve.windows(2).all(|w| w[1].1 >= w[0].1 - 1e-9), "{label}: T falls with d: {curve:?}");
         for &(d, t) in &curve {
             // no command is faster than the time-optimal rigid-body move
@@ -378,7 +389,12 @@ fn live_script_ends_each_run_at_rest_at_its_target() {
 
 /// A host that writes no files and swallows prints.
 fn quiet() -> Host {
-    Host { out_dir: None, on_print: Some(std::sync::Arc::new(|_| {})), progress: false }
+    Host {
+        out_dir: None,
+        on_print: Some(std::sync::Arc::new(|_| {})),
+        progress: false,
+        native_work: crane::script::sandbox::NATIVE_WORK,
+    }
 }
 
 /// The number a one-line script gives.

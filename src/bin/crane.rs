@@ -66,6 +66,10 @@ struct RunArgs {
     /// Run a study on its reduced grid, as the test suite does (sets `quick` in the script).
     #[arg(long)]
     quick: bool,
+    /// The native work the script may do in all [s of processor time]: its simulations,
+    /// designs, studies, tables and files; a call once it is used up is refused (1 to 86400).
+    #[arg(long, value_name = "SECONDS", default_value_t = crane::script::sandbox::NATIVE_WORK.as_secs_f64())]
+    budget: f64,
 }
 
 /// The plant, the move and the command design: one option per setting of the registry that
@@ -448,8 +452,12 @@ fn fmu(args: FmuArgs) -> Result<(), String> {
 }
 
 fn run(args: RunArgs) -> Result<(), String> {
+    if !(1.0..=86_400.0).contains(&args.budget) {
+        return Err(format!("--budget {} s: a script's budget is from 1 s to 86400 s (a day)", args.budget));
+    }
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
-    let host = Host { out_dir: Some(args.out.clone()), on_print: None, progress: true };
+    let native_work = std::time::Duration::from_secs_f64(args.budget);
+    let host = Host { out_dir: Some(args.out.clone()), on_print: None, progress: true, native_work };
     // a study prints and writes its results; its value is not needed here
     let mut scope = rhai::Scope::new();
     scope.push_constant("quick", args.quick);

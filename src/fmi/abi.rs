@@ -59,6 +59,20 @@ pub(super) unsafe fn text<'a>(s: *const c_char) -> Option<&'a str> {
     }
 }
 
+/// A resource location given as a C string: "" for NULL (no resources), refused when it is
+/// not UTF-8 (a path this unit cannot name), never read as "" in its place.
+///
+/// # Safety
+/// `s` is NULL or a NUL-terminated string, as the FMI contract requires of the importer.
+pub(super) unsafe fn resource_text<'a>(s: *const c_char, what: &str) -> Result<&'a str, FmuError> {
+    if s.is_null() {
+        return Ok("");
+    }
+    // SAFETY: non-null, so NUL-terminated per the FMI contract (the caller's guarantee)
+    unsafe { text(s) }
+        .ok_or_else(|| FmuError::Instantiate(format!("{what} is not UTF-8: give the path in UTF-8")))
+}
+
 /// Writes `value` through `out`.
 pub(super) unsafe fn write<T>(out: *mut T, value: T, name: &'static str) -> Result<(), FmuError> {
     if out.is_null() {
@@ -108,7 +122,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let functions = unsafe { functions.as_ref() }.copied();
         let name = unsafe { text(instanceName) };
         let logger = Logger::new(functions.as_ref(), name.unwrap_or(""), loggingOn != fmi2False);
-        let checks = || -> Result<(), FmuError> {
+        let checks = || -> Result<&str, FmuError> {
             if functions.is_none() {
                 return Err(FmuError::Null("functions"));
             }
@@ -130,11 +144,11 @@ pub unsafe extern "C" fn fmi2Instantiate(
                     description::guid()
                 )));
             }
-            Ok(())
+            // SAFETY: NULL or NUL-terminated, per the FMI contract
+            unsafe { resource_text(fmuResourceLocation, "fmuResourceLocation") }
         };
         match checks() {
-            Ok(()) => {
-                let resources = unsafe { text(fmuResourceLocation) }.unwrap_or("");
+            Ok(resources) => {
                 let interface = if fmuType == fmi2ModelExchange {
                     Interface::ModelExchange
                 } else {

@@ -23,7 +23,7 @@
 
 #![allow(non_snake_case, non_upper_case_globals, clippy::missing_safety_doc, clippy::too_many_arguments)]
 
-use super::abi::{slice, slice_mut, text, write};
+use super::abi::{resource_text, slice, slice_mut, text, write};
 use super::boundary::{guard, outside, release};
 use super::c_types::*;
 use super::description;
@@ -145,15 +145,16 @@ pub unsafe extern "C" fn fmi3InstantiateModelExchange(
         // SAFETY: the importer passes valid NUL-terminated strings or NULL, per the FMI contract.
         let name = unsafe { text(instanceName) };
         let logger = Logger::new_fmi3(logMessage, instanceEnvironment, name.unwrap_or(""), flag(loggingOn));
-        let checks = || -> Result<(), FmuError> {
+        let checks = || -> Result<&str, FmuError> {
             if name.is_none() {
                 return Err(FmuError::Instantiate("instanceName is NULL or not UTF-8".into()));
             }
-            check_token(unsafe { text(instantiationToken) })
+            check_token(unsafe { text(instantiationToken) })?;
+            // SAFETY: NULL or NUL-terminated, per the FMI contract
+            unsafe { resource_text(resourcePath, "resourcePath") }
         };
         match checks() {
-            Ok(()) => {
-                let resources = unsafe { text(resourcePath) }.unwrap_or("");
+            Ok(resources) => {
                 let inst = Instance::new(
                     name.unwrap_or(""),
                     &resource_uri(resources),
@@ -206,7 +207,7 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
         // SAFETY: the importer passes valid NUL-terminated strings or NULL, per the FMI contract.
         let name = unsafe { text(instanceName) };
         let logger = Logger::new_fmi3(logMessage, instanceEnvironment, name.unwrap_or(""), flag(loggingOn));
-        let checks = || -> Result<(), FmuError> {
+        let checks = || -> Result<&str, FmuError> {
             if name.is_none() {
                 return Err(FmuError::Instantiate("instanceName is NULL or not UTF-8".into()));
             }
@@ -232,11 +233,11 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
                      this FMU declares providesIntermediateUpdate=\"false\" (pass 0)"
                 )));
             }
-            Ok(())
+            // SAFETY: NULL or NUL-terminated, per the FMI contract
+            unsafe { resource_text(resourcePath, "resourcePath") }
         };
         match checks() {
-            Ok(()) => {
-                let resources = unsafe { text(resourcePath) }.unwrap_or("");
+            Ok(resources) => {
                 let inst = Instance::new(
                     name.unwrap_or(""),
                     &resource_uri(resources),

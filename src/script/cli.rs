@@ -16,7 +16,7 @@ use rhai::{Array, Dynamic, Engine, Map};
 pub(super) fn register(engine: &mut Engine, host: &Host) {
     engine.build_type::<ScriptResponse>().build_type::<super::command::ScriptLive>();
     let out = OutputDir(host.out_dir.clone());
-    let budget = WorkBudget::default();
+    let budget = WorkBudget::new(host.native_work);
     register_simulation(engine, host.progress, &budget);
     study::register(engine, out.clone(), host.progress, &budget);
     register_output(engine, out, &budget);

@@ -72,6 +72,9 @@ pub struct Host {
     pub on_print: Option<PrintFn>,
     /// Show progress bars on long sweeps.
     pub progress: bool,
+    /// The native work the script may do in all (processor time of its simulations, designs,
+    /// studies and files; [`sandbox::NATIVE_WORK`] by default, `crane run --budget`).
+    pub native_work: std::time::Duration,
 }
 
 /// A sandboxed engine with the maneuver subset only: `crane`, the command constructors,
@@ -213,7 +216,15 @@ pub(crate) mod testing {
 
     /// Evaluates `source` with no file output and prints swallowed.
     pub fn eval(source: &str) -> Result<Dynamic, String> {
-        eval_str(source, &Host { out_dir: None, on_print: Some(Arc::new(|_| {})), progress: false })
+        eval_str(
+            source,
+            &Host {
+                out_dir: None,
+                on_print: Some(Arc::new(|_| {})),
+                progress: false,
+                native_work: sandbox::NATIVE_WORK,
+            },
+        )
     }
 
     pub fn float(source: &str) -> f64 {
@@ -265,7 +276,12 @@ mod tests {
     fn writes_stay_inside_the_output_directory() {
         let dir = std::env::temp_dir().join(format!("crane-sandbox-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let host = Host { out_dir: Some(dir.clone()), on_print: Some(Arc::new(|_| {})), progress: false };
+        let host = Host {
+            out_dir: Some(dir.clone()),
+            on_print: Some(Arc::new(|_| {})),
+            progress: false,
+            native_work: sandbox::NATIVE_WORK,
+        };
         let table = "write_csv([\"a\"], [[1]], PATH)";
         for bad in ["/tmp/evil.csv", "../evil.csv", "sub/../../evil.csv", ""] {
             let err = eval_str(&table.replace("PATH", &format!("{bad:?}")), &host).unwrap_err();

@@ -124,8 +124,8 @@ impl WorkBudget {
             return fail(format!(
                 "{name}: this script has used up its budget of {} s of native work (the processor time \
                  of simulate, design, the studies, tables, CSV files and plots; {:.1} s so far), so the \
-                 call is refused: does a loop never end? The budget is fixed (script::sandbox::NATIVE_WORK); \
-                 split a longer study into several scripts",
+                 call is refused: does a loop never end? A longer study takes a larger budget \
+                 (crane run --budget SECONDS)",
                 self.limit.as_secs_f64(),
                 used.as_secs_f64()
             ));
