@@ -67,9 +67,10 @@ def test_row12_a_step_that_does_not_advance_time_is_refused(make_unit):
     with pytest.raises(FMICallException):
         u.fmu.doStep(currentCommunicationPoint=1e8, communicationStepSize=1e-9)
     text = u.log_text()
-    # t, h and the resolution of f64 at 1e8 (2^-26 s)
+    # t, h and the resolution of f64 at 1e8 (2^-26 s = 1.4901161193847656e-8 s), which the
+    # unit's messages show to 6 significant digits
     assert "t = 100000000 s" in text and "h = 1e-9 s" in text, text
-    assert repr(2.0**-26).replace("e-08", "e-8") in text, text
+    assert f"{2.0**-26:.6g}".replace("e-08", "e-8") + " s" in text, text
 
 
 def test_row12_a_step_longer_than_the_maximum_is_refused_up_front(make_unit):
