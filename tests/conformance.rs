@@ -590,7 +590,15 @@ fn a_continuous_state_cannot_be_set_in_co_simulation() {
 
 /// A Model Exchange instance of FMI 2.0 `command = external` at rest, in continuous-time mode.
 fn model_exchange_at_rest() -> Logged {
+    model_exchange_at_rest_with(&[])
+}
+
+/// [`model_exchange_at_rest`] with these Integer parameters set first.
+fn model_exchange_at_rest_with(integers: &[(&str, i32)]) -> Logged {
     let f = Logged::model_exchange();
+    for (name, v) in integers {
+        assert_eq!(f.set_integer(name, *v), fmi2OK, "{}", f.last_error());
+    }
     assert_eq!(f.set_integer("command", 3), fmi2OK, "{}", f.last_error());
     assert_eq!(f.initialize(), fmi2OK, "{}", f.last_error());
     let mut info = fmi2EventInfo {
@@ -654,27 +662,7 @@ fn model_exchange_sets_a_state_with_fmi2_set_real_in_continuous_time_mode() {
 /// the slosh rows' −q_i θ̇² at q_1 = 1e10 m, θ̇ = 1e150 rad/s.
 #[test]
 fn model_exchange_states_whose_outputs_overflow_are_refused() {
-    let three_modes = || {
-        let f = Logged::model_exchange();
-        assert_eq!(f.set_integer("n_modes", 3), fmi2OK, "{}", f.last_error());
-        f
-    };
-    let at_rest = |f: Logged| {
-        assert_eq!(f.set_integer("command", 3), fmi2OK, "{}", f.last_error());
-        assert_eq!(f.initialize(), fmi2OK, "{}", f.last_error());
-        let mut info = fmi2EventInfo {
-            newDiscreteStatesNeeded: 0,
-            terminateSimulation: 0,
-            nominalsOfContinuousStatesChanged: 0,
-            valuesOfContinuousStatesChanged: 0,
-            nextEventTimeDefined: 0,
-            nextEventTime: 0.0,
-        };
-        assert_eq!(unsafe { fmi2NewDiscreteStates(f.c, &mut info) }, fmi2OK, "{}", f.last_error());
-        assert_eq!(fmi2EnterContinuousTimeMode(f.c), fmi2OK);
-        f
-    };
-    let f = at_rest(three_modes());
+    let f = model_exchange_at_rest_with(&[("n_modes", 3)]);
     let mut x = [0.0; 65];
     x[1..4].fill(1.5e308);
     assert_eq!(unsafe { fmi2SetContinuousStates(f.c, x.as_ptr(), 65) }, fmi2Error);
