@@ -373,3 +373,40 @@ fn a_loop_over_simulate_or_design_ends_with_the_native_work_budget() {
     assert!(ok && out.contains("Table 2"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn figures_are_png_svg_or_pdf_by_their_extension_and_show_torb_and_the_target() {
+    let dir = temp_dir("figures");
+    let path = |name: &str| dir.join(name).to_string_lossy().into_owned();
+    let (ok, _, err) = crane(&["simulate", "--plot", &path("r.svg")]);
+    assert!(ok, "{err}");
+    let svg = std::fs::read_to_string(dir.join("r.svg")).unwrap();
+    let texts: Vec<&str> = svg.lines().filter(|l| !l.starts_with('<')).collect();
+    for text in ["jib position x", "msic", "TORB (reference)", "target x = 0.6 m", "x [m]"] {
+        assert!(texts.contains(&text), "the response figure shows {text:?}: {texts:?}");
+    }
+    let (ok, _, err) = crane(&["simulate", "--command", "zvd", "--plot", &path("r.pdf")]);
+    assert!(ok, "{err}");
+    let pdf = std::fs::read(dir.join("r.pdf")).unwrap();
+    assert!(pdf.starts_with(b"%PDF-") && pdf.len() > 10_000, "a PDF page");
+    // ZVD has three impulses per mode; Table 1's plant (n = 1) has two coupled modes
+    let (ok, _, err) = crane(&["design", "--command", "zvd", "--plot", &path("d.svg")]);
+    assert!(ok, "{err}");
+    let svg = std::fs::read_to_string(dir.join("d.svg")).unwrap();
+    for text in [
+        "jib acceleration u",
+        "jib velocity v",
+        "impulses of the shaper",
+        "zvd: 9 impulses",
+        "target d = 0.6 m",
+    ] {
+        assert!(svg.lines().any(|l| l == text), "the design figure shows {text:?}");
+    }
+    for (command, name) in [("simulate", "r.jpg"), ("design", "d.gif"), ("simulate", "noext")] {
+        let (ok, out, err) = crane(&[command, "--plot", &path(name)]);
+        assert!(!ok && out.is_empty(), "{command} --plot {name} is refused before any work: {out}");
+        assert!(err.contains(".png, .svg or .pdf") && err.contains(name), "{err}");
+        assert!(!dir.join(name).exists());
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -26,7 +26,7 @@ use crane::command::{CommandKind, CommandTable, DesignSpec, DriveTable, ExportFi
 use crane::model::Params;
 use crane::registry::{self, Config, InputDrive, Interface, Kind, SETTINGS, Setting};
 use crane::report::file::{replace_file, write_file};
-use crane::report::{format_table, four_panels};
+use crane::report::{Format, format_table, response_figure};
 use crane::script::{Host, RunOptions, run_file};
 use crane::sim::{RESIDUAL_DEFINITION, Tolerances, residual_amplitude};
 use std::path::PathBuf;
@@ -227,6 +227,10 @@ struct DesignArgs {
     /// The drive's cycle for --export [s], 0.001 to 0.02 (default 0.001).
     #[arg(long, value_name = "DT", requires = "export", allow_negative_numbers = true)]
     cycle: Option<f64>,
+    /// Draw the designed command here: its acceleration, velocity and position, and a shaper's
+    /// impulses (PNG, SVG or PDF, by the extension).
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -242,7 +246,8 @@ struct SimulateArgs {
     /// Write the sampled response here.
     #[arg(long)]
     csv: Option<PathBuf>,
-    /// Draw the four-panel response (PNG) here.
+    /// Draw the response here (θ, δ, x, v and u over time, with TORB's for reference): PNG,
+    /// SVG or PDF, by the extension.
     #[arg(long)]
     plot: Option<PathBuf>,
     /// `--command target`: the targets [m] and when they are given [s], `T:X,T:X,...` (the
@@ -343,7 +348,9 @@ fn simulate_live(args: &SimulateArgs, c: &Config) -> Result<(), String> {
         eprintln!("crane: warning: the re-plan at t = {t} s kept the plan in force: {why}");
     }
     let title = format!("h = {} m, n = {}, {} {}", p.level, p.n_modes, flag.replace('-', "_"), text);
-    write_outputs(args, r, spec_name(run), &title)
+    let targets: Vec<f64> =
+        if run.input == InputDrive::Target { pairs.iter().map(|l| l.1).collect() } else { Vec::new() };
+    write_outputs(args, r, spec_name(run), &title, None, &targets)
 }
 
 fn spec_name(run: &registry::RunSettings) -> &'static str {
@@ -479,6 +486,7 @@ fn design(args: DesignArgs) -> Result<(), String> {
     // the file's kind and the cycle are checked before the design's work
     let files = args.export.as_deref().map(ExportFiles::for_path).transpose().map_err(|e| e.to_string())?;
     let cycle = args.cycle.map_or(Ok(DEFAULT_CYCLE), check_cycle).map_err(|e| e.to_string())?;
+    args.plot.as_deref().map(Format::of).transpose().map_err(|e| e.to_string())?;
     // the initial state is the design's (replan = true) and the run's the residual is read from
     let opts = run_options(&run, None, RunOptions::default().dt_out);
     let x0 = opts.initial_state(p.n_modes);
@@ -512,6 +520,10 @@ fn design(args: DesignArgs) -> Result<(), String> {
                 100.0 * (got - want) / want
             );
         }
+    }
+    if let Some(path) = &args.plot {
+        crane::report::plot::command_figure(path, &table).map_err(|e| format!("--plot: {e}"))?;
+        eprintln!("wrote {}", path.display());
     }
     let f = &table.facts;
     if args.json {
@@ -568,6 +580,8 @@ fn design(args: DesignArgs) -> Result<(), String> {
 
 fn simulate(args: SimulateArgs) -> Result<(), String> {
     let config = args.settings.config(true)?;
+    // the figure's format is checked before the run's work
+    args.plot.as_deref().map(Format::of).transpose().map_err(|e| e.to_string())?;
     if matches!(config.run.input, InputDrive::Target | InputDrive::Joystick) {
         return simulate_live(&args, &config);
     }
@@ -611,16 +625,25 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
         }
     }
     let title = format!("h = {} m, n = {}, d = {} m", p.level, p.n_modes, p.distance);
-    write_outputs(&args, &r.response, spec.command.name(), &title)
+    // TORB's run of the same move from the same state, for the plot's reference
+    let torb = match (&args.plot, r.torb_reference()) {
+        (Some(_), Some(run)) => Some(run?),
+        _ => None,
+    };
+    let reference = torb.as_ref().map(|t| ("TORB (reference)".to_string(), t.response.as_ref()));
+    write_outputs(&args, &r.response, spec.command.name(), &title, reference.as_ref(), &[p.distance])
 }
 
-/// The CSV and the four-panel plot of `response`, where asked for: each is attempted
-/// whatever became of the other, and every failure is reported.
+/// The CSV and the response figure of `response` (with TORB's `reference` and the `targets`),
+/// where asked for: each is attempted whatever became of the other, and every failure is
+/// reported.
 fn write_outputs(
     args: &SimulateArgs,
     response: &crane::sim::Response,
     label: &str,
     title: &str,
+    reference: Option<&(String, &crane::sim::Response)>,
+    targets: &[f64],
 ) -> Result<(), String> {
     let mut failed = Vec::new();
     if let Some(path) = &args.csv {
@@ -630,7 +653,7 @@ fn write_outputs(
         }
     }
     if let Some(path) = &args.plot {
-        match four_panels(path, title, &[(label.to_string(), response)]) {
+        match response_figure(path, title, &[(label.to_string(), response)], reference, targets) {
             Ok(()) => eprintln!("wrote {}", path.display()),
             Err(e) => failed.push(format!("--plot: {e}")),
         }

@@ -7,7 +7,7 @@ use super::values::{self, RResult, fail, float_array, record};
 use super::{Crane, Host, ScriptCommand, ScriptResponse, response, study};
 use crate::command::{DetailedPlan, PlanDetail, plan_detailed};
 use crate::model::Params;
-use crate::report::{csv, format_table, four_panels};
+use crate::report::{csv, format_table, response_figure};
 use crate::study::sweep;
 use rhai::{Array, Dynamic, Engine, Map};
 
@@ -178,7 +178,21 @@ fn plot(out: &OutputDir, what: &Dynamic, path: &str, opts: &Map) -> RResult<()> 
         .enumerate()
         .map(|(i, r)| (labels.get(i).cloned().unwrap_or_default(), r.response.as_ref()))
         .collect();
-    four_panels(&file, &title, &series).or_else(|e| fail(e.to_string()))
+    // TORB's response of the first run's legs, on its crane, for reference
+    let torb = match rs.first().and_then(|r| r.torb_reference()) {
+        Some(run) => Some(run.or_else(|e| fail(format!("plot: TORB's reference run: {e}")))?),
+        None => None,
+    };
+    let same_crane =
+        rs.iter().all(|r| r.source.as_ref().map(|s| &s.params) == rs[0].source.as_ref().map(|s| &s.params));
+    let torb_label = if same_crane {
+        "TORB (reference)".to_string()
+    } else {
+        format!("TORB on the crane of {}", series[0].0)
+    };
+    let reference = torb.as_ref().map(|t| (torb_label, t.response.as_ref()));
+    let targets = rs.first().map(|r| r.targets()).unwrap_or_default();
+    response_figure(&file, &title, &series, reference.as_ref(), &targets).or_else(|e| fail(e.to_string()))
 }
 
 fn register_output(engine: &mut Engine, out: OutputDir, budget: &WorkBudget) {

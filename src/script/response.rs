@@ -115,6 +115,17 @@ pub struct ScriptResponse {
     pub legs: Vec<LegOutcome>,
     /// What a run kept going through (a live run's re-plans that failed, with why).
     pub warnings: Vec<String>,
+    /// The plant, legs and options it was run with (`None` for a live run), for the TORB
+    /// reference of a plot.
+    pub source: Option<Arc<RunSource>>,
+}
+
+/// What a planned run was made of.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunSource {
+    pub params: Params,
+    pub legs: Vec<Leg>,
+    pub opts: RunOptions,
 }
 
 /// Runs `legs` on the plant `p` as `opts` says.
@@ -127,7 +138,7 @@ pub fn run(p: &Params, legs: &[Leg], opts: &RunOptions) -> RResult<ScriptRespons
 pub fn run_native(p: &Params, legs: &[Leg], opts: &RunOptions) -> Result<ScriptResponse, String> {
     let x0 = opts.initial_state(p.n_modes);
     let sampling = Sampling { t_end: opts.t_end, dt_out: opts.dt_out };
-    let Sampled { response, duration, t_a, legs } = Rig::new(p, opts.model, opts.tolerances)
+    let Sampled { response, duration, t_a, legs: outcomes } = Rig::new(p, opts.model, opts.tolerances)
         .and_then(|rig| rig.sampled(legs, opts.start, &x0, sampling))
         .map_err(|e| e.to_string())?;
     Ok(ScriptResponse {
@@ -135,8 +146,9 @@ pub fn run_native(p: &Params, legs: &[Leg], opts: &RunOptions) -> Result<ScriptR
         label: opts.label.clone().unwrap_or_default(),
         duration,
         t_a,
-        legs,
+        legs: outcomes,
         warnings: Vec::new(),
+        source: Some(Arc::new(RunSource { params: p.clone(), legs: legs.to_vec(), opts: opts.clone() })),
     })
 }
 
@@ -151,6 +163,30 @@ impl ScriptResponse {
     /// The last move's residual and TORB's there.
     pub fn last_residual(&self) -> Option<(f64, f64)> {
         self.legs.iter().rev().find_map(|l| l.residual)
+    }
+
+    /// The same legs made by TORB on the same plant from the same state, sampled over this
+    /// run's time span (`None` for a live run, or a run whose moves are TORB's already).
+    pub fn torb_reference(&self) -> Option<Result<ScriptResponse, String>> {
+        let src = self.source.as_ref()?;
+        let torb = crate::sim::torb_legs(&src.legs);
+        if torb == src.legs {
+            return None;
+        }
+        let t_end = self.response.t.last().copied();
+        let opts = RunOptions { t_end, label: None, ..src.opts.clone() };
+        Some(run_native(&src.params, &torb, &opts))
+    }
+
+    /// The targets of its moves [m], each once, in order.
+    pub fn targets(&self) -> Vec<f64> {
+        let mut out: Vec<f64> = Vec::new();
+        for l in self.legs.iter().filter(|l| l.kind == "move_to") {
+            if !out.contains(&l.to) {
+                out.push(l.to);
+            }
+        }
+        out
     }
 
     /// The last move's residual in percent of TORB's ([`crate::sim::RESIDUAL_DEFINITION`]).
@@ -357,6 +393,7 @@ fn simulate_live(crane: &Crane, live: &ScriptLive, opts: &Map) -> RResult<Script
         t_a: t_end,
         legs,
         warnings,
+        source: None,
     })
 }
 

@@ -328,6 +328,7 @@ fn panel(spec: PanelSpec, k: usize) -> RResult<Panel> {
                 points: c.x.into_iter().zip(c.y).collect(),
                 dashed: c.dashed,
                 markers: c.markers,
+                ..Series::default()
             })
         })
         .collect::<RResult<Vec<Series>>>()?;

@@ -26,7 +26,7 @@ import pytest
 from conftest import ROOT, Unit
 
 from crane_sweep import GridError, parse_grid, read_results, run_sweep
-from crane_sweep.plot import PlotError, map_plot, residual_plot
+from crane_sweep.plot import PlotError, map_plot, residual_figure, residual_plot
 
 CRANE = ROOT / "target" / "release" / "crane"
 BIN = pathlib.Path(sys.executable).parent
@@ -206,6 +206,29 @@ def test_plots_of_a_results_directory_are_pngs_with_the_reference(sweep_200):
         assert width > 300 and height > 300
     with pytest.raises(PlotError, match="no column 'l'"):
         residual_plot(table, "l", "vib_amp", [], tmp / "x.png")
+    for bad in ("x.jpg", "x"):
+        with pytest.raises(PlotError, match=r"\.png, \.svg or \.pdf"):
+            residual_plot(table, "h", "vib_amp", [], tmp / bad)
+    svg, pdf = tmp / "residual.svg", tmp / "map.pdf"
+    residual_plot(table, "h", "vib_amp", [], svg)
+    map_plot(table, "h", "dtau", "vib_amp", ["command=msic"], pdf)
+    assert svg.read_text().lstrip().startswith("<?xml") and pdf.read_bytes()[:5] == b"%PDF-"
+
+
+def test_the_sweep_legend_stands_outside_the_axes_and_rounds_its_numbers(sweep_200):
+    _, _, table, _ = sweep_200
+    # a curve per (command, other setting): many entries, as in a real sweep
+    fig = residual_figure(table, "h", "vib_amp", [])
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    (ax,) = fig.axes
+    legend = ax.get_legend()
+    box, axes = legend.get_window_extent(renderer), ax.get_window_extent(renderer)
+    assert box.x0 >= axes.x1, f"the legend {box} starts right of the axes {axes}"
+    for text in legend.get_texts():
+        for number in text.get_text().replace(",", " ").split():
+            digits = number.replace(".", "").replace("-", "").lstrip("0")
+            assert not digits.isdigit() or len(digits) <= 6, text.get_text()
 
 
 def test_enumerations_come_from_the_model_description(fmu_path, model_description):

@@ -1,4 +1,4 @@
-"""The classic pictures from a results directory, as PNG:
+"""The classic pictures from a results directory, as PNG, SVG or PDF (by the file's extension):
 
 - `crane-sweep plot residual RESULTS --x h --out fig.png`: a residual (default
   `vib_amp`) against one start value, a curve per command (the paper's Fig. 13);
@@ -8,7 +8,8 @@
   every other start value on the (x, y) grid, as a colour map.
 
 Rows can be picked with `--where name=value` (e.g. `--where command=msic`).
-Axis labels carry the units stored with the results.
+Axis labels carry the units stored with the results; legends stand outside the axes, so no
+curve is hidden; numbers in labels show six significant digits.
 """
 
 from __future__ import annotations
@@ -97,8 +98,31 @@ def _start_names(table):
     return names.decode().split(",") if names else []
 
 
+FORMATS = (".png", ".svg", ".pdf")
+
+
+def _check_format(out):
+    suffix = str(out)[str(out).rfind("."):].lower() if "." in str(out) else ""
+    if suffix not in FORMATS:
+        raise PlotError(f"{out}: a figure is written as PNG, SVG or PDF, chosen by the file's extension "
+                        f"(.png, .svg or .pdf), not {suffix or 'a name without an extension'}")
+
+
+def _value(v):
+    return f"{v:.6g}" if isinstance(v, float) else str(v)
+
+
 def residual_plot(table, x, y="vib_amp", where=(), out="residual.png", title=None):
     """y against x, a curve per command (and per other design setting that varies)."""
+    _check_format(out)
+    fig = residual_figure(table, x, y, where, title)
+    fig.savefig(out, bbox_inches="tight")
+    plt.close(fig)
+    return out
+
+
+def residual_figure(table, x, y="vib_amp", where=(), title=None):
+    """The figure of `residual_plot`, its legend right of the axes in as many columns as needed."""
     for c in (x, y):
         if c not in table.column_names:
             raise PlotError(f"the results have no column {c!r}; they have {table.column_names}")
@@ -113,7 +137,7 @@ def residual_plot(table, x, y="vib_amp", where=(), out="residual.png", title=Non
     for i, r in enumerate(rows):
         if pct is not None and r.get("command") == REFERENCE:
             continue
-        label = ", ".join(f"{c} = {r[c]}" for c in others) or y
+        label = ", ".join(f"{c} = {_value(r[c])}" for c in others) or y
         curves[label].append((r[x], pct[i] if pct is not None else r[y]))
     fig, ax = plt.subplots(figsize=(7, 4.5), dpi=120)
     for label, pts in sorted(curves.items()):
@@ -127,15 +151,16 @@ def residual_plot(table, x, y="vib_amp", where=(), out="residual.png", title=Non
         ax.set_ylabel(_label(table, y))
     ax.set_title(title or f"{y} against {x}")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    entries = len(ax.get_legend_handles_labels()[0])
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
+              ncol=max(1, math.ceil(entries / 28)))
     fig.tight_layout()
-    fig.savefig(out)
-    plt.close(fig)
-    return out
+    return fig
 
 
 def map_plot(table, x, y, z="vib_amp", where=(), out="map.png", title=None):
     """The worst (largest) z over all other start values on the (x, y) grid."""
+    _check_format(out)
     for c in (x, y, z):
         if c not in table.column_names:
             raise PlotError(f"the results have no column {c!r}; they have {table.column_names}")
@@ -190,7 +215,7 @@ def main(argv: list[str]) -> int:
     for q in (r, m):
         q.add_argument("--where", action="append", default=[], help="name=value: keep only these rows")
         q.add_argument("--title")
-        q.add_argument("--out", required=True, help="the PNG to write")
+        q.add_argument("--out", required=True, help="the figure to write: .png, .svg or .pdf")
     a = p.parse_args(argv)
     try:
         table = read_results(a.results)
