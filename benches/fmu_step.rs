@@ -39,6 +39,8 @@ impl Unit {
         let c = f.c;
         let vr = |n: &str| reference_of(n).unwrap();
         let mut start = std::ptr::null_mut();
+        // SAFETY: `start` is a writable local fmi2FMUstate holding NULL (so the unit makes a new state);
+        // `c` is the live instance `f` owns.
         assert_eq!(unsafe { fmi2GetFMUstate(c, &mut start) }, fmi2OK);
         let outputs: Vec<u32> =
             ["x", "v", "u_acc", "theta", "theta_dot", "delta", "F_wall", "vib_amp", "psi"].map(vr).to_vec();
@@ -53,6 +55,8 @@ impl Unit {
         }
         let t = self.k as f64 * H;
         assert_eq!(fmi2DoStep(self.f.c, black_box(t), H, fmi2True), fmi2OK);
+        // SAFETY: `outputs` and `values` are the unit's vectors of the same length (nine), alive across the
+        // call; `self.f.c` is the live instance this Unit owns.
         let s = unsafe {
             fmi2GetReal(self.f.c, self.outputs.as_ptr(), self.outputs.len(), self.values.as_mut_ptr())
         };
@@ -64,6 +68,8 @@ impl Unit {
 
 impl Drop for Unit {
     fn drop(&mut self) {
+        // SAFETY: `self.start` is the state fmi2GetFMUstate made for `self.f.c` in Unit::new, freed only
+        // here, before the Logged frees the instance.
         unsafe { fmi2FreeFMUstate(self.f.c, &mut self.start) };
     }
 }
@@ -87,9 +93,13 @@ fn maneuver_unit(model: i32) -> (logged::Logged, fmi2FMUstate, f64) {
     assert_eq!(f.initialize(), fmi2OK, "{}", f.last_error());
     let c = f.c;
     let mut start = std::ptr::null_mut();
+    // SAFETY: `start` is a writable local fmi2FMUstate holding NULL (so the unit makes a new state); `c` is
+    // the live instance `f` owns.
     assert_eq!(unsafe { fmi2GetFMUstate(c, &mut start) }, fmi2OK);
     let t_vr = reference_of("T").unwrap();
     let mut duration = 0.0;
+    // SAFETY: `t_vr` is one reference and `duration` one writable f64 for `nvr` = 1; `c` is the live
+    // instance `f` owns.
     assert_eq!(unsafe { fmi2GetReal(c, &t_vr, 1, &mut duration) }, fmi2OK);
     (f, start, duration)
 }
@@ -112,6 +122,8 @@ fn maneuver(c: &mut Criterion) {
                 for k in 0..steps {
                     assert_eq!(fmi2DoStep(unit, k as f64 * H, H, fmi2True), fmi2OK);
                     let s =
+                        // SAFETY: `outputs` and `values` have the same length (nine) and outlive the bench;
+                        // `unit` is the live instance `f` owns for the whole group.
                         unsafe { fmi2GetReal(unit, outputs.as_ptr(), outputs.len(), values.as_mut_ptr()) };
                     assert_eq!(s, fmi2OK);
                 }

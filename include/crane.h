@@ -26,6 +26,12 @@ const char *fmi2GetVersion(void);
  Creates an instance. Returns NULL (and logs why through `functions->logger`) when the
  GUID is not this binary's, when `fmuType` is neither fmi2ModelExchange nor fmi2CoSimulation, or when
  `instanceName` or `functions` is NULL. The callback struct is copied.
+
+ # Safety
+ The caller does what FMI 2.0 asks of an importer: `instanceName` is NULL or a NUL-terminated string;
+ `fmuGUID` is NULL or a NUL-terminated string; `fmuResourceLocation` is NULL or a NUL-terminated
+ string; `functions` is NULL or points to the importer's callback functions, whose logger stays
+ callable with its componentEnvironment until fmi2FreeInstance (each valid for the call).
  */
 fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID, fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions, fmi2Boolean visible, fmi2Boolean loggingOn);
 
@@ -37,6 +43,11 @@ void fmi2FreeInstance(fmi2Component c);
 /*
  Switches debug logging: with `nCategories` = 0 for every category, else for the ones named
  (logEvents, logStatusDiscard, logStatusError). Error messages are always sent.
+
+ # Safety
+ The caller does what FMI 2.0 asks of an importer: `categories` is NULL or holds `nCategories`
+ strings, each NULL or NUL-terminated; `c` is NULL or an instance this library returned and has not
+ freed (each valid for the call).
  */
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories, const fmi2String *categories);
 
@@ -70,21 +81,41 @@ fmi2Status fmi2Reset(fmi2Component c);
 
 /*
  Reads Real variables (parameters, the input, outputs, calculated parameters).
+
+ # Safety
+ The caller does what FMI 2.0 asks of an importer: `vr` is NULL or holds `nvr` readable
+ `fmi2ValueReference`; `value` is NULL or holds `nvr` writable `fmi2Real`; `c` is NULL or an instance
+ this library returned and has not freed (each valid for the call).
  */
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference *vr, size_t nvr, fmi2Real *value);
 
 /*
  Reads Integer and Enumeration variables.
+
+ # Safety
+ The caller does what FMI 2.0 asks of an importer: `vr` is NULL or holds `nvr` readable
+ `fmi2ValueReference`; `value` is NULL or holds `nvr` writable `fmi2Integer`; `c` is NULL or an
+ instance this library returned and has not freed (each valid for the call).
  */
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference *vr, size_t nvr, fmi2Integer *value);
 
 /*
  Reads Boolean variables.
+
+ # Safety
+ The caller does what FMI 2.0 asks of an importer: `vr` is NULL or holds `nvr` readable
+ `fmi2ValueReference`; `value` is NULL or holds `nvr` writable `fmi2Boolean`; `c` is NULL or an
+ instance this library returned and has not freed (each valid for the call).
  */
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference *vr, size_t nvr, fmi2Boolean *value);
 
 /*
  Reads String parameters (`maneuver`); the strings stay valid until the next call of the instance.
+
+ # Safety
+ The caller does what FMI 2.0 asks of an importer: `vr` is NULL or holds `nvr` readable
+ `fmi2ValueReference`; `value` is NULL or holds `nvr` writable `fmi2String`; `c` is NULL or an
+ instance this library returned and has not freed (each valid for the call).
  */
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference *vr, size_t nvr, fmi2String *value);
 
@@ -92,27 +123,52 @@ fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference *vr, size_t n
  Sets Real parameters (before the end of initialization; `rtol` also in step mode), the
  input `u_acc_ext` and, in Model Exchange's continuous-time mode, a continuous state (as
  that element of fmi2SetContinuousStates).
+
+ # Safety
+ The caller does what FMI 2.0 asks of an importer: `vr` is NULL or holds `nvr` readable
+ `fmi2ValueReference`; `value` is NULL or holds `nvr` readable `fmi2Real`; `c` is NULL or an instance
+ this library returned and has not freed (each valid for the call).
  */
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference *vr, size_t nvr, const fmi2Real *value);
 
 /*
  Sets Integer and Enumeration parameters (before the end of initialization).
+
+ # Safety
+ The caller does what FMI 2.0 asks of an importer: `vr` is NULL or holds `nvr` readable
+ `fmi2ValueReference`; `value` is NULL or holds `nvr` readable `fmi2Integer`; `c` is NULL or an
+ instance this library returned and has not freed (each valid for the call).
  */
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference *vr, size_t nvr, const fmi2Integer *value);
 
 /*
  Sets Boolean parameters (before the end of initialization).
+
+ # Safety
+ The caller does what FMI 2.0 asks of an importer: `vr` is NULL or holds `nvr` readable
+ `fmi2ValueReference`; `value` is NULL or holds `nvr` readable `fmi2Boolean`; `c` is NULL or an
+ instance this library returned and has not freed (each valid for the call).
  */
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference *vr, size_t nvr, const fmi2Boolean *value);
 
 /*
  Sets String parameters (`maneuver`) before the end of initialization.
+
+ # Safety
+ The caller does what FMI 2.0 asks of an importer: `vr` is NULL or holds `nvr` readable
+ `fmi2ValueReference`; `value` is NULL or holds `nvr` strings, each NULL or NUL-terminated; `c` is
+ NULL or an instance this library returned and has not freed (each valid for the call).
  */
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference *vr, size_t nvr, const fmi2String *value);
 
 /*
  Saves the complete state into a new FMU state (`*FMUstate` NULL) or overwrites the one
  `*FMUstate` points to. Restoring it and stepping again reproduces the outputs bit for bit.
+
+ # Safety
+ The caller does what FMI 2.0 asks of an importer: `FMUstate` is NULL or points to one writable
+ `fmi2FMUstate`; `c` is NULL or an instance this library returned and has not freed (each valid for
+ the call).
  */
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate);
 
@@ -123,22 +179,41 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate);
 
 /*
  Frees an FMU state and sets `*FMUstate` to NULL.
+
+ # Safety
+ The caller does what FMI 2.0 asks of an importer: `FMUstate` is NULL or points to one writable
+ `fmi2FMUstate`; `c` is NULL or an instance this library returned and has not freed (each valid for
+ the call).
  */
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate);
 
 /*
  Size in bytes of the serialized form of an FMU state.
+
+ # Safety
+ The caller does what FMI 2.0 asks of an importer: `size` is NULL or points to one writable `usize`;
+ `c` is NULL or an instance this library returned and has not freed (each valid for the call).
  */
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size);
 
 /*
  Serializes an FMU state into `serializedState` (`size` bytes, at least
  fmi2SerializedFMUstateSize's).
+
+ # Safety
+ The caller does what FMI 2.0 asks of an importer: `serializedState` is NULL or holds `size` writable
+ `fmi2Byte`; `c` is NULL or an instance this library returned and has not freed (each valid for the
+ call).
  */
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte *serializedState, size_t size);
 
 /*
  Reads a serialized FMU state (from this FMU, any instance) into a new FMU state.
+
+ # Safety
+ The caller does what FMI 2.0 asks of an importer: `serializedState` is NULL or holds `size` readable
+ `fmi2Byte`; `FMUstate` is NULL or points to one writable `fmi2FMUstate`; `c` is NULL or an instance
+ this library returned and has not freed (each valid for the call).
  */
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte *serializedState, size_t size, fmi2FMUstate *FMUstate);
 
@@ -156,6 +231,11 @@ fmi2Status fmi2EnterEventMode(fmi2Component c);
  Handles the event at the current time and reports the next time event (a switch time of
  the command or a level change of the maneuver). No discrete state or continuous state
  jumps, so `newDiscreteStatesNeeded` and `valuesOfContinuousStatesChanged` are false.
+
+ # Safety
+ The caller does what FMI 2.0 asks of an importer: `fmi2eventInfo` is NULL or points to one writable
+ `fmi2EventInfo`; `c` is NULL or an instance this library returned and has not freed (each valid for
+ the call).
  */
 fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *fmi2eventInfo);
 
@@ -167,6 +247,11 @@ fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c);
 /*
  An integrator step is complete: this unit has no state events and no dynamic state
  selection, so it never asks for event mode and never terminates.
+
+ # Safety
+ The caller does what FMI 2.0 asks of an importer: `enterEventMode` is NULL or points to one writable
+ `fmi2Boolean`; `terminateSimulation` is NULL or points to one writable `fmi2Boolean`; `c` is NULL or
+ an instance this library returned and has not freed (each valid for the call).
  */
 fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStatePriorToCurrentPoint, fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation);
 
@@ -177,11 +262,20 @@ fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time);
 
 /*
  Sets the continuous states (`nx` = 65, in the order of the XML's `<Derivatives>`).
+
+ # Safety
+ The caller does what FMI 2.0 asks of an importer: `x` is NULL or holds `nx` readable `fmi2Real`; `c`
+ is NULL or an instance this library returned and has not freed (each valid for the call).
  */
 fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real *x, size_t nx);
 
 /*
  The derivatives of the continuous states (`nx` = 65).
+
+ # Safety
+ The caller does what FMI 2.0 asks of an importer: `derivatives` is NULL or holds `nx` writable
+ `fmi2Real`; `c` is NULL or an instance this library returned and has not freed (each valid for the
+ call).
  */
 fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real *derivatives, size_t nx);
 
@@ -192,11 +286,20 @@ fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real *eventIndicators, si
 
 /*
  The continuous states (`nx` = 65).
+
+ # Safety
+ The caller does what FMI 2.0 asks of an importer: `x` is NULL or holds `nx` writable `fmi2Real`; `c`
+ is NULL or an instance this library returned and has not freed (each valid for the call).
  */
 fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real *x, size_t nx);
 
 /*
  The nominal values of the continuous states (`nx` = 65): 1, and 1e-6 for `psi_integral`.
+
+ # Safety
+ The caller does what FMI 2.0 asks of an importer: `x_nominal` is NULL or holds `nx` writable
+ `fmi2Real`; `c` is NULL or an instance this library returned and has not freed (each valid for the
+ call).
  */
 fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real *x_nominal, size_t nx);
 
@@ -229,6 +332,11 @@ fmi2Status fmi2GetStatus(fmi2Component c, fmi2StatusKind s, fmi2Status *value);
 
 /*
  fmi2LastSuccessfulTime: the end of the last step; other kinds return fmi2Discard.
+
+ # Safety
+ The caller does what FMI 2.0 asks of an importer: `value` is NULL or points to one writable
+ `fmi2Real`; `c` is NULL or an instance this library returned and has not freed (each valid for the
+ call).
  */
 fmi2Status fmi2GetRealStatus(fmi2Component c, fmi2StatusKind s, fmi2Real *value);
 
@@ -239,6 +347,11 @@ fmi2Status fmi2GetIntegerStatus(fmi2Component c, fmi2StatusKind s, fmi2Integer *
 
 /*
  fmi2Terminated: always false (the FMU never asks to stop); other kinds return fmi2Discard.
+
+ # Safety
+ The caller does what FMI 2.0 asks of an importer: `value` is NULL or points to one writable
+ `fmi2Boolean`; `c` is NULL or an instance this library returned and has not freed (each valid for
+ the call).
  */
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, fmi2StatusKind s, fmi2Boolean *value);
 
@@ -255,12 +368,23 @@ const char *fmi3GetVersion(void);
 /*
  Switches debug logging: with `nCategories` = 0 for every category, else for the ones named
  (logEvents, logStatusDiscard, logStatusError, logScript). Error messages are always sent.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `categories` is NULL or holds `nCategories`
+ strings, each NULL or NUL-terminated; `instance` is NULL or an instance this library returned and
+ has not freed (each valid for the call).
  */
 fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories, const fmi3String *categories);
 
 /*
  Creates a Model Exchange instance. Returns NULL (and logs why through `logMessage`) when
  the instantiation token is not this binary's or `instanceName` is NULL.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `instanceName` is NULL or a NUL-terminated string;
+ `instantiationToken` is NULL or a NUL-terminated string; `resourcePath` is NULL or a NUL-terminated
+ string; `logMessage` is None or a function that may be called with `instanceEnvironment` until
+ fmi3FreeInstance (each valid for the call).
  */
 fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment, fmi3LogMessageCallback logMessage);
 
@@ -269,11 +393,24 @@ fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String in
  instantiation token is not this binary's, when `eventModeUsed` or `earlyReturnAllowed` is
  true (the unit declares hasEventMode and canReturnEarlyAfterIntermediateUpdate false), or
  when `instanceName` is NULL. `intermediateUpdate` is never called.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `instanceName` is NULL or a NUL-terminated string;
+ `instantiationToken` is NULL or a NUL-terminated string; `resourcePath` is NULL or a NUL-terminated
+ string; `requiredIntermediateVariables` is NULL or holds `nRequiredIntermediateVariables` readable
+ `fmi3ValueReference`; `logMessage` is None or a function that may be called with
+ `instanceEnvironment` until fmi3FreeInstance (each valid for the call).
  */
 fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn, fmi3Boolean eventModeUsed, fmi3Boolean earlyReturnAllowed, const fmi3ValueReference *requiredIntermediateVariables, size_t nRequiredIntermediateVariables, fmi3InstanceEnvironment instanceEnvironment, fmi3LogMessageCallback logMessage, fmi3IntermediateUpdateCallback intermediateUpdate);
 
 /*
  Refused: Scheduled Execution is not offered. Returns NULL and logs why.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `instanceName` is NULL or a NUL-terminated string;
+ `instantiationToken` is NULL or a NUL-terminated string; `resourcePath` is NULL or a NUL-terminated
+ string; `logMessage` is None or a function that may be called with `instanceEnvironment` until
+ fmi3FreeInstance (each valid for the call).
  */
 fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment, fmi3LogMessageCallback logMessage, fmi3ClockUpdateCallback clockUpdate, fmi3LockPreemptionCallback lockPreemption, fmi3UnlockPreemptionCallback unlockPreemption);
 
@@ -307,26 +444,56 @@ fmi3Status fmi3Reset(fmi3Instance instance);
 
 /*
  Reads Float64 variables (parameters, the input, outputs, calculated parameters, time).
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` writable
+ `fmi3Float64`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, fmi3Float64 *values, size_t nValues);
 
 /*
  Reads Int32 variables.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` writable
+ `fmi3Int32`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, fmi3Int32 *values, size_t nValues);
 
 /*
  Reads Enumeration variables (FMI 3.0 reads enumerations as Int64); no variable is an Int64.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` writable
+ `fmi3Int64`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3GetInt64(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, fmi3Int64 *values, size_t nValues);
 
 /*
  Reads Boolean variables.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` writable
+ `fmi3Boolean`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, fmi3Boolean *values, size_t nValues);
 
 /*
  Reads String parameters (`maneuver`); the strings stay valid until the next call of the instance.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` writable
+ `fmi3String`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3GetString(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, fmi3String *values, size_t nValues);
 
@@ -334,132 +501,287 @@ fmi3Status fmi3GetString(fmi3Instance instance, const fmi3ValueReference *valueR
  Sets Float64 parameters (before the end of initialization; `rtol` also in step mode), the
  input `u_acc_ext` and, in Model Exchange's event and continuous-time modes, a continuous
  state (as that element of fmi3SetContinuousStates).
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` readable
+ `fmi3Float64`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, const fmi3Float64 *values, size_t nValues);
 
 /*
  Sets Int32 parameters (before the end of initialization).
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` readable
+ `fmi3Int32`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, const fmi3Int32 *values, size_t nValues);
 
 /*
  Sets Enumeration parameters (as Int64, before the end of initialization).
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` readable
+ `fmi3Int64`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3SetInt64(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, const fmi3Int64 *values, size_t nValues);
 
 /*
  Sets Boolean parameters (before the end of initialization); a byte other than 0 or 1 is refused.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` readable
+ `fmi3Boolean`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, const fmi3Boolean *values, size_t nValues);
 
 /*
  Sets String parameters (`maneuver`) before the end of initialization.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` strings, each
+ NULL or NUL-terminated; `instance` is NULL or an instance this library returned and has not freed
+ (each valid for the call).
  */
 fmi3Status fmi3SetString(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, const fmi3String *values, size_t nValues);
 
 /*
  Reads Float32 variables: this FMU has none, so a value reference fails naming its variable's type.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` writable
+ `fmi3Float32`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3GetFloat32(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, fmi3Float32 *values, size_t nValues);
 
 /*
  Sets Float32 variables: this FMU has none, so a value reference fails naming its variable's type.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` readable
+ `fmi3Float32`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3SetFloat32(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, const fmi3Float32 *values, size_t nValues);
 
 /*
  Reads Int8 variables: this FMU has none, so a value reference fails naming its variable's type.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` writable
+ `fmi3Int8`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3GetInt8(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, fmi3Int8 *values, size_t nValues);
 
 /*
  Sets Int8 variables: this FMU has none, so a value reference fails naming its variable's type.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` readable
+ `fmi3Int8`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3SetInt8(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, const fmi3Int8 *values, size_t nValues);
 
 /*
  Reads UInt8 variables: this FMU has none, so a value reference fails naming its variable's type.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` writable
+ `fmi3UInt8`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3GetUInt8(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, fmi3UInt8 *values, size_t nValues);
 
 /*
  Sets UInt8 variables: this FMU has none, so a value reference fails naming its variable's type.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` readable
+ `fmi3UInt8`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3SetUInt8(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, const fmi3UInt8 *values, size_t nValues);
 
 /*
  Reads Int16 variables: this FMU has none, so a value reference fails naming its variable's type.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` writable
+ `fmi3Int16`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3GetInt16(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, fmi3Int16 *values, size_t nValues);
 
 /*
  Sets Int16 variables: this FMU has none, so a value reference fails naming its variable's type.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` readable
+ `fmi3Int16`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3SetInt16(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, const fmi3Int16 *values, size_t nValues);
 
 /*
  Reads UInt16 variables: this FMU has none, so a value reference fails naming its variable's type.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` writable
+ `fmi3UInt16`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3GetUInt16(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, fmi3UInt16 *values, size_t nValues);
 
 /*
  Sets UInt16 variables: this FMU has none, so a value reference fails naming its variable's type.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` readable
+ `fmi3UInt16`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3SetUInt16(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, const fmi3UInt16 *values, size_t nValues);
 
 /*
  Reads UInt32 variables: this FMU has none, so a value reference fails naming its variable's type.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` writable
+ `fmi3UInt32`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3GetUInt32(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, fmi3UInt32 *values, size_t nValues);
 
 /*
  Sets UInt32 variables: this FMU has none, so a value reference fails naming its variable's type.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` readable
+ `fmi3UInt32`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3SetUInt32(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, const fmi3UInt32 *values, size_t nValues);
 
 /*
  Reads UInt64 variables: this FMU has none, so a value reference fails naming its variable's type.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` writable
+ `fmi3UInt64`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3GetUInt64(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, fmi3UInt64 *values, size_t nValues);
 
 /*
  Sets UInt64 variables: this FMU has none, so a value reference fails naming its variable's type.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` readable
+ `fmi3UInt64`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3SetUInt64(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, const fmi3UInt64 *values, size_t nValues);
 
 /*
  Reads Binary variables: this FMU has none.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `valueSizes` is NULL or holds `nValues` writable
+ `usize`; `values` is NULL or holds `nValues` writable `fmi3Binary`; `instance` is NULL or an
+ instance this library returned and has not freed (each valid for the call).
  */
 fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, size_t *valueSizes, fmi3Binary *values, size_t nValues);
 
 /*
  Sets Binary variables: this FMU has none.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `valueSizes` is NULL or holds `nValues` readable
+ `usize`; `values` is NULL or holds `nValues` readable `fmi3Binary`; `instance` is NULL or an
+ instance this library returned and has not freed (each valid for the call).
  */
 fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, const size_t *valueSizes, const fmi3Binary *values, size_t nValues);
 
 /*
  Reads clocks: this FMU has none.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValueReferences`
+ writable `fmi3Clock`; `instance` is NULL or an instance this library returned and has not freed
+ (each valid for the call).
  */
 fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, fmi3Clock *values);
 
 /*
  Sets clocks: this FMU has none.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValueReferences`
+ readable `fmi3Clock`; `instance` is NULL or an instance this library returned and has not freed
+ (each valid for the call).
  */
 fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, const fmi3Clock *values);
 
 /*
  Not provided: returns fmi3Error.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `nDependencies` is NULL or points to one writable
+ `usize`; `instance` is NULL or an instance this library returned and has not freed (each valid for
+ the call).
  */
 fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance, fmi3ValueReference valueReference, size_t *nDependencies);
 
 /*
  Not provided: returns fmi3Error.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `elementIndicesOfDependent` is NULL or holds
+ `nDependencies` writable `usize`; `independents` is NULL or holds `nDependencies` writable
+ `fmi3ValueReference`; `elementIndicesOfIndependents` is NULL or holds `nDependencies` writable
+ `usize`; `dependencyKinds` is NULL or holds `nDependencies` writable `fmi3DependencyKind`;
+ `instance` is NULL or an instance this library returned and has not freed (each valid for the call).
  */
 fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference dependent, size_t *elementIndicesOfDependent, fmi3ValueReference *independents, size_t *elementIndicesOfIndependents, fmi3DependencyKind *dependencyKinds, size_t nDependencies);
 
 /*
  Saves the complete state into a new FMU state (`*FMUState` NULL) or overwrites the one
  `*FMUState` points to.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `FMUState` is NULL or points to one writable
+ `fmi3FMUState`; `instance` is NULL or an instance this library returned and has not freed (each
+ valid for the call).
  */
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState);
 
@@ -470,32 +792,65 @@ fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState);
 
 /*
  Frees an FMU state and sets `*FMUState` to NULL.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `FMUState` is NULL or points to one writable
+ `fmi3FMUState`; `instance` is NULL or an instance this library returned and has not freed (each
+ valid for the call).
  */
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState);
 
 /*
  Size in bytes of the serialized form of an FMU state.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `size` is NULL or points to one writable `usize`;
+ `instance` is NULL or an instance this library returned and has not freed (each valid for the call).
  */
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState, size_t *size);
 
 /*
  Serializes an FMU state into `serializedState` (`size` bytes, at least
  fmi3SerializedFMUStateSize's).
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `serializedState` is NULL or holds `size` writable
+ `fmi3Byte`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState, fmi3Byte *serializedState, size_t size);
 
 /*
  Reads a serialized FMU state (from this FMU, any instance, FMI 2.0 or 3.0) into a new FMU state.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `serializedState` is NULL or holds `size` readable
+ `fmi3Byte`; `FMUState` is NULL or points to one writable `fmi3FMUState`; `instance` is NULL or an
+ instance this library returned and has not freed (each valid for the call).
  */
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte *serializedState, size_t size, fmi3FMUState *FMUState);
 
 /*
  Not provided (providesDirectionalDerivatives = false): returns fmi3Error.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `unknowns` is NULL or holds `nUnknowns` readable
+ `fmi3ValueReference`; `knowns` is NULL or holds `nKnowns` readable `fmi3ValueReference`; `seed` is
+ NULL or holds `nSeed` readable `fmi3Float64`; `sensitivity` is NULL or holds `nSensitivity` writable
+ `fmi3Float64`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference *unknowns, size_t nUnknowns, const fmi3ValueReference *knowns, size_t nKnowns, const fmi3Float64 *seed, size_t nSeed, fmi3Float64 *sensitivity, size_t nSensitivity);
 
 /*
  Not provided (providesAdjointDerivatives = false): returns fmi3Error.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `unknowns` is NULL or holds `nUnknowns` readable
+ `fmi3ValueReference`; `knowns` is NULL or holds `nKnowns` readable `fmi3ValueReference`; `seed` is
+ NULL or holds `nSeed` readable `fmi3Float64`; `sensitivity` is NULL or holds `nSensitivity` writable
+ `fmi3Float64`; `instance` is NULL or an instance this library returned and has not freed (each valid
+ for the call).
  */
 fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueReference *unknowns, size_t nUnknowns, const fmi3ValueReference *knowns, size_t nKnowns, const fmi3Float64 *seed, size_t nSeed, fmi3Float64 *sensitivity, size_t nSensitivity);
 
@@ -511,41 +866,91 @@ fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance);
 
 /*
  No clocks: returns fmi3Error.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `intervals` is NULL or holds `nValueReferences`
+ writable `fmi3Float64`; `qualifiers` is NULL or holds `nValueReferences` writable
+ `fmi3IntervalQualifier`; `instance` is NULL or an instance this library returned and has not freed
+ (each valid for the call).
  */
 fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, fmi3Float64 *intervals, fmi3IntervalQualifier *qualifiers);
 
 /*
  No clocks: returns fmi3Error.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `counters` is NULL or holds `nValueReferences`
+ writable `fmi3UInt64`; `resolutions` is NULL or holds `nValueReferences` writable `fmi3UInt64`;
+ `qualifiers` is NULL or holds `nValueReferences` writable `fmi3IntervalQualifier`; `instance` is
+ NULL or an instance this library returned and has not freed (each valid for the call).
  */
 fmi3Status fmi3GetIntervalFraction(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, fmi3UInt64 *counters, fmi3UInt64 *resolutions, fmi3IntervalQualifier *qualifiers);
 
 /*
  No clocks: returns fmi3Error.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `shifts` is NULL or holds `nValueReferences`
+ writable `fmi3Float64`; `instance` is NULL or an instance this library returned and has not freed
+ (each valid for the call).
  */
 fmi3Status fmi3GetShiftDecimal(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, fmi3Float64 *shifts);
 
 /*
  No clocks: returns fmi3Error.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `counters` is NULL or holds `nValueReferences`
+ writable `fmi3UInt64`; `resolutions` is NULL or holds `nValueReferences` writable `fmi3UInt64`;
+ `instance` is NULL or an instance this library returned and has not freed (each valid for the call).
  */
 fmi3Status fmi3GetShiftFraction(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, fmi3UInt64 *counters, fmi3UInt64 *resolutions);
 
 /*
  No clocks: returns fmi3Error.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `intervals` is NULL or holds `nValueReferences`
+ readable `fmi3Float64`; `instance` is NULL or an instance this library returned and has not freed
+ (each valid for the call).
  */
 fmi3Status fmi3SetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, const fmi3Float64 *intervals);
 
 /*
  No clocks: returns fmi3Error.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `counters` is NULL or holds `nValueReferences`
+ readable `fmi3UInt64`; `resolutions` is NULL or holds `nValueReferences` readable `fmi3UInt64`;
+ `instance` is NULL or an instance this library returned and has not freed (each valid for the call).
  */
 fmi3Status fmi3SetIntervalFraction(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, const fmi3UInt64 *counters, const fmi3UInt64 *resolutions);
 
 /*
  No clocks: returns fmi3Error.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `shifts` is NULL or holds `nValueReferences`
+ readable `fmi3Float64`; `instance` is NULL or an instance this library returned and has not freed
+ (each valid for the call).
  */
 fmi3Status fmi3SetShiftDecimal(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, const fmi3Float64 *shifts);
 
 /*
  No clocks: returns fmi3Error.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `counters` is NULL or holds `nValueReferences`
+ readable `fmi3UInt64`; `resolutions` is NULL or holds `nValueReferences` readable `fmi3UInt64`;
+ `instance` is NULL or an instance this library returned and has not freed (each valid for the call).
  */
 fmi3Status fmi3SetShiftFraction(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, const fmi3UInt64 *counters, const fmi3UInt64 *resolutions);
 
@@ -562,6 +967,15 @@ fmi3Status fmi3EnterEventMode(fmi3Instance instance);
 /*
  Handles the event at the current time and reports the next time event (a switch time of
  the command or a level change). No discrete or continuous state jumps.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `discreteStatesNeedUpdate` is NULL or points to
+ one writable `fmi3Boolean`; `terminateSimulation` is NULL or points to one writable `fmi3Boolean`;
+ `nominalsOfContinuousStatesChanged` is NULL or points to one writable `fmi3Boolean`;
+ `valuesOfContinuousStatesChanged` is NULL or points to one writable `fmi3Boolean`;
+ `nextEventTimeDefined` is NULL or points to one writable `fmi3Boolean`; `nextEventTime` is NULL or
+ points to one writable `fmi3Float64`; `instance` is NULL or an instance this library returned and
+ has not freed (each valid for the call).
  */
 fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discreteStatesNeedUpdate, fmi3Boolean *terminateSimulation, fmi3Boolean *nominalsOfContinuousStatesChanged, fmi3Boolean *valuesOfContinuousStatesChanged, fmi3Boolean *nextEventTimeDefined, fmi3Float64 *nextEventTime);
 
@@ -573,6 +987,11 @@ fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance);
 /*
  An integrator step is complete: no state events, no dynamic state selection, so the unit
  never asks for event mode and never terminates.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `enterEventMode` is NULL or points to one writable
+ `fmi3Boolean`; `terminateSimulation` is NULL or points to one writable `fmi3Boolean`; `instance` is
+ NULL or an instance this library returned and has not freed (each valid for the call).
  */
 fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean noSetFMUStatePriorToCurrentPoint, fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation);
 
@@ -583,36 +1002,71 @@ fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time);
 
 /*
  Sets the continuous states (65, in the order of the XML's `<ContinuousStateDerivative>`s).
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `continuousStates` is NULL or holds
+ `nContinuousStates` readable `fmi3Float64`; `instance` is NULL or an instance this library returned
+ and has not freed (each valid for the call).
  */
 fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 *continuousStates, size_t nContinuousStates);
 
 /*
  The derivatives of the continuous states (65).
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `derivatives` is NULL or holds `nContinuousStates`
+ writable `fmi3Float64`; `instance` is NULL or an instance this library returned and has not freed
+ (each valid for the call).
  */
 fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 *derivatives, size_t nContinuousStates);
 
 /*
  This unit has no event indicators: `nEventIndicators` must be 0.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `eventIndicators` is NULL or holds
+ `nEventIndicators` writable `fmi3Float64`; `instance` is NULL or an instance this library returned
+ and has not freed (each valid for the call).
  */
 fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 *eventIndicators, size_t nEventIndicators);
 
 /*
  The continuous states (65).
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `continuousStates` is NULL or holds
+ `nContinuousStates` writable `fmi3Float64`; `instance` is NULL or an instance this library returned
+ and has not freed (each valid for the call).
  */
 fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 *continuousStates, size_t nContinuousStates);
 
 /*
  The nominal values of the continuous states (65): 1, and 1e-6 for `psi_integral`.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `nominals` is NULL or holds `nContinuousStates`
+ writable `fmi3Float64`; `instance` is NULL or an instance this library returned and has not freed
+ (each valid for the call).
  */
 fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 *nominals, size_t nContinuousStates);
 
 /*
  0: the unit has no state events (Model Exchange only).
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `nEventIndicators` is NULL or points to one
+ writable `usize`; `instance` is NULL or an instance this library returned and has not freed (each
+ valid for the call).
  */
 fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *nEventIndicators);
 
 /*
  65, whatever `n_modes` is (the modes beyond it keep a zero derivative); Model Exchange only.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `nContinuousStates` is NULL or points to one
+ writable `usize`; `instance` is NULL or an instance this library returned and has not freed (each
+ valid for the call).
  */
 fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nContinuousStates);
 
@@ -624,6 +1078,12 @@ fmi3Status fmi3EnterStepMode(fmi3Instance instance);
 
 /*
  Not provided (maxOutputDerivativeOrder = 0).
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+ `nValueReferences` readable `fmi3ValueReference`; `orders` is NULL or holds `nValueReferences`
+ readable `fmi3Int32`; `values` is NULL or holds `nValues` writable `fmi3Float64`; `instance` is NULL
+ or an instance this library returned and has not freed (each valid for the call).
  */
 fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueReference *valueReferences, size_t nValueReferences, const fmi3Int32 *orders, fmi3Float64 *values, size_t nValues);
 
@@ -632,6 +1092,13 @@ fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueRefere
  `currentCommunicationPoint + communicationStepSize`, as fmi2DoStep does, and writes the
  out-arguments: no event handling is needed, the FMU never asks to terminate, it never
  returns early, and `*lastSuccessfulTime` is the end of the step. Allocates nothing.
+
+ # Safety
+ The caller does what FMI 3.0 asks of an importer: `eventHandlingNeeded` is NULL or points to one
+ writable `fmi3Boolean`; `terminateSimulation` is NULL or points to one writable `fmi3Boolean`;
+ `earlyReturn` is NULL or points to one writable `fmi3Boolean`; `lastSuccessfulTime` is NULL or
+ points to one writable `fmi3Float64`; `instance` is NULL or an instance this library returned and
+ has not freed (each valid for the call).
  */
 fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoint, fmi3Float64 communicationStepSize, fmi3Boolean noSetFMUStatePriorToCurrentPoint, fmi3Boolean *eventHandlingNeeded, fmi3Boolean *terminateSimulation, fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime);
 

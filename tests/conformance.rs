@@ -18,6 +18,8 @@ use std::ffi::{CStr, CString};
 fn outputs(f: &Logged) -> Vec<f64> {
     let vrs: Vec<u32> = (vr("x")..=vr("omega_n[31]")).filter(|&r| r != vr("steps")).collect();
     let mut out = vec![0.0; vrs.len()];
+    // SAFETY: `vrs` and `out` are vectors of the same length `vrs.len()`, alive across the call; `f.c` is
+    // the live instance `f` owns.
     let s = unsafe { fmi2GetReal(f.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
     assert_eq!(s, fmi2OK, "{}", f.last_error());
     out
@@ -35,7 +37,11 @@ fn run(f: &Logged, k0: usize, k1: usize) -> Vec<Vec<u64>> {
 
 #[test]
 fn version_and_platform() {
+    // SAFETY: fmi2GetVersion returns a pointer to the unit's static NUL-terminated "2.0" (a C string
+    // literal), valid for the whole program.
     assert_eq!(unsafe { CStr::from_ptr(fmi2GetVersion()) }, c"2.0");
+    // SAFETY: fmi2GetTypesPlatform returns a pointer to the unit's static NUL-terminated "default", valid
+    // for the whole program.
     assert_eq!(unsafe { CStr::from_ptr(fmi2GetTypesPlatform()) }, c"default");
 }
 
@@ -44,17 +50,25 @@ fn instantiate_refuses_another_guid_and_an_unknown_type() {
     let log = Log::default();
     let cb = callbacks(&log);
     let wrong = c"{00000000-0000-0000-0000-000000000000}";
+    // SAFETY: every string is a NUL-terminated C string literal and `cb` a local callback struct whose
+    // `log` outlives the call; the resource location may be NULL; the unit returns NULL for the wrong GUID,
+    // so no instance keeps `cb`.
     let c = unsafe {
         fmi2Instantiate(c"x".as_ptr(), fmi2CoSimulation, wrong.as_ptr(), std::ptr::null(), &cb, 0, 0)
     };
     assert!(c.is_null());
     let guid = CString::new(guid()).unwrap();
+    // SAFETY: every string is a NUL-terminated C string (`guid` a live CString) and `cb` a local callback
+    // struct; the unit refuses fmuType 2 and returns NULL, so no instance keeps `cb`.
     let c = unsafe { fmi2Instantiate(c"x".as_ptr(), 2, guid.as_ptr(), std::ptr::null(), &cb, 0, 0) };
     assert!(c.is_null());
     let msgs: Vec<String> = log.lock().unwrap().last.iter().map(|m| m.2.clone()).collect();
     assert!(msgs[0].contains("does not match this binary's"), "{msgs:?}");
     assert!(msgs[1].contains("fmuType = 2 is not allowed"), "{msgs:?}");
     assert!(log.lock().unwrap().last.iter().all(|m| m.0 == fmi2Error && m.1 == "logStatusError"));
+    // SAFETY: every string is a NUL-terminated C string (`guid` a live CString) and the resource location
+    // NULL; `cb` and its `log` are locals that outlive the instance, which this test frees before they
+    // drop.
     let c = unsafe {
         fmi2Instantiate(c"x".as_ptr(), fmi2ModelExchange, guid.as_ptr(), std::ptr::null(), &cb, 0, 0)
     };
@@ -71,10 +85,15 @@ fn instantiate_refuses_a_resource_location_that_is_not_utf8() {
     let guid = CString::new(guid()).unwrap();
     let bad = c"file:///tmp/\xff\xfe/resources";
     let c =
+        // SAFETY: `bad` is a NUL-terminated C string literal (its bytes are not UTF-8, which is the point)
+        // and `guid` a live CString; the unit refuses it and returns NULL, so no instance keeps `cb`.
         unsafe { fmi2Instantiate(c"x".as_ptr(), fmi2CoSimulation, guid.as_ptr(), bad.as_ptr(), &cb, 0, 0) };
     assert!(c.is_null());
     let msgs: Vec<String> = log.lock().unwrap().last.iter().map(|m| m.2.clone()).collect();
     assert!(msgs.last().is_some_and(|m| m.contains("fmuResourceLocation is not UTF-8")), "{msgs:?}");
+    // SAFETY: every string is a NUL-terminated C string (`guid` a live CString) and the resource location
+    // NULL; `cb` and its `log` are locals that outlive the instance, which this test frees before they
+    // drop.
     let c = unsafe {
         fmi2Instantiate(c"x".as_ptr(), fmi2CoSimulation, guid.as_ptr(), std::ptr::null(), &cb, 0, 0)
     };
@@ -114,6 +133,8 @@ fn calls_out_of_order_are_refused() {
     assert!(f.last_error().contains("allowed in initialization mode"));
     fmi2Reset(f.c);
     let mut x = 0.0;
+    // SAFETY: one reference (a temporary alive for the whole statement) and one writable f64 `x`, for `nvr`
+    // = 1; `f.c` is the live instance `f` owns.
     assert_eq!(unsafe { fmi2GetReal(f.c, &vr("x"), 1, &mut x) }, fmi2Error, "no get before init");
     fmi2Reset(f.c);
     assert_eq!(f.initialize(), fmi2OK);
@@ -144,6 +165,7 @@ fn terminate_keeps_the_values_readable() {
 fn model_exchange_functions_refuse_a_co_simulation_instance() {
     let f = Logged::logging(false);
     let mut nominals = [0.0; 65];
+    // SAFETY: `nominals` has the 65 writable values passed as `nx`; `f.c` is the live instance `f` owns.
     assert_eq!(unsafe { fmi2GetNominalsOfContinuousStates(f.c, nominals.as_mut_ptr(), 65) }, fmi2Error);
     assert!(f.last_error().contains("created for Co-Simulation"), "{}", f.last_error());
     fmi2Reset(f.c);
@@ -180,17 +202,24 @@ fn fixed_parameters_and_outputs_cannot_be_set_in_step_mode() {
 fn wrong_types_and_unknown_references_are_named() {
     let f = Logged::logging(false);
     let bad = 100_000;
+    // SAFETY: `bad` is one reference and the literal 1.0 one value, for `nvr` = 1; `f.c` is the live
+    // instance `f` owns.
     assert_eq!(unsafe { fmi2SetReal(f.c, &bad, 1, &1.0) }, fmi2Error);
     assert!(f.last_error().contains("value reference 100000 does not exist"));
     fmi2Reset(f.c);
     assert_eq!(f.set_real("n_modes", 3.0), fmi2Error);
     assert!(f.last_error().contains("n_modes, an Integer, not a Real"), "{}", f.last_error());
     fmi2Reset(f.c);
+    // SAFETY: `value` is NULL on purpose with `nvr` = 1: the unit refuses a NULL array before it reads one;
+    // the reference is a temporary alive for the statement.
     assert_eq!(unsafe { fmi2SetString(f.c, &vr("W"), 1, std::ptr::null()) }, fmi2Error);
     fmi2Reset(f.c);
+    // SAFETY: both arrays are NULL on purpose with `nvr` = 1: the unit refuses a NULL array before it reads
+    // one.
     assert_eq!(unsafe { fmi2SetReal(f.c, std::ptr::null(), 1, std::ptr::null()) }, fmi2Error);
     assert!(f.last_error().contains("argument vr is NULL"));
     fmi2Reset(f.c);
+    // SAFETY: both arrays are NULL with `nvr` = 0, which FMI allows: the unit reads nothing.
     assert_eq!(unsafe { fmi2SetReal(f.c, std::ptr::null(), 0, std::ptr::null()) }, fmi2OK);
 }
 
@@ -331,6 +360,7 @@ fn variable_step_sizes_and_a_late_start_time() {
     }
     assert_eq!(a.step(10.7, 1e-4), fmi2OK);
     let mut t_end = 0.0;
+    // SAFETY: `t_end` is a writable local f64; `a.c` is the live instance `a` owns.
     assert_eq!(unsafe { fmi2GetRealStatus(a.c, fmi2LastSuccessfulTime, &mut t_end) }, fmi2OK);
     assert_eq!(t_end, 10.7 + 1e-4);
 }
@@ -342,11 +372,14 @@ fn fmu_state_restored_steps_again_bit_for_bit() {
     assert_eq!(f.initialize(), fmi2OK);
     run(&f, 0, 1100);
     let mut state: fmi2FMUstate = std::ptr::null_mut();
+    // SAFETY: `state` is a writable local fmi2FMUstate holding NULL, so the unit makes a new state; `f.c`
+    // is the live instance `f` owns.
     assert_eq!(unsafe { fmi2GetFMUstate(f.c, &mut state) }, fmi2OK);
     let first = run(&f, 1100, 1600);
     assert_eq!(fmi2SetFMUstate(f.c, state), fmi2OK);
     let again = run(&f, 1100, 1600);
     assert_eq!(first, again);
+    // SAFETY: `state` holds the state fmi2GetFMUstate made for `f.c` above, freed only here.
     assert_eq!(unsafe { fmi2FreeFMUstate(f.c, &mut state) }, fmi2OK);
     assert!(state.is_null());
     // a freed state is refused, not dereferenced
@@ -364,10 +397,13 @@ fn linear_model_state_saved_at_the_start_repeats_the_run_bit_for_bit() {
     assert_eq!(f.set_integer("model", 2), fmi2OK);
     assert_eq!(f.initialize(), fmi2OK);
     let mut state: fmi2FMUstate = std::ptr::null_mut();
+    // SAFETY: `state` is a writable local fmi2FMUstate holding NULL, so the unit makes a new state; `f.c`
+    // is the live instance `f` owns.
     assert_eq!(unsafe { fmi2GetFMUstate(f.c, &mut state) }, fmi2OK);
     let first = run(&f, 0, 3000);
     assert_eq!(fmi2SetFMUstate(f.c, state), fmi2OK);
     assert_eq!(run(&f, 0, 3000), first);
+    // SAFETY: `state` holds the state fmi2GetFMUstate made for `f.c` above, freed only here.
     assert_eq!(unsafe { fmi2FreeFMUstate(f.c, &mut state) }, fmi2OK);
 }
 
@@ -379,18 +415,26 @@ fn serialized_state_restores_into_a_fresh_instance_bit_for_bit() {
     assert_eq!(a.initialize(), fmi2OK);
     run(&a, 0, 700);
     let mut state: fmi2FMUstate = std::ptr::null_mut();
+    // SAFETY: `state` is a writable local fmi2FMUstate holding NULL, so the unit makes a new state; `a.c`
+    // is the live instance `a` owns.
     assert_eq!(unsafe { fmi2GetFMUstate(a.c, &mut state) }, fmi2OK);
     let mut size = 0;
+    // SAFETY: `size` is a writable local usize and `state` the state `a` just handed out.
     assert_eq!(unsafe { fmi2SerializedFMUstateSize(a.c, state, &mut size) }, fmi2OK);
     let mut bytes = vec![0 as fmi2Byte; size];
+    // SAFETY: `bytes` has `size` bytes, so a buffer declared one byte shorter is within it; the unit
+    // refuses it before writing.
     assert_eq!(unsafe { fmi2SerializeFMUstate(a.c, state, bytes.as_mut_ptr(), size - 1) }, fmi2Error);
     fmi2Reset(a.c);
+    // SAFETY: `bytes` has exactly `size` bytes, the size fmi2SerializedFMUstateSize gave for `state`.
     assert_eq!(unsafe { fmi2SerializeFMUstate(a.c, state, bytes.as_mut_ptr(), size) }, fmi2OK);
     assert_eq!(fmi2SetFMUstate(a.c, state), fmi2OK);
     let expected = run(&a, 700, 1500);
 
     let b = Logged::logging(false); // default parameters, never initialized
     let mut restored: fmi2FMUstate = std::ptr::null_mut();
+    // SAFETY: `bytes` holds `size` readable bytes and `restored` is a writable local fmi2FMUstate; `b.c` is
+    // the live instance `b` owns.
     assert_eq!(unsafe { fmi2DeSerializeFMUstate(b.c, bytes.as_ptr(), size, &mut restored) }, fmi2OK);
     assert_eq!(fmi2SetFMUstate(b.c, restored), fmi2OK);
     assert_eq!(b.get_real("h"), 0.05);
@@ -399,6 +443,8 @@ fn serialized_state_restores_into_a_fresh_instance_bit_for_bit() {
     let garbage = b"{\"not\": \"a state\"}";
     let mut s: fmi2FMUstate = std::ptr::null_mut();
     let st =
+        // SAFETY: `garbage` is a byte string literal of `garbage.len()` bytes and `s` a writable local
+        // fmi2FMUstate.
         unsafe { fmi2DeSerializeFMUstate(b.c, garbage.as_ptr() as *const fmi2Byte, garbage.len(), &mut s) };
     assert_eq!(st, fmi2Error);
     assert!(b.last_error().contains("cannot be read"), "{}", b.last_error());
@@ -468,13 +514,18 @@ fn debug_logging_follows_logging_on_and_set_debug_logging() {
     assert!(events.iter().any(|m| m.contains("command designed")), "{events:?}");
 
     let unknown = [c"logNoSuchThing".as_ptr()];
+    // SAFETY: `unknown` is an array of one pointer to a NUL-terminated C string literal, for `nCategories`
+    // = 1.
     assert_eq!(unsafe { fmi2SetDebugLogging(loud.c, 1, 1, unknown.as_ptr()) }, fmi2Error);
     assert!(loud.last_error().contains("logNoSuchThing"));
+    // SAFETY: no categories (`nCategories` = 0, NULL array), which FMI 2.0 allows: the unit reads nothing.
     assert_eq!(unsafe { fmi2SetDebugLogging(loud.c, 0, 0, std::ptr::null()) }, fmi2OK);
     let n = loud.message_count();
     assert_eq!(fmi2Reset(loud.c), fmi2OK);
     assert_eq!(loud.message_count(), n, "debug logging is off");
     let events = [c"logEvents".as_ptr()];
+    // SAFETY: `events` is an array of one pointer to a NUL-terminated C string literal, for `nCategories` =
+    // 1.
     assert_eq!(unsafe { fmi2SetDebugLogging(loud.c, 1, 1, events.as_ptr()) }, fmi2OK);
     assert_eq!(loud.initialize(), fmi2OK);
     assert!(loud.message_count() > n);
@@ -485,6 +536,7 @@ fn status_queries() {
     let f = Logged::logging(false);
     assert_eq!(f.initialize(), fmi2OK);
     let mut b = 7;
+    // SAFETY: `b` is a writable local fmi2Boolean; `f.c` is the live instance `f` owns.
     assert_eq!(unsafe { fmi2GetBooleanStatus(f.c, fmi2Terminated, &mut b) }, fmi2OK);
     assert_eq!(b, fmi2False);
     let mut s = 0;
@@ -499,9 +551,13 @@ fn replan_cancels_an_initial_swing() {
         let f = Logged::logging(false);
         assert_eq!(f.set_real("theta_0", 0.02), fmi2OK);
         let b = replan as fmi2Boolean;
+        // SAFETY: one reference (a temporary alive for the statement) and one value `b`, for `nvr` = 1;
+        // `f.c` is the live instance `f` owns.
         assert_eq!(unsafe { fmi2SetBoolean(f.c, &vr("replan"), 1, &b) }, fmi2OK);
         assert_eq!(f.initialize(), fmi2OK);
         let mut got = -1;
+        // SAFETY: one reference (a temporary alive for the statement) and one writable fmi2Boolean `got`,
+        // for `nvr` = 1.
         assert_eq!(unsafe { fmi2GetBoolean(f.c, &vr("replan"), 1, &mut got) }, fmi2OK);
         assert_eq!(got, b);
         assert_eq!(f.get_real("theta"), 0.02, "the plant starts from theta_0");
@@ -557,6 +613,8 @@ fn signals_read_together_are_the_signals_read_one_by_one() {
 /// The values of `vrs`, read in one fmi2GetReal, by their bits.
 fn read(f: &Logged, vrs: &[u32]) -> Vec<u64> {
     let mut out = vec![f64::NAN; vrs.len()];
+    // SAFETY: `vrs` and `out` have the same length `vrs.len()` and live across the call; `f.c` is the live
+    // instance `f` owns.
     let s = unsafe { fmi2GetReal(f.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
     assert_eq!(s, fmi2OK, "{}", f.last_error());
     out.iter().map(|x| x.to_bits()).collect()
@@ -609,6 +667,7 @@ fn model_exchange_at_rest_with(integers: &[(&str, i32)]) -> Logged {
         nextEventTimeDefined: 0,
         nextEventTime: 0.0,
     };
+    // SAFETY: `info` is a writable local fmi2EventInfo; `f.c` is the live Model Exchange instance `f` owns.
     assert_eq!(unsafe { fmi2NewDiscreteStates(f.c, &mut info) }, fmi2OK, "{}", f.last_error());
     assert_eq!(fmi2EnterContinuousTimeMode(f.c), fmi2OK);
     f
@@ -629,6 +688,8 @@ fn model_exchange_sets_a_state_with_fmi2_set_real_in_continuous_time_mode() {
     assert_eq!(der("der(x)"), -0.5);
     assert_eq!(f.real("theta_dot"), Ok(0.125));
     let mut x = [f64::NAN; 65];
+    // SAFETY: `x` has the 65 writable values passed as `nx`; `f.c` is the live Model Exchange instance `f`
+    // owns.
     assert_eq!(unsafe { fmi2GetContinuousStates(f.c, x.as_mut_ptr(), 65) }, fmi2OK);
     assert_eq!((x[31], x[63], x[1]), (0.125, -0.5, 1e-3), "theta_dot, v, q[1] in the state vector");
     assert_eq!(f.set_real("theta", f64::NAN), fmi2Error);
@@ -665,6 +726,8 @@ fn model_exchange_states_whose_outputs_overflow_are_refused() {
     let f = model_exchange_at_rest_with(&[("n_modes", 3)]);
     let mut x = [0.0; 65];
     x[1..4].fill(1.5e308);
+    // SAFETY: `x` has the 65 values passed as `nx`, read during the call; `f.c` is the live Model Exchange
+    // instance `f` owns.
     assert_eq!(unsafe { fmi2SetContinuousStates(f.c, x.as_ptr(), 65) }, fmi2Error);
     assert!(f.last_error().contains("delta would be inf"), "{}", f.last_error());
     // one mode: the wall force ½ k_1 q_1 (eq. 11, k_1 ≈ 737 N/m at Table 1's h/W = 0.1)
@@ -675,6 +738,8 @@ fn model_exchange_states_whose_outputs_overflow_are_refused() {
     assert_eq!(f.set_real("q[1]", 1e10), fmi2OK, "{}", f.last_error());
     assert_eq!(f.set_real("theta_dot", 1e150), fmi2OK, "{}", f.last_error());
     let mut d = [0.0; 65];
+    // SAFETY: `d` has the 65 writable values passed as `nx`; `f.c` is the live Model Exchange instance `f`
+    // owns.
     assert_eq!(unsafe { fmi2GetDerivatives(f.c, d.as_mut_ptr(), 65) }, fmi2Error);
     assert!(f.last_error().contains("der(") && f.last_error().contains(" would be "), "{}", f.last_error());
 }

@@ -23,7 +23,11 @@ unsafe extern "C" fn record(
     category: fmi3String,
     message: fmi3String,
 ) {
+    // SAFETY: the unit passes back the instanceEnvironment it was given, always the `&Log` of a boxed log
+    // that its test keeps alive until the instance is freed.
     let log = unsafe { &*(env as *const Log) };
+    // SAFETY: the unit calls fmi3LogMessageCallback with the category and the message as NUL-terminated
+    // strings that live for the call.
     let (category, message) = unsafe {
         (
             CStr::from_ptr(category).to_string_lossy().into_owned(),
@@ -47,6 +51,9 @@ struct Unit {
 fn instantiate(token: &str, event_mode: bool, early_return: bool) -> (fmi3Instance, Box<Log>) {
     let log = Box::new(Log::default());
     let token = CString::new(token).unwrap();
+    // SAFETY: the name, resource path and `token` are NUL-terminated C strings alive across the call, no
+    // required intermediate variables (NULL, 0), and the environment is the boxed `log` returned with the
+    // instance, so it lives as long as the Unit that frees it.
     let c = unsafe {
         fmi3InstantiateCoSimulation(
             c"fmi3".as_ptr(),
@@ -92,15 +99,21 @@ impl Unit {
     }
 
     fn set_f64(&self, name: &str, x: f64) -> fmi3Status {
+        // SAFETY: one reference (a temporary alive inside the call) and one value `x`, for
+        // `nValueReferences` = `nValues` = 1; `self.c` is this Unit's live instance.
         unsafe { fmi3SetFloat64(self.c, &vr(name), 1, &x, 1) }
     }
 
     fn set_enum(&self, name: &str, x: i64) -> fmi3Status {
+        // SAFETY: one reference (a temporary alive inside the call) and one value `x`, for
+        // `nValueReferences` = `nValues` = 1; `self.c` is this Unit's live instance.
         unsafe { fmi3SetInt64(self.c, &vr(name), 1, &x, 1) }
     }
 
     fn f64(&self, name: &str) -> f64 {
         let mut x = f64::NAN;
+        // SAFETY: one reference (a temporary alive inside the call) and one writable f64 `x`, for counts of
+        // 1; `self.c` is this Unit's live instance.
         let st = unsafe { fmi3GetFloat64(self.c, &vr(name), 1, &mut x, 1) };
         assert_eq!(st, fmi3OK, "{name}: {}", self.last_error());
         x
@@ -108,6 +121,8 @@ impl Unit {
 
     fn i32(&self, name: &str) -> i32 {
         let mut x = -1;
+        // SAFETY: one reference (a temporary alive inside the call) and one writable i32 `x`, for counts of
+        // 1; `self.c` is this Unit's live instance.
         let st = unsafe { fmi3GetInt32(self.c, &vr(name), 1, &mut x, 1) };
         assert_eq!(st, fmi3OK, "{name}: {}", self.last_error());
         x
@@ -117,6 +132,8 @@ impl Unit {
     fn step(&self, t: f64, h: f64) -> (fmi3Status, [fmi3Boolean; 3], f64) {
         let (mut event, mut terminate, mut early, mut last) = (7u8, 7u8, 7u8, f64::NAN);
         let st =
+            // SAFETY: the four out-arguments are writable locals of the types fmi3DoStep writes; `self.c`
+            // is this Unit's live instance.
             unsafe { fmi3DoStep(self.c, t, h, fmi3True, &mut event, &mut terminate, &mut early, &mut last) };
         (st, [event, terminate, early], last)
     }
@@ -133,6 +150,8 @@ const H: f64 = 1e-3; // s, the communication step
 
 #[test]
 fn version_and_instantiation_token() {
+    // SAFETY: fmi3GetVersion returns a pointer to the unit's static NUL-terminated "3.0" (a C string
+    // literal), valid for the whole program.
     assert_eq!(unsafe { CStr::from_ptr(fmi3GetVersion()) }.to_str(), Ok("3.0"));
     assert_ne!(instantiation_token(), guid(), "the FMI 3.0 document has its own token");
     let u = Unit::new();
@@ -157,6 +176,8 @@ fn a_wrong_token_event_mode_or_early_return_is_refused_with_a_message() {
     }
     // no logger and no name: still NULL, no crash
     let token = CString::new(instantiation_token()).unwrap();
+    // SAFETY: NULL name, resource path and environment and no logger on purpose, all of which the unit
+    // checks before use; `token` is a live CString; the call returns NULL, so nothing is kept.
     let c = unsafe {
         fmi3InstantiateCoSimulation(
             ptr::null(),
@@ -181,21 +202,30 @@ fn model_exchange_is_made_and_scheduled_execution_refused_with_a_message() {
     let log = Box::new(Log::default());
     let env = &*log as *const Log as *mut c_void;
     let token = CString::new(instantiation_token()).unwrap();
+    // SAFETY: the name and `token` are NUL-terminated C strings alive across the call and `env` the boxed
+    // `log`, which outlives the instance (freed below, before `log` drops).
     let me = unsafe {
         fmi3InstantiateModelExchange(c"me".as_ptr(), token.as_ptr(), ptr::null(), 0, 1, env, Some(record))
     };
     assert!(!me.is_null(), "the FMI 3.0 unit offers Model Exchange");
     let mut n = 0usize;
+    // SAFETY: `n` is a writable local usize; `me` is the live instance made above.
     assert_eq!(unsafe { fmi3GetNumberOfContinuousStates(me, &mut n) }, fmi3OK);
     assert_eq!(n, 65);
     // a Co-Simulation call on it is refused by the state table
     let (mut e, mut t, mut r, mut l) = (0u8, 0u8, 0u8, 0.0);
+    // SAFETY: the four out-arguments are writable locals of the types fmi3DoStep writes; `me` is the live
+    // instance made above.
     assert_eq!(unsafe { fmi3DoStep(me, 0.0, H, 1, &mut e, &mut t, &mut r, &mut l) }, fmi3Error);
     fmi3FreeInstance(me);
+    // SAFETY: the name and the wrong token are NUL-terminated C string literals and `env` the live boxed
+    // `log`; the unit returns NULL, so nothing keeps `env`.
     let wrong = unsafe {
         fmi3InstantiateModelExchange(c"me".as_ptr(), c"{x}".as_ptr(), ptr::null(), 0, 1, env, Some(record))
     };
     assert!(wrong.is_null());
+    // SAFETY: the name and `token` are NUL-terminated C strings alive across the call and `env` the live
+    // boxed `log`; Scheduled Execution is refused and NULL returned, so nothing keeps `env`.
     let se = unsafe {
         fmi3InstantiateScheduledExecution(
             c"se".as_ptr(),
@@ -260,6 +290,8 @@ fn fmi3_and_fmi2_runs_agree_bit_for_bit() {
     let three = Unit::new();
     assert_eq!(three.set_f64("h", 0.05), fmi3OK);
     let n_modes: i32 = 3;
+    // SAFETY: one reference (a temporary alive inside the call) and one value `n_modes`, for counts of 1;
+    // `three.c` is the live instance `three` owns.
     assert_eq!(unsafe { fmi3SetInt32(three.c, &vr("n_modes"), 1, &n_modes, 1) }, fmi3OK);
     three.initialize();
 
@@ -271,11 +303,15 @@ fn fmi3_and_fmi2_runs_agree_bit_for_bit() {
         componentEnvironment: ptr::null_mut(),
     };
     let g = CString::new(guid()).unwrap();
+    // SAFETY: the name and `g` are NUL-terminated C strings alive across the call; `callbacks` lives to the
+    // end of the test, after fmi2FreeInstance(two), as FMI 2.0 requires.
     let two = unsafe {
         fmi2Instantiate(c"fmi2".as_ptr(), fmi2CoSimulation, g.as_ptr(), ptr::null(), &callbacks, 0, 0)
     };
     assert!(!two.is_null());
     let h = 0.05;
+    // SAFETY: one reference (a temporary alive inside each call) and one value, `h` and `n_modes`, for
+    // `nvr` = 1 each; `two` is the live instance made above.
     unsafe {
         assert_eq!(fmi2SetReal(two, &vr("h"), 1, &h), fmi2OK);
         assert_eq!(fmi2SetInteger(two, &vr("n_modes"), 1, &n_modes), fmi2OK);
@@ -292,6 +328,8 @@ fn fmi3_and_fmi2_runs_agree_bit_for_bit() {
         assert_eq!(fmi2DoStep(two, t, H, fmi2True), fmi2OK);
         if k % 100 == 99 {
             let (mut a, mut b) = (vec![0.0; refs.len()], vec![0.0; refs.len()]);
+            // SAFETY: `refs`, `a` and `b` all have `refs.len()` elements and live across the calls;
+            // `three.c` and `two` are live instances.
             unsafe {
                 assert_eq!(
                     fmi3GetFloat64(three.c, refs.as_ptr(), refs.len(), a.as_mut_ptr(), a.len()),
@@ -315,12 +353,18 @@ fn a_serialized_state_restores_bit_for_bit_in_a_fresh_instance_and_across_versio
         assert_eq!(a.step(k as f64 * H, H).0, fmi3OK);
     }
     let mut state: fmi3FMUState = ptr::null_mut();
+    // SAFETY: `state` is a writable local holding NULL, so the unit makes a new state; `a.c` is the live
+    // instance `a` owns.
     assert_eq!(unsafe { fmi3GetFMUState(a.c, &mut state) }, fmi3OK);
     let mut size = 0usize;
+    // SAFETY: `size` is a writable local usize and `state` the state `a` just handed out.
     assert_eq!(unsafe { fmi3SerializedFMUStateSize(a.c, state, &mut size) }, fmi3OK);
     let mut blob = vec![0u8; size];
+    // SAFETY: `blob` has exactly `size` bytes, the size fmi3SerializedFMUStateSize gave for `state`.
     assert_eq!(unsafe { fmi3SerializeFMUState(a.c, state, blob.as_mut_ptr(), size) }, fmi3OK);
     // a buffer one byte short is refused, naming both sizes
+    // SAFETY: `blob` has `size` bytes, so a buffer declared one byte shorter is within it; the unit refuses
+    // it before writing.
     assert_eq!(unsafe { fmi3SerializeFMUState(a.c, state, blob.as_mut_ptr(), size - 1) }, fmi3Error);
     assert!(a.last_error().contains(&format!("needs {size}")), "{}", a.last_error());
     assert_eq!(fmi3SetFMUState(a.c, state), fmi3OK, "the error state is left by restoring");
@@ -336,11 +380,14 @@ fn a_serialized_state_restores_bit_for_bit_in_a_fresh_instance_and_across_versio
     // the same instance, restored
     assert_eq!(fmi3SetFMUState(a.c, state), fmi3OK);
     assert_eq!(run(&a), first);
+    // SAFETY: `state` holds the state fmi3GetFMUState made for `a.c` above, freed only here.
     assert_eq!(unsafe { fmi3FreeFMUState(a.c, &mut state) }, fmi3OK);
     assert!(state.is_null());
     // a fresh instance: neither parameters nor initialization, the state carries them
     let b = Unit::new();
     let mut restored: fmi3FMUState = ptr::null_mut();
+    // SAFETY: `blob` holds `blob.len()` readable bytes and `restored` is a writable local; `b.c` is the
+    // live instance `b` owns.
     assert_eq!(unsafe { fmi3DeserializeFMUState(b.c, blob.as_ptr(), blob.len(), &mut restored) }, fmi3OK);
     assert_eq!(fmi3SetFMUState(b.c, restored), fmi3OK, "{}", b.last_error());
     assert_eq!(b.f64("h"), 0.05);
@@ -354,17 +401,23 @@ fn a_serialized_state_restores_bit_for_bit_in_a_fresh_instance_and_across_versio
         componentEnvironment: ptr::null_mut(),
     };
     let g = CString::new(guid()).unwrap();
+    // SAFETY: the name and `g` are NUL-terminated C strings alive across the call; `callbacks` lives to the
+    // end of the test, after fmi2FreeInstance(two), as FMI 2.0 requires.
     let two = unsafe {
         fmi2Instantiate(c"two".as_ptr(), fmi2CoSimulation, g.as_ptr(), ptr::null(), &callbacks, 0, 0)
     };
     let mut s2: fmi2FMUstate = ptr::null_mut();
     assert_eq!(
+        // SAFETY: `blob` holds `blob.len()` readable bytes (read as fmi2Byte, the same size) and `s2` is a
+        // writable local; `two` is the live instance made above.
         unsafe { fmi2DeSerializeFMUstate(two, blob.as_ptr() as *const i8, blob.len(), &mut s2) },
         fmi2OK
     );
     assert_eq!(fmi2SetFMUstate(two, s2), fmi2OK);
     let mut theta = 0.0;
     assert_eq!(fmi2DoStep(two, 1200.0 * H, H, fmi2True), fmi2OK);
+    // SAFETY: one reference (a temporary alive inside the call) and one writable f64 `theta`, for `nvr` =
+    // 1; `two` is the live instance made above.
     assert_eq!(unsafe { fmi2GetReal(two, &vr("theta"), 1, &mut theta) }, fmi2OK);
     assert_eq!(theta.to_bits(), first[0]);
     fmi2FreeInstance(two);
@@ -377,10 +430,14 @@ fn wrong_counts_types_and_values_are_errors_naming_them() {
     let refs = [vr("n_modes"), vr("n_design")];
     let mut ints = [0i32; 3];
     // nValues != nValueReferences
+    // SAFETY: `refs` holds the 2 references counted and `ints` 3 writable values, so the unit may read or
+    // write as many as it is told; it refuses the unequal counts before either.
     assert_eq!(unsafe { fmi3GetInt32(u.c, refs.as_ptr(), 2, ints.as_mut_ptr(), 3) }, fmi3Error);
     assert!(u.last_error().contains("nValues = 3") && u.last_error().contains("nValueReferences = 2"));
     // a Float64 call on an Int32 variable names both types
     let mut x = 0.0;
+    // SAFETY: one reference (a temporary alive inside the call) and one writable f64 `x`, for counts of 1;
+    // `u.c` is the live instance `u` owns.
     assert_eq!(unsafe { fmi3GetFloat64(u.c, &vr("n_modes"), 1, &mut x, 1) }, fmi3Error);
     let e = u.last_error();
     assert!(
@@ -392,18 +449,26 @@ fn wrong_counts_types_and_values_are_errors_naming_them() {
     );
     // a type no variable has (Float32) names the variable's own type
     let mut f = 0f32;
+    // SAFETY: one reference (a temporary alive inside the call) and one writable f32 `f`, for counts of 1;
+    // `u.c` is the live instance `u` owns.
     assert_eq!(unsafe { fmi3GetFloat32(u.c, &vr("h"), 1, &mut f, 1) }, fmi3Error);
     assert!(u.last_error().contains("h, a Float64, not a Float32"), "{}", u.last_error());
     // an enumeration is an Int64, not an Int32
+    // SAFETY: one reference (a temporary alive inside the call) and `ints` with 3 writable values, for
+    // counts of 1.
     assert_eq!(unsafe { fmi3GetInt32(u.c, &vr("command"), 1, ints.as_mut_ptr(), 1) }, fmi3Error);
     assert!(u.last_error().contains("Enumeration"), "{}", u.last_error());
     // an unknown value reference
+    // SAFETY: one reference (a temporary literal alive inside the call) and one writable f64 `x`, for
+    // counts of 1.
     assert_eq!(unsafe { fmi3GetFloat64(u.c, &100_000, 1, &mut x, 1) }, fmi3Error);
     assert!(u.last_error().contains("100000 does not exist"), "{}", u.last_error());
     // leave the error state (every fmi3Error puts the instance there)
     assert_eq!(fmi3Reset(u.c), fmi3OK);
     // a C bool that is neither 0 nor 1
     let b: fmi3Boolean = 2;
+    // SAFETY: one reference (a temporary alive inside the call) and one fmi3Boolean byte `b` (the value 2
+    // is the point: the unit reads the byte as u8, so no invalid bool arises), for counts of 1.
     assert_eq!(unsafe { fmi3SetBoolean(u.c, &vr("replan"), 1, &b, 1) }, fmi3Error);
     assert!(
         u.last_error().contains("replan = 2") && u.last_error().contains("fmi3True (1)"),
@@ -435,15 +500,22 @@ fn null_pointers_are_errors_and_change_nothing() {
     let u = Unit::new();
     u.enter_init();
     let mut x = 0.0;
+    // SAFETY: a NULL `valueReferences` on purpose with a count of 1, refused before any read; `x` is a
+    // writable local.
     assert_eq!(unsafe { fmi3GetFloat64(u.c, ptr::null(), 1, &mut x, 1) }, fmi3Error);
     assert!(u.last_error().contains("argument valueReferences is NULL"), "{}", u.last_error());
+    // SAFETY: a NULL `values` on purpose with a count of 1, refused before any write; the reference is a
+    // temporary alive inside the call.
     assert_eq!(unsafe { fmi3GetFloat64(u.c, &vr("h"), 1, ptr::null_mut(), 1) }, fmi3Error);
     assert!(u.last_error().contains("argument values is NULL"), "{}", u.last_error());
+    // SAFETY: a NULL out-pointer on purpose: the unit refuses it before writing.
     assert_eq!(unsafe { fmi3GetFMUState(u.c, ptr::null_mut()) }, fmi3Error);
     assert_eq!(fmi3Reset(u.c), fmi3OK);
     u.initialize();
     // fmi3DoStep without lastSuccessfulTime: refused before stepping, the time stays
     let (mut e, mut t, mut r) = (0u8, 0u8, 0u8);
+    // SAFETY: `lastSuccessfulTime` NULL on purpose, refused before the step; the other three are writable
+    // local bytes.
     assert_eq!(unsafe { fmi3DoStep(u.c, 0.0, H, 1, &mut e, &mut t, &mut r, ptr::null_mut()) }, fmi3Error);
     assert!(u.last_error().contains("lastSuccessfulTime is NULL"), "{}", u.last_error());
     assert_eq!(u.f64("time"), 0.0);
@@ -451,6 +523,8 @@ fn null_pointers_are_errors_and_change_nothing() {
 
 fn do_step_without_instance() -> fmi3Status {
     let (mut e, mut t, mut r, mut l) = (0u8, 0u8, 0u8, 0.0);
+    // SAFETY: a NULL instance on purpose, refused before anything is used; the four out-arguments are
+    // writable locals anyway.
     unsafe { fmi3DoStep(ptr::null_mut(), 0.0, H, 1, &mut e, &mut t, &mut r, &mut l) }
 }
 
@@ -480,6 +554,8 @@ fn calls_outside_co_simulation_without_event_mode_are_errors_with_a_reason() {
     }
     let calls: [(&str, &dyn Fn() -> fmi3Status); 2] = [
         ("fmi3EnterConfigurationMode", &|| fmi3EnterConfigurationMode(c)),
+        // SAFETY: every array is NULL with a count of 0, which the unit refuses as an unsupported call
+        // without reading any of them; `c` is the live instance `u` owns.
         ("fmi3GetDirectionalDerivative", &|| unsafe {
             fmi3GetDirectionalDerivative(
                 c,
@@ -598,6 +674,8 @@ fn random_fmi3_calls_are_answered_and_every_error_is_logged() {
         let null_values = rng.u8(..30) == 0;
         let weird = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -1.0, 0.0, 1e300, -1e-300];
         let (name, status) = match case {
+            // SAFETY: `vrp` is NULL (refused) or `vrs` and the values NULL (refused) or `f`, each holding 3
+            // elements, and both counts are at most 3 (min(3)); `c` is the live instance `u` owns.
             0 => ("fmi3GetFloat64", unsafe {
                 fmi3GetFloat64(
                     c,
@@ -616,41 +694,67 @@ fn random_fmi3_calls_are_answered_and_every_error_is_logged() {
                 };
                 f = [x; 3];
                 let r = [v.vr; 3];
+                // SAFETY: `r` and `f` hold 3 elements each and both counts are at most 3 (min(3)); `c` is
+                // the live instance `u` owns.
                 ("fmi3SetFloat64", unsafe {
                     fmi3SetFloat64(c, r.as_ptr(), nvr.min(3), f.as_ptr(), nval.min(3))
                 })
             }
+            // SAFETY: `vrp` is NULL (refused) or `vrs`, and `i32s` holds 3 values; both counts are at most
+            // 2, within the arrays.
             3 => ("fmi3GetInt32", unsafe { fmi3GetInt32(c, vrp, nvr, i32s.as_mut_ptr(), nval) }),
             4 => {
                 i32s = [rng.i32(-2..4); 3];
+                // SAFETY: `vrp` is NULL (refused) or `vrs`, and `i32s` holds 3 values; both counts are at
+                // most 2, within the arrays.
                 ("fmi3SetInt32", unsafe { fmi3SetInt32(c, vrp, nvr, i32s.as_ptr(), nval) })
             }
+            // SAFETY: `vrp` is NULL (refused) or `vrs`, and `i64s` holds 3 values; both counts are at most
+            // 2, within the arrays.
             5 => ("fmi3GetInt64", unsafe { fmi3GetInt64(c, vrp, nvr, i64s.as_mut_ptr(), nval) }),
             6 => {
                 i64s = [[1, 2, 3, 0, 99, 1 << 40, i64::MIN][rng.usize(..7)]; 3];
+                // SAFETY: `vrp` is NULL (refused) or `vrs`, and `i64s` holds 3 values; both counts are at
+                // most 2, within the arrays.
                 ("fmi3SetInt64", unsafe { fmi3SetInt64(c, vrp, nvr, i64s.as_ptr(), nval) })
             }
+            // SAFETY: `vrp` is NULL (refused) or `vrs`, and `bools` holds 3 bytes; both counts are at most
+            // 2, within the arrays.
             7 => ("fmi3GetBoolean", unsafe { fmi3GetBoolean(c, vrp, nvr, bools.as_mut_ptr(), nval) }),
             8 => {
                 bools = [rng.u8(..4); 3];
+                // SAFETY: `vrp` is NULL (refused) or `vrs`, and `bools` holds 3 bytes, read as u8 (not as
+                // Rust bool); both counts are at most 2.
                 ("fmi3SetBoolean", unsafe { fmi3SetBoolean(c, vrp, nvr, bools.as_ptr(), nval) })
             }
+            // SAFETY: `vrp` is NULL (refused) or `vrs`, and `strings` holds 3 writable string slots; both
+            // counts are at most 2.
             9 => ("fmi3GetString", unsafe { fmi3GetString(c, vrp, nvr, strings.as_mut_ptr(), nval) }),
             10 => {
                 let texts = [c"".as_ptr(), c"nowhere.rhai".as_ptr(), ptr::null()];
                 strings = [texts[rng.usize(..3)]; 3];
+                // SAFETY: `vrp` is NULL (refused) or `vrs`, and `strings` holds 3 pointers, each NULL
+                // (refused) or a NUL-terminated C string literal; both counts are at most 2.
                 ("fmi3SetString", unsafe { fmi3SetString(c, vrp, nvr, strings.as_ptr(), nval) })
             }
             11 => match rng.u8(..4) {
+                // SAFETY: `vrp` is NULL (refused) or `vrs`; `other` (24 bytes, maybe misaligned for f32) is
+                // only passed: no variable is a Float32, so the unit never touches the values.
                 0 => ("fmi3GetFloat32", unsafe {
                     fmi3GetFloat32(c, vrp, nvr, other.as_mut_ptr() as *mut f32, nval)
                 }),
+                // SAFETY: `vrp` is NULL (refused) or `vrs`; `other` (24 bytes, maybe misaligned for u16) is
+                // only passed: no variable is a UInt16, so the unit never touches the values.
                 1 => ("fmi3SetUInt16", unsafe {
                     fmi3SetUInt16(c, vrp, nvr, other.as_ptr() as *const u16, nval)
                 }),
+                // SAFETY: `vrp` is NULL (refused) or `vrs`; `other` (24 bytes, maybe misaligned for u64) is
+                // only passed: no variable is a UInt64, so the unit never touches the values.
                 2 => ("fmi3GetUInt64", unsafe {
                     fmi3GetUInt64(c, vrp, nvr, other.as_mut_ptr() as *mut u64, nval)
                 }),
+                // SAFETY: `vrp` is NULL (refused) or `vrs`; `other` is only passed: no variable is a clock,
+                // so the unit never touches it.
                 _ => ("fmi3GetClock", unsafe { fmi3GetClock(c, vrp, nvr, other.as_mut_ptr()) }),
             },
             12 | 13 => {
@@ -682,12 +786,18 @@ fn random_fmi3_calls_are_answered_and_every_error_is_logged() {
             21 => ("fmi3Terminate", fmi3Terminate(c)),
             22 => {
                 let mut s: fmi3FMUState = ptr::null_mut();
+                // SAFETY: `s` is a writable local holding NULL, so the unit makes a new state; `c` is the
+                // live instance `u` owns.
                 let st = unsafe { fmi3GetFMUState(c, &mut s) };
                 if st == fmi3OK {
                     let mut size = 0;
+                    // SAFETY: `size` is a writable local and `s` the state `c` just handed out.
                     assert_eq!(unsafe { fmi3SerializedFMUStateSize(c, s, &mut size) }, fmi3OK);
                     blob = vec![0; size];
+                    // SAFETY: `blob` has exactly `size` bytes, the size fmi3SerializedFMUStateSize gave for
+                    // `s`.
                     assert_eq!(unsafe { fmi3SerializeFMUState(c, s, blob.as_mut_ptr(), size) }, fmi3OK);
+                    // SAFETY: `s` holds the state fmi3GetFMUState made for `c` above, freed once here.
                     assert_eq!(unsafe { fmi3FreeFMUState(c, &mut s) }, fmi3OK);
                     blob_time = time[which];
                 }
@@ -705,6 +815,8 @@ fn random_fmi3_calls_are_answered_and_every_error_is_logged() {
                     _ => {}
                 }
                 let mut s: fmi3FMUState = ptr::null_mut();
+                // SAFETY: `bytes` holds `bytes.len()` readable bytes and `s` is a writable local holding
+                // NULL.
                 let st = unsafe { fmi3DeserializeFMUState(c, bytes.as_ptr(), bytes.len(), &mut s) };
                 if st == fmi3OK {
                     let set = fmi3SetFMUState(c, s);
@@ -712,6 +824,8 @@ fn random_fmi3_calls_are_answered_and_every_error_is_logged() {
                         time[which] = blob_time;
                         restored += 1;
                     }
+                    // SAFETY: `s` holds the state fmi3DeserializeFMUState just made for `c`, freed once
+                    // here.
                     assert_eq!(unsafe { fmi3FreeFMUState(c, &mut s) }, fmi3OK);
                     ("fmi3SetFMUState", set)
                 } else {
@@ -765,6 +879,8 @@ fn model_exchange_unit() -> Unit {
     let log = Box::new(Log::default());
     let token = CString::new(instantiation_token()).unwrap();
     let env = &*log as *const Log as *mut c_void;
+    // SAFETY: the name and `token` are NUL-terminated C strings alive across the call and `env` the boxed
+    // `log`, returned with the instance in the Unit, which frees the instance on drop before its log drops.
     let c = unsafe {
         fmi3InstantiateModelExchange(c"me3".as_ptr(), token.as_ptr(), ptr::null(), 0, 1, env, Some(record))
     };
@@ -857,6 +973,8 @@ impl At {
 
 impl Unit {
     fn set_f64_vr(&self, vr: fmi3ValueReference, x: f64) -> fmi3Status {
+        // SAFETY: one reference `vr` and one value `x`, locals for counts of 1; `self.c` is this Unit's
+        // live instance.
         unsafe { fmi3SetFloat64(self.c, &vr, 1, &x, 1) }
     }
 }
@@ -876,6 +994,9 @@ fn call_fmi3(name: &str, c: fmi3Instance) -> fmi3Status {
     let zero = 0u32;
     let start = h;
     let x = 0.025;
+    // SAFETY: every pointer is NULL with a count of 0, or to a live local holding at least as many elements
+    // as the count passed (one for each one-value call, `f` 65 for the continuous states, `u8s` one byte
+    // for the 1-byte buffers), of the type the function writes; `c` is the caller's live instance.
     unsafe {
         match name {
             "fmi3SetDebugLogging" => fmi3SetDebugLogging(c, 1, 0, ptr::null()),
@@ -1149,6 +1270,8 @@ fn fmi3_messages_name_fmi3_functions_only() {
     // an output before initialization
     let u = Unit::new();
     let mut x = 0.0;
+    // SAFETY: one reference (a temporary alive inside the call) and one writable f64 `x`, for counts of 1;
+    // `u.c` is the live instance `u` owns.
     assert_eq!(unsafe { fmi3GetFloat64(u.c, &vr("theta"), 1, &mut x, 1) }, fmi3Error);
     expect(
         &u.log,
@@ -1158,6 +1281,8 @@ fn fmi3_messages_name_fmi3_functions_only() {
     assert_eq!(fmi3Reset(u.c), fmi3OK);
     u.enter_init();
     let mut states = [0.0; 65];
+    // SAFETY: `states` holds the 65 writable values passed as the count; `u.c` is the live instance `u`
+    // owns.
     assert_eq!(unsafe { fmi3GetContinuousStates(u.c, states.as_mut_ptr(), 65) }, fmi3Error);
     expect(&u.log, "(fmi3InstantiateModelExchange creates a Model Exchange instance)");
     // the live command target needs Co-Simulation
@@ -1167,6 +1292,8 @@ fn fmi3_messages_name_fmi3_functions_only() {
     assert_eq!(fmi3ExitInitializationMode(me.c), fmi3Error);
     expect(&me.log, "so they need Co-Simulation (fmi3InstantiateCoSimulation)");
     // after the failed initialization, a read
+    // SAFETY: one reference (a temporary alive inside the call) and one writable f64 `x`, for counts of 1;
+    // `me.c` is the live instance `me` owns.
     assert_eq!(unsafe { fmi3GetFloat64(me.c, &vr("x"), 1, &mut x, 1) }, fmi3Error);
     expect(
         &me.log,
@@ -1201,6 +1328,8 @@ fn fmi3_model_exchange_sets_a_state_in_event_and_continuous_time_mode() {
     assert_eq!(me.set_f64("v", 0.75), fmi3OK, "{}", me.last_error());
     assert_eq!(me.f64("der(x)"), 0.75);
     let mut x = [f64::NAN; 65];
+    // SAFETY: `x` holds the 65 writable values passed as the count; `me.c` is the live Model Exchange
+    // instance `me` owns.
     assert_eq!(unsafe { fmi3GetContinuousStates(me.c, x.as_mut_ptr(), 65) }, fmi3OK);
     assert_eq!((x[32], x[63]), (0.25, 0.75));
 }

@@ -34,20 +34,31 @@ fn allocations() -> usize {
     ALLOCATIONS.with(Cell::get)
 }
 
+// SAFETY: every method forwards to the system allocator with the same arguments, so each upholds
+// GlobalAlloc's contract exactly as System does; the counter beside it never allocates (a const-initialised
+// thread-local Cell).
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         count();
+        // SAFETY: `layout` comes from the caller of GlobalAlloc::alloc, which guarantees a non-zero size:
+        // System.alloc's own precondition.
         unsafe { System.alloc(layout) }
     }
     unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
         count();
+        // SAFETY: `layout` comes from the caller of GlobalAlloc::alloc_zeroed, which guarantees a non-zero
+        // size: System.alloc_zeroed's own precondition.
         unsafe { System.alloc_zeroed(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: the caller of dealloc guarantees `ptr` was allocated by this allocator, which is System
+        // underneath, with this `layout`.
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
         count();
+        // SAFETY: the caller of realloc guarantees `ptr` came from this allocator (System underneath) with
+        // `layout`, and a non-zero `new_size` that does not overflow when rounded to the alignment.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -84,9 +95,13 @@ fn do_step_and_get_real_allocate_nothing() {
                 } else {
                     0.0
                 };
+                // SAFETY: `u_ext` and `u` are locals read for `nvr` = 1; `c` is the live instance `f` owns
+                // until the drop below.
                 assert_eq!(unsafe { fmi2SetReal(c, &u_ext, 1, &u) }, fmi2OK);
             }
             assert_eq!(fmi2DoStep(c, k as f64 * 1e-3, 1e-3, fmi2True), fmi2OK);
+            // SAFETY: `outputs` and `values` are vectors of the same length `outputs.len()`, alive across
+            // the call; `c` is the live instance `f` owns.
             let s = unsafe { fmi2GetReal(c, outputs.as_ptr(), outputs.len(), values.as_mut_ptr()) };
             assert_eq!(s, fmi2OK);
         }
@@ -124,6 +139,8 @@ fn live_steps_without_a_new_target_allocate_nothing() {
         if command == 14 {
             // the step that re-plans to 0.6 m
             let before = allocations();
+            // SAFETY: `x_target` and the literal 0.6 are one reference and one value for `nvr` = 1; `c` is
+            // the live instance `f` owns.
             assert_eq!(unsafe { fmi2SetReal(c, &x_target, 1, &0.6) }, fmi2OK);
             assert_eq!(fmi2DoStep(c, 0.0, 1e-3, fmi2True), fmi2OK);
             assert!(allocations() > before, "a re-plan builds its linear programs");
@@ -134,12 +151,20 @@ fn live_steps_without_a_new_target_allocate_nothing() {
         for k in first..6000 {
             if command == 15 {
                 let demand = if k < 2000 { 0.25 } else { 0.0 };
+                // SAFETY: `v_demand` and `demand` are locals read for `nvr` = 1; `c` is the live instance
+                // `f` owns.
                 assert_eq!(unsafe { fmi2SetReal(c, &v_demand, 1, &demand) }, fmi2OK);
             }
             assert_eq!(fmi2DoStep(c, k as f64 * 1e-3, 1e-3, fmi2True), fmi2OK);
+            // SAFETY: `reals` and `values` are vectors of the same length `reals.len()`, alive across the
+            // call; `c` is the live instance `f` owns.
             let s = unsafe { fmi2GetReal(c, reals.as_ptr(), reals.len(), values.as_mut_ptr()) };
             assert_eq!(s, fmi2OK);
+            // SAFETY: `moving` is one reference and `b` one writable fmi2Boolean for `nvr` = 1; `c` is the
+            // live instance `f` owns.
             assert_eq!(unsafe { fmi2GetBoolean(c, &moving, 1, &mut b) }, fmi2OK);
+            // SAFETY: `replans` is one reference and `n` one writable fmi2Integer for `nvr` = 1; `c` is the
+            // live instance `f` owns.
             assert_eq!(unsafe { fmi2GetInteger(c, &replans, 1, &mut n) }, fmi2OK);
         }
         let after = allocations();

@@ -319,6 +319,8 @@ impl<V: Version> Ctx<V> {
     }
 
     fn time(&self, i: usize) -> f64 {
+        // SAFETY: `self.c(i)` is the non-null instance of a live pool entry (c() unwraps it), a
+        // Box<Instance> the unit made and has not freed, not used elsewhere during this shared borrow.
         unsafe { &*(self.c(i) as *const Instance) }.time()
     }
 
@@ -367,6 +369,8 @@ impl<V: Version> Ctx<V> {
                 Some(i),
                 Kind::Set,
                 || format!("fmi2SetInteger({n} = {v})"),
+                // SAFETY: one reference (a temporary alive inside the call) and one value `v`, for `n` = 1;
+                // `c` is the live instance just put in the pool.
                 || unsafe { V::set_integer(c, &vr(n), 1, v) },
             );
             assert_eq!(st, fmi2OK);
@@ -377,6 +381,8 @@ impl<V: Version> Ctx<V> {
                 Some(i),
                 Kind::Set,
                 || format!("fmi2SetReal({n} = {v})"),
+                // SAFETY: one reference (a temporary alive inside the call) and one value `v`, for `n` = 1;
+                // `c` is the live instance just put in the pool.
                 || unsafe { V::set_real(c, &vr(n), 1, v) },
             );
             assert_eq!(st, fmi2OK);
@@ -461,6 +467,8 @@ impl<V: Version> Ctx<V> {
                     format!("fmi2GetReal({names:?})")
                 }
             },
+            // SAFETY: `vrs` and `out` are vectors of the same length `vrs.len()`, alive across the call;
+            // `c` is a live pool instance.
             || unsafe { V::get_real(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) },
         );
         self.check_finite(i, st, &vrs, &out);
@@ -497,6 +505,8 @@ impl<V: Version> Ctx<V> {
             Some(i),
             Kind::Any,
             || "fmi2GetFMUstate(new)".into(),
+            // SAFETY: `s` is a writable local State holding NULL, so the unit makes a new state; `c` is a
+            // live pool instance.
             || unsafe { V::get_state(c, &mut s) },
         );
         (st == fmi2OK).then(|| {
@@ -513,6 +523,8 @@ impl<V: Version> Ctx<V> {
             Some(i),
             Kind::Any,
             || "fmi2SerializedFMUstateSize".into(),
+            // SAFETY: `size` is a writable local usize; `s` is any state pointer, which the unit looks up
+            // in its own table and never dereferences.
             || unsafe { V::serialized_size(c, s, &mut size) },
         ) != fmi2OK
         {
@@ -523,6 +535,7 @@ impl<V: Version> Ctx<V> {
             Some(i),
             Kind::Any,
             || format!("fmi2SerializeFMUstate({size} bytes)"),
+            // SAFETY: `bytes` has exactly `size` bytes, the size the unit just gave for `s`.
             || unsafe { V::serialize(c, s, bytes.as_mut_ptr(), size) },
         );
         (st == fmi2OK).then_some(bytes)
@@ -537,6 +550,7 @@ impl<V: Version> Ctx<V> {
             Some(i),
             Kind::Any,
             || format!("fmi2DeSerializeFMUstate({n} bytes)"),
+            // SAFETY: `bytes` holds `n` = bytes.len() readable bytes and `s` is a writable local State.
             || unsafe { V::deserialize(c, bytes.as_ptr(), n, &mut s) },
         );
         (st == fmi2OK).then(|| {
@@ -658,6 +672,9 @@ fn case_instantiate(x: &mut Ctx<V2>) {
     let known_type = fmu_type == fmi2CoSimulation || fmu_type == fmi2ModelExchange;
     let expect_ok = !null_name && !null_functions && known_type && guid_kind >= 2;
     watch(format!("fmi2Instantiate(name of {} bytes, type {fmu_type})", name.len()));
+    // SAFETY: `n_ptr` is NULL or the live CString `cname`, `g` NULL or a live NUL-terminated GUID,
+    // `resources` a C string literal or NULL, and `f_ptr` NULL or the boxed callbacks, which the pool keeps
+    // as long as an instance made from them: each is what FMI 2.0 allows an importer to pass.
     let c = unsafe { fmi2Instantiate(n_ptr, fmu_type, g, resources, f_ptr, 0, logging) };
     *CURRENT.lock().unwrap() = None;
     x.calls += 1;
@@ -768,6 +785,9 @@ fn case_unsupported3(x: &mut Ctx<V3>) {
         Some(i),
         Kind::Any,
         || format!("fmi3 unsupported #{which}"),
+        // SAFETY: every pointer is to a live local (`vrs` holds the 1 or 4 references counted, `buf` 64
+        // bytes and `f` four f64 for the most any of these reads or writes); none of these calls is
+        // offered, so the unit refuses each before it touches its arrays.
         || unsafe {
             match which {
                 0 => fmi3GetFloat32(c, vrs.as_ptr(), 1, buf.as_mut_ptr() as *mut f32, 1),
@@ -912,6 +932,8 @@ fn case_set_real<V: Version>(x: &mut Ctx<V>) {
         Some(i),
         Kind::Set,
         || format!("fmi2SetReal({vrs:?}, {values:?}, null {null})"),
+        // SAFETY: `vrs` (or NULL, refused by the unit before any read) and `values` are vectors of `n`
+        // elements alive across the call; `c` is a live pool instance.
         || unsafe { V::set_real(c, if null { std::ptr::null() } else { vrs.as_ptr() }, n, values.as_ptr()) },
     );
 }
@@ -934,6 +956,8 @@ fn case_set_integer<V: Version>(x: &mut Ctx<V>) {
         Some(i),
         Kind::Set,
         || format!("fmi2SetInteger({vrs:?}, {values:?}, null {null})"),
+        // SAFETY: `vrs` and `values` (or NULL, refused by the unit before any read) are vectors of `n`
+        // elements alive across the call; `c` is a live pool instance.
         || unsafe {
             V::set_integer(c, vrs.as_ptr(), n, if null { std::ptr::null() } else { values.as_ptr() })
         },
@@ -951,6 +975,8 @@ fn case_set_boolean<V: Version>(x: &mut Ctx<V>) {
         Some(i),
         Kind::Set,
         || format!("fmi2SetBoolean({vrs:?}, {values:?})"),
+        // SAFETY: `vrs` and `values` are vectors of `n` elements alive across the call; `c` is a live pool
+        // instance.
         || unsafe { V::set_boolean(c, vrs.as_ptr(), n, values.as_ptr()) },
     );
 }
@@ -968,6 +994,8 @@ fn case_set_string<V: Version>(x: &mut Ctx<V>) {
         Some(i),
         Kind::Set,
         || format!("fmi2SetString(vr {r}, {} bytes, null {null})", s.len()),
+        // SAFETY: one reference `r` and one string pointer `p`, NULL (refused) or the live CString `cs`,
+        // for `n` = 1.
         || unsafe { V::set_string(c, &r, 1, &p) },
     );
     if long || null {
@@ -987,6 +1015,8 @@ fn case_get_values<V: Version>(x: &mut Ctx<V>) {
     let mut ints = vec![0; n];
     let mut strs: Vec<*const c_char> = vec![std::ptr::null(); n];
     let desc = || format!("fmi2Get[{which}]({vrs:?}, null out {null_out})");
+    // SAFETY: `vrs` and each output vector (`reals`, `ints`, `strs`) have `n` elements and live across the
+    // call; a NULL output is refused by the unit before it writes.
     let st = x.call(Some(i), Kind::Get, desc, || unsafe {
         match which {
             0 => V::get_real(
@@ -1067,6 +1097,7 @@ fn case_get_state<V: Version>(x: &mut Ctx<V>) {
                 Some(i),
                 Kind::Any,
                 || "fmi2GetFMUstate(NULL)".into(),
+                // SAFETY: a NULL out-pointer on purpose: the unit refuses it before writing.
                 || unsafe { V::get_state(c, std::ptr::null_mut()) },
             );
         }
@@ -1079,6 +1110,8 @@ fn case_get_state<V: Version>(x: &mut Ctx<V>) {
                 Some(i),
                 Kind::Any,
                 || "fmi2GetFMUstate(existing)".into(),
+                // SAFETY: `s` is a writable local holding one of this instance's own states, which the unit
+                // overwrites in place.
                 || unsafe { V::get_state(c, &mut s) },
             ) == fmi2OK
             {
@@ -1151,6 +1184,8 @@ fn case_free_state<V: Version>(x: &mut Ctx<V>) {
                 Some(i),
                 Kind::Any,
                 || "fmi2FreeFMUstate(NULL)".into(),
+                // SAFETY: a NULL pointer to the state variable on purpose: the unit frees nothing and
+                // returns.
                 || unsafe { V::free_state(c, std::ptr::null_mut()) },
             );
         }
@@ -1160,6 +1195,7 @@ fn case_free_state<V: Version>(x: &mut Ctx<V>) {
                 Some(i),
                 Kind::Any,
                 || "fmi2FreeFMUstate(&NULL)".into(),
+                // SAFETY: `s` is a writable local holding NULL: the unit frees nothing.
                 || unsafe { V::free_state(c, &mut s) },
             );
         }
@@ -1170,6 +1206,8 @@ fn case_free_state<V: Version>(x: &mut Ctx<V>) {
                 Some(i),
                 Kind::Any,
                 || "fmi2FreeFMUstate".into(),
+                // SAFETY: `s` is a writable local holding one of this instance's states, freed once here
+                // and then removed from the list.
                 || unsafe { V::free_state(c, &mut s) },
             );
             assert_eq!(st, fmi2OK);
@@ -1196,6 +1234,7 @@ fn case_serialize<V: Version>(x: &mut Ctx<V>) {
                 Some(i),
                 Kind::Any,
                 || "fmi2SerializedFMUstateSize(size NULL)".into(),
+                // SAFETY: a NULL size pointer on purpose: the unit refuses it before writing.
                 || unsafe { V::serialized_size(c, s, std::ptr::null_mut()) },
             );
         }
@@ -1204,6 +1243,8 @@ fn case_serialize<V: Version>(x: &mut Ctx<V>) {
                 Some(i),
                 Kind::Any,
                 || "fmi2SerializedFMUstateSize".into(),
+                // SAFETY: `size` is a writable local usize; `s` is any state pointer, which the unit looks
+                // up in its own table and never dereferences.
                 || unsafe { V::serialized_size(c, s, &mut size) },
             ) == fmi2OK
             {
@@ -1213,6 +1254,8 @@ fn case_serialize<V: Version>(x: &mut Ctx<V>) {
                     Some(i),
                     Kind::Any,
                     || "fmi2SerializeFMUstate(short)".into(),
+                    // SAFETY: `b` holds `b.len()` writable bytes (one short of the state's size, so the
+                    // unit refuses it before writing).
                     || unsafe { V::serialize(c, s, b.as_mut_ptr(), b.len()) },
                 );
                 assert_eq!(st, fmi2Error);
@@ -1223,6 +1266,8 @@ fn case_serialize<V: Version>(x: &mut Ctx<V>) {
                 Some(i),
                 Kind::Any,
                 || "fmi2SerializeFMUstate(NULL buffer)".into(),
+                // SAFETY: a NULL buffer with a non-zero size on purpose: the unit refuses NULL before
+                // writing.
                 || unsafe { V::serialize(c, s, std::ptr::null_mut(), 1 << 20) },
             );
             assert_eq!(st, fmi2Error);
@@ -1276,6 +1321,8 @@ fn case_deserialize<V: Version>(x: &mut Ctx<V>) {
             Some(i),
             Kind::Any,
             || format!("fmi2DeSerializeFMUstate({n} bytes, NULL buffer)"),
+            // SAFETY: a NULL buffer with a non-zero size on purpose (refused before any read), and a
+            // writable local State.
             || unsafe {
                 let mut s: State = std::ptr::null_mut();
                 V::deserialize(c, std::ptr::null(), n, &mut s)
@@ -1307,6 +1354,8 @@ fn case_debug_logging<V: Version>(x: &mut Ctx<V>) {
         Some(i),
         Kind::Any,
         || format!("fmi2SetDebugLogging({on}, {n} categories)"),
+        // SAFETY: `cats` holds `n` pointers, each NULL or a NUL-terminated C string literal; for `n` = 3
+        // the array is NULL on purpose, refused before any read.
         || unsafe {
             // three categories behind a NULL array: refused, not read
             V::set_debug_logging(c, on, n, if n == 3 { std::ptr::null() } else { cats.as_ptr() })
@@ -1332,6 +1381,9 @@ fn case_status_and_unsupported(x: &mut Ctx<V2>) {
         Some(i),
         k,
         || format!("status/unsupported #{which}, kind {kind}, null {null}"),
+        // SAFETY: every pointer is NULL (refused before any write) or to a live local of the type the call
+        // writes (`st_out` u32, `real` f64, `int` i32, `s` a string slot, `buf` four f64, `vrs` four
+        // references) with at least as many elements as each call's count.
         || unsafe {
             match which {
                 0 => fmi2GetStatus(c, kind, if null { std::ptr::null_mut() } else { &mut st_out }),
@@ -1383,7 +1435,11 @@ fn case_model_exchange<V: Version>(x: &mut Ctx<V>) {
     let n = [1, 2, 3][x.rng.usize(..3)];
     let command = [1, 2, 3, 8][x.rng.usize(..4)];
     let mut ok = [fmi2OK; 4];
+    // SAFETY: one reference (a temporary alive inside the call) and one value `n`, for `n` = 1 value; `c`
+    // is the live instance `f` owns.
     ok[0] = unsafe { V::set_integer(c, &vr("n_modes"), 1, &n) };
+    // SAFETY: one reference (a temporary alive inside the call) and one value `command`, for one value; `c`
+    // is the live instance `f` owns.
     ok[1] = unsafe { V::set_integer(c, &vr("command"), 1, &command) };
     ok[2] = if V::SEPARATE_SETUP { V::experiment(c, 0, 0.0, 0.0, 0, 0.0) } else { fmi2OK };
     ok[3] = V::enter_initialization(c);
@@ -1427,6 +1483,8 @@ fn case_model_exchange<V: Version>(x: &mut Ctx<V>) {
                     None,
                     Kind::Any,
                     || format!("fmi2SetContinuousStates(nx {nx})"),
+                    // SAFETY: `p` is NULL (refused) or `buf`, which has nx.max(1) >= `nx` values alive
+                    // across the call.
                     || unsafe { V::set_continuous_states(c, p, nx) },
                 );
                 (st, nx != NX || !finite || null || mode != "cont")
@@ -1437,6 +1495,8 @@ fn case_model_exchange<V: Version>(x: &mut Ctx<V>) {
                     None,
                     Kind::Any,
                     || format!("fmi2GetDerivatives(nx {nx})"),
+                    // SAFETY: `p` is NULL (refused) or `buf`, which has nx.max(1) >= `nx` writable values
+                    // alive across the call.
                     || unsafe { V::get_derivatives(c, p, nx) },
                 );
                 // also allowed in the error state (FMI 2.0.4 §3.2.3)
@@ -1448,6 +1508,8 @@ fn case_model_exchange<V: Version>(x: &mut Ctx<V>) {
                     None,
                     Kind::Any,
                     || format!("fmi2GetContinuousStates(nx {nx})"),
+                    // SAFETY: `p` is NULL (refused) or `buf`, which has nx.max(1) >= `nx` writable values
+                    // alive across the call.
                     || unsafe { V::get_continuous_states(c, p, nx) },
                 );
                 (st, nx != NX || null || !matches!(mode, "event" | "cont" | "error"))
@@ -1512,6 +1574,8 @@ fn case_model_exchange<V: Version>(x: &mut Ctx<V>) {
                     None,
                     Kind::Any,
                     || "fmi2GetFMUstate".into(),
+                    // SAFETY: `s` is a writable local State holding NULL, so the unit makes a new state;
+                    // `c` is the live instance `f` owns.
                     || unsafe { V::get_state(c, &mut s) },
                 );
                 if st == fmi2OK {
@@ -1572,7 +1636,11 @@ fn case_null_instance<V: Version>(x: &mut Ctx<V>) {
         V::enter_initialization(null),
         V::exit_initialization(null),
         V::set_state(null, null),
+        // SAFETY: a NULL instance on purpose, refused before any pointer is used; the reference and `v` are
+        // live locals anyway.
         unsafe { V::get_real(null, &0, 1, &mut v) },
+        // SAFETY: a NULL instance and NULL out-pointer on purpose: the unit refuses the instance before
+        // anything else.
         unsafe { V::get_state(null, std::ptr::null_mut()) },
     ] {
         assert_eq!(st, fmi2Error);
@@ -1631,6 +1699,8 @@ fn case_row10<V: Version>(x: &mut Ctx<V>) {
             Some(i),
             Kind::Set,
             || format!("fmi2SetReal({r}, {v})"),
+            // SAFETY: one reference `r` and one value `v`, locals read for `n` = 1; `c` is a live pool
+            // instance.
             || unsafe { V::set_real(c, &r, 1, &v) }
         ),
         fmi2OK
@@ -1641,6 +1711,8 @@ fn case_row10<V: Version>(x: &mut Ctx<V>) {
             Some(i),
             Kind::Set,
             || format!("fmi2SetInteger(model, {m})"),
+            // SAFETY: one reference (a temporary alive inside the call) and one value `m`, for one value;
+            // `c` is a live pool instance.
             || unsafe { V::set_integer(c, &vr("model"), 1, &m) }
         ),
         fmi2OK
@@ -1663,6 +1735,8 @@ fn case_row11<V: Version>(x: &mut Ctx<V>) {
         Some(i),
         Kind::Set,
         || "fmi2SetString(maneuver, up to 10 MB)".into(),
+        // SAFETY: one reference (a temporary) and one pointer to the live NUL-terminated CString `cs`, for
+        // one value.
         || unsafe { V::set_string(c, &vr("maneuver"), 1, &p) },
     );
     assert_eq!(st, fmi2Error);
@@ -1721,6 +1795,8 @@ fn case_core_limits<V: Version>(x: &mut Ctx<V>) {
             Some(i),
             Kind::Set,
             || format!("fmi2SetInteger({n} = {v})"),
+            // SAFETY: one reference (a temporary alive inside the call) and one value `v`, for one value;
+            // `c` is a live pool instance.
             || unsafe { V::set_integer(c, &vr(n), 1, v) },
         );
         assert_eq!(st, fmi2OK);
@@ -1730,6 +1806,8 @@ fn case_core_limits<V: Version>(x: &mut Ctx<V>) {
             Some(i),
             Kind::Set,
             || format!("fmi2SetReal({n} = {v:e})"),
+            // SAFETY: one reference (a temporary alive inside the call) and one value `v`, for one value;
+            // `c` is a live pool instance.
             || unsafe { V::set_real(c, &vr(n), 1, v) },
         );
         assert_eq!(st, fmi2OK);
@@ -1741,6 +1819,8 @@ fn case_core_limits<V: Version>(x: &mut Ctx<V>) {
             Some(i),
             Kind::Set,
             || format!("fmi2SetString({n} = {v})"),
+            // SAFETY: one reference (a temporary) and one pointer to the live NUL-terminated CString `cs`,
+            // for one value.
             || unsafe { V::set_string(c, &vr(n), 1, &p) },
         );
         assert_eq!(st, fmi2OK);
@@ -1777,6 +1857,8 @@ fn case_live<V: Version>(x: &mut Ctx<V>) {
             Some(i),
             Kind::Set,
             || format!("fmi2SetReal({input} = {value})"),
+            // SAFETY: one reference (a temporary alive inside the call) and one value `value`, for one
+            // value; `c` is a live pool instance.
             || unsafe { V::set_real(c, &vr(input), 1, &value) },
         );
         if !value.is_finite() {
@@ -1789,6 +1871,8 @@ fn case_live<V: Version>(x: &mut Ctx<V>) {
             Some(i),
             Kind::Get,
             || "fmi2GetReal(live outputs)".into(),
+            // SAFETY: `outputs` and `out` are arrays of four, alive across the call; `c` is a live pool
+            // instance.
             || unsafe { V::get_real(c, outputs.as_ptr(), outputs.len(), out.as_mut_ptr()) },
         );
         assert!(out.iter().all(|v| v.is_finite()), "live outputs {out:?}");
@@ -1804,6 +1888,8 @@ fn case_live<V: Version>(x: &mut Ctx<V>) {
         Some(i),
         Kind::Any,
         || "fmi2GetFMUstate(live)".into(),
+        // SAFETY: `state` is a writable local holding NULL, so the unit makes a new state; `c` is a live
+        // pool instance.
         || unsafe { V::get_state(c, &mut state) },
     ) == fmi2OK
     {
@@ -1814,6 +1900,7 @@ fn case_live<V: Version>(x: &mut Ctx<V>) {
             fmi2OK
         );
         assert_eq!(x.time(i), t, "the live state restores its time");
+        // SAFETY: `state` holds the state fmi2GetFMUstate made for `c` above, freed once here.
         unsafe { V::free_state(c, &mut state) };
     }
 }
@@ -1884,6 +1971,8 @@ fn in_init<V: Version>(x: &mut Ctx<V>, integers: &[(&str, i32)], reals: &[(&str,
             Some(i),
             Kind::Set,
             || format!("fmi2SetInteger({n} = {v})"),
+            // SAFETY: one reference (a temporary alive inside the call) and one value `v`, for one value;
+            // `c` is a live pool instance.
             || unsafe { V::set_integer(c, &vr(n), 1, v) },
         );
         assert_eq!(st, fmi2OK, "{n} = {v}");
@@ -1893,6 +1982,8 @@ fn in_init<V: Version>(x: &mut Ctx<V>, integers: &[(&str, i32)], reals: &[(&str,
             Some(i),
             Kind::Set,
             || format!("fmi2SetReal({n} = {v:e})"),
+            // SAFETY: one reference (a temporary alive inside the call) and one value `v`, for one value;
+            // `c` is a live pool instance.
             || unsafe { V::set_real(c, &vr(n), 1, v) },
         );
         assert_eq!(st, fmi2OK, "{n} = {v}");
@@ -1982,6 +2073,8 @@ fn case_extreme_settings<V: Version>(x: &mut Ctx<V>) {
         Some(i),
         Kind::Set,
         || format!("fmi2SetInteger(command = {command})"),
+        // SAFETY: one reference (a temporary alive inside the call) and one value `command`, for one value;
+        // `c` is the live instance just put in the pool.
         || unsafe { V::set_integer(c, &vr("command"), 1, &command) },
     );
     for (n, v) in &settings {
@@ -1989,6 +2082,8 @@ fn case_extreme_settings<V: Version>(x: &mut Ctx<V>) {
             Some(i),
             Kind::Set,
             || format!("fmi2SetReal({n} = {v:e})"),
+            // SAFETY: one reference (a temporary alive inside the call) and one value `v`, for one value;
+            // `c` is the live instance just put in the pool.
             || unsafe { V::set_real(c, &vr(n), 1, v) },
         );
     }

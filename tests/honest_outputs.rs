@@ -74,6 +74,8 @@ fn outputs_read_after_any_change_are_those_of_the_change() {
     let read = |names: &[&str]| -> Vec<f64> {
         let vrs: Vec<u32> = names.iter().map(|n| common::logged::vr(n)).collect();
         let mut v = vec![f64::NAN; vrs.len()];
+        // SAFETY: `vrs` and `v` are vectors of the same length `vrs.len()`, alive across the call; `f.c` is
+        // the live instance `f` owns.
         let status = unsafe { fmi2GetReal(f.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()) };
         assert_eq!(status, fmi2OK, "{}", f.last_error());
         v

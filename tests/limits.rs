@@ -440,6 +440,7 @@ fn fifo(dir: &Path) -> PathBuf {
     let path = dir.join("fifo");
     let _ = std::fs::remove_file(&path);
     let c = CString::new(path.as_os_str().as_encoded_bytes()).unwrap();
+    // SAFETY: `c` is a NUL-terminated CString of the path, alive across the call; mkfifo only reads it.
     assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
     path
 }

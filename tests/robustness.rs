@@ -321,6 +321,8 @@ fn row9_truncated_foreign_random_and_oversized_blobs_are_refused() {
             let mut b = bytes.clone();
             b[i] ^= 0x5a;
             if let Ok(mut state) = f.deserialize(&b) {
+                // SAFETY: `state` is a local fmi2FMUstate holding the state fmi2DeSerializeFMUstate just
+                // made for `f.c`, and it is freed only here.
                 assert_eq!(unsafe { fmi2FreeFMUstate(f.c, &mut state) }, fmi2OK);
             }
         }

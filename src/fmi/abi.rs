@@ -9,7 +9,7 @@
 //! behaviour. Functions this FMU does not provide return fmi2Error and log
 //! why. The header `include/crane.h` is generated from this file by cbindgen.
 
-#![allow(non_snake_case, non_upper_case_globals, clippy::missing_safety_doc)]
+#![allow(non_snake_case, non_upper_case_globals)]
 
 use super::boundary::{guard, outside, release};
 use super::c_types::*;
@@ -22,6 +22,10 @@ use std::ffi::{CStr, c_char};
 use std::ptr;
 
 /// A slice over a C array of `n` values (empty when `n` is 0, whatever `p` is).
+///
+/// # Safety
+/// `p` is NULL or points to `n` initialized values that stay valid, and are not written through another
+/// pointer, for `'a` (in practice: for the FMI call that passed them).
 pub(super) unsafe fn slice<'a, T>(p: *const T, n: usize, name: &'static str) -> Result<&'a [T], FmuError> {
     if n == 0 {
         Ok(&[])
@@ -34,6 +38,10 @@ pub(super) unsafe fn slice<'a, T>(p: *const T, n: usize, name: &'static str) -> 
 }
 
 /// A mutable slice over a C array of `n` values.
+///
+/// # Safety
+/// `p` is NULL or points to `n` values the importer gave for writing, which stay valid and are not
+/// accessed through another pointer for `'a`.
 pub(super) unsafe fn slice_mut<'a, T>(
     p: *mut T,
     n: usize,
@@ -50,6 +58,9 @@ pub(super) unsafe fn slice_mut<'a, T>(
 }
 
 /// A C string as `&str` (None for NULL or invalid UTF-8).
+///
+/// # Safety
+/// `s` is NULL or a NUL-terminated string that stays valid and unchanged for `'a`.
 pub(super) unsafe fn text<'a>(s: *const c_char) -> Option<&'a str> {
     if s.is_null() {
         None
@@ -74,6 +85,9 @@ pub(super) unsafe fn resource_text<'a>(s: *const c_char, what: &str) -> Result<&
 }
 
 /// Writes `value` through `out`.
+///
+/// # Safety
+/// `out` is NULL or points to memory the importer gave for writing one `T`.
 pub(super) unsafe fn write<T>(out: *mut T, value: T, name: &'static str) -> Result<(), FmuError> {
     if out.is_null() {
         return Err(FmuError::Null(name));
@@ -106,6 +120,12 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
 /// Creates an instance. Returns NULL (and logs why through `functions->logger`) when the
 /// GUID is not this binary's, when `fmuType` is neither fmi2ModelExchange nor fmi2CoSimulation, or when
 /// `instanceName` or `functions` is NULL. The callback struct is copied.
+///
+/// # Safety
+/// The caller does what FMI 2.0 asks of an importer: `instanceName` is NULL or a NUL-terminated string;
+/// `fmuGUID` is NULL or a NUL-terminated string; `fmuResourceLocation` is NULL or a NUL-terminated
+/// string; `functions` is NULL or points to the importer's callback functions, whose logger stays
+/// callable with its componentEnvironment until fmi2FreeInstance (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Instantiate(
     instanceName: fmi2String,
@@ -120,6 +140,8 @@ pub unsafe extern "C" fn fmi2Instantiate(
     outside(ptr::null_mut(), || {
         // SAFETY: the importer passes valid pointers or NULL, per the FMI contract.
         let functions = unsafe { functions.as_ref() }.copied();
+        // SAFETY: `instanceName` is NULL (text gives None, refused below) or a NUL-terminated fmi2String,
+        // FMI 2.0 §2.1.5; it is read before this call returns.
         let name = unsafe { text(instanceName) };
         let logger = Logger::new(functions.as_ref(), name.unwrap_or(""), loggingOn != fmi2False);
         let checks = || -> Result<&str, FmuError> {
@@ -135,6 +157,8 @@ pub unsafe extern "C" fn fmi2Instantiate(
                      fmi2CoSimulation (1)"
                 )));
             }
+            // SAFETY: `fmuGUID` is NULL (None, refused as a mismatch) or the NUL-terminated GUID string the
+            // importer read from modelDescription.xml (FMI 2.0 §2.1.5).
             let given = unsafe { text(fmuGUID) };
             if given != Some(description::guid()) {
                 return Err(FmuError::Instantiate(format!(
@@ -174,6 +198,11 @@ pub extern "C" fn fmi2FreeInstance(c: fmi2Component) {
 
 /// Switches debug logging: with `nCategories` = 0 for every category, else for the ones named
 /// (logEvents, logStatusDiscard, logStatusError). Error messages are always sent.
+///
+/// # Safety
+/// The caller does what FMI 2.0 asks of an importer: `categories` is NULL or holds `nCategories`
+/// strings, each NULL or NUL-terminated; `c` is NULL or an instance this library returned and has not
+/// freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetDebugLogging(
     c: fmi2Component,
@@ -182,9 +211,13 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     categories: *const fmi2String,
 ) -> fmi2Status {
     guard(c, Call::SetDebugLogging, |inst| {
+        // SAFETY: FMI 2.0 §2.1.5: `categories` holds `nCategories` fmi2Strings (slice refuses NULL for a
+        // non-zero count); they are only read during this call.
         let raw = unsafe { slice(categories, nCategories, "categories") }?;
         let mut names = Vec::with_capacity(raw.len());
         for &p in raw {
+            // SAFETY: each element of the importer's `categories` array is NULL (refused) or a
+            // NUL-terminated category name, FMI 2.0 §2.1.5.
             names.push(unsafe { text(p) }.ok_or(FmuError::Null("categories[i]"))?);
         }
         inst.logger.set_debug_logging(loggingOn != fmi2False, &names)
@@ -246,6 +279,11 @@ pub extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
 // ---------------------------------------------------------------------------------------------
 
 /// Reads Real variables (parameters, the input, outputs, calculated parameters).
+///
+/// # Safety
+/// The caller does what FMI 2.0 asks of an importer: `vr` is NULL or holds `nvr` readable
+/// `fmi2ValueReference`; `value` is NULL or holds `nvr` writable `fmi2Real`; `c` is NULL or an instance
+/// this library returned and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetReal(
     c: fmi2Component,
@@ -254,13 +292,22 @@ pub unsafe extern "C" fn fmi2GetReal(
     value: *mut fmi2Real,
 ) -> fmi2Status {
     guard(c, Call::GetReal, |inst| {
+        // SAFETY: FMI 2.0 §2.1.7: `vr` is an array of `nvr` value references, read during this call only;
+        // slice refuses NULL when `nvr` > 0.
         let vr = unsafe { slice(vr, nvr, "vr") }?;
+        // SAFETY: FMI 2.0 §2.1.7: `value` is the importer's array of `nvr` fmi2Real for the results, not
+        // aliased by `vr` (another type) and written during this call only.
         let value = unsafe { slice_mut(value, nvr, "value") }?;
         inst.get_real(vr, value)
     })
 }
 
 /// Reads Integer and Enumeration variables.
+///
+/// # Safety
+/// The caller does what FMI 2.0 asks of an importer: `vr` is NULL or holds `nvr` readable
+/// `fmi2ValueReference`; `value` is NULL or holds `nvr` writable `fmi2Integer`; `c` is NULL or an
+/// instance this library returned and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetInteger(
     c: fmi2Component,
@@ -269,13 +316,22 @@ pub unsafe extern "C" fn fmi2GetInteger(
     value: *mut fmi2Integer,
 ) -> fmi2Status {
     guard(c, Call::GetInteger, |inst| {
+        // SAFETY: FMI 2.0 §2.1.7: `vr` is an array of `nvr` value references, read during this call only;
+        // slice refuses NULL when `nvr` > 0.
         let vr = unsafe { slice(vr, nvr, "vr") }?;
+        // SAFETY: FMI 2.0 §2.1.7: `value` is the importer's array of `nvr` fmi2Integer for the results,
+        // written during this call only.
         let value = unsafe { slice_mut(value, nvr, "value") }?;
         inst.get_integer(vr, value)
     })
 }
 
 /// Reads Boolean variables.
+///
+/// # Safety
+/// The caller does what FMI 2.0 asks of an importer: `vr` is NULL or holds `nvr` readable
+/// `fmi2ValueReference`; `value` is NULL or holds `nvr` writable `fmi2Boolean`; `c` is NULL or an
+/// instance this library returned and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetBoolean(
     c: fmi2Component,
@@ -284,7 +340,11 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
     guard(c, Call::GetBoolean, |inst| {
+        // SAFETY: FMI 2.0 §2.1.7: `vr` is an array of `nvr` value references, read during this call only;
+        // slice refuses NULL when `nvr` > 0.
         let vr = unsafe { slice(vr, nvr, "vr") }?;
+        // SAFETY: FMI 2.0 §2.1.7: `value` is the importer's array of `nvr` fmi2Boolean for the results,
+        // written during this call only.
         let value = unsafe { slice_mut(value, nvr, "value") }?;
         for (r, v) in vr.iter().zip(value.iter_mut()) {
             let mut b = [false];
@@ -296,6 +356,11 @@ pub unsafe extern "C" fn fmi2GetBoolean(
 }
 
 /// Reads String parameters (`maneuver`); the strings stay valid until the next call of the instance.
+///
+/// # Safety
+/// The caller does what FMI 2.0 asks of an importer: `vr` is NULL or holds `nvr` readable
+/// `fmi2ValueReference`; `value` is NULL or holds `nvr` writable `fmi2String`; `c` is NULL or an
+/// instance this library returned and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetString(
     c: fmi2Component,
@@ -304,7 +369,11 @@ pub unsafe extern "C" fn fmi2GetString(
     value: *mut fmi2String,
 ) -> fmi2Status {
     guard(c, Call::GetString, |inst| {
+        // SAFETY: FMI 2.0 §2.1.7: `vr` is an array of `nvr` value references, read during this call only;
+        // slice refuses NULL when `nvr` > 0.
         let vr = unsafe { slice(vr, nvr, "vr") }?;
+        // SAFETY: FMI 2.0 §2.1.7: `value` is the importer's array of `nvr` fmi2String slots, written during
+        // this call only (the strings written stay the instance's).
         let value = unsafe { slice_mut(value, nvr, "value") }?;
         let strings = inst.get_string(vr)?;
         for (v, s) in value.iter_mut().zip(strings) {
@@ -317,6 +386,11 @@ pub unsafe extern "C" fn fmi2GetString(
 /// Sets Real parameters (before the end of initialization; `rtol` also in step mode), the
 /// input `u_acc_ext` and, in Model Exchange's continuous-time mode, a continuous state (as
 /// that element of fmi2SetContinuousStates).
+///
+/// # Safety
+/// The caller does what FMI 2.0 asks of an importer: `vr` is NULL or holds `nvr` readable
+/// `fmi2ValueReference`; `value` is NULL or holds `nvr` readable `fmi2Real`; `c` is NULL or an instance
+/// this library returned and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetReal(
     c: fmi2Component,
@@ -325,13 +399,22 @@ pub unsafe extern "C" fn fmi2SetReal(
     value: *const fmi2Real,
 ) -> fmi2Status {
     guard(c, Call::SetReal, |inst| {
+        // SAFETY: FMI 2.0 §2.1.7: `vr` is an array of `nvr` value references, read during this call only;
+        // slice refuses NULL when `nvr` > 0.
         let vr = unsafe { slice(vr, nvr, "vr") }?;
+        // SAFETY: FMI 2.0 §2.1.7: `value` is the importer's array of `nvr` fmi2Real to set, read during
+        // this call only.
         let value = unsafe { slice(value, nvr, "value") }?;
         inst.set_real(vr, value)
     })
 }
 
 /// Sets Integer and Enumeration parameters (before the end of initialization).
+///
+/// # Safety
+/// The caller does what FMI 2.0 asks of an importer: `vr` is NULL or holds `nvr` readable
+/// `fmi2ValueReference`; `value` is NULL or holds `nvr` readable `fmi2Integer`; `c` is NULL or an
+/// instance this library returned and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetInteger(
     c: fmi2Component,
@@ -340,13 +423,22 @@ pub unsafe extern "C" fn fmi2SetInteger(
     value: *const fmi2Integer,
 ) -> fmi2Status {
     guard(c, Call::SetInteger, |inst| {
+        // SAFETY: FMI 2.0 §2.1.7: `vr` is an array of `nvr` value references, read during this call only;
+        // slice refuses NULL when `nvr` > 0.
         let vr = unsafe { slice(vr, nvr, "vr") }?;
+        // SAFETY: FMI 2.0 §2.1.7: `value` is the importer's array of `nvr` fmi2Integer to set, read during
+        // this call only.
         let value = unsafe { slice(value, nvr, "value") }?;
         inst.set_integer(vr, value)
     })
 }
 
 /// Sets Boolean parameters (before the end of initialization).
+///
+/// # Safety
+/// The caller does what FMI 2.0 asks of an importer: `vr` is NULL or holds `nvr` readable
+/// `fmi2ValueReference`; `value` is NULL or holds `nvr` readable `fmi2Boolean`; `c` is NULL or an
+/// instance this library returned and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetBoolean(
     c: fmi2Component,
@@ -355,7 +447,11 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     value: *const fmi2Boolean,
 ) -> fmi2Status {
     guard(c, Call::SetBoolean, |inst| {
+        // SAFETY: FMI 2.0 §2.1.7: `vr` is an array of `nvr` value references, read during this call only;
+        // slice refuses NULL when `nvr` > 0.
         let vr = unsafe { slice(vr, nvr, "vr") }?;
+        // SAFETY: FMI 2.0 §2.1.7: `value` is the importer's array of `nvr` fmi2Boolean to set, read during
+        // this call only.
         let value = unsafe { slice(value, nvr, "value") }?;
         for (r, &v) in vr.iter().zip(value) {
             inst.set_boolean(std::slice::from_ref(r), &[v != fmi2False])?;
@@ -365,6 +461,11 @@ pub unsafe extern "C" fn fmi2SetBoolean(
 }
 
 /// Sets String parameters (`maneuver`) before the end of initialization.
+///
+/// # Safety
+/// The caller does what FMI 2.0 asks of an importer: `vr` is NULL or holds `nvr` readable
+/// `fmi2ValueReference`; `value` is NULL or holds `nvr` strings, each NULL or NUL-terminated; `c` is
+/// NULL or an instance this library returned and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetString(
     c: fmi2Component,
@@ -373,10 +474,16 @@ pub unsafe extern "C" fn fmi2SetString(
     value: *const fmi2String,
 ) -> fmi2Status {
     guard(c, Call::SetString, |inst| {
+        // SAFETY: FMI 2.0 §2.1.7: `vr` is an array of `nvr` value references, read during this call only;
+        // slice refuses NULL when `nvr` > 0.
         let vr = unsafe { slice(vr, nvr, "vr") }?;
+        // SAFETY: FMI 2.0 §2.1.7: `value` is the importer's array of `nvr` fmi2String to set, read during
+        // this call only.
         let value = unsafe { slice(value, nvr, "value") }?;
         let texts = value
             .iter()
+            // SAFETY: each fmi2String of `value` is NULL (refused) or NUL-terminated, FMI 2.0 §2.1.2;
+            // set_string copies what it keeps.
             .map(|&p| unsafe { text(p) }.ok_or(FmuError::Null("value (a NULL or non-UTF-8 string)")))
             .collect::<Result<Vec<&str>, FmuError>>()?;
         inst.set_string(vr, &texts)
@@ -389,6 +496,11 @@ pub unsafe extern "C" fn fmi2SetString(
 
 /// Saves the complete state into a new FMU state (`*FMUstate` NULL) or overwrites the one
 /// `*FMUstate` points to. Restoring it and stepping again reproduces the outputs bit for bit.
+///
+/// # Safety
+/// The caller does what FMI 2.0 asks of an importer: `FMUstate` is NULL or points to one writable
+/// `fmi2FMUstate`; `c` is NULL or an instance this library returned and has not freed (each valid for
+/// the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
     guard(c, Call::GetFMUstate, |inst| {
@@ -398,6 +510,8 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FM
         // SAFETY: non-null pointer to the importer's fmi2FMUstate variable.
         let existing = unsafe { *FMUstate };
         let state = inst.get_fmu_state(existing)?;
+        // SAFETY: `FMUstate` was checked non-null above and points to the importer's fmi2FMUstate variable
+        // (FMI 2.0 §2.1.8).
         unsafe { write(FMUstate, state, "FMUstate") }
     })
 }
@@ -409,6 +523,11 @@ pub extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> f
 }
 
 /// Frees an FMU state and sets `*FMUstate` to NULL.
+///
+/// # Safety
+/// The caller does what FMI 2.0 asks of an importer: `FMUstate` is NULL or points to one writable
+/// `fmi2FMUstate`; `c` is NULL or an instance this library returned and has not freed (each valid for
+/// the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
     guard(c, Call::FreeFMUstate, |inst| {
@@ -418,11 +537,17 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2F
         // SAFETY: non-null pointer to the importer's fmi2FMUstate variable.
         let state = unsafe { *FMUstate };
         inst.free_fmu_state(state)?;
+        // SAFETY: `FMUstate` was checked non-null above and points to the importer's fmi2FMUstate variable
+        // (FMI 2.0 §2.1.8).
         unsafe { write(FMUstate, ptr::null_mut(), "FMUstate") }
     })
 }
 
 /// Size in bytes of the serialized form of an FMU state.
+///
+/// # Safety
+/// The caller does what FMI 2.0 asks of an importer: `size` is NULL or points to one writable `usize`;
+/// `c` is NULL or an instance this library returned and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     c: fmi2Component,
@@ -431,12 +556,19 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
 ) -> fmi2Status {
     guard(c, Call::SerializedFMUstateSize, |inst| {
         let n = inst.serialize_fmu_state(FMUstate)?.len();
+        // SAFETY: FMI 2.0 §2.1.8: `size` points to the importer's size_t for the answer; write refuses
+        // NULL.
         unsafe { write(size, n, "size") }
     })
 }
 
 /// Serializes an FMU state into `serializedState` (`size` bytes, at least
 /// fmi2SerializedFMUstateSize's).
+///
+/// # Safety
+/// The caller does what FMI 2.0 asks of an importer: `serializedState` is NULL or holds `size` writable
+/// `fmi2Byte`; `c` is NULL or an instance this library returned and has not freed (each valid for the
+/// call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SerializeFMUstate(
     c: fmi2Component,
@@ -452,6 +584,8 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
                 bytes.len()
             )));
         }
+        // SAFETY: `size` >= bytes.len() was checked above, and FMI 2.0 §2.1.8 makes `serializedState` an
+        // array of `size` bytes for writing; slice_mut refuses NULL.
         let out = unsafe { slice_mut(serializedState as *mut u8, bytes.len(), "serializedState") }?;
         out.copy_from_slice(&bytes);
         Ok(())
@@ -459,6 +593,11 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
 }
 
 /// Reads a serialized FMU state (from this FMU, any instance) into a new FMU state.
+///
+/// # Safety
+/// The caller does what FMI 2.0 asks of an importer: `serializedState` is NULL or holds `size` readable
+/// `fmi2Byte`; `FMUstate` is NULL or points to one writable `fmi2FMUstate`; `c` is NULL or an instance
+/// this library returned and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     c: fmi2Component,
@@ -470,8 +609,12 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
         if FMUstate.is_null() {
             return Err(FmuError::Null("FMUstate"));
         }
+        // SAFETY: FMI 2.0 §2.1.8: `serializedState` is an array of `size` bytes, read during this call
+        // only; slice refuses NULL for a non-zero size.
         let bytes = unsafe { slice(serializedState as *const u8, size, "serializedState") }?;
         let state = inst.deserialize_fmu_state(bytes)?;
+        // SAFETY: `FMUstate` was checked non-null above and points to the importer's fmi2FMUstate variable
+        // (FMI 2.0 §2.1.8).
         unsafe { write(FMUstate, state, "FMUstate") }
     })
 }
@@ -509,6 +652,11 @@ pub extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
 /// Handles the event at the current time and reports the next time event (a switch time of
 /// the command or a level change of the maneuver). No discrete state or continuous state
 /// jumps, so `newDiscreteStatesNeeded` and `valuesOfContinuousStatesChanged` are false.
+///
+/// # Safety
+/// The caller does what FMI 2.0 asks of an importer: `fmi2eventInfo` is NULL or points to one writable
+/// `fmi2EventInfo`; `c` is NULL or an instance this library returned and has not freed (each valid for
+/// the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2NewDiscreteStates(
     c: fmi2Component,
@@ -527,6 +675,8 @@ pub unsafe extern "C" fn fmi2NewDiscreteStates(
             nextEventTimeDefined: if info.next_event_time.is_some() { fmi2True } else { fmi2False },
             nextEventTime: info.next_event_time.unwrap_or(0.0),
         };
+        // SAFETY: FMI 2.0 §3.2 (Model Exchange): `fmi2eventInfo` points to the importer's fmi2EventInfo struct for
+        // writing; write refuses NULL.
         unsafe { write(fmi2eventInfo, event_info, "fmi2eventInfo") }
     })
 }
@@ -539,6 +689,11 @@ pub extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
 
 /// An integrator step is complete: this unit has no state events and no dynamic state
 /// selection, so it never asks for event mode and never terminates.
+///
+/// # Safety
+/// The caller does what FMI 2.0 asks of an importer: `enterEventMode` is NULL or points to one writable
+/// `fmi2Boolean`; `terminateSimulation` is NULL or points to one writable `fmi2Boolean`; `c` is NULL or
+/// an instance this library returned and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
     c: fmi2Component,
@@ -549,7 +704,11 @@ pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
     let _ = noSetFMUStatePriorToCurrentPoint;
     guard(c, Call::CompletedIntegratorStep, |inst| {
         inst.completed_integrator_step()?;
+        // SAFETY: FMI 2.0 §3.2 (Model Exchange): `enterEventMode` points to the importer's fmi2Boolean for the answer;
+        // write refuses NULL.
         unsafe { write(enterEventMode, fmi2False, "enterEventMode") }?;
+        // SAFETY: FMI 2.0 §3.2 (Model Exchange): `terminateSimulation` points to the importer's fmi2Boolean for the
+        // answer; write refuses NULL.
         unsafe { write(terminateSimulation, fmi2False, "terminateSimulation") }
     })
 }
@@ -561,6 +720,10 @@ pub extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
 }
 
 /// Sets the continuous states (`nx` = 65, in the order of the XML's `<Derivatives>`).
+///
+/// # Safety
+/// The caller does what FMI 2.0 asks of an importer: `x` is NULL or holds `nx` readable `fmi2Real`; `c`
+/// is NULL or an instance this library returned and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetContinuousStates(
     c: fmi2Component,
@@ -568,12 +731,19 @@ pub unsafe extern "C" fn fmi2SetContinuousStates(
     nx: usize,
 ) -> fmi2Status {
     guard(c, Call::SetContinuousStates, |inst| {
+        // SAFETY: FMI 2.0 §3.2 (Model Exchange): `x` is an array of `nx` fmi2Real, read during this call only; slice
+        // refuses NULL for `nx` > 0.
         let x = unsafe { slice(x, nx, "x") }?;
         inst.set_continuous_states(x)
     })
 }
 
 /// The derivatives of the continuous states (`nx` = 65).
+///
+/// # Safety
+/// The caller does what FMI 2.0 asks of an importer: `derivatives` is NULL or holds `nx` writable
+/// `fmi2Real`; `c` is NULL or an instance this library returned and has not freed (each valid for the
+/// call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetDerivatives(
     c: fmi2Component,
@@ -581,6 +751,8 @@ pub unsafe extern "C" fn fmi2GetDerivatives(
     nx: usize,
 ) -> fmi2Status {
     guard(c, Call::GetDerivatives, |inst| {
+        // SAFETY: FMI 2.0 §3.2 (Model Exchange): `derivatives` is the importer's array of `nx` fmi2Real for writing;
+        // slice_mut refuses NULL for `nx` > 0.
         let out = unsafe { slice_mut(derivatives, nx, "derivatives") }?;
         inst.get_derivatives(out)
     })
@@ -598,6 +770,10 @@ pub extern "C" fn fmi2GetEventIndicators(
 }
 
 /// The continuous states (`nx` = 65).
+///
+/// # Safety
+/// The caller does what FMI 2.0 asks of an importer: `x` is NULL or holds `nx` writable `fmi2Real`; `c`
+/// is NULL or an instance this library returned and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetContinuousStates(
     c: fmi2Component,
@@ -605,12 +781,19 @@ pub unsafe extern "C" fn fmi2GetContinuousStates(
     nx: usize,
 ) -> fmi2Status {
     guard(c, Call::GetContinuousStates, |inst| {
+        // SAFETY: FMI 2.0 §3.2 (Model Exchange): `x` is the importer's array of `nx` fmi2Real for writing; slice_mut
+        // refuses NULL for `nx` > 0.
         let out = unsafe { slice_mut(x, nx, "x") }?;
         inst.get_continuous_states(out)
     })
 }
 
 /// The nominal values of the continuous states (`nx` = 65): 1, and 1e-6 for `psi_integral`.
+///
+/// # Safety
+/// The caller does what FMI 2.0 asks of an importer: `x_nominal` is NULL or holds `nx` writable
+/// `fmi2Real`; `c` is NULL or an instance this library returned and has not freed (each valid for the
+/// call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
     c: fmi2Component,
@@ -618,6 +801,8 @@ pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
     nx: usize,
 ) -> fmi2Status {
     guard(c, Call::GetNominalsOfContinuousStates, |inst| {
+        // SAFETY: FMI 2.0 §3.2 (Model Exchange): `x_nominal` is the importer's array of `nx` fmi2Real for writing;
+        // slice_mut refuses NULL for `nx` > 0.
         let out = unsafe { slice_mut(x_nominal, nx, "x_nominal") }?;
         inst.get_nominals(out)
     })
@@ -690,6 +875,11 @@ pub extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut
 }
 
 /// fmi2LastSuccessfulTime: the end of the last step; other kinds return fmi2Discard.
+///
+/// # Safety
+/// The caller does what FMI 2.0 asks of an importer: `value` is NULL or points to one writable
+/// `fmi2Real`; `c` is NULL or an instance this library returned and has not freed (each valid for the
+/// call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetRealStatus(
     c: fmi2Component,
@@ -697,6 +887,8 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
     value: *mut fmi2Real,
 ) -> fmi2Status {
     guard(c, Call::GetRealStatus, |inst| match s {
+        // SAFETY: FMI 2.0 §4.2 (Co-Simulation): `value` points to the importer's fmi2Real for the answer; write refuses
+        // NULL.
         fmi2LastSuccessfulTime => unsafe { write(value, inst.last_successful_time(), "value") },
         _ => Err(FmuError::Discard(format!(
             "fmi2GetRealStatus answers only fmi2LastSuccessfulTime (2), not {s}"
@@ -716,6 +908,11 @@ pub extern "C" fn fmi2GetIntegerStatus(
 }
 
 /// fmi2Terminated: always false (the FMU never asks to stop); other kinds return fmi2Discard.
+///
+/// # Safety
+/// The caller does what FMI 2.0 asks of an importer: `value` is NULL or points to one writable
+/// `fmi2Boolean`; `c` is NULL or an instance this library returned and has not freed (each valid for
+/// the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetBooleanStatus(
     c: fmi2Component,
@@ -723,6 +920,8 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
     guard(c, Call::GetBooleanStatus, |_| match s {
+        // SAFETY: FMI 2.0 §4.2 (Co-Simulation): `value` points to the importer's fmi2Boolean for the answer; write
+        // refuses NULL.
         fmi2Terminated => unsafe { write(value, fmi2False, "value") },
         _ => Err(FmuError::Discard(format!("fmi2GetBooleanStatus answers only fmi2Terminated (3), not {s}"))),
     })

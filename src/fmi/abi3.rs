@@ -21,7 +21,7 @@
 //! other than 0 or 1 is refused where it is a value (fmi3SetBoolean), so that no argument is
 //! undefined behaviour on the Rust side. C enums are `c_uint`, as in FMI 2.0.
 
-#![allow(non_snake_case, non_upper_case_globals, clippy::missing_safety_doc, clippy::too_many_arguments)]
+#![allow(non_snake_case, non_upper_case_globals, clippy::too_many_arguments)]
 
 use super::abi::{resource_text, slice, slice_mut, text, write};
 use super::boundary::{guard, outside, release};
@@ -64,19 +64,29 @@ fn check_types(vrs: &[u32], accepts: fn(Type) -> bool, requested: &'static str) 
 }
 
 /// The body of a Get or Set of a type no variable of this FMU has.
+///
+/// # Safety
+/// `vr` is NULL or an array of `nvr` value references, valid for this call.
 unsafe fn no_variable_of_type(
     vr: *const fmi3ValueReference,
     nvr: usize,
     n_values: usize,
     requested: &'static str,
 ) -> Result<(), FmuError> {
+    // SAFETY: the caller's contract (this fn's `# Safety`): `vr` is NULL or an array of `nvr` value
+    // references; slice refuses NULL for a non-zero `nvr`.
     let vr = unsafe { slice(vr, nvr, "valueReferences") }?;
     counts(nvr, n_values)?;
     check_types(vr, |_| false, requested)
 }
 
 /// The body of a clock, interval or shift function: no variable is a clock.
+///
+/// # Safety
+/// `vr` is NULL or an array of `nvr` value references, valid for this call.
 unsafe fn no_clock(vr: *const fmi3ValueReference, nvr: usize) -> Result<(), FmuError> {
+    // SAFETY: the caller's contract (this fn's `# Safety`): `vr` is NULL or an array of `nvr` value
+    // references; slice refuses NULL for a non-zero `nvr`.
     let vr = unsafe { slice(vr, nvr, "valueReferences") }?;
     check_types(vr, |_| false, "Clock")
 }
@@ -111,6 +121,11 @@ pub extern "C" fn fmi3GetVersion() -> *const c_char {
 
 /// Switches debug logging: with `nCategories` = 0 for every category, else for the ones named
 /// (logEvents, logStatusDiscard, logStatusError, logScript). Error messages are always sent.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `categories` is NULL or holds `nCategories`
+/// strings, each NULL or NUL-terminated; `instance` is NULL or an instance this library returned and
+/// has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetDebugLogging(
     instance: fmi3Instance,
@@ -119,9 +134,13 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
     categories: *const fmi3String,
 ) -> fmi3Status {
     guard(instance, Call::Fmi3SetDebugLogging, |inst| {
+        // SAFETY: FMI 3.0 (fmi3SetDebugLogging): `categories` holds `nCategories` fmi3Strings, read during
+        // this call only; slice refuses NULL for a non-zero count.
         let raw = unsafe { slice(categories, nCategories, "categories") }?;
         let mut names = Vec::with_capacity(raw.len());
         for &p in raw {
+            // SAFETY: each element of the importer's `categories` array is NULL (refused) or a
+            // NUL-terminated category name (FMI 3.0).
             names.push(unsafe { text(p) }.ok_or(FmuError::Null("categories[i]"))?);
         }
         inst.logger.set_debug_logging(flag(loggingOn), &names)
@@ -130,6 +149,12 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
 
 /// Creates a Model Exchange instance. Returns NULL (and logs why through `logMessage`) when
 /// the instantiation token is not this binary's or `instanceName` is NULL.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `instanceName` is NULL or a NUL-terminated string;
+/// `instantiationToken` is NULL or a NUL-terminated string; `resourcePath` is NULL or a NUL-terminated
+/// string; `logMessage` is None or a function that may be called with `instanceEnvironment` until
+/// fmi3FreeInstance (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3InstantiateModelExchange(
     instanceName: fmi3String,
@@ -149,6 +174,8 @@ pub unsafe extern "C" fn fmi3InstantiateModelExchange(
             if name.is_none() {
                 return Err(FmuError::Instantiate("instanceName is NULL or not UTF-8".into()));
             }
+            // SAFETY: `instantiationToken` is NULL (refused by check_token) or the NUL-terminated token
+            // from modelDescription.xml (FMI 3.0, fmi3InstantiateModelExchange).
             check_token(unsafe { text(instantiationToken) })?;
             // SAFETY: NULL or NUL-terminated, per the FMI contract
             unsafe { resource_text(resourcePath, "resourcePath") }
@@ -187,6 +214,13 @@ fn check_token(given: Option<&str>) -> Result<(), FmuError> {
 /// instantiation token is not this binary's, when `eventModeUsed` or `earlyReturnAllowed` is
 /// true (the unit declares hasEventMode and canReturnEarlyAfterIntermediateUpdate false), or
 /// when `instanceName` is NULL. `intermediateUpdate` is never called.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `instanceName` is NULL or a NUL-terminated string;
+/// `instantiationToken` is NULL or a NUL-terminated string; `resourcePath` is NULL or a NUL-terminated
+/// string; `requiredIntermediateVariables` is NULL or holds `nRequiredIntermediateVariables` readable
+/// `fmi3ValueReference`; `logMessage` is None or a function that may be called with
+/// `instanceEnvironment` until fmi3FreeInstance (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     instanceName: fmi3String,
@@ -211,6 +245,8 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
             if name.is_none() {
                 return Err(FmuError::Instantiate("instanceName is NULL or not UTF-8".into()));
             }
+            // SAFETY: `instantiationToken` is NULL (refused by check_token) or the NUL-terminated token
+            // from modelDescription.xml (FMI 3.0, fmi3InstantiateCoSimulation).
             check_token(unsafe { text(instantiationToken) })?;
             if flag(eventModeUsed) {
                 return Err(FmuError::Instantiate(
@@ -254,6 +290,12 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
 }
 
 /// Refused: Scheduled Execution is not offered. Returns NULL and logs why.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `instanceName` is NULL or a NUL-terminated string;
+/// `instantiationToken` is NULL or a NUL-terminated string; `resourcePath` is NULL or a NUL-terminated
+/// string; `logMessage` is None or a function that may be called with `instanceEnvironment` until
+/// fmi3FreeInstance (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
     instanceName: fmi3String,
@@ -269,6 +311,8 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
 ) -> fmi3Instance {
     let _ = (instantiationToken, resourcePath, visible, clockUpdate, lockPreemption, unlockPreemption);
     outside(ptr::null_mut(), || {
+        // SAFETY: `instanceName` is NULL (read as "") or a NUL-terminated fmi3String (FMI 3.0), only read
+        // for the log message before this call returns.
         let name = unsafe { text(instanceName) }.unwrap_or("");
         let logger = Logger::new_fmi3(logMessage, instanceEnvironment, name, flag(loggingOn));
         let e = FmuError::Instantiate(
@@ -336,6 +380,12 @@ pub extern "C" fn fmi3Reset(instance: fmi3Instance) -> fmi3Status {
 // ---------------------------------------------------------------------------------------------
 
 /// Reads Float64 variables (parameters, the input, outputs, calculated parameters, time).
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` writable
+/// `fmi3Float64`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetFloat64(
     instance: fmi3Instance,
@@ -345,8 +395,12 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     nValues: usize,
 ) -> fmi3Status {
     guard(instance, Call::Fmi3GetFloat64, |inst| {
+        // SAFETY: `valueReferences` is the importer's array of `nValueReferences` value references (FMI
+        // 3.0, fmi3GetFloat64), read during this call only; slice refuses NULL for a non-zero count.
         let vr = unsafe { slice(valueReferences, nValueReferences, "valueReferences") }?;
         counts(nValueReferences, nValues)?;
+        // SAFETY: FMI 3.0 (fmi3GetFloat64): `values` is the importer's array of `nValues` fmi3Float64 for
+        // the results, written during this call only; slice_mut refuses NULL for a non-zero count.
         let values = unsafe { slice_mut(values, nValues, "values") }?;
         check_types(vr, |t| matches!(t, Type::Real(_)), "Float64")?;
         inst.get_real(vr, values)
@@ -354,6 +408,12 @@ pub unsafe extern "C" fn fmi3GetFloat64(
 }
 
 /// Reads Int32 variables.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` writable
+/// `fmi3Int32`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetInt32(
     instance: fmi3Instance,
@@ -363,8 +423,12 @@ pub unsafe extern "C" fn fmi3GetInt32(
     nValues: usize,
 ) -> fmi3Status {
     guard(instance, Call::Fmi3GetInt32, |inst| {
+        // SAFETY: `valueReferences` is the importer's array of `nValueReferences` value references (FMI
+        // 3.0, fmi3GetInt32), read during this call only; slice refuses NULL for a non-zero count.
         let vr = unsafe { slice(valueReferences, nValueReferences, "valueReferences") }?;
         counts(nValueReferences, nValues)?;
+        // SAFETY: FMI 3.0 (fmi3GetInt32): `values` is the importer's array of `nValues` fmi3Int32 for the
+        // results, written during this call only; slice_mut refuses NULL for a non-zero count.
         let values = unsafe { slice_mut(values, nValues, "values") }?;
         check_types(vr, |t| matches!(t, Type::Integer { .. }), "Int32")?;
         inst.get_integer(vr, values)
@@ -372,6 +436,12 @@ pub unsafe extern "C" fn fmi3GetInt32(
 }
 
 /// Reads Enumeration variables (FMI 3.0 reads enumerations as Int64); no variable is an Int64.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` writable
+/// `fmi3Int64`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetInt64(
     instance: fmi3Instance,
@@ -381,8 +451,12 @@ pub unsafe extern "C" fn fmi3GetInt64(
     nValues: usize,
 ) -> fmi3Status {
     guard(instance, Call::Fmi3GetInt64, |inst| {
+        // SAFETY: `valueReferences` is the importer's array of `nValueReferences` value references (FMI
+        // 3.0, fmi3GetInt64), read during this call only; slice refuses NULL for a non-zero count.
         let vr = unsafe { slice(valueReferences, nValueReferences, "valueReferences") }?;
         counts(nValueReferences, nValues)?;
+        // SAFETY: FMI 3.0 (fmi3GetInt64): `values` is the importer's array of `nValues` fmi3Int64 for the
+        // results, written during this call only; slice_mut refuses NULL for a non-zero count.
         let values = unsafe { slice_mut(values, nValues, "values") }?;
         check_types(vr, |t| matches!(t, Type::Enumeration(_)), "Int64 (an Enumeration)")?;
         for (r, v) in vr.iter().zip(values.iter_mut()) {
@@ -395,6 +469,12 @@ pub unsafe extern "C" fn fmi3GetInt64(
 }
 
 /// Reads Boolean variables.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` writable
+/// `fmi3Boolean`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetBoolean(
     instance: fmi3Instance,
@@ -404,8 +484,12 @@ pub unsafe extern "C" fn fmi3GetBoolean(
     nValues: usize,
 ) -> fmi3Status {
     guard(instance, Call::Fmi3GetBoolean, |inst| {
+        // SAFETY: `valueReferences` is the importer's array of `nValueReferences` value references (FMI
+        // 3.0, fmi3GetBoolean), read during this call only; slice refuses NULL for a non-zero count.
         let vr = unsafe { slice(valueReferences, nValueReferences, "valueReferences") }?;
         counts(nValueReferences, nValues)?;
+        // SAFETY: FMI 3.0 (fmi3GetBoolean): `values` is the importer's array of `nValues` fmi3Boolean for
+        // the results, written during this call only; slice_mut refuses NULL for a non-zero count.
         let values = unsafe { slice_mut(values, nValues, "values") }?;
         check_types(vr, |t| matches!(t, Type::Boolean), "Boolean")?;
         for (r, v) in vr.iter().zip(values.iter_mut()) {
@@ -418,6 +502,12 @@ pub unsafe extern "C" fn fmi3GetBoolean(
 }
 
 /// Reads String parameters (`maneuver`); the strings stay valid until the next call of the instance.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` writable
+/// `fmi3String`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetString(
     instance: fmi3Instance,
@@ -427,8 +517,12 @@ pub unsafe extern "C" fn fmi3GetString(
     nValues: usize,
 ) -> fmi3Status {
     guard(instance, Call::Fmi3GetString, |inst| {
+        // SAFETY: `valueReferences` is the importer's array of `nValueReferences` value references (FMI
+        // 3.0, fmi3GetString), read during this call only; slice refuses NULL for a non-zero count.
         let vr = unsafe { slice(valueReferences, nValueReferences, "valueReferences") }?;
         counts(nValueReferences, nValues)?;
+        // SAFETY: FMI 3.0 (fmi3GetString): `values` is the importer's array of `nValues` fmi3String for the
+        // results, written during this call only; slice_mut refuses NULL for a non-zero count.
         let values = unsafe { slice_mut(values, nValues, "values") }?;
         check_types(vr, |t| matches!(t, Type::String), "String")?;
         let strings = inst.get_string(vr)?;
@@ -442,6 +536,12 @@ pub unsafe extern "C" fn fmi3GetString(
 /// Sets Float64 parameters (before the end of initialization; `rtol` also in step mode), the
 /// input `u_acc_ext` and, in Model Exchange's event and continuous-time modes, a continuous
 /// state (as that element of fmi3SetContinuousStates).
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` readable
+/// `fmi3Float64`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetFloat64(
     instance: fmi3Instance,
@@ -451,8 +551,12 @@ pub unsafe extern "C" fn fmi3SetFloat64(
     nValues: usize,
 ) -> fmi3Status {
     guard(instance, Call::Fmi3SetFloat64, |inst| {
+        // SAFETY: `valueReferences` is the importer's array of `nValueReferences` value references (FMI
+        // 3.0, fmi3SetFloat64), read during this call only; slice refuses NULL for a non-zero count.
         let vr = unsafe { slice(valueReferences, nValueReferences, "valueReferences") }?;
         counts(nValueReferences, nValues)?;
+        // SAFETY: FMI 3.0 (fmi3SetFloat64): `values` is the importer's array of `nValues` fmi3Float64 to
+        // set, read during this call only; slice refuses NULL for a non-zero count.
         let values = unsafe { slice(values, nValues, "values") }?;
         check_types(vr, |t| matches!(t, Type::Real(_)), "Float64")?;
         inst.set_real(vr, values)
@@ -460,6 +564,12 @@ pub unsafe extern "C" fn fmi3SetFloat64(
 }
 
 /// Sets Int32 parameters (before the end of initialization).
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` readable
+/// `fmi3Int32`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetInt32(
     instance: fmi3Instance,
@@ -469,8 +579,12 @@ pub unsafe extern "C" fn fmi3SetInt32(
     nValues: usize,
 ) -> fmi3Status {
     guard(instance, Call::Fmi3SetInt32, |inst| {
+        // SAFETY: `valueReferences` is the importer's array of `nValueReferences` value references (FMI
+        // 3.0, fmi3SetInt32), read during this call only; slice refuses NULL for a non-zero count.
         let vr = unsafe { slice(valueReferences, nValueReferences, "valueReferences") }?;
         counts(nValueReferences, nValues)?;
+        // SAFETY: FMI 3.0 (fmi3SetInt32): `values` is the importer's array of `nValues` fmi3Int32 to set,
+        // read during this call only; slice refuses NULL for a non-zero count.
         let values = unsafe { slice(values, nValues, "values") }?;
         check_types(vr, |t| matches!(t, Type::Integer { .. }), "Int32")?;
         inst.set_integer(vr, values)
@@ -478,6 +592,12 @@ pub unsafe extern "C" fn fmi3SetInt32(
 }
 
 /// Sets Enumeration parameters (as Int64, before the end of initialization).
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` readable
+/// `fmi3Int64`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetInt64(
     instance: fmi3Instance,
@@ -487,8 +607,12 @@ pub unsafe extern "C" fn fmi3SetInt64(
     nValues: usize,
 ) -> fmi3Status {
     guard(instance, Call::Fmi3SetInt64, |inst| {
+        // SAFETY: `valueReferences` is the importer's array of `nValueReferences` value references (FMI
+        // 3.0, fmi3SetInt64), read during this call only; slice refuses NULL for a non-zero count.
         let vr = unsafe { slice(valueReferences, nValueReferences, "valueReferences") }?;
         counts(nValueReferences, nValues)?;
+        // SAFETY: FMI 3.0 (fmi3SetInt64): `values` is the importer's array of `nValues` fmi3Int64 to set,
+        // read during this call only; slice refuses NULL for a non-zero count.
         let values = unsafe { slice(values, nValues, "values") }?;
         check_types(vr, |t| matches!(t, Type::Enumeration(_)), "Int64 (an Enumeration)")?;
         for (r, &x) in vr.iter().zip(values) {
@@ -504,6 +628,12 @@ pub unsafe extern "C" fn fmi3SetInt64(
 }
 
 /// Sets Boolean parameters (before the end of initialization); a byte other than 0 or 1 is refused.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` readable
+/// `fmi3Boolean`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetBoolean(
     instance: fmi3Instance,
@@ -513,8 +643,12 @@ pub unsafe extern "C" fn fmi3SetBoolean(
     nValues: usize,
 ) -> fmi3Status {
     guard(instance, Call::Fmi3SetBoolean, |inst| {
+        // SAFETY: `valueReferences` is the importer's array of `nValueReferences` value references (FMI
+        // 3.0, fmi3SetBoolean), read during this call only; slice refuses NULL for a non-zero count.
         let vr = unsafe { slice(valueReferences, nValueReferences, "valueReferences") }?;
         counts(nValueReferences, nValues)?;
+        // SAFETY: FMI 3.0 (fmi3SetBoolean): `values` is the importer's array of `nValues` fmi3Boolean to
+        // set, read during this call only; slice refuses NULL for a non-zero count.
         let values = unsafe { slice(values, nValues, "values") }?;
         check_types(vr, |t| matches!(t, Type::Boolean), "Boolean")?;
         for (r, &b) in vr.iter().zip(values) {
@@ -529,6 +663,12 @@ pub unsafe extern "C" fn fmi3SetBoolean(
 }
 
 /// Sets String parameters (`maneuver`) before the end of initialization.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` strings, each
+/// NULL or NUL-terminated; `instance` is NULL or an instance this library returned and has not freed
+/// (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetString(
     instance: fmi3Instance,
@@ -538,12 +678,18 @@ pub unsafe extern "C" fn fmi3SetString(
     nValues: usize,
 ) -> fmi3Status {
     guard(instance, Call::Fmi3SetString, |inst| {
+        // SAFETY: `valueReferences` is the importer's array of `nValueReferences` value references (FMI
+        // 3.0, fmi3SetString), read during this call only; slice refuses NULL for a non-zero count.
         let vr = unsafe { slice(valueReferences, nValueReferences, "valueReferences") }?;
         counts(nValueReferences, nValues)?;
+        // SAFETY: FMI 3.0 (fmi3SetString): `values` is the importer's array of `nValues` fmi3String to set,
+        // read during this call only; slice refuses NULL for a non-zero count.
         let values = unsafe { slice(values, nValues, "values") }?;
         check_types(vr, |t| matches!(t, Type::String), "String")?;
         let texts = values
             .iter()
+            // SAFETY: each fmi3String of `values` is NULL (refused) or NUL-terminated (FMI 3.0); set_string
+            // copies what it keeps.
             .map(|&p| unsafe { text(p) }.ok_or(FmuError::Null("values (a NULL or non-UTF-8 string)")))
             .collect::<Result<Vec<&str>, FmuError>>()?;
         inst.set_string(vr, &texts)
@@ -554,6 +700,12 @@ pub unsafe extern "C" fn fmi3SetString(
 // Getting and setting variable values: the types no variable of this FMU has
 // ---------------------------------------------------------------------------------------------
 /// Reads Float32 variables: this FMU has none, so a value reference fails naming its variable's type.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` writable
+/// `fmi3Float32`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetFloat32(
     instance: fmi3Instance,
@@ -563,12 +715,21 @@ pub unsafe extern "C" fn fmi3GetFloat32(
     nValues: usize,
 ) -> fmi3Status {
     let _ = values;
+    // SAFETY: FMI 3.0 (fmi3GetFloat32): `valueReferences` is an array of `nValueReferences`, which
+    // no_variable_of_type reads through slice (NULL refused for a non-zero count); `values` is never
+    // touched.
     guard(instance, Call::Fmi3GetFloat32, |_| unsafe {
         no_variable_of_type(valueReferences, nValueReferences, nValues, "Float32")
     })
 }
 
 /// Sets Float32 variables: this FMU has none, so a value reference fails naming its variable's type.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` readable
+/// `fmi3Float32`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetFloat32(
     instance: fmi3Instance,
@@ -578,12 +739,21 @@ pub unsafe extern "C" fn fmi3SetFloat32(
     nValues: usize,
 ) -> fmi3Status {
     let _ = values;
+    // SAFETY: FMI 3.0 (fmi3SetFloat32): `valueReferences` is an array of `nValueReferences`, which
+    // no_variable_of_type reads through slice (NULL refused for a non-zero count); `values` is never
+    // touched.
     guard(instance, Call::Fmi3SetFloat32, |_| unsafe {
         no_variable_of_type(valueReferences, nValueReferences, nValues, "Float32")
     })
 }
 
 /// Reads Int8 variables: this FMU has none, so a value reference fails naming its variable's type.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` writable
+/// `fmi3Int8`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetInt8(
     instance: fmi3Instance,
@@ -593,12 +763,21 @@ pub unsafe extern "C" fn fmi3GetInt8(
     nValues: usize,
 ) -> fmi3Status {
     let _ = values;
+    // SAFETY: FMI 3.0 (fmi3GetInt8): `valueReferences` is an array of `nValueReferences`, which
+    // no_variable_of_type reads through slice (NULL refused for a non-zero count); `values` is never
+    // touched.
     guard(instance, Call::Fmi3GetInt8, |_| unsafe {
         no_variable_of_type(valueReferences, nValueReferences, nValues, "Int8")
     })
 }
 
 /// Sets Int8 variables: this FMU has none, so a value reference fails naming its variable's type.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` readable
+/// `fmi3Int8`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetInt8(
     instance: fmi3Instance,
@@ -608,12 +787,21 @@ pub unsafe extern "C" fn fmi3SetInt8(
     nValues: usize,
 ) -> fmi3Status {
     let _ = values;
+    // SAFETY: FMI 3.0 (fmi3SetInt8): `valueReferences` is an array of `nValueReferences`, which
+    // no_variable_of_type reads through slice (NULL refused for a non-zero count); `values` is never
+    // touched.
     guard(instance, Call::Fmi3SetInt8, |_| unsafe {
         no_variable_of_type(valueReferences, nValueReferences, nValues, "Int8")
     })
 }
 
 /// Reads UInt8 variables: this FMU has none, so a value reference fails naming its variable's type.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` writable
+/// `fmi3UInt8`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetUInt8(
     instance: fmi3Instance,
@@ -623,12 +811,21 @@ pub unsafe extern "C" fn fmi3GetUInt8(
     nValues: usize,
 ) -> fmi3Status {
     let _ = values;
+    // SAFETY: FMI 3.0 (fmi3GetUInt8): `valueReferences` is an array of `nValueReferences`, which
+    // no_variable_of_type reads through slice (NULL refused for a non-zero count); `values` is never
+    // touched.
     guard(instance, Call::Fmi3GetUInt8, |_| unsafe {
         no_variable_of_type(valueReferences, nValueReferences, nValues, "UInt8")
     })
 }
 
 /// Sets UInt8 variables: this FMU has none, so a value reference fails naming its variable's type.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` readable
+/// `fmi3UInt8`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetUInt8(
     instance: fmi3Instance,
@@ -638,12 +835,21 @@ pub unsafe extern "C" fn fmi3SetUInt8(
     nValues: usize,
 ) -> fmi3Status {
     let _ = values;
+    // SAFETY: FMI 3.0 (fmi3SetUInt8): `valueReferences` is an array of `nValueReferences`, which
+    // no_variable_of_type reads through slice (NULL refused for a non-zero count); `values` is never
+    // touched.
     guard(instance, Call::Fmi3SetUInt8, |_| unsafe {
         no_variable_of_type(valueReferences, nValueReferences, nValues, "UInt8")
     })
 }
 
 /// Reads Int16 variables: this FMU has none, so a value reference fails naming its variable's type.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` writable
+/// `fmi3Int16`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetInt16(
     instance: fmi3Instance,
@@ -653,12 +859,21 @@ pub unsafe extern "C" fn fmi3GetInt16(
     nValues: usize,
 ) -> fmi3Status {
     let _ = values;
+    // SAFETY: FMI 3.0 (fmi3GetInt16): `valueReferences` is an array of `nValueReferences`, which
+    // no_variable_of_type reads through slice (NULL refused for a non-zero count); `values` is never
+    // touched.
     guard(instance, Call::Fmi3GetInt16, |_| unsafe {
         no_variable_of_type(valueReferences, nValueReferences, nValues, "Int16")
     })
 }
 
 /// Sets Int16 variables: this FMU has none, so a value reference fails naming its variable's type.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` readable
+/// `fmi3Int16`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetInt16(
     instance: fmi3Instance,
@@ -668,12 +883,21 @@ pub unsafe extern "C" fn fmi3SetInt16(
     nValues: usize,
 ) -> fmi3Status {
     let _ = values;
+    // SAFETY: FMI 3.0 (fmi3SetInt16): `valueReferences` is an array of `nValueReferences`, which
+    // no_variable_of_type reads through slice (NULL refused for a non-zero count); `values` is never
+    // touched.
     guard(instance, Call::Fmi3SetInt16, |_| unsafe {
         no_variable_of_type(valueReferences, nValueReferences, nValues, "Int16")
     })
 }
 
 /// Reads UInt16 variables: this FMU has none, so a value reference fails naming its variable's type.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` writable
+/// `fmi3UInt16`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetUInt16(
     instance: fmi3Instance,
@@ -683,12 +907,21 @@ pub unsafe extern "C" fn fmi3GetUInt16(
     nValues: usize,
 ) -> fmi3Status {
     let _ = values;
+    // SAFETY: FMI 3.0 (fmi3GetUInt16): `valueReferences` is an array of `nValueReferences`, which
+    // no_variable_of_type reads through slice (NULL refused for a non-zero count); `values` is never
+    // touched.
     guard(instance, Call::Fmi3GetUInt16, |_| unsafe {
         no_variable_of_type(valueReferences, nValueReferences, nValues, "UInt16")
     })
 }
 
 /// Sets UInt16 variables: this FMU has none, so a value reference fails naming its variable's type.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` readable
+/// `fmi3UInt16`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetUInt16(
     instance: fmi3Instance,
@@ -698,12 +931,21 @@ pub unsafe extern "C" fn fmi3SetUInt16(
     nValues: usize,
 ) -> fmi3Status {
     let _ = values;
+    // SAFETY: FMI 3.0 (fmi3SetUInt16): `valueReferences` is an array of `nValueReferences`, which
+    // no_variable_of_type reads through slice (NULL refused for a non-zero count); `values` is never
+    // touched.
     guard(instance, Call::Fmi3SetUInt16, |_| unsafe {
         no_variable_of_type(valueReferences, nValueReferences, nValues, "UInt16")
     })
 }
 
 /// Reads UInt32 variables: this FMU has none, so a value reference fails naming its variable's type.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` writable
+/// `fmi3UInt32`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetUInt32(
     instance: fmi3Instance,
@@ -713,12 +955,21 @@ pub unsafe extern "C" fn fmi3GetUInt32(
     nValues: usize,
 ) -> fmi3Status {
     let _ = values;
+    // SAFETY: FMI 3.0 (fmi3GetUInt32): `valueReferences` is an array of `nValueReferences`, which
+    // no_variable_of_type reads through slice (NULL refused for a non-zero count); `values` is never
+    // touched.
     guard(instance, Call::Fmi3GetUInt32, |_| unsafe {
         no_variable_of_type(valueReferences, nValueReferences, nValues, "UInt32")
     })
 }
 
 /// Sets UInt32 variables: this FMU has none, so a value reference fails naming its variable's type.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` readable
+/// `fmi3UInt32`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetUInt32(
     instance: fmi3Instance,
@@ -728,12 +979,21 @@ pub unsafe extern "C" fn fmi3SetUInt32(
     nValues: usize,
 ) -> fmi3Status {
     let _ = values;
+    // SAFETY: FMI 3.0 (fmi3SetUInt32): `valueReferences` is an array of `nValueReferences`, which
+    // no_variable_of_type reads through slice (NULL refused for a non-zero count); `values` is never
+    // touched.
     guard(instance, Call::Fmi3SetUInt32, |_| unsafe {
         no_variable_of_type(valueReferences, nValueReferences, nValues, "UInt32")
     })
 }
 
 /// Reads UInt64 variables: this FMU has none, so a value reference fails naming its variable's type.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` writable
+/// `fmi3UInt64`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetUInt64(
     instance: fmi3Instance,
@@ -743,12 +1003,21 @@ pub unsafe extern "C" fn fmi3GetUInt64(
     nValues: usize,
 ) -> fmi3Status {
     let _ = values;
+    // SAFETY: FMI 3.0 (fmi3GetUInt64): `valueReferences` is an array of `nValueReferences`, which
+    // no_variable_of_type reads through slice (NULL refused for a non-zero count); `values` is never
+    // touched.
     guard(instance, Call::Fmi3GetUInt64, |_| unsafe {
         no_variable_of_type(valueReferences, nValueReferences, nValues, "UInt64")
     })
 }
 
 /// Sets UInt64 variables: this FMU has none, so a value reference fails naming its variable's type.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValues` readable
+/// `fmi3UInt64`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetUInt64(
     instance: fmi3Instance,
@@ -758,12 +1027,21 @@ pub unsafe extern "C" fn fmi3SetUInt64(
     nValues: usize,
 ) -> fmi3Status {
     let _ = values;
+    // SAFETY: FMI 3.0 (fmi3SetUInt64): `valueReferences` is an array of `nValueReferences`, which
+    // no_variable_of_type reads through slice (NULL refused for a non-zero count); `values` is never
+    // touched.
     guard(instance, Call::Fmi3SetUInt64, |_| unsafe {
         no_variable_of_type(valueReferences, nValueReferences, nValues, "UInt64")
     })
 }
 
 /// Reads Binary variables: this FMU has none.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `valueSizes` is NULL or holds `nValues` writable
+/// `usize`; `values` is NULL or holds `nValues` writable `fmi3Binary`; `instance` is NULL or an
+/// instance this library returned and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetBinary(
     instance: fmi3Instance,
@@ -774,12 +1052,21 @@ pub unsafe extern "C" fn fmi3GetBinary(
     nValues: usize,
 ) -> fmi3Status {
     let _ = (valueSizes, values);
+    // SAFETY: FMI 3.0 (fmi3GetBinary): `valueReferences` is an array of `nValueReferences`, which
+    // no_variable_of_type reads through slice (NULL refused for a non-zero count); `values` is never
+    // touched.
     guard(instance, Call::Fmi3GetBinary, |_| unsafe {
         no_variable_of_type(valueReferences, nValueReferences, nValues, "Binary")
     })
 }
 
 /// Sets Binary variables: this FMU has none.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `valueSizes` is NULL or holds `nValues` readable
+/// `usize`; `values` is NULL or holds `nValues` readable `fmi3Binary`; `instance` is NULL or an
+/// instance this library returned and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetBinary(
     instance: fmi3Instance,
@@ -790,12 +1077,21 @@ pub unsafe extern "C" fn fmi3SetBinary(
     nValues: usize,
 ) -> fmi3Status {
     let _ = (valueSizes, values);
+    // SAFETY: FMI 3.0 (fmi3SetBinary): `valueReferences` is an array of `nValueReferences`, which
+    // no_variable_of_type reads through slice (NULL refused for a non-zero count); `values` is never
+    // touched.
     guard(instance, Call::Fmi3SetBinary, |_| unsafe {
         no_variable_of_type(valueReferences, nValueReferences, nValues, "Binary")
     })
 }
 
 /// Reads clocks: this FMU has none.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValueReferences`
+/// writable `fmi3Clock`; `instance` is NULL or an instance this library returned and has not freed
+/// (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetClock(
     instance: fmi3Instance,
@@ -804,10 +1100,18 @@ pub unsafe extern "C" fn fmi3GetClock(
     values: *mut fmi3Clock,
 ) -> fmi3Status {
     let _ = values;
+    // SAFETY: FMI 3.0 (fmi3GetClock): `valueReferences` is an array of `nValueReferences` clock references,
+    // which no_clock reads through slice (NULL refused for a non-zero count); `values` is never touched.
     guard(instance, Call::Fmi3GetClock, |_| unsafe { no_clock(valueReferences, nValueReferences) })
 }
 
 /// Sets clocks: this FMU has none.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `values` is NULL or holds `nValueReferences`
+/// readable `fmi3Clock`; `instance` is NULL or an instance this library returned and has not freed
+/// (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetClock(
     instance: fmi3Instance,
@@ -816,6 +1120,8 @@ pub unsafe extern "C" fn fmi3SetClock(
     values: *const fmi3Clock,
 ) -> fmi3Status {
     let _ = values;
+    // SAFETY: FMI 3.0 (fmi3SetClock): `valueReferences` is an array of `nValueReferences` clock references,
+    // which no_clock reads through slice (NULL refused for a non-zero count); `values` is never touched.
     guard(instance, Call::Fmi3SetClock, |_| unsafe { no_clock(valueReferences, nValueReferences) })
 }
 
@@ -827,6 +1133,11 @@ const NO_DEPENDENCY_FUNCTIONS: &str = "the dependencies are given by the modelDe
      (providesPerElementDependencies=\"false\")";
 
 /// Not provided: returns fmi3Error.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `nDependencies` is NULL or points to one writable
+/// `usize`; `instance` is NULL or an instance this library returned and has not freed (each valid for
+/// the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
     instance: fmi3Instance,
@@ -840,6 +1151,13 @@ pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
 }
 
 /// Not provided: returns fmi3Error.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `elementIndicesOfDependent` is NULL or holds
+/// `nDependencies` writable `usize`; `independents` is NULL or holds `nDependencies` writable
+/// `fmi3ValueReference`; `elementIndicesOfIndependents` is NULL or holds `nDependencies` writable
+/// `usize`; `dependencyKinds` is NULL or holds `nDependencies` writable `fmi3DependencyKind`;
+/// `instance` is NULL or an instance this library returned and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetVariableDependencies(
     instance: fmi3Instance,
@@ -863,6 +1181,11 @@ pub unsafe extern "C" fn fmi3GetVariableDependencies(
 
 /// Saves the complete state into a new FMU state (`*FMUState` NULL) or overwrites the one
 /// `*FMUState` points to.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `FMUState` is NULL or points to one writable
+/// `fmi3FMUState`; `instance` is NULL or an instance this library returned and has not freed (each
+/// valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
     guard(instance, Call::Fmi3GetFMUState, |inst| {
@@ -872,6 +1195,8 @@ pub unsafe extern "C" fn fmi3GetFMUState(instance: fmi3Instance, FMUState: *mut 
         // SAFETY: non-null pointer to the importer's fmi3FMUState variable.
         let existing = unsafe { *FMUState };
         let state = inst.get_fmu_state(existing)?;
+        // SAFETY: `FMUState` was checked non-null above and points to the importer's fmi3FMUState variable
+        // (FMI 3.0, fmi3GetFMUState).
         unsafe { write(FMUState, state, "FMUState") }
     })
 }
@@ -883,6 +1208,11 @@ pub extern "C" fn fmi3SetFMUState(instance: fmi3Instance, FMUState: fmi3FMUState
 }
 
 /// Frees an FMU state and sets `*FMUState` to NULL.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `FMUState` is NULL or points to one writable
+/// `fmi3FMUState`; `instance` is NULL or an instance this library returned and has not freed (each
+/// valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3FreeFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
     guard(instance, Call::Fmi3FreeFMUState, |inst| {
@@ -892,11 +1222,17 @@ pub unsafe extern "C" fn fmi3FreeFMUState(instance: fmi3Instance, FMUState: *mut
         // SAFETY: non-null pointer to the importer's fmi3FMUState variable.
         let state = unsafe { *FMUState };
         inst.free_fmu_state(state)?;
+        // SAFETY: `FMUState` was checked non-null above and points to the importer's fmi3FMUState variable
+        // (FMI 3.0, fmi3FreeFMUState).
         unsafe { write(FMUState, ptr::null_mut(), "FMUState") }
     })
 }
 
 /// Size in bytes of the serialized form of an FMU state.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `size` is NULL or points to one writable `usize`;
+/// `instance` is NULL or an instance this library returned and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     instance: fmi3Instance,
@@ -905,12 +1241,19 @@ pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
 ) -> fmi3Status {
     guard(instance, Call::Fmi3SerializedFMUStateSize, |inst| {
         let n = inst.serialize_fmu_state(FMUState)?.len();
+        // SAFETY: FMI 3.0 (fmi3SerializedFMUStateSize): `size` points to the importer's size_t for the
+        // answer; write refuses NULL.
         unsafe { write(size, n, "size") }
     })
 }
 
 /// Serializes an FMU state into `serializedState` (`size` bytes, at least
 /// fmi3SerializedFMUStateSize's).
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `serializedState` is NULL or holds `size` writable
+/// `fmi3Byte`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SerializeFMUState(
     instance: fmi3Instance,
@@ -926,6 +1269,8 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
                 bytes.len()
             )));
         }
+        // SAFETY: `size` >= bytes.len() was checked above, and FMI 3.0 (fmi3SerializeFMUState) makes
+        // `serializedState` an array of `size` bytes for writing; slice_mut refuses NULL.
         let out = unsafe { slice_mut(serializedState, bytes.len(), "serializedState") }?;
         out.copy_from_slice(&bytes);
         Ok(())
@@ -933,6 +1278,11 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
 }
 
 /// Reads a serialized FMU state (from this FMU, any instance, FMI 2.0 or 3.0) into a new FMU state.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `serializedState` is NULL or holds `size` readable
+/// `fmi3Byte`; `FMUState` is NULL or points to one writable `fmi3FMUState`; `instance` is NULL or an
+/// instance this library returned and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3DeserializeFMUState(
     instance: fmi3Instance,
@@ -944,8 +1294,12 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
         if FMUState.is_null() {
             return Err(FmuError::Null("FMUState"));
         }
+        // SAFETY: FMI 3.0 (fmi3DeserializeFMUState): `serializedState` is an array of `size` bytes, read
+        // during this call only; slice refuses NULL for a non-zero size.
         let bytes = unsafe { slice(serializedState, size, "serializedState") }?;
         let state = inst.deserialize_fmu_state(bytes)?;
+        // SAFETY: `FMUState` was checked non-null above and points to the importer's fmi3FMUState variable
+        // (FMI 3.0, fmi3DeserializeFMUState).
         unsafe { write(FMUState, state, "FMUState") }
     })
 }
@@ -955,6 +1309,13 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
 // ---------------------------------------------------------------------------------------------
 
 /// Not provided (providesDirectionalDerivatives = false): returns fmi3Error.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `unknowns` is NULL or holds `nUnknowns` readable
+/// `fmi3ValueReference`; `knowns` is NULL or holds `nKnowns` readable `fmi3ValueReference`; `seed` is
+/// NULL or holds `nSeed` readable `fmi3Float64`; `sensitivity` is NULL or holds `nSensitivity` writable
+/// `fmi3Float64`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
     instance: fmi3Instance,
@@ -977,6 +1338,13 @@ pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
 }
 
 /// Not provided (providesAdjointDerivatives = false): returns fmi3Error.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `unknowns` is NULL or holds `nUnknowns` readable
+/// `fmi3ValueReference`; `knowns` is NULL or holds `nKnowns` readable `fmi3ValueReference`; `seed` is
+/// NULL or holds `nSeed` readable `fmi3Float64`; `sensitivity` is NULL or holds `nSensitivity` writable
+/// `fmi3Float64`; `instance` is NULL or an instance this library returned and has not freed (each valid
+/// for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetAdjointDerivative(
     instance: fmi3Instance,
@@ -1021,6 +1389,13 @@ pub extern "C" fn fmi3ExitConfigurationMode(instance: fmi3Instance) -> fmi3Statu
 }
 
 /// No clocks: returns fmi3Error.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `intervals` is NULL or holds `nValueReferences`
+/// writable `fmi3Float64`; `qualifiers` is NULL or holds `nValueReferences` writable
+/// `fmi3IntervalQualifier`; `instance` is NULL or an instance this library returned and has not freed
+/// (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetIntervalDecimal(
     instance: fmi3Instance,
@@ -1034,6 +1409,13 @@ pub unsafe extern "C" fn fmi3GetIntervalDecimal(
 }
 
 /// No clocks: returns fmi3Error.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `counters` is NULL or holds `nValueReferences`
+/// writable `fmi3UInt64`; `resolutions` is NULL or holds `nValueReferences` writable `fmi3UInt64`;
+/// `qualifiers` is NULL or holds `nValueReferences` writable `fmi3IntervalQualifier`; `instance` is
+/// NULL or an instance this library returned and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetIntervalFraction(
     instance: fmi3Instance,
@@ -1048,6 +1430,12 @@ pub unsafe extern "C" fn fmi3GetIntervalFraction(
 }
 
 /// No clocks: returns fmi3Error.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `shifts` is NULL or holds `nValueReferences`
+/// writable `fmi3Float64`; `instance` is NULL or an instance this library returned and has not freed
+/// (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetShiftDecimal(
     instance: fmi3Instance,
@@ -1060,6 +1448,12 @@ pub unsafe extern "C" fn fmi3GetShiftDecimal(
 }
 
 /// No clocks: returns fmi3Error.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `counters` is NULL or holds `nValueReferences`
+/// writable `fmi3UInt64`; `resolutions` is NULL or holds `nValueReferences` writable `fmi3UInt64`;
+/// `instance` is NULL or an instance this library returned and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetShiftFraction(
     instance: fmi3Instance,
@@ -1073,6 +1467,12 @@ pub unsafe extern "C" fn fmi3GetShiftFraction(
 }
 
 /// No clocks: returns fmi3Error.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `intervals` is NULL or holds `nValueReferences`
+/// readable `fmi3Float64`; `instance` is NULL or an instance this library returned and has not freed
+/// (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetIntervalDecimal(
     instance: fmi3Instance,
@@ -1085,6 +1485,12 @@ pub unsafe extern "C" fn fmi3SetIntervalDecimal(
 }
 
 /// No clocks: returns fmi3Error.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `counters` is NULL or holds `nValueReferences`
+/// readable `fmi3UInt64`; `resolutions` is NULL or holds `nValueReferences` readable `fmi3UInt64`;
+/// `instance` is NULL or an instance this library returned and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetIntervalFraction(
     instance: fmi3Instance,
@@ -1098,6 +1504,12 @@ pub unsafe extern "C" fn fmi3SetIntervalFraction(
 }
 
 /// No clocks: returns fmi3Error.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `shifts` is NULL or holds `nValueReferences`
+/// readable `fmi3Float64`; `instance` is NULL or an instance this library returned and has not freed
+/// (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetShiftDecimal(
     instance: fmi3Instance,
@@ -1110,6 +1522,12 @@ pub unsafe extern "C" fn fmi3SetShiftDecimal(
 }
 
 /// No clocks: returns fmi3Error.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `counters` is NULL or holds `nValueReferences`
+/// readable `fmi3UInt64`; `resolutions` is NULL or holds `nValueReferences` readable `fmi3UInt64`;
+/// `instance` is NULL or an instance this library returned and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetShiftFraction(
     instance: fmi3Instance,
@@ -1147,6 +1565,15 @@ pub extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status {
 
 /// Handles the event at the current time and reports the next time event (a switch time of
 /// the command or a level change). No discrete or continuous state jumps.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `discreteStatesNeedUpdate` is NULL or points to
+/// one writable `fmi3Boolean`; `terminateSimulation` is NULL or points to one writable `fmi3Boolean`;
+/// `nominalsOfContinuousStatesChanged` is NULL or points to one writable `fmi3Boolean`;
+/// `valuesOfContinuousStatesChanged` is NULL or points to one writable `fmi3Boolean`;
+/// `nextEventTimeDefined` is NULL or points to one writable `fmi3Boolean`; `nextEventTime` is NULL or
+/// points to one writable `fmi3Float64`; `instance` is NULL or an instance this library returned and
+/// has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
     instance: fmi3Instance,
@@ -1173,10 +1600,16 @@ pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
         }
         let info = inst.new_discrete_states()?;
         for (p, name) in &outs[..4] {
+            // SAFETY: each of the four pointers was checked non-null above and points to the importer's
+            // fmi3Boolean for that answer (FMI 3.0, fmi3UpdateDiscreteStates).
             unsafe { write(*p, fmi3False, name) }?;
         }
         let defined = if info.next_event_time.is_some() { fmi3True } else { fmi3False };
+        // SAFETY: `nextEventTimeDefined` was checked non-null above and points to the importer's
+        // fmi3Boolean (FMI 3.0, fmi3UpdateDiscreteStates).
         unsafe { write(nextEventTimeDefined, defined, "nextEventTimeDefined") }?;
+        // SAFETY: `nextEventTime` was checked non-null above and points to the importer's fmi3Float64 (FMI
+        // 3.0, fmi3UpdateDiscreteStates).
         unsafe { write(nextEventTime, info.next_event_time.unwrap_or(0.0), "nextEventTime") }
     })
 }
@@ -1189,6 +1622,11 @@ pub extern "C" fn fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Sta
 
 /// An integrator step is complete: no state events, no dynamic state selection, so the unit
 /// never asks for event mode and never terminates.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `enterEventMode` is NULL or points to one writable
+/// `fmi3Boolean`; `terminateSimulation` is NULL or points to one writable `fmi3Boolean`; `instance` is
+/// NULL or an instance this library returned and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
     instance: fmi3Instance,
@@ -1206,7 +1644,11 @@ pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
             }));
         }
         inst.completed_integrator_step()?;
+        // SAFETY: FMI 3.0 (fmi3CompletedIntegratorStep): `enterEventMode` points to the importer's
+        // fmi3Boolean for the answer; write refuses NULL.
         unsafe { write(enterEventMode, fmi3False, "enterEventMode") }?;
+        // SAFETY: FMI 3.0 (fmi3CompletedIntegratorStep): `terminateSimulation` points to the importer's
+        // fmi3Boolean for the answer; write refuses NULL.
         unsafe { write(terminateSimulation, fmi3False, "terminateSimulation") }
     })
 }
@@ -1218,6 +1660,11 @@ pub extern "C" fn fmi3SetTime(instance: fmi3Instance, time: fmi3Float64) -> fmi3
 }
 
 /// Sets the continuous states (65, in the order of the XML's `<ContinuousStateDerivative>`s).
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `continuousStates` is NULL or holds
+/// `nContinuousStates` readable `fmi3Float64`; `instance` is NULL or an instance this library returned
+/// and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetContinuousStates(
     instance: fmi3Instance,
@@ -1225,12 +1672,19 @@ pub unsafe extern "C" fn fmi3SetContinuousStates(
     nContinuousStates: usize,
 ) -> fmi3Status {
     guard(instance, Call::Fmi3SetContinuousStates, |inst| {
+        // SAFETY: FMI 3.0 (fmi3SetContinuousStates): `continuousStates` is an array of `nContinuousStates`
+        // fmi3Float64, read during this call only; slice refuses NULL for a non-zero count.
         let x = unsafe { slice(continuousStates, nContinuousStates, "continuousStates") }?;
         inst.set_continuous_states(x)
     })
 }
 
 /// The derivatives of the continuous states (65).
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `derivatives` is NULL or holds `nContinuousStates`
+/// writable `fmi3Float64`; `instance` is NULL or an instance this library returned and has not freed
+/// (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
     instance: fmi3Instance,
@@ -1238,12 +1692,19 @@ pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
     nContinuousStates: usize,
 ) -> fmi3Status {
     guard(instance, Call::Fmi3GetContinuousStateDerivatives, |inst| {
+        // SAFETY: FMI 3.0 (fmi3GetContinuousStateDerivatives): `derivatives` is the importer's array of
+        // `nContinuousStates` fmi3Float64 for writing; slice_mut refuses NULL for a non-zero count.
         let out = unsafe { slice_mut(derivatives, nContinuousStates, "derivatives") }?;
         inst.get_derivatives(out)
     })
 }
 
 /// This unit has no event indicators: `nEventIndicators` must be 0.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `eventIndicators` is NULL or holds
+/// `nEventIndicators` writable `fmi3Float64`; `instance` is NULL or an instance this library returned
+/// and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetEventIndicators(
     instance: fmi3Instance,
@@ -1255,6 +1716,11 @@ pub unsafe extern "C" fn fmi3GetEventIndicators(
 }
 
 /// The continuous states (65).
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `continuousStates` is NULL or holds
+/// `nContinuousStates` writable `fmi3Float64`; `instance` is NULL or an instance this library returned
+/// and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetContinuousStates(
     instance: fmi3Instance,
@@ -1262,12 +1728,19 @@ pub unsafe extern "C" fn fmi3GetContinuousStates(
     nContinuousStates: usize,
 ) -> fmi3Status {
     guard(instance, Call::Fmi3GetContinuousStates, |inst| {
+        // SAFETY: FMI 3.0 (fmi3GetContinuousStates): `continuousStates` is the importer's array of
+        // `nContinuousStates` fmi3Float64 for writing; slice_mut refuses NULL for a non-zero count.
         let out = unsafe { slice_mut(continuousStates, nContinuousStates, "continuousStates") }?;
         inst.get_continuous_states(out)
     })
 }
 
 /// The nominal values of the continuous states (65): 1, and 1e-6 for `psi_integral`.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `nominals` is NULL or holds `nContinuousStates`
+/// writable `fmi3Float64`; `instance` is NULL or an instance this library returned and has not freed
+/// (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
     instance: fmi3Instance,
@@ -1275,12 +1748,19 @@ pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
     nContinuousStates: usize,
 ) -> fmi3Status {
     guard(instance, Call::Fmi3GetNominalsOfContinuousStates, |inst| {
+        // SAFETY: FMI 3.0 (fmi3GetNominalsOfContinuousStates): `nominals` is the importer's array of
+        // `nContinuousStates` fmi3Float64 for writing; slice_mut refuses NULL for a non-zero count.
         let out = unsafe { slice_mut(nominals, nContinuousStates, "nominals") }?;
         inst.get_nominals(out)
     })
 }
 
 /// 0: the unit has no state events (Model Exchange only).
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `nEventIndicators` is NULL or points to one
+/// writable `usize`; `instance` is NULL or an instance this library returned and has not freed (each
+/// valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
     instance: fmi3Instance,
@@ -1288,11 +1768,18 @@ pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
 ) -> fmi3Status {
     guard(instance, Call::Fmi3GetNumberOfEventIndicators, |inst| {
         inst.check_model_exchange("fmi3GetNumberOfEventIndicators")?;
+        // SAFETY: FMI 3.0 (fmi3GetNumberOfEventIndicators): `nEventIndicators` points to the importer's
+        // size_t for the answer; write refuses NULL.
         unsafe { write(nEventIndicators, 0, "nEventIndicators") }
     })
 }
 
 /// 65, whatever `n_modes` is (the modes beyond it keep a zero derivative); Model Exchange only.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `nContinuousStates` is NULL or points to one
+/// writable `usize`; `instance` is NULL or an instance this library returned and has not freed (each
+/// valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(
     instance: fmi3Instance,
@@ -1300,6 +1787,8 @@ pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(
 ) -> fmi3Status {
     guard(instance, Call::Fmi3GetNumberOfContinuousStates, |inst| {
         inst.check_model_exchange("fmi3GetNumberOfContinuousStates")?;
+        // SAFETY: FMI 3.0 (fmi3GetNumberOfContinuousStates): `nContinuousStates` points to the importer's
+        // size_t for the answer; write refuses NULL.
         unsafe { write(nContinuousStates, STATES, "nContinuousStates") }
     })
 }
@@ -1321,6 +1810,12 @@ pub extern "C" fn fmi3EnterStepMode(instance: fmi3Instance) -> fmi3Status {
 }
 
 /// Not provided (maxOutputDerivativeOrder = 0).
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `valueReferences` is NULL or holds
+/// `nValueReferences` readable `fmi3ValueReference`; `orders` is NULL or holds `nValueReferences`
+/// readable `fmi3Int32`; `values` is NULL or holds `nValues` writable `fmi3Float64`; `instance` is NULL
+/// or an instance this library returned and has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetOutputDerivatives(
     instance: fmi3Instance,
@@ -1340,6 +1835,13 @@ pub unsafe extern "C" fn fmi3GetOutputDerivatives(
 /// `currentCommunicationPoint + communicationStepSize`, as fmi2DoStep does, and writes the
 /// out-arguments: no event handling is needed, the FMU never asks to terminate, it never
 /// returns early, and `*lastSuccessfulTime` is the end of the step. Allocates nothing.
+///
+/// # Safety
+/// The caller does what FMI 3.0 asks of an importer: `eventHandlingNeeded` is NULL or points to one
+/// writable `fmi3Boolean`; `terminateSimulation` is NULL or points to one writable `fmi3Boolean`;
+/// `earlyReturn` is NULL or points to one writable `fmi3Boolean`; `lastSuccessfulTime` is NULL or
+/// points to one writable `fmi3Float64`; `instance` is NULL or an instance this library returned and
+/// has not freed (each valid for the call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3DoStep(
     instance: fmi3Instance,
@@ -1365,6 +1867,8 @@ pub unsafe extern "C" fn fmi3DoStep(
             }
         }
         inst.do_step(currentCommunicationPoint, communicationStepSize)?;
+        // SAFETY: the four out-arguments were checked non-null above, and FMI 3.0 (fmi3DoStep) makes each
+        // point to the importer's variable of that type for writing.
         unsafe {
             write(eventHandlingNeeded, fmi3False, "eventHandlingNeeded")?;
             write(terminateSimulation, fmi3False, "terminateSimulation")?;

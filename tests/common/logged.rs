@@ -42,7 +42,11 @@ unsafe extern "C" fn record(
     format: fmi2String,
     message: fmi2String,
 ) {
+    // SAFETY: the unit passes back the componentEnvironment it was given, which `callbacks` set to a `&Log`
+    // that the Logged (or the caller of callbacks) keeps boxed as long as the instance lives.
     let log = unsafe { &*(env as *const Log) };
+    // SAFETY: the unit calls the logger with the instance name, category, format ("%s") and message as
+    // NUL-terminated strings that live for the call (FMI 2.0 §2.1.5, fmi2CallbackLogger).
     let (name, format, category, message) = unsafe {
         (
             CStr::from_ptr(name).to_bytes().len(),
@@ -70,7 +74,11 @@ pub unsafe extern "C" fn record3(
     category: fmi3String,
     message: fmi3String,
 ) {
+    // SAFETY: the unit passes back the instanceEnvironment `fmi3` gave it: the boxed `Log` of the Logged,
+    // alive as long as the instance.
     let log = unsafe { &*(env as *const Log) };
+    // SAFETY: the unit calls fmi3LogMessageCallback with the category and the message as NUL-terminated
+    // strings that live for the call.
     let (category, message) = unsafe {
         (
             CStr::from_ptr(category).to_string_lossy().into_owned(),
@@ -138,6 +146,9 @@ impl Logged {
         let cb = Box::new(callbacks(&log));
         let guid = CString::new(guid()).unwrap();
         let name = CString::new(name).unwrap();
+        // SAFETY: `name`, `guid` and the resource URI are NUL-terminated CStrings alive across the call,
+        // and `cb` is a boxed fmi2CallbackFunctions that the returned Logged keeps as long as the instance
+        // (FMI 2.0 requires the callbacks to outlive it).
         let c = unsafe {
             fmi2Instantiate(
                 name.as_ptr(),
@@ -258,21 +269,29 @@ impl Logged {
     }
 
     pub fn set_real(&self, name: &str, v: f64) -> fmi2Status {
+        // SAFETY: one value reference and one value, both locals that live across the call, for `nvr` = 1;
+        // `self.c` is this Logged's live instance.
         unsafe { fmi2SetReal(self.c, &vr(name), 1, &v) }
     }
 
     pub fn set_integer(&self, name: &str, v: i32) -> fmi2Status {
+        // SAFETY: one value reference and one value, both locals that live across the call, for `nvr` = 1;
+        // `self.c` is this Logged's live instance.
         unsafe { fmi2SetInteger(self.c, &vr(name), 1, &v) }
     }
 
     pub fn set_string(&self, name: &str, v: &str) -> fmi2Status {
         let s = CString::new(v).unwrap();
+        // SAFETY: one value reference and one pointer to the NUL-terminated `s`, which outlives the call,
+        // for `nvr` = 1; `self.c` is this Logged's live instance.
         unsafe { fmi2SetString(self.c, &vr(name), 1, &s.as_ptr()) }
     }
 
     /// A Real variable's value, or the status when the get failed.
     pub fn real(&self, name: &str) -> Result<f64, fmi2Status> {
         let mut v = f64::NAN;
+        // SAFETY: one value reference to read and one writable f64 `v`, both locals alive across the call,
+        // for `nvr` = 1.
         match unsafe { fmi2GetReal(self.c, &vr(name), 1, &mut v) } {
             fmi2OK => Ok(v),
             s => Err(s),
@@ -281,6 +300,8 @@ impl Logged {
 
     pub fn integer(&self, name: &str) -> Result<i32, fmi2Status> {
         let mut v = 0;
+        // SAFETY: one value reference to read and one writable i32 `v`, both locals alive across the call,
+        // for `nvr` = 1.
         match unsafe { fmi2GetInteger(self.c, &vr(name), 1, &mut v) } {
             fmi2OK => Ok(v),
             s => Err(s),
@@ -300,6 +321,8 @@ impl Logged {
     /// A new FMU state (panics if fmi2GetFMUstate fails).
     pub fn get_state(&self) -> fmi2FMUstate {
         let mut s: fmi2FMUstate = std::ptr::null_mut();
+        // SAFETY: `s` is a writable fmi2FMUstate set to NULL, so the unit makes a new state; `self.c` is
+        // this Logged's live instance.
         assert_eq!(unsafe { fmi2GetFMUstate(self.c, &mut s) }, fmi2OK, "{}", self.last_error());
         s
     }
@@ -307,9 +330,12 @@ impl Logged {
     /// The serialized bytes of `state` (panics on failure).
     pub fn serialize(&self, state: fmi2FMUstate) -> Vec<u8> {
         let mut size = 0usize;
+        // SAFETY: `size` is a writable local usize and `state` a state this instance handed out.
         assert_eq!(unsafe { fmi2SerializedFMUstateSize(self.c, state, &mut size) }, fmi2OK);
         let mut bytes = vec![0u8; size];
         assert_eq!(
+            // SAFETY: `bytes` has exactly `size` bytes, the size fmi2SerializedFMUstateSize just gave for
+            // `state`.
             unsafe { fmi2SerializeFMUstate(self.c, state, bytes.as_mut_ptr() as *mut fmi2Byte, size) },
             fmi2OK
         );
@@ -319,6 +345,7 @@ impl Logged {
     /// fmi2DeSerializeFMUstate of `bytes`: the new state, or the status.
     pub fn deserialize(&self, bytes: &[u8]) -> Result<fmi2FMUstate, fmi2Status> {
         let mut s: fmi2FMUstate = std::ptr::null_mut();
+        // SAFETY: `bytes` is a live slice of `bytes.len()` bytes and `s` a writable local fmi2FMUstate.
         match unsafe {
             fmi2DeSerializeFMUstate(self.c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), &mut s)
         } {
@@ -329,6 +356,9 @@ impl Logged {
 
     /// The instance's time (fmi2GetRealStatus cannot be asked in the error state).
     pub fn time(&self) -> f64 {
+        // SAFETY: `self.c` is the non-null instance fmi2Instantiate or fmi3Instantiate… returned for this
+        // Logged (try_of/fmi3 keep only non-null ones), a Box<Instance> not yet freed, and nothing else
+        // uses it during this shared borrow.
         unsafe { &*(self.c as *const crane::fmi::instance::Instance) }.time()
     }
 }

@@ -9,7 +9,6 @@
 //! fmi2Boolean is an int, fmi3Boolean a byte.
 #![allow(non_upper_case_globals)]
 #![allow(dead_code)]
-#![allow(clippy::missing_safety_doc)]
 
 use super::logged::Logged;
 use crane::fmi::abi::*;
@@ -137,60 +136,112 @@ impl Version for V2 {
         fmi2DoStep(c, t, h, fmi2False)
     }
     unsafe fn set_real(c: *mut c_void, vrs: *const u32, n: usize, v: *const f64) -> Status {
+        // SAFETY: the pointers go to fmi2SetReal as this fn's caller passed them, and the trait's contract
+        // has the caller guarantee what FMI asks of an importer: `vrs` and `v` are NULL or hold `n`
+        // references and `n` values (the unit itself refuses the NULLs).
         unsafe { fmi2SetReal(c, vrs, n, v) }
     }
     unsafe fn get_real(c: *mut c_void, vrs: *const u32, n: usize, v: *mut f64) -> Status {
+        // SAFETY: the pointers go to fmi2GetReal as this fn's caller passed them, and the trait's contract
+        // has the caller guarantee what FMI asks of an importer: `vrs` is NULL or holds `n` references and
+        // `v` NULL or `n` writable values (the unit itself refuses the NULLs).
         unsafe { fmi2GetReal(c, vrs, n, v) }
     }
     unsafe fn set_integer(c: *mut c_void, vrs: *const u32, n: usize, v: *const i32) -> Status {
+        // SAFETY: the pointers go to fmi2SetInteger as this fn's caller passed them, and the trait's
+        // contract has the caller guarantee what FMI asks of an importer: `vrs` and `v` are NULL or hold
+        // `n` references and `n` values (the unit itself refuses the NULLs).
         unsafe { fmi2SetInteger(c, vrs, n, v) }
     }
     unsafe fn get_integer(c: *mut c_void, vrs: *const u32, n: usize, v: *mut i32) -> Status {
+        // SAFETY: the pointers go to fmi2GetInteger as this fn's caller passed them, and the trait's
+        // contract has the caller guarantee what FMI asks of an importer: `vrs` is NULL or holds `n`
+        // references and `v` NULL or `n` writable values (the unit itself refuses the NULLs).
         unsafe { fmi2GetInteger(c, vrs, n, v) }
     }
     unsafe fn set_boolean(c: *mut c_void, vrs: *const u32, n: usize, v: *const i32) -> Status {
+        // SAFETY: the pointers go to fmi2SetBoolean as this fn's caller passed them, and the trait's
+        // contract has the caller guarantee what FMI asks of an importer: `vrs` and `v` are NULL or hold
+        // `n` references and `n` values (the unit itself refuses the NULLs).
         unsafe { fmi2SetBoolean(c, vrs, n, v) }
     }
     unsafe fn get_boolean(c: *mut c_void, vrs: *const u32, n: usize, v: *mut i32) -> Status {
+        // SAFETY: the pointers go to fmi2GetBoolean as this fn's caller passed them, and the trait's
+        // contract has the caller guarantee what FMI asks of an importer: `vrs` is NULL or holds `n`
+        // references and `v` NULL or `n` writable values (the unit itself refuses the NULLs).
         unsafe { fmi2GetBoolean(c, vrs, n, v) }
     }
     unsafe fn set_string(c: *mut c_void, vrs: *const u32, n: usize, v: *const *const i8) -> Status {
+        // SAFETY: the pointers go to fmi2SetString as this fn's caller passed them, and the trait's
+        // contract has the caller guarantee what FMI asks of an importer: `vrs` and `v` are NULL or hold
+        // `n` references and `n` NULL or NUL-terminated strings (the unit itself refuses the NULLs).
         unsafe { fmi2SetString(c, vrs, n, v) }
     }
     unsafe fn get_string(c: *mut c_void, vrs: *const u32, n: usize, v: *mut *const i8) -> Status {
+        // SAFETY: the pointers go to fmi2GetString as this fn's caller passed them, and the trait's
+        // contract has the caller guarantee what FMI asks of an importer: `vrs` is NULL or holds `n`
+        // references and `v` NULL or `n` writable string slots (the unit itself refuses the NULLs).
         unsafe { fmi2GetString(c, vrs, n, v) }
     }
     unsafe fn set_debug_logging(c: *mut c_void, on: i32, n: usize, cats: *const *const i8) -> Status {
+        // SAFETY: the pointers go to fmi2SetDebugLogging as this fn's caller passed them, and the trait's
+        // contract has the caller guarantee what FMI asks of an importer: `cats` is NULL or holds `n` NULL
+        // or NUL-terminated category names (the unit itself refuses the NULLs).
         unsafe { fmi2SetDebugLogging(c, on, n, cats) }
     }
     unsafe fn get_state(c: *mut c_void, s: *mut State) -> Status {
+        // SAFETY: the pointers go to fmi2GetFMUstate as this fn's caller passed them, and the trait's
+        // contract has the caller guarantee what FMI asks of an importer: `s` is NULL or points to a
+        // writable state variable (the unit itself refuses the NULLs).
         unsafe { fmi2GetFMUstate(c, s) }
     }
     fn set_state(c: *mut c_void, s: State) -> Status {
         fmi2SetFMUstate(c, s)
     }
     unsafe fn free_state(c: *mut c_void, s: *mut State) -> Status {
+        // SAFETY: the pointers go to fmi2FreeFMUstate as this fn's caller passed them, and the trait's
+        // contract has the caller guarantee what FMI asks of an importer: `s` is NULL or points to a state
+        // variable holding NULL or a state of `c` (the unit itself refuses the NULLs).
         unsafe { fmi2FreeFMUstate(c, s) }
     }
     unsafe fn serialized_size(c: *mut c_void, s: State, size: *mut usize) -> Status {
+        // SAFETY: the pointers go to fmi2SerializedFMUstateSize as this fn's caller passed them, and the
+        // trait's contract has the caller guarantee what FMI asks of an importer: `size` is NULL or points
+        // to a writable usize (the unit itself refuses the NULLs).
         unsafe { fmi2SerializedFMUstateSize(c, s, size) }
     }
     unsafe fn serialize(c: *mut c_void, s: State, bytes: *mut u8, size: usize) -> Status {
+        // SAFETY: the pointers go to fmi2SerializeFMUstate as this fn's caller passed them, and the trait's
+        // contract has the caller guarantee what FMI asks of an importer: `bytes` is NULL or holds `size`
+        // writable bytes (the unit itself refuses the NULLs).
         unsafe { fmi2SerializeFMUstate(c, s, bytes as *mut fmi2Byte, size) }
     }
     unsafe fn deserialize(c: *mut c_void, bytes: *const u8, size: usize, s: *mut State) -> Status {
+        // SAFETY: the pointers go to fmi2DeSerializeFMUstate as this fn's caller passed them, and the
+        // trait's contract has the caller guarantee what FMI asks of an importer: `bytes` is NULL or holds
+        // `size` readable bytes and `s` NULL or a writable state variable (the unit itself refuses the
+        // NULLs).
         unsafe { fmi2DeSerializeFMUstate(c, bytes as *const fmi2Byte, size, s) }
     }
     fn set_time(c: *mut c_void, t: f64) -> Status {
         fmi2SetTime(c, t)
     }
     unsafe fn set_continuous_states(c: *mut c_void, x: *const f64, n: usize) -> Status {
+        // SAFETY: the pointers go to fmi2SetContinuousStates as this fn's caller passed them, and the
+        // trait's contract has the caller guarantee what FMI asks of an importer: `x` is NULL or holds `n`
+        // values (the unit itself refuses the NULLs).
         unsafe { fmi2SetContinuousStates(c, x, n) }
     }
     unsafe fn get_derivatives(c: *mut c_void, dx: *mut f64, n: usize) -> Status {
+        // SAFETY: the pointers go to fmi2GetDerivatives as this fn's caller passed them, and the trait's
+        // contract has the caller guarantee what FMI asks of an importer: `dx` is NULL or holds `n`
+        // writable values (the unit itself refuses the NULLs).
         unsafe { fmi2GetDerivatives(c, dx, n) }
     }
     unsafe fn get_continuous_states(c: *mut c_void, x: *mut f64, n: usize) -> Status {
+        // SAFETY: the pointers go to fmi2GetContinuousStates as this fn's caller passed them, and the
+        // trait's contract has the caller guarantee what FMI asks of an importer: `x` is NULL or holds `n`
+        // writable values (the unit itself refuses the NULLs).
         unsafe { fmi2GetContinuousStates(c, x, n) }
     }
     fn update_discrete_states(c: *mut c_void, null: bool) -> EventUpdate {
@@ -290,12 +341,21 @@ impl Version for V3 {
         st
     }
     unsafe fn set_real(c: *mut c_void, vrs: *const u32, n: usize, v: *const f64) -> Status {
+        // SAFETY: the pointers go to fmi3SetFloat64 as this fn's caller passed them, and the trait's
+        // contract has the caller guarantee what FMI asks of an importer: `vrs` and `v` are NULL or hold
+        // `n` references and `n` values (the unit itself refuses the NULLs).
         unsafe { fmi3SetFloat64(c, vrs, n, v, n) }
     }
     unsafe fn get_real(c: *mut c_void, vrs: *const u32, n: usize, v: *mut f64) -> Status {
+        // SAFETY: the pointers go to fmi3GetFloat64 as this fn's caller passed them, and the trait's
+        // contract has the caller guarantee what FMI asks of an importer: `vrs` is NULL or holds `n`
+        // references and `v` NULL or `n` writable values (the unit itself refuses the NULLs).
         unsafe { fmi3GetFloat64(c, vrs, n, v, n) }
     }
     unsafe fn set_integer(c: *mut c_void, vrs: *const u32, n: usize, v: *const i32) -> Status {
+        // SAFETY: the trait's contract has this fn's caller guarantee what FMI asks of an importer: `vrs`
+        // and `v` are NULL or hold `n` references and `n` values; converted() reads the `n` values only
+        // when `v` is not NULL, and all_enumerations the `n` references only when `vrs` is not NULL.
         unsafe {
             if all_enumerations(vrs, n) {
                 let wide = converted(v, n, i64::from);
@@ -306,6 +366,9 @@ impl Version for V3 {
         }
     }
     unsafe fn get_integer(c: *mut c_void, vrs: *const u32, n: usize, v: *mut i32) -> Status {
+        // SAFETY: the trait's contract has this fn's caller guarantee what FMI asks of an importer: `vrs`
+        // is NULL or holds `n` references and `v` NULL or `n` writable values; the `n` values are written
+        // through `v` only when it is not NULL, from `wide` of length `n`.
         unsafe {
             if all_enumerations(vrs, n) && !v.is_null() {
                 let mut wide = vec![0i64; n];
@@ -321,12 +384,18 @@ impl Version for V3 {
         }
     }
     unsafe fn set_boolean(c: *mut c_void, vrs: *const u32, n: usize, v: *const i32) -> Status {
+        // SAFETY: the trait's contract has this fn's caller guarantee what FMI asks of an importer: `vrs`
+        // and `v` are NULL or hold `n` references and `n` values; converted() reads the `n` values only
+        // when `v` is not NULL.
         unsafe {
             let bytes = converted(v, n, |x| x as u8);
             fmi3SetBoolean(c, vrs, n, bytes.as_ref().map_or(std::ptr::null(), |b| b.as_ptr()), n)
         }
     }
     unsafe fn get_boolean(c: *mut c_void, vrs: *const u32, n: usize, v: *mut i32) -> Status {
+        // SAFETY: the trait's contract has this fn's caller guarantee what FMI asks of an importer: `vrs`
+        // is NULL or holds `n` references and `v` NULL or `n` writable values; the `n` values are written
+        // through `v` only when it is not NULL (checked first), from `bytes` of length `n`.
         unsafe {
             if v.is_null() {
                 return fmi3GetBoolean(c, vrs, n, std::ptr::null_mut(), n);
@@ -340,42 +409,76 @@ impl Version for V3 {
         }
     }
     unsafe fn set_string(c: *mut c_void, vrs: *const u32, n: usize, v: *const *const i8) -> Status {
+        // SAFETY: the pointers go to fmi3SetString as this fn's caller passed them, and the trait's
+        // contract has the caller guarantee what FMI asks of an importer: `vrs` and `v` are NULL or hold
+        // `n` references and `n` NULL or NUL-terminated strings (the unit itself refuses the NULLs).
         unsafe { fmi3SetString(c, vrs, n, v, n) }
     }
     unsafe fn get_string(c: *mut c_void, vrs: *const u32, n: usize, v: *mut *const i8) -> Status {
+        // SAFETY: the pointers go to fmi3GetString as this fn's caller passed them, and the trait's
+        // contract has the caller guarantee what FMI asks of an importer: `vrs` is NULL or holds `n`
+        // references and `v` NULL or `n` writable string slots (the unit itself refuses the NULLs).
         unsafe { fmi3GetString(c, vrs, n, v, n) }
     }
     unsafe fn set_debug_logging(c: *mut c_void, on: i32, n: usize, cats: *const *const i8) -> Status {
+        // SAFETY: the pointers go to fmi3SetDebugLogging as this fn's caller passed them, and the trait's
+        // contract has the caller guarantee what FMI asks of an importer: `cats` is NULL or holds `n` NULL
+        // or NUL-terminated category names (the unit itself refuses the NULLs).
         unsafe { fmi3SetDebugLogging(c, on as u8, n, cats) }
     }
     unsafe fn get_state(c: *mut c_void, s: *mut State) -> Status {
+        // SAFETY: the pointers go to fmi3GetFMUState as this fn's caller passed them, and the trait's
+        // contract has the caller guarantee what FMI asks of an importer: `s` is NULL or points to a
+        // writable state variable (the unit itself refuses the NULLs).
         unsafe { fmi3GetFMUState(c, s) }
     }
     fn set_state(c: *mut c_void, s: State) -> Status {
         fmi3SetFMUState(c, s)
     }
     unsafe fn free_state(c: *mut c_void, s: *mut State) -> Status {
+        // SAFETY: the pointers go to fmi3FreeFMUState as this fn's caller passed them, and the trait's
+        // contract has the caller guarantee what FMI asks of an importer: `s` is NULL or points to a state
+        // variable holding NULL or a state of `c` (the unit itself refuses the NULLs).
         unsafe { fmi3FreeFMUState(c, s) }
     }
     unsafe fn serialized_size(c: *mut c_void, s: State, size: *mut usize) -> Status {
+        // SAFETY: the pointers go to fmi3SerializedFMUStateSize as this fn's caller passed them, and the
+        // trait's contract has the caller guarantee what FMI asks of an importer: `size` is NULL or points
+        // to a writable usize (the unit itself refuses the NULLs).
         unsafe { fmi3SerializedFMUStateSize(c, s, size) }
     }
     unsafe fn serialize(c: *mut c_void, s: State, bytes: *mut u8, size: usize) -> Status {
+        // SAFETY: the pointers go to fmi3SerializeFMUState as this fn's caller passed them, and the trait's
+        // contract has the caller guarantee what FMI asks of an importer: `bytes` is NULL or holds `size`
+        // writable bytes (the unit itself refuses the NULLs).
         unsafe { fmi3SerializeFMUState(c, s, bytes, size) }
     }
     unsafe fn deserialize(c: *mut c_void, bytes: *const u8, size: usize, s: *mut State) -> Status {
+        // SAFETY: the pointers go to fmi3DeserializeFMUState as this fn's caller passed them, and the
+        // trait's contract has the caller guarantee what FMI asks of an importer: `bytes` is NULL or holds
+        // `size` readable bytes and `s` NULL or a writable state variable (the unit itself refuses the
+        // NULLs).
         unsafe { fmi3DeserializeFMUState(c, bytes, size, s) }
     }
     fn set_time(c: *mut c_void, t: f64) -> Status {
         fmi3SetTime(c, t)
     }
     unsafe fn set_continuous_states(c: *mut c_void, x: *const f64, n: usize) -> Status {
+        // SAFETY: the pointers go to fmi3SetContinuousStates as this fn's caller passed them, and the
+        // trait's contract has the caller guarantee what FMI asks of an importer: `x` is NULL or holds `n`
+        // values (the unit itself refuses the NULLs).
         unsafe { fmi3SetContinuousStates(c, x, n) }
     }
     unsafe fn get_derivatives(c: *mut c_void, dx: *mut f64, n: usize) -> Status {
+        // SAFETY: the pointers go to fmi3GetContinuousStateDerivatives as this fn's caller passed them, and
+        // the trait's contract has the caller guarantee what FMI asks of an importer: `dx` is NULL or holds
+        // `n` writable values (the unit itself refuses the NULLs).
         unsafe { fmi3GetContinuousStateDerivatives(c, dx, n) }
     }
     unsafe fn get_continuous_states(c: *mut c_void, x: *mut f64, n: usize) -> Status {
+        // SAFETY: the pointers go to fmi3GetContinuousStates as this fn's caller passed them, and the
+        // trait's contract has the caller guarantee what FMI asks of an importer: `x` is NULL or holds `n`
+        // writable values (the unit itself refuses the NULLs).
         unsafe { fmi3GetContinuousStates(c, x, n) }
     }
     fn update_discrete_states(c: *mut c_void, null: bool) -> EventUpdate {
