@@ -6,7 +6,7 @@
 # the cdylib only (`cargo rustc --crate-type cdylib`). Cargo runs no LTO on a crate it also
 # builds as an rlib (Cargo.toml's crate-type lists both), so `cargo build --lib` would ship
 # the library without it: 1 071 instead of 916 instructions a linear communication step, the
-# linear maneuver 17 % slower (docs/speed.md, seventeenth round).
+# linear maneuver 17 % slower (docs/speed.md, "The build").
 
 # unit_build CARGO [ARGS...]: CARGO (cargo, cargo-zigbuild or another cargo) builds the
 # library with the ARGS added (the target, -Z flags); the output is in target/<target>/release/.
