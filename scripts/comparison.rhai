@@ -19,7 +19,7 @@ if !quick {
 let rows = compare(c, cases);
 print("The paper's comparison case (h/W = 0.1, n = 5, a_max = 0.3, v_f = 1, d = 5)");
 print_table(["label", "T", "t_a", "psi", "residual", "linear_residual", "residual_percent", "peak_accel"], rows);
-write_csv(["label", "T", "t_a", "psi", "residual", "linear_residual", "residual_percent", "peak_accel"],
+write_csv(["label", "T", "t_a", "psi_mm", "residual", "linear_residual", "residual_percent", "peak_accel"],
           rows.map(|r| [r.label, r.T, r.t_a, r.psi, r.residual, r.linear_residual, r.residual_percent, r.peak_accel]),
           "comparison.csv");
 let runs = cases.filter(|k| ["MSIC", "ZVMM", "TO ZV"].contains(k.label))

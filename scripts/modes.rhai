@@ -13,6 +13,6 @@ for n in [1, 3, 5, 7] {
 }
 print("Shortest maneuver at h/W = 0.1 (negated deceleration)");
 print_table(["n", "steps", "dtau", "t_a", "T", "psi", "residual_percent"], rows);
-write_csv(["n", "steps", "dtau", "t_a", "T", "psi", "residual_percent"],
+write_csv(["n", "steps", "dtau", "t_a", "T", "psi_mm", "residual_percent"],
           rows.map(|r| [r.n, r.steps, r.dtau, r.t_a, r.T, r.psi, r.residual_percent]), "modes.csv");
 rows

@@ -61,6 +61,6 @@ for n in if quick { [1, 3] } else { [1, 3, 5] } {
 }
 print("robust design at t_a = 1.95 s on n modes (plant with as many)");
 print_table(["n", "steps", "worst_samples", "solve_seconds", "band_lo", "band_hi"], modes);
-write_csv(["vary", "label", "t_a", "T", "band_lo", "band_hi", "band_width", "worst"],
+write_csv(["vary", "label", "t_a", "T", "band_lo", "band_hi", "band_width", "worst_percent"],
           rows.map(|r| [r.vary, r.label, r.t_a, r.T, r.band_lo, r.band_hi, r.band_width, r.worst]), "robust.csv");
 rows + modes

@@ -10,7 +10,7 @@ let steps = msic(#{ n_design: 30, dtau: 0.03 });
 let smooth = sine();
 let d = design(c, smooth);
 print(`sine fit of the n = 30 MSIC: ${d.terms.len()} terms, RMS misfit ${d.rms_misfit} m/s², v(t_a) = ${d.v_a} m/s`);
-print_table(["A", "omega", "phi"], d.terms);
+print_table(["A", "omega", "f_hz", "phi"], d.terms);
 let runs = [
     simulate(c, steps, #{ t_end: 6, label: "MSIC, n = 30, dtau = 0.03 s" }),
     simulate(c, smooth, #{ t_end: 6, label: "sine fit, M = 6" }),

@@ -22,6 +22,6 @@ plot_curves([
        curves: curves.map(|cv| #{ label: `h/W = ${cv.h / 0.25}`, x: cv.T, y: cv.reduction }) },
 ], "tradeoff.png", #{ title: "Step length trade-off, n = 5 (Fig. 6)" });
 print_table(["hw", "dtau", "T", "psi", "reduction", "torb_T", "torb_psi"], rows);
-write_csv(["hw", "dtau", "T", "psi", "reduction", "torb_T", "torb_psi"],
+write_csv(["hw", "dtau", "T", "psi_mm", "reduction_percent", "torb_T", "torb_psi_mm"],
           rows.map(|r| [r.hw, r.dtau, r.T, r.psi, r.reduction, r.torb_T, r.torb_psi]), "tradeoff.csv");
 rows

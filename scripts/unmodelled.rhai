@@ -11,7 +11,7 @@ let designs = if quick { [1, 5] } else { [1, 2, 3, 5, 10, 15] };
 let rows = unmodelled_modes(c, msic(), designs);
 print(`MSIC designed on n_design modes, run on a plant with ${n_plant} (h/W = 0.1)`);
 print_table(["n_design", "dtau", "t_a", "T", "psi", "residual", "residual_percent"], rows);
-write_csv(["n_design", "dtau", "t_a", "T", "psi", "residual", "residual_percent"],
+write_csv(["n_design", "dtau", "t_a", "T", "psi_mm", "residual", "residual_percent"],
           rows.map(|r| [r.n_design, r.dtau, r.t_a, r.T, r.psi, r.residual, r.residual_percent]), "unmodelled.csv");
 let runs = [simulate(c, torb(), #{ t_end: 6, label: "TORB" })];
 for n in [designs[0], designs[designs.len() - 1]] {

@@ -99,8 +99,10 @@ fn simulate_csv_columns_are_the_fmu_s_output_names_in_its_order() {
     let text = std::fs::read_to_string(&csv).unwrap();
     let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
     assert_eq!(header[0], "time", "FMPy's first column");
+    // psi_mm: the FMU's psi, named with its unit (mm)
     let refs: Vec<u32> = header[1..]
         .iter()
+        .map(|n| n.strip_suffix("_mm").unwrap_or(n))
         .map(|n| reference_of(n).unwrap_or_else(|| panic!("column {n:?} is no FMU variable")))
         .collect();
     for (n, vr) in header[1..].iter().zip(&refs) {
@@ -372,4 +374,187 @@ fn a_loop_over_simulate_or_design_ends_with_the_native_work_budget() {
     let (ok, out, err) = crane(&["run", script, "--out", dir.join("out").to_str().unwrap()]);
     assert!(ok && out.contains("Table 2"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn design_gives_each_mode_in_hz_beside_rad_per_s() {
+    use std::f64::consts::TAU;
+    let (ok, out, err) = crane(&["design", "--n-modes", "3", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let floats = |k: &str| -> Vec<f64> {
+        v[k].as_array()
+            .unwrap_or_else(|| panic!("{k} in {out}"))
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let (omega, hz) = (floats("omega_n"), floats("f_n_hz"));
+    assert_eq!(omega.len(), 4, "the swing mode and 3 slosh modes: {out}");
+    assert_eq!(hz.len(), omega.len(), "{out}");
+    for (w, f) in omega.iter().zip(&hz) {
+        assert!((f - w / TAU).abs() <= 1e-9 * (w / TAU), "f = omega/(2 pi): {f} Hz vs {w} rad/s");
+    }
+    // the table: each omega_n[k] row [rad/s] followed by f_n[k] [Hz], both to 4 decimals
+    let (ok, out, err) = crane(&["design", "--n-modes", "3"]);
+    assert!(ok, "{err}");
+    let row = |name: &str| -> (f64, String) {
+        let line = out.lines().find(|l| l.split_whitespace().next() == Some(name));
+        let cells: Vec<&str> = line.unwrap_or_else(|| panic!("{name} in {out}")).split_whitespace().collect();
+        (cells[1].parse().unwrap(), cells[2].to_string())
+    };
+    for k in 1..=4 {
+        let (w, w_unit) = row(&format!("omega_n[{k}]"));
+        let (f, f_unit) = row(&format!("f_n[{k}]"));
+        assert_eq!((w_unit.as_str(), f_unit.as_str()), ("rad/s", "Hz"));
+        // both rounded to 5e-5: f and omega/(2 pi) of the printed omega differ by at most that
+        // and 5e-5/(2 pi)
+        assert!((f - w / TAU).abs() <= 5e-5 * (1.0 + 1.0 / TAU) + 1e-12, "mode {k}: {f} Hz, {w} rad/s");
+        assert!((f - hz[k - 1]).abs() <= 5e-5 + 1e-12, "the table's f_n[{k}] is the JSON's");
+    }
+}
+
+/// The units that need no name of their own (SI, or none), as the FMU declares them.
+const SI_UNITS: [&str; 15] = [
+    "1", "m", "s", "kg", "kg.m2", "kg/m3", "m/s", "m/s2", "rad", "rad/s", "rad/s2", "m2", "m2.s", "N", "N/m",
+];
+
+/// A column name that says its unit: `_mm`, `_percent`, `_deg`, `_over_h` or ` [unit]`.
+fn names_its_unit(column: &str) -> bool {
+    ["_mm", "_percent", "_deg", "_over_h"].iter().any(|s| column.ends_with(s))
+        || (column.ends_with(']') && column.contains(" ["))
+}
+
+#[test]
+fn every_response_csv_column_is_in_si_units_or_named_with_its_unit() {
+    use crane::fmi::variables::{by_reference, reference_of};
+    let dir = temp_dir("units");
+    let csv = dir.join("r.csv");
+    let (ok, _, err) = crane(&["simulate", "--n-modes", "2", "--csv", csv.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    let (header, _) = csv_rows(&csv);
+    for column in &header {
+        // the column is the FMU's output of that name (time: FMPy's, in s), or of that name
+        // less the unit it is named with
+        let unit =
+            |name: &str| reference_of(name).and_then(by_reference).and_then(|v| v.unit()).map(|u| u.name());
+        let (name, unit) = match (column.as_str(), unit(column)) {
+            ("time", _) => ("time", "s"),
+            (c, Some(u)) => (c, u),
+            (c, None) => {
+                let (base, suffix) = c.rsplit_once('_').unwrap_or_else(|| panic!("{c:?} is no FMU output"));
+                let u = unit(base).unwrap_or_else(|| panic!("{c:?} is no FMU output nor one with its unit"));
+                assert_eq!(suffix, u.replace('%', "percent"), "{c:?} names the unit of {base}, {u}");
+                (base, u)
+            }
+        };
+        assert!(
+            SI_UNITS.contains(&unit) || (column != name && names_its_unit(column)),
+            "column {column:?} is in {unit}: in SI units, or named with its unit"
+        );
+    }
+    assert!(header.iter().any(|c| c == "psi_mm") && !header.iter().any(|c| c == "psi"), "{header:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The study scripts' CSV columns that need no unit in their names, each with its unit (README,
+/// "A response's CSV"): SI, a count, a ratio or a label.
+const STUDY_SI_COLUMNS: [(&str, &str); 31] = [
+    ("", "label"),
+    ("label", "label"),
+    ("command", "label"),
+    ("vary", "label"),
+    ("band_open", "true/false"),
+    ("replanned", "1 (eq. 15)"),
+    ("T", "s"),
+    ("t_a", "s"),
+    ("torb_T", "s"),
+    ("dtau", "s"),
+    ("d", "m"),
+    ("residual", "1 (eq. 15)"),
+    ("linear_residual", "1 (eq. 15)"),
+    ("torb_residual", "1 (eq. 15)"),
+    ("initial", "1 (eq. 15)"),
+    ("peak_accel", "m/s2"),
+    ("peak", "N/m"),
+    ("residual_peak", "N/m"),
+    ("hw", "1 (h/W)"),
+    ("h/W", "1"),
+    ("n", "1 (count)"),
+    ("n_design", "1 (count)"),
+    ("steps", "1 (count)"),
+    ("band_lo", "1 (ratio)"),
+    ("band_hi", "1 (ratio)"),
+    ("band_width", "1 (ratio)"),
+    ("A_1", "m/s2"),
+    ("A_2", "m/s2"),
+    ("A_3", "m/s2"),
+    ("A_4", "m/s2"),
+    ("A_5", "m/s2"),
+];
+
+/// The header of every `write_csv(headers, rows, file)` in `source`: an array literal, or a
+/// variable bound to one (`let headers = [...]`).
+fn csv_headers(source: &str) -> Vec<Vec<String>> {
+    // the strings of the array literal `text` starts with (a `]` in a string is text)
+    let array = |text: &str| -> Vec<String> {
+        let (mut items, mut item, mut quoted) = (Vec::new(), None::<String>, false);
+        for c in text[1..].chars() {
+            match (quoted, c) {
+                (false, ']') => return items,
+                (false, '"') => (quoted, item) = (true, Some(String::new())),
+                (true, '"') => {
+                    quoted = false;
+                    items.extend(item.take());
+                }
+                (true, c) => item.get_or_insert_with(String::new).push(c),
+                (false, _) => {}
+            }
+        }
+        panic!("an array of strings that does not close: {text}")
+    };
+    source
+        .match_indices("write_csv(")
+        .map(|(at, call)| {
+            let args = source[at + call.len()..].trim_start();
+            if args.starts_with('[') {
+                return array(args);
+            }
+            let name: String = args.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
+            let binding = format!("let {name} = [");
+            let at = source.find(&binding).unwrap_or_else(|| panic!("write_csv({name}, ..): no `{binding}`"));
+            array(&source[at + binding.len() - 1..])
+        })
+        .collect()
+}
+
+#[test]
+fn every_study_csv_column_is_in_si_units_or_named_with_its_unit() {
+    let dir = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scripts"));
+    let mut checked = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "rhai") {
+            continue;
+        }
+        let source = std::fs::read_to_string(&path).unwrap();
+        for header in csv_headers(&source) {
+            for column in header {
+                assert!(
+                    STUDY_SI_COLUMNS.iter().any(|(c, _)| *c == column) || names_its_unit(&column),
+                    "{}: column {column:?} is neither a column in SI units nor named with its unit",
+                    path.display()
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 50, "the scripts' CSV files have their columns checked: {checked}");
+}
+
+#[test]
+fn an_output_step_is_not_called_a_tolerance() {
+    let (ok, _, err) = crane(&["simulate", "--dt-out", "0"]);
+    assert!(!ok && err.contains("output step dt_out = 0 s is not allowed"), "{err}");
+    assert!(!err.contains("tolerance"), "{err}");
 }

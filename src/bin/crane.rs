@@ -524,6 +524,7 @@ fn design(args: DesignArgs) -> Result<(), String> {
             "t_a": f.t_a,
             "v_f": f.v_f,
             "omega_n": f.omega_n,
+            "f_n_hz": f.f_n_hz,
             "impulses": table.impulses,
             "robust_worst_percent": f.robust_worst_percent,
             "psi_mm": r.psi(),
@@ -548,8 +549,10 @@ fn design(args: DesignArgs) -> Result<(), String> {
     if let Some(w) = f.robust_worst_percent {
         rows.push(vec!["robust worst case".into(), format!("{w:.4}"), "% of TORB (sampled plants)".into()]);
     }
-    for (k, w) in f.omega_n.iter().enumerate() {
+    // each mode in rad/s (what the equations use) and in Hz (what a person reads off a scope)
+    for (k, (w, hz)) in f.omega_n.iter().zip(&f.f_n_hz).enumerate() {
         rows.push(vec![format!("omega_n[{}]", k + 1), format!("{w:.4}"), "rad/s".into()]);
+        rows.push(vec![format!("f_n[{}]", k + 1), format!("{hz:.4}"), "Hz".into()]);
     }
     for (k, a) in f.amplitudes.iter().enumerate() {
         rows.push(vec![format!("A_{}", k + 1), format!("{a:.4}"), "m/s²".into()]);

@@ -61,6 +61,7 @@ fn design(p: &Params, cmd: &ScriptCommand) -> RResult<Map> {
                 Dynamic::from_map(record([
                     ("A", s.amplitude.into()),
                     ("omega", s.omega.into()),
+                    ("f_hz", (s.omega / std::f64::consts::TAU).into()),
                     ("phi", s.phase.into()),
                 ]))
             };

@@ -169,10 +169,11 @@ impl Response {
 
     /// The names [`Response::column`] knows: the FMU's output names, in the FMU's order,
     /// `time` first as FMPy writes it (units: s, m, m/s, m/s², rad, rad/s, m, N/m, 1, mm,
-    /// then m and m/s).
+    /// then m and m/s). Every column is in SI units but Ψ, which is in mm as the FMU's `psi`
+    /// is: its column is `psi_mm`, named with its unit.
     pub fn column_names(&self) -> Vec<String> {
         let mut names: Vec<String> =
-            ["time", "x", "v", "u_acc", "theta", "theta_dot", "delta", "F_wall", "vib_amp", "psi"]
+            ["time", "x", "v", "u_acc", "theta", "theta_dot", "delta", "F_wall", "vib_amp", "psi_mm"]
                 .map(String::from)
                 .to_vec();
         names.extend((1..=self.n).map(|i| format!("q[{i}]")));
@@ -196,7 +197,7 @@ impl Response {
             "delta" => self.delta(),
             "F_wall" => self.wall_force(),
             "vib_amp" => self.vib_amp(),
-            "psi" => self.psi(),
+            "psi_mm" => self.psi(),
             _ => {
                 if let Some(i) = mode("q_dot") {
                     self.q_dot(i)
