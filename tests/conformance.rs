@@ -441,6 +441,9 @@ fn external_command_follows_the_input_held_over_each_step() {
     assert!(f.get_real("theta") < 0.0 || f.get_real("theta") > 0.0);
     assert!(f.get_real("psi") > 0.0);
     assert_eq!(f.set_real("u_acc_ext", f64::NAN), fmi2Error);
+    // the message names the input as an input, not as a parameter
+    let err = f.last_error();
+    assert!(err.contains("input u_acc_ext = NaN") && !err.contains("parameter"), "{err}");
 }
 
 #[test]

@@ -133,6 +133,10 @@ pub enum FmuError {
     /// fmi3EnterInitializationMode).
     #[error("the step to {end} s goes past the stop time {stop} s given in {experiment}")]
     PastStop { end: f64, stop: f64, experiment: Call },
+    /// An input (`u_acc_ext`, `x_target`, `v_demand`) set to what it cannot hold: an input,
+    /// not a parameter.
+    #[error("input {name} = {value} is not allowed: it must be a finite number")]
+    Input { name: &'static str, value: f64 },
     /// An experiment setting out of range.
     #[error("{name} = {value} is not allowed: it must be {allowed}")]
     Experiment { name: &'static str, value: f64, allowed: &'static str },

@@ -605,7 +605,7 @@ impl Instance {
                 Access::Input { set, .. } => {
                     self.check_settable(v)?;
                     if !x.is_finite() {
-                        return Err(FmuError::setting(v.name, x, "a finite number"));
+                        return Err(FmuError::Input { name: v.name, value: x });
                     }
                     set(&mut self.inputs, x);
                 }

@@ -25,6 +25,9 @@ pub enum SimError {
     NonFinite { t: f64 },
     #[error("tolerance {name} = {value} is not allowed: it must be {allowed}")]
     Tolerance { name: &'static str, value: f64, allowed: &'static str },
+    /// The output step of a sampled response: a spacing of samples, not a tolerance.
+    #[error("output step dt_out = {value} s is not allowed: it must be a finite step > 0 s")]
+    OutputStep { value: f64 },
     #[error("cannot integrate backwards from t = {from} s to t = {to} s")]
     Backwards { from: f64, to: f64 },
     /// One call took more integrator steps than [`super::simulation::MAX_STEPS_PER_CALL`].

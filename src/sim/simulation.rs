@@ -622,11 +622,7 @@ impl Simulation {
 
     fn sample_here(&mut self, t_end: f64, dt: f64) -> Result<Response, SimError> {
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(SimError::Tolerance {
-                name: "dt_out",
-                value: dt,
-                allowed: "a finite output step > 0 s",
-            });
+            return Err(SimError::OutputStep { value: dt });
         }
         let t0 = self.t;
         let width = self.y.len();
