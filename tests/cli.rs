@@ -558,3 +558,34 @@ fn an_output_step_is_not_called_a_tolerance() {
     assert!(!ok && err.contains("output step dt_out = 0 s is not allowed"), "{err}");
     assert!(!err.contains("tolerance"), "{err}");
 }
+
+#[test]
+fn progress_lines_draw_nothing_on_a_standard_error_that_is_a_pipe() {
+    // crane() reads standard error through a pipe: the spinner of a design longer than its
+    // delay (the robust stage: about a second), a script's budget line and a sweep's bar
+    // stay hidden, and only the program's messages reach it
+    let dir = temp_dir("quiet");
+    let script = dir.join("sweep.rhai");
+    std::fs::write(
+        &script,
+        "let c = crane(); design(c, robust()); \
+         let rs = simulate_all([[c, torb()], [c, msic()], [c, zvd()]], #{ t_end: 4 }); \
+         print_table([#{ n: rs.len() }]);",
+    )
+    .unwrap();
+    let runs: [&[&str]; 3] = [
+        &["design", "--command", "robust"],
+        &["simulate", "--command", "robust"],
+        &["run", script.to_str().unwrap(), "--out", dir.to_str().unwrap()],
+    ];
+    for args in runs {
+        let (ok, out, err) = crane(args);
+        assert!(ok, "{args:?}: {err}");
+        assert!(!out.is_empty(), "{args:?}");
+        assert!(
+            !err.contains('\r') && !err.contains('\u{1b}'),
+            "{args:?}: progress drawn on a pipe: {err:?}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

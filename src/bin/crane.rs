@@ -29,6 +29,7 @@ use crane::report::file::{replace_file, write_file};
 use crane::report::{format_table, four_panels};
 use crane::script::{Host, RunOptions, run_file};
 use crane::sim::{RESIDUAL_DEFINITION, Tolerances, residual_amplitude};
+use crane::study::{SPINNER_DELAY, Spinner, bars};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -300,6 +301,7 @@ fn simulate_live(args: &SimulateArgs, c: &Config) -> Result<(), String> {
         .ok_or_else(|| format!("--command {}: give its schedule with --{flag}", spec_name(run)))?;
     let pairs = schedule(flag, text)?;
     let t_end = args.t_end.unwrap_or(pairs.last().map_or(0.0, |l| l.0) + 15.0);
+    let mut spinner = Spinner::after(SPINNER_DELAY, &format!("simulating {}", spec_name(run)));
     let live = if run.input == InputDrive::Target {
         let robust = (spec.robust_h != 0.0 || spec.robust_a != 0.0).then_some(crane::command::RobustReplan {
             eps_h: spec.robust_h,
@@ -320,6 +322,7 @@ fn simulate_live(args: &SimulateArgs, c: &Config) -> Result<(), String> {
         rig.joystick(shaper, &pairs, t_end, args.dt_out)
     }
     .map_err(|e| e.to_string())?;
+    spinner.finish();
     let r = &live.response;
     let k = r.len() - 1;
     let what = match live.arrivals.last() {
@@ -457,7 +460,10 @@ fn run(args: RunArgs) -> Result<(), String> {
     }
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let native_work = std::time::Duration::from_secs_f64(args.budget);
-    let host = Host { out_dir: Some(args.out.clone()), on_print: None, progress: true, native_work };
+    // a script's print is not drawn over by its progress lines
+    let on_print: crane::script::PrintFn = std::sync::Arc::new(|s: &str| bars().suspend(|| println!("{s}")));
+    let host =
+        Host { out_dir: Some(args.out.clone()), on_print: Some(on_print), progress: true, native_work };
     // a study prints and writes its results; its value is not needed here
     let mut scope = rhai::Scope::new();
     scope.push_constant("quick", args.quick);
@@ -482,7 +488,9 @@ fn design(args: DesignArgs) -> Result<(), String> {
     // the initial state is the design's (replan = true) and the run's the residual is read from
     let opts = run_options(&run, None, RunOptions::default().dt_out);
     let x0 = opts.initial_state(p.n_modes);
+    let mut spinner = Spinner::after(SPINNER_DELAY, &format!("designing {}", spec.command.name()));
     let plan = crane::command::plan_detailed(&p, &spec, &x0).map_err(|e| e.to_string())?;
+    spinner.set_stage(&format!("simulating {} for its residual", spec.command.name()));
     let omega_n = crane::sim::Rig::new(&p, crane::model::ModelKind::Nonlinear, Tolerances::default())
         .and_then(|rig| rig.natural_frequencies())
         .map_err(|e| e.to_string())?;
@@ -497,6 +505,7 @@ fn design(args: DesignArgs) -> Result<(), String> {
         let bed = crane::study::Testbed::new(&p, crane::model::ModelKind::Nonlinear, "the drive table")
             .map_err(|e| e.to_string())?;
         let replayed = bed.run(&drive.command(command.accel_end()), &x0).map_err(|e| e.to_string())?;
+        spinner.finish();
         let drive_residual =
             r.last_residual().map(|(_, torb)| crane::sim::percent_of(replayed.residual, torb));
         table = table.with_drive(residual, drive.facts(drive_residual, residual));
@@ -513,6 +522,7 @@ fn design(args: DesignArgs) -> Result<(), String> {
             );
         }
     }
+    spinner.finish();
     let f = &table.facts;
     if args.json {
         let json = serde_json::json!({
@@ -576,7 +586,9 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
     }
     let Config { params: p, spec, run } = config;
     let opts = run_options(&run, args.t_end, args.dt_out);
+    let mut spinner = Spinner::after(SPINNER_DELAY, &format!("simulating {}", spec.command.name()));
     let r = outcome(&p, &spec, &opts)?;
+    spinner.finish();
     // Ψ is over [0, t_a]: a run that stops earlier has only its part so far
     let psi_name = if args.t_end.is_some_and(|t| t < r.t_a) { "Psi so far (to t_end)" } else { "Psi" };
     let head = format!(

@@ -8,18 +8,49 @@ use super::{Crane, Host, ScriptCommand, ScriptResponse, response, study};
 use crate::command::{DetailedPlan, PlanDetail, plan_detailed};
 use crate::model::Params;
 use crate::report::{csv, format_table, four_panels};
-use crate::study::sweep;
+use crate::study::{bars, sweep};
+use indicatif::{ProgressBar, ProgressFinish, ProgressState, ProgressStyle};
 use rhai::{Array, Dynamic, Engine, Map};
 
 /// Registers the command line's bindings on a maneuver engine; every one that works (runs,
-/// designs, studies, tables, files) charges one budget of native work ([`WorkBudget`]).
-pub(super) fn register(engine: &mut Engine, host: &Host) {
+/// designs, studies, tables, files) charges one budget of native work ([`WorkBudget`]),
+/// shown with `host.progress` as the progress line of the script `script`.
+pub(super) fn register(engine: &mut Engine, host: &Host, script: &str) {
     engine.build_type::<ScriptResponse>().build_type::<super::command::ScriptLive>();
     let out = OutputDir(host.out_dir.clone());
-    let budget = WorkBudget::new(host.native_work);
+    let budget = if host.progress {
+        WorkBudget::with_bar(host.native_work, budget_bar(script, host.native_work))
+    } else {
+        WorkBudget::new(host.native_work)
+    };
     register_simulation(engine, host.progress, &budget);
     study::register(engine, out.clone(), host.progress, &budget);
     register_output(engine, out, &budget);
+}
+
+/// The progress line of a script's native work: the budget used of the budget [s], the call
+/// under way and the script's name, among the process's [`bars`] (nothing is drawn when
+/// standard error is not a terminal); cleared when the engine holding it is dropped.
+fn budget_bar(script: &str, budget: std::time::Duration) -> ProgressBar {
+    let style = ProgressStyle::with_template(
+        "{spinner} {prefix}: {msg:<12} [{bar:20}] {used}/{budget} s of native work, {elapsed}",
+    )
+    .map(|s| s.with_key("used", used_seconds).with_key("budget", budget_seconds))
+    .unwrap_or_else(|_| ProgressStyle::default_bar());
+    let length = u64::try_from(budget.as_millis()).unwrap_or(u64::MAX);
+    let bar = bars().add(ProgressBar::new(length).with_style(style).with_finish(ProgressFinish::AndClear));
+    bar.set_prefix(script.to_string());
+    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    bar
+}
+
+// the bar's own writer (a String) cannot fail
+fn used_seconds(s: &ProgressState, w: &mut dyn std::fmt::Write) {
+    let _written = write!(w, "{:.1}", s.pos() as f64 / 1e3);
+}
+
+fn budget_seconds(s: &ProgressState, w: &mut dyn std::fmt::Write) {
+    let _written = write!(w, "{:.0}", s.len().unwrap_or(0) as f64 / 1e3);
 }
 
 fn register_simulation(engine: &mut Engine, progress: bool, budget: &WorkBudget) {
@@ -187,7 +218,7 @@ fn register_output(engine: &mut Engine, out: OutputDir, budget: &WorkBudget) {
     engine.register_fn("print_table", move |rows: Array| -> RResult<()> {
         b.charge("print_table", || {
             let (h, b) = table_rows(None, &rows)?;
-            print!("{}", format_table(&h, &b));
+            bars().suspend(|| print!("{}", format_table(&h, &b)));
             Ok(())
         })
     });
@@ -195,7 +226,7 @@ fn register_output(engine: &mut Engine, out: OutputDir, budget: &WorkBudget) {
     engine.register_fn("print_table", move |headers: Array, rows: Array| -> RResult<()> {
         b.charge("print_table", || {
             let (h, b) = table_rows(Some(&headers), &rows)?;
-            print!("{}", format_table(&h, &b));
+            bars().suspend(|| print!("{}", format_table(&h, &b)));
             Ok(())
         })
     });

@@ -94,12 +94,17 @@ pub fn maneuver_engine(on_print: PrintFn) -> Engine {
 /// A sandboxed engine with every binding registered: the maneuver subset, and with the
 /// `cli` feature the simulations, the studies, tables, CSV files and plots.
 pub fn engine(host: &Host) -> Engine {
+    script_engine(host, "script")
+}
+
+/// [`engine`] for the script called `name` (the budget's progress line names it).
+fn script_engine(host: &Host, #[allow(unused_variables)] name: &str) -> Engine {
     // without a sink of the host's own, print goes to standard output (the command line)
     let on_print: PrintFn = host.on_print.clone().unwrap_or_else(|| Arc::new(|s: &str| println!("{s}")));
     #[allow(unused_mut)] // only the cli feature adds bindings
     let mut engine = maneuver_engine(on_print);
     #[cfg(feature = "cli")]
-    cli::register(&mut engine, host);
+    cli::register(&mut engine, host, name);
     engine
 }
 
@@ -168,7 +173,8 @@ pub fn read_script(path: &Path) -> Result<String, ScriptError> {
 
 /// Runs the script at `path` and returns its value.
 pub fn run_file(path: &Path, host: &Host, scope: &mut Scope) -> Result<Dynamic, ScriptError> {
-    eval_file(&engine(host), path, scope)
+    let name = path.file_name().map_or_else(|| path.display().to_string(), |f| f.to_string_lossy().into());
+    eval_file(&script_engine(host, &name), path, scope)
 }
 
 /// Reads the script at `path` and evaluates it with `engine`.

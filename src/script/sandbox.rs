@@ -96,6 +96,10 @@ fn process_cpu_time() -> Option<Duration> {
 pub struct WorkBudget {
     limit: Duration,
     used_ns: Arc<AtomicU64>,
+    /// The host's view of the budget: length the budget, position the work used [ms],
+    /// message the native call under way.
+    #[cfg(feature = "cli")]
+    bar: Option<indicatif::ProgressBar>,
 }
 
 impl Default for WorkBudget {
@@ -107,7 +111,20 @@ impl Default for WorkBudget {
 impl WorkBudget {
     /// A budget of `limit` of native work, none used yet.
     pub fn new(limit: Duration) -> Self {
-        WorkBudget { limit, used_ns: Arc::default() }
+        WorkBudget {
+            limit,
+            used_ns: Arc::default(),
+            #[cfg(feature = "cli")]
+            bar: None,
+        }
+    }
+
+    /// A budget of `limit` shown on `bar`: its length is the budget and its position the work
+    /// used, in ms, after each call; its message the name of the call under way.
+    #[cfg(feature = "cli")]
+    pub fn with_bar(limit: Duration, bar: indicatif::ProgressBar) -> Self {
+        bar.set_length(u64::try_from(limit.as_millis()).unwrap_or(u64::MAX));
+        WorkBudget { bar: Some(bar), ..WorkBudget::new(limit) }
     }
 
     /// The native work charged so far.
@@ -130,10 +147,18 @@ impl WorkBudget {
                 used.as_secs_f64()
             ));
         }
+        #[cfg(feature = "cli")]
+        if let Some(bar) = &self.bar {
+            bar.set_message(name.to_string());
+        }
         let watch = Stopwatch::start();
         let out = work();
         let spent = u64::try_from(watch.elapsed().as_nanos()).unwrap_or(u64::MAX);
         self.used_ns.fetch_add(spent, Ordering::Relaxed);
+        #[cfg(feature = "cli")]
+        if let Some(bar) = &self.bar {
+            bar.set_position(u64::try_from(self.used().as_millis()).unwrap_or(u64::MAX));
+        }
         out
     }
 }
@@ -202,5 +227,32 @@ mod tests {
         assert!(err.contains("design") && err.contains("budget of 0.02 s of native work"), "{err}");
         // a clone shares the account: one budget per engine, whatever closure holds it
         assert!(b.clone().charge("plot", || Ok(())).is_err());
+    }
+
+    #[test]
+    #[cfg(feature = "cli")]
+    fn the_budget_bar_shows_the_work_used_of_the_budget() {
+        // a hidden bar draws nothing but keeps its length, position and message
+        let bar = indicatif::ProgressBar::hidden();
+        let b = WorkBudget::with_bar(Duration::from_secs(45), bar.clone());
+        assert_eq!(bar.length(), Some(45_000), "the budget in ms");
+        let mut seen = String::new();
+        b.charge("simulate", || {
+            // the call under way is named while it works
+            seen = bar.message();
+            let watch = Stopwatch::start();
+            let mut x = 0u64;
+            while watch.elapsed() < Duration::from_millis(30) {
+                x = std::hint::black_box(x.wrapping_add(1));
+            }
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(seen, "simulate");
+        assert_eq!(bar.position(), b.used().as_millis() as u64, "the work used, in ms");
+        assert!(bar.position() >= 30, "{} ms", bar.position());
+        b.charge("design", || Ok(())).unwrap();
+        assert_eq!(bar.message(), "design");
+        assert_eq!(bar.position(), b.used().as_millis() as u64);
     }
 }

@@ -220,10 +220,10 @@ fn unmodelled_modes(c: &Crane, cmd: &ScriptCommand, n: &Array, opts: &Map, progr
         .collect())
 }
 
-fn compare(c: &Crane, cases: &Array) -> RResult<Array> {
+fn compare(c: &Crane, cases: &Array, progress: bool) -> RResult<Array> {
     let cases = labelled_commands(cases)?;
     let specs: Vec<DesignSpec> = cases.iter().map(|(_, s)| s.clone()).collect();
-    let reports = study::compare(&c.0, &specs).or_else(|e| fail(e.to_string()))?;
+    let reports = study::compare(&c.0, &specs, progress.into()).or_else(|e| fail(e.to_string()))?;
     Ok(reports
         .into_iter()
         .zip(cases)
@@ -409,7 +409,9 @@ pub fn register(engine: &mut Engine, out: OutputDir, progress: bool, budget: &Wo
         .register_fn("wall_force", move |c: Crane, cases: Array, o: Map| {
             b10.charge("wall_force", || wall_force(&c, &cases, &o, progress))
         })
-        .register_fn("compare", move |c: Crane, cases: Array| b11.charge("compare", || compare(&c, &cases)));
+        .register_fn("compare", move |c: Crane, cases: Array| {
+            b11.charge("compare", || compare(&c, &cases, progress))
+        });
     let (o, b12) = (out.clone(), b());
     engine.register_fn("plot_curves", move |what: Array, path: &str| {
         b12.charge("plot_curves", || plot_curves(&o, &what, path, &Map::new()))

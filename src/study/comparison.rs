@@ -40,7 +40,11 @@ pub struct CommandReport {
 }
 
 /// Designs and simulates each of `specs` on the plant `p` (from rest), and TORB as the reference.
-pub fn compare(p: &Params, specs: &[DesignSpec]) -> Result<Vec<CommandReport>, StudyError> {
+pub fn compare(
+    p: &Params,
+    specs: &[DesignSpec],
+    progress: Progress,
+) -> Result<Vec<CommandReport>, StudyError> {
     let nonlinear = Testbed::new(p, ModelKind::Nonlinear, "the compared plant")?;
     let linear = Testbed::new(p, ModelKind::Linear, "the compared plant")?;
     let design = |spec: &DesignSpec| {
@@ -52,7 +56,7 @@ pub fn compare(p: &Params, specs: &[DesignSpec]) -> Result<Vec<CommandReport>, S
     };
     let torb = design(&DesignSpec { command: CommandKind::Torb, ..DesignSpec::default() })?;
     let torb_residual = run(&nonlinear, &torb.plan, CommandKind::Torb)?.residual;
-    let reports = sweep("comparison", specs, Progress::Hidden, |spec| {
+    let reports = sweep("comparison", specs, progress, |spec| {
         let kind = spec.command;
         let DetailedPlan { plan, detail } = design(spec)?;
         let outcome = run(&nonlinear, &plan, kind)?;
@@ -98,5 +102,5 @@ pub fn paper_case() -> (Params, DesignSpec) {
 pub fn paper_comparison() -> Result<Vec<CommandReport>, StudyError> {
     let (p, spec) = paper_case();
     let kinds = [CommandKind::Torb, CommandKind::Msic, CommandKind::Zvmm, CommandKind::ToZv];
-    compare(&p, &kinds.map(|command| DesignSpec { command, ..spec.clone() }))
+    compare(&p, &kinds.map(|command| DesignSpec { command, ..spec.clone() }), Progress::Hidden)
 }

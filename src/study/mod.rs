@@ -22,7 +22,7 @@ pub use comparison::{CommandReport, compare, paper_case, paper_comparison};
 pub use disturbance::{DisturbanceRow, disturbance};
 pub use modes::{ModesRow, unmodelled_modes};
 pub use sensitivity::{Band, Curve, Point, Varied, band, sensitivity};
-pub use sweep::{Progress, sweep};
+pub use sweep::{Progress, SPINNER_DELAY, Spinner, bars, sweep};
 pub use tradeoff::{TradeoffCurve, TradeoffPoint, tradeoff};
 pub use wall_force::{WallForce, wall_force};
 

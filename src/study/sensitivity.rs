@@ -159,15 +159,15 @@ pub fn sensitivity(
         ));
     }
     base.validate().map_err(|source| StudyError::Param { what: "the modelled plant".into(), source })?;
-    let designs = cases
-        .iter()
-        .map(|(label, spec)| {
-            let spec = DesignSpec { h_design: base.level, a_design: base.cable, ..spec.clone() };
-            let n = spec.design_params(base).n_modes;
-            let plan = plan(base, &spec, &[]).map_err(StudyError::design(format!("{label:?}")))?;
-            Ok((n, plan))
-        })
-        .collect::<Result<Vec<(usize, Plan)>, StudyError>>()?;
+    // the designs too are swept with a bar: a robust one takes seconds
+    let designs = sweep("designing", cases, progress, |(label, spec)| {
+        let spec = DesignSpec { h_design: base.level, a_design: base.cable, ..spec.clone() };
+        let n = spec.design_params(base).n_modes;
+        let plan = plan(base, &spec, &[]).map_err(StudyError::design(format!("{label:?}")))?;
+        Ok((n, plan))
+    })
+    .into_iter()
+    .collect::<Result<Vec<(usize, Plan)>, StudyError>>()?;
     // The actual plants: one per (modes, ratio), shared by every curve with those modes.
     let mut beds = BTreeMap::new();
     for &(n, _) in &designs {
