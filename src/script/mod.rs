@@ -321,6 +321,22 @@ mod tests {
 
     #[test]
     #[cfg(feature = "cli")]
+    fn the_sine_fit_gives_each_term_in_hz_beside_rad_per_s() {
+        let m = eval("design(crane(#{ n: 3 }), sine())").unwrap().cast::<Map>();
+        let terms = m["terms"].clone().into_array().unwrap();
+        assert!(!terms.is_empty());
+        for t in terms {
+            let t = t.cast::<Map>();
+            let (w, f) = (t["omega"].as_float().unwrap(), t["f_hz"].as_float().unwrap());
+            assert!(
+                (f - w / std::f64::consts::TAU).abs() <= 1e-12 * w.abs(),
+                "f = omega/(2 pi): {f} Hz, {w} rad/s"
+            );
+        }
+    }
+
+    #[test]
+    #[cfg(feature = "cli")]
     fn simulate_all_runs_every_case() {
         let v = eval(
             "let c = crane(); simulate_all([[c, torb()], #{ crane: c.updated(#{ h: 0.05 }), maneuver: msic(), label: \"deep\" }], #{ t_end: 3 })",
