@@ -29,6 +29,7 @@ use crane::report::file::{replace_file, write_file};
 use crane::report::{Format, format_table, response_figure};
 use crane::script::{Host, RunOptions, run_file};
 use crane::sim::{RESIDUAL_DEFINITION, Tolerances, residual_amplitude};
+use crane::study::{SPINNER_DELAY, Spinner, bars};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -305,6 +306,7 @@ fn simulate_live(args: &SimulateArgs, c: &Config) -> Result<(), String> {
         .ok_or_else(|| format!("--command {}: give its schedule with --{flag}", spec_name(run)))?;
     let pairs = schedule(flag, text)?;
     let t_end = args.t_end.unwrap_or(pairs.last().map_or(0.0, |l| l.0) + 15.0);
+    let mut spinner = Spinner::after(SPINNER_DELAY, &format!("simulating {}", spec_name(run)));
     let live = if run.input == InputDrive::Target {
         let robust = (spec.robust_h != 0.0 || spec.robust_a != 0.0).then_some(crane::command::RobustReplan {
             eps_h: spec.robust_h,
@@ -325,6 +327,7 @@ fn simulate_live(args: &SimulateArgs, c: &Config) -> Result<(), String> {
         rig.joystick(shaper, &pairs, t_end, args.dt_out)
     }
     .map_err(|e| e.to_string())?;
+    spinner.finish();
     let r = &live.response;
     let k = r.len() - 1;
     let what = match live.arrivals.last() {
@@ -464,7 +467,10 @@ fn run(args: RunArgs) -> Result<(), String> {
     }
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let native_work = std::time::Duration::from_secs_f64(args.budget);
-    let host = Host { out_dir: Some(args.out.clone()), on_print: None, progress: true, native_work };
+    // a script's print is not drawn over by its progress lines
+    let on_print: crane::script::PrintFn = std::sync::Arc::new(|s: &str| bars().suspend(|| println!("{s}")));
+    let host =
+        Host { out_dir: Some(args.out.clone()), on_print: Some(on_print), progress: true, native_work };
     // a study prints and writes its results; its value is not needed here
     let mut scope = rhai::Scope::new();
     scope.push_constant("quick", args.quick);
@@ -490,7 +496,9 @@ fn design(args: DesignArgs) -> Result<(), String> {
     // the initial state is the design's (replan = true) and the run's the residual is read from
     let opts = run_options(&run, None, RunOptions::default().dt_out);
     let x0 = opts.initial_state(p.n_modes);
+    let mut spinner = Spinner::after(SPINNER_DELAY, &format!("designing {}", spec.command.name()));
     let plan = crane::command::plan_detailed(&p, &spec, &x0).map_err(|e| e.to_string())?;
+    spinner.set_stage(&format!("simulating {} for its residual", spec.command.name()));
     let omega_n = crane::sim::Rig::new(&p, crane::model::ModelKind::Nonlinear, Tolerances::default())
         .and_then(|rig| rig.natural_frequencies())
         .map_err(|e| e.to_string())?;
@@ -505,6 +513,7 @@ fn design(args: DesignArgs) -> Result<(), String> {
         let bed = crane::study::Testbed::new(&p, crane::model::ModelKind::Nonlinear, "the drive table")
             .map_err(|e| e.to_string())?;
         let replayed = bed.run(&drive.command(command.accel_end()), &x0).map_err(|e| e.to_string())?;
+        spinner.finish();
         let drive_residual =
             r.last_residual().map(|(_, torb)| crane::sim::percent_of(replayed.residual, torb));
         table = table.with_drive(residual, drive.facts(drive_residual, residual));
@@ -521,6 +530,7 @@ fn design(args: DesignArgs) -> Result<(), String> {
             );
         }
     }
+    spinner.finish();
     if let Some(path) = &args.plot {
         crane::report::plot::command_figure(path, &table).map_err(|e| format!("--plot: {e}"))?;
         eprintln!("wrote {}", path.display());
@@ -536,6 +546,7 @@ fn design(args: DesignArgs) -> Result<(), String> {
             "t_a": f.t_a,
             "v_f": f.v_f,
             "omega_n": f.omega_n,
+            "f_n_hz": f.f_n_hz,
             "impulses": table.impulses,
             "robust_worst_percent": f.robust_worst_percent,
             "psi_mm": r.psi(),
@@ -560,8 +571,10 @@ fn design(args: DesignArgs) -> Result<(), String> {
     if let Some(w) = f.robust_worst_percent {
         rows.push(vec!["robust worst case".into(), format!("{w:.4}"), "% of TORB (sampled plants)".into()]);
     }
-    for (k, w) in f.omega_n.iter().enumerate() {
+    // each mode in rad/s (what the equations use) and in Hz (what a person reads off a scope)
+    for (k, (w, hz)) in f.omega_n.iter().zip(&f.f_n_hz).enumerate() {
         rows.push(vec![format!("omega_n[{}]", k + 1), format!("{w:.4}"), "rad/s".into()]);
+        rows.push(vec![format!("f_n[{}]", k + 1), format!("{hz:.4}"), "Hz".into()]);
     }
     for (k, a) in f.amplitudes.iter().enumerate() {
         rows.push(vec![format!("A_{}", k + 1), format!("{a:.4}"), "m/s²".into()]);
@@ -587,7 +600,9 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
     }
     let Config { params: p, spec, run } = config;
     let opts = run_options(&run, args.t_end, args.dt_out);
+    let mut spinner = Spinner::after(SPINNER_DELAY, &format!("simulating {}", spec.command.name()));
     let r = outcome(&p, &spec, &opts)?;
+    spinner.finish();
     // Ψ is over [0, t_a]: a run that stops earlier has only its part so far
     let psi_name = if args.t_end.is_some_and(|t| t < r.t_a) { "Psi so far (to t_end)" } else { "Psi" };
     let head = format!(

@@ -94,12 +94,17 @@ pub fn maneuver_engine(on_print: PrintFn) -> Engine {
 /// A sandboxed engine with every binding registered: the maneuver subset, and with the
 /// `cli` feature the simulations, the studies, tables, CSV files and plots.
 pub fn engine(host: &Host) -> Engine {
+    script_engine(host, "script")
+}
+
+/// [`engine`] for the script called `name` (the budget's progress line names it).
+fn script_engine(host: &Host, #[allow(unused_variables)] name: &str) -> Engine {
     // without a sink of the host's own, print goes to standard output (the command line)
     let on_print: PrintFn = host.on_print.clone().unwrap_or_else(|| Arc::new(|s: &str| println!("{s}")));
     #[allow(unused_mut)] // only the cli feature adds bindings
     let mut engine = maneuver_engine(on_print);
     #[cfg(feature = "cli")]
-    cli::register(&mut engine, host);
+    cli::register(&mut engine, host, name);
     engine
 }
 
@@ -168,7 +173,8 @@ pub fn read_script(path: &Path) -> Result<String, ScriptError> {
 
 /// Runs the script at `path` and returns its value.
 pub fn run_file(path: &Path, host: &Host, scope: &mut Scope) -> Result<Dynamic, ScriptError> {
-    eval_file(&engine(host), path, scope)
+    let name = path.file_name().map_or_else(|| path.display().to_string(), |f| f.to_string_lossy().into());
+    eval_file(&script_engine(host, &name), path, scope)
 }
 
 /// Reads the script at `path` and evaluates it with `engine`.
@@ -311,6 +317,22 @@ mod tests {
         let a0 = m["amplitudes"].clone().into_array().unwrap()[0].as_float().unwrap();
         assert!((a0 - 0.6544).abs() < 1e-4, "MODEL.md §7 Table 2: A_1 = 0.6544, got {a0}");
         assert!((m["T"].as_float().unwrap() - 3.19).abs() < 0.01);
+    }
+
+    #[test]
+    #[cfg(feature = "cli")]
+    fn the_sine_fit_gives_each_term_in_hz_beside_rad_per_s() {
+        let m = eval("design(crane(#{ n: 3 }), sine())").unwrap().cast::<Map>();
+        let terms = m["terms"].clone().into_array().unwrap();
+        assert!(!terms.is_empty());
+        for t in terms {
+            let t = t.cast::<Map>();
+            let (w, f) = (t["omega"].as_float().unwrap(), t["f_hz"].as_float().unwrap());
+            assert!(
+                (f - w / std::f64::consts::TAU).abs() <= 1e-12 * w.abs(),
+                "f = omega/(2 pi): {f} Hz, {w} rad/s"
+            );
+        }
     }
 
     #[test]
