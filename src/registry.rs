@@ -340,7 +340,7 @@ pub struct RunSettings {
     pub model: ModelKind,
     /// Relative tolerance of the integrator.
     pub rtol: f64,
-    /// Initial swing angle [rad], swing rate [rad/s], displacement of slosh mode 1 [m].
+    /// Initial swing angle \[rad\], swing rate [rad/s], displacement of slosh mode 1 \[m\].
     pub theta_0: f64,
     pub theta_dot_0: f64,
     pub q1_0: f64,
@@ -351,7 +351,7 @@ pub struct RunSettings {
     pub input: InputDrive,
     /// The positive shaper of `command = joystick`.
     pub live_shaper: ShaperKind,
-    /// `command = target`: interval of the corrections of a moving plan [s] (0: none).
+    /// `command = target`: interval of the corrections of a moving plan \[s\] (0: none).
     pub replan_interval: f64,
 }
 

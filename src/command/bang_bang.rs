@@ -61,14 +61,14 @@ pub enum ToZvError {
 pub struct BangBang {
     /// Acceleration magnitude [m/s²].
     pub a_max: f64,
-    /// `τ_1 = 0, τ_2, …, τ_{2N+1}` [s].
+    /// `τ_1 = 0, τ_2, …, τ_{2N+1}` \[s\].
     pub switches: Vec<f64>,
-    /// End of the stage `t_a` [s].
+    /// End of the stage `t_a` \[s\].
     pub end: f64,
 }
 
 impl BangBang {
-    /// Stage length `t_a` [s].
+    /// Stage length `t_a` \[s\].
     pub fn duration(&self) -> f64 {
         self.end
     }
@@ -107,7 +107,7 @@ impl BangBang {
         (low, high)
     }
 
-    /// Distance covered by the stage from rest [m].
+    /// Distance covered by the stage from rest \[m\].
     pub fn distance(&self) -> f64 {
         let mut v = 0.0;
         let mut x = 0.0;
@@ -151,7 +151,7 @@ pub struct NewtonStats {
     pub unordered: usize,
     pub overshoot: usize,
     pub too_long: usize,
-    /// The least distance both stages of a root rejected as too long cover [m].
+    /// The least distance both stages of a root rejected as too long cover \[m\].
     pub shortest_rejected: Option<f64>,
 }
 

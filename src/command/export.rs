@@ -41,7 +41,7 @@ use super::profile::{Command, Shape};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write;
 
-/// Sampling step of the sine command's table [s] (the actuator grid of the paper's Sec. 4.3
+/// Sampling step of the sine command's table \[s\] (the actuator grid of the paper's Sec. 4.3
 /// is 10 ms; 1 ms keeps the held samples within 0.3 % of the smooth command's velocity).
 pub const SINE_SAMPLE: f64 = 1e-3;
 
@@ -50,14 +50,14 @@ pub const SINE_SAMPLE: f64 = 1e-3;
 /// [`super::impulses::MAX_IMPULSES`]), with room to spare.
 pub const MAX_BREAKPOINTS: usize = 1_000_000;
 
-/// The cycle of a drive table unless `--cycle` says otherwise [s]: FMPy's usual output
+/// The cycle of a drive table unless `--cycle` says otherwise \[s\]: FMPy's usual output
 /// interval, the unit's communication step.
 pub const DEFAULT_CYCLE: f64 = 1e-3;
 
-/// The drive cycles a table may be resampled to [s]: a drive's or a PLC's (1 ms to 20 ms).
+/// The drive cycles a table may be resampled to \[s\]: a drive's or a PLC's (1 ms to 20 ms).
 pub const CYCLE_RANGE: (f64, f64) = (1e-3, 20e-3);
 
-/// How long before the next run's start a run's last row stands [s]: far below any output
+/// How long before the next run's start a run's last row stands \[s\]: far below any output
 /// interval an importer uses (1 ms), far above FMPy's `isclose` (1e-9 relative, 1e-6 s at
 /// t = 1000 s), so the row is neither taken as a repeated time nor read at a communication
 /// point of the next run.
@@ -66,20 +66,20 @@ pub const HOLD_GAP: f64 = 1e-6;
 /// One breakpoint: from `time` on the acceleration is `u_acc` until the next breakpoint.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Breakpoint {
-    /// Time [s].
+    /// Time \[s\].
     pub time: f64,
     /// Jib acceleration from `time` to the next breakpoint [m/s²].
     pub u_acc: f64,
     /// Jib velocity at `time` [m/s].
     pub v: f64,
-    /// Jib position at `time` [m].
+    /// Jib position at `time` \[m\].
     pub x: f64,
 }
 
 /// One impulse of the shaper the command was convolved with.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Impulse {
-    /// Time of the impulse [s] (the first at 0).
+    /// Time of the impulse \[s\] (the first at 0).
     pub time: f64,
     /// Its amplitude [-] (the amplitudes sum to 1).
     pub amplitude: f64,
@@ -88,7 +88,7 @@ pub struct Impulse {
 /// What the design found, as exported.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct DesignFacts {
-    /// Step length Δτ of the acceleration stage [s], unrounded (0 for the commands without
+    /// Step length Δτ of the acceleration stage \[s\], unrounded (0 for the commands without
     /// equal steps: the shapers and TO ZV).
     pub dtau: f64,
     /// The acceleration stage's step amplitudes [m/s²] (empty without equal steps).
@@ -96,19 +96,19 @@ pub struct DesignFacts {
     /// Cruise velocity `v_f`: the largest jib velocity of the move [m/s] (a shaped command
     /// may still accelerate after its stage's end: the table's `v` reaches `v_f`).
     pub v_f: f64,
-    /// Duration of the move `T` [s].
+    /// Duration of the move `T` \[s\].
     #[serde(rename = "T")]
     pub duration: f64,
-    /// End of the acceleration stage `t_a` [s].
+    /// End of the acceleration stage `t_a` \[s\].
     pub t_a: f64,
-    /// Travel distance `d` [m]: the jib position at `T`.
+    /// Travel distance `d` \[m\]: the jib position at `T`.
     pub d: f64,
     /// Coupled natural frequencies of the plant `ω_{n,1..n+1}` [rad/s], swing mode first.
     pub omega_n: Vec<f64>,
     /// The same frequencies in Hz (`ω / 2π`).
     #[serde(default)]
     pub f_n_hz: Vec<f64>,
-    /// Ψ, RMS of the wall wave height over `[0, t_a]` on the plant [mm], when simulated.
+    /// Ψ, RMS of the wall wave height over `[0, t_a]` on the plant \[mm\], when simulated.
     pub psi_mm: Option<f64>,
     /// The robust command's worst residual over its sampled plants (linear model) [% of
     /// TORB's on each]; `None` for the other commands.
@@ -141,16 +141,16 @@ pub struct CommandTable {
 /// The facts of a [`DriveTable`], as exported beside it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct DriveFacts {
-    /// The cycle `dt` [s].
+    /// The cycle `dt` \[s\].
     pub cycle: f64,
-    /// Number of cycles; the table ends at `cycles · dt` [s].
+    /// Number of cycles; the table ends at `cycles · dt` \[s\].
     pub cycles: usize,
-    /// The end position the cycle means alone would reach, minus `d` [m] (what the doublets
+    /// The end position the cycle means alone would reach, minus `d` \[m\] (what the doublets
     /// correct).
     pub position_error_of_means: f64,
     /// The cycles that got a doublet (a switch falls inside them).
     pub doublets: usize,
-    /// The jib's end position under the table [m].
+    /// The jib's end position under the table \[m\].
     pub x_end: f64,
     /// The jib's end velocity under the table [m/s].
     pub v_end: f64,
@@ -167,13 +167,13 @@ pub struct DriveFacts {
 /// `accel[k]` ([module docs](self)).
 #[derive(Clone, Debug, PartialEq)]
 pub struct DriveTable {
-    /// The cycle `dt` [s].
+    /// The cycle `dt` \[s\].
     pub cycle: f64,
     /// The acceleration held over each cycle [m/s²].
     pub accel: Vec<f64>,
     /// The cycles that got a doublet (`+b` over each, `−b` over the next).
     pub doublets: Vec<usize>,
-    /// The end the means alone would reach, minus the command's end position [m].
+    /// The end the means alone would reach, minus the command's end position \[m\].
     pub position_error_of_means: f64,
 }
 

@@ -1,6 +1,6 @@
 //! Impulse sequences (input shapers) and their convolution with a command.
 //!
-//! A shaper is `Σ_k A_k δ(t − t_k)`, `0 = t_1 < t_2 < … < t_m` [s], amplitudes
+//! A shaper is `Σ_k A_k δ(t − t_k)`, `0 = t_1 < t_2 < … < t_m` \[s\], amplitudes
 //! `A_k` [-] normalised to `Σ A_k = 1`. Convolving it with a rest-to-rest
 //! command keeps the final velocity and the distance and delays the end by
 //! `t_m`. The paper's eq. (13) writes the same sequence with `Σ A_k = a_max`
@@ -45,7 +45,7 @@ impl Mode {
         self.omega * (1.0 - self.zeta * self.zeta).sqrt()
     }
 
-    /// Damped period `T_d = 2π/ω_d` [s].
+    /// Damped period `T_d = 2π/ω_d` \[s\].
     pub fn period(&self) -> f64 {
         2.0 * std::f64::consts::PI / self.damped()
     }
@@ -69,7 +69,7 @@ impl Mode {
 /// An impulse sequence `Σ A_k δ(t − t_k)` with ascending times from 0.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Impulses {
-    /// Impulse times `t_k` [s], ascending, `t_1 = 0`.
+    /// Impulse times `t_k` \[s\], ascending, `t_1 = 0`.
     pub times: Vec<f64>,
     /// Amplitudes `A_k` [-] (`Σ A_k = 1` for a shaper).
     pub amplitudes: Vec<f64>,
@@ -138,7 +138,7 @@ impl Impulses {
         self.times.is_empty()
     }
 
-    /// Duration `t_m − t_1` [s]: the delay the shaper adds.
+    /// Duration `t_m − t_1` \[s\]: the delay the shaper adds.
     pub fn duration(&self) -> f64 {
         self.times.last().copied().unwrap_or(0.0) - self.times.first().copied().unwrap_or(0.0)
     }

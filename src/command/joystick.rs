@@ -131,7 +131,7 @@ impl LiveShaper {
         &self.shaper
     }
 
-    /// Sample length `Δ` [s].
+    /// Sample length `Δ` \[s\].
     pub fn dt(&self) -> f64 {
         self.dt
     }

@@ -23,11 +23,11 @@ pub const MAX_LEGS: usize = 1000;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Leg {
-    /// Move the jib to the absolute position `to` [m] with the command `spec` designs.
+    /// Move the jib to the absolute position `to` \[m\] with the command `spec` designs.
     MoveTo { to: f64, spec: DesignSpec },
-    /// Hold the jib still for `duration` [s].
+    /// Hold the jib still for `duration` \[s\].
     Dwell { duration: f64 },
-    /// The liquid level becomes `level` [m] (0 < level < H); later legs are designed for it.
+    /// The liquid level becomes `level` \[m\] (0 < level < H); later legs are designed for it.
     SetLevel { level: f64 },
 }
 
@@ -36,13 +36,13 @@ pub enum Leg {
 pub struct LegReport {
     /// The leg as given.
     pub leg: Leg,
-    /// When it starts and ends [s].
+    /// When it starts and ends \[s\].
     pub start: f64,
     pub end: f64,
-    /// Jib position at its start and end [m].
+    /// Jib position at its start and end \[m\].
     pub from: f64,
     pub to: f64,
-    /// Liquid level during the leg [m].
+    /// Liquid level during the leg \[m\].
     pub level: f64,
     /// The rest-to-rest design of a move (None for a dwell, a level change or a move of length 0).
     pub plan: Option<Plan>,
@@ -56,7 +56,7 @@ pub struct LegReport {
 pub struct Schedule {
     /// All legs as one command, jib position relative to the start position.
     pub command: Command,
-    /// Jib position at t = 0 [m].
+    /// Jib position at t = 0 \[m\].
     pub start: f64,
     /// The plant of each level after the first, with the time it takes over.
     pub level_changes: Vec<(f64, f64)>,
@@ -72,7 +72,7 @@ impl Schedule {
             .collect()
     }
 
-    /// Total duration [s].
+    /// Total duration \[s\].
     pub fn duration(&self) -> f64 {
         self.command.duration()
     }

@@ -22,14 +22,14 @@ pub enum Decel {
 /// An acceleration stage of `m` equal steps of length `dtau`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StepStage {
-    /// Step length `Δτ` [s].
+    /// Step length `Δτ` \[s\].
     pub dtau: f64,
     /// Step amplitudes `A_1..A_m` [m/s²].
     pub amplitudes: Vec<f64>,
 }
 
 impl StepStage {
-    /// Stage length `t_a = m Δτ` [s].
+    /// Stage length `t_a = m Δτ` \[s\].
     pub fn duration(&self) -> f64 {
         self.amplitudes.len() as f64 * self.dtau
     }

@@ -36,7 +36,7 @@ pub struct MsicDesigner {
 /// The limits a stage must respect to be feasible.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Limits {
-    /// Travel distance `d` [m].
+    /// Travel distance `d` \[m\].
     pub distance: f64,
     /// Cruise velocity `v_f` [m/s].
     pub v_max: f64,

@@ -30,13 +30,13 @@ pub struct DesignSpec {
     pub command: CommandKind,
     /// Modes of the design model (0: the plant's `n_modes`).
     pub n_design: usize,
-    /// Liquid level the command is designed for [m] (0: the plant's `h`).
+    /// Liquid level the command is designed for \[m\] (0: the plant's `h`).
     pub h_design: f64,
-    /// Cable length the command is designed for [m] (0: the plant's `a`).
+    /// Cable length the command is designed for \[m\] (0: the plant's `a`).
     pub a_design: f64,
-    /// Step length [s] (0: the smallest feasible on `dtau_grid`).
+    /// Step length \[s\] (0: the smallest feasible on `dtau_grid`).
     pub dtau: f64,
-    /// Grid of the step-length scan [s].
+    /// Grid of the step-length scan \[s\].
     pub dtau_grid: f64,
     pub decel: Decel,
     /// Cancel the plant's initial state as well (re-planning, MODEL.md §4; MSIC and sine only).
@@ -46,7 +46,7 @@ pub struct DesignSpec {
     /// Sine command: modes of the MSIC it is fitted to (default 30; the design model's
     /// `h_design`, `a_design` apply).
     pub sine_n: usize,
-    /// Sine command: step length of that MSIC [s] (default 0.03).
+    /// Sine command: step length of that MSIC \[s\] (default 0.03).
     pub sine_dtau: f64,
     /// EI and 2-hump EI: vibration tolerance `v_tol` [-] (default 0.05).
     pub v_tol: f64,
@@ -62,9 +62,9 @@ pub struct DesignSpec {
     /// Robust command: worst-case residual the fastest search allows, fraction of TORB's
     /// (default 0.05).
     pub robust_tol: f64,
-    /// Robust command: spill limit on the nominal `|δ|` [m] (0, the default: none).
+    /// Robust command: spill limit on the nominal `|δ|` \[m\] (0, the default: none).
     pub spill_max: f64,
-    /// Robust command: acceleration stage length [s] (0, the default: the shortest within
+    /// Robust command: acceleration stage length \[s\] (0, the default: the shortest within
     /// `robust_tol`). Its step is `dtau_grid`.
     pub t_a_target: f64,
 }
@@ -99,7 +99,7 @@ impl Default for DesignSpec {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plan {
     pub command: Command,
-    /// Step length used [s]: the MSIC's `Δτ`, `v_f/a_max` for TORB, the fitted MSIC's `Δτ`
+    /// Step length used \[s\]: the MSIC's `Δτ`, `v_f/a_max` for TORB, the fitted MSIC's `Δτ`
     /// for the sine command; 0 for the shaped commands and TO ZV (no equal steps).
     pub dtau: f64,
     /// Acceleration-stage step amplitudes [m/s²]: the MSIC's, `[a_max]` for TORB, the

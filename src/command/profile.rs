@@ -18,7 +18,7 @@ pub struct Sine {
     pub amplitude: f64,
     /// Angular frequency `Ω` [rad/s].
     pub omega: f64,
-    /// Phase `φ` [rad].
+    /// Phase `φ` \[rad\].
     pub phase: f64,
 }
 
@@ -167,12 +167,12 @@ impl Command {
         Command::from_pieces([(duration, Shape::Const(0.0))], 0.0)
     }
 
-    /// Total duration `T` [s]: the end of the last segment.
+    /// Total duration `T` \[s\]: the end of the last segment.
     pub fn duration(&self) -> f64 {
         self.segments.last().map_or(0.0, |s| s.end)
     }
 
-    /// End of the acceleration stage `t_a` [s].
+    /// End of the acceleration stage `t_a` \[s\].
     pub fn accel_end(&self) -> f64 {
         self.accel_end
     }
@@ -215,7 +215,7 @@ impl Command {
     }
 
     /// [`Command::piece_at`] searched forward from the segment index `hint`, which it updates
-    /// (see [`Command::index_from`]): a run that moves from piece to piece finds the next one
+    /// (see `Command::index_from`): a run that moves from piece to piece finds the next one
     /// in one comparison.
     pub fn piece_from(&self, hint: &mut usize, t: f64) -> (f64, Option<&Shape>) {
         let idx = self.index_from(*hint, t);

@@ -44,9 +44,9 @@ pub const LIMIT_MARGIN: f64 = 1e-6;
 /// The state a re-plan starts from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StartState {
-    /// Absolute time [s] at which the new plan starts.
+    /// Absolute time \[s\] at which the new plan starts.
     pub time: f64,
-    /// Jib position [m] and velocity [m/s].
+    /// Jib position \[m\] and velocity [m/s].
     pub x: f64,
     pub v: f64,
     /// Swing and slosh state of the linear model `[θ, q.., θ̇, q̇..]` (length `2 n + 2`).
@@ -74,7 +74,7 @@ pub struct Replan {
     /// The start state it was planned from.
     pub start: StartState,
     pub x_target: f64,
-    /// Grid steps `N` and their length `Δ` [s].
+    /// Grid steps `N` and their length `Δ` \[s\].
     pub steps: usize,
     pub grid: f64,
     /// The step amplitudes `a_k` [m/s²].
@@ -89,7 +89,7 @@ pub struct Replan {
 }
 
 impl Replan {
-    /// Absolute time [s] at which the jib arrives at rest at the target.
+    /// Absolute time \[s\] at which the jib arrives at rest at the target.
     pub fn arrival(&self) -> f64 {
         self.start.time + self.steps as f64 * self.grid
     }
@@ -147,7 +147,7 @@ impl TargetTracker {
         Ok(&self.plan)
     }
 
-    /// When the next correction is due [s]: `spec.correction` after the last plan (or the last
+    /// When the next correction is due \[s\]: `spec.correction` after the last plan (or the last
     /// attempt), while the plan in force still has a grid step left; infinite otherwise.
     pub fn next_correction(&self) -> f64 {
         self.next_correction
@@ -188,7 +188,7 @@ impl TargetTracker {
         &self.plan
     }
 
-    /// The target of the plan in force [m].
+    /// The target of the plan in force \[m\].
     pub fn x_target_used(&self) -> f64 {
         self.plan.x_target
     }
@@ -198,7 +198,7 @@ impl TargetTracker {
         self.replans
     }
 
-    /// Planned arrival time of the move in force [s].
+    /// Planned arrival time of the move in force \[s\].
     pub fn arrival(&self) -> f64 {
         self.plan.arrival()
     }
@@ -357,25 +357,25 @@ fn rigid_time(p: &Params, start: &StartState, x_target: f64) -> f64 {
 /// a [`TargetTracker`] corrects a moving plan.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ReplanSpec {
-    /// The sampling grid `Δ` (`dtau_grid`) [s].
+    /// The sampling grid `Δ` (`dtau_grid`) \[s\].
     pub grid: f64,
     /// Bound the residual over sampled plants (`robust_h`, `robust_a`), or not.
     pub robust: Option<RobustReplan>,
-    /// Interval of the tracker's corrections while a plan moves [s] (`replan_interval`;
+    /// Interval of the tracker's corrections while a plan moves \[s\] (`replan_interval`;
     /// 0: none, only new targets re-plan).
     pub correction: f64,
-    /// Limit on the nominal wall wave height |δ| at every grid instant of a plan [m]
+    /// Limit on the nominal wall wave height |δ| at every grid instant of a plan \[m\]
     /// (`spill_max`; 0: none).
     pub spill_max: f64,
 }
 
-/// Default interval of a tracker's corrections [s]. On Table 1's nonlinear plant a 1.2 m
+/// Default interval of a tracker's corrections \[s\]. On Table 1's nonlinear plant a 1.2 m
 /// time-optimal move keeps about 1.1 % of TORB's residual uncorrected, 0.14 % corrected
 /// every 2 s and 0.11 % every 1 s; shorter intervals gain nothing more (the drift left is
 /// then the model's, after the last correction).
 pub const DEFAULT_CORRECTION: f64 = 1.0;
 
-/// Longest correction interval [s].
+/// Longest correction interval \[s\].
 pub const MAX_CORRECTION: f64 = 3600.0;
 
 impl ReplanSpec {
@@ -409,7 +409,7 @@ impl ReplanSpec {
     }
 }
 
-/// When the correction after a plan (or an attempt) made at `now` is due [s]: `spec.correction`
+/// When the correction after a plan (or an attempt) made at `now` is due \[s\]: `spec.correction`
 /// later, while the plan arriving at `arrival` still has a grid step left then; infinite
 /// otherwise (no corrections, or the plan about to arrive).
 pub fn next_correction(spec: &ReplanSpec, now: f64, arrival: f64) -> f64 {

@@ -48,13 +48,13 @@ pub struct RobustSpec {
     pub eps_a: f64,
     /// Samples per range (a range of 0 has one).
     pub samples: usize,
-    /// Spill limit on `|δ|` of the nominal plant [m] (0: none).
+    /// Spill limit on `|δ|` of the nominal plant \[m\] (0: none).
     pub spill_max: f64,
-    /// Acceleration stage length [s] (0: the shortest within `tol`).
+    /// Acceleration stage length \[s\] (0: the shortest within `tol`).
     pub t_a_target: f64,
     /// Worst-case residual allowed when searching the shortest `t_a`, as a fraction of TORB's.
     pub tol: f64,
-    /// Step length, the actuator's sampling grid `Δ` [s].
+    /// Step length, the actuator's sampling grid `Δ` \[s\].
     pub grid: f64,
     pub decel: Decel,
 }
@@ -72,7 +72,7 @@ impl Default for RobustSpec {
 /// The worst case of one sampled plant.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SampleResidual {
-    /// Liquid level and cable length of the sampled plant [m].
+    /// Liquid level and cable length of the sampled plant \[m\].
     pub level: f64,
     pub cable: f64,
     /// Residual (eq. 15) at `T` on its linear model, in percent of TORB's there.
@@ -86,9 +86,9 @@ pub struct RobustDesign {
     /// Largest `percent` over the samples.
     pub worst_percent: f64,
     pub samples: Vec<SampleResidual>,
-    /// Largest `|δ|` of the nominal linear plant at the grid instants of the move [m].
+    /// Largest `|δ|` of the nominal linear plant at the grid instants of the move \[m\].
     pub peak_delta: f64,
-    /// Cone programs solved (one, or those of the `t_a` search), their total time [s] and
+    /// Cone programs solved (one, or those of the `t_a` search), their total time \[s\] and
     /// interior-point iterations.
     pub solves: usize,
     pub solve_seconds: f64,

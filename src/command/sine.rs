@@ -57,7 +57,7 @@ pub enum SineFitError {
 pub struct SineFit {
     /// The terms `A_k sin(Ω_k t + φ_k)`, `A_k ≥ 0`, `Ω_k > 0`, by ascending `Ω_k`.
     pub terms: Vec<Sine>,
-    /// Stage length `t_a` [s] (that of the steps).
+    /// Stage length `t_a` \[s\] (that of the steps).
     pub accel_end: f64,
     /// RMS misfit to the steps over `[0, t_a]`, `√((1/t_a)∫(ü − A_step)² dt)` [m/s²].
     pub rms_misfit: f64,
@@ -67,7 +67,7 @@ pub struct SineFit {
     pub initial_misfit: f64,
     /// Jib velocity at `t_a`, `∫₀^{t_a} ü dt` [m/s] (the steps reach `Δτ Σ A_k`).
     pub final_velocity: f64,
-    /// Distance covered by the stage [m].
+    /// Distance covered by the stage \[m\].
     pub distance: f64,
     /// L-BFGS iterations.
     pub iterations: u64,
@@ -282,7 +282,7 @@ const MAX_TAIL: f64 = 1e-3;
 /// A sum of sines fitted to steps can overshoot its final velocity slightly before `t_a` (the
 /// paper's case: by 4e-5 of `v_f`, 18 ms before the end); with the negated deceleration the jib
 /// would then run backwards by as much. The stage is ended at that peak instead, where
-/// `ü = 0` (the acceleration stays continuous; what is cut is under [`MAX_TAIL`] of the
+/// `ü = 0` (the acceleration stays continuous; what is cut is under `MAX_TAIL` of the
 /// velocity change, and a fit that overshoots by more, or dips below 0, is refused). Then it is
 /// scaled by `k = min(v_max/v_f, d/D)` (`D` the distance both stages cover): `v_f ≤ v_max`, and
 /// a move too short for the stages at full speed cruises slower (the fit is linear in its

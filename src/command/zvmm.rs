@@ -1,6 +1,6 @@
 //! The multimode zero-vibration shaper (ZVMM), the paper's eq. (13).
 //!
-//! `m = N + 1` impulses `A_k` [-] at `0 = t_1 < … < t_m` [s] that cancel every
+//! `m = N + 1` impulses `A_k` [-] at `0 = t_1 < … < t_m` \[s\] that cancel every
 //! one of `N` damped modes `λ_j = −ζ_jω_j + iω_j√(1−ζ_j²)`:
 //! `Σ_k A_k e^{ζ_jω_j t_k} sin(ω_{d,j} t_k) = 0` and the same with `cos`, for
 //! every j, with `Σ A_k = 1` (the paper's `Σ A_k = a_max` against a unit

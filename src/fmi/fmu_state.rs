@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 
 /// Largest serialized state accepted \[bytes\]. The largest state this unit writes is a
 /// 30-mode run (63 values reported, and with the integrator ahead of them its own 63 and
-/// 8 × 63 dense-output coefficients of DOP853) with a `maneuver` of [`MAX_STRING_BYTES`]: about
+/// 8 × 63 dense-output coefficients of DOP853) with a `maneuver` of `MAX_STRING_BYTES`: about
 /// 8 KiB. A live command adds at most [`MAX_LIVE_VALUES`] values (a re-plan's amplitudes or
 /// a live shaper's ramp history, 8 bytes each, and the shaper's last pieces). The bound
 /// leaves room for growth and keeps a hostile length small.

@@ -826,7 +826,7 @@ impl Instance {
         Ok(())
     }
 
-    /// fmi2SetContinuousStates ([`STATES`] finite values in the order of the XML's
+    /// fmi2SetContinuousStates (`STATES` finite values in the order of the XML's
     /// `<Derivatives>`).
     pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), FmuError> {
         model_exchange::check_len(x.len(), "the continuous-state array")?;

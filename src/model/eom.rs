@@ -1,9 +1,9 @@
 //! Equations of motion of the swinging container with sloshing liquid
 //! (MODEL.md §3: the paper's eqs. (3a), (3b) and their linearisation (5a), (5b)).
 //!
-//! State `x = [θ, q_1..q_n, θ̇, q̇_1..q̇_n]`: swing angle θ [rad] positive when
+//! State `x = [θ, q_1..q_n, θ̇, q̇_1..q̇_n]`: swing angle θ \[rad\] positive when
 //! the container lags behind a jib accelerating in +x, slosh displacements
-//! `q_i` [m]. Input: jib acceleration `ü` [m/s²].
+//! `q_i` \[m\]. Input: jib acceleration `ü` [m/s²].
 //!
 //! The mass matrix is an arrow whose q-block is the identity, so the
 //! accelerations come from one scalar division: the q rows give
@@ -14,8 +14,8 @@ use super::equivalent::{Equivalent, SloshMode};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-/// The state `[θ, q_1..q_n, θ̇, q̇_1..q̇_n]` of `n` modes with swing `theta` [rad], swing rate
-/// `theta_dot` [rad/s] and first slosh mode `q1` [m], the rest at rest.
+/// The state `[θ, q_1..q_n, θ̇, q̇_1..q̇_n]` of `n` modes with swing `theta` \[rad\], swing rate
+/// `theta_dot` [rad/s] and first slosh mode `q1` \[m\], the rest at rest.
 pub fn initial_state(n: usize, theta: f64, theta_dot: f64, q1: f64) -> Vec<f64> {
     let mut x = vec![0.0; 2 * n + 2];
     x[0] = theta;
@@ -216,7 +216,7 @@ impl Plant {
         (f, DVector::from_column_slice(&dx))
     }
 
-    /// Wall wave height `δ = Σ q_i` [m] (eq. 2, mode-shape factor 1).
+    /// Wall wave height `δ = Σ q_i` \[m\] (eq. 2, mode-shape factor 1).
     pub fn wave_height(&self, x: &[f64]) -> f64 {
         x[1..self.n() + 1].iter().sum()
     }

@@ -13,9 +13,9 @@ use std::f64::consts::PI;
 /// One sloshing mode `i` of the equivalent model.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SloshMode {
-    /// Sloshing mass `m_i` [kg].
+    /// Sloshing mass `m_i` \[kg\].
     pub mass: f64,
-    /// Height `h_i` of the mass above the liquid centre [m].
+    /// Height `h_i` of the mass above the liquid centre \[m\].
     pub height: f64,
     /// Spring stiffness `k_i` [N/m].
     pub stiffness: f64,
@@ -23,26 +23,26 @@ pub struct SloshMode {
     pub damping: f64,
     /// Uncoupled natural frequency `ω_i` [rad/s].
     pub omega: f64,
-    /// Arm `l_i = L + h_i` below the jib [m].
+    /// Arm `l_i = L + h_i` below the jib \[m\].
     pub arm: f64,
 }
 
 /// The equivalent mechanical model and the pendulum quantities built on it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Equivalent {
-    /// Liquid mass `m_f` [kg].
+    /// Liquid mass `m_f` \[kg\].
     pub m_f: f64,
-    /// Rigid liquid mass `m_0` [kg].
+    /// Rigid liquid mass `m_0` \[kg\].
     pub m_0: f64,
-    /// Height `h_0` of the rigid mass above the liquid centre [m].
+    /// Height `h_0` of the rigid mass above the liquid centre \[m\].
     pub h_0: f64,
     /// Liquid inertia `I_F` [kg m²].
     pub i_f: f64,
     /// Rigid-mass inertia `I_0` [kg m²].
     pub i_0: f64,
-    /// Arm of the container's centre `l_c = a + H/2` [m].
+    /// Arm of the container's centre `l_c = a + H/2` \[m\].
     pub l_c: f64,
-    /// Arm of the rigid liquid mass `l_0 = L + h_0` [m].
+    /// Arm of the rigid liquid mass `l_0 = L + h_0` \[m\].
     pub l_0: f64,
     /// Total inertia about the jib `I_eq` [kg m²].
     pub i_eq: f64,
@@ -54,7 +54,7 @@ pub struct Equivalent {
     /// Damping ratio `ζ` and gravity `g`.
     pub zeta: f64,
     pub g: f64,
-    /// Liquid level `h` [m] (scales the residual amplitude, eq. 15).
+    /// Liquid level `h` \[m\] (scales the residual amplitude, eq. 15).
     pub level: f64,
     /// The sloshing modes, `i = 1..n`.
     pub modes: Vec<SloshMode>,

@@ -14,21 +14,21 @@ pub const MAX_MODES: usize = 40;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Params {
-    /// Container width `W` in the direction of motion [m].
+    /// Container width `W` in the direction of motion \[m\].
     #[serde(rename = "W")]
     pub width: f64,
-    /// Container height `H` [m].
+    /// Container height `H` \[m\].
     #[serde(rename = "H")]
     pub height: f64,
-    /// Cable length `a` from the jib to the container top [m].
+    /// Cable length `a` from the jib to the container top \[m\].
     #[serde(rename = "a")]
     pub cable: f64,
-    /// Container mass `m_c` [kg].
+    /// Container mass `m_c` \[kg\].
     pub m_c: f64,
     /// Container moment of inertia `I_c` about its centre of mass [kg m²].
     #[serde(rename = "I_c")]
     pub i_c: f64,
-    /// Liquid fill level `h` [m].
+    /// Liquid fill level `h` \[m\].
     #[serde(rename = "h")]
     pub level: f64,
     /// Liquid density `ρ` [kg/m³].
@@ -37,7 +37,7 @@ pub struct Params {
     pub zeta: f64,
     /// Gravitational acceleration `g` [m/s²].
     pub g: f64,
-    /// Travel distance `d` of the rest-to-rest move [m].
+    /// Travel distance `d` of the rest-to-rest move \[m\].
     #[serde(rename = "d")]
     pub distance: f64,
     /// Maximum (cruise) jib velocity `v_f` [m/s].
@@ -97,7 +97,7 @@ fn positive(name: &'static str, value: f64) -> Result<(), ParamError> {
 }
 
 impl Params {
-    /// Liquid mass per metre of container depth, `m_f = ρ W h` [kg].
+    /// Liquid mass per metre of container depth, `m_f = ρ W h` \[kg\].
     pub fn liquid_mass(&self) -> f64 {
         self.rho * self.width * self.level
     }

@@ -1,8 +1,8 @@
 //! Figures (plotters) as PNG, SVG or PDF, chosen by the file's extension ([`Format`]):
 //! [`panels`] draws a grid of x–y panels, each with labelled curves, optional dashed curves,
 //! markers, stems and horizontal reference lines (the 5 % band, a target); [`response_figure`]
-//! is the paper's response figure (Figs. 3, 4, …) on it — swing angle θ [deg], wall wave height
-//! δ [mm], jib position, velocity and acceleration over time, several responses overlaid with
+//! is the paper's response figure (Figs. 3, 4, …) on it — swing angle θ \[deg\], wall wave height
+//! δ \[mm\], jib position, velocity and acceleration over time, several responses overlaid with
 //! TORB's for reference; [`command_figure`] draws a designed command.
 //!
 //! A legend never covers a curve: it stands beside the plot area, never inside it — one legend
@@ -100,7 +100,7 @@ pub struct Panel {
     pub y_range: Option<(f64, f64)>,
 }
 
-/// Figure size [px].
+/// Figure size \[px\].
 pub const SIZE: (u32, u32) = (1400, 1000);
 
 /// Draws `panels` in a grid of `rows` × `cols` into `path` ([`SIZE`]; PNG, SVG or PDF by its

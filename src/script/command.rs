@@ -202,6 +202,7 @@ impl CustomType for ScriptLive {
 mod tests {
     use super::*;
     use crate::command::{Decel, ShaperKind};
+    #[cfg_attr(not(feature = "cli"), allow(unused_imports))]
     use crate::script::testing::{eval, float};
 
     fn spec(src: &str) -> DesignSpec {
@@ -260,6 +261,8 @@ mod tests {
         assert_eq!(text("tozv()"), "tozv(shaper_modes = all, n_design = 0)");
     }
 
+    // simulate is a binding of the command line's build
+    #[cfg(feature = "cli")]
     #[test]
     fn a_shaped_command_designs_and_simulates_to_rest_at_d() {
         for cmd in [
@@ -280,6 +283,8 @@ mod tests {
         }
     }
 
+    // simulate is a binding of the command line's build
+    #[cfg(feature = "cli")]
     #[test]
     fn an_infeasible_shaper_design_is_a_named_error() {
         let err = eval("simulate(crane(), zv(#{ shaper_modes: 5 }))").unwrap_err();

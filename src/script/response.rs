@@ -16,17 +16,17 @@ use std::sync::Arc;
 /// How a run is made (the options map of `simulate`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunOptions {
-    /// End of the run [s] (default: end of the maneuver + 2 s).
+    /// End of the run \[s\] (default: end of the maneuver + 2 s).
     pub t_end: Option<f64>,
-    /// Output step [s].
+    /// Output step \[s\].
     pub dt_out: f64,
     pub model: ModelKind,
     pub tolerances: Tolerances,
-    /// Initial swing angle [rad], rate [rad/s] and first slosh displacement [m].
+    /// Initial swing angle \[rad\], rate [rad/s] and first slosh displacement \[m\].
     pub theta_0: f64,
     pub theta_dot_0: f64,
     pub q1_0: f64,
-    /// Jib start position [m].
+    /// Jib start position \[m\].
     pub start: f64,
     /// Legend label.
     pub label: Option<String>,
@@ -109,7 +109,7 @@ impl RunOptions {
 pub struct ScriptResponse {
     pub response: Arc<Response>,
     pub label: String,
-    /// Duration of the maneuver [s] and end of the first acceleration stage [s].
+    /// Duration of the maneuver \[s\] and end of the first acceleration stage \[s\].
     pub duration: f64,
     pub t_a: f64,
     pub legs: Vec<LegOutcome>,
@@ -153,7 +153,7 @@ pub fn run_native(p: &Params, legs: &[Leg], opts: &RunOptions) -> Result<ScriptR
 }
 
 impl ScriptResponse {
-    /// Ψ [mm] over the first acceleration stage.
+    /// Ψ \[mm\] over the first acceleration stage.
     pub fn psi(&self) -> f64 {
         let r = &self.response;
         let k = r.t.partition_point(|&t| t <= self.t_a).max(1) - 1;
@@ -178,7 +178,7 @@ impl ScriptResponse {
         Some(run_native(&src.params, &torb, &opts))
     }
 
-    /// The targets of its moves [m], each once, in order.
+    /// The targets of its moves \[m\], each once, in order.
     pub fn targets(&self) -> Vec<f64> {
         let mut out: Vec<f64> = Vec::new();
         for l in self.legs.iter().filter(|l| l.kind == "move_to") {
@@ -481,8 +481,11 @@ impl CustomType for ScriptResponse {
 
 #[cfg(test)]
 mod tests {
+    #[cfg_attr(not(feature = "cli"), allow(unused_imports))]
     use crate::script::testing::{eval, float};
 
+    // simulate is a binding of the command line's build
+    #[cfg(feature = "cli")]
     #[test]
     fn columns_are_indexed_by_name() {
         let n = float(
@@ -495,6 +498,8 @@ mod tests {
         assert!(err.contains("no column \"thata\"") && err.contains("theta"), "{err}");
     }
 
+    // simulate is a binding of the command line's build
+    #[cfg(feature = "cli")]
     #[test]
     fn metrics_match_the_spec() {
         let psi = float("simulate(crane(), msic(#{ dtau: 0.24, decel: \"mirrored\" })).psi");
@@ -507,6 +512,8 @@ mod tests {
         assert!((float("simulate(crane(), torb()).residual_percent") - 100.0).abs() < 1e-9);
     }
 
+    // simulate is a binding of the command line's build
+    #[cfg(feature = "cli")]
     #[test]
     fn a_move_back_ends_at_its_target() {
         let x = float(
@@ -516,12 +523,16 @@ mod tests {
         assert!((x + 0.2).abs() < 1e-12, "x = {x}");
     }
 
+    // simulate is a binding of the command line's build
+    #[cfg(feature = "cli")]
     #[test]
     fn unknown_option_lists_the_options() {
         let err = eval("simulate(crane(), torb(), #{ tend: 3 })").unwrap_err();
         assert!(err.contains("\"tend\"") && err.contains("t_end"), "{err}");
     }
 
+    // simulate is a binding of the command line's build
+    #[cfg(feature = "cli")]
     #[test]
     fn a_live_target_run_ends_at_rest_at_the_last_target() {
         let src = "let r = simulate(crane(), target(), #{ x_target: [[0, 0.6], [1.0, 0.3], [2, 1.2]], t_end: 12, dt_out: 0.01 }); ";
@@ -537,6 +548,8 @@ mod tests {
         assert!(v.abs() < 1e-9, "v = {v}");
     }
 
+    // simulate is a binding of the command line's build
+    #[cfg(feature = "cli")]
     #[test]
     fn bad_live_schedules_and_options_name_what_is_allowed() {
         let err = |src: &str| eval(src).unwrap_err();

@@ -132,7 +132,7 @@ impl WorkBudget {
         Duration::from_nanos(self.used_ns.load(Ordering::Relaxed))
     }
 
-    /// Runs the binding `name`'s `work` and charges the processor time it takes ([`Stopwatch`]); refused with an error
+    /// Runs the binding `name`'s `work` and charges the processor time it takes (`Stopwatch`); refused with an error
     /// naming the budget once the calls before it have used it up (a call is never cut short:
     /// each is bounded by its own arguments).
     pub fn charge<T>(&self, name: &str, work: impl FnOnce() -> RResult<T>) -> RResult<T> {

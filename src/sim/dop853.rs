@@ -469,6 +469,7 @@ mod tests {
     /// 30-mode state and beyond.
     #[test]
     fn the_avx_dense_loops_give_the_plain_bits() {
+        crate::sim::simd::assert_the_host_has_avx();
         let mut rng = fastrand::Rng::with_seed(11);
         for dim in 1..=70 {
             let mut v = || -> Vec<f64> { (0..dim).map(|_| rng.f64() * 4.0 - 2.0).collect() };

@@ -420,7 +420,7 @@ impl Dopri5 {
 
     /// `∫ (Σ_{i ∈ sum} y_i(s))² ds` from the start of the last accepted step to `t`, with
     /// `y(s)` its dense output: exact for the square of the quartic interpolant, from its
-    /// antiderivative formed once per step ([`SquareIntegral`]). A quadrature integrated along
+    /// antiderivative formed once per step (`SquareIntegral`). A quadrature integrated along
     /// (such as `∫δ² dt`) is read from this inside a step rather than from its own
     /// interpolant: the error control does not watch it, and this makes it as accurate as the
     /// components it integrates.

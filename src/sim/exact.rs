@@ -20,7 +20,7 @@
 //! The rule's error on a step of length τ: `δ²` is a sum of terms `e^{zs}`, z a sum of two
 //! eigenvalues or one or 0, so `|z| ≤ 2 max|μ_k|`, and m Gauss–Legendre nodes integrate each
 //! to within `τ (|z|τ)^{2m} (m!)⁴ / ((2m + 1) ((2m)!)³)` of its size (times `e^{τ max Re z}`
-//! where that exceeds 1). [`nodes_for`] takes the fewest nodes that keep this under 1/32 of
+//! where that exceeds 1). `nodes_for` takes the fewest nodes that keep this under 1/32 of
 //! the double's epsilon, and none (the closed form) when six do not: at the 1 ms step of the
 //! Table 1 tank, `2 max|μ| τ` is 0.015, 0.067 and 0.17 with 1, 5 and 30 modes, and 3, 4 and
 //! 5 nodes leave 6e-18, 2e-19 and 8e-21 of a term.
@@ -406,8 +406,8 @@ pub struct StepLengths {
 }
 
 impl StepLengths {
-    /// The rules a stepper's lengths follow: each empty (NaN) or finite and > 0 [s], the next
-    /// places within the [`CACHED_LENGTHS`] of each kind.
+    /// The rules a stepper's lengths follow: each empty (NaN) or finite and > 0 \[s\], the next
+    /// places within the `CACHED_LENGTHS` of each kind.
     pub fn check(&self) -> Result<(), String> {
         let lengths = self.cached.iter().chain(&self.once);
         if let Some(bad) = lengths.copied().find(|t| !(t.is_nan() || (t.is_finite() && *t > 0.0))) {
@@ -543,7 +543,7 @@ impl ExactLinear {
     /// Steps the plant state `x` (2n + 2 values) over `tau` ≥ 0 under the constant
     /// acceleration `u`, adding `weight · ∫δ² ds` over the step to `quadrature`.
     ///
-    /// Lengths within `slack` [s] of a cached one use its maps: the difference of two
+    /// Lengths within `slack` \[s\] of a cached one use its maps: the difference of two
     /// communication points `t_k + h − t_k` varies in its last bits with `t_k`, and a length
     /// off by the rounding of the time itself changes nothing the time's rounding does not.
     pub fn step(&mut self, x: &mut [f64], quadrature: &mut f64, u: f64, tau: f64, weight: f64, slack: f64) {
@@ -897,6 +897,7 @@ mod tests {
     /// the state ends at a group's end or inside one.
     #[test]
     fn step_product_is_the_plain_sum_bit_for_bit() {
+        crate::sim::simd::assert_the_host_has_avx();
         let mut rng = fastrand::Rng::with_seed(13);
         for (dim, nodes) in (1..=66).flat_map(|dim| (0..=MAX_NODES).map(move |nodes| (dim, nodes))) {
             let stride = groups(dim + nodes);

@@ -259,6 +259,7 @@ mod tests {
     /// five-mode plant with a switch of the jib acceleration.
     #[test]
     fn the_avx_steps_give_the_plain_bits() {
+        crate::sim::simd::assert_the_host_has_avx();
         let plant =
             Plant::new(Equivalent::new(&Params { n_modes: 5, ..Params::default() }), ModelKind::Nonlinear);
         let dim = plant.state_len();

@@ -20,7 +20,7 @@ use super::runner::{Rig, RunError};
 use crate::command::{Command, LiveShaper, ReplanError, ReplanSpec, Shape, StartState, TargetTracker};
 use thiserror::Error;
 
-/// Longest live run [s].
+/// Longest live run \[s\].
 pub const MAX_LIVE_SECONDS: f64 = 3600.0;
 
 /// Most entries of a target or demand schedule (each target a re-plan at most).
@@ -47,7 +47,7 @@ pub enum LiveError {
 /// A successful re-plan of a live run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Retarget {
-    /// When it was made [s], to which target [m], and its planned arrival at rest there [s].
+    /// When it was made \[s\], to which target \[m\], and its planned arrival at rest there \[s\].
     pub time: f64,
     pub x_target: f64,
     pub arrival: f64,

@@ -15,8 +15,8 @@ pub fn percent_of(shaped: f64, reference: f64) -> f64 {
     100.0 * shaped / reference
 }
 
-/// Ψ [mm]: the RMS of the wall wave height δ over the window `[0, window]` (`window` = min(t, t_a)
-/// [s]), from the quadrature `∫δ² dt` [m² s] over it; 0 before the window opens.
+/// Ψ \[mm\]: the RMS of the wall wave height δ over the window `[0, window]` (`window` = min(t, t_a)
+/// \[s\]), from the quadrature `∫δ² dt` [m² s] over it; 0 before the window opens.
 pub fn psi_mm(square_integral: f64, window: f64) -> f64 {
     if window > 0.0 { 1e3 * (square_integral / window).max(0.0).sqrt() } else { 0.0 }
 }

@@ -11,9 +11,9 @@ use std::sync::OnceLock;
 #[derive(Clone, Debug, PartialEq)]
 pub struct Response {
     n: usize,
-    /// Time [s].
+    /// Time \[s\].
     pub t: Vec<f64>,
-    /// Jib position [m], velocity [m/s] and acceleration [m/s²].
+    /// Jib position \[m\], velocity [m/s] and acceleration [m/s²].
     pub x: Vec<f64>,
     pub v: Vec<f64>,
     pub u_acc: Vec<f64>,
@@ -94,7 +94,7 @@ impl Response {
         self.rows.chunks_exact(2 * self.n + 3).map(f).collect()
     }
 
-    /// Swing angle θ [rad].
+    /// Swing angle θ \[rad\].
     pub fn theta(&self) -> Vec<f64> {
         self.map(|r| r[0])
     }
@@ -104,7 +104,7 @@ impl Response {
         self.map(|r| r[self.n + 1])
     }
 
-    /// Slosh displacement `q_i` of mode `i` (1-based) [m].
+    /// Slosh displacement `q_i` of mode `i` (1-based) \[m\].
     pub fn q(&self, i: usize) -> Vec<f64> {
         self.map(|r| r[i])
     }
@@ -114,7 +114,7 @@ impl Response {
         self.map(|r| r[self.n + 1 + i])
     }
 
-    /// Wall wave height `δ = Σ q_i` [m].
+    /// Wall wave height `δ = Σ q_i` \[m\].
     pub fn delta(&self) -> Vec<f64> {
         self.map(|r| r[1..=self.n].iter().sum())
     }
@@ -148,7 +148,7 @@ impl Response {
             .collect()
     }
 
-    /// Ψ so far [mm]: RMS of δ over `[0, min(t, t_a)]`.
+    /// Ψ so far \[mm\]: RMS of δ over `[0, min(t, t_a)]`.
     pub fn psi(&self) -> Vec<f64> {
         self.t
             .iter()
@@ -157,12 +157,12 @@ impl Response {
             .collect()
     }
 
-    /// Largest `|δ|` [m].
+    /// Largest `|δ|` \[m\].
     pub fn max_delta(&self) -> f64 {
         self.delta().iter().fold(0.0, |m, d| m.max(d.abs()))
     }
 
-    /// Largest `|θ|` [rad].
+    /// Largest `|θ|` \[rad\].
     pub fn max_theta(&self) -> f64 {
         self.theta().iter().fold(0.0, |m, d| m.max(d.abs()))
     }

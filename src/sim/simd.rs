@@ -126,6 +126,18 @@ fn stages<const N: usize>(k: &[Vec<f64>], terms: [(usize, f64); N], dim: usize) 
     (ks, a)
 }
 
+/// Stops a test that compares the AVX paths with the plain ones on a host without AVX: the
+/// dispatch would take the plain path there, and the test would compare it with itself.
+#[cfg(test)]
+pub(crate) fn assert_the_host_has_avx() {
+    #[cfg(target_arch = "x86_64")]
+    assert!(
+        std::arch::is_x86_feature_detected!("avx"),
+        "this test compares the AVX code with the plain code, and this x86-64 host has no AVX: \
+         run it on a host with AVX"
+    );
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -145,6 +157,7 @@ mod tests {
     /// dimension up to a 30-mode state and beyond, with as many terms as a DOP853 stage has.
     #[test]
     fn the_avx_loops_give_the_plain_bits() {
+        assert_the_host_has_avx();
         let mut rng = fastrand::Rng::with_seed(11);
         for dim in 1..=70 {
             let mut v = || -> Vec<f64> { (0..dim).map(|_| rng.f64() * 4.0 - 2.0).collect() };

@@ -365,7 +365,7 @@ impl Simulation {
         self.solver.method()
     }
 
-    /// Current time [s].
+    /// Current time \[s\].
     pub fn time(&self) -> f64 {
         self.at
     }
@@ -388,7 +388,7 @@ impl Simulation {
         }
     }
 
-    /// Ψ [mm]: RMS of δ over `[0, min(t, t_a)]` (0 at t = 0).
+    /// Ψ \[mm\]: RMS of δ over `[0, min(t, t_a)]` (0 at t = 0).
     pub fn psi(&self) -> f64 {
         let (square_integral, window) =
             (self.reported()[self.plant().state_len()], self.at.min(self.accel_end()));

@@ -1,5 +1,5 @@
 //! Commands side by side on one plant (the paper's Sec. 4.5–4.6): maneuver
-//! time `T` [s], Ψ [mm] (RMS of the wall wave height over `[0, t_a]`) and the
+//! time `T` \[s\], Ψ \[mm\] (RMS of the wall wave height over `[0, t_a]`) and the
 //! residual vibration amplitude (eq. 15) at the end of each command, on the
 //! nonlinear plant and on its linearisation, with the nonlinear residual in
 //! percent of TORB's.
@@ -20,11 +20,11 @@ use crate::sim::percent_of;
 #[derive(Clone, Debug, PartialEq)]
 pub struct CommandReport {
     pub kind: CommandKind,
-    /// Maneuver time `T` [s].
+    /// Maneuver time `T` \[s\].
     pub duration: f64,
-    /// End of the acceleration stage `t_a` [s] (the Ψ window).
+    /// End of the acceleration stage `t_a` \[s\] (the Ψ window).
     pub accel_end: f64,
-    /// Ψ [mm] on the nonlinear plant.
+    /// Ψ \[mm\] on the nonlinear plant.
     pub psi_mm: f64,
     /// Residual amplitude (eq. 15) at `T` on the nonlinear plant [-].
     pub residual: f64,

@@ -13,9 +13,9 @@ use crate::sim::residual_amplitude;
 /// One initial state and what each command leaves at its end.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DisturbanceRow {
-    /// Initial swing angle [rad].
+    /// Initial swing angle \[rad\].
     pub theta_0: f64,
-    /// Initial first-mode slosh coordinate [m].
+    /// Initial first-mode slosh coordinate \[m\].
     pub q1_0: f64,
     /// Residual amplitude (eq. 15) of the initial state itself [-].
     pub initial: f64,

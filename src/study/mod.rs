@@ -1,14 +1,14 @@
 //! The paper's comparisons and parameter studies (Sec. 4.3–4.6, Figs. 6–14),
 //! each a function over the core: commands compared side by side
 //! ([`comparison`]), robustness to the depth and cable length
-//! ([`sensitivity`]), initial disturbances with and without re-planning
-//! ([`disturbance`]), Ψ against T over the step length ([`tradeoff`]),
+//! ([`sensitivity`](mod@sensitivity)), initial disturbances with and without re-planning
+//! ([`disturbance`](mod@disturbance)), Ψ against T over the step length ([`tradeoff`](mod@tradeoff)),
 //! commands designed on fewer modes than the plant has ([`modes`]), and the
-//! force of the liquid on the wall ([`wall_force`]).
+//! force of the liquid on the wall ([`wall_force`](mod@wall_force)).
 //!
 //! Every study is a list of independent cases — design a command, run it on a
 //! plant to the end of the command, read Ψ and the residual amplitude — swept
-//! on all cores by [`sweep`], with a progress bar when asked.
+//! on all cores by [`sweep`](mod@sweep), with a progress bar when asked.
 
 pub mod comparison;
 pub mod disturbance;
@@ -65,7 +65,7 @@ impl StudyError {
 /// What one run leaves at the end of its command.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Outcome {
-    /// Ψ [mm]: RMS of the wall wave height over the acceleration stage.
+    /// Ψ \[mm\]: RMS of the wall wave height over the acceleration stage.
     pub psi_mm: f64,
     /// Residual amplitude (eq. 15) at the end of the command [-].
     pub residual: f64,

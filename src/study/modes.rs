@@ -14,11 +14,11 @@ use crate::sim::percent_of;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ModesRow {
     pub n_design: usize,
-    /// Step length [s] (0 for commands without equal steps), `t_a` and `T` [s].
+    /// Step length \[s\] (0 for commands without equal steps), `t_a` and `T` \[s\].
     pub dtau: f64,
     pub accel_end: f64,
     pub duration: f64,
-    /// Ψ [mm] on the plant.
+    /// Ψ \[mm\] on the plant.
     pub psi_mm: f64,
     /// Residual amplitude (eq. 15) at `T` on the plant [-], and in percent of TORB's.
     pub residual: f64,

@@ -98,9 +98,9 @@ pub struct Curve {
     pub kind: CommandKind,
     /// Modes of the design model (and of the plant it runs on).
     pub n_design: usize,
-    /// Step length of the MSIC [s] (0 for commands without equal steps).
+    /// Step length of the MSIC \[s\] (0 for commands without equal steps).
     pub dtau: f64,
-    /// Maneuver time `T` and acceleration stage `t_a` of the command [s].
+    /// Maneuver time `T` and acceleration stage `t_a` of the command \[s\].
     pub duration: f64,
     pub accel_end: f64,
     /// One point per ratio, in the order given.

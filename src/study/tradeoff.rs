@@ -13,10 +13,10 @@ use crate::model::{ModelKind, Params};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TradeoffPoint {
     pub dtau: f64,
-    /// Acceleration stage `t_a` and maneuver time `T` [s].
+    /// Acceleration stage `t_a` and maneuver time `T` \[s\].
     pub accel_end: f64,
     pub duration: f64,
-    /// Ψ [mm] and `100 (1 − Ψ/Ψ_TORB)`, the reduction against TORB [%].
+    /// Ψ \[mm\] and `100 (1 − Ψ/Ψ_TORB)`, the reduction against TORB [%].
     pub psi_mm: f64,
     pub reduction_percent: f64,
     /// Residual amplitude (eq. 15) at `T` [-].
@@ -26,9 +26,9 @@ pub struct TradeoffPoint {
 /// One depth's curve.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TradeoffCurve {
-    /// Liquid level `h` [m].
+    /// Liquid level `h` \[m\].
     pub level: f64,
-    /// TORB's `T` [s] and Ψ [mm] at this depth.
+    /// TORB's `T` \[s\] and Ψ \[mm\] at this depth.
     pub torb_duration: f64,
     pub torb_psi_mm: f64,
     /// Feasible step lengths, increasing.

@@ -11,9 +11,9 @@ use crate::model::{ModelKind, Params};
 #[derive(Clone, Debug, PartialEq)]
 pub struct WallForce {
     pub kind: CommandKind,
-    /// Maneuver time `T` [s].
+    /// Maneuver time `T` \[s\].
     pub duration: f64,
-    /// Sample times [s] and the wall force `F` (eq. 11) there [N/m, per metre of container depth].
+    /// Sample times \[s\] and the wall force `F` (eq. 11) there [N/m, per metre of container depth].
     pub t: Vec<f64>,
     pub force: Vec<f64>,
     /// Largest `|F|` over the whole run, and over `t > T` [N/m].
