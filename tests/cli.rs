@@ -626,3 +626,42 @@ fn progress_lines_draw_nothing_on_a_standard_error_that_is_a_pipe() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn tune_ranks_every_command_by_t_and_recommends_the_fastest_within_the_tolerance() {
+    let dir = temp_dir("tune");
+    let csv = dir.join("tune.csv");
+    let (ok, out, err) = crane(&["tune", "--h-range", "0.02:0.03", "--csv", csv.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    assert!(out.contains("recommended: "), "{out}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("command,settings,T,worst_pct,max_delta_mm,recommended"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 12, "every designed command on Table 1's crane: {rows:?}");
+    let t: Vec<f64> = rows.iter().map(|r| r[2].parse().unwrap()).collect();
+    assert!(t.windows(2).all(|w| w[0] <= w[1]), "sorted by T: {t:?}");
+    // TORB over TORB on every plant: exactly 100 %; and TORB is the fastest (time-optimal)
+    assert_eq!(rows[0][0], "torb");
+    assert!((rows[0][3].parse::<f64>().unwrap() - 100.0).abs() < 1e-9);
+    let picked: Vec<&Vec<&str>> = rows.iter().filter(|r| r[5] == "true").collect();
+    assert_eq!(picked.len(), 1, "one recommendation");
+    let worst: f64 = picked[0][3].parse().unwrap();
+    assert!(worst <= 5.0, "within the tolerance: {worst}");
+    for r in &rows {
+        let w: f64 = r[3].parse().unwrap();
+        let faster = r[2].parse::<f64>().unwrap() < picked[0][2].parse::<f64>().unwrap();
+        assert!(!faster || w > 5.0, "{} is faster and within 5 %: {r:?}", r[0]);
+        assert!(r[1].starts_with("command="), "{r:?}");
+    }
+    for (args, named) in [
+        (vec!["tune"], "--h-range"),
+        (vec!["tune", "--h-range", "0.3"], "LO:HI"),
+        (vec!["tune", "--h-range", "0.03:0.02"], "h_range"),
+        (vec!["tune", "--a-range", "0.2:0.4", "--tol", "0"], "tol"),
+    ] {
+        let (ok, _, err) = crane(&args);
+        assert!(!ok && err.contains(named), "{args:?}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -52,6 +52,9 @@ enum Command {
     Design(DesignArgs),
     /// Simulate one move; print its metrics, write CSV and a plot.
     Simulate(SimulateArgs),
+    /// Rank every command for an uncertain fill level and/or cable length: each designed on
+    /// the ranges' midpoint, run on plants across them, sorted by T with its worst residual.
+    Tune(TuneArgs),
     /// Package the FMI 2.0 co-simulation unit crane.fmu and, beside it, the FMI 3.0 one
     /// crane-fmi3.fmu.
     Fmu(FmuArgs),
@@ -232,6 +235,24 @@ struct DesignArgs {
     /// impulses (PNG, SVG or PDF, by the extension).
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct TuneArgs {
+    #[command(flatten)]
+    settings: SettingArgs,
+    /// The fill levels to hold, LO:HI [m] (absolute; the nominal plant is the midpoint).
+    #[arg(long, value_name = "LO:HI")]
+    h_range: Option<String>,
+    /// The cable lengths to hold, LO:HI [m].
+    #[arg(long, value_name = "LO:HI")]
+    a_range: Option<String>,
+    /// The worst residual allowed over the ranges [% of TORB's on the same plant].
+    #[arg(long, default_value_t = 5.0, value_name = "PERCENT")]
+    tol: f64,
+    /// Write the table here: command,settings,T,worst_pct,max_delta_mm,recommended.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -649,6 +670,102 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
     write_outputs(&args, &r.response, spec.command.name(), &title, reference.as_ref(), &[p.distance])
 }
 
+/// `LO:HI` of `--NAME`, in metres.
+fn range(name: &str, text: Option<&str>) -> Result<Option<(f64, f64)>, String> {
+    let Some(text) = text else { return Ok(None) };
+    let bad = || format!("--{name} {text:?}: give LO:HI in metres, e.g. 0.3:0.5");
+    let (lo, hi) = text.split_once(':').ok_or_else(bad)?;
+    Ok(Some((lo.trim().parse().map_err(|_| bad())?, hi.trim().parse().map_err(|_| bad())?)))
+}
+
+fn tune(args: TuneArgs) -> Result<(), String> {
+    let Config { params: p, spec, run } = args.settings.config(false)?;
+    let tune = crane::study::TuneSpec {
+        h_range: range("h-range", args.h_range.as_deref())?,
+        a_range: range("a-range", args.a_range.as_deref())?,
+        tol_percent: args.tol,
+        model: run.model,
+    };
+    if tune.h_range.is_none() && tune.a_range.is_none() {
+        return Err(
+            "crane tune: give the uncertainty, --h-range LO:HI and/or --a-range LO:HI (metres)".into()
+        );
+    }
+    let t = crane::study::tune(&p, &spec, &tune, crane::study::Progress::Bar).map_err(|e| e.to_string())?;
+    let modes: Vec<String> = t
+        .omega
+        .iter()
+        .enumerate()
+        .map(|(k, w)| format!("mode {} band ({:.3} Hz) [%]", k + 1, w / std::f64::consts::TAU))
+        .collect();
+    let mut headers: Vec<String> =
+        ["command", "T [s]", "worst [% of TORB]", "max |delta| [mm]"].map(String::from).to_vec();
+    headers.extend(modes);
+    headers.push("start values".into());
+    let rows: Vec<Vec<String>> = t
+        .candidates
+        .iter()
+        .map(|c| {
+            let mut row = vec![
+                format!("{}{}", c.command, if c.recommended { " *" } else { "" }),
+                format!("{:.4}", c.duration),
+                format!("{:.3}", c.worst_percent),
+                format!("{:.3}", 1e3 * c.max_delta),
+            ];
+            row.extend(
+                c.bands.iter().map(|b| b.map_or("-".into(), |(lo, hi)| format!("{lo:+.1} … {hi:+.1}"))),
+            );
+            row.push(c.settings.clone());
+            row
+        })
+        .collect();
+    let ranges = [("h", tune.h_range), ("a", tune.a_range)]
+        .iter()
+        .filter_map(|(n, r)| r.map(|(lo, hi)| format!("{n} from {lo} to {hi} m")))
+        .collect::<Vec<_>>()
+        .join(", ");
+    println!(
+        "{} commands designed for h = {} m, a = {} m, run on {} plants ({ranges}, {} model):",
+        t.candidates.len(),
+        t.nominal.level,
+        t.nominal.cable,
+        t.candidates.first().map_or(0, |c| c.points.len()),
+        registry::Choice::item(run.model).name
+    );
+    print!("{}", format_table(&headers, &rows));
+    println!("{}", t.verdict);
+    println!(
+        "residual: {RESIDUAL_DEFINITION}; a mode's band: its frequency's range within {} % (spectrum of the command over TORB's)",
+        args.tol
+    );
+    for (name, why) in &t.refused {
+        eprintln!("crane: {name} not designed on the nominal plant: {why}");
+    }
+    if let Some(path) = &args.csv {
+        let headers: Vec<String> = ["command", "settings", "T", "worst_pct", "max_delta_mm", "recommended"]
+            .map(String::from)
+            .to_vec();
+        let rows: Vec<Vec<String>> = t
+            .candidates
+            .iter()
+            .map(|c| {
+                vec![
+                    c.command.to_string(),
+                    c.settings.clone(),
+                    c.duration.to_string(),
+                    c.worst_percent.to_string(),
+                    (1e3 * c.max_delta).to_string(),
+                    c.recommended.to_string(),
+                ]
+            })
+            .collect();
+        crane::report::csv::write_table(path, &headers, &rows)
+            .map_err(|e| format!("--csv {}: {e}", path.display()))?;
+        eprintln!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
 /// The CSV and the response figure of `response` (with TORB's `reference` and the `targets`),
 /// where asked for: each is attempted whatever became of the other, and every failure is
 /// reported.
@@ -696,6 +813,7 @@ fn main() -> ExitCode {
         Command::Run(args) => run(args),
         Command::Design(args) => design(args),
         Command::Simulate(args) => simulate(args),
+        Command::Tune(args) => tune(args),
         Command::Fmu(args) => fmu(args),
     };
     match result {

@@ -103,6 +103,59 @@ fn sensitivity(c: &Crane, cases: &Array, opts: &Map, progress: bool) -> RResult<
 
 #[derive(Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
+struct TuneOptions {
+    /// Fill levels and cable lengths to hold, `[lo, hi]` [m].
+    h_range: Option<[f64; 2]>,
+    a_range: Option<[f64; 2]>,
+    /// Worst residual allowed [% of TORB's].
+    tol: f64,
+    model: ModelKind,
+}
+
+impl Default for TuneOptions {
+    fn default() -> Self {
+        TuneOptions { h_range: None, a_range: None, tol: 5.0, model: ModelKind::Nonlinear }
+    }
+}
+
+/// `tune(crane, #{ h_range: [lo, hi], a_range: [lo, hi], tol })`: the ranked table, a map a
+/// command, fastest first (`crane tune`).
+fn tune(c: &Crane, opts: &Map, progress: bool) -> RResult<Array> {
+    let o = read(TuneOptions::default(), opts, "tune options")?;
+    if o.h_range.is_none() && o.a_range.is_none() {
+        return fail("tune: give the uncertainty, h_range: [lo, hi] and/or a_range: [lo, hi] (metres)");
+    }
+    let spec = study::TuneSpec {
+        h_range: o.h_range.map(|[a, b]| (a, b)),
+        a_range: o.a_range.map(|[a, b]| (a, b)),
+        tol_percent: o.tol,
+        model: o.model,
+    };
+    let t = study::tune(&c.0, &crate::command::DesignSpec::default(), &spec, progress.into())
+        .or_else(|e| fail(e.to_string()))?;
+    Ok(t.candidates
+        .into_iter()
+        .map(|cd| {
+            let band = |end: fn((f64, f64)) -> f64| floats(cd.bands.iter().map(|b| b.map_or(f64::NAN, end)));
+            Dynamic::from_map(record([
+                ("command", cd.command.into()),
+                ("settings", cd.settings.clone().into()),
+                ("T", cd.duration.into()),
+                ("worst_pct", cd.worst_percent.into()),
+                ("max_delta_mm", (1e3 * cd.max_delta).into()),
+                ("recommended", cd.recommended.into()),
+                ("band_lo_pct", band(|b| b.0)),
+                ("band_hi_pct", band(|b| b.1)),
+                ("h", floats(cd.points.iter().map(|p| p.h))),
+                ("a", floats(cd.points.iter().map(|p| p.a))),
+                ("percent", floats(cd.points.iter().map(|p| p.percent))),
+            ]))
+        })
+        .collect())
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 struct DisturbanceOptions {
     /// Initial swing angles [deg] (each with no initial slosh).
     theta_0: Vec<f64>,
@@ -413,6 +466,8 @@ pub fn register(engine: &mut Engine, out: OutputDir, progress: bool, budget: &Wo
         .register_fn("compare", move |c: Crane, cases: Array| {
             b11.charge("compare", || compare(&c, &cases, progress))
         });
+    let b14 = b();
+    engine.register_fn("tune", move |c: Crane, o: Map| b14.charge("tune", || tune(&c, &o, progress)));
     let (o, b12) = (out.clone(), b());
     engine.register_fn("plot_curves", move |what: Array, path: &str| {
         b12.charge("plot_curves", || plot_curves(&o, &what, path, &Map::new()))
@@ -421,4 +476,24 @@ pub fn register(engine: &mut Engine, out: OutputDir, progress: bool, budget: &Wo
     engine.register_fn("plot_curves", move |what: Array, path: &str, opts: Map| {
         b13.charge("plot_curves", || plot_curves(&out, &what, path, &opts))
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::script::testing::{eval, float};
+
+    #[test]
+    fn tune_gives_the_ranked_table_as_maps_with_one_recommendation() {
+        let src = "let t = tune(crane(), #{ h_range: [0.02, 0.03], tol: 5.0 });";
+        assert_eq!(float(&format!("{src} t.len()")), 12.0, "every designed command");
+        assert_eq!(float(&format!("{src} t.filter(|r| r.recommended).len()")), 1.0);
+        // TORB over TORB on every sampled plant, and the fastest move of all
+        assert_eq!(float(&format!("{src} t[0].worst_pct")), 100.0);
+        assert!(float(&format!("{src} t.filter(|r| r.recommended)[0].worst_pct")) <= 5.0);
+        assert_eq!(float(&format!("{src} t[1].h.len()")), 9.0, "nine plants along one range");
+        let e = eval("tune(crane(), #{ tol: 5.0 })").unwrap_err();
+        assert!(e.contains("h_range") && e.contains("a_range"), "{e}");
+        let e = eval("tune(crane(), #{ h_rang: [0.02, 0.03] })").unwrap_err();
+        assert!(e.contains("h_rang"), "{e}");
+    }
 }

@@ -16,6 +16,7 @@ pub mod modes;
 pub mod sensitivity;
 pub mod sweep;
 pub mod tradeoff;
+pub mod tune;
 pub mod wall_force;
 
 pub use comparison::{CommandReport, compare, paper_case, paper_comparison};
@@ -24,6 +25,7 @@ pub use modes::{ModesRow, unmodelled_modes};
 pub use sensitivity::{Band, Curve, Point, Varied, band, sensitivity};
 pub use sweep::{Progress, SPINNER_DELAY, Spinner, bars, sweep};
 pub use tradeoff::{TradeoffCurve, TradeoffPoint, tradeoff};
+pub use tune::{Candidate, TunePoint, TuneSpec, Tuning, tune};
 pub use wall_force::{WallForce, wall_force};
 
 use crate::command::{Command, DesignError};
