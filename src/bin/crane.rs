@@ -253,6 +253,10 @@ struct TuneArgs {
     /// Write the table here: command,settings,T,worst_pct,max_delta_mm,recommended.
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
+    /// Draw each command's residual against h (and a) across and beyond the range here, with
+    /// the tolerance, the range shaded and the recommended command bold (PNG, SVG or PDF).
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -739,7 +743,10 @@ fn tune(args: TuneArgs) -> Result<(), String> {
         args.tol
     );
     for (name, why) in &t.refused {
-        eprintln!("crane: {name} not designed on the nominal plant: {why}");
+        eprintln!(
+            "crane: {name} not designed on the nominal plant: {}",
+            crane::digits::round_long_numbers(why)
+        );
     }
     if let Some(path) = &args.csv {
         let headers: Vec<String> = ["command", "settings", "T", "worst_pct", "max_delta_mm", "recommended"]
@@ -763,7 +770,65 @@ fn tune(args: TuneArgs) -> Result<(), String> {
             .map_err(|e| format!("--csv {}: {e}", path.display()))?;
         eprintln!("wrote {}", path.display());
     }
+    if let Some(path) = &args.plot {
+        tune_plot(path, &t, &tune)?;
+        eprintln!("wrote {}", path.display());
+    }
     Ok(())
+}
+
+/// The residual of every command but TORB against each uncertain parameter, across and
+/// beyond its range.
+fn tune_plot(
+    path: &std::path::Path,
+    t: &crane::study::Tuning,
+    tune: &crane::study::TuneSpec,
+) -> Result<(), String> {
+    use crane::report::{Panel, Series};
+    use crane::study::Varied;
+    let tol = tune.tol_percent;
+    let mut grid = Vec::new();
+    for (axis, range, unit) in [
+        (Varied::Level, tune.h_range, "h: fill level [m]"),
+        (Varied::Cable, tune.a_range, "a: cable length [m]"),
+    ] {
+        let Some(range) = range else { continue };
+        let (xs, percents) =
+            crane::study::tune::curves(t, axis, range, tune.model, 25, crane::study::Progress::Bar)
+                .map_err(|e| e.to_string())?;
+        let series = t
+            .candidates
+            .iter()
+            .zip(&percents)
+            .filter(|(c, _)| c.command != "torb")
+            .map(|(c, p)| Series {
+                label: if c.recommended {
+                    format!("{} (recommended)", c.command)
+                } else {
+                    c.command.to_string()
+                },
+                points: xs.iter().copied().zip(p.iter().copied()).collect(),
+                bold: c.recommended,
+                dashed: c.worst_percent > tol,
+                ..Series::default()
+            })
+            .collect();
+        grid.push(Panel {
+            title: format!("residual against {}", &unit[..1]),
+            x_desc: unit.into(),
+            y_desc: "residual [% of TORB's]".into(),
+            series,
+            hlines: vec![(format!("tolerance {tol} %"), tol)],
+            y_range: Some((0.0, 6.0 * tol)),
+            shade: Some((format!("the range {} to {} m", range.0, range.1), range.0, range.1)),
+        });
+    }
+    let layout = (grid.len(), 1);
+    let title = format!(
+        "Commands designed for h = {} m, a = {} m (dashed: above the tolerance somewhere in the range)",
+        t.nominal.level, t.nominal.cable
+    );
+    crane::report::panels(path, &title, &grid, layout).map_err(|e| format!("--plot: {e}"))
 }
 
 /// The CSV and the response figure of `response` (with TORB's `reference` and the `targets`),

@@ -85,6 +85,8 @@ pub struct Series {
     pub stems: bool,
     /// Drawn in black, whatever its place in the panel (a reference such as TORB's response).
     pub reference: bool,
+    /// Drawn twice as wide (the one a figure picks out, e.g. a recommendation).
+    pub bold: bool,
 }
 
 /// One x–y panel.
@@ -98,6 +100,8 @@ pub struct Panel {
     pub hlines: Vec<(String, f64)>,
     /// Fixed y range; `None`: fitted to the data (and the reference lines).
     pub y_range: Option<(f64, f64)>,
+    /// An x interval shaded grey behind the curves (label, from, to), e.g. a design range.
+    pub shade: Option<(String, f64, f64)>,
 }
 
 /// Figure size \[px\].
@@ -187,6 +191,9 @@ struct Entry {
     width: u32,
 }
 
+/// The colour of a shaded interval.
+const SHADE: RGBColor = RGBColor(225, 225, 225);
+
 const LEGEND_FONT: u32 = 15;
 const ENTRY_HEIGHT: i32 = 22;
 const SWATCH: i32 = 26;
@@ -265,9 +272,22 @@ fn entries(panel: &Panel) -> Vec<Entry> {
             color: color(panel, k),
             dashed: s.dashed,
             markers: s.markers || s.stems,
-            width: if s.reference { 2 } else { 3 },
+            width: if s.bold {
+                6
+            } else if s.reference {
+                2
+            } else {
+                3
+            },
         })
         .collect();
+    out.extend(panel.shade.iter().filter(|(l, _, _)| !l.is_empty()).map(|(l, _, _)| Entry {
+        label: round_long_numbers(l).into_owned(),
+        color: SHADE,
+        dashed: false,
+        markers: false,
+        width: 12,
+    }));
     out.extend(panel.hlines.iter().filter(|(l, _)| !l.is_empty()).map(|(l, _)| Entry {
         label: round_long_numbers(l).into_owned(),
         color: BLACK,
@@ -415,9 +435,13 @@ fn draw_panel<DB: DrawingBackend>(
     layout.plots.push((xr.start, yr.start, xr.end, yr.end));
     let clip = |p: &(f64, f64)| (p.0, p.1.clamp(y_lo, y_hi));
     let mut drawn: Vec<(f64, f64)> = Vec::new();
+    if let Some((_, a, b)) = &panel.shade {
+        let (a, b) = (a.clamp(x_lo, x_hi), b.clamp(x_lo, x_hi));
+        chart.draw_series([Rectangle::new([(a, y_lo), (b, y_hi)], SHADE.filled())]).map_err(|x| e(&x))?;
+    }
     for (k, s) in panel.series.iter().enumerate() {
         let color = color(panel, k);
-        let style = color.stroke_width(2);
+        let style = color.stroke_width(if s.bold { 5 } else { 2 });
         let line: Vec<(f64, f64)> = s.points.iter().filter(finite).map(clip).collect();
         if s.stems {
             for &(x, y) in &line {

@@ -393,6 +393,7 @@ fn panel(spec: PanelSpec, k: usize) -> RResult<Panel> {
         series,
         hlines: spec.hline.map(|y| (hline_label, y)).into_iter().collect(),
         y_range: spec.y_range.map(|[a, b]| (a, b)),
+        shade: None,
     })
 }
 

@@ -68,6 +68,8 @@ pub struct Candidate {
     pub max_delta: f64,
     pub recommended: bool,
     pub points: Vec<TunePoint>,
+    /// The designed command itself.
+    pub designed: Command,
 }
 
 /// The ranked table and its verdict.
@@ -208,11 +210,55 @@ pub fn tune(
             max_delta: points.iter().map(|p| p.max_delta).fold(0.0, f64::max),
             recommended: false,
             points,
+            designed: command.clone(),
         });
     }
     candidates.sort_by(|a, b| a.duration.total_cmp(&b.duration));
     let verdict = recommend(&mut candidates, spec.tol_percent);
     Ok(Tuning { candidates, refused, nominal, omega: bed.omega.clone(), verdict })
+}
+
+/// Along one range: the plants from half its width below it to half its width above (`n`
+/// of them, the other parameter nominal; a plant the model refuses, e.g. a level above the
+/// container, is left out) and, per candidate, its residual there [% of TORB's].
+pub fn curves(
+    t: &Tuning,
+    axis: super::Varied,
+    (lo, hi): (f64, f64),
+    model: ModelKind,
+    n: usize,
+    progress: Progress,
+) -> Result<(Vec<f64>, Vec<Vec<f64>>), StudyError> {
+    let w = hi - lo;
+    let xs: Vec<f64> = (0..n).map(|k| lo - 0.5 * w + 2.0 * w * k as f64 / (n - 1).max(1) as f64).collect();
+    let beds: Vec<(f64, Testbed)> = xs
+        .iter()
+        .filter(|&&x| x > 0.0)
+        .filter_map(|&x| {
+            let p = match axis {
+                super::Varied::Level => Params { level: x, ..t.nominal.clone() },
+                super::Varied::Cable => Params { cable: x, ..t.nominal.clone() },
+            };
+            Testbed::new(&p, model, "a plant of the plot").ok().map(|b| (x, b))
+        })
+        .collect();
+    let torb = t.candidates.iter().find(|c| c.command == CommandKind::Torb.name()).map(|c| &c.designed);
+    let torb =
+        torb.ok_or_else(|| StudyError::setting("tune", "without TORB", "a table with TORB, the reference"))?;
+    let cases: Vec<(usize, usize)> =
+        (0..=t.candidates.len()).flat_map(|c| (0..beds.len()).map(move |b| (c, b))).collect();
+    let runs = sweep("tune: the plot's plants", &cases, progress, |&(c, b)| {
+        let command = t.candidates.get(c).map_or(torb, |cd| &cd.designed);
+        beds[b].1.run(command, &[]).map(|o| o.residual)
+    });
+    let runs: Vec<f64> =
+        runs.into_iter().collect::<Result<_, _>>().map_err(StudyError::sim("a plant of the plot"))?;
+    let m = beds.len();
+    let torb_at = &runs[t.candidates.len() * m..];
+    let percents = (0..t.candidates.len())
+        .map(|c| (0..m).map(|b| percent_of(runs[c * m + b], torb_at[b])).collect())
+        .collect();
+    Ok((beds.iter().map(|(x, _)| *x).collect(), percents))
 }
 
 /// Marks the fastest candidate within `tol` as recommended, or else the closest one, and
