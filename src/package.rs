@@ -22,7 +22,10 @@
 //! library, which exports the `fmi3*` functions too, under the FMI 3.0 platform folders
 //! (`binaries/x86_64-linux/crane.so`, `binaries/x86_64-windows/crane.dll`), the FMI 3.0
 //! `modelDescription.xml` (`modelDescription/modelDescription3.xml`) and the same resources
-//! and documentation; packaging refuses a binary without its instantiation token.
+//! and documentation; packaging refuses a binary without its instantiation token. It can also
+//! carry `binaries/aarch64-linux/crane.so` (the cdylib `tools/build-aarch64.sh` left in
+//! `target/aarch64-unknown-linux-gnu/release/libcrane.so`, [`aarch64_linux_library`]): FMI 2.0
+//! names no folder for aarch64 Linux, so `crane.fmu` goes without it.
 
 use crate::fmi::description::{self, MODEL_IDENTIFIER, escape};
 use crate::fmi::logger::Category;
@@ -54,12 +57,22 @@ pub enum PackageError {
          or package without it (`--platforms linux64`)"
     )]
     MissingWindowsLibrary(PathBuf),
-    #[error("unknown platform {0:?}: the unit can carry linux64 and win64")]
+    #[error(
+        "the aarch64-linux binary {0} does not exist: build it first with `bash tools/build-aarch64.sh`, \
+         or package without it (`--platforms linux64`)"
+    )]
+    MissingAarch64Library(PathBuf),
+    #[error("unknown platform {0:?}: the unit can carry linux64, win64 and aarch64-linux (all: every one)")]
     UnknownPlatform(String),
     #[error("platform {0} is given twice")]
     DuplicatePlatform(&'static str),
-    #[error("the unit needs a binary for at least one platform (linux64, win64)")]
+    #[error("the unit needs a binary for at least one platform (linux64, win64, aarch64-linux)")]
     NoPlatform,
+    #[error(
+        "the FMI 2.0 unit needs a binary for linux64 or win64: FMI 2.0 names no platform folder for \
+         aarch64-linux, which only the FMI 3.0 unit carries"
+    )]
+    NoFmi2Platform,
     #[error("{path}: {source}")]
     Io { path: PathBuf, source: std::io::Error },
     #[error("writing the zip archive {path}: {source}")]
@@ -76,31 +89,42 @@ pub enum Platform {
     Linux64,
     /// 64-bit Windows: `binaries/win64/crane.dll`.
     Win64,
+    /// aarch64 (ARMv8-A, 64-bit) Linux, glibc 2.28 or newer: `binaries/aarch64-linux/crane.so`
+    /// in the FMI 3.0 unit only (FMI 2.0 has no name for it).
+    Aarch64Linux,
 }
 
 impl Platform {
     /// Every platform, in the order they are written into the archive.
-    pub const ALL: [Platform; 2] = [Platform::Linux64, Platform::Win64];
+    pub const ALL: [Platform; 3] = [Platform::Linux64, Platform::Win64, Platform::Aarch64Linux];
 
-    /// The platform's folder under `binaries/`.
+    /// The platform's name in `--platforms`: its FMI 2.0 folder under `binaries/`, or its FMI 3.0
+    /// one where FMI 2.0 has none.
     pub fn name(self) -> &'static str {
+        self.fmi2_name().unwrap_or_else(|| self.fmi3_name())
+    }
+
+    /// The platform's folder under `binaries/` in an FMI 2.0 unit (FMI 2.0 §2.3), if FMI 2.0
+    /// names one.
+    pub fn fmi2_name(self) -> Option<&'static str> {
         match self {
-            Platform::Linux64 => "linux64",
-            Platform::Win64 => "win64",
+            Platform::Linux64 => Some("linux64"),
+            Platform::Win64 => Some("win64"),
+            Platform::Aarch64Linux => None,
         }
     }
 
     /// The shared library's extension.
     pub fn extension(self) -> &'static str {
         match self {
-            Platform::Linux64 => "so",
+            Platform::Linux64 | Platform::Aarch64Linux => "so",
             Platform::Win64 => "dll",
         }
     }
 
-    /// The binary's path in the archive.
-    pub fn archive_path(self) -> String {
-        format!("binaries/{}/{MODEL_IDENTIFIER}.{}", self.name(), self.extension())
+    /// The binary's path in an FMI 2.0 unit, if FMI 2.0 names the platform.
+    pub fn archive_path(self) -> Option<String> {
+        self.fmi2_name().map(|name| format!("binaries/{name}/{MODEL_IDENTIFIER}.{}", self.extension()))
     }
 
     /// The platform's folder under `binaries/` in an FMI 3.0 unit (FMI 3.0 §2.5.1.1).
@@ -108,12 +132,13 @@ impl Platform {
         match self {
             Platform::Linux64 => "x86_64-linux",
             Platform::Win64 => "x86_64-windows",
+            Platform::Aarch64Linux => "aarch64-linux",
         }
     }
 
-    /// The binary's path in an FMI 3.0 unit.
-    pub fn fmi3_archive_path(self) -> String {
-        format!("binaries/{}/{MODEL_IDENTIFIER}.{}", self.fmi3_name(), self.extension())
+    /// The binary's path in an FMI 3.0 unit (every platform has one).
+    pub fn fmi3_archive_path(self) -> Option<String> {
+        Some(format!("binaries/{}/{MODEL_IDENTIFIER}.{}", self.fmi3_name(), self.extension()))
     }
 
     /// Where the build leaves this platform's binary (see the module docs).
@@ -123,6 +148,10 @@ impl Platform {
             Platform::Win64 => {
                 let dll = windows_library();
                 if dll.is_file() { Ok(dll) } else { Err(PackageError::MissingWindowsLibrary(dll)) }
+            }
+            Platform::Aarch64Linux => {
+                let so = aarch64_linux_library();
+                if so.is_file() { Ok(so) } else { Err(PackageError::MissingAarch64Library(so)) }
             }
         }
     }
@@ -139,8 +168,12 @@ impl std::str::FromStr for Platform {
     }
 }
 
-/// Parses a comma-separated platform list such as `linux64,win64`.
+/// Parses a comma-separated platform list such as `linux64,win64`; `all` is every platform
+/// ([`Platform::ALL`]).
 pub fn parse_platforms(list: &str) -> Result<Vec<Platform>, PackageError> {
+    if list.trim() == "all" {
+        return Ok(Platform::ALL.to_vec());
+    }
     let mut platforms: Vec<Platform> = Vec::new();
     for item in list.split(',').filter(|i| !i.trim().is_empty()) {
         let p: Platform = item.parse()?;
@@ -170,6 +203,12 @@ fn target_dir() -> PathBuf {
 /// leaves the Windows cdylib.
 pub fn windows_library() -> PathBuf {
     target_dir().join("x86_64-pc-windows-gnu").join("release").join(format!("{MODEL_IDENTIFIER}.dll"))
+}
+
+/// `target/aarch64-unknown-linux-gnu/release/libcrane.so`: where `tools/build-aarch64.sh`
+/// leaves the aarch64 Linux cdylib.
+pub fn aarch64_linux_library() -> PathBuf {
+    target_dir().join("aarch64-unknown-linux-gnu").join("release").join(LIBRARY_FILE)
 }
 
 /// The platforms `crane fmu` packages when none are named: linux64 always, and win64 when
@@ -480,10 +519,16 @@ message naming the parameter, its value and the allowed range.</p>
 /// A test checks that exactly the scripts that evaluate as maneuvers in the unit are here.
 pub const MANEUVERS: &[(&str, &str)] = &[("pick_place.rhai", include_str!("../scripts/pick_place.rhai"))];
 
-/// Writes `crane.fmu` to `out` with one binary per platform.
+/// Writes `crane.fmu` to `out` with one binary per platform that FMI 2.0 names (the others
+/// are left out: see [`Platform::fmi2_name`]).
 pub fn write_fmu(out: &Path, binaries: &[Binary]) -> Result<(), PackageError> {
     let texts = [description::model_description().to_string(), resources_readme(), documentation_html()];
-    write_unit(out, binaries, &texts, description::guid(), Platform::archive_path)
+    // FMI 2.0 names no folder for every platform (aarch64-linux): those binaries stay out
+    let named: Vec<Binary> = binaries.iter().filter(|b| b.platform.fmi2_name().is_some()).cloned().collect();
+    if named.is_empty() && !binaries.is_empty() {
+        return Err(PackageError::NoFmi2Platform);
+    }
+    write_unit(out, &named, &texts, description::guid(), Platform::archive_path)
 }
 
 /// Writes `crane-fmi3.fmu` to `out` with one binary per platform (the same libraries as
@@ -508,7 +553,7 @@ fn write_unit(
     binaries: &[Binary],
     texts: &[String; 3],
     token: &str,
-    archive_path: fn(Platform) -> String,
+    archive_path: fn(Platform) -> Option<String>,
 ) -> Result<(), PackageError> {
     let io = |path: &Path| {
         let path = path.to_path_buf();
@@ -527,13 +572,18 @@ fn write_unit(
             return Err(match b.platform {
                 Platform::Linux64 => PackageError::MissingLibrary(b.path.clone()),
                 Platform::Win64 => PackageError::MissingWindowsLibrary(b.path.clone()),
+                Platform::Aarch64Linux => PackageError::MissingAarch64Library(b.path.clone()),
             });
         }
         let bytes = std::fs::read(&b.path).map_err(io(&b.path))?;
         if !bytes.windows(guid.len()).any(|w| w == guid.as_bytes()) {
             return Err(PackageError::StaleLibrary { path: b.path.clone(), guid: guid.to_string() });
         }
-        libraries.push((archive_path(b.platform), bytes));
+        // the callers pass only binaries their version names a folder for
+        let Some(name) = archive_path(b.platform) else {
+            return Err(PackageError::NoFmi2Platform);
+        };
+        libraries.push((name, bytes));
     }
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(io(dir))?;
@@ -641,7 +691,13 @@ mod tests {
         assert_eq!(parse_platforms("linux64,win64").unwrap(), vec![Platform::Linux64, Platform::Win64]);
         assert_eq!(parse_platforms(" win64 ").unwrap(), vec![Platform::Win64]);
         let unknown = parse_platforms("linux64,darwin64").unwrap_err().to_string();
-        assert!(unknown.contains("\"darwin64\"") && unknown.contains("linux64 and win64"), "{unknown}");
+        assert!(unknown.contains("\"darwin64\"") && unknown.contains("win64 and aarch64-linux"), "{unknown}");
+        assert_eq!(parse_platforms("aarch64-linux").unwrap(), vec![Platform::Aarch64Linux]);
+        assert_eq!(
+            parse_platforms(" all ").unwrap(),
+            vec![Platform::Linux64, Platform::Win64, Platform::Aarch64Linux]
+        );
+        assert!(matches!(parse_platforms("all,linux64"), Err(PackageError::UnknownPlatform(_))));
         assert!(matches!(parse_platforms("win64,win64"), Err(PackageError::DuplicatePlatform("win64"))));
         assert!(matches!(parse_platforms(""), Err(PackageError::NoPlatform)));
         assert!(matches!(parse_platforms(",,"), Err(PackageError::NoPlatform)));
@@ -649,14 +705,18 @@ mod tests {
 
     #[test]
     fn archive_paths_follow_fmi2_platform_folders() {
-        assert_eq!(Platform::Linux64.archive_path(), "binaries/linux64/crane.so");
-        assert_eq!(Platform::Win64.archive_path(), "binaries/win64/crane.dll");
+        assert_eq!(Platform::Linux64.archive_path().unwrap(), "binaries/linux64/crane.so");
+        assert_eq!(Platform::Win64.archive_path().unwrap(), "binaries/win64/crane.dll");
+        // FMI 2.0 §2.3 names linux32/64, win32/64 and darwin32/64 only
+        assert_eq!(Platform::Aarch64Linux.archive_path(), None);
     }
 
     #[test]
     fn fmi3_archive_paths_follow_fmi3_platform_folders_and_the_unit_sits_beside() {
-        assert_eq!(Platform::Linux64.fmi3_archive_path(), "binaries/x86_64-linux/crane.so");
-        assert_eq!(Platform::Win64.fmi3_archive_path(), "binaries/x86_64-windows/crane.dll");
+        assert_eq!(Platform::Linux64.fmi3_archive_path().unwrap(), "binaries/x86_64-linux/crane.so");
+        assert_eq!(Platform::Win64.fmi3_archive_path().unwrap(), "binaries/x86_64-windows/crane.dll");
+        // FMI 3.0 §2.5.1.1: <arch>-<sys>, aarch64 among the architectures
+        assert_eq!(Platform::Aarch64Linux.fmi3_archive_path().unwrap(), "binaries/aarch64-linux/crane.so");
         assert_eq!(fmi3_output(Path::new("target/fmu/crane.fmu")), Path::new("target/fmu/crane-fmi3.fmu"));
         assert_eq!(fmi3_output(Path::new("out/unit.fmu")), Path::new("out/unit-fmi3.fmu"));
     }
@@ -719,6 +779,44 @@ mod tests {
         assert_eq!(read("binaries/linux64/crane.so"), format!("\x7fELF linux {guid}").as_bytes());
         assert_eq!(read("binaries/win64/crane.dll"), format!("MZ windows {guid}").as_bytes());
         assert!(!read("modelDescription.xml").is_empty());
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn the_aarch64_binary_lands_in_the_fmi3_unit_only() {
+        let dir = std::env::temp_dir().join(format!("crane-package-arm-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let marks = format!("{} {}", description::guid(), description::instantiation_token());
+        let (so, arm) = (dir.join("libcrane.so"), dir.join("arm.so"));
+        std::fs::write(&so, format!("\x7fELF x86_64 {marks}")).unwrap();
+        std::fs::write(&arm, format!("\x7fELF aarch64 {marks}")).unwrap();
+        let binaries = [
+            Binary { platform: Platform::Linux64, path: so },
+            Binary { platform: Platform::Aarch64Linux, path: arm.clone() },
+        ];
+        let names = |out: &Path| -> Vec<String> {
+            let zip = zip::ZipArchive::new(File::open(out).unwrap()).unwrap();
+            zip.file_names().filter(|n| n.starts_with("binaries/")).map(str::to_string).collect()
+        };
+        let (out2, out3) = (dir.join("crane.fmu"), dir.join("crane-fmi3.fmu"));
+        write_fmu(&out2, &binaries).unwrap();
+        write_fmu3(&out3, &binaries).unwrap();
+        assert_eq!(names(&out2), ["binaries/linux64/crane.so"]);
+        let mut fmi3 = names(&out3);
+        fmi3.sort();
+        assert_eq!(fmi3, ["binaries/aarch64-linux/crane.so", "binaries/x86_64-linux/crane.so"]);
+        // an FMI 2.0 unit of the aarch64 binary alone would have no binary: refused, named
+        let alone = [Binary { platform: Platform::Aarch64Linux, path: arm }];
+        let err = write_fmu(&dir.join("arm.fmu"), &alone).unwrap_err();
+        assert!(
+            matches!(err, PackageError::NoFmi2Platform) && err.to_string().contains("aarch64-linux"),
+            "{err}"
+        );
+        let missing = dir.join("nowhere/libcrane.so");
+        let err = write_fmu3(&out3, &[Binary { platform: Platform::Aarch64Linux, path: missing.clone() }])
+            .unwrap_err();
+        assert!(matches!(&err, PackageError::MissingAarch64Library(p) if *p == missing), "{err}");
+        assert!(err.to_string().contains("tools/build-aarch64.sh"), "{err}");
         std::fs::remove_dir_all(&dir).ok();
     }
 

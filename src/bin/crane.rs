@@ -7,8 +7,8 @@
 //!   unit's input on the drive's cycle, and FILE.json beside it; or FILE.json alone).
 //! - `crane simulate [options] [--csv FILE] [--plot FILE]`: one move, its
 //!   metrics, the sampled response as CSV and the four-panel plot.
-//! - `crane fmu [--out PATH] [--platforms linux64,win64] [--linux64-binary PATH]
-//!   [--win64-binary PATH] [--write-xml]`: packages `crane.fmu` (default
+//! - `crane fmu [--out PATH] [--platforms linux64,win64,aarch64-linux|all] [--linux64-binary PATH]
+//!   [--win64-binary PATH] [--aarch64-linux-binary PATH] [--write-xml]`: packages `crane.fmu` (default
 //!   `target/fmu/crane.fmu`) from the portable Linux library (default
 //!   `target/x86_64-unknown-linux-gnu/release/libcrane.so`, built by tools/setup.sh
 //!   without the `cli` feature for glibc 2.28) and, when built, the Windows DLL
@@ -369,7 +369,8 @@ struct FmuArgs {
     /// Also rewrite modelDescription/modelDescription.xml (the committed copy) from the table.
     #[arg(long)]
     write_xml: bool,
-    /// Platforms to carry binaries for, comma-separated: linux64, win64. Each named one must be
+    /// Platforms to carry binaries for, comma-separated: linux64, win64, aarch64-linux (in the
+    /// FMI 3.0 unit only: FMI 2.0 names no folder for it), or all. Each named one must be
     /// built. [default: linux64, and win64 when target/x86_64-pc-windows-gnu/release/crane.dll
     /// is built and not older than the Linux library]
     #[arg(long)]
@@ -381,6 +382,10 @@ struct FmuArgs {
     /// The Windows binary [default: target/x86_64-pc-windows-gnu/release/crane.dll].
     #[arg(long, value_name = "PATH")]
     win64_binary: Option<PathBuf>,
+    /// The aarch64 Linux binary [default: target/aarch64-unknown-linux-gnu/release/libcrane.so,
+    /// made by tools/build-aarch64.sh].
+    #[arg(long, value_name = "PATH")]
+    aarch64_linux_binary: Option<PathBuf>,
 }
 
 fn fmu(args: FmuArgs) -> Result<(), String> {
@@ -418,6 +423,7 @@ fn fmu(args: FmuArgs) -> Result<(), String> {
         let given = match platform {
             Platform::Linux64 => args.linux64_binary.clone(),
             Platform::Win64 => args.win64_binary.clone(),
+            Platform::Aarch64Linux => args.aarch64_linux_binary.clone(),
         };
         given.map_or_else(|| platform.default_binary().map_err(|e| e.to_string()), Ok)
     };
@@ -455,7 +461,15 @@ fn fmu(args: FmuArgs) -> Result<(), String> {
         )?;
     }
     let names: Vec<&str> = platforms.iter().map(|p| p.name()).collect();
+    let fmi3_only: Vec<&str> =
+        platforms.iter().filter(|p| p.fmi2_name().is_none()).map(|p| p.name()).collect();
     eprintln!("packaged binaries for {} (FMI 2.0 and FMI 3.0 units)", names.join(", "));
+    if !fmi3_only.is_empty() {
+        eprintln!(
+            "{} in the FMI 3.0 unit only: FMI 2.0 names no platform folder for it",
+            fmi3_only.join(", ")
+        );
+    }
     println!("{}", out.display());
     println!("{}", out3.display());
     Ok(())
