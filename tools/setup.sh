@@ -11,9 +11,11 @@
 #   - the portable unit library target/x86_64-unknown-linux-gnu/release/libcrane.so
 #     (`--lib --no-default-features`: no plots, studies or threads in the unit)
 #   - target/fmu/crane.fmu (FMI 2.0) and beside it target/fmu/crane-fmi3.fmu (FMI 3.0, the
-#     same library), carrying the binaries of the platforms in CRANE_PLATFORMS
-#     (default linux64,win64; CRANE_PLATFORMS=linux64 builds no Windows part and needs
-#     neither MinGW nor wine)
+#     same library), carrying the binaries of the platforms in CRANE_PLATFORMS, a comma-separated
+#     list of linux64, win64 (tools/build-windows.sh: MinGW-w64, wine, minutes) and aarch64-linux
+#     (tools/build-aarch64.sh: the FMI 3.0 unit only, cross-built, tested under qemu-user), or
+#     `all` for every one. The default is the host's platform alone (linux64 on x86_64), the
+#     quickest first unit: no cross toolchain, no second standard library.
 # Safe to run again: each step is skipped when already done.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -39,8 +41,25 @@ if [ ! -x .venv/bin/crane-sweep ] || ! .venv/bin/python -c "import crane_sweep" 
   .venv/bin/pip install -q --disable-pip-version-check --no-deps -e python/crane_sweep
 fi
 
+# the host's platform unless told otherwise; `all` is expanded here only to pick the builds
+# (crane fmu reads `all` itself)
+if [ -z "${CRANE_PLATFORMS:-}" ]; then
+  case "$(uname -m)" in
+    x86_64) CRANE_PLATFORMS=linux64 ;;
+    # FMI 2.0 names no aarch64 folder: its unit carries the x86_64 library, cross-built
+    aarch64) CRANE_PLATFORMS=linux64,aarch64-linux ;;
+    *) echo "setup.sh: no binary for a $(uname -m) host; set CRANE_PLATFORMS (linux64, win64, aarch64-linux, all)" >&2
+       exit 1 ;;
+  esac
+fi
+builds=",$CRANE_PLATFORMS,"
+[ "$CRANE_PLATFORMS" = all ] && builds=",linux64,win64,aarch64-linux,"
+echo "==> platforms: $CRANE_PLATFORMS (CRANE_PLATFORMS=all: linux64, win64 and aarch64-linux)"
+
 echo "==> building the command line and the unit's portable library (glibc 2.28)"
-cargo build --release --locked
+# the command line only: the library's rlib (and its default-feature cdylib, which rustc emits
+# in the same invocation) with it; the unit's library is the separate build below
+cargo build --release --locked --bin crane
 # cargo-zigbuild finds zig through the venv's python-zig (package ziglang); the unit is built
 # as the benchmarks measure it (tools/unit-build.sh)
 source tools/unit-build.sh
@@ -49,11 +68,18 @@ PATH="$PWD/.venv/bin:$PATH" unit_build cargo-zigbuild --target x86_64-unknown-li
 # ---- win64: binaries/win64/crane.dll (tools/build-windows.sh installs MinGW-w64, wine64 and,
 # without rustup's Windows target, Debian's Rust; it is built after the Linux library, so
 # `crane fmu` sees it as current) ----
-CRANE_PLATFORMS="${CRANE_PLATFORMS:-linux64,win64}"
-case ",$CRANE_PLATFORMS," in
+case "$builds" in
   *,win64,*) bash tools/build-windows.sh ;;
 esac
 # ---- end win64 ----
+
+# ---- aarch64-linux: binaries/aarch64-linux/crane.so of the FMI 3.0 unit (tools/build-aarch64.sh
+# installs the aarch64 cross compiler, its C runtime and qemu-user and, without rustup's aarch64
+# target, Debian's Rust) ----
+case "$builds" in
+  *,aarch64-linux,*) bash tools/build-aarch64.sh ;;
+esac
+# ---- end aarch64-linux ----
 
 echo "==> packaging target/fmu/crane.fmu and target/fmu/crane-fmi3.fmu ($CRANE_PLATFORMS)"
 cargo run --release --locked --quiet --bin crane -- fmu --platforms "$CRANE_PLATFORMS" \

@@ -3,9 +3,12 @@
 # MODEL.md, the FMU imported by the `fmi` crate, the C header, the fuzz of the C
 # functions), the same for the library as it ships (--lib --no-default-features),
 # the documentation, a shorter run of the fuzz under valgrind, every benchmark
-# once, and the FMPy tests of the packaged unit.
+# once, and the FMPy tests of the packaged unit with every binary: x86_64 Linux natively,
+# Windows under wine, aarch64 Linux under qemu-user (CRANE_PLATFORMS=all; the FMPy tests read
+# it to know which binaries were built).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+export CRANE_PLATFORMS=all
 bash tools/setup.sh
 echo "==> cargo fmt --check"
 cargo fmt --check
@@ -33,4 +36,5 @@ echo "==> every benchmark once (criterion's test mode)"
 # profile's link-time optimization; the figures come from `cargo bench` (docs/speed.md)
 cargo bench --locked --profile release -- --test
 echo "==> FMPy tests of target/fmu/crane.fmu and target/fmu/crane-fmi3.fmu"
-CRANE_FMU="$PWD/target/fmu/crane.fmu" .venv/bin/python -m pytest tests/python -q
+# -rs: a skipped test says why (none is skipped with every platform built)
+CRANE_FMU="$PWD/target/fmu/crane.fmu" .venv/bin/python -m pytest tests/python -q -rs

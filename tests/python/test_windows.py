@@ -19,8 +19,8 @@ Under wine the importer finds a test-only stand-in for bcryptprimitives.dll besi
 (tests/c/bcryptprimitives.c: wine 8 lacks ProcessPrng, which Rust's std imports on
 Windows 10+); the unit never carries it. Wine runs in a prefix of its own per test session.
 
-These tests need the unit built with its win64 binary (`bash tools/setup.sh`). With
-CRANE_PLATFORMS=linux64 (a build without the Windows part) they are skipped.
+These tests need the unit built with its win64 binary (CRANE_PLATFORMS=all bash tools/setup.sh,
+as tools/test.sh does, or a list naming win64). Without it they are skipped, and say so.
 """
 
 import math
@@ -54,9 +54,12 @@ SYSTEM_DLLS = {"kernel32.dll", "ntdll.dll", "bcryptprimitives.dll", "advapi32.dl
                "ws2_32.dll", "msvcrt.dll", "ucrtbase.dll", "bcrypt.dll", "user32.dll", "shell32.dll",
                "ole32.dll", "oleaut32.dll", "secur32.dll", "crypt32.dll", "dbghelp.dll"}
 
+# tools/setup.sh builds the host's platform alone unless CRANE_PLATFORMS names more (all: every one)
+_PLATFORMS = os.environ.get("CRANE_PLATFORMS", "")
 pytestmark = pytest.mark.skipif(
-    "win64" not in os.environ.get("CRANE_PLATFORMS", "linux64,win64").split(","),
-    reason="CRANE_PLATFORMS excludes win64: the unit was built without its Windows binary",
+    not (_PLATFORMS == "all" or "win64" in _PLATFORMS.split(",")),
+    reason=f"NOT TESTED: the Windows binary was not built (CRANE_PLATFORMS={_PLATFORMS or 'unset: host only'}); "
+           "build and test it with CRANE_PLATFORMS=all bash tools/setup.sh, as tools/test.sh does",
 )
 
 
