@@ -4,9 +4,12 @@
 //! - `crane design [plant and command options] [--json] [--export FILE [--cycle DT]]`: the
 //!   designed command (step length, amplitudes, impulses, T, Ψ, ω_n, the residual and the
 //!   robust worst case) as a table or JSON; `--export` writes it for a drive (FILE.csv: the
-//!   unit's input on the drive's cycle, and FILE.json beside it; or FILE.json alone).
+//!   unit's input on the drive's cycle, and FILE.json beside it; or FILE.json alone);
+//!   `--plot FILE` draws the command.
 //! - `crane simulate [options] [--csv FILE] [--plot FILE]`: one move, its
-//!   metrics, the sampled response as CSV and the four-panel plot.
+//!   metrics, the sampled response as CSV and the response figure (with TORB's).
+//! - `crane tune [plant options] --h-range LO:HI --a-range LO:HI [--tol %] [--csv] [--plot]`:
+//!   every command ranked for an uncertain level and cable length (`study::tune`).
 //! - `crane fmu [--out PATH] [--platforms linux64,win64,aarch64-linux|all] [--linux64-binary PATH]
 //!   [--win64-binary PATH] [--aarch64-linux-binary PATH] [--write-xml]`: packages `crane.fmu` (default
 //!   `target/fmu/crane.fmu`) from the portable Linux library (default

@@ -1,7 +1,7 @@
 //! The studies in rhai, thin over [`crate::study`]: each takes a crane, the
 //! commands and a map of options (unknown keys are errors naming them), runs
 //! its sweep on all cores and returns plain maps and arrays a script can
-//! print, write or plot; `plot_curves` draws x–y panels as a PNG.
+//! print, write or plot; `plot_curves` draws x–y panels (PNG, SVG or PDF); `tune` ranks the commands.
 //!
 //! - `sensitivity(crane, commands, #{ vary: "h", ratios: [...], model })`
 //! - `initial_disturbance(crane, command, #{ theta_0: [deg...], q1_0: [fraction of h...] })`
