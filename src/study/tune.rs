@@ -21,9 +21,9 @@ use crate::sim::{percent_of, residual_amplitude};
 /// tolerance and the model the sampled plants are run on.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TuneSpec {
-    /// Fill level range `(lo, hi)` [m]; `None`: the plant's own level.
+    /// Fill level range `(lo, hi)` \[m\]; `None`: the plant's own level.
     pub h_range: Option<(f64, f64)>,
-    /// Cable length range `(lo, hi)` [m]; `None`: the plant's own length.
+    /// Cable length range `(lo, hi)` \[m\]; `None`: the plant's own length.
     pub a_range: Option<(f64, f64)>,
     /// Worst residual allowed [% of TORB's].
     pub tol_percent: f64,
@@ -37,12 +37,12 @@ pub const SAMPLES_TWO_RANGES: usize = 5;
 /// One sampled plant and what a command left on it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TunePoint {
-    /// The plant's fill level and cable length [m].
+    /// The plant's fill level and cable length \[m\].
     pub h: f64,
     pub a: f64,
     /// Residual at the end of the command [% of TORB's on this plant].
     pub percent: f64,
-    /// Largest wall wave height |δ| during the move [m].
+    /// Largest wall wave height |δ| during the move \[m\].
     pub max_delta: f64,
 }
 
@@ -58,13 +58,13 @@ pub struct Candidate {
     /// The unit's start values beyond the plant's own and `h_design`/`a_design` that make it
     /// (`KEY=VALUE`, space-separated; enumerations by their item value).
     pub settings: String,
-    /// Maneuver time [s].
+    /// Maneuver time \[s\].
     pub duration: f64,
     /// The worst of `points` [% of TORB's].
     pub worst_percent: f64,
     /// Per coupled mode of the nominal plant, swing mode first.
     pub bands: Vec<ModeBand>,
-    /// The largest |δ| over `points` [m].
+    /// The largest |δ| over `points` \[m\].
     pub max_delta: f64,
     pub recommended: bool,
     pub points: Vec<TunePoint>,
