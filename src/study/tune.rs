@@ -112,6 +112,16 @@ pub fn tune(
     spec: &TuneSpec,
     progress: Progress,
 ) -> Result<Tuning, StudyError> {
+    // the design plant is the ranges' midpoint: a design plant given beside them would be ignored
+    for (name, v) in [("h_design", design.h_design), ("a_design", design.a_design)] {
+        if v != 0.0 {
+            return Err(StudyError::setting(
+                name,
+                v,
+                "left unset: tune designs every command on the ranges' midpoint",
+            ));
+        }
+    }
     check_range("h_range", spec.h_range)?;
     check_range("a_range", spec.a_range)?;
     if !(spec.tol_percent.is_finite() && spec.tol_percent > 0.0 && spec.tol_percent < 100.0) {
@@ -378,6 +388,13 @@ mod tests {
         plan(p, &DesignSpec { command: kind, ..DesignSpec::default() }, &[]).unwrap().command
     }
 
+    /// `shaper` cancelling the lowest coupled mode (the swing) alone.
+    fn on_the_swing_mode(shaper: ShaperKind, p: &Params) -> Command {
+        let spec =
+            DesignSpec { command: CommandKind::Shaped(shaper), shaper_modes: 1, ..DesignSpec::default() };
+        plan(p, &spec, &[]).unwrap().command
+    }
+
     /// One undamped swing mode: the residual ratio of ZV designed for `ω_d` is
     /// `|cos(π ω / (2 ω_d))|` at every `ω`, so its band within `tol` is
     /// `ω/ω_d ∈ [1 − x, 1 + x]`, `x = (2/π)·asin(tol/100)`.
@@ -398,17 +415,7 @@ mod tests {
             assert!((got - expected).abs() < 1e-6, "at {s}·ω₁: {got} against {expected}");
         }
         // ZV on the swing mode alone: its band within 5 % is ±(2/π)·asin(0.05) = ±3.183 %
-        let zv1 = plan(
-            &p,
-            &DesignSpec {
-                command: CommandKind::Shaped(ShaperKind::Zv),
-                shaper_modes: 1,
-                ..DesignSpec::default()
-            },
-            &[],
-        )
-        .unwrap()
-        .command;
+        let zv1 = on_the_swing_mode(ShaperKind::Zv, &p);
         let x = 100.0 * 2.0 / std::f64::consts::PI * 0.05f64.asin();
         let (lo, hi) = mode_band(&zv1, &torb, w[0], 5.0).unwrap();
         assert!((lo + x).abs() < 0.01 && (hi - x).abs() < 0.01, "band [{lo}, {hi}] % against ±{x} %");
@@ -427,17 +434,7 @@ mod tests {
         }
         // EI designed for v_tol leaves v_tol at the design frequency of one mode, times the
         // other mode's factor there (the EI of the other mode); with one mode cancelled alone
-        let ei1 = plan(
-            &p,
-            &DesignSpec {
-                command: CommandKind::Shaped(ShaperKind::Ei),
-                shaper_modes: 1,
-                ..DesignSpec::default()
-            },
-            &[],
-        )
-        .unwrap()
-        .command;
+        let ei1 = on_the_swing_mode(ShaperKind::Ei, &p);
         let v_tol = DesignSpec::default().v_tol;
         let got = spectral_percent(&ei1, &torb, bed.omega[0]) / 100.0;
         assert!((got - v_tol).abs() < 1e-6, "EI leaves {got} at its design frequency, v_tol = {v_tol}");
@@ -514,5 +511,14 @@ mod tests {
             let e = tune(&p, &DesignSpec::default(), &spec, Progress::Hidden).unwrap_err().to_string();
             assert!(e.contains(name), "{e}");
         }
+        let spec = TuneSpec {
+            h_range: Some((0.02, 0.03)),
+            a_range: None,
+            tol_percent: 5.0,
+            model: ModelKind::Linear,
+        };
+        let e = tune(&p, &DesignSpec { h_design: 0.02, ..DesignSpec::default() }, &spec, Progress::Hidden)
+            .unwrap_err();
+        assert!(e.to_string().contains("h_design"), "{e}");
     }
 }
