@@ -4,7 +4,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="crane"
-  guid="{0c3b38ae-a7ff-82f3-3359-036d04c48d1e}"
+  guid="{1c136955-af0f-cb87-8ab4-334781c0b791}"
   description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
   version="0.1.0"
   license="MIT OR Apache-2.0"
@@ -100,6 +100,7 @@
         <Item name="robust" value="13" description="robust spill-limited stage on the dtau_grid sampling grid: worst residual over depths h(1 +- robust_h) and cable lengths a(1 +- robust_a) minimised by a cone program"/>
         <Item name="target" value="14" description="re-plans from the current state to rest at the input x_target whenever it changes (Co-Simulation only)"/>
         <Item name="joystick" value="15" description="the input v_demand limited to v_max, ramped at a_max and shaped by live_shaper (Co-Simulation only)"/>
+        <Item name="auto" value="16" description="the fastest of the other commands whose worst residual over the robust command&apos;s sampled plants (robust_h, robust_a, robust_samples, linear model) is within robust_tol of TORB&apos;s; the choice is command_used"/>
       </Enumeration>
     </SimpleType>
     <SimpleType name="DecelKind" description="Deceleration stage of the MSIC">
@@ -215,19 +216,19 @@
       <Real unit="1" start="0.05"/>
     </ScalarVariable>
     <!-- index 21 -->
-    <ScalarVariable name="robust_h" valueReference="20" description="robust: relative range of liquid depths the command is robust to, h(1 - robust_h)..h(1 + robust_h) (0 &lt;= robust_h &lt; 0.9)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="robust_h" valueReference="20" description="robust and auto: relative range of liquid depths the command is robust to, h(1 - robust_h)..h(1 + robust_h) (0 &lt;= robust_h &lt; 0.9)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" start="0.3"/>
     </ScalarVariable>
     <!-- index 22 -->
-    <ScalarVariable name="robust_a" valueReference="21" description="robust: relative range of cable lengths, a(1 - robust_a)..a(1 + robust_a) (0 &lt;= robust_a &lt; 0.9)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="robust_a" valueReference="21" description="robust and auto: relative range of cable lengths, a(1 - robust_a)..a(1 + robust_a) (0 &lt;= robust_a &lt; 0.9)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" start="0"/>
     </ScalarVariable>
     <!-- index 23 -->
-    <ScalarVariable name="robust_samples" valueReference="22" description="robust: sampled plants per range [-], 1..25" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="robust_samples" valueReference="22" description="robust and auto: sampled plants per range [-], 1..25" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="25" start="7"/>
     </ScalarVariable>
     <!-- index 24 -->
-    <ScalarVariable name="robust_tol" valueReference="23" description="robust with t_a_target = 0: worst-case residual allowed, fraction of TORB&apos;s (0 &lt; robust_tol &lt;= 1)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="robust_tol" valueReference="23" description="robust with t_a_target = 0, and auto: worst-case residual allowed over the sampled plants, fraction of TORB&apos;s (0 &lt; robust_tol &lt;= 1)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" start="0.05"/>
     </ScalarVariable>
     <!-- index 25 -->
@@ -571,7 +572,7 @@
       <Real unit="s"/>
     </ScalarVariable>
     <!-- index 110 -->
-    <ScalarVariable name="robust_worst" valueReference="109" description="robust: worst residual over the sampled plants (linear model), in percent of TORB&apos;s on each (0 for the other commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="robust_worst" valueReference="109" description="robust and auto: worst residual of the command used over the sampled plants (linear model), in percent of TORB&apos;s on each (0 for the other commands)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="%"/>
     </ScalarVariable>
     <!-- index 111 -->
@@ -1254,6 +1255,10 @@
     <ScalarVariable name="replan_interval" valueReference="279" description="command = target: while a plan moves the jib it is corrected every replan_interval: re-planned to the same target from the simulated state, which the nonlinear plant drifts from the design model&apos;s (0: no corrections, else from dtau_grid to 3600 s)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" start="1"/>
     </ScalarVariable>
+    <!-- index 281 -->
+    <ScalarVariable name="command_used" valueReference="280" description="The command that drives the jib: for command = auto the one it chose (the fastest whose worst residual over the sampled plants of robust_h, robust_a and robust_samples is within robust_tol; robust_worst is that worst case), for a maneuver script its first move&apos;s command, otherwise command itself" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Enumeration declaredType="CommandKind"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -1637,6 +1642,7 @@
       <Unknown index="277"/>
       <Unknown index="278"/>
       <Unknown index="279"/>
+      <Unknown index="281"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

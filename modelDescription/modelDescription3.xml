@@ -4,7 +4,7 @@
 <fmiModelDescription
   fmiVersion="3.0"
   modelName="crane"
-  instantiationToken="{93f09383-f48f-5645-660c-601608a7f4d4}"
+  instantiationToken="{fe37d4bd-d587-23d8-db30-bceb7201b5f1}"
   description="Crane jib carrying a suspended container of sloshing liquid, driven by a shaped command (Alshaya and Alghanim 2020, DOI 10.1115/1.4047957)"
   version="0.1.0"
   license="MIT OR Apache-2.0"
@@ -104,6 +104,7 @@
       <Item name="robust" value="13" description="robust spill-limited stage on the dtau_grid sampling grid: worst residual over depths h(1 +- robust_h) and cable lengths a(1 +- robust_a) minimised by a cone program"/>
       <Item name="target" value="14" description="re-plans from the current state to rest at the input x_target whenever it changes (Co-Simulation only)"/>
       <Item name="joystick" value="15" description="the input v_demand limited to v_max, ramped at a_max and shaped by live_shaper (Co-Simulation only)"/>
+      <Item name="auto" value="16" description="the fastest of the other commands whose worst residual over the robust command&apos;s sampled plants (robust_h, robust_a, robust_samples, linear model) is within robust_tol of TORB&apos;s; the choice is command_used"/>
     </EnumerationType>
     <EnumerationType name="DecelKind" description="Deceleration stage of the MSIC">
       <Item name="negated" value="1" description="-A_1..-A_m: cancels the acceleration stage on the linear model"/>
@@ -152,10 +153,10 @@
     <Int32 name="sine_terms" valueReference="17" description="Sine command: number M of fitted sines [-], 1..64" causality="parameter" variability="fixed" initial="exact" min="1" max="64" start="6"/>
     <Int32 name="shaper_modes" valueReference="18" description="zvmm, tozv and the shapers: how many coupled modes, lowest first, are cancelled [-], 0..31 (0: all n_design + 1)" causality="parameter" variability="fixed" initial="exact" min="0" max="31" start="0"/>
     <Float64 name="v_tol" valueReference="19" description="ei and ei2: vibration tolerance, the residual ratio left at the design frequency (0 &lt; v_tol &lt; 1)" causality="parameter" variability="fixed" initial="exact" unit="1" start="0.05"/>
-    <Float64 name="robust_h" valueReference="20" description="robust: relative range of liquid depths the command is robust to, h(1 - robust_h)..h(1 + robust_h) (0 &lt;= robust_h &lt; 0.9)" causality="parameter" variability="fixed" initial="exact" unit="1" start="0.3"/>
-    <Float64 name="robust_a" valueReference="21" description="robust: relative range of cable lengths, a(1 - robust_a)..a(1 + robust_a) (0 &lt;= robust_a &lt; 0.9)" causality="parameter" variability="fixed" initial="exact" unit="1" start="0"/>
-    <Int32 name="robust_samples" valueReference="22" description="robust: sampled plants per range [-], 1..25" causality="parameter" variability="fixed" initial="exact" min="1" max="25" start="7"/>
-    <Float64 name="robust_tol" valueReference="23" description="robust with t_a_target = 0: worst-case residual allowed, fraction of TORB&apos;s (0 &lt; robust_tol &lt;= 1)" causality="parameter" variability="fixed" initial="exact" unit="1" start="0.05"/>
+    <Float64 name="robust_h" valueReference="20" description="robust and auto: relative range of liquid depths the command is robust to, h(1 - robust_h)..h(1 + robust_h) (0 &lt;= robust_h &lt; 0.9)" causality="parameter" variability="fixed" initial="exact" unit="1" start="0.3"/>
+    <Float64 name="robust_a" valueReference="21" description="robust and auto: relative range of cable lengths, a(1 - robust_a)..a(1 + robust_a) (0 &lt;= robust_a &lt; 0.9)" causality="parameter" variability="fixed" initial="exact" unit="1" start="0"/>
+    <Int32 name="robust_samples" valueReference="22" description="robust and auto: sampled plants per range [-], 1..25" causality="parameter" variability="fixed" initial="exact" min="1" max="25" start="7"/>
+    <Float64 name="robust_tol" valueReference="23" description="robust with t_a_target = 0, and auto: worst-case residual allowed over the sampled plants, fraction of TORB&apos;s (0 &lt; robust_tol &lt;= 1)" causality="parameter" variability="fixed" initial="exact" unit="1" start="0.05"/>
     <Float64 name="spill_max" valueReference="24" description="robust and target: limit on the nominal wall wave height |delta| during the move, at the grid instants for target (0: none)" causality="parameter" variability="fixed" initial="exact" unit="m" start="0"/>
     <Float64 name="t_a_target" valueReference="25" description="robust: acceleration stage length (0: the shortest whose worst case is within robust_tol)" causality="parameter" variability="fixed" initial="exact" unit="s" start="0"/>
     <Float64 name="dtau" valueReference="26" description="MSIC step length (0: the smallest feasible multiple of dtau_grid)" causality="parameter" variability="fixed" initial="exact" unit="s" start="0"/>
@@ -243,7 +244,7 @@
     <Float64 name="T" valueReference="106" description="Duration of the command (0 for command = external)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="s"/>
     <Float64 name="t_a" valueReference="107" description="End of the acceleration stage (0 for command = external)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="s"/>
     <Float64 name="dtau_used" valueReference="108" description="Step length of the acceleration stage (TORB: its acceleration time, v_f/a_max: v_max/a_max, or sqrt(d/a_max) for a move shorter than v_max^2/a_max; sine: the fitted MSIC&apos;s; robust: dtau_grid; 0 for external, tozv and the shaped commands zvmm, zv, zvd, zvdd, ei, ei2, mzv, which have no equal steps)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="s"/>
-    <Float64 name="robust_worst" valueReference="109" description="robust: worst residual over the sampled plants (linear model), in percent of TORB&apos;s on each (0 for the other commands)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="%"/>
+    <Float64 name="robust_worst" valueReference="109" description="robust and auto: worst residual of the command used over the sampled plants (linear model), in percent of TORB&apos;s on each (0 for the other commands)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="%"/>
     <Int32 name="steps" valueReference="110" description="Number m of acceleration steps (MSIC: 2 n_design + 3; TORB: 1; sine: the 63 of the fitted 30-mode MSIC; robust: t_a/dtau_grid, the first 63 in A[k]; external, tozv and the shaped commands: 0) [-]" causality="calculatedParameter" variability="fixed" initial="calculated" min="0" max="2147483647"/>
     <Float64 name="A[1]" valueReference="111" description="Amplitude of acceleration step 1 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="m/s2"/>
     <Float64 name="A[2]" valueReference="112" description="Amplitude of acceleration step 2 (0 beyond steps; always 0 for external, tozv and the shaped commands)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="m/s2"/>
@@ -413,6 +414,7 @@
     <Float64 name="t_arrival" valueReference="277" description="command = target: the planned arrival at rest of the plan in force; a designed command: its end (start time + T); 0 for external and joystick" causality="output" variability="discrete" initial="calculated" unit="s"/>
     <Int32 name="replans" valueReference="278" description="command = target: successful re-plans to a new target so far, the one at initialization included (corrections every replan_interval not counted); 0 for the other commands [-]" causality="output" variability="discrete" initial="calculated" min="0" max="2147483647"/>
     <Float64 name="replan_interval" valueReference="279" description="command = target: while a plan moves the jib it is corrected every replan_interval: re-planned to the same target from the simulated state, which the nonlinear plant drifts from the design model&apos;s (0: no corrections, else from dtau_grid to 3600 s)" causality="parameter" variability="fixed" initial="exact" unit="s" start="1"/>
+    <Enumeration name="command_used" valueReference="280" description="The command that drives the jib: for command = auto the one it chose (the fastest whose worst residual over the sampled plants of robust_h, robust_a and robust_samples is within robust_tol; robust_worst is that worst case), for a maneuver script its first move&apos;s command, otherwise command itself" causality="calculatedParameter" variability="fixed" initial="calculated" declaredType="CommandKind"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="37" dependencies=""/>
@@ -791,5 +793,6 @@
     <InitialUnknown valueReference="276"/>
     <InitialUnknown valueReference="277"/>
     <InitialUnknown valueReference="278"/>
+    <InitialUnknown valueReference="280"/>
   </ModelStructure>
 </fmiModelDescription>

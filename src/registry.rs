@@ -834,7 +834,7 @@ pub static SETTINGS: [Setting; 40] = {
             "robust_h",
             Design,
             One,
-            "robust: relative range of liquid depths the command is robust to, h(1 - robust_h)..h(1 + robust_h) (0 <= robust_h < 0.9)",
+            "robust and auto: relative range of liquid depths the command is robust to, h(1 - robust_h)..h(1 + robust_h) (0 <= robust_h < 0.9)",
             ALL,
             |c| c.spec.robust_h,
             |c, v| c.spec.robust_h = v,
@@ -843,7 +843,7 @@ pub static SETTINGS: [Setting; 40] = {
             "robust_a",
             Design,
             One,
-            "robust: relative range of cable lengths, a(1 - robust_a)..a(1 + robust_a) (0 <= robust_a < 0.9)",
+            "robust and auto: relative range of cable lengths, a(1 - robust_a)..a(1 + robust_a) (0 <= robust_a < 0.9)",
             ALL,
             |c| c.spec.robust_a,
             |c, v| c.spec.robust_a = v,
@@ -853,7 +853,7 @@ pub static SETTINGS: [Setting; 40] = {
             Design,
             (1, MAX_ROBUST_SAMPLES, MAX_ROBUST_SAMPLES),
             "",
-            "robust: sampled plants per range [-], 1..25",
+            "robust and auto: sampled plants per range [-], 1..25",
             ALL,
             |c| c.spec.robust_samples,
             |c, v| c.spec.robust_samples = v,
@@ -862,7 +862,7 @@ pub static SETTINGS: [Setting; 40] = {
             "robust_tol",
             Design,
             One,
-            "robust with t_a_target = 0: worst-case residual allowed, fraction of TORB's (0 < robust_tol <= 1)",
+            "robust with t_a_target = 0, and auto: worst-case residual allowed over the sampled plants, fraction of TORB's (0 < robust_tol <= 1)",
             ALL,
             |c| c.spec.robust_tol,
             |c, v| c.spec.robust_tol = v,
@@ -1141,7 +1141,8 @@ mod tests {
                 }
             }
         }
-        assert_eq!(InputDrive::of_value(16), None);
+        let unused = COMMAND_ENUM.items.iter().map(|i| i.value).max().unwrap() + 1;
+        assert_eq!(InputDrive::of_value(unused), None);
         assert_eq!(InputDrive::of_value(COMMANDS[0].value), Some(InputDrive::Designed));
         assert_eq!(InputDrive::of_value(EXTERNAL.1), Some(InputDrive::External));
     }

@@ -665,3 +665,40 @@ fn tune_ranks_every_command_by_t_and_recommends_the_fastest_within_the_tolerance
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `crane design --command auto` and rhai's `design(crane, auto(..))`: the command they name is
+/// the one they designed (its own design has the same T), within robust_tol over the sampled
+/// plants, and every other command of the catalogue is listed as a candidate.
+#[test]
+fn auto_names_the_command_it_designed_in_the_cli_and_in_rhai() {
+    let (ok, out, err) = crane(&["design", "--command", "auto", "--robust-h", "0.2", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let used = v["command_used"].as_str().unwrap_or_else(|| panic!("command_used in {out}")).to_string();
+    assert!(crane::command::CommandKind::from_name(&used).is_some_and(|k| k != crane::command::CommandKind::Auto), "{used}");
+    assert!(v["robust_worst_percent"].as_f64().unwrap() <= 5.0, "{out}");
+    let tried: Vec<&str> = v["tried"].as_array().unwrap().iter().map(|t| t["command"].as_str().unwrap()).collect();
+    let others: Vec<&str> =
+        crane::command::COMMANDS.iter().map(|e| e.name).filter(|n| *n != "auto").collect();
+    assert_eq!(tried, others);
+    let (ok, alone, err) = crane(&["design", "--command", &used, "--robust-h", "0.2", "--json"]);
+    assert!(ok, "{err}");
+    let alone: serde_json::Value = serde_json::from_str(&alone).unwrap();
+    assert_eq!(alone["T"], v["T"], "{used}");
+    assert_eq!(alone["command_used"].as_str(), Some(used.as_str()));
+
+    let dir = temp_dir("auto_rhai");
+    let script = dir.join("auto.rhai");
+    std::fs::write(
+        &script,
+        "let d = design(crane(), auto(#{ robust_h: 0.2 }));\n\
+         print(`${d.command_used} ${d.T} ${d.worst_percent} ${d.tried.len()}`);\n",
+    )
+    .unwrap();
+    let (ok, out, err) = crane(&["run", script.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    let cells: Vec<&str> = out.split_whitespace().collect();
+    assert_eq!(cells[0], used, "{out}");
+    assert_eq!(cells[1].parse::<f64>().unwrap(), v["T"].as_f64().unwrap(), "{out}");
+    assert_eq!(cells[3], "12", "{out}");
+}

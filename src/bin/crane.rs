@@ -24,8 +24,9 @@
 //! `DesignSpec::default()`).
 
 use clap::{Args, Parser, Subcommand};
+use crane::command::auto::Outcome;
 use crane::command::export::{DEFAULT_CYCLE, check_cycle};
-use crane::command::{CommandKind, CommandTable, DesignSpec, DriveTable, ExportFiles, Leg};
+use crane::command::{CommandKind, CommandTable, DesignSpec, DriveTable, ExportFiles, Leg, PlanDetail};
 use crane::model::Params;
 use crane::registry::{self, Config, InputDrive, Interface, Kind, SETTINGS, Setting};
 use crane::report::file::{replace_file, write_file};
@@ -591,6 +592,8 @@ fn design(args: DesignArgs) -> Result<(), String> {
             "f_n_hz": f.f_n_hz,
             "impulses": table.impulses,
             "robust_worst_percent": f.robust_worst_percent,
+            "command_used": f.command_used,
+            "tried": auto_tried(&plan.detail),
             "psi_mm": r.psi(),
             "residual_percent_of_torb": residual,
             "residual_definition": RESIDUAL_DEFINITION,
@@ -602,6 +605,7 @@ fn design(args: DesignArgs) -> Result<(), String> {
     // dtau as the shortest text that reads back: the step length the design used, not a rounding
     let mut rows = vec![
         vec!["command".into(), table.command.clone(), "".into()],
+        vec!["command used".into(), f.command_used.clone(), "".into()],
         vec!["dtau".into(), f.dtau.to_string(), "s".into()],
         vec!["steps".into(), f.amplitudes.len().to_string(), "".into()],
         vec!["t_a".into(), format!("{:.4}", f.t_a), "s".into()],
@@ -629,8 +633,56 @@ fn design(args: DesignArgs) -> Result<(), String> {
         ]);
     }
     print!("{}", format_table(&headers, &rows));
+    if let PlanDetail::Auto(a) = &plan.detail {
+        let headers: Vec<String> = ["candidate", "T [s]", "worst [% of TORB]", ""].map(String::from).to_vec();
+        let rows: Vec<Vec<String>> = a
+            .tried
+            .iter()
+            .map(|t| match &t.outcome {
+                Outcome::Measured { duration, worst } => vec![
+                    t.command.name().into(),
+                    format!("{duration:.4}"),
+                    format!("{worst:.4}"),
+                    if t.command == a.chosen { "chosen".into() } else { "".into() },
+                ],
+                Outcome::Slower { duration } => {
+                    vec![
+                        t.command.name().into(),
+                        format!("{duration:.4}"),
+                        "-".into(),
+                        "slower: not measured".into(),
+                    ]
+                }
+                Outcome::Refused(why) => vec![t.command.name().into(), "-".into(), "-".into(), why.clone()],
+            })
+            .collect();
+        println!(
+            "auto: every command designed, then measured over the sampled plants (robust_h = {}, robust_a = \
+             {}, {} per range, linear model) fastest first; the first within robust_tol = {} % is chosen",
+            spec.robust_h,
+            spec.robust_a,
+            spec.robust_samples,
+            100.0 * spec.robust_tol
+        );
+        print!("{}", format_table(&headers, &rows));
+    }
     println!("residual: {RESIDUAL_DEFINITION}");
     Ok(())
+}
+
+/// `auto`'s candidates for `--json`: each with its T and worst case, or why it was not designed.
+fn auto_tried(detail: &PlanDetail) -> serde_json::Value {
+    let PlanDetail::Auto(a) = detail else { return serde_json::Value::Null };
+    a.tried
+        .iter()
+        .map(|t| match &t.outcome {
+            Outcome::Measured { duration, worst } => {
+                serde_json::json!({"command": t.command.name(), "T": duration, "worst_percent": worst})
+            }
+            Outcome::Slower { duration } => serde_json::json!({"command": t.command.name(), "T": duration}),
+            Outcome::Refused(why) => serde_json::json!({"command": t.command.name(), "error": why}),
+        })
+        .collect()
 }
 
 fn simulate(args: SimulateArgs) -> Result<(), String> {

@@ -19,7 +19,11 @@
 //!   [`crate::model::MAX_MODES`]) and the sine stage's peak check (1 ms samples over `t_a`);
 //! - the shapers and zvmm: the convolution's impulses ([`super::impulses::MAX_IMPULSES`],
 //!   checked before it is formed) and ZVMM's Newton search ([`MAX_ZVMM_MODES`]);
-//! - tozv for a short move: the scan of lower cruise speeds, at most [`MAX_TOZV_WORK`].
+//! - tozv for a short move: the scan of lower cruise speeds, at most [`MAX_TOZV_WORK`];
+//! - auto: every candidate's own bound (each is checked as it is designed), and the
+//!   candidates' work together within [`MAX_AUTO_SECONDS`]: the robust program's estimate
+//!   beside those of TO ZV's and ZVMM's Newton searches and the sine fit's; a robust program
+//!   larger than what the others leave is not designed (auto says so among its candidates).
 //!
 //! A designed command is checked too ([`check_plan`]): every time, amplitude, velocity and
 //! position finite, the move within [`MAX_MOVE_SECONDS`], so that no caller is handed an
@@ -62,6 +66,19 @@ pub const MAX_TOZV_WORK: f64 = 3e7;
 /// the reference machine (CPU time): 6 modes 0.3 s, 11 modes 1.1 s, 21 modes 2.9 s, 31 modes
 /// 6.7 s, 41 modes 15 s.
 pub const MAX_ZVMM_MODES: usize = 16;
+
+/// Most time `command = auto` may take on the reference machine \[s\]: it designs every
+/// other command, so its bound is its own, above one design's [`MAX_DESIGN_SECONDS`].
+pub const MAX_AUTO_SECONDS: f64 = 5.0;
+
+/// The sine fit's time on the reference machine \[s\]: its sizes are fixed by
+/// [`super::sine::MAX_SINE_TERMS`] and [`crate::model::MAX_MODES`] (Table 1's default fit, 30
+/// modes and 6 terms: 0.56 s of wall time, with the rest of its design).
+const SINE_SECONDS: f64 = 1.0;
+
+/// Seconds per Newton start × unknowns³ of TO ZV's and ZVMM's searches on the reference
+/// machine (TO ZV on 8 modes, 3 040 starts on 17 unknowns: about 1.5 s of CPU).
+const NEWTON_SECONDS_PER_WORK: f64 = 1e-7;
 
 const MIB: f64 = 1024.0 * 1024.0;
 
@@ -154,13 +171,24 @@ fn robust_cause(p: &Params, spec: &DesignSpec, counts: &StageCounts) -> String {
 }
 
 fn robust_estimate(p: &Params, spec: &DesignSpec) -> Result<Work, DesignError> {
+    robust_estimate_within(p, spec, "robust", MAX_DESIGN_SECONDS)
+}
+
+/// The robust design's work, refused above `seconds` (and [`MAX_DESIGN_BYTES`]) in the name of
+/// `command` (robust itself, or auto designing it among the others).
+fn robust_estimate_within(
+    p: &Params,
+    spec: &DesignSpec,
+    command: &'static str,
+    seconds: f64,
+) -> Result<Work, DesignError> {
     let dp = spec.design_params(p);
     let rs = spec.robust_spec();
     robust::check(&dp, &rs)?;
     let counts = robust::stage_counts(&dp, &rs)?;
     let plants = robust::plant_count(&rs);
     let work = robust_work(&dp, spec, plants, counts.m_max, robust_solves(&counts, spec.spill_max > 0.0));
-    if work.bytes <= MAX_DESIGN_BYTES && work.seconds <= MAX_DESIGN_SECONDS {
+    if work.bytes <= MAX_DESIGN_BYTES && work.seconds <= seconds {
         return Ok(work);
     }
     // the most steps that fit both bounds (the work grows with m): what to ask for instead
@@ -172,7 +200,7 @@ fn robust_estimate(p: &Params, spec: &DesignSpec) -> Result<Work, DesignError> {
             m,
             robust_solves(&StageCounts { m_max: m, ..counts }, spec.spill_max > 0.0),
         );
-        w.bytes <= MAX_DESIGN_BYTES && w.seconds <= MAX_DESIGN_SECONDS
+        w.bytes <= MAX_DESIGN_BYTES && w.seconds <= seconds
     };
     let (mut lo, mut hi) = (1.0f64, counts.m_max);
     while hi - lo > 1.0 {
@@ -189,11 +217,11 @@ fn robust_estimate(p: &Params, spec: &DesignSpec) -> Result<Work, DesignError> {
         2 * dp.n_modes + 2
     );
     Err(DesignError::Work(Box::new(WorkRefusal {
-        command: "robust",
+        command,
         cause: robust_cause(&dp, spec, &counts),
         size,
         amount: amount(&work),
-        bound: bound(&work),
+        bound: bound(&work, seconds),
         fix: format!(
             "at most {lo} steps fit: raise dtau_grid to at least {:.3e} s, or shorten the stage (a larger \
              a_max, a shorter d, or t_a_target), or sample fewer plants (robust_samples)",
@@ -211,12 +239,41 @@ fn amount(w: &Work) -> String {
     }
 }
 
-fn bound(w: &Work) -> String {
+fn bound(w: &Work, seconds: f64) -> String {
     if w.bytes > MAX_DESIGN_BYTES {
         format!("{} MiB", MAX_DESIGN_BYTES / MIB)
     } else {
-        format!("{MAX_DESIGN_SECONDS} s")
+        format!("{} s", crate::digits::significant(seconds, 4))
     }
+}
+
+/// TO ZV's and ZVMM's Newton searches on `modes` coupled modes \[s\], each counted where its
+/// own bound lets it run: TO ZV's first search at most `C(8, ⌊N/2⌋)·40 + 240` starts, ZVMM's
+/// 600, each on `2N + 1` unknowns.
+fn newton_seconds(modes: usize) -> f64 {
+    let choose = |n: u64, k: u64| (0..k).fold(1u64, |c, i| c * (n - i) / (i + 1));
+    let cube = ((2 * modes + 1) as f64).powi(3);
+    let tozv =
+        if modes <= MAX_TOZV_MODES { (choose(8, (modes / 2).min(8) as u64) * 40 + 240) as f64 } else { 0.0 };
+    let zvmm = if modes <= MAX_ZVMM_MODES { 600.0 } else { 0.0 };
+    NEWTON_SECONDS_PER_WORK * (tozv + zvmm) * cube
+}
+
+/// `command = auto`'s robust candidate: its program within what the others leave of
+/// [`MAX_AUTO_SECONDS`] (the others' own bounds are checked as each is designed). Refused,
+/// auto leaves robust out and says why among its candidates.
+pub(crate) fn auto_robust_fits(p: &Params, spec: &DesignSpec) -> Result<(), DesignError> {
+    let others = SINE_SECONDS + newton_seconds(shaped_modes(p, spec));
+    let robust = DesignSpec { command: CommandKind::Robust, ..spec.clone() };
+    robust_estimate_within(p, &robust, "auto (designing robust among the others)", MAX_AUTO_SECONDS - others)
+        .map(|_| ())
+}
+
+/// `command = auto`: its robust settings valid (they choose its sampled plants and its
+/// tolerance); each candidate's work is bounded as it is designed, robust's within what the
+/// others leave ([`auto_robust_fits`]).
+fn auto_check(p: &Params, spec: &DesignSpec) -> Result<(), DesignError> {
+    robust::check(&spec.design_params(p), &spec.robust_spec())
 }
 
 /// The coupled modes the shaped commands and TO ZV cancel (`shaper_modes`, else all).
@@ -256,6 +313,7 @@ pub fn check(p: &Params, spec: &DesignSpec) -> Result<(), DesignError> {
             Ok(())
         }
         CommandKind::Sine => sine_check(spec),
+        CommandKind::Auto => auto_check(p, spec),
         CommandKind::Torb | CommandKind::Msic | CommandKind::Shaped(_) => Ok(()),
     }
 }

@@ -34,6 +34,8 @@ pub enum CommandKind {
     Shaped(ShaperKind),
     /// Robust, spill-limited stage on the sampling grid, by a cone program (`robust_*` settings).
     Robust,
+    /// The fastest of the others whose worst case over `robust_h`/`robust_a` is within `robust_tol`.
+    Auto,
 }
 
 /// Designs a command: the plant `p`, the design request, the plant's initial state
@@ -86,7 +88,7 @@ const SHAPER_OPTIONS: &[&str] = &["shaper_modes", "n_design"];
 const EI_OPTIONS: &[&str] = &["v_tol", "shaper_modes", "n_design"];
 
 /// Every command, TORB and MSIC first, in the order of their FMU values.
-pub static COMMANDS: [CommandEntry; 12] = [
+pub static COMMANDS: [CommandEntry; 13] = [
     CommandEntry {
         kind: CommandKind::Torb,
         name: "torb",
@@ -195,14 +197,23 @@ pub static COMMANDS: [CommandEntry; 12] = [
         replans: false,
         design: d::robust,
     },
+    CommandEntry {
+        kind: CommandKind::Auto,
+        name: "auto",
+        value: 16,
+        description: "the fastest of the other commands whose worst residual over the robust command's sampled plants (robust_h, robust_a, robust_samples, linear model) is within robust_tol of TORB's; the choice is command_used",
+        options: &["robust_h", "robust_a", "robust_samples", "robust_tol"],
+        replans: false,
+        design: d::auto,
+    },
 ];
 
 impl CommandKind {
     /// Every kind, in the catalogue's order.
-    pub const ALL: [CommandKind; 12] = {
-        let mut all = [CommandKind::Msic; 12];
+    pub const ALL: [CommandKind; 13] = {
+        let mut all = [CommandKind::Msic; 13];
         let mut i = 0;
-        while i < 12 {
+        while i < 13 {
             all[i] = COMMANDS_KINDS[i];
             i += 1;
         }
@@ -224,6 +235,7 @@ impl CommandKind {
             CommandKind::Shaped(ShaperKind::Ei2) => 9,
             CommandKind::Shaped(ShaperKind::Mzv) => 10,
             CommandKind::Robust => 11,
+            CommandKind::Auto => 12,
         };
         &COMMANDS[at]
     }
@@ -253,7 +265,7 @@ impl CommandKind {
 }
 
 /// The kinds of [`COMMANDS`], for the const [`CommandKind::ALL`].
-const COMMANDS_KINDS: [CommandKind; 12] = [
+const COMMANDS_KINDS: [CommandKind; 13] = [
     CommandKind::Torb,
     CommandKind::Msic,
     CommandKind::Sine,
@@ -266,6 +278,7 @@ const COMMANDS_KINDS: [CommandKind; 12] = [
     CommandKind::Shaped(ShaperKind::Ei2),
     CommandKind::Shaped(ShaperKind::Mzv),
     CommandKind::Robust,
+    CommandKind::Auto,
 ];
 
 impl Serialize for CommandKind {

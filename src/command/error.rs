@@ -1,5 +1,6 @@
 //! Why a command cannot be designed.
 
+use super::auto::AutoError;
 use super::bang_bang::ToZvError;
 use super::robust::RobustError;
 use super::sine::SineFitError;
@@ -78,6 +79,9 @@ pub enum DesignError {
     /// A design whose result has a value that is not finite.
     #[error("the {command} design is not finite: {what}; the settings are beyond what the model can compute")]
     NonFinite { command: &'static str, what: String },
+    /// `command = auto` found no command within the tolerance.
+    #[error(transparent)]
+    Auto(Box<AutoError>),
     /// A smooth command whose acceleration exceeds the limit.
     #[error("the {command} command peaks at |ü| = {peak:.4} m/s², above a_max = {a_max} m/s²")]
     Peak { command: &'static str, peak: f64, a_max: f64 },

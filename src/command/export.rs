@@ -110,9 +110,12 @@ pub struct DesignFacts {
     pub f_n_hz: Vec<f64>,
     /// Ψ, RMS of the wall wave height over `[0, t_a]` on the plant \[mm\], when simulated.
     pub psi_mm: Option<f64>,
-    /// The robust command's worst residual over its sampled plants (linear model) [% of
-    /// TORB's on each]; `None` for the other commands.
+    /// The robust command's (and `auto`'s choice's) worst residual over the sampled plants
+    /// (linear model) [% of TORB's on each]; `None` for the other commands.
     pub robust_worst_percent: Option<f64>,
+    /// The command designed: `auto`'s choice, else `command` itself.
+    #[serde(default)]
+    pub command_used: String,
     /// The designed command's residual at T on the plant [% of TORB's,
     /// [`crate::command::DesignSpec`]'s plant], when simulated.
     #[serde(default)]
@@ -352,14 +355,12 @@ impl CommandTable {
         let command = &plan.plan.command;
         let sampled = command.segments().iter().any(|s| matches!(s.shape, Shape::Sines(_)));
         let breakpoints = if sampled { sampled_breakpoints(command)? } else { exact_breakpoints(command)? };
-        let impulses = match &plan.detail {
+        let impulses = match plan.detail.own() {
             PlanDetail::Shaper { impulses, .. } => impulse_rows(impulses),
             _ => Vec::new(),
         };
-        let robust_worst_percent = match &plan.detail {
-            PlanDetail::Robust(r) => Some(r.worst_percent),
-            _ => None,
-        };
+        let robust_worst_percent = plan.detail.worst_percent();
+        let command_used = plan.detail.command_used(kind).name().to_string();
         // the largest velocity of the move: at a breakpoint for a piecewise-constant command
         // (v is linear between them), the largest sample of the sine's
         let v_f = breakpoints.iter().fold(0.0, |m: f64, b| m.max(b.v.abs()));
@@ -390,6 +391,7 @@ impl CommandTable {
                 f_n_hz: omega_n.iter().map(|w| w / std::f64::consts::TAU).collect(),
                 psi_mm,
                 robust_worst_percent,
+                command_used,
                 residual_percent: None,
             },
             breakpoints,

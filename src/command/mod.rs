@@ -6,6 +6,7 @@
 //! by a cone program; the re-plan from any state to a target (a linear
 //! program per length) and an operator's speed demand shaped live; a designed command exported as a table for a drive.
 
+pub mod auto;
 pub mod bang_bang;
 pub mod bounds;
 pub mod catalog;
@@ -26,6 +27,7 @@ pub mod sine;
 pub mod torb;
 pub mod zvmm;
 
+pub use auto::{AutoDesign, AutoError, Tried};
 pub use bang_bang::{
     BangBang, NewtonStats, ToZv, ToZvError, bang_bang_rest_to_rest, to_zv, to_zv_any_distance,
 };
@@ -45,7 +47,7 @@ pub use maneuver::{Decel, StepStage, rest_to_rest, rest_to_rest_with, step_dista
 pub use msic::{Limits, MAX_SCAN_POINTS, MsicDesigner};
 pub use newton::NewtonError;
 pub use plan::{DesignSpec, DetailedPlan, Plan, PlanDetail, plan, plan_detailed, project_state};
-pub use profile::{Command, Segment, Shape, Sine, linear_state_at};
+pub use profile::{Command, Segment, Shape, Sine, linear_end_state, linear_state_at};
 pub use replan::{
     DEFAULT_CORRECTION, LIMIT_MARGIN, MAX_CORRECTION, MAX_REPLAN_STEPS, Replan, ReplanError, ReplanSpec,
     RobustReplan, StartState, TargetTracker, correction, feasible, next_correction, replan, replan_with,

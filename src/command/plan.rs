@@ -8,6 +8,7 @@
 //! coupled modes of the linear design model (`ω = |λ|`, `ζ = −Re λ/|λ|`, swing
 //! mode first): all `n_design + 1` of them, or the `shaper_modes` lowest.
 
+use super::auto::AutoDesign;
 use super::bang_bang::{ToZv, bang_bang_rest_to_rest, to_zv_any_distance};
 use super::catalog::CommandKind;
 use super::error::DesignError;
@@ -138,6 +139,40 @@ pub enum PlanDetail {
     BangBang { design: ToZv, modes: Vec<Mode> },
     /// The robust command: worst case over the sampled plants, solve counts and times.
     Robust(RobustDesign),
+    /// `command = auto`: the command chosen, its worst case, its own findings and every
+    /// candidate tried.
+    Auto(AutoDesign),
+}
+
+impl PlanDetail {
+    /// The findings of the command that was designed: `auto`'s chosen command's, else these.
+    pub fn own(&self) -> &PlanDetail {
+        match self {
+            PlanDetail::Auto(a) => &a.detail,
+            d => d,
+        }
+    }
+
+    /// The command that was designed for a request of `asked`: `auto`'s choice, else `asked`.
+    pub fn command_used(&self, asked: CommandKind) -> CommandKind {
+        match self {
+            PlanDetail::Auto(a) => a.chosen,
+            _ => asked,
+        }
+    }
+
+    /// The worst residual over the sampled plants [% of TORB's] of the robust command and of
+    /// `auto`'s choice; `None` for a command designed on the one plant.
+    pub fn worst_percent(&self) -> Option<f64> {
+        match self {
+            PlanDetail::Robust(r) => Some(r.worst_percent),
+            PlanDetail::Auto(a) => Some(a.worst_percent),
+            PlanDetail::Steps
+            | PlanDetail::Sine(_)
+            | PlanDetail::Shaper { .. }
+            | PlanDetail::BangBang { .. } => None,
+        }
+    }
 }
 
 impl DesignSpec {
@@ -341,6 +376,11 @@ pub(crate) mod design {
         let command = rest_to_rest_with(&design.stage, design.stage.decel_steps(spec.decel), p.distance)?;
         let plan = Plan { command, dtau: design.stage.dtau, amplitudes: design.stage.amplitudes.clone() };
         Ok(DetailedPlan { plan, detail: PlanDetail::Robust(design) })
+    }
+
+    /// `command = auto` ([`super::super::auto`]).
+    pub fn auto(p: &Params, spec: &DesignSpec, x0: &[f64]) -> Result<DetailedPlan, DesignError> {
+        super::super::auto::auto(p, spec, x0)
     }
 
     /// TO ZV on the `shaper_modes` coupled modes.

@@ -7,8 +7,8 @@
 //! `x(T) = d` holds to rounding. Time starts at 0; after the last segment
 //! the acceleration is 0 and the jib coasts at its final velocity.
 
-use crate::model::{Plant, Zoh};
-use nalgebra::DVector;
+use crate::model::{Modal, Plant, Zoh};
+use nalgebra::{Complex, DVector};
 use serde::{Deserialize, Serialize};
 
 /// One term `A sin(Ω t + φ)` of a smooth command (eq. 12), `t` from 0.
@@ -331,6 +331,63 @@ pub fn linear_state_at(plant: &Plant, command: &Command, x0: &[f64], t_end: f64)
         x = Zoh::new(&f, &g, t_end - t).apply(&x, 0.0);
     }
     x.as_slice().to_vec()
+}
+
+/// The linear model's state at the end of `command` from rest, exact for both kinds of
+/// segment (constant, and sums of sines), in the modal form of `modal`: mode `p` ends at
+/// `z_p(T) = b_p ∫₀ᵀ e^{λ_p (T − t)} u(t) dt`, integrated in closed form piece by piece
+/// (each `sin(Ωt + φ)` is `(e^{i(Ωt+φ)} − e^{−i(Ωt+φ)}) / 2i`), and `x(T) = 2 Re Σ_p V_p z_p`.
+/// The exponents are written as `λ (T − t)`, `T − t ≥ 0`, so a damped mode never overflows.
+pub fn linear_end_state(modal: &Modal, command: &Command) -> Vec<f64> {
+    type C = Complex<f64>;
+    let t_end = command.duration();
+    let (_, v, _) = modal.eigensystem();
+    let i = C::new(0.0, 1.0);
+    let mut x = vec![0.0; v.nrows()];
+    for (p, (&lambda, &b)) in modal.lambda.iter().zip(modal.input_gains()).enumerate() {
+        // ∫_{t0}^{t1} e^{λ(T−t) + iκt} dt, its limit when λ = iκ (an undamped mode driven at resonance)
+        let integral = |kappa: f64, t0: f64, t1: f64| -> C {
+            let mu = i * kappa - lambda;
+            let at = |t: f64| (lambda * (t_end - t) + i * (kappa * t)).exp();
+            if mu.norm() * (t1 - t0) < 1e-8 {
+                at(0.5 * (t0 + t1)) * (t1 - t0)
+            } else {
+                (at(t1) - at(t0)) / mu
+            }
+        };
+        let mut z = C::new(0.0, 0.0);
+        // a constant piece adds a (e^{λ(T−t0)} − e^{λ(T−t1)}) / λ; the pieces are contiguous, so
+        // each switch time's exponential is formed once
+        let decay = |t: f64| (lambda * (t_end - t)).exp();
+        let mut last: Option<(f64, C)> = None;
+        for seg in command.segments() {
+            match &seg.shape {
+                Shape::Const(a) if *a == 0.0 => {}
+                Shape::Const(a) => {
+                    let start = match last {
+                        Some((t, e)) if t == seg.start => e,
+                        _ => decay(seg.start),
+                    };
+                    let end = decay(seg.end);
+                    z += (start - end) * (*a / lambda);
+                    last = Some((seg.end, end));
+                }
+                Shape::Sines(sines) => {
+                    for w in sines {
+                        let (up, down) = (C::from_polar(1.0, w.phase), C::from_polar(1.0, -w.phase));
+                        let both = up * integral(w.omega, seg.start, seg.end)
+                            - down * integral(-w.omega, seg.start, seg.end);
+                        z += both * (w.amplitude / 2.0) / i;
+                    }
+                }
+            }
+        }
+        z *= b;
+        for (k, xk) in x.iter_mut().enumerate() {
+            *xk += 2.0 * (v[(k, p)] * z).re;
+        }
+    }
+    x
 }
 
 #[cfg(test)]

@@ -433,7 +433,9 @@ impl Instance {
                         None => return Err(self.not_initialized(v.name)),
                     }
                 }
-                Access::Integer { .. } | Access::Boolean { .. } => return Err(Self::wrong_type(v, "Real")),
+                Access::Integer { .. } | Access::Enumeration { .. } | Access::Boolean { .. } => {
+                    return Err(Self::wrong_type(v, "Real"));
+                }
                 Access::Time => self.time,
             };
         }
@@ -450,6 +452,7 @@ impl Instance {
                     _ => return Err(Self::wrong_type(v, "Integer")),
                 },
                 Access::Integer { get, .. } => get(self.run_for(v)?, v.element),
+                Access::Enumeration { get, .. } => get(self.run_for(v)?),
                 Access::Input { .. } | Access::Real { .. } | Access::Boolean { .. } | Access::Time => {
                     return Err(Self::wrong_type(v, "Integer"));
                 }

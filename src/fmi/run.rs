@@ -17,7 +17,7 @@ use super::live::{Joystick, Live, LiveState, Target};
 use super::resources;
 use super::settings::{Inputs, Settings};
 use crate::command::Leg;
-use crate::command::{Plan, PlanDetail};
+use crate::command::Plan;
 use crate::command::{ReplanSpec, RobustReplan};
 use crate::model::Params;
 use crate::registry::InputDrive;
@@ -53,8 +53,11 @@ pub struct Run {
     pub settings: Settings,
     /// The designed command (None for `command = external`).
     pub plan: Option<Plan>,
-    /// The robust command's worst case over its sampled plants [% of TORB's] (0 otherwise).
+    /// The robust command's (or `auto`'s choice's) worst case over the sampled plants [% of
+    /// TORB's] (0 otherwise).
     pub robust_worst: f64,
+    /// The item value of the command that drives the jib (`command_used`).
+    pub command_used: i32,
     /// The plant driven by the command, and the integrator.
     pub sim: Simulation,
     /// Coupled natural frequencies of the plant `ω_{n,1..n+1}` \[rad/s\].
@@ -111,7 +114,7 @@ impl Run {
         // one decomposition for the frequencies and the exact stepper
         let modal = rig.modal()?;
         let omega_n = modal.natural_frequencies();
-        if r.input != InputDrive::Designed {
+        if let Some(input_command) = r.input.value() {
             if !maneuver.is_empty() {
                 return Err(FmuError::setting(
                     "maneuver",
@@ -162,6 +165,7 @@ impl Run {
                 settings: settings.clone(),
                 plan: None,
                 robust_worst: 0.0,
+                command_used: input_command,
                 sim,
                 inv_omega_n,
                 omega_n,
@@ -184,19 +188,18 @@ impl Run {
         let later_omega_n = rig.later_frequencies(&schedule)?;
         // dtau_used, steps, A[k] and robust_worst describe the first move; T and t_a the whole
         // maneuver
-        let Some((mut plan, detail)) =
-            schedule.legs.iter().find_map(|l| l.plan.clone().zip(l.detail.clone()))
-        else {
+        let Some((mut plan, detail, leg_command)) = schedule.legs.iter().find_map(|l| {
+            let Leg::MoveTo { spec, .. } = &l.leg else { return None };
+            Some((l.plan.clone()?, l.detail.clone()?, spec.command))
+        }) else {
             return Err(FmuError::setting(
                 "maneuver",
                 maneuver,
                 "a script whose maneuver has at least one move_to leg of nonzero length",
             ));
         };
-        let robust_worst = match detail {
-            PlanDetail::Robust(d) => d.worst_percent,
-            _ => 0.0,
-        };
+        let robust_worst = detail.worst_percent().unwrap_or(0.0);
+        let command_used = detail.command_used(leg_command).entry().value;
         plan.command = schedule.command;
         sim.step_linear_exactly_with(&rig.plant, &modal);
         let inv_omega_n = reciprocals(&omega_n, &later_omega_n);
@@ -205,6 +208,7 @@ impl Run {
             settings: settings.clone(),
             plan: Some(plan),
             robust_worst,
+            command_used,
             sim,
             omega_n,
             later_omega_n,

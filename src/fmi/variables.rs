@@ -100,6 +100,8 @@ pub enum Access {
     Real { unit: Unit, get: fn(&Run, &Inputs, usize) -> f64 },
     /// An Integer calculated parameter or output.
     Integer { min: i32, max: i32, get: fn(&Run, usize) -> i32 },
+    /// An Enumeration calculated parameter: an item value of `of`.
+    Enumeration { of: &'static Enumeration, get: fn(&Run) -> i32 },
     /// A Boolean output.
     Boolean { get: fn(&Run, &Inputs) -> bool },
     /// The independent variable: the instance's time \[s\].
@@ -164,6 +166,7 @@ impl Variable {
             },
             Access::Input { unit, .. } | Access::Real { unit, .. } => Type::Real(unit),
             Access::Integer { min, max, .. } => Type::Integer { min, max },
+            Access::Enumeration { of, .. } => Type::Enumeration(of),
             Access::Boolean { .. } => Type::Boolean,
             Access::Time => Type::Real(Unit::S),
         }
@@ -174,7 +177,11 @@ impl Variable {
         match self.access {
             Access::Setting(at) => Settings::default().get(at).cloned(),
             Access::Input { get, .. } => Some(Start::Real(get(&Inputs::default()))),
-            Access::Real { .. } | Access::Integer { .. } | Access::Boolean { .. } | Access::Time => None,
+            Access::Real { .. }
+            | Access::Integer { .. }
+            | Access::Enumeration { .. }
+            | Access::Boolean { .. }
+            | Access::Time => None,
         }
     }
 
@@ -453,7 +460,7 @@ const DESIGN: [Variable; 5] = {
             "robust_worst",
             109,
             Percent,
-            "robust: worst residual over the sampled plants (linear model), in percent of TORB's on each (0 for the other commands)",
+            "robust and auto: worst residual of the command used over the sampled plants (linear model), in percent of TORB's on each (0 for the other commands)",
             0,
             |r, _, _| r.robust_worst,
         ),
@@ -701,8 +708,22 @@ const LIVE: [Variable; 8] = {
     ]
 };
 
+/// `command = auto`: the command it chose.
+const CHOICE: [Variable; 1] = [Variable {
+    name: "command_used",
+    vr: 280,
+    causality: Causality::CalculatedParameter,
+    variability: Variability::Fixed,
+    initial: Initial::Calculated,
+    description: "The command that drives the jib: for command = auto the one it chose (the fastest whose worst residual over the sampled plants of robust_h, robust_a and robust_samples is within robust_tol; robust_worst is that worst case), for a maneuver script its first move's command, otherwise command itself",
+    element: 0,
+    access: Access::Enumeration { of: &crate::registry::COMMAND_ENUM, get: |r| r.command_used },
+    derivative_of: None,
+    depends: &[],
+}];
+
 /// The groups of rows, in the order of the XML.
-const GROUPS: [&[Variable]; 15] = [
+const GROUPS: [&[Variable]; 16] = [
     &PARAMETERS,
     &SIGNALS,
     &Q,
@@ -718,6 +739,7 @@ const GROUPS: [&[Variable]; 15] = [
     &DER_JIB_PSI,
     &TIME,
     &LIVE,
+    &CHOICE,
 ];
 
 const fn row_count(groups: &[&[Variable]]) -> usize {
@@ -995,7 +1017,11 @@ mod tests {
                     set(&mut i, 0.25);
                     assert_eq!(get(&i), 0.25, "{}", v.name);
                 }
-                Access::Real { .. } | Access::Integer { .. } | Access::Boolean { .. } | Access::Time => {}
+                Access::Real { .. }
+                | Access::Integer { .. }
+                | Access::Enumeration { .. }
+                | Access::Boolean { .. }
+                | Access::Time => {}
             }
         }
     }

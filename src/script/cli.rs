@@ -5,6 +5,7 @@
 use super::sandbox::{OutputDir, WorkBudget};
 use super::values::{self, RResult, fail, float_array, record};
 use super::{Crane, Host, ScriptCommand, ScriptResponse, response, study};
+use crate::command::auto::Outcome;
 use crate::command::{DetailedPlan, PlanDetail, plan_detailed};
 use crate::model::Params;
 use crate::report::{csv, format_table, response_figure};
@@ -86,7 +87,13 @@ fn design(p: &Params, cmd: &ScriptCommand) -> RResult<Map> {
         ("T", pl.command.duration().into()),
         ("t_a", pl.command.accel_end().into()),
     ]);
-    let more = match detail {
+    m.extend(detail_fields(&detail));
+    Ok(m)
+}
+
+/// What `design` adds for a command's own findings; `auto`'s with its choice and every candidate.
+fn detail_fields(detail: &PlanDetail) -> Map {
+    match detail {
         PlanDetail::Sine(fit) => {
             let term = |s: &crate::command::Sine| {
                 Dynamic::from_map(record([
@@ -112,10 +119,33 @@ fn design(p: &Params, cmd: &ScriptCommand) -> RResult<Map> {
             ("solves", (r.solves as rhai::INT).into()),
             ("solve_seconds", r.solve_seconds.into()),
         ]),
+        PlanDetail::Auto(a) => {
+            let tried = a.tried.iter().map(|t| {
+                let mut row = record([("command", t.command.name().into())]);
+                match &t.outcome {
+                    Outcome::Measured { duration, worst } => {
+                        row.insert("T".into(), (*duration).into());
+                        row.insert("worst_percent".into(), (*worst).into());
+                    }
+                    Outcome::Slower { duration } => {
+                        row.insert("T".into(), (*duration).into());
+                    }
+                    Outcome::Refused(why) => {
+                        row.insert("error".into(), why.clone().into());
+                    }
+                }
+                Dynamic::from_map(row)
+            });
+            let mut m = detail_fields(&a.detail);
+            m.extend(record([
+                ("command_used", a.chosen.name().into()),
+                ("worst_percent", a.worst_percent.into()),
+                ("tried", tried.collect::<Array>().into()),
+            ]));
+            m
+        }
         PlanDetail::Steps | PlanDetail::BangBang { .. } => Map::new(),
-    };
-    m.extend(more);
-    Ok(m)
+    }
 }
 
 /// Runs every case on all cores, with a progress bar when asked.

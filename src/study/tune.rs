@@ -13,7 +13,8 @@
 
 use super::sweep::{Progress, sweep};
 use super::{StudyError, Testbed};
-use crate::command::{COMMANDS, Command, CommandKind, DesignSpec, Shape, plan};
+use crate::command::auto::candidates;
+use crate::command::{Command, CommandKind, DesignSpec, Shape, plan};
 use crate::model::{ModelKind, Params};
 use crate::sim::{percent_of, residual_amplitude};
 
@@ -148,20 +149,20 @@ pub fn tune(
         .collect::<Result<_, _>>()?;
     // the robust command's sampled plants span the ranges (relative half-widths)
     let half = |r: Option<(f64, f64)>| r.map_or(0.0, |(lo, hi)| (hi - lo) / (hi + lo));
-    let designs: Vec<(CommandKind, DesignSpec)> = COMMANDS
-        .iter()
-        .map(|e| {
+    // every command but auto, which is this table's verdict made inside the unit
+    let designs: Vec<(CommandKind, DesignSpec)> = candidates()
+        .map(|kind| {
             let mut s = DesignSpec {
-                command: e.kind,
+                command: kind,
                 h_design: nominal.level,
                 a_design: nominal.cable,
                 ..design.clone()
             };
-            if e.kind == CommandKind::Robust {
+            if kind == CommandKind::Robust {
                 s.robust_h = half(spec.h_range);
                 s.robust_a = half(spec.a_range);
             }
-            (e.kind, s)
+            (kind, s)
         })
         .collect();
     let designed = sweep("tune: designing", &designs, progress, |(_, s)| plan(&nominal, s, &[]));

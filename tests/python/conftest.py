@@ -45,6 +45,7 @@ COMMAND = {
     "robust": 13,
     "target": 14,
     "joystick": 15,
+    "auto": 16,
 }
 DECEL = {"negated": 1, "mirrored": 2}
 MODEL = {"nonlinear": 1, "linear": 2}
