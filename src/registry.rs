@@ -1086,7 +1086,7 @@ mod tests {
         }
         assert_eq!(COMMAND_ENUM.by_value(3).map(|i| i.name), Some("external"));
         let values: Vec<i32> = COMMAND_ENUM.items.iter().map(|i| i.value).collect();
-        assert_eq!(values, (1..=15).collect::<Vec<_>>());
+        assert_eq!(values, (1..=16).collect::<Vec<_>>());
         for k in <ShaperKind as Choice>::ALL {
             assert_eq!(serde_json::to_string(k).unwrap(), format!("\"{}\"", k.item().name));
             assert_eq!(k.item().name, k.name());
@@ -1166,8 +1166,8 @@ mod tests {
         let e =
             setting("shaper_modes").unwrap().write(&mut c, &Value::Integer(-1), Interface::Fmu).unwrap_err();
         assert!(e.to_string().contains("0 (all coupled modes) to 31"), "{e}");
-        let e = setting("command").unwrap().write(&mut c, &Value::Integer(16), Interface::Fmu).unwrap_err();
-        assert!(e.to_string().contains("3 (external)") && e.to_string().contains("15 (joystick)"), "{e}");
+        let e = setting("command").unwrap().write(&mut c, &Value::Integer(17), Interface::Fmu).unwrap_err();
+        assert!(e.to_string().contains("3 (external)") && e.to_string().contains("16 (auto)"), "{e}");
         assert_eq!(setting("decel").unwrap().parse("mirrored"), Ok(Value::Integer(2)));
     }
 }

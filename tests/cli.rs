@@ -675,9 +675,13 @@ fn auto_names_the_command_it_designed_in_the_cli_and_in_rhai() {
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     let used = v["command_used"].as_str().unwrap_or_else(|| panic!("command_used in {out}")).to_string();
-    assert!(crane::command::CommandKind::from_name(&used).is_some_and(|k| k != crane::command::CommandKind::Auto), "{used}");
+    assert!(
+        crane::command::CommandKind::from_name(&used).is_some_and(|k| k != crane::command::CommandKind::Auto),
+        "{used}"
+    );
     assert!(v["robust_worst_percent"].as_f64().unwrap() <= 5.0, "{out}");
-    let tried: Vec<&str> = v["tried"].as_array().unwrap().iter().map(|t| t["command"].as_str().unwrap()).collect();
+    let tried: Vec<&str> =
+        v["tried"].as_array().unwrap().iter().map(|t| t["command"].as_str().unwrap()).collect();
     let others: Vec<&str> =
         crane::command::COMMANDS.iter().map(|e| e.name).filter(|n| *n != "auto").collect();
     assert_eq!(tried, others);

@@ -438,6 +438,12 @@ fn planner_builds_every_command_kind() {
                 assert_eq!(plan.dtau, 0.01, "the sampling grid");
                 assert_close("T", c.duration(), c.accel_end() + p.distance / p.v_max, 1e-9);
             }
+            (PlanDetail::Auto(a), CommandKind::Auto) => {
+                // the fastest command within 5 % of TORB's over h(1 ± 0.3), designed as itself
+                assert!(a.worst_percent <= 5.0 && a.chosen != CommandKind::Auto, "{a:?}");
+                let own = DesignSpec { command: a.chosen, ..DesignSpec::default() };
+                assert_eq!(plan, crane::command::plan(&p, &own, &[]).unwrap(), "{}", a.chosen.name());
+            }
             (d, k) => panic!("{k:?} gave {d:?}"),
         }
     }

@@ -242,8 +242,8 @@ fn bad_parameters_fail_initialization_with_name_value_and_limit() {
     assert!(e.contains("n_modes = 31") && e.contains("1 to 30"), "{e}");
     let e = init_error(|f| assert_eq!(f.set_integer("n_modes", 0), fmi2OK));
     assert!(e.contains("n_modes = 0"), "{e}");
-    let e = init_error(|f| assert_eq!(f.set_integer("command", 16), fmi2OK));
-    assert!(e.contains("command = 16") && e.contains("13 (robust)") && e.contains("15 (joystick)"), "{e}");
+    let e = init_error(|f| assert_eq!(f.set_integer("command", 17), fmi2OK));
+    assert!(e.contains("command = 17") && e.contains("13 (robust)") && e.contains("16 (auto)"), "{e}");
     let e = init_error(|f| assert_eq!(f.set_integer("robust_samples", 0), fmi2OK));
     assert!(e.contains("robust_samples = 0") && e.contains("1 to 25"), "{e}");
     let e = init_error(|f| {

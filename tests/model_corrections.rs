@@ -68,7 +68,8 @@ fn omega_i_squared_is_k_i_over_m_i() {
 #[test]
 fn every_test_model_md_names_exists() {
     // docs/MODEL.md names the tests that hold each section as `file.rs::name` (Rust, under
-    // tests/) or `tests/python/file.py::name`; each must be a test function there
+    // tests/), `src/…/file.rs::name` (a unit test) or `tests/python/file.py::name`; each must be
+    // a test function there
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let doc = std::fs::read_to_string(root.join("docs/MODEL.md")).unwrap();
     let mut checked = 0;
@@ -80,7 +81,11 @@ fn every_test_model_md_names_exists() {
         {
             continue; // a path in the code (`sim::RESIDUAL_DEFINITION`) or the notation's example
         }
-        let path = if file.starts_with("tests/") { root.join(file) } else { root.join("tests").join(file) };
+        let path = if file.starts_with("tests/") || file.starts_with("src/") {
+            root.join(file)
+        } else {
+            root.join("tests").join(file)
+        };
         let source =
             std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{cite}: {}: {e}", path.display()));
         let def = if file.ends_with(".py") { format!("def {name}(") } else { format!("fn {name}()") };

@@ -196,6 +196,23 @@ fn each_command_leaves_the_residual_its_design_promises_on_the_linear_model() {
                     );
                 }
             }
+            // the fastest command whose worst case over h(1 ± 0.3) is within robust_tol:
+            // re-measured on each sampled depth by stepping the linear model
+            (PlanDetail::Auto(a), CommandKind::Auto) => {
+                let tol = 100.0 * DesignSpec::default().robust_tol;
+                assert!(a.worst_percent <= tol, "{what}: worst {}", a.worst_percent);
+                let mut worst: f64 = 0.0;
+                for k in 0..7 {
+                    let h = p.level * (1.0 - 0.3 + 0.6 * k as f64 / 6.0);
+                    let (rs, rs_torb) = linear_residuals(&Params { level: h, ..p.clone() }, c);
+                    worst = worst.max(100.0 * rs / rs_torb);
+                }
+                assert!(
+                    (worst - a.worst_percent).abs() <= 1e-6 * tol,
+                    "{what}: {worst} vs {}",
+                    a.worst_percent
+                );
+            }
             (detail, kind) => panic!("{}: unexpected design detail {detail:?}", kind.name()),
         }
     }

@@ -313,7 +313,11 @@ mod tests {
         let mut values: Vec<i32> =
             COMMANDS.iter().map(|e| e.value).chain(INPUT_COMMANDS.iter().map(|c| c.1)).collect();
         values.sort();
-        assert_eq!(values, (1..=15).collect::<Vec<_>>(), "the FMU values are 1..=15, each once");
+        assert_eq!(
+            values,
+            (1..=16).collect::<Vec<_>>(),
+            "the FMU values are 1..=16, each once (auto, 16, appended)"
+        );
     }
 
     #[test]

@@ -241,9 +241,9 @@ mod tests {
 
     #[test]
     fn unknown_enumeration_value_lists_the_items() {
-        let msg = with("command", Value::Integer(16)).resolve().unwrap_err().to_string();
-        assert!(msg.contains("command = 16") && msg.contains("3 (external)"), "{msg}");
-        assert!(msg.contains("13 (robust)") && msg.contains("15 (joystick)"), "{msg}");
+        let msg = with("command", Value::Integer(17)).resolve().unwrap_err().to_string();
+        assert!(msg.contains("command = 17") && msg.contains("3 (external)"), "{msg}");
+        assert!(msg.contains("13 (robust)") && msg.contains("16 (auto)"), "{msg}");
     }
 
     #[test]

@@ -471,3 +471,14 @@ def test_model_exchange_states_are_set_with_fmi3_set_float64_in_event_mode(unzip
         assert x[31] == 0.0625
     finally:
         fmu.freeInstance()
+
+
+def test_command_auto_names_its_choice_as_int64_as_the_fmi2_unit_does(make_unit3, make_unit):
+    start = {"command": 16, "robust_h": 0.2}
+    u3 = make_unit3()
+    u3.initialize(**start)
+    u2 = make_unit()
+    u2.initialize(**start)
+    used = u3.get("command_used")
+    assert used == u2.get("command_used") and used not in (3, 14, 15, 16)
+    assert u3.get("T") == u2.get("T") and u3.get("robust_worst") == u2.get("robust_worst") <= 5.0
