@@ -7,16 +7,18 @@
 //! [`script`] (rhai maneuvers) on top. With the `cli` feature (a default one;
 //! the FMU is built without it) also `study` (the paper's comparisons and
 //! parameter studies, swept on all cores), `package` (the `crane.fmu`
-//! archive), `report` (tables, CSV, plots) and the studies' script bindings.
+//! archive), `report` (tables, CSV, plots) and the studies' script bindings;
+//! with the `package` feature alone (part of `cli`) `package` and `report`'s
+//! whole-file writes (`report::file`), for the packaging command line.
 
 pub mod command;
 pub mod digits;
 pub mod fmi;
 pub mod model;
-#[cfg(feature = "cli")]
+#[cfg(feature = "package")]
 pub mod package;
 pub mod registry;
-#[cfg(feature = "cli")]
+#[cfg(feature = "package")]
 pub mod report;
 pub mod script;
 pub mod sim;

@@ -22,16 +22,28 @@
 //!
 //! Plant and command options default to the paper's Table 1 (`Params::default()`,
 //! `DesignSpec::default()`).
+//!
+//! Built with the `package` feature alone (`--no-default-features --features package`, as
+//! tools/setup.sh builds it for the first unit) it has the `fmu` subcommand only; the others
+//! need the `cli` feature (a default one).
 
 use clap::{Args, Parser, Subcommand};
+#[cfg(feature = "cli")]
 use crane::command::export::{DEFAULT_CYCLE, check_cycle};
+#[cfg(feature = "cli")]
 use crane::command::{CommandKind, CommandTable, DesignSpec, DriveTable, ExportFiles, Leg};
+#[cfg(feature = "cli")]
 use crane::model::Params;
+#[cfg(feature = "cli")]
 use crane::registry::{self, Config, InputDrive, Interface, Kind, SETTINGS, Setting};
 use crane::report::file::{replace_file, write_file};
+#[cfg(feature = "cli")]
 use crane::report::{Format, format_table, response_figure};
+#[cfg(feature = "cli")]
 use crane::script::{Host, RunOptions, run_file};
+#[cfg(feature = "cli")]
 use crane::sim::{RESIDUAL_DEFINITION, Tolerances, residual_amplitude};
+#[cfg(feature = "cli")]
 use crane::study::{SPINNER_DELAY, Spinner, bars};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -49,12 +61,16 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    #[cfg(feature = "cli")]
     /// Run a rhai script (a study: tables, CSV files, plots).
     Run(RunArgs),
+    #[cfg(feature = "cli")]
     /// Design a command for one move and print it.
     Design(DesignArgs),
+    #[cfg(feature = "cli")]
     /// Simulate one move; print its metrics, write CSV and a plot.
     Simulate(SimulateArgs),
+    #[cfg(feature = "cli")]
     /// Rank every command for an uncertain fill level and/or cable length: each designed on
     /// the ranges' midpoint, run on plants across them, sorted by T with its worst residual.
     Tune(TuneArgs),
@@ -63,6 +79,7 @@ enum Command {
     Fmu(FmuArgs),
 }
 
+#[cfg(feature = "cli")]
 #[derive(Args)]
 struct RunArgs {
     /// The script (e.g. scripts/table3.rhai).
@@ -79,6 +96,7 @@ struct RunArgs {
     budget: f64,
 }
 
+#[cfg(feature = "cli")]
 /// The plant, the move and the command design: one option per setting of the registry that
 /// the command line carries (`--h`, `--d`, `--n-modes`, `--command`, `--robust-h`, …),
 /// defaults from the core's (Table 1). `--option KEY=VALUE` sets any setting by its name.
@@ -89,11 +107,13 @@ struct SettingArgs {
     options: Vec<String>,
 }
 
+#[cfg(feature = "cli")]
 /// A setting's option name: its name with `-` for `_` (`v_max` → `--v-max`).
 fn flag(s: &Setting) -> String {
     s.name.replace('_', "-")
 }
 
+#[cfg(feature = "cli")]
 fn help(s: &Setting) -> String {
     let unit = s.unit().filter(|u| *u != crane::registry::Unit::One).map(|u| format!(" [{}]", u.name()));
     let items = match s.kind {
@@ -111,6 +131,7 @@ fn help(s: &Setting) -> String {
     format!("{}{}{items}", s.description, unit.unwrap_or_default())
 }
 
+#[cfg(feature = "cli")]
 impl clap::FromArgMatches for SettingArgs {
     fn from_arg_matches(m: &clap::ArgMatches) -> Result<Self, clap::Error> {
         let mut args = SettingArgs::default();
@@ -132,6 +153,7 @@ impl clap::FromArgMatches for SettingArgs {
     }
 }
 
+#[cfg(feature = "cli")]
 impl Args for SettingArgs {
     fn augment_args(cmd: clap::Command) -> clap::Command {
         let cmd = SETTINGS.iter().filter(|s| s.on.cli).fold(cmd, |cmd, s| {
@@ -156,6 +178,7 @@ impl Args for SettingArgs {
     }
 }
 
+#[cfg(feature = "cli")]
 impl SettingArgs {
     /// The settings given, written into the core's types through the registry. `live`: the
     /// live commands (target, joystick) are allowed (`crane simulate` runs them).
@@ -199,11 +222,13 @@ impl SettingArgs {
     }
 }
 
+#[cfg(feature = "cli")]
 /// The initial-state settings and their values.
 fn initial_values(run: &registry::RunSettings) -> [(&'static str, f64); 3] {
     [("theta_0", run.theta_0), ("theta_dot_0", run.theta_dot_0), ("q1_0", run.q1_0)]
 }
 
+#[cfg(feature = "cli")]
 /// The run options of `crane design` and `crane simulate`: the settings' equations,
 /// tolerance and initial state (the FMU's `theta_0`, `theta_dot_0`, `q1_0`).
 fn run_options(run: &registry::RunSettings, t_end: Option<f64>, dt_out: f64) -> RunOptions {
@@ -219,6 +244,7 @@ fn run_options(run: &registry::RunSettings, t_end: Option<f64>, dt_out: f64) -> 
     }
 }
 
+#[cfg(feature = "cli")]
 #[derive(Args)]
 struct DesignArgs {
     #[command(flatten)]
@@ -240,6 +266,7 @@ struct DesignArgs {
     plot: Option<PathBuf>,
 }
 
+#[cfg(feature = "cli")]
 #[derive(Args)]
 struct TuneArgs {
     #[command(flatten)]
@@ -262,6 +289,7 @@ struct TuneArgs {
     plot: Option<PathBuf>,
 }
 
+#[cfg(feature = "cli")]
 #[derive(Args)]
 struct SimulateArgs {
     #[command(flatten)]
@@ -289,6 +317,7 @@ struct SimulateArgs {
     v_demand: Option<String>,
 }
 
+#[cfg(feature = "cli")]
 /// A schedule `T:V,T:V,...` of `--name` as pairs (checked further by the live run).
 fn schedule(name: &str, text: &str) -> Result<Vec<(f64, f64)>, String> {
     text.split(',')
@@ -303,6 +332,7 @@ fn schedule(name: &str, text: &str) -> Result<Vec<(f64, f64)>, String> {
         .collect()
 }
 
+#[cfg(feature = "cli")]
 /// `crane simulate --command target/joystick`: the live run of the schedule given, its
 /// outcome printed, the response written as any other.
 fn simulate_live(args: &SimulateArgs, c: &Config) -> Result<(), String> {
@@ -384,6 +414,7 @@ fn simulate_live(args: &SimulateArgs, c: &Config) -> Result<(), String> {
     write_outputs(args, r, spec_name(run), &title, None, &targets)
 }
 
+#[cfg(feature = "cli")]
 fn spec_name(run: &registry::RunSettings) -> &'static str {
     run.input.value().and_then(|v| registry::COMMAND_ENUM.by_value(v)).map_or("", |i| i.name)
 }
@@ -503,6 +534,7 @@ fn fmu(args: FmuArgs) -> Result<(), String> {
     Ok(())
 }
 
+#[cfg(feature = "cli")]
 fn run(args: RunArgs) -> Result<(), String> {
     if !(1.0..=86_400.0).contains(&args.budget) {
         return Err(format!("--budget {} s: a script's budget is from 1 s to 86400 s (a day)", args.budget));
@@ -520,6 +552,7 @@ fn run(args: RunArgs) -> Result<(), String> {
     Ok(())
 }
 
+#[cfg(feature = "cli")]
 /// One move over d with the command, simulated on the nonlinear plant for Ψ and the residual.
 fn outcome(
     p: &Params,
@@ -529,6 +562,7 @@ fn outcome(
     crane::script::response::run_native(p, &[Leg::MoveTo { to: p.distance, spec: spec.clone() }], opts)
 }
 
+#[cfg(feature = "cli")]
 fn design(args: DesignArgs) -> Result<(), String> {
     let Config { params: p, spec, run } = args.settings.config(false)?;
     // the file's kind and the cycle are checked before the design's work
@@ -633,6 +667,7 @@ fn design(args: DesignArgs) -> Result<(), String> {
     Ok(())
 }
 
+#[cfg(feature = "cli")]
 fn simulate(args: SimulateArgs) -> Result<(), String> {
     let config = args.settings.config(true)?;
     // the figure's format is checked before the run's work
@@ -691,6 +726,7 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
     write_outputs(&args, &r.response, spec.command.name(), &title, reference.as_ref(), &[p.distance])
 }
 
+#[cfg(feature = "cli")]
 /// `LO:HI` of `--NAME`, in metres.
 fn range(name: &str, text: Option<&str>) -> Result<Option<(f64, f64)>, String> {
     let Some(text) = text else { return Ok(None) };
@@ -699,6 +735,7 @@ fn range(name: &str, text: Option<&str>) -> Result<Option<(f64, f64)>, String> {
     Ok(Some((lo.trim().parse().map_err(|_| bad())?, hi.trim().parse().map_err(|_| bad())?)))
 }
 
+#[cfg(feature = "cli")]
 fn tune(args: TuneArgs) -> Result<(), String> {
     let Config { params: p, spec, run } = args.settings.config(false)?;
     let tune = crane::study::TuneSpec {
@@ -794,6 +831,7 @@ fn tune(args: TuneArgs) -> Result<(), String> {
     Ok(())
 }
 
+#[cfg(feature = "cli")]
 /// The residual of every command but TORB against each uncertain parameter, across and
 /// beyond its range.
 fn tune_plot(
@@ -848,6 +886,7 @@ fn tune_plot(
     crane::report::panels(path, &title, &grid, layout).map_err(|e| format!("--plot: {e}"))
 }
 
+#[cfg(feature = "cli")]
 /// The CSV and the response figure of `response` (with TORB's `reference` and the `targets`),
 /// where asked for: each is attempted whatever became of the other, and every failure is
 /// reported.
@@ -892,9 +931,13 @@ fn main() -> ExitCode {
     end_quietly_on_a_closed_pipe();
     let cli = Cli::parse();
     let result = match cli.command {
+        #[cfg(feature = "cli")]
         Command::Run(args) => run(args),
+        #[cfg(feature = "cli")]
         Command::Design(args) => design(args),
+        #[cfg(feature = "cli")]
         Command::Simulate(args) => simulate(args),
+        #[cfg(feature = "cli")]
         Command::Tune(args) => tune(args),
         Command::Fmu(args) => fmu(args),
     };
