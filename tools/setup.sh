@@ -56,10 +56,24 @@ builds=",$CRANE_PLATFORMS,"
 [ "$CRANE_PLATFORMS" = all ] && builds=",linux64,win64,aarch64-linux,"
 echo "==> platforms: $CRANE_PLATFORMS (CRANE_PLATFORMS=all: linux64, win64 and aarch64-linux)"
 
-echo "==> building the command line and the unit's portable library (glibc 2.28)"
-# the command line only: the library's rlib (and its default-feature cdylib, which rustc emits
-# in the same invocation) with it; the unit's library is the separate build below
-cargo build --release --locked --bin crane
+# The command line that packages the units (`crane fmu`), as CRANE_PACKAGER says:
+#   cli (the default): the whole command line, release, target/release/crane, which
+#     tests/python and tools/test.sh run too;
+#   package (tools/demo.sh): `crane fmu` alone (feature `package`: no plots, PDF fonts,
+#     studies or progress bars) in Cargo.toml's unoptimised profile `packager`,
+#     target/packager/crane; a fraction of the whole command line's build, so the first unit
+#     costs about one build of the library, the unit's.
+# Either is the same src/package.rs; only what else is compiled with it differs.
+case "${CRANE_PACKAGER:-cli}" in
+  cli) packager=(--release) ;;
+  package) packager=(--profile packager --no-default-features --features package) ;;
+  *) echo "setup.sh: CRANE_PACKAGER=${CRANE_PACKAGER} is neither cli (the whole command line) nor package (crane fmu alone)" >&2
+     exit 1 ;;
+esac
+echo "==> building the command line (${CRANE_PACKAGER:-cli}) and the unit's portable library (glibc 2.28)"
+# the command line only: the library's rlib (and its cdylib with the same features, which rustc
+# emits in the same invocation) with it; the unit's library is the separate build below
+cargo build --locked "${packager[@]}" --bin crane
 # cargo-zigbuild finds zig through the venv's python-zig (package ziglang); the unit is built
 # as the benchmarks measure it (tools/unit-build.sh)
 source tools/unit-build.sh
@@ -82,5 +96,5 @@ esac
 # ---- end aarch64-linux ----
 
 echo "==> packaging target/fmu/crane.fmu and target/fmu/crane-fmi3.fmu ($CRANE_PLATFORMS)"
-cargo run --release --locked --quiet --bin crane -- fmu --platforms "$CRANE_PLATFORMS" \
+cargo run --locked --quiet "${packager[@]}" --bin crane -- fmu --platforms "$CRANE_PLATFORMS" \
   --out target/fmu/crane.fmu --linux64-binary target/x86_64-unknown-linux-gnu/release/libcrane.so
