@@ -28,19 +28,6 @@ if ! dpkg -s libclang-dev >/dev/null 2>&1 || ! dpkg -s libtbb12 >/dev/null 2>&1 
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq libclang-dev libtbb12 gcc binutils valgrind >/dev/null
 fi
 
-if [ ! -x .venv/bin/fmpy ] || [ ! -x .venv/bin/cargo-zigbuild ] \
-  || ! .venv/bin/python -c "import fmpy, pytest, fmu_manipulation_toolbox, ziglang, dask, distributed, pyarrow, tqdm, matplotlib, libcosimpy, ecospy" 2>/dev/null; then
-  echo "==> creating .venv with FMPy and Dask"
-  python3 -m venv .venv
-  .venv/bin/pip install -q --disable-pip-version-check -r tools/requirements.txt
-fi
-if [ ! -x .venv/bin/crane-sweep ] || ! .venv/bin/python -c "import crane_sweep" 2>/dev/null \
-  || [ "$(.venv/bin/python -c 'import crane_sweep, pathlib; print(pathlib.Path(crane_sweep.__file__).resolve().parents[2])')" \
-       != "$(cd python/crane_sweep && pwd -P)" ]; then
-  echo "==> installing python/crane_sweep (crane-sweep) into .venv"
-  .venv/bin/pip install -q --disable-pip-version-check --no-deps -e python/crane_sweep
-fi
-
 # the host's platform unless told otherwise; `all` is expanded here only to pick the builds
 # (crane fmu reads `all` itself)
 if [ -z "${CRANE_PLATFORMS:-}" ]; then
@@ -70,10 +57,31 @@ case "${CRANE_PACKAGER:-cli}" in
   *) echo "setup.sh: CRANE_PACKAGER=${CRANE_PACKAGER} is neither cli (the whole command line) nor package (crane fmu alone)" >&2
      exit 1 ;;
 esac
+# The venv (about a minute of pip, mostly on one core) is made while the command line builds
+# (cargo does not need it; the unit's build below does: cargo-zigbuild and zig come with it).
+make_venv() {
+  if [ ! -x .venv/bin/fmpy ] || [ ! -x .venv/bin/cargo-zigbuild ] \
+    || ! .venv/bin/python -c "import fmpy, pytest, fmu_manipulation_toolbox, ziglang, dask, distributed, pyarrow, tqdm, matplotlib, libcosimpy, ecospy" 2>/dev/null; then
+    echo "==> creating .venv with FMPy and Dask"
+    python3 -m venv .venv
+    .venv/bin/pip install -q --disable-pip-version-check -r tools/requirements.txt
+  fi
+  if [ ! -x .venv/bin/crane-sweep ] || ! .venv/bin/python -c "import crane_sweep" 2>/dev/null \
+    || [ "$(.venv/bin/python -c 'import crane_sweep, pathlib; print(pathlib.Path(crane_sweep.__file__).resolve().parents[2])')" \
+         != "$(cd python/crane_sweep && pwd -P)" ]; then
+    echo "==> installing python/crane_sweep (crane-sweep) into .venv"
+    .venv/bin/pip install -q --disable-pip-version-check --no-deps -e python/crane_sweep
+  fi
+}
+make_venv &
+venv_job=$!
+# whatever fails, the script ends only once pip has: no venv is left half made behind it
+trap 'wait' EXIT
 echo "==> building the command line (${CRANE_PACKAGER:-cli}) and the unit's portable library (glibc 2.28)"
 # the command line only: the library's rlib (and its cdylib with the same features, which rustc
 # emits in the same invocation) with it; the unit's library is the separate build below
 cargo build --locked "${packager[@]}" --bin crane
+wait "$venv_job" || { echo "setup.sh: making .venv (tools/requirements.txt) failed" >&2; exit 1; }
 # cargo-zigbuild finds zig through the venv's python-zig (package ziglang); the unit is built
 # as the benchmarks measure it (tools/unit-build.sh)
 source tools/unit-build.sh
