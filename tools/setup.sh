@@ -7,7 +7,10 @@
 #   - .venv with pinned FMPy, fmu-manipulation-toolbox, pytest and cargo-zigbuild (which
 #     brings zig: the unit's library is linked against glibc 2.28), Dask, pyarrow, tqdm,
 #     matplotlib, the co-simulation masters libcosimpy and ecospy (tests/python/test_importers.py),
-#     and the sweep package python/crane_sweep (command crane-sweep), editable
+#     and the sweep package python/crane_sweep (command crane-sweep), editable; made while
+#     the command line builds
+#   - the command line that packages, as CRANE_PACKAGER says: the whole one, target/release/crane
+#     (cli, the default), or `crane fmu` alone, target/packager/crane (package: tools/demo.sh)
 #   - the portable unit library target/x86_64-unknown-linux-gnu/release/libcrane.so
 #     (`--lib --no-default-features`: no plots, studies or threads in the unit)
 #   - target/fmu/crane.fmu (FMI 2.0) and beside it target/fmu/crane-fmi3.fmu (FMI 3.0, the
