@@ -7,7 +7,10 @@
 #   - .venv with pinned FMPy, fmu-manipulation-toolbox, pytest and cargo-zigbuild (which
 #     brings zig: the unit's library is linked against glibc 2.28), Dask, pyarrow, tqdm,
 #     matplotlib, the co-simulation masters libcosimpy and ecospy (tests/python/test_importers.py),
-#     and the sweep package python/crane_sweep (command crane-sweep), editable
+#     and the sweep package python/crane_sweep (command crane-sweep), editable; made while
+#     the command line builds
+#   - the command line that packages, as CRANE_PACKAGER says: the whole one, target/release/crane
+#     (cli, the default), or `crane fmu` alone, target/packager/crane (package: tools/demo.sh)
 #   - the portable unit library target/x86_64-unknown-linux-gnu/release/libcrane.so
 #     (`--lib --no-default-features`: no plots, studies or threads in the unit)
 #   - target/fmu/crane.fmu (FMI 2.0) and beside it target/fmu/crane-fmi3.fmu (FMI 3.0, the
@@ -28,19 +31,6 @@ if ! dpkg -s libclang-dev >/dev/null 2>&1 || ! dpkg -s libtbb12 >/dev/null 2>&1 
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq libclang-dev libtbb12 gcc binutils valgrind >/dev/null
 fi
 
-if [ ! -x .venv/bin/fmpy ] || [ ! -x .venv/bin/cargo-zigbuild ] \
-  || ! .venv/bin/python -c "import fmpy, pytest, fmu_manipulation_toolbox, ziglang, dask, distributed, pyarrow, tqdm, matplotlib, libcosimpy, ecospy" 2>/dev/null; then
-  echo "==> creating .venv with FMPy and Dask"
-  python3 -m venv .venv
-  .venv/bin/pip install -q --disable-pip-version-check -r tools/requirements.txt
-fi
-if [ ! -x .venv/bin/crane-sweep ] || ! .venv/bin/python -c "import crane_sweep" 2>/dev/null \
-  || [ "$(.venv/bin/python -c 'import crane_sweep, pathlib; print(pathlib.Path(crane_sweep.__file__).resolve().parents[2])')" \
-       != "$(cd python/crane_sweep && pwd -P)" ]; then
-  echo "==> installing python/crane_sweep (crane-sweep) into .venv"
-  .venv/bin/pip install -q --disable-pip-version-check --no-deps -e python/crane_sweep
-fi
-
 # the host's platform unless told otherwise; `all` is expanded here only to pick the builds
 # (crane fmu reads `all` itself)
 if [ -z "${CRANE_PLATFORMS:-}" ]; then
@@ -56,10 +46,45 @@ builds=",$CRANE_PLATFORMS,"
 [ "$CRANE_PLATFORMS" = all ] && builds=",linux64,win64,aarch64-linux,"
 echo "==> platforms: $CRANE_PLATFORMS (CRANE_PLATFORMS=all: linux64, win64 and aarch64-linux)"
 
-echo "==> building the command line and the unit's portable library (glibc 2.28)"
-# the command line only: the library's rlib (and its default-feature cdylib, which rustc emits
-# in the same invocation) with it; the unit's library is the separate build below
-cargo build --release --locked --bin crane
+# The command line that packages the units (`crane fmu`), as CRANE_PACKAGER says:
+#   cli (the default): the whole command line, release, target/release/crane, which
+#     tests/python and tools/test.sh run too;
+#   package (tools/demo.sh): `crane fmu` alone (feature `package`: no plots, PDF fonts,
+#     studies or progress bars) in Cargo.toml's unoptimised profile `packager`,
+#     target/packager/crane; a fraction of the whole command line's build, so the first unit
+#     costs about one build of the library, the unit's.
+# Either is the same src/package.rs; only what else is compiled with it differs.
+case "${CRANE_PACKAGER:-cli}" in
+  cli) packager=(--release) ;;
+  package) packager=(--profile packager --no-default-features --features package) ;;
+  *) echo "setup.sh: CRANE_PACKAGER=${CRANE_PACKAGER} is neither cli (the whole command line) nor package (crane fmu alone)" >&2
+     exit 1 ;;
+esac
+# The venv (about a minute of pip, mostly on one core) is made while the command line builds
+# (cargo does not need it; the unit's build below does: cargo-zigbuild and zig come with it).
+make_venv() {
+  if [ ! -x .venv/bin/fmpy ] || [ ! -x .venv/bin/cargo-zigbuild ] \
+    || ! .venv/bin/python -c "import fmpy, pytest, fmu_manipulation_toolbox, ziglang, dask, distributed, pyarrow, tqdm, matplotlib, libcosimpy, ecospy" 2>/dev/null; then
+    echo "==> creating .venv with FMPy and Dask"
+    python3 -m venv .venv
+    .venv/bin/pip install -q --disable-pip-version-check -r tools/requirements.txt
+  fi
+  if [ ! -x .venv/bin/crane-sweep ] || ! .venv/bin/python -c "import crane_sweep" 2>/dev/null \
+    || [ "$(.venv/bin/python -c 'import crane_sweep, pathlib; print(pathlib.Path(crane_sweep.__file__).resolve().parents[2])')" \
+         != "$(cd python/crane_sweep && pwd -P)" ]; then
+    echo "==> installing python/crane_sweep (crane-sweep) into .venv"
+    .venv/bin/pip install -q --disable-pip-version-check --no-deps -e python/crane_sweep
+  fi
+}
+make_venv &
+venv_job=$!
+# whatever fails, the script ends only once pip has: no venv is left half made behind it
+trap 'wait' EXIT
+echo "==> building the command line (${CRANE_PACKAGER:-cli}) and the unit's portable library (glibc 2.28)"
+# the command line only: the library's rlib (and its cdylib with the same features, which rustc
+# emits in the same invocation) with it; the unit's library is the separate build below
+cargo build --locked "${packager[@]}" --bin crane
+wait "$venv_job" || { echo "setup.sh: making .venv (tools/requirements.txt) failed" >&2; exit 1; }
 # cargo-zigbuild finds zig through the venv's python-zig (package ziglang); the unit is built
 # as the benchmarks measure it (tools/unit-build.sh)
 source tools/unit-build.sh
@@ -82,5 +107,5 @@ esac
 # ---- end aarch64-linux ----
 
 echo "==> packaging target/fmu/crane.fmu and target/fmu/crane-fmi3.fmu ($CRANE_PLATFORMS)"
-cargo run --release --locked --quiet --bin crane -- fmu --platforms "$CRANE_PLATFORMS" \
+cargo run --locked --quiet "${packager[@]}" --bin crane -- fmu --platforms "$CRANE_PLATFORMS" \
   --out target/fmu/crane.fmu --linux64-binary target/x86_64-unknown-linux-gnu/release/libcrane.so
