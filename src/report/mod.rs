@@ -2,7 +2,7 @@
 //! the paper's response plots among them. Used by the scripts and the command line; every
 //! file is written whole or not at all ([`file::replace_file`]).
 //!
-//! With the `package` feature alone only [`file`] is here (the packaging writes its units with it).
+//! With the `package` feature alone only [`mod@file`] is here (the packaging writes its units with it).
 
 #[cfg(feature = "cli")]
 pub mod csv;
